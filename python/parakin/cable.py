@@ -1,0 +1,171 @@
+"""Cable-driven parallel robots: the :class:`CableRobot` model and its kinematics.
+
+Conventions (``CONVENTIONS.md``; Su et al. 2001): world frame z up, gravity −z; base
+anchors ``a_i`` (world), platform anchors ``b_i`` (platform frame); pose
+``[x, y, z, α, β, γ]`` with ``R = Rz(α) Ry(β) Rx(γ)`` (Eq. 11); cable vector
+``l_i = p + R b_i − a_i`` (Eq. 9); unit vector ``u_i`` from base to platform anchor;
+Jacobian row ``[u_iᵀ, ((R b_i) × u_i)ᵀ]`` so ``l̇ = J [ṗ; ω]``; statics ``Jᵀ f = w``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from . import _validate as V
+from .errors import SingularityError, ModelError
+from .results import CableIK
+from .status import Status
+
+G0 = 9.80665
+
+
+class CableRobot:
+    """A cable robot with m ≥ 6 cables (immutable).
+
+    Parameters (SI units)
+    ----------
+    base : (m, 3) base anchors ``a_i`` in the world frame [m]
+    platform : (m, 3) platform anchors ``b_i`` in the platform frame [m]
+    mass : platform mass [kg]
+    com : (3,) centre of mass in the platform frame [m]
+    cable_mass : cable mass per length [kg/m], scalar or (m,)
+    ea : axial stiffness EA [N], scalar or (m,), ``None`` = inextensible
+    f_min, f_max : tension bounds [N], scalar or (m,)
+    g : gravity [m/s²]
+    name : label used in reports
+    home : optional (6,) home pose
+
+    Invalid parameters raise :class:`parakin.errors.ModelError` naming the field.
+    """
+
+    kind = "cable"
+
+    def __init__(self, base, platform, mass, com=(0.0, 0.0, 0.0), cable_mass=0.0, ea=None,
+                 f_min=0.0, f_max=np.inf, g=G0, name="cable robot", home=None):
+        try:
+            base = V.points(base, "base")
+            platform = V.points(platform, "platform")
+            m = base.shape[0]
+            com = V.fixed(com, (3,), "com", finite=False)
+            cm = V.fixed(cable_mass, (m,), "cable_mass", finite=False)
+            fmin = V.fixed(f_min, (m,), "f_min", finite=False)
+            fmax = V.fixed(f_max, (m,), "f_max", finite=False)
+            eav = None if ea is None else V.fixed(ea, (m,), "ea", finite=False)
+            mass = float(mass)
+            g = float(g)
+        except ValueError as exc:
+            raise ModelError(str(exc), field=getattr(exc, "name", None)) from None
+        self._model = _core.CableModel(base, platform, mass, com, cm, fmin, fmax, eav, g)
+        self.name = str(name)
+        if home is None:
+            # centroid of the base anchors, lowered by their radius (a neutral default)
+            c = base.mean(axis=0)
+            r = float(np.max(np.linalg.norm(base[:, :2] - c[:2], axis=1)))
+            home = np.array([c[0], c[1], c[2] - 0.5 * r, 0.0, 0.0, 0.0])
+        self.home = V.fixed(home, (6,), "home")
+
+    @classmethod
+    def _from_model(cls, model, name, home):
+        obj = cls.__new__(cls)
+        obj._model = model
+        obj.name = name
+        obj.home = np.asarray(home, dtype=float)
+        return obj
+
+    @classmethod
+    def fast_2001(cls) -> "CableRobot":
+        """The FAST feed cabin of Su et al. (2001), in SI.
+
+        The paper's Fig. 3 (anchor layout) is missing; this is the classical semi-regular
+        6-6 layout of ``CONVENTIONS.md``: towers of radius 250 m with tops at z = 0, base
+        anchors at 0°/120°/240° ± 10°, cabin (radius 3 m) anchors at 60°/180°/300° ± 10°
+        in the cabin plane, base c−10° cabled to cabin c−50° and c+10° to c+50°; cable
+        order by base angle −10°, 10°, 110°, 130°, 230°, 250°. Cabin 20 t at p, cables
+        6.28 kg/m, inextensible. Home pose (0, 0, −150 m, 0, 0, 0).
+        """
+        return cls._from_model(_core.CableModel.fast_2001(), "FAST (Su et al. 2001)",
+                               [0.0, 0.0, -150.0, 0.0, 0.0, 0.0])
+
+    # --- parameters -------------------------------------------------------------------
+    n_cables = property(lambda self: self._model.n_cables, doc="number of cables m")
+    base = property(lambda self: self._model.base, doc="(m, 3) base anchors, world frame [m]")
+    platform = property(lambda self: self._model.platform, doc="(m, 3) platform anchors [m]")
+    mass = property(lambda self: self._model.mass, doc="platform mass [kg]")
+    com = property(lambda self: self._model.com, doc="(3,) centre of mass, platform frame [m]")
+    cable_mass = property(lambda self: self._model.cable_mass, doc="(m,) cable mass per length [kg/m]")
+    ea = property(lambda self: self._model.ea, doc="(m,) axial stiffness EA [N] or None")
+    f_min = property(lambda self: self._model.f_min, doc="(m,) tension lower bounds [N]")
+    f_max = property(lambda self: self._model.f_max, doc="(m,) tension upper bounds [N]")
+    g = property(lambda self: self._model.g, doc="gravity [m/s²]")
+
+    @property
+    def weight(self) -> float:
+        """Platform weight m g [N]."""
+        return self.mass * self.g
+
+    def __repr__(self):
+        return f"CableRobot(name={self.name!r}, m={self.n_cables}, mass={self.mass:g} kg)"
+
+    def to_dict(self) -> dict:
+        """Plain-Python description (what :meth:`to_toml` writes)."""
+        d = {
+            "kind": "cable",
+            "name": self.name,
+            "base": self.base.tolist(),
+            "platform": self.platform.tolist(),
+            "mass": self.mass,
+            "com": self.com.tolist(),
+            "cable_mass": self.cable_mass.tolist(),
+            "f_min": self.f_min.tolist(),
+            "f_max": self.f_max.tolist(),
+            "g": self.g,
+            "home": self.home.tolist(),
+        }
+        if self.ea is not None:
+            d["ea"] = self.ea.tolist()
+        return d
+
+    def to_toml(self, path) -> None:
+        """Write a parakin TOML robot file (read back by :func:`parakin.load_robot`)."""
+        from .io import save_toml
+
+        save_toml(self, path)
+
+    # --- kinematics -------------------------------------------------------------------
+    def ik_full(self, pose, *, threads=None) -> CableIK:
+        """Straight-line inverse kinematics with unit and cable vectors and status.
+
+        One pose ``(6,)`` → arrays without the leading axis and an ``int`` status (a
+        zero-length cable raises :class:`SingularityError`); ``(N, 6)`` → batched arrays
+        and a ``(N,)`` uint8 status (non-finite rows: ``INVALID_INPUT`` and NaN).
+        """
+        P, single = V.poses(pose, 6)
+        lengths, units, vectors, status = _core.cable_ik(self._model, P, V.threads(threads))
+        if single:
+            st = int(status[0])
+            if st == Status.SINGULAR:
+                i = int(np.flatnonzero(lengths[0] == 0)[0]) + 1 if np.any(lengths[0] == 0) else 0
+                raise SingularityError(f"cable {i} has zero length at this pose: its direction is undefined",
+                                       what="cable direction", rcond=0.0, cable=i)
+            return CableIK(lengths[0], units[0], vectors[0], st)
+        return CableIK(lengths, units, vectors, status)
+
+    def ik(self, pose, *, threads=None) -> np.ndarray:
+        """Straight cable lengths ``|p + R b_i − a_i|`` (Eqs. 9-12): ``(m,)`` or ``(N, m)``."""
+        return self.ik_full(pose, threads=threads).lengths
+
+    def jacobian(self, pose, *, threads=None, return_status=False):
+        """Jacobian ``(m, 6)`` or ``(N, m, 6)``: row i = ``[u_iᵀ, ((R b_i) × u_i)ᵀ]``,
+        ``l̇ = J [ṗ; ω]`` (ω in the world frame); ``Jᵀ`` is the structure matrix of
+        ``Jᵀ f = w``. With ``return_status`` also the per-pose status."""
+        P, single = V.poses(pose, 6)
+        jac, status = _core.cable_jacobian(self._model, P, V.threads(threads))
+        if single:
+            if status[0] == Status.SINGULAR:
+                raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+            return (jac[0], int(status[0])) if return_status else jac[0]
+        return (jac, status) if return_status else jac
+
+
+__all__ = ["CableRobot", "G0"]

@@ -1,0 +1,6 @@
+//! H4 Schoenflies-motion parallel robots (InTech chapter, §3).
+
+pub mod kinematics;
+pub mod model;
+
+pub use model::{H4Model, H4Params};

@@ -1,0 +1,28 @@
+//! Python bindings (`parakin._core`), compiled only with the `python` feature.
+//!
+//! Rules: the thin Python wrappers in `python/parakin/` validate dtype, shape and
+//! finiteness and make arrays contiguous; these functions re-check shapes (never panic)
+//! and do all numeric work with the GIL released (`py.detach`), touching only plain Rust
+//! data inside the detached section.
+
+mod cable;
+mod error;
+mod h4;
+pub(crate) mod util;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_function(wrap_pyfunction!(status_codes, m)?)?;
+    cable::register(m)?;
+    h4::register(m)?;
+    Ok(())
+}
+
+/// The per-pose status codes of batched calls as a list of ``(code, name)``.
+#[pyfunction]
+fn status_codes() -> Vec<(u8, &'static str)> {
+    crate::Status::ALL.iter().map(|s| (s.code(), s.name())).collect()
+}
