@@ -61,7 +61,40 @@ def bench_kinematics(n, repeat):
            best(lambda: h4.inverse_jacobian(Q, threads=2), repeat), n)
 
 
+
+# --- area: fk ---
+
+# --- area: statics ---
+
+# --- area: forces ---
+
+# --- area: importers ---
+
+# --- area: singularity ---
+
+# --- area: scan ---
+
+# --- area: accuracy ---
+
+# --- area: architecture ---
+
 BENCHES = {"kinematics": bench_kinematics}
+
+# --- area: fk (BENCHES[...] = ...) ---
+
+# --- area: statics (BENCHES[...] = ...) ---
+
+# --- area: forces (BENCHES[...] = ...) ---
+
+# --- area: importers (BENCHES[...] = ...) ---
+
+# --- area: singularity (BENCHES[...] = ...) ---
+
+# --- area: scan (BENCHES[...] = ...) ---
+
+# --- area: accuracy (BENCHES[...] = ...) ---
+
+# --- area: architecture (BENCHES[...] = ...) ---
 
 
 def main():

@@ -26,6 +26,22 @@ pub mod geometry;
 pub mod h4;
 pub mod status;
 
+// --- area: fk ---
+
+// --- area: statics ---
+
+// --- area: forces ---
+
+// --- area: importers ---
+
+// --- area: singularity ---
+
+// --- area: scan ---
+
+// --- area: accuracy ---
+
+// --- area: architecture ---
+
 #[cfg(feature = "python")]
 mod python;
 

@@ -26,6 +26,22 @@ from .io import load_robot, preset
 from .status import Status
 from .trajectory import fast_2001_trajectory
 
+# --- area: fk ---
+
+# --- area: statics ---
+
+# --- area: forces ---
+
+# --- area: importers ---
+
+# --- area: singularity ---
+
+# --- area: scan ---
+
+# --- area: accuracy ---
+
+# --- area: architecture ---
+
 __all__ = [
     "CableRobot",
     "H4",
@@ -36,4 +52,20 @@ __all__ = [
     "preset",
     "set_threads",
     "__version__",
+
+    # --- area: fk ---
+
+    # --- area: statics ---
+
+    # --- area: forces ---
+
+    # --- area: importers ---
+
+    # --- area: singularity ---
+
+    # --- area: scan ---
+
+    # --- area: accuracy ---
+
+    # --- area: architecture ---
 ]

@@ -83,3 +83,19 @@ def cable_ik(model: CableModel, poses: F64, threads: int = 0) -> tuple[F64, F64,
 def cable_jacobian(model: CableModel, poses: F64, threads: int = 0) -> tuple[F64, U8]: ...
 def h4_ik(model: H4Model, poses: F64, branch: F64, threads: int = 0) -> tuple[F64, U8]: ...
 def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: int = 0) -> tuple[F64, U8]: ...
+
+# --- area: fk ---
+
+# --- area: statics ---
+
+# --- area: forces ---
+
+# --- area: importers ---
+
+# --- area: singularity ---
+
+# --- area: scan ---
+
+# --- area: accuracy ---
+
+# --- area: architecture ---

@@ -167,5 +167,21 @@ class CableRobot:
             return (jac[0], int(status[0])) if return_status else jac[0]
         return (jac, status) if return_status else jac
 
+    # --- area: fk ---
+
+    # --- area: statics ---
+
+    # --- area: forces ---
+
+    # --- area: importers ---
+
+    # --- area: singularity ---
+
+    # --- area: scan ---
+
+    # --- area: accuracy ---
+
+    # --- area: architecture ---
+
 
 __all__ = ["CableRobot", "G0"]

@@ -187,5 +187,21 @@ class H4:
             return jq[0], jx[0]
         return jq, jx
 
+    # --- area: fk ---
+
+    # --- area: statics ---
+
+    # --- area: forces ---
+
+    # --- area: importers ---
+
+    # --- area: singularity ---
+
+    # --- area: scan ---
+
+    # --- area: accuracy ---
+
+    # --- area: architecture ---
+
 
 __all__ = ["H4", "E1_CHAPTER", "E2_CHAPTER"]

@@ -8,6 +8,22 @@
 mod cable;
 mod error;
 mod h4;
+
+// --- area: fk ---
+
+// --- area: statics ---
+
+// --- area: forces ---
+
+// --- area: importers ---
+
+// --- area: singularity ---
+
+// --- area: scan ---
+
+// --- area: accuracy ---
+
+// --- area: architecture ---
 pub(crate) mod util;
 
 use pyo3::prelude::*;
@@ -18,6 +34,22 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     cable::register(m)?;
     h4::register(m)?;
+
+    // --- area: fk ---
+
+    // --- area: statics ---
+
+    // --- area: forces ---
+
+    // --- area: importers ---
+
+    // --- area: singularity ---
+
+    // --- area: scan ---
+
+    // --- area: accuracy ---
+
+    // --- area: architecture ---
     Ok(())
 }
 
