@@ -45,7 +45,7 @@ def bench_kinematics(n, repeat):
         return L, ref.cable_jacobian(base, plat, P)
 
     def pk_ik_jac(t):
-        return cr.ik(P, threads=t), cr.jacobian(P, threads=t)
+        return cr.ik_jacobian(P, threads=t)
 
     np.testing.assert_allclose(np_ik_jac()[1], pk_ik_jac(1)[1], atol=1e-12)
     report("cable IK + Jacobian (FAST)", best(np_ik_jac, repeat), best(lambda: pk_ik_jac(1), repeat),

@@ -219,3 +219,12 @@ def test_h4_batch_threads_identical():
 
 def test_status_table_matches_rust():
     assert pk._core.status_codes() == [(s.value, s.name) for s in pk.Status]
+
+
+@given(fast_poses())
+def test_fused_ik_jacobian_equals_separate_calls(P):
+    L, J = FAST.ik_jacobian(P)
+    assert L.tobytes() == FAST.ik(P).tobytes() == FAST.ik_full(P).lengths.tobytes()
+    assert J.tobytes() == FAST.jacobian(P).tobytes()
+    l1, j1 = FAST.ik_jacobian(P[0])
+    assert l1.shape == (6,) and j1.shape == (6, 6)

@@ -152,8 +152,28 @@ class CableRobot:
         return CableIK(lengths, units, vectors, status)
 
     def ik(self, pose, *, threads=None) -> np.ndarray:
-        """Straight cable lengths ``|p + R b_i − a_i|`` (Eqs. 9-12): ``(m,)`` or ``(N, m)``."""
-        return self.ik_full(pose, threads=threads).lengths
+        """Straight cable lengths ``|p + R b_i − a_i|`` (Eqs. 9-12): ``(m,)`` or ``(N, m)``.
+
+        A single pose with a zero-length cable raises :class:`SingularityError`; in a batch,
+        non-finite rows give NaN (use :meth:`ik_full` for the status array)."""
+        P, single = V.poses(pose, 6)
+        lengths, status = _core.cable_lengths(self._model, P, V.threads(threads))
+        if single:
+            if status[0] == Status.SINGULAR:
+                return self.ik_full(P[0]).lengths  # raises with the cable named
+            return lengths[0]
+        return lengths
+
+    def ik_jacobian(self, pose, *, threads=None, return_status=False):
+        """Lengths and Jacobian in one pass: ``(lengths (m,), J (m, 6))`` or batched
+        ``((N, m), (N, m, 6))`` (plus the status array with ``return_status``)."""
+        P, single = V.poses(pose, 6)
+        lengths, jac, status = _core.cable_ik_jacobian(self._model, P, V.threads(threads))
+        if single:
+            if status[0] == Status.SINGULAR:
+                raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+            return (lengths[0], jac[0], int(status[0])) if return_status else (lengths[0], jac[0])
+        return (lengths, jac, status) if return_status else (lengths, jac)
 
     def jacobian(self, pose, *, threads=None, return_status=False):
         """Jacobian ``(m, 6)`` or ``(N, m, 6)``: row i = ``[u_iᵀ, ((R b_i) × u_i)ᵀ]``,

@@ -163,6 +163,68 @@ pub fn jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Re
     Ok((jac, status))
 }
 
+/// Straight lengths only, `(N, m)` row-major, and status: the cheapest IK (no unit or
+/// cable vectors are stored).
+pub fn lengths_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    let mut out = vec![0.0; n * m];
+    let mut status = vec![0u8; n];
+    run_rows(n, threads, vec![Out { data: &mut out, width: m }], &mut status, || (), |_, chunk| {
+        for r in 0..chunk.len {
+            let pose = pose_at(poses, chunk.start + r);
+            let dst = &mut chunk.outs[0][r * m..(r + 1) * m];
+            chunk.status[r] = lengths_into(model, &pose, dst).code();
+        }
+    })?;
+    Ok((out, status))
+}
+
+/// Lengths of one pose into `out` (m values), without scratch.
+#[inline]
+pub fn lengths_into(model: &CableModel, pose: &[f64; 6], out: &mut [f64]) -> Status {
+    if pose.iter().any(|v| !v.is_finite()) {
+        out.iter_mut().for_each(|v| *v = f64::NAN);
+        return Status::InvalidInput;
+    }
+    let p = Vector3::new(pose[0], pose[1], pose[2]);
+    let rot = rotation_zyx(pose[3], pose[4], pose[5]);
+    let mut status = Status::Ok;
+    for (i, o) in out.iter_mut().enumerate() {
+        let n = (p + rot * model.platform[i] - model.base[i]).norm();
+        if !(n > 0.0 && n.is_finite()) {
+            status = Status::Singular;
+        }
+        *o = n;
+    }
+    status
+}
+
+/// Lengths `(N, m)` and Jacobians `(N, m, 6)` in one pass (one IK per pose).
+pub fn ik_jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>)> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    let mut lengths = vec![0.0; n * m];
+    let mut jac = vec![0.0; n * m * 6];
+    let mut status = vec![0u8; n];
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut lengths, width: m }, Out { data: &mut jac, width: 6 * m }],
+        &mut status,
+        || CableData::new(model),
+        |data, chunk| {
+            for r in 0..chunk.len {
+                let st = inverse_kinematics(model, data, &pose_at(poses, chunk.start + r));
+                chunk.status[r] = st.code();
+                chunk.outs[0][r * m..(r + 1) * m].copy_from_slice(&data.lengths);
+                jacobian_into(data, &mut chunk.outs[1][r * 6 * m..(r + 1) * 6 * m]);
+            }
+        },
+    )?;
+    Ok((lengths, jac, status))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -211,6 +273,22 @@ mod tests {
             for (a, b) in jac.iter().zip(&fd) {
                 prop_assert!((a - b).abs() < 1e-6, "{} vs {}", a, b);
             }
+        }
+
+        #[test]
+        fn fused_kernels_equal_the_separate_ones(
+            poses in proptest::collection::vec(-10.0..10.0f64, 6 * 30)
+        ) {
+            let model = CableModel::fast_2001();
+            let full = ik_batch(&model, &poses, Threads::Exactly(1)).unwrap();
+            let (l, st) = lengths_batch(&model, &poses, Threads::All).unwrap();
+            prop_assert_eq!(&l, &full.lengths);
+            prop_assert_eq!(&st, &full.status);
+            let (l2, j2, st2) = ik_jacobian_batch(&model, &poses, Threads::Exactly(2)).unwrap();
+            let (j, _) = jacobian_batch(&model, &poses, Threads::Exactly(1)).unwrap();
+            prop_assert_eq!(&l2, &full.lengths);
+            prop_assert_eq!(&j2, &j);
+            prop_assert_eq!(&st2, &full.status);
         }
 
         #[test]

@@ -148,9 +148,46 @@ fn cable_jacobian<'py>(
     Ok((array(py, jac, &[n, m.n_cables(), 6])?, array(py, st, &[n])?))
 }
 
+/// Straight lengths only → ``(lengths (N, m), status (N,))``.
+#[pyfunction]
+#[pyo3(signature = (model, poses, threads=0))]
+fn cable_lengths<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let n = poses.shape()[0];
+    let flat = rows("poses", &poses, 6)?;
+    let m = model.inner.clone();
+    let t = super::util::threads(threads);
+    let (l, st) = py.detach(|| kinematics::lengths_batch(&m, flat, t))?;
+    Ok((array(py, l, &[n, m.n_cables()])?, array(py, st, &[n])?))
+}
+
+/// Lengths and Jacobians in one pass → ``(lengths (N, m), J (N, m, 6), status (N,))``.
+#[pyfunction]
+#[pyo3(signature = (model, poses, threads=0))]
+fn cable_ik_jacobian<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let n = poses.shape()[0];
+    let flat = rows("poses", &poses, 6)?;
+    let m = model.inner.clone();
+    let t = super::util::threads(threads);
+    let (l, j, st) = py.detach(|| kinematics::ik_jacobian_batch(&m, flat, t))?;
+    let mc = m.n_cables();
+    Ok((array(py, l, &[n, mc])?, array(py, j, &[n, mc, 6])?, array(py, st, &[n])?))
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyCableModel>()?;
     m.add_function(wrap_pyfunction!(cable_ik, m)?)?;
     m.add_function(wrap_pyfunction!(cable_jacobian, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_lengths, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_ik_jacobian, m)?)?;
     Ok(())
 }
