@@ -39,6 +39,7 @@ pub mod status;
 // --- area: scan ---
 
 // --- area: accuracy ---
+pub mod accuracy;
 
 // --- area: architecture ---
 

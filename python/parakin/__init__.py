@@ -39,6 +39,9 @@ from .trajectory import fast_2001_trajectory
 # --- area: scan ---
 
 # --- area: accuracy ---
+from . import accuracy, control, motion
+from .control import LaserModel, PIDGains, TrackingResult, WinchModel, simulate_tracking, tune_pid
+from .motion import Trajectory, fast_2001_motion, point_to_point
 
 # --- area: architecture ---
 
@@ -66,6 +69,15 @@ __all__ = [
     # --- area: scan ---
 
     # --- area: accuracy ---
+    "LaserModel",
+    "PIDGains",
+    "TrackingResult",
+    "Trajectory",
+    "WinchModel",
+    "fast_2001_motion",
+    "point_to_point",
+    "simulate_tracking",
+    "tune_pid",
 
     # --- area: architecture ---
 ]

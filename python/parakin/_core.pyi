@@ -97,5 +97,41 @@ def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: in
 # --- area: scan ---
 
 # --- area: accuracy ---
+def cable_accuracy_bound(
+    model: CableModel, poses: F64, dl: F64, dp_platform: F64, dp_base: F64, threads: int = 0
+) -> tuple[F64, F64, F64, U8]: ...
+def cable_monte_carlo(
+    model: CableModel,
+    pose: F64,
+    n: int,
+    sigma_l: F64,
+    sigma_platform: F64,
+    sigma_base: F64,
+    seed: int = 0,
+    distribution: str = "normal",
+    method: str = "linear",
+    return_draws: bool = False,
+    threads: int = 0,
+) -> tuple[F64, U8, F64]: ...
+def accuracy_cable_fk(
+    model: CableModel, lengths: F64, pose0: F64, max_iter: int = 50, threads: int = 0
+) -> tuple[F64, F64, U8]: ...
+def h4_accuracy_bound(
+    model: H4Model, poses: F64, branch: F64, dq: F64, dm: F64, dp: F64, threads: int = 0
+) -> tuple[F64, F64, F64, F64, U8]: ...
+def h4_monte_carlo(
+    model: H4Model,
+    pose: F64,
+    branch: F64,
+    n: int,
+    sigma_q: F64,
+    sigma_m: F64,
+    sigma_p: F64,
+    seed: int = 0,
+    distribution: str = "normal",
+    method: str = "fk",
+    return_draws: bool = False,
+    threads: int = 0,
+) -> tuple[F64, U8, F64]: ...
 
 # --- area: architecture ---

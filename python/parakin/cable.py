@@ -180,6 +180,37 @@ class CableRobot:
     # --- area: scan ---
 
     # --- area: accuracy ---
+    def accuracy_bound(self, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, threads=None):
+        """Worst-case pose error over error signs (Su et al. Eqs. 49-53): ``.worst`` (6,) or
+        (N, 6) [m, m, m, rad, rad, rad] = ``.from_lengths`` (|δl| ≤ dl) + ``.from_anchors``
+        (|δp| ≤ dp per anchor coordinate). See :mod:`parakin.accuracy`."""
+        from .accuracy import cable_accuracy_bound
+
+        return cable_accuracy_bound(self, pose, dl, dp, dp_platform=dp_platform, dp_base=dp_base, threads=threads)
+
+    def accuracy_along(self, poses, dl=0.10, dp=0.01, *, threads=None, **kw):
+        """:meth:`accuracy_bound` over a trajectory / grid with the component-wise maximum
+        ``.emax`` (Su's E_max, Eq. 53), ``.argmax`` (and ``.argmax_time``)."""
+        from .accuracy import cable_accuracy_along
+
+        return cable_accuracy_along(self, poses, dl, dp, threads=threads, **kw)
+
+    def monte_carlo_accuracy(self, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0.01 / 3, seed=0, method="linear",
+                             requirement_rms=None, **kw):
+        """Monte Carlo accuracy at one pose (samples drawn in Rust from ``seed``; method
+        "linear" or "fk"): samples, RMS, percentiles, convergence, linear bound, requirement
+        check. See :func:`parakin.accuracy.cable_monte_carlo_accuracy`."""
+        from .accuracy import cable_monte_carlo_accuracy
+
+        return cable_monte_carlo_accuracy(self, pose, n, sigma_l, sigma_p, seed, method, requirement_rms, **kw)
+
+    def sag_effect(self, poses, *, threads=None):
+        """Pose error from commanding straight-line lengths to sagging cables (Su Eq. 13
+        feeding Eq. 49). See :func:`parakin.accuracy.sag_effect`."""
+        from .accuracy import sag_effect
+
+        return sag_effect(self, poses, threads=threads)
+
 
     # --- area: architecture ---
 

@@ -200,6 +200,28 @@ class H4:
     # --- area: scan ---
 
     # --- area: accuracy ---
+    def accuracy_bound(self, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threads=None):
+        """Worst-case pose error ``[x, y, z, θ]`` for actuator (dq), rod-length (dM) and
+        rail-position (dP) tolerances: ``.worst`` = ``.actuator + .rod_length +
+        .rail_position``. See :func:`parakin.accuracy.h4_accuracy_bound`."""
+        from .accuracy import h4_accuracy_bound
+
+        return h4_accuracy_bound(self, pose, dq, dM, dP, branch, threads=threads)
+
+    def accuracy_along(self, poses, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threads=None):
+        """:meth:`accuracy_bound` over many poses with the component-wise maximum ``.emax``."""
+        from .accuracy import h4_accuracy_along
+
+        return h4_accuracy_along(self, poses, dq, dM, dP, branch, threads=threads)
+
+    def monte_carlo_accuracy(self, pose, n=5000, sigma_q=0.01 / 3, sigma_M=0.01 / 3, sigma_P=0.01 / 3, seed=0,
+                             method="fk", requirement_rms=None, **kw):
+        """Monte Carlo accuracy at one pose (actuator, rod-length, rail-origin errors; Rust).
+        See :func:`parakin.accuracy.h4_monte_carlo_accuracy`."""
+        from .accuracy import h4_monte_carlo_accuracy
+
+        return h4_monte_carlo_accuracy(self, pose, n, sigma_q, sigma_M, sigma_P, seed, method, requirement_rms, **kw)
+
 
     # --- area: architecture ---
 

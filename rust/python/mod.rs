@@ -22,6 +22,7 @@ mod h4;
 // --- area: scan ---
 
 // --- area: accuracy ---
+mod accuracy;
 
 // --- area: architecture ---
 pub(crate) mod util;
@@ -48,6 +49,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: scan ---
 
     // --- area: accuracy ---
+    accuracy::register(m)?;
 
     // --- area: architecture ---
     Ok(())

@@ -1,0 +1,873 @@
+//! Kinematic accuracy: the worst-case error bound of Su et al. (2001) §5 (Eqs. 47-53) and
+//! Monte Carlo estimates, for cable robots and H4 robots (chapter §3, Eqs. 13-14, 34).
+//!
+//! Derivations: `docs/derivations/accuracy_control.md` §2; the pure-numpy oracle is
+//! `parakin.reference.accuracy`.
+//!
+//! **Cable robot, linear error model** (Eqs. 49-51, reconstructed). Commanded lengths are
+//! the straight-line IK of the nominal geometry at the nominal pose. Real cable i is longer
+//! by `δl_i`, real joint centres are `a_i + δa_i` (world) and `b_i + δb_i` (platform frame).
+//! Linearising `|p + R (b_i + δb_i) − a_i − δa_i| = l_i + δl_i`:
+//! `J_l δx + D δp = δl` with `D_i = [u_iᵀ R (δb_i), −u_iᵀ (δa_i)]`, so
+//! `δx = J_l⁻¹ δl + J_p δp`, `J_p = −J_l⁻¹ D` (Eq. 51), `δx = [δp_xyz; φ]` with φ the small
+//! rotation vector in the world frame (`R_actual = exp([φ]×) R`). The worst case over error
+//! signs (Eq. 49 read as a bound) is, per component k,
+//! `E_k = Σ_i |J_l⁻¹|_ki δl_i + Σ_j |J_p|_kj δp_j`. For m > 6 cables `J_l⁻¹` is the
+//! pseudo-inverse `(J_lᵀ J_l)⁻¹ J_lᵀ` (least-squares pose).
+//!
+//! **H4, linear error model**: differentiating `|P_i + q_i z_i − B_i(X)|² = M_i²` gives
+//! `J_x δX = diag(J_q) δq + diag(M) δM + blockdiag(A_iB_iᵀ) δP` (Eq. 34), hence
+//! `δX = J_x⁻¹ [...]`.
+//!
+//! **Monte Carlo**: samples are generated here from a seed with a counter-based generator
+//! (SplitMix64 keyed by `(seed, sample index)`), so sample k is the same whatever the
+//! thread count or chunking; method "fk" solves the exact straight-line (resp. closure)
+//! forward kinematics of the perturbed robot by Newton from the nominal pose.
+
+use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
+use crate::cable::CableModel;
+use crate::error::{check_finite, Error, Result};
+use crate::geometry::rotation_zyx;
+use crate::h4::kinematics::{ball_joint, ball_joint_dtheta, inverse_kinematics as h4_ik};
+use crate::h4::H4Model;
+use crate::status::Status;
+use nalgebra::{DMatrix, Matrix3, Matrix4, Matrix6, Rotation3, Vector3, Vector4, Vector6};
+
+/// Reciprocal-condition threshold (estimated as 1/(‖J‖₁‖J⁻¹‖₁)) under which a Jacobian is
+/// treated as singular.
+pub const RCOND_MIN: f64 = 1e-12;
+
+// ---------------------------------------------------------------------------------------
+// counter-based random numbers
+// ---------------------------------------------------------------------------------------
+
+#[inline]
+fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// The random stream of one Monte Carlo sample: SplitMix64 started from a hash of
+/// `(seed, index)`. Deterministic and independent of the thread count.
+#[derive(Debug, Clone)]
+pub struct SampleRng {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl SampleRng {
+    /// Stream of sample `index` for `seed`.
+    pub fn new(seed: u64, index: u64) -> Self {
+        let mut s = seed ^ 0x5851_F42D_4C95_7F2D;
+        let a = splitmix64(&mut s);
+        let mut t = a ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03);
+        let state = splitmix64(&mut t);
+        SampleRng { state, spare: None }
+    }
+    /// Uniform in the open interval (0, 1).
+    #[inline]
+    pub fn uniform(&mut self) -> f64 {
+        ((splitmix64(&mut self.state) >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+    }
+    /// Standard normal (Box-Muller, the second value of each pair is kept).
+    #[inline]
+    pub fn normal(&mut self) -> f64 {
+        if let Some(z) = self.spare.take() {
+            return z;
+        }
+        let u1 = self.uniform();
+        let u2 = self.uniform();
+        let r = (-2.0 * u1.ln()).sqrt();
+        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
+        self.spare = Some(r * s);
+        r * c
+    }
+}
+
+/// Error distribution of a Monte Carlo run (both with the given standard deviation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Distribution {
+    /// Gaussian N(0, σ²).
+    Normal,
+    /// Uniform on (−√3 σ, √3 σ) (standard deviation σ).
+    Uniform,
+}
+
+impl Distribution {
+    #[inline]
+    fn draw(self, rng: &mut SampleRng, sigma: f64) -> f64 {
+        match self {
+            Distribution::Normal => sigma * rng.normal(),
+            Distribution::Uniform => sigma * 3f64.sqrt() * (2.0 * rng.uniform() - 1.0),
+        }
+    }
+}
+
+/// How a Monte Carlo sample is mapped to a pose error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum McMethod {
+    /// Through the linear error model (one matrix-vector product).
+    Linear,
+    /// Exact forward kinematics of the perturbed robot (Newton from the nominal pose).
+    Fk,
+}
+
+// ---------------------------------------------------------------------------------------
+// cable robot: error Jacobians
+// ---------------------------------------------------------------------------------------
+
+/// `J_l⁻¹` (6 × m, row-major into `out`) of the pose last passed to IK; inverse for m = 6,
+/// pseudo-inverse `(JᵀJ)⁻¹Jᵀ` for m > 6. Returns [`Status::Singular`] when J is singular.
+fn jl_inverse(data: &CableData, m: usize, jac: &mut [f64], out: &mut [f64]) -> Status {
+    jacobian_into(data, jac);
+    if jac.iter().any(|v| !v.is_finite()) {
+        return Status::Singular;
+    }
+    // reciprocal condition estimate with the entrywise 1-norm (a proxy of ‖J‖‖J⁻¹‖)
+    let inv = if m == 6 {
+        let j6 = Matrix6::from_row_slice(jac);
+        match j6.try_inverse() {
+            Some(i) => {
+                let rc = 1.0 / (j6.lp_norm(1).max(1e-300) * i.lp_norm(1));
+                if !(rc > RCOND_MIN) || i.iter().any(|v| !v.is_finite()) {
+                    return Status::Singular;
+                }
+                DMatrix::from_iterator(6, 6, i.iter().copied())
+            }
+            None => return Status::Singular,
+        }
+    } else {
+        let j = DMatrix::from_row_slice(m, 6, jac);
+        let jtj = j.transpose() * &j;
+        match jtj.clone().try_inverse() {
+            Some(i) => {
+                let rc = 1.0 / (jtj.lp_norm(1).max(1e-300) * i.lp_norm(1));
+                if !(rc > RCOND_MIN * RCOND_MIN) || i.iter().any(|v| !v.is_finite()) {
+                    return Status::Singular;
+                }
+                i * j.transpose()
+            }
+            None => return Status::Singular,
+        }
+    };
+    for k in 0..6 {
+        for i in 0..m {
+            out[k * m + i] = inv[(k, i)];
+        }
+    }
+    Status::Ok
+}
+
+/// Tolerances of the cable bound: per cable length tolerance (m,), per-coordinate anchor
+/// tolerances (m × 3, row-major) of the platform (platform frame) and base (world) anchors.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableTolerances {
+    pub dl: Vec<f64>,
+    pub dp_platform: Vec<f64>,
+    pub dp_base: Vec<f64>,
+}
+
+impl CableTolerances {
+    fn check(&self, m: usize) -> Result<()> {
+        for (name, v, k) in [("dl", &self.dl, m), ("dp_platform", &self.dp_platform, 3 * m), ("dp_base", &self.dp_base, 3 * m)] {
+            if v.len() != k {
+                return Err(Error::shape(name, format!("({k},)"), &[v.len()]));
+            }
+            check_finite(name, v)?;
+            if v.iter().any(|x| *x < 0.0) {
+                return Err(Error::Invalid(format!("{name}: tolerances must be >= 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Output of [`cable_bound_batch`]: (N, 6) row-major arrays and (N,) status.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableBound {
+    /// Worst case `from_lengths + from_anchors` (m, rad).
+    pub worst: Vec<f64>,
+    /// `Σ_i |J_l⁻¹|_ki dl_i`.
+    pub from_lengths: Vec<f64>,
+    /// `Σ_j |J_p|_kj dp_j`.
+    pub from_anchors: Vec<f64>,
+    pub status: Vec<u8>,
+}
+
+/// Per-thread scratch of the cable accuracy kernels.
+struct CableScratch {
+    data: CableData,
+    jac: Vec<f64>,
+    jinv: Vec<f64>,
+}
+
+impl CableScratch {
+    fn new(model: &CableModel) -> Self {
+        let m = model.n_cables();
+        CableScratch { data: CableData::new(model), jac: vec![0.0; 6 * m], jinv: vec![0.0; 6 * m] }
+    }
+}
+
+/// Worst-case bound of one pose (Su Eq. 49 with Eqs. 50-51); writes the two parts.
+fn cable_bound_one(
+    model: &CableModel,
+    s: &mut CableScratch,
+    pose: &[f64; 6],
+    tol: &CableTolerances,
+    from_l: &mut [f64],
+    from_p: &mut [f64],
+) -> Status {
+    let m = model.n_cables();
+    let st = inverse_kinematics(model, &mut s.data, pose);
+    if st != Status::Ok {
+        return st;
+    }
+    let st = jl_inverse(&s.data, m, &mut s.jac, &mut s.jinv);
+    if st != Status::Ok {
+        return st;
+    }
+    // per-cable anchor weight: Σ_c |(Rᵀu_i)_c| dpp_ic + Σ_c |u_ic| dpb_ic  (|D| row sums)
+    for k in 0..6 {
+        let (mut a, mut b) = (0.0, 0.0);
+        for i in 0..m {
+            let w = s.jinv[k * m + i].abs();
+            a += w * tol.dl[i];
+            let u = s.data.u[i];
+            let ur = s.data.rot.transpose() * u;
+            let mut anchor = 0.0;
+            for c in 0..3 {
+                anchor += ur[c].abs() * tol.dp_platform[3 * i + c] + u[c].abs() * tol.dp_base[3 * i + c];
+            }
+            b += w * anchor;
+        }
+        from_l[k] = a;
+        from_p[k] = b;
+    }
+    Status::Ok
+}
+
+/// Worst-case accuracy bound of `N` poses (row-major `(N, 6)`), Su et al. Eqs. (49)-(51).
+/// Rows that are non-finite get [`Status::InvalidInput`], singular Jacobians
+/// [`Status::Singular`]; their outputs are NaN.
+pub fn cable_bound_batch(model: &CableModel, poses: &[f64], tol: &CableTolerances, threads: Threads) -> Result<CableBound> {
+    let n = rows_of("poses", poses, 6)?;
+    tol.check(model.n_cables())?;
+    let mut out = CableBound { worst: vec![0.0; 6 * n], from_lengths: vec![0.0; 6 * n], from_anchors: vec![0.0; 6 * n], status: vec![0; n] };
+    run_rows(
+        n,
+        threads,
+        vec![
+            Out { data: &mut out.worst, width: 6 },
+            Out { data: &mut out.from_lengths, width: 6 },
+            Out { data: &mut out.from_anchors, width: 6 },
+        ],
+        &mut out.status,
+        || CableScratch::new(model),
+        |s, chunk| {
+            for r in 0..chunk.len {
+                let g = chunk.start + r;
+                let mut pose = [0.0; 6];
+                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
+                let mut fl = [0.0; 6];
+                let mut fp = [0.0; 6];
+                let st = cable_bound_one(model, s, &pose, tol, &mut fl, &mut fp);
+                for k in 0..6 {
+                    let ok = st == Status::Ok;
+                    chunk.outs[0][6 * r + k] = if ok { fl[k] + fp[k] } else { f64::NAN };
+                    chunk.outs[1][6 * r + k] = if ok { fl[k] } else { f64::NAN };
+                    chunk.outs[2][6 * r + k] = if ok { fp[k] } else { f64::NAN };
+                }
+                chunk.status[r] = st.code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+// ---------------------------------------------------------------------------------------
+// cable robot: Newton forward kinematics of the straight-line model
+// ---------------------------------------------------------------------------------------
+
+/// Result of [`cable_fk_newton`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FkOut {
+    pub p: Vector3<f64>,
+    pub rot: Matrix3<f64>,
+    /// max |residual| (m).
+    pub residual: f64,
+    pub iterations: usize,
+    pub status: Status,
+}
+
+/// Straight-line FK by Newton (Gauss-Newton for m > 6): solves `|p + R b_i − a_i| = L_i`
+/// from `(p0, R0)`, updating `p += δp`, `R ← exp([φ]×) R` (no Euler singularity). Stops
+/// when max |residual| ≤ `1e-13 · scale` (scale = max(1, max L)); converged when
+/// ≤ `1e-9 · scale`; at most `max_iter` iterations.
+#[allow(clippy::too_many_arguments)]
+pub fn cable_fk_newton(
+    base: &[Vector3<f64>],
+    platform: &[Vector3<f64>],
+    lengths: &[f64],
+    p0: Vector3<f64>,
+    r0: Matrix3<f64>,
+    max_iter: usize,
+) -> FkOut {
+    let m = base.len().min(platform.len()).min(lengths.len());
+    let scale = lengths.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+    let mut p = p0;
+    let mut rot = r0;
+    let mut it = 0;
+    let mut rmax;
+    loop {
+        let mut jtj = Matrix6::<f64>::zeros();
+        let mut jtr = Vector6::<f64>::zeros();
+        let mut j6 = Matrix6::<f64>::zeros();
+        let mut r6 = Vector6::<f64>::zeros();
+        rmax = 0.0f64;
+        let mut bad = false;
+        for i in 0..m {
+            let rb = rot * platform[i];
+            let l = p + rb - base[i];
+            let nl = l.norm();
+            if !(nl > 0.0) || !nl.is_finite() {
+                bad = true;
+                break;
+            }
+            let u = l / nl;
+            let c = rb.cross(&u);
+            let res = nl - lengths[i];
+            rmax = rmax.max(res.abs());
+            let row = Vector6::new(u.x, u.y, u.z, c.x, c.y, c.z);
+            if m == 6 {
+                j6.set_row(i, &row.transpose());
+                r6[i] = res;
+            } else {
+                jtj += row * row.transpose();
+                jtr += row * res;
+            }
+        }
+        if bad || !rmax.is_finite() {
+            return FkOut { p, rot, residual: f64::NAN, iterations: it, status: Status::Singular };
+        }
+        if rmax <= 1e-13 * scale || it >= max_iter {
+            break;
+        }
+        let step = if m == 6 { j6.lu().solve(&(-r6)) } else { jtj.cholesky().map(|c| c.solve(&(-jtr))) };
+        let d = match step {
+            Some(d) if d.iter().all(|v| v.is_finite()) => d,
+            _ => return FkOut { p, rot, residual: rmax, iterations: it, status: Status::Singular },
+        };
+        p += Vector3::new(d[0], d[1], d[2]);
+        rot = Rotation3::new(Vector3::new(d[3], d[4], d[5])).into_inner() * rot;
+        it += 1;
+    }
+    let status = if rmax <= 1e-9 * scale { Status::Ok } else { Status::NotConverged };
+    FkOut { p, rot, residual: rmax, iterations: it, status }
+}
+
+/// Rotation vector φ with `exp([φ]×) = ra · rbᵀ` (world frame).
+#[inline]
+pub fn rotation_error(ra: &Matrix3<f64>, rb: &Matrix3<f64>) -> Vector3<f64> {
+    Rotation3::from_matrix_unchecked(ra * rb.transpose()).scaled_axis()
+}
+
+/// ZYX angles of a rotation matrix (`R = Rz(α) Ry(β) Rx(γ)`, gimbal lock → γ = 0).
+pub fn rotation_to_zyx(r: &Matrix3<f64>) -> [f64; 3] {
+    let s = (-r[(2, 0)]).clamp(-1.0, 1.0);
+    let cb = r[(0, 0)].hypot(r[(1, 0)]);
+    if cb < 1e-10 {
+        [(-r[(0, 1)]).atan2(r[(1, 1)]), s.signum() * std::f64::consts::FRAC_PI_2, 0.0]
+    } else {
+        [r[(1, 0)].atan2(r[(0, 0)]), s.atan2(cb), r[(2, 1)].atan2(r[(2, 2)])]
+    }
+}
+
+/// Batched straight-line FK: lengths `(N, m)`, start poses `(N, 6)` (or one start pose
+/// `(6,)` for all rows) → `((N, 6) poses, (N,) residuals, (N,) status)`.
+pub fn cable_fk_batch(model: &CableModel, lengths: &[f64], pose0: &[f64], max_iter: usize, threads: Threads) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>)> {
+    let m = model.n_cables();
+    let n = rows_of("lengths", lengths, m)?;
+    let n0 = rows_of("pose0", pose0, 6)?;
+    if n0 != n && n0 != 1 {
+        return Err(Error::shape("pose0", format!("(6,) or ({n}, 6)"), &[n0, 6]));
+    }
+    let mut poses = vec![0.0; 6 * n];
+    let mut res = vec![0.0; n];
+    let mut status = vec![0u8; n];
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut poses, width: 6 }, Out { data: &mut res, width: 1 }],
+        &mut status,
+        || (),
+        |_, chunk| {
+            for r in 0..chunk.len {
+                let g = chunk.start + r;
+                let lv = &lengths[m * g..m * g + m];
+                let q0 = if n0 == 1 { &pose0[0..6] } else { &pose0[6 * g..6 * g + 6] };
+                if lv.iter().chain(q0.iter()).any(|v| !v.is_finite()) {
+                    chunk.outs[0][6 * r..6 * r + 6].iter_mut().for_each(|v| *v = f64::NAN);
+                    chunk.outs[1][r] = f64::NAN;
+                    chunk.status[r] = Status::InvalidInput.code();
+                    continue;
+                }
+                let fk = cable_fk_newton(
+                    &model.base,
+                    &model.platform,
+                    lv,
+                    Vector3::new(q0[0], q0[1], q0[2]),
+                    rotation_zyx(q0[3], q0[4], q0[5]),
+                    max_iter,
+                );
+                let ang = rotation_to_zyx(&fk.rot);
+                let out = [fk.p.x, fk.p.y, fk.p.z, ang[0], ang[1], ang[2]];
+                chunk.outs[0][6 * r..6 * r + 6].copy_from_slice(&out);
+                chunk.outs[1][r] = fk.residual;
+                chunk.status[r] = fk.status.code();
+            }
+        },
+    )?;
+    Ok((poses, res, status))
+}
+
+// ---------------------------------------------------------------------------------------
+// cable robot: Monte Carlo
+// ---------------------------------------------------------------------------------------
+
+/// Standard deviations of a cable Monte Carlo run (same layout as [`CableTolerances`]).
+pub type CableSigmas = CableTolerances;
+
+/// Output of a Monte Carlo run: `(n, k)` pose errors, `(n,)` status, optionally the
+/// drawn errors `(n, w)` (cable: `[δl (m), δb (m × 3), δa (m × 3)]`; H4:
+/// `[δq (4), δM (4), δP (4 × 3)]`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct McBatch {
+    pub samples: Vec<f64>,
+    pub status: Vec<u8>,
+    pub draws: Vec<f64>,
+}
+
+/// Monte Carlo accuracy of a cable robot at one pose: `n` samples of independent length
+/// errors and anchor-coordinate errors (std `sig`), mapped to pose errors `[δp, φ]` by the
+/// linear model or the exact FK. Sample `k` depends only on `(seed, k)`.
+#[allow(clippy::too_many_arguments)]
+pub fn cable_monte_carlo(
+    model: &CableModel,
+    pose: &[f64; 6],
+    n: usize,
+    sig: &CableSigmas,
+    seed: u64,
+    dist: Distribution,
+    method: McMethod,
+    return_draws: bool,
+    threads: Threads,
+) -> Result<McBatch> {
+    let m = model.n_cables();
+    sig.check(m)?;
+    check_finite("pose", pose)?;
+    let mut s0 = CableScratch::new(model);
+    let st = inverse_kinematics(model, &mut s0.data, pose);
+    if st != Status::Ok {
+        return Err(Error::Singular { what: "cable direction (zero-length cable)".into(), rcond: 0.0 });
+    }
+    if jl_inverse(&s0.data, m, &mut s0.jac, &mut s0.jinv) != Status::Ok {
+        return Err(Error::Singular { what: "J_l (Eq. 50) at the nominal pose".into(), rcond: 0.0 });
+    }
+    let nominal = s0;
+    let w = 7 * m;
+    let mut out = McBatch { samples: vec![0.0; 6 * n], status: vec![0; n], draws: vec![0.0; if return_draws { w * n } else { 0 }] };
+    let p0 = Vector3::new(pose[0], pose[1], pose[2]);
+    let r0 = nominal.data.rot;
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut out.samples, width: 6 }, Out { data: &mut out.draws, width: if return_draws { w } else { 0 } }],
+        &mut out.status,
+        || (vec![0.0; w], model.base.clone(), model.platform.clone(), vec![0.0; m]),
+        |(e, base, plat, lens), chunk| {
+            for r in 0..chunk.len {
+                let g = (chunk.start + r) as u64;
+                let mut rng = SampleRng::new(seed, g);
+                for i in 0..m {
+                    e[i] = dist.draw(&mut rng, sig.dl[i]);
+                }
+                for j in 0..3 * m {
+                    e[m + j] = dist.draw(&mut rng, sig.dp_platform[j]);
+                }
+                for j in 0..3 * m {
+                    e[4 * m + j] = dist.draw(&mut rng, sig.dp_base[j]);
+                }
+                let (sample, st) = match method {
+                    McMethod::Linear => {
+                        // δx = J_l⁻¹ (δl − u_i·(R δb_i) + u_i·δa_i)
+                        let mut rhs = vec![0.0; m];
+                        for i in 0..m {
+                            let u = nominal.data.u[i];
+                            let db = Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
+                            let da = Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
+                            rhs[i] = e[i] - u.dot(&(r0 * db)) + u.dot(&da);
+                        }
+                        let mut x = [0.0; 6];
+                        for (k, xk) in x.iter_mut().enumerate() {
+                            *xk = (0..m).map(|i| nominal.jinv[k * m + i] * rhs[i]).sum();
+                        }
+                        (x, Status::Ok)
+                    }
+                    McMethod::Fk => {
+                        for i in 0..m {
+                            base[i] = model.base[i] + Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
+                            plat[i] = model.platform[i] + Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
+                            lens[i] = nominal.data.lengths[i] + e[i];
+                        }
+                        let fk = cable_fk_newton(base, plat, lens, p0, r0, 50);
+                        let phi = rotation_error(&fk.rot, &r0);
+                        let dp = fk.p - p0;
+                        let x = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
+                        if fk.status == Status::Singular {
+                            ([f64::NAN; 6], fk.status)
+                        } else {
+                            (x, fk.status)
+                        }
+                    }
+                };
+                chunk.outs[0][6 * r..6 * r + 6].copy_from_slice(&sample);
+                if return_draws {
+                    chunk.outs[1][w * r..w * r + w].copy_from_slice(e);
+                }
+                chunk.status[r] = st.code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+// ---------------------------------------------------------------------------------------
+// H4
+// ---------------------------------------------------------------------------------------
+
+/// H4 tolerances: actuator positions (4,), rod lengths (4,), rail-origin coordinates
+/// (4 × 3, chain-major).
+#[derive(Debug, Clone, PartialEq)]
+pub struct H4Tolerances {
+    pub dq: [f64; 4],
+    pub dm: [f64; 4],
+    pub dp: [f64; 12],
+}
+
+impl H4Tolerances {
+    fn check(&self) -> Result<()> {
+        for (name, v) in [("dq", &self.dq[..]), ("dM", &self.dm[..]), ("dP", &self.dp[..])] {
+            check_finite(name, v)?;
+            if v.iter().any(|x| *x < 0.0) {
+                return Err(Error::Invalid(format!("{name}: tolerances must be >= 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `(J_x⁻¹, J_q diagonal, A_iB_i)` at a pose with actuator positions `q` (Eq. 34).
+fn h4_error_maps(model: &H4Model, pose: &[f64; 4], q: &[f64; 4]) -> Option<(Matrix4<f64>, [f64; 4], [Vector3<f64>; 4])> {
+    let mut jx = Matrix4::zeros();
+    let mut jq = [0.0; 4];
+    let mut ab = [Vector3::zeros(); 4];
+    for i in 0..4 {
+        let a = model.rail_origins[i] + q[i] * model.rail_dirs[i];
+        let v = ball_joint(model, pose, i) - a;
+        ab[i] = v;
+        jq[i] = v.dot(&model.rail_dirs[i]);
+        jx[(i, 0)] = v.x;
+        jx[(i, 1)] = v.y;
+        jx[(i, 2)] = v.z;
+        jx[(i, 3)] = v.dot(&ball_joint_dtheta(model, pose, i));
+    }
+    if crate::h4::kinematics::rcond4(&jx) < crate::h4::kinematics::RCOND_MIN {
+        return None;
+    }
+    jx.try_inverse().map(|inv| (inv, jq, ab))
+}
+
+/// Output of [`h4_bound_batch`]: (N, 4) arrays and (N,) status.
+#[derive(Debug, Clone, PartialEq)]
+pub struct H4Bound {
+    pub worst: Vec<f64>,
+    pub actuator: Vec<f64>,
+    pub rod_length: Vec<f64>,
+    pub rail_position: Vec<f64>,
+    pub status: Vec<u8>,
+}
+
+/// Worst-case H4 pose error `[x, y, z, θ]` over error signs for |δq_i| ≤ dq_i, |δM_i| ≤ dM_i,
+/// |δP_ic| ≤ dP_ic: row sums of |J_x⁻¹| weighted by `|J_q,i| dq_i`, `M_i dM_i` and
+/// `Σ_c |A_iB_i,c| dP_ic`. Unreachable poses → [`Status::Unreachable`], singular `J_x`
+/// → [`Status::Singular`] (NaN outputs).
+pub fn h4_bound_batch(model: &H4Model, poses: &[f64], branch: &[f64; 4], tol: &H4Tolerances, threads: Threads) -> Result<H4Bound> {
+    let n = rows_of("poses", poses, 4)?;
+    tol.check()?;
+    let mut o = H4Bound { worst: vec![0.0; 4 * n], actuator: vec![0.0; 4 * n], rod_length: vec![0.0; 4 * n], rail_position: vec![0.0; 4 * n], status: vec![0; n] };
+    run_rows(
+        n,
+        threads,
+        vec![
+            Out { data: &mut o.worst, width: 4 },
+            Out { data: &mut o.actuator, width: 4 },
+            Out { data: &mut o.rod_length, width: 4 },
+            Out { data: &mut o.rail_position, width: 4 },
+        ],
+        &mut o.status,
+        || (),
+        |_, chunk| {
+            for r in 0..chunk.len {
+                let g = chunk.start + r;
+                let mut pose = [0.0; 4];
+                pose.copy_from_slice(&poses[4 * g..4 * g + 4]);
+                let ik = h4_ik(model, &pose, branch);
+                let res = if ik.status != Status::Ok {
+                    Err(ik.status)
+                } else {
+                    h4_error_maps(model, &pose, &ik.q).ok_or(Status::Singular)
+                };
+                match res {
+                    Ok((inv, jq, ab)) => {
+                        for k in 0..4 {
+                            let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+                            for i in 0..4 {
+                                let w = inv[(k, i)].abs();
+                                a += w * jq[i].abs() * tol.dq[i];
+                                b += w * model.rod_lengths[i] * tol.dm[i];
+                                c += w * (0..3).map(|j| ab[i][j].abs() * tol.dp[3 * i + j]).sum::<f64>();
+                            }
+                            chunk.outs[0][4 * r + k] = a + b + c;
+                            chunk.outs[1][4 * r + k] = a;
+                            chunk.outs[2][4 * r + k] = b;
+                            chunk.outs[3][4 * r + k] = c;
+                        }
+                        chunk.status[r] = Status::Ok.code();
+                    }
+                    Err(st) => {
+                        for o in chunk.outs.iter_mut() {
+                            o[4 * r..4 * r + 4].iter_mut().for_each(|v| *v = f64::NAN);
+                        }
+                        chunk.status[r] = st.code();
+                    }
+                }
+            }
+        },
+    )?;
+    Ok(o)
+}
+
+/// H4 FK by Newton on the closure equations (chapter Eq. 14) for perturbed geometry:
+/// `F_i = |B_i(X) − P_i − q_i z_i|² − M_i²`, `2 J_x δX = −F` (Eq. 34). Stops when
+/// max |F| ≤ 1e-14 · M_max², converged when ≤ 1e-9 · M_max²; at most `max_iter` steps.
+pub fn h4_fk_newton(
+    model: &H4Model,
+    origins: &[Vector3<f64>; 4],
+    rods: &[f64; 4],
+    q: &[f64; 4],
+    x0: &[f64; 4],
+    max_iter: usize,
+) -> ([f64; 4], Status) {
+    let scale = rods.iter().fold(1.0f64, |s, v| s.max(v * v));
+    let mut x = *x0;
+    let mut it = 0;
+    loop {
+        let mut jx = Matrix4::zeros();
+        let mut f = Vector4::zeros();
+        for i in 0..4 {
+            let a = origins[i] + q[i] * model.rail_dirs[i];
+            let v = ball_joint(model, &x, i) - a;
+            f[i] = v.norm_squared() - rods[i] * rods[i];
+            jx[(i, 0)] = 2.0 * v.x;
+            jx[(i, 1)] = 2.0 * v.y;
+            jx[(i, 2)] = 2.0 * v.z;
+            jx[(i, 3)] = 2.0 * v.dot(&ball_joint_dtheta(model, &x, i));
+        }
+        let fmax = f.amax();
+        if !fmax.is_finite() {
+            return ([f64::NAN; 4], Status::Singular);
+        }
+        if fmax <= 1e-14 * scale || it >= max_iter {
+            let st = if fmax <= 1e-9 * scale { Status::Ok } else { Status::NotConverged };
+            return (x, st);
+        }
+        match jx.lu().solve(&(-f)) {
+            Some(d) if d.iter().all(|v| v.is_finite()) => {
+                for k in 0..4 {
+                    x[k] += d[k];
+                }
+            }
+            _ => return (x, Status::Singular),
+        }
+        it += 1;
+    }
+}
+
+/// Monte Carlo accuracy of an H4 at one pose: actuator readings `q_i + δq_i`, rod lengths
+/// `M_i + δM_i`, rail origins `P_i + δP_i`; samples are `[δx, δy, δz, δθ]`.
+#[allow(clippy::too_many_arguments)]
+pub fn h4_monte_carlo(
+    model: &H4Model,
+    pose: &[f64; 4],
+    branch: &[f64; 4],
+    n: usize,
+    sig: &H4Tolerances,
+    seed: u64,
+    dist: Distribution,
+    method: McMethod,
+    return_draws: bool,
+    threads: Threads,
+) -> Result<McBatch> {
+    sig.check()?;
+    check_finite("pose", pose)?;
+    let ik = h4_ik(model, pose, branch);
+    if ik.status != Status::Ok {
+        return Err(Error::Unreachable { chain: ik.chain, reason: "the nominal pose cannot be reached".into() });
+    }
+    let (inv, jq, ab) = h4_error_maps(model, pose, &ik.q)
+        .ok_or_else(|| Error::Singular { what: "J_x (Eq. 34) at the nominal pose".into(), rcond: 0.0 })?;
+    let w = 20;
+    let mut out = McBatch { samples: vec![0.0; 4 * n], status: vec![0; n], draws: vec![0.0; if return_draws { w * n } else { 0 }] };
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut out.samples, width: 4 }, Out { data: &mut out.draws, width: if return_draws { w } else { 0 } }],
+        &mut out.status,
+        || [0.0f64; 20],
+        |e, chunk| {
+            for r in 0..chunk.len {
+                let mut rng = SampleRng::new(seed, (chunk.start + r) as u64);
+                for i in 0..4 {
+                    e[i] = dist.draw(&mut rng, sig.dq[i]);
+                }
+                for i in 0..4 {
+                    e[4 + i] = dist.draw(&mut rng, sig.dm[i]);
+                }
+                for j in 0..12 {
+                    e[8 + j] = dist.draw(&mut rng, sig.dp[j]);
+                }
+                let (x, st) = match method {
+                    McMethod::Linear => {
+                        let mut rhs = Vector4::zeros();
+                        for i in 0..4 {
+                            let dp = Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
+                            rhs[i] = jq[i] * e[i] + model.rod_lengths[i] * e[4 + i] + ab[i].dot(&dp);
+                        }
+                        let d = inv * rhs;
+                        ([d[0], d[1], d[2], d[3]], Status::Ok)
+                    }
+                    McMethod::Fk => {
+                        let mut origins = model.rail_origins;
+                        let mut rods = model.rod_lengths;
+                        let mut q = ik.q;
+                        for i in 0..4 {
+                            origins[i] += Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
+                            rods[i] += e[4 + i];
+                            q[i] += e[i];
+                        }
+                        let (xs, st) = h4_fk_newton(model, &origins, &rods, &q, pose, 50);
+                        ([xs[0] - pose[0], xs[1] - pose[1], xs[2] - pose[2], xs[3] - pose[3]], st)
+                    }
+                };
+                chunk.outs[0][4 * r..4 * r + 4].copy_from_slice(&x);
+                if return_draws {
+                    chunk.outs[1][w * r..w * r + w].copy_from_slice(&e[..]);
+                }
+                chunk.status[r] = st.code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn fast_tol(dl: f64, dp: f64) -> CableTolerances {
+        CableTolerances { dl: vec![dl; 6], dp_platform: vec![dp; 18], dp_base: vec![dp; 18] }
+    }
+
+    #[test]
+    fn rng_is_deterministic_and_roughly_normal() {
+        let mut a = SampleRng::new(7, 3);
+        let mut b = SampleRng::new(7, 3);
+        let xa: Vec<f64> = (0..10).map(|_| a.normal()).collect();
+        let xb: Vec<f64> = (0..10).map(|_| b.normal()).collect();
+        assert_eq!(xa, xb);
+        let mut c = SampleRng::new(7, 4);
+        assert_ne!(xa[0], c.normal());
+        // mean ~ 0, variance ~ 1 over 40000 draws (5 sigma limits)
+        let n = 40000;
+        let (mut s, mut s2) = (0.0, 0.0);
+        for k in 0..n {
+            let z = SampleRng::new(1, k).normal();
+            s += z;
+            s2 += z * z;
+        }
+        let mean = s / n as f64;
+        let var = s2 / n as f64 - mean * mean;
+        assert!(mean.abs() < 5.0 / (n as f64).sqrt());
+        assert!((var - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt());
+    }
+
+    #[test]
+    fn lower_bound_dl_holds_for_position_components() {
+        // Σ_i |J_l⁻¹|_ki ≥ 1 / max_i |J_l[i, k]| ≥ 1 for position (docs §2.3)
+        let model = CableModel::fast_2001();
+        let b = cable_bound_batch(&model, &[0.0, 0.0, -150.0, 0.0, 0.0, 0.0], &fast_tol(0.1, 0.0), Threads::Exactly(1)).unwrap();
+        for k in 0..3 {
+            assert!(b.worst[k] >= 0.1 - 1e-12);
+        }
+        for k in 3..6 {
+            assert!(b.worst[k] >= 0.1 / 3.0 - 1e-12);
+        }
+    }
+
+    #[test]
+    fn fk_inverts_ik_and_bad_rows_are_flagged() {
+        let model = CableModel::fast_2001();
+        let pose = [1.0, -2.0, -148.0, 0.05, -0.03, 0.02];
+        let mut d = CableData::new(&model);
+        inverse_kinematics(&model, &mut d, &pose);
+        let mut l = d.lengths.clone();
+        l.extend_from_slice(&[f64::NAN; 6]);
+        let (p, _, st) = cable_fk_batch(&model, &l, &[0.0, 0.0, -150.0, 0.0, 0.0, 0.0], 50, Threads::Exactly(1)).unwrap();
+        assert_eq!(st, vec![0, Status::InvalidInput.code()]);
+        for k in 0..6 {
+            assert!((p[k] - pose[k]).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn monte_carlo_threads_agree_bitwise() {
+        let model = CableModel::fast_2001();
+        let pose = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
+        let sig = fast_tol(0.03, 0.003);
+        for method in [McMethod::Linear, McMethod::Fk] {
+            let a = cable_monte_carlo(&model, &pose, 600, &sig, 5, Distribution::Normal, method, true, Threads::Exactly(1)).unwrap();
+            let b = cable_monte_carlo(&model, &pose, 600, &sig, 5, Distribution::Normal, method, true, Threads::Exactly(2)).unwrap();
+            assert_eq!(a.samples.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), b.samples.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            assert_eq!(a.draws, b.draws);
+            assert!(a.status.iter().all(|&s| s == 0));
+        }
+        let h4 = H4Model::chapter_example();
+        let hs = H4Tolerances { dq: [0.003; 4], dm: [0.003; 4], dp: [0.003; 12] };
+        let a = h4_monte_carlo(&h4, &[5.0, -5.0, -30.0, 0.5], &[1.0; 4], 700, &hs, 1, Distribution::Uniform, McMethod::Fk, false, Threads::Exactly(1)).unwrap();
+        let b = h4_monte_carlo(&h4, &[5.0, -5.0, -30.0, 0.5], &[1.0; 4], 700, &hs, 1, Distribution::Uniform, McMethod::Fk, false, Threads::Exactly(2)).unwrap();
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn h4_bound_flags_unreachable() {
+        let h4 = H4Model::chapter_example();
+        let tol = H4Tolerances { dq: [0.01; 4], dm: [0.01; 4], dp: [0.01; 12] };
+        let b = h4_bound_batch(&h4, &[0.0, 0.0, -42.0, 0.0, 500.0, 0.0, -42.0, 0.0], &[1.0; 4], &tol, Threads::Exactly(1)).unwrap();
+        assert_eq!(b.status, vec![0, Status::Unreachable.code()]);
+        assert!(b.worst[4].is_nan() && b.worst[0] > 0.0);
+    }
+}
