@@ -76,6 +76,34 @@ def bench_kinematics(n, repeat):
 
 # --- area: accuracy ---
 
+
+def bench_accuracy(n, repeat):
+    """Monte Carlo (exact FK) in Rust vs the reference numpy batched Newton; bound over poses."""
+    from parakin.reference import accuracy as ra
+    from parakin.reference import trajectory as rt
+
+    cr = pk.CableRobot.fast_2001()
+    base, plat = cr.base, cr.platform
+    home = rt.FAST_HOME
+    ns = max(1000, n // 10)
+    report("cable Monte Carlo, exact FK", best(lambda: ra.monte_carlo_accuracy(base, plat, home, n=ns, method="fk"), repeat),
+           best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=1), repeat),
+           best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=2), repeat), ns)
+    report("cable Monte Carlo, linear", best(lambda: ra.monte_carlo_accuracy(base, plat, home, n=ns), repeat),
+           best(lambda: cr.monte_carlo_accuracy(home, n=ns, threads=1), repeat),
+           best(lambda: cr.monte_carlo_accuracy(home, n=ns, threads=2), repeat), ns)
+    P = rt.fast_2001_trajectory(np.linspace(0, 200, n))
+    np.testing.assert_allclose(cr.accuracy_bound(P[:100]).worst, ra.accuracy_bound(base, plat, P[:100]).worst, rtol=1e-9)
+    report("Su bound (Eqs. 49-51) over poses", best(lambda: ra.accuracy_bound(base, plat, P), repeat),
+           best(lambda: cr.accuracy_bound(P, threads=1), repeat), best(lambda: cr.accuracy_bound(P, threads=2), repeat), n)
+    h4 = pk.H4.chapter_example()
+    ex = ra.h4_chapter_example()
+    hp = np.array([5.0, -5.0, -30.0, np.pi / 6])
+    report("H4 Monte Carlo, exact FK", best(lambda: ra.h4_monte_carlo_accuracy(pose=hp, n=ns, sigma_q=0.01 / 3,
+                                                                                sigma_M=0.01 / 3, sigma_P=0.01 / 3, **ex), repeat),
+           best(lambda: h4.monte_carlo_accuracy(hp, n=ns, threads=1), repeat),
+           best(lambda: h4.monte_carlo_accuracy(hp, n=ns, threads=2), repeat), ns)
+
 # --- area: architecture ---
 
 BENCHES = {"kinematics": bench_kinematics}
@@ -93,6 +121,7 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: scan (BENCHES[...] = ...) ---
 
 # --- area: accuracy (BENCHES[...] = ...) ---
+BENCHES["accuracy"] = bench_accuracy
 
 # --- area: architecture (BENCHES[...] = ...) ---
 

@@ -1,0 +1,239 @@
+"""Kinematic accuracy (Rust) against the pure-numpy reference and analytic results.
+
+Oracles: ``parakin.reference.accuracy`` (Su et al. Eqs. 49-51, Newton FK, H4 closure FK),
+the geometry-free lower bound of docs/derivations/accuracy_control.md §2.3, the analytic
+covariance of a linear map of independent errors, and the printed Eq. (53) values.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import parakin as pk
+from parakin import _core
+from parakin.errors import InputError, NonFiniteError, ShapeError, UnreachablePoseError
+from parakin.reference import accuracy as ra
+from parakin.reference import trajectory as rt
+from parakin.reference.kinematics import cable_ik, h4_ik
+
+CR = pk.CableRobot.fast_2001()
+H4 = pk.H4.chapter_example()
+BASE, PLAT = rt.fast_2001_geometry()
+EX = ra.h4_chapter_example()
+
+pose_strategy = st.tuples(
+    st.floats(-20, 20), st.floats(-20, 20), st.floats(-170, -130),
+    st.floats(-0.2, 0.2), st.floats(-0.2, 0.2), st.floats(-0.2, 0.2),
+).map(np.array)
+
+
+def test_preset_geometry_matches_reference():
+    np.testing.assert_allclose(CR.base, BASE, atol=1e-12)
+    np.testing.assert_allclose(CR.platform, PLAT, atol=1e-12)
+
+
+@given(pose_strategy, st.floats(0.0, 0.2), st.floats(0.0, 0.05))
+def test_bound_matches_reference(pose, dl, dp):
+    b = CR.accuracy_bound(pose, dl=dl, dp=dp)
+    r = ra.accuracy_bound(BASE, PLAT, pose, dl=dl, dp=dp)
+    np.testing.assert_allclose(b.worst, r.worst, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(b.from_lengths, r.from_lengths, rtol=1e-9, atol=1e-14)
+    np.testing.assert_allclose(b.from_anchors, r.from_anchors, rtol=1e-9, atol=1e-14)
+    # geometry-free lower bound (§2.3): every position component >= dl, orientation >= dl/|b|
+    assert np.all(b.from_lengths[:3] >= dl * (1 - 1e-12))
+    assert np.all(b.from_lengths[3:] >= dl / 3.0 * (1 - 1e-12))
+
+
+def test_bound_per_cable_and_separate_anchor_tolerances():
+    pose = rt.fast_2001_trajectory(80.0)
+    dl = np.linspace(0.05, 0.15, 6)
+    dpp = np.linspace(0.001, 0.006, 18).reshape(6, 3)
+    dpb = np.linspace(0.01, 0.02, 18).reshape(6, 3)
+    b = CR.accuracy_bound(pose, dl=dl, dp_platform=dpp, dp_base=dpb)
+    r = ra.accuracy_bound(BASE, PLAT, pose, dl=dl, dp_platform=dpp, dp_base=dpb)
+    np.testing.assert_allclose(b.worst, r.worst, rtol=1e-10)
+
+
+def test_fast_emax_along_trajectory_against_reference_and_docs():
+    t = np.linspace(0.0, 200.0, 201)
+    tr = pk.Trajectory(t, pk.fast_2001_trajectory(t))
+    al = CR.accuracy_along(tr)
+    np.testing.assert_allclose(al.emax, ra.su2001_emax(), rtol=1e-10)
+    # documented values (accuracy_control.md §2.4): 29.72, 37.23, 25.54 cm, 0.2164, 0.1648, 0.0811
+    got = al.emax * [100, 100, 100, 1, 1, 1]
+    assert np.all(np.abs(got - [29.72, 37.23, 25.54, 0.2164, 0.1648, 0.0811]) <= [0.005] * 3 + [5e-5] * 3), got
+    np.testing.assert_array_equal(al.argmax_time[[0, 1, 2]], [0.0, 200.0, 0.0])
+    # the printed E_max violates the lower bounds (x < 10 cm, third orientation < 0.033 rad)
+    assert pk.accuracy.SU2001_EMAX_SI[0] < 0.10 and pk.accuracy.SU2001_EMAX_SI[5] < 0.1 / 3
+
+
+def test_bound_batch_status_and_threads_bitwise():
+    rng = np.random.default_rng(3)
+    P = rt.FAST_HOME + rng.uniform(-1, 1, (700, 6)) * [20, 20, 20, 0.2, 0.2, 0.2]
+    P[5, 2] = np.nan
+    a = CR.accuracy_bound(P, threads=1)
+    b = CR.accuracy_bound(P, threads=2)
+    assert a.worst.shape == (700, 6)
+    assert a.status[5] == pk.Status.INVALID_INPUT and np.isnan(a.worst[5]).all()
+    assert np.sum(a.status != 0) == 1
+    assert a.worst.tobytes() == b.worst.tobytes()
+    # a zero-length cable: the platform anchor on the base anchor
+    pose = np.r_[BASE[0] - PLAT[0], 0, 0, 0]
+    assert CR.accuracy_bound(pose[None]).status[0] == pk.Status.SINGULAR
+
+
+def test_bad_inputs_raise_typed_errors():
+    with pytest.raises(NonFiniteError):
+        CR.accuracy_bound([0, 0, np.nan, 0, 0, 0])
+    with pytest.raises(ShapeError):
+        CR.accuracy_bound(np.zeros(5))
+    with pytest.raises(InputError):
+        CR.accuracy_bound(rt.FAST_HOME, dl=-0.1)
+    with pytest.raises(ShapeError):
+        CR.accuracy_bound(rt.FAST_HOME, dl=np.ones(4))
+    with pytest.raises(InputError):
+        CR.monte_carlo_accuracy(rt.FAST_HOME, n=10, method="exact")
+    with pytest.raises(InputError):
+        CR.monte_carlo_accuracy(rt.FAST_HOME, n=0)
+    with pytest.raises(InputError):
+        CR.monte_carlo_accuracy(rt.FAST_HOME, n=10, seed=-1)
+    with pytest.raises(UnreachablePoseError):
+        H4.accuracy_bound([500.0, 0, -42, 0])
+    with pytest.raises(UnreachablePoseError):
+        H4.monte_carlo_accuracy([500.0, 0, -42, 0], n=10)
+    with pytest.raises(ShapeError):
+        _core.cable_accuracy_bound(CR._model, np.zeros((2, 6)), np.zeros(5), np.zeros(18), np.zeros(18))
+
+
+# --------------------------------------------------------------------------------------
+# Monte Carlo
+# --------------------------------------------------------------------------------------
+def test_monte_carlo_fk_equals_reference_fk_on_the_same_draws():
+    pose = rt.fast_2001_trajectory(150.0)
+    mc = CR.monte_carlo_accuracy(pose, n=300, method="fk", seed=11, return_draws=True)
+    d = mc.draws
+    dl, db, da = d[:, :6], d[:, 6:24].reshape(-1, 6, 3), d[:, 24:].reshape(-1, 6, 3)
+    L0 = cable_ik(BASE, PLAT, pose)[0]
+    fk = ra.cable_fk(BASE + da, PLAT + db, L0 + dl, pose)
+    assert np.all(fk.converged) and np.all(mc.status == 0)
+    np.testing.assert_allclose(mc.samples, rt.pose_error(fk.poses, pose), atol=1e-9)
+    # and the linear method is J_l^-1 dl + J_p dp on the same draws
+    lin = CR.monte_carlo_accuracy(pose, n=300, method="linear", seed=11, return_draws=True)
+    np.testing.assert_array_equal(lin.draws, d)
+    jac = ra.error_jacobians(BASE, PLAT, pose)
+    dpv = np.concatenate([db, da], axis=-1).reshape(-1, 36)
+    np.testing.assert_allclose(lin.samples, dl @ jac.J_l_inv.T + dpv @ jac.J_p.T, atol=1e-12)
+
+
+@pytest.mark.parametrize("dist", ["normal", "uniform"])
+def test_monte_carlo_rms_matches_linear_covariance(dist):
+    sl, sp = 0.03, 0.004
+    mc = CR.monte_carlo_accuracy(rt.FAST_HOME, n=20000, sigma_l=sl, sigma_p=sp, seed=2, distribution=dist,
+                                 requirement_rms=0.010, return_draws=True)
+    cov = ra.linear_covariance(BASE, PLAT, rt.FAST_HOME, sl, sp)
+    np.testing.assert_allclose(mc.rms, np.sqrt(np.diag(cov)), rtol=0.03)
+    np.testing.assert_allclose(mc.linear_rms, np.sqrt(np.diag(cov)), rtol=1e-9)
+    # draws have the requested standard deviations
+    np.testing.assert_allclose(mc.draws[:, :6].std(), sl, rtol=0.02)
+    np.testing.assert_allclose(mc.draws[:, 6:].std(), sp, rtol=0.02)
+    if dist == "uniform":
+        assert np.abs(mc.draws[:, :6]).max() <= np.sqrt(3) * sl
+    # requirement check and the sigma scale (linear model: RMS scales with sigma)
+    assert mc.meets_requirement is (mc.rms_position <= 0.010)
+    assert mc.sigma_scale_for_requirement == pytest.approx(0.010 / mc.rms_position)
+    # convergence: last running value is the final estimate, standard errors shrink ~ 1/sqrt(n)
+    c = mc.convergence
+    assert c["n"][-1] == 20000 and c["rms_position"][-1] == pytest.approx(mc.rms_position)
+    assert c["stderr_position"][-1] < c["stderr_position"][2]
+    # the bound beside it: 3-sigma worst case of the linear model covers the 99th percentile
+    assert np.all(mc.bound.worst >= mc.percentiles[99.0])
+
+
+def test_monte_carlo_fast_default_vs_requirement_docs():
+    # accuracy_control.md §2.6: FAST at home, Su's tolerances as 3 sigma -> 56 mm RMS position
+    mc = CR.monte_carlo_accuracy(rt.FAST_HOME, n=20000, requirement_rms=0.010, seed=0)
+    assert mc.rms_position == pytest.approx(0.056, abs=0.002)
+    assert mc.meets_requirement is False
+    assert mc.sigma_scale_for_requirement == pytest.approx(0.178, abs=0.008)
+
+
+def test_monte_carlo_deterministic_and_thread_independent():
+    a = CR.monte_carlo_accuracy(rt.FAST_HOME, n=1000, method="fk", seed=4, threads=1)
+    b = CR.monte_carlo_accuracy(rt.FAST_HOME, n=1000, method="fk", seed=4, threads=2)
+    c = CR.monte_carlo_accuracy(rt.FAST_HOME, n=500, method="fk", seed=4, threads=2)
+    d = CR.monte_carlo_accuracy(rt.FAST_HOME, n=1000, method="fk", seed=5)
+    assert a.samples.tobytes() == b.samples.tobytes()
+    # counter-based: the first 500 samples do not depend on n
+    assert a.samples[:500].tobytes() == c.samples.tobytes()
+    assert not np.allclose(a.samples, d.samples)
+
+
+def test_h4_bound_matches_reference():
+    rng = np.random.default_rng(1)
+    P = H4.home + np.c_[rng.uniform(-10, 10, (50, 3)), rng.uniform(-0.6, 0.6, (50, 1))]
+    P = np.vstack([P, [5.0, -5.0, -30.0, np.pi / 6]])
+    b = H4.accuracy_bound(P, dq=0.01, dM=0.02, dP=0.005)
+    ok = b.status == 0
+    assert ok.sum() > 40
+    w, parts = ra.h4_accuracy_bound(pose=P[ok], dq=0.01, dM=0.02, dP=0.005, **EX)
+    np.testing.assert_allclose(b.worst[ok], w, rtol=1e-9)
+    np.testing.assert_allclose(b.rail_position[ok], parts["rail_position"], rtol=1e-9)
+    # docs §2.7: worst case at the Eq. (33) pose with 0.01 everywhere = [0.052, 0.057, 0.048, 0.0083]
+    one = H4.accuracy_bound([5.0, -5.0, -30.0, np.pi / 6])
+    assert np.all(np.abs(one.worst - [0.052, 0.057, 0.048, 0.0083]) <= [6e-4, 6e-4, 6e-4, 6e-5]), one.worst
+
+
+def test_h4_monte_carlo_fk_equals_reference_on_the_same_draws():
+    pose = np.array([5.0, -5.0, -30.0, np.pi / 6])
+    mc = H4.monte_carlo_accuracy(pose, n=400, seed=3, return_draws=True)
+    d = mc.draws
+    dq, dM, dP = d[:, :4], d[:, 4:8], d[:, 8:].reshape(-1, 4, 3)
+    q0 = h4_ik(EX["h"], EX["d"], EX["rail_origins"], EX["rail_dirs"], EX["rod_lengths"], pose)
+    fk = ra.h4_fk_newton(EX["h"], EX["d"], EX["rail_origins"] + dP, EX["rail_dirs"], EX["rod_lengths"] + dM, q0 + dq, pose)
+    assert np.all(fk.converged) and np.all(mc.status == 0)
+    np.testing.assert_allclose(mc.samples, fk.poses - pose, atol=1e-9)
+    lin = H4.monte_carlo_accuracy(pose, n=20000, seed=3, method="linear")
+    np.testing.assert_allclose(lin.rms, lin.linear_rms, rtol=0.03)
+    # docs §2.7: FK and linear RMS agree to about 1 %
+    np.testing.assert_allclose(mc.rms, lin.linear_rms, rtol=0.15)
+
+
+def test_straight_line_fk_inverts_ik_and_flags_bad_rows():
+    rng = np.random.default_rng(0)
+    P = rt.FAST_HOME + rng.uniform(-1, 1, (50, 6)) * [10, 10, 10, 0.1, 0.1, 0.1]
+    L = cable_ik(BASE, PLAT, P)[0]
+    L[3, 0] = np.nan
+    poses, res, status = _core.accuracy_cable_fk(CR._model, L, rt.FAST_HOME[None, :])
+    assert status[3] == pk.Status.INVALID_INPUT
+    ok = np.arange(50) != 3
+    assert np.all(status[ok] == 0)
+    np.testing.assert_allclose(rt.pose_error(poses[ok], P[ok]), 0, atol=1e-9)
+
+
+# --------------------------------------------------------------------------------------
+# straight cables where the cables sag
+# --------------------------------------------------------------------------------------
+def test_sag_effect_uses_the_catenary_and_is_consistent():
+    from parakin.reference import catenary as cat
+
+    poses = pk.fast_2001_trajectory(np.array([0.0, 200.0]))
+    se = CR.sag_effect(poses)
+    base, plat, mass, q = cat.fast_2001_geometry()
+    ref = cat.approximation_error(base, plat, mass, q, poses)
+    np.testing.assert_allclose(se.delta_l, ref, rtol=1e-9)
+    # documented (catenary reference): about 0.44 m at home, every cable
+    np.testing.assert_allclose(se.delta_l[0], 0.44, atol=0.01)
+    # exact straight-line FK of the shortened chords matches -J^-1 dl to first order
+    J = CR.jacobian(poses)
+    lin = -np.linalg.solve(J, se.delta_l[..., None])[..., 0]
+    np.testing.assert_allclose(se.pose_error_linear, lin, rtol=1e-10)
+    for k in range(2):
+        p = poses[k, :3] + se.pose_error_fk[k, :3]
+        R = rt.rotvec_to_matrix(se.pose_error_fk[k, 3:]) @ rt.pose_to_rotation(poses[k])
+        chord = np.linalg.norm(p + plat @ R.T - base, axis=1)
+        np.testing.assert_allclose(chord, CR.ik(poses[k]) - se.delta_l[k], atol=1e-8)
+    # first order agreement where the sag is small relative to the geometry (home)
+    np.testing.assert_allclose(se.pose_error_fk[0], se.pose_error_linear[0], atol=0.05 * np.abs(se.pose_error_linear[0]).max())
+    assert np.all(se.status == 0)
+    assert np.all(se.bound >= np.abs(se.pose_error_linear) - 1e-12)
