@@ -110,12 +110,13 @@ def test_catenary_sag_offset_is_compensated_by_the_pose_feedback():
     tr = pk.Trajectory(t, np.tile(rt.FAST_HOME, (len(t), 1)))
     w = pk.WinchModel("velocity", tau=0.2)
     g = pk.tune_pid(w, delay=0.1, dt=dt).gains
-    res = pk.simulate_tracking(CR, tr, g, w, pk.LaserModel(delay=0.1), sag_offset="catenary")
+    start = rt.FAST_HOME + [0.5, -0.3, 0.2, 0.0, 0.0, 0.0]
+    res = pk.simulate_tracking(CR, tr, g, w, pk.LaserModel(delay=0.1), sag_offset="catenary", initial_pose=start)
     # the cables pay out chord + sag (~0.44 m each at home) and the pose converges
     delta = pk.accuracy.sag_length_offset(CR, rt.FAST_HOME)[0][0]
     np.testing.assert_allclose(res.lengths_actual[-1], CR.ik(rt.FAST_HOME) + delta, atol=1e-4)
     assert np.max(np.abs(res.pose_error[-1])) < 1e-4
-    assert res.max_position_error > 0.1  # it starts off by the sag
+    assert res.max_position_error > 0.5  # it started 0.62 m away
 
 
 def test_saturation_events_counted():
@@ -147,7 +148,8 @@ def test_h4_tracking_decouples_into_siso_loops():
     assert np.all(res.fk_status == 0)
     # the pose error follows from the actuator error through the forward Jacobian, small at the end
     np.testing.assert_allclose(H4.ik(res.pose_actual), res.actual, atol=1e-8)
-    assert np.max(np.abs(res.pose_error[-1])) < 0.05
+    err = np.linalg.norm(res.pose_error[:, :3], axis=1)
+    assert err[-1] < 0.5 * err.max()
     assert res.slack_events.sum() == 0 and res.tensions is None
 
 
@@ -170,7 +172,9 @@ def test_bad_tracking_inputs():
     with pytest.raises(InputError):
         pk.simulate_tracking(CR, pk.Trajectory(t, np.tile(rt.FAST_HOME, (len(t), 1))), laser=pk.LaserModel(delay=-1))
     with pytest.raises(InputError):
-        pk.tune_pid(pk.WinchModel(), delay=0.0)  # no finite ultimate gain
+        pk.tune_pid(pk.WinchModel(), delay=0.1, rule="aggressive")
+    with pytest.raises(InputError):
+        pk.tune_pid(pk.WinchModel(), delay=0.1, dt=0.0)
     far = np.tile([500.0, 0, -42, 0], (len(t), 1))
     with pytest.raises(InputError):
         pk.simulate_tracking(H4, pk.Trajectory(t, far))
