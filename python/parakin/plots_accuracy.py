@@ -49,7 +49,8 @@ def plot_tracking(res, path=None, title=None):
     ax[2].set_xlabel("t [s]")
     ax[2].legend(fontsize=7, ncol=6, title="actuator", title_fontsize=7)
     ev = int(np.sum([np.sum(v) for v in res.saturation_events.values()]))
-    fig.suptitle(title or f"Tracking (Eq. 46 PID per actuator): RMS position {res.rms_position_error * 1e3:.3g}e-3, "
+    rms = f"{res.rms_position_error * 1e3:.3g} mm" if res.kind == "cable" else f"{res.rms_position_error:.3g}"
+    fig.suptitle(title or f"Tracking (Eq. 46 PID per actuator): RMS position error {rms}, "
                  f"saturation episodes {ev}, slack samples {int(res.slack.any(axis=1).sum())}", fontsize=9)
     fig.tight_layout()
     return _save(fig, path)

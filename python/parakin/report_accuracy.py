@@ -16,6 +16,12 @@ import numpy as np
 from .report import Section, md_table
 
 
+def _close(fig):
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+
+
 def _is_fast(robot):
     from .cable import CableRobot
 
@@ -78,7 +84,7 @@ def _cable(robot, ctx):
     n = 4000 if ctx.quick else 20000
     mc_lin = robot.monte_carlo_accuracy(robot.home, n=n, method="linear", requirement_rms=0.010, seed=1)
     mc_fk = robot.monte_carlo_accuracy(robot.home, n=n // 4, method="fk", requirement_rms=0.010, seed=1)
-    plot_monte_carlo(mc_lin, ctx.figure_path("accuracy_monte_carlo.png"))
+    _close(plot_monte_carlo(mc_lin, ctx.figure_path("accuracy_monte_carlo.png")))
     figs.append("accuracy_monte_carlo.png")
     rows = [(f"{m.method}, n = {len(m.samples)}", f"{1e3 * m.rms_position:.1f} mm",
              f"{1e3 * m.percentiles['position'][95.0]:.1f} mm",
@@ -87,7 +93,7 @@ def _cable(robot, ctx):
             for m in (mc_lin, mc_fk)]
     md.append("**Monte Carlo** at home: independent Gaussian errors, σ_l = 10/3 cm on each cable length, σ_p = 1/3 cm "
               "on each anchor coordinate (Su's tolerances read as 3σ), sampled in Rust from a seed:\n\n" +
-              md_table(["method", "RMS position", "95 % of |δp|", "RMS x, y, z", "meets 10 mm RMS",
+              md_table(["method", "RMS position", "95 % of ‖δp‖", "RMS x, y, z", "meets 10 mm RMS",
                         "σ scale to meet it"], rows) +
               f"\n\nAnalytic linear RMS position {1e3 * np.sqrt(np.sum(mc_lin.linear_rms[:3] ** 2)):.1f} mm. "
               "This is the open-loop (length-controlled) accuracy; the laser feedback below removes most of it.")
@@ -101,7 +107,7 @@ def _cable(robot, ctx):
                      f"{1e2 * np.linalg.norm(se.pose_error_linear[k, :3]):.1f} cm") for k in range(len(sp))]
             md.append(f"**Straight cables where the cables sag** (sag model: {se.model}): catenary minus chord "
                       "length δl fed into the pose (chords shorter by δl when the straight-line lengths are paid "
-                      "out):\n\n" + md_table(["pose", "max δl", "|δp| exact FK", "|δp| linear"], rows) +
+                      "out):\n\n" + md_table(["pose", "max δl", "‖δp‖ exact FK", "‖δp‖ linear"], rows) +
                       ("\n\n(pose 0 = home, pose 1 = Eq. (8) at t = 200 s.) Su's 10 cm approximation error "
                        "(Eq. 13) is not what the stated cable weight gives with this layout." if fast else ""))
         except Exception as exc:  # the sag model may fail on odd robots: say so
@@ -118,7 +124,7 @@ def _cable(robot, ctx):
         winch, laser = C.FAST_WINCH, C.FAST_LASER
     tun = C.tune_pid(winch, laser=laser, dt=0.05)
     res = C.simulate_tracking(robot, tr, tun.gains, winch, laser, seed=0)
-    plot_tracking(res, ctx.figure_path("tracking_error.png"))
+    _close(plot_tracking(res, ctx.figure_path("tracking_error.png")))
     figs.append("tracking_error.png")
     ev = {k: int(v.sum()) for k, v in res.saturation_events.items()}
     md.append(f"**Tracking simulation** (Eq. 46, one PID per winch, gains Ziegler-Nichols \"no overshoot\" K_P = "
@@ -134,8 +140,8 @@ def _cable(robot, ctx):
         ts = np.array([0.0, 100.0, 200.0])
         from .trajectory import fast_2001_trajectory
 
-        plot_cable_shapes(robot, fast_2001_trajectory(ts), ctx.figure_path("cable_shapes.png"),
-                          labels=[f"t = {x:g} s" for x in ts])
+        _close(plot_cable_shapes(robot, fast_2001_trajectory(ts), ctx.figure_path("cable_shapes.png"),
+                                 labels=[f"t = {x:g} s" for x in ts]))
         figs.append("cable_shapes.png")
     md.append(f"_Section computed in {time.perf_counter() - t0:.2f} s._")
     return Section("Accuracy and tracking", "\n\n".join(md), figs)
@@ -165,10 +171,10 @@ def _h4(robot, ctx):
               f"[{', '.join(f'{x:.4g}' for x in al.emax)}].")
     n = 2000 if ctx.quick else 10000
     mc = robot.monte_carlo_accuracy(robot.home, n=n, method="fk", seed=1)
-    plot_monte_carlo(mc, ctx.figure_path("accuracy_monte_carlo.png"), unit_scale=1.0, unit="units")
+    _close(plot_monte_carlo(mc, ctx.figure_path("accuracy_monte_carlo.png"), unit_scale=1.0, unit="units"))
     figs.append("accuracy_monte_carlo.png")
     md.append(f"**Monte Carlo** (exact FK by Newton on the closure, n = {n}, σ = {tol}/3 on every error source): RMS "
-              f"[{', '.join(f'{x:.4g}' for x in mc.rms)}], RMS position {mc.rms_position:.4g}, 95 % of |δp| "
+              f"[{', '.join(f'{x:.4g}' for x in mc.rms)}], RMS position {mc.rms_position:.4g}, 95 % of ‖δp‖ "
               f"{mc.percentiles['position'][95.0]:.4g}; linear model RMS "
               f"[{', '.join(f'{x:.4g}' for x in mc.linear_rms)}].")
     goal = robot.home + np.array([5.0, -5.0, 12.0, np.pi / 6])
@@ -178,7 +184,7 @@ def _h4(robot, ctx):
     tun = C.tune_pid(winch, laser=laser, dt=0.005)
     try:
         res = C.simulate_tracking(robot, tr, tun.gains, winch, laser, seed=0)
-        plot_tracking(res, ctx.figure_path("tracking_error.png"))
+        _close(plot_tracking(res, ctx.figure_path("tracking_error.png")))
         figs.append("tracking_error.png")
         md.append(f"**Tracking simulation** of a {tr.duration:.2f} s point-to-point move to {np.round(goal, 3).tolist()} "
                   f"(PID per actuator on q from the IK, Ziegler-Nichols gains K_P = {tun.gains.kp:.3g}, K_I = "
