@@ -504,16 +504,16 @@ pub fn cable_monte_carlo(
                 let (sample, st) = match method {
                     McMethod::Linear => {
                         // δx = J_l⁻¹ (δl − u_i·(R δb_i) + u_i·δa_i)
-                        let mut rhs = vec![0.0; m];
+                        // lens is scratch here: the length mismatch of each cable
                         for i in 0..m {
                             let u = nominal.data.u[i];
                             let db = Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
                             let da = Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
-                            rhs[i] = e[i] - u.dot(&(r0 * db)) + u.dot(&da);
+                            lens[i] = e[i] - u.dot(&(r0 * db)) + u.dot(&da);
                         }
                         let mut x = [0.0; 6];
                         for (k, xk) in x.iter_mut().enumerate() {
-                            *xk = (0..m).map(|i| nominal.jinv[k * m + i] * rhs[i]).sum();
+                            *xk = (0..m).map(|i| nominal.jinv[k * m + i] * lens[i]).sum();
                         }
                         (x, Status::Ok)
                     }

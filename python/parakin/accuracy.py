@@ -318,8 +318,8 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
     n = int(n)
-    if n < 1 or n > 50_000_000:
-        raise InputError(f"n must be in [1, 5e7], got {n}", name="n")
+    if n < 1 or n > 10_000_000:
+        raise InputError(f"n must be in [1, 1e7], got {n}", name="n")
     pose = V.fixed(pose, (6,), "pose")
     m = robot.n_cables
     sl = _nonneg(sigma_l, (m,), "sigma_l")
@@ -465,8 +465,8 @@ def h4_monte_carlo_accuracy(robot, pose, n=5000, sigma_q=0.01 / 3, sigma_M=0.01 
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
     n = int(n)
-    if n < 1 or n > 50_000_000:
-        raise InputError(f"n must be in [1, 5e7], got {n}", name="n")
+    if n < 1 or n > 10_000_000:
+        raise InputError(f"n must be in [1, 1e7], got {n}", name="n")
     pose = V.fixed(pose, (4,), "pose")
     sq, sm, sp = _h4_tol(sigma_q, sigma_M, sigma_P)
     samples, status, draws = _core.h4_monte_carlo(robot._model, pose, _branch(branch), n, sq, sm, sp, _seed(seed),
