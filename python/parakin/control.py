@@ -44,6 +44,7 @@ Deterministic for a given ``seed``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -191,9 +192,28 @@ def _catenary_offset_fn(robot, tr):
     return table
 
 
-def _gravity_wrench(robot, R):
+def _gravity_wrenches(robot, R):
+    """Gravity wrenches [F; M about p] for rotations R (N, 3, 3): weight at p + R com."""
     F = np.array([0.0, 0.0, -robot.mass * robot.g])
-    return np.concatenate([F, np.cross(R @ robot.com, F)])
+    c = R @ robot.com
+    return np.concatenate([np.broadcast_to(F, c.shape), np.cross(c, F)], axis=1)
+
+
+def _rot(a, b, g):
+    """R = Rz(a) Ry(b) Rx(g) (Eq. 11) for one pose (scalar math: fast in the time loop)."""
+    sa, ca, sb, cb, sg, cg = math.sin(a), math.cos(a), math.sin(b), math.cos(b), math.sin(g), math.cos(g)
+    return np.array([[ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
+                     [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
+                     [-sb, cb * sg, cb * cg]])
+
+
+def _zyx(R):
+    """ZYX angles of one rotation matrix (same convention and gimbal rule as the reference)."""
+    s = min(1.0, max(-1.0, -R[2, 0]))
+    cb = math.hypot(R[0, 0], R[1, 0])
+    if cb < 1e-10:
+        return (math.atan2(-R[0, 1], R[1, 1]), math.copysign(math.pi / 2, s), 0.0)
+    return (math.atan2(R[1, 0], R[0, 0]), math.atan2(s, cb), math.atan2(R[2, 1], R[2, 2]))
 
 
 def _simulate_cable(robot, tr, gains, winch, laser, seed, sag_offset, true_robot, initial_pose, feedforward,
@@ -237,19 +257,20 @@ def _simulate_cable(robot, tr, gains, winch, laser, seed, sag_offset, true_robot
         pose = state["pose"]
         st = Status.OK
         for _ in range(passes):
-            chord = np.ascontiguousarray((lk - offset(k, pose))[None, :])
-            P, _, S = _core.accuracy_cable_fk(tm, chord, pose[None, :], 50, 1)
+            chord = (lk - offset(k, pose)).reshape(1, -1)
+            P, _, S = _core.accuracy_cable_fk(tm, chord, pose.reshape(1, 6), 50, 1)
             if S[0] == Status.OK or S[0] == Status.NOT_CONVERGED:
                 pose = P[0]
             st = int(S[0])
         state["pose"] = pose
         pose_act[k], fk_status[k] = pose, st
         j = max(k - nd, 0)
-        Rm = noise_R[k] @ _rt.pose_to_rotation(pose_act[j])
-        pm = pose_act[j, :3] + noise_p[k]
+        pj = pose_act[j]
+        Rm = noise_R[k] @ _rot(pj[3], pj[4], pj[5])
+        pm = pj[:3] + noise_p[k]
         pose_meas[k, :3] = pm
-        pose_meas[k, 3:] = _rt.rotation_to_zyx(Rm)
-        return np.linalg.norm(pm + plat @ Rm.T - base, axis=-1)
+        pose_meas[k, 3:] = _zyx(Rm)
+        return np.sqrt(np.sum((pm + plat @ Rm.T - base) ** 2, axis=-1))
 
     ref, rref = (_rc._delayed(ld, nd), _rc._delayed(ldd, nd)) if match_delay else (ld, ldd)
     o = _rc._pid_loop(t, ref, rref, gains, winch, l_init, measure, feedforward, laser.rate_filter)
@@ -257,7 +278,7 @@ def _simulate_cable(robot, tr, gains, winch, laser, seed, sag_offset, true_robot
     lerr = ld - robot.ik(pose_act)
     # tensions holding the weight at the actual pose (true geometry): Jᵀ f = w
     Ja = true_robot.jacobian(pose_act)
-    W = np.array([_gravity_wrench(true_robot, _rt.pose_to_rotation(p)) for p in pose_act])
+    W = _gravity_wrenches(true_robot, _rt.pose_to_rotation(pose_act))
     if m == 6:
         f = np.linalg.solve(np.swapaxes(Ja, 1, 2), W[..., None])[..., 0]
     else:
