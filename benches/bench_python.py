@@ -77,6 +77,34 @@ def bench_kinematics(n, repeat):
 # --- area: accuracy ---
 
 # --- area: architecture ---
+def bench_architecture(n, repeat):
+    """H4 physical-limit checks (interference by closed-form segment distances) and the
+    architecture conditions: parakin (Rust) against the pure-numpy reference."""
+    from dataclasses import replace as _replace
+
+    from parakin.reference import h4_architecture as HA
+
+    n = max(1, n // 10)  # the reference check is heavy: 1e4 poses by default
+    rng = np.random.default_rng(0)
+    h4 = pk.H4.chapter_example()
+    params = _replace(HA.chapter_params(), u=h4.u)
+    lim = HA.H4Limits()
+    P = rng.uniform([-30, -30, -80, -1.2], [30, 30, -10, 1.2], (n, 4))
+    np.testing.assert_allclose(h4.check_limits(P, threads=1).rod_rod_min, HA.check_limits(params, lim, P).rod_rod_min,
+                               rtol=1e-9)
+    report("H4 check_limits (chapter)", best(lambda: HA.check_limits(params, lim, P), repeat),
+           best(lambda: h4.check_limits(P, threads=1), repeat), best(lambda: h4.check_limits(P, threads=2), repeat), n)
+    report("H4 architecture conditions", best(lambda: HA.architecture_conditions(params, P), repeat),
+           best(lambda: h4.architecture_conditions(P, threads=1), repeat),
+           best(lambda: h4.architecture_conditions(P, threads=2), repeat), n)
+    xs = np.linspace(-40, 40, 17)
+    zs = np.linspace(-90, 0, 19)
+    th = np.radians([0.0, 30.0, 60.0])
+    ng = xs.size ** 2 * zs.size * th.size
+    report("H4 workspace grid (17x17x19x3)", best(lambda: HA.workspace_grid(params, lim, xs, xs, zs, th), repeat),
+           best(lambda: h4.workspace(xs, xs, zs, th, threads=1), repeat),
+           best(lambda: h4.workspace(xs, xs, zs, th, threads=2), repeat), ng)
+
 
 BENCHES = {"kinematics": bench_kinematics}
 
@@ -95,6 +123,7 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: accuracy (BENCHES[...] = ...) ---
 
 # --- area: architecture (BENCHES[...] = ...) ---
+BENCHES["architecture"] = bench_architecture
 
 
 def main():

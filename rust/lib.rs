@@ -41,6 +41,7 @@ pub mod status;
 // --- area: accuracy ---
 
 // --- area: architecture ---
+pub mod h4_architecture;
 
 #[cfg(feature = "python")]
 mod python;

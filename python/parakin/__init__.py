@@ -41,6 +41,8 @@ from .trajectory import fast_2001_trajectory
 # --- area: accuracy ---
 
 # --- area: architecture ---
+from . import h4_architecture
+from .h4_architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
 
 __all__ = [
     "CableRobot",
@@ -68,4 +70,9 @@ __all__ = [
     # --- area: accuracy ---
 
     # --- area: architecture ---
+    "H4Limits",
+    "H4LimitsCheck",
+    "H4Conditions",
+    "H4Workspace",
+    "h4_architecture",
 ]

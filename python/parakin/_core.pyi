@@ -59,9 +59,12 @@ class H4Model:
         e1: F64,
         e2: F64,
         axis: F64,
+        u: Optional[F64] = None,
     ) -> None: ...
     @staticmethod
     def chapter_example() -> "H4Model": ...
+    @property
+    def u(self) -> F64: ...
     @property
     def rail_origins(self) -> F64: ...
     @property
@@ -99,3 +102,27 @@ def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: in
 # --- area: accuracy ---
 
 # --- area: architecture ---
+class H4LimitsModel:
+    def __init__(
+        self,
+        q_min: F64,
+        q_max: F64,
+        cone_max: float,
+        normal_a: F64,
+        normal_b: F64,
+        pair_spacing: F64,
+        rod_diameter: float,
+        nacelle_diameter: float,
+        rail_diameter: float,
+        central_bar_offset: float,
+        checks: list[bool],
+    ) -> None: ...
+
+def h4_conditions(model: H4Model, poses: F64, branch: F64, q: Optional[F64] = None, threads: int = 0) -> tuple[F64, U8]: ...
+def h4_check_limits(
+    model: H4Model, limits: H4LimitsModel, poses: F64, branch: F64, q: Optional[F64] = None, threads: int = 0
+) -> tuple[F64, U8]: ...
+def h4_workspace_flags(
+    model: H4Model, limits: H4LimitsModel, poses: F64, branch: F64, condition_tol: Optional[float] = None, threads: int = 0
+) -> npt.NDArray[np.uint32]: ...
+def segment_distance(p1: F64, q1: F64, p2: F64, q2: F64) -> F64: ...

@@ -46,6 +46,12 @@ class H4:
     e1, e2 : E-sign patterns of Eq. (12) (default the chapter's)
     axis : nacelle revolute axis v (only +z is supported by Eq. 12)
     name, home : label and home pose ``[x, y, z, θ]``
+    u : (4, 3) rod-pair directions ``u_i = B_i1 B_i2`` (§3.2.2; normalised). Default: the
+        chapter's rule ``u_i ∥ v × (B_i − P_i)`` at x = y = θ = 0, which reproduces the
+        printed u_i of the chapter preset
+    limits : :class:`parakin.H4Limits` physical limits (default ``None`` = ``H4Limits()``)
+    check_architecture : if true, reject (``ModelError``) a design that cannot rotate about
+        v anywhere in its nominal workspace (:func:`parakin.h4_architecture.validate_architecture`)
 
     Invalid parameters raise :class:`parakin.errors.ModelError` naming the field.
     """
@@ -53,7 +59,8 @@ class H4:
     kind = "h4"
 
     def __init__(self, rail_origins, rod_lengths, h, d, rail_dirs=None, e1=E1_CHAPTER,
-                 e2=E2_CHAPTER, axis=(0.0, 0.0, 1.0), name="H4", home=None):
+                 e2=E2_CHAPTER, axis=(0.0, 0.0, 1.0), name="H4", home=None, u=None, limits=None,
+                 check_architecture=False):
         try:
             P = V.fixed(rail_origins, (4, 3), "rail_origins", finite=False)
             Z = V.fixed(np.tile([0.0, 0.0, 1.0], (4, 1)) if rail_dirs is None else rail_dirs,
@@ -62,14 +69,16 @@ class H4:
             e1 = V.fixed(e1, (4,), "e1", finite=False)
             e2 = V.fixed(e2, (4,), "e2", finite=False)
             ax = V.fixed(axis, (3,), "axis", finite=False)
+            U = None if u is None else V.fixed(u, (4, 3), "u", finite=False)
             h = float(h)
             d = float(d)
         except ValueError as exc:
             raise ModelError(str(exc), field=getattr(exc, "name", None)) from None
-        self._model = _core.H4Model(P, Z, M, h, d, e1, e2, ax)
+        self._model = _core.H4Model(P, Z, M, h, d, e1, e2, ax, U)
         self.name = str(name)
         self.home = V.fixed([0.0, 0.0, -float(np.mean(M)) / math.sqrt(2), 0.0] if home is None else home,
                             (4,), "home")
+        self._init_architecture(limits, check_architecture)
 
     @classmethod
     def chapter_example(cls) -> "H4":
@@ -107,6 +116,8 @@ class H4:
             "e2": self.e2.tolist(),
             "axis": self.axis.tolist(),
             "home": self.home.tolist(),
+            # --- area: architecture ---
+            **self._architecture_dict(),
         }
 
     def to_toml(self, path) -> None:
@@ -202,6 +213,109 @@ class H4:
     # --- area: accuracy ---
 
     # --- area: architecture ---
+    limits = None  # H4Limits or None (= H4Limits() defaults); set by __init__ / presets
+
+    u = property(lambda self: self._model.u, doc="(4, 3) unit rod-pair directions u_i (§3.2.2)")
+
+    def _init_architecture(self, limits, check_architecture):
+        from .h4_architecture import H4Limits, validate_architecture
+
+        if limits is not None and not isinstance(limits, H4Limits):
+            if isinstance(limits, dict):
+                limits = H4Limits.from_dict(limits)
+            else:
+                raise ModelError(f"limits must be a parakin.H4Limits or a dict, got {type(limits).__name__}",
+                                 field="limits")
+        self.limits = limits
+        if check_architecture:
+            validate_architecture(self)
+
+    def _architecture_dict(self) -> dict:
+        d = {"u": self.u.tolist()}
+        if self.limits is not None:
+            d["limits"] = self.limits.to_dict()
+        return d
+
+    @classmethod
+    def symmetric(cls, radius=48.0, qz=42.0, h=6.0, d=6.0, limits=None) -> "H4":
+        """The symmetric (90°) actuator arrangement of §2.2 / Fig. 6(a): vertical rails at
+        ``P_i = (−r, −r), (−r, r), (r, r), (r, −r)``, rod lengths such that the home pose
+        ``(0, 0, −qz, 0)`` gives q = 0, u_i by the §3.2.2 rule. The chapter says such an
+        arrangement has "internal singularities": Eq. (5) fails on the whole central axis
+        x = y = 0 (every z, θ) and on the plane θ = 0, y = 0 (see
+        :meth:`architecture_conditions`)."""
+        P = np.array([[-radius, -radius, 0.0], [-radius, radius, 0.0], [radius, radius, 0.0], [radius, -radius, 0.0]])
+        home = np.array([0.0, 0.0, -float(qz), 0.0])
+        B = np.stack([h * np.array(E1_CHAPTER), d * np.array(E2_CHAPTER), np.full(4, -float(qz))], axis=-1)
+        M = np.linalg.norm(B - P, axis=1)
+        return cls(P, M, h, d, name=f"H4 symmetric (r = {radius:g})", home=home, limits=limits,
+                   check_architecture=True)
+
+    @classmethod
+    def asymmetric(cls) -> "H4":
+        """The chapter's non-symmetric arrangement (§2.2, §3.2.2, Figs. 10-11): the
+        :meth:`chapter_example` preset, in which chains 3 and 4 sit at (6, 48) and (48, −6)
+        instead of (48, 48) and (48, −48), breaking the half-turn and mirror symmetries that
+        cause the symmetric layout's internal singularities."""
+        return cls.chapter_example()
+
+    @classmethod
+    def inclined_rails(cls, tilt_deg=20.0, base=None, limits=None) -> "H4":
+        """Rails along arbitrary directions z_i: each rail of ``base`` (default the chapter
+        preset) tilted by ``tilt_deg`` about its origin, its top leaning away from the
+        nacelle axis, ``z_i = cos t e_z + sin t e_r`` (e_r the horizontal unit vector from the
+        axis to P_i). P_i, M_i, u_i and the home pose of ``base`` are kept (q ≠ 0 at home).
+        The IK is the general Eq. (11) with ``d_i·z_i``."""
+        base = cls.chapter_example() if base is None else base
+        t = math.radians(float(tilt_deg))
+        er = base.rail_origins * np.array([1.0, 1.0, 0.0])
+        n = np.linalg.norm(er, axis=1, keepdims=True)
+        if np.any(n < 1e-12):
+            raise ModelError("inclined_rails: a rail origin lies on the nacelle axis (no outward direction)",
+                             field="rail_origins")
+        Z = math.cos(t) * np.array([0.0, 0.0, 1.0]) + math.sin(t) * er / n
+        return cls(base.rail_origins, base.rod_lengths, base.h, base.d, rail_dirs=Z, e1=base.e1, e2=base.e2,
+                   name=f"{base.name}, rails tilted {float(tilt_deg):g}°", home=base.home, u=base.u,
+                   limits=limits if limits is not None else base.limits, check_architecture=True)
+
+    def mobility(self, chains=("P-U-U",) * 4):
+        """Eq. (1) mobility count with its terms (:func:`parakin.h4_architecture.mobility`);
+        4 for the chapter's design (Σ = 4·5 + 2 = 22, L = 3, 22 − 18 = 4)."""
+        from .h4_architecture import mobility
+
+        return mobility(chains, "articulated")
+
+    def architecture_conditions(self, pose, *, tol=1e-6, q=None, branch=1, threads=None):
+        """Eqs. (2)-(6), (57) at one pose (4,) or many (N, 4) → :class:`parakin.H4Conditions`
+        (named fields: ``eq5_value``, ``sc_sine``, ``eq6_sine_12`` …, booleans ``rotation_ok`` …)."""
+        from .h4_architecture import architecture_conditions
+
+        return architecture_conditions(self, pose, tol=tol, q=q, branch=branch, threads=threads)
+
+    def validate_architecture(self, poses=None, *, tol=1e-6):
+        """Raise ``ModelError`` if the nacelle cannot rotate about v anywhere in the nominal
+        workspace (:func:`parakin.h4_architecture.nominal_workspace`); else return the share
+        of sampled reachable poses where the conditions hold."""
+        from .h4_architecture import validate_architecture
+
+        return validate_architecture(self, poses, tol=tol)
+
+    def check_limits(self, pose, limits=None, *, q=None, branch=1, threads=None):
+        """Physical limits at one pose (4,) or many (N, 4) → :class:`parakin.H4LimitsCheck`
+        (margins, minimum distances, booleans, ``failed()``). ``q`` replaces the IK, e.g. by
+        the common actuator vector of forward-kinematics assembly modes."""
+        from .h4_architecture import check_limits
+
+        return check_limits(self, pose, limits, q=q, branch=branch, threads=threads)
+
+    def workspace(self, xs, ys, zs, thetas, limits=None, require_conditions=False, *, condition_tol=1e-6,
+                  branch=1, threads=None):
+        """Workspace by discretisation (§5) → :class:`parakin.H4Workspace` (boolean grid
+        (nθ, nx, ny, nz), volume per θ, failures per check)."""
+        from .h4_architecture import workspace
+
+        return workspace(self, xs, ys, zs, thetas, limits, require_conditions=require_conditions,
+                         condition_tol=condition_tol, branch=branch, threads=threads)
 
 
 __all__ = ["H4", "E1_CHAPTER", "E2_CHAPTER"]

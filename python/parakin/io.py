@@ -14,7 +14,7 @@ parakin TOML format (version 1)::
     # cable: base (m×3), platform (m×3), mass, com, cable_mass, f_min, f_max, g,
     #        optional ea, home (6)
     # h4:    rail_origins (4×3), rail_dirs (4×3), rod_lengths (4), h, d, e1, e2, axis,
-    #        home (4)
+    #        home (4), optional u (4×3) and limits (an inline table of H4Limits fields)
 
 Lengths in metres (kinematics alone is unit-consistent), masses in kg, forces in N;
 scalars are accepted where one value per cable is expected. Malformed or incomplete files
@@ -45,7 +45,9 @@ _CABLE_OPTIONAL = {"com": "3 numbers", "cable_mass": "a number or m numbers (kg/
 _H4_REQUIRED = {"rail_origins": "a (4, 3) array of numbers", "rod_lengths": "4 numbers",
                 "h": "a number", "d": "a number"}
 _H4_OPTIONAL = {"rail_dirs": "a (4, 3) array of numbers", "e1": "4 signs (+1/-1)", "e2": "4 signs (+1/-1)",
-                "axis": "3 numbers", "home": "4 numbers"}
+                "axis": "3 numbers", "home": "4 numbers",
+                # --- area: architecture ---
+                "u": "a (4, 3) array of numbers", "limits": "a table of H4Limits fields"}
 
 
 def preset(name: str):
@@ -135,6 +137,10 @@ def _load_toml(path: Path):
         args[key] = _number_tree(path, key, doc[key], expected)
     for key, expected in optional.items():
         if key in doc:
+            # --- area: architecture --- (tables are passed through; the model validates them)
+            if isinstance(doc[key], dict) and key == "limits":
+                args[key] = doc[key]
+                continue
             args[key] = _number_tree(path, key, doc[key], expected)
     name = doc.get("name", path.stem)
     if not isinstance(name, str):
@@ -163,6 +169,8 @@ def _toml_value(v) -> str:
         return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):  # --- area: architecture --- (inline table, e.g. H4 limits)
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
     raise TypeError(f"cannot write {type(v).__name__} to TOML")
 
 

@@ -23,6 +23,9 @@ pub struct H4Params {
     /// Revolute axis v of the nacelle (Eq. 12 is written for v = +z, the only value
     /// supported).
     pub axis: [f64; 3],
+    /// Rod-pair directions `u_i = B_i1 B_i2` (§3.2.2; normalised on construction);
+    /// `None` = the chapter's rule [`default_u`] (`u_i ∥ v × (B_i − P_i)` at x = y = θ = 0).
+    pub u: Option<[[f64; 3]; 4]>,
 }
 
 /// A validated H4 robot.
@@ -36,6 +39,27 @@ pub struct H4Model {
     pub e1: [f64; 4],
     pub e2: [f64; 4],
     pub axis: Vector3<f64>,
+    /// Unit rod-pair directions `u_i` (constant in the world frame: the lateral bars
+    /// only translate).
+    pub u: [Vector3<f64>; 4],
+}
+
+/// The chapter's rule for the rod-pair directions (§3.2.2): `u_i = unit(v × (B_i − P_i))`
+/// with `B_i` the Eq. (12) ball joints at x = y = θ = 0 (z does not matter), i.e. the
+/// short side of each parallelogram horizontal and perpendicular to the plan view of its
+/// rod. It reproduces the printed u = (−1,1,0), (1,1,0), (1,0,0), (0,−1,0) up to length.
+/// A ball joint straight below its rail origin (plan view zero) falls back to +y.
+pub fn default_u(rail_origins: &[Vector3<f64>; 4], h: f64, d: f64, e1: &[f64; 4], e2: &[f64; 4]) -> [Vector3<f64>; 4] {
+    let mut out = [Vector3::y(); 4];
+    for i in 0..4 {
+        let b = Vector3::new(h * e1[i], d * e2[i], 0.0);
+        let w = Vector3::z().cross(&(b - rail_origins[i]));
+        let n = w.norm();
+        if n > 1e-12 * (1.0 + rail_origins[i].norm()) {
+            out[i] = w / n;
+        }
+    }
+    out
 }
 
 /// The chapter's E-sign pattern: E11 = E12 = −1, E13 = E14 = 1.
@@ -78,7 +102,8 @@ impl H4Model {
             if n < 1e-12 {
                 return Err(Error::model("rail_dirs", format!("chain {}: zero direction", i + 1)));
             }
-            dirs[i] = z / n;
+            // already-unit input is kept bit-exact (robot-file round trips)
+            dirs[i] = if (n - 1.0).abs() > 4.0 * f64::EPSILON { z / n } else { z };
         }
         let v = Vector3::new(p.axis[0], p.axis[1], p.axis[2]);
         let vn = v.norm();
@@ -89,6 +114,23 @@ impl H4Model {
             ));
         }
         let origins = p.rail_origins.map(|o| Vector3::new(o[0], o[1], o[2]));
+        let u = match p.u {
+            None => default_u(&origins, p.h, p.d, &p.e1, &p.e2),
+            Some(raw) => {
+                fin("u", raw.as_flattened())?;
+                let mut u = [Vector3::zeros(); 4];
+                for i in 0..4 {
+                    let w = Vector3::new(raw[i][0], raw[i][1], raw[i][2]);
+                    let n = w.norm();
+                    if n < 1e-12 {
+                        return Err(Error::model("u", format!("chain {}: zero rod-pair direction", i + 1)));
+                    }
+                    // already-unit input is kept bit-exact (robot-file round trips)
+                    u[i] = if (n - 1.0).abs() > 4.0 * f64::EPSILON { w / n } else { w };
+                }
+                u
+            }
+        };
         for i in 0..4 {
             for j in (i + 1)..4 {
                 if (origins[i] - origins[j]).norm() < 1e-12 && (dirs[i] - dirs[j]).norm() < 1e-12 {
@@ -108,6 +150,7 @@ impl H4Model {
             e1: p.e1,
             e2: p.e2,
             axis: Vector3::z(),
+            u,
         })
     }
 
@@ -120,13 +163,14 @@ impl H4Model {
         let s3 = 3f64.sqrt() * qz;
         let s2 = 2f64.sqrt() * qz;
         let z = Vector3::z();
+        let origins = [
+            Vector3::new(-48.0, -48.0, 0.0),
+            Vector3::new(-48.0, 48.0, 0.0),
+            Vector3::new(6.0, 48.0, 0.0),
+            Vector3::new(48.0, -6.0, 0.0),
+        ];
         H4Model {
-            rail_origins: [
-                Vector3::new(-48.0, -48.0, 0.0),
-                Vector3::new(-48.0, 48.0, 0.0),
-                Vector3::new(6.0, 48.0, 0.0),
-                Vector3::new(48.0, -6.0, 0.0),
-            ],
+            rail_origins: origins,
             rail_dirs: [z, z, z, z],
             rod_lengths: [s3, s3, s2, s2],
             h: 6.0,
@@ -134,6 +178,7 @@ impl H4Model {
             e1: E1_CHAPTER,
             e2: E2_CHAPTER,
             axis: z,
+            u: default_u(&origins, 6.0, 6.0, &E1_CHAPTER, &E2_CHAPTER),
         }
     }
 
@@ -148,6 +193,7 @@ impl H4Model {
             e1: self.e1,
             e2: self.e2,
             axis: [self.axis.x, self.axis.y, self.axis.z],
+            u: Some(self.u.map(|v| [v.x, v.y, v.z])),
         }
     }
 }
@@ -160,6 +206,20 @@ mod tests {
     fn preset_round_trips_through_validation() {
         let m = H4Model::chapter_example();
         assert_eq!(H4Model::new(m.params()).unwrap(), m);
+        let mut p = m.params();
+        p.u = None;
+        assert_eq!(H4Model::new(p).unwrap(), m);
+    }
+
+    #[test]
+    fn default_u_reproduces_printed_u_332() {
+        // §3.2.2 prints u = (−1,1,0), (1,1,0), (1,0,0), (0,−1,0) (unnormalised)
+        let m = H4Model::chapter_example();
+        let printed = [[-1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
+        for i in 0..4 {
+            let p = Vector3::new(printed[i][0], printed[i][1], printed[i][2]).normalize();
+            assert!((m.u[i] - p).norm() < 1e-12, "{i}: {:?}", m.u[i]);
+        }
     }
 
     #[test]
@@ -177,6 +237,9 @@ mod tests {
         let mut p = base.clone();
         p.rail_dirs[1] = [0.0; 3];
         assert!(matches!(H4Model::new(p), Err(Error::Model { field, .. }) if field == "rail_dirs"));
+        let mut p = base.clone();
+        p.u = Some([[0.0; 3], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]);
+        assert!(matches!(H4Model::new(p), Err(Error::Model { field, .. }) if field == "u"));
         let mut p = base;
         p.h = f64::INFINITY;
         assert!(matches!(H4Model::new(p), Err(Error::Model { field, .. }) if field == "h"));

@@ -33,7 +33,7 @@ fn four(name: &str, a: &PyReadonlyArray1<'_, f64>) -> Result<[f64; 4], crate::Er
 #[pymethods]
 impl PyH4Model {
     #[new]
-    #[pyo3(signature = (rail_origins, rail_dirs, rod_lengths, h, d, e1, e2, axis))]
+    #[pyo3(signature = (rail_origins, rail_dirs, rod_lengths, h, d, e1, e2, axis, u=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         rail_origins: PyReadonlyArray2<'_, f64>,
@@ -44,6 +44,7 @@ impl PyH4Model {
         e1: PyReadonlyArray1<'_, f64>,
         e2: PyReadonlyArray1<'_, f64>,
         axis: PyReadonlyArray1<'_, f64>,
+        u: Option<PyReadonlyArray2<'_, f64>>,
     ) -> PyResult<Self> {
         let ax = vector("axis", &axis, 3)?;
         let p = H4Params {
@@ -55,6 +56,10 @@ impl PyH4Model {
             e1: four("e1", &e1)?,
             e2: four("e2", &e2)?,
             axis: [ax[0], ax[1], ax[2]],
+            u: match &u {
+                Some(a) => Some(four3("u", a)?),
+                None => None,
+            },
         };
         Ok(PyH4Model { inner: Arc::new(H4Model::new(p)?) })
     }
@@ -97,6 +102,11 @@ impl PyH4Model {
     fn axis<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let a = self.inner.axis;
         array(py, vec![a.x, a.y, a.z], &[3])
+    }
+    /// (4, 3) unit rod-pair directions u_i (§3.2.2).
+    #[getter]
+    fn u<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        array(py, self.inner.u.iter().flat_map(|v| [v.x, v.y, v.z]).collect(), &[4, 3])
     }
 }
 

@@ -24,6 +24,7 @@ mod h4;
 // --- area: accuracy ---
 
 // --- area: architecture ---
+mod architecture;
 pub(crate) mod util;
 
 use pyo3::prelude::*;
@@ -50,6 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: accuracy ---
 
     // --- area: architecture ---
+    architecture::register(m)?;
     Ok(())
 }
 

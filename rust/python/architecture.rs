@@ -1,0 +1,186 @@
+//! Bindings for the H4 architecture conditions and physical limits
+//! (`crate::h4_architecture`).
+
+use super::h4::PyH4Model;
+use super::util::{array, rows, vector};
+use crate::h4_architecture::{self as arch, H4Limits, LimitChecks, COND_W, LIM_W};
+use nalgebra::Vector3;
+use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+use std::sync::Arc;
+
+fn four3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> Result<[Vector3<f64>; 4], crate::Error> {
+    let s = rows(name, a, 3)?;
+    if s.len() != 12 {
+        return Err(crate::Error::shape(name, "(4, 3)", a.shape()));
+    }
+    Ok(std::array::from_fn(|i| Vector3::new(s[3 * i], s[3 * i + 1], s[3 * i + 2])))
+}
+
+fn four(name: &str, a: &PyReadonlyArray1<'_, f64>) -> Result<[f64; 4], crate::Error> {
+    let s = vector(name, a, 4)?;
+    Ok([s[0], s[1], s[2], s[3]])
+}
+
+/// Validated physical limits of an H4 (immutable). Build it through ``parakin.H4Limits``.
+#[pyclass(frozen, name = "H4LimitsModel", module = "parakin._core")]
+pub struct PyH4Limits {
+    pub inner: Arc<H4Limits>,
+}
+
+#[pymethods]
+impl PyH4Limits {
+    /// ``checks`` = 7 booleans: stroke, cone, rod_rod, parallelograms, rod_rail,
+    /// rod_nacelle, nacelle_self.
+    #[new]
+    #[pyo3(signature = (q_min, q_max, cone_max, normal_a, normal_b, pair_spacing, rod_diameter, nacelle_diameter, rail_diameter, central_bar_offset, checks))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        q_min: PyReadonlyArray1<'_, f64>,
+        q_max: PyReadonlyArray1<'_, f64>,
+        cone_max: f64,
+        normal_a: PyReadonlyArray2<'_, f64>,
+        normal_b: PyReadonlyArray2<'_, f64>,
+        pair_spacing: PyReadonlyArray1<'_, f64>,
+        rod_diameter: f64,
+        nacelle_diameter: f64,
+        rail_diameter: f64,
+        central_bar_offset: f64,
+        checks: [bool; 7],
+    ) -> PyResult<Self> {
+        let l = H4Limits {
+            q_min: four("q_min", &q_min)?,
+            q_max: four("q_max", &q_max)?,
+            cone_max,
+            normal_a: four3("normal_A", &normal_a)?,
+            normal_b: four3("normal_B", &normal_b)?,
+            pair_spacing: four("pair_spacing", &pair_spacing)?,
+            rod_diameter,
+            nacelle_diameter,
+            rail_diameter,
+            central_bar_offset,
+            checks: LimitChecks {
+                stroke: checks[0],
+                cone: checks[1],
+                rod_rod: checks[2],
+                parallelograms: checks[3],
+                rod_rail: checks[4],
+                rod_nacelle: checks[5],
+                nacelle_self: checks[6],
+            },
+        };
+        Ok(PyH4Limits { inner: Arc::new(H4Limits::new(l)?) })
+    }
+}
+
+fn opt_q<'a>(q: &'a Option<PyReadonlyArray2<'_, f64>>) -> Result<Option<&'a [f64]>, crate::Error> {
+    match q {
+        Some(a) => Ok(Some(rows("q", a, 4)?)),
+        None => Ok(None),
+    }
+}
+
+/// Architecture conditions (Eqs. 2-6, 57) of ``(N, 4)`` poses → ``(values (N, 43),
+/// status (N,))``; layout in ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK.
+#[pyfunction]
+#[pyo3(signature = (model, poses, branch, q=None, threads=0))]
+fn h4_conditions<'py>(
+    py: Python<'py>,
+    model: &PyH4Model,
+    poses: PyReadonlyArray2<'py, f64>,
+    branch: PyReadonlyArray1<'py, f64>,
+    q: Option<PyReadonlyArray2<'py, f64>>,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let n = poses.shape()[0];
+    let flat = rows("poses", &poses, 4)?;
+    let br = four("branch", &branch)?;
+    let qs = opt_q(&q)?;
+    let m = model.inner.clone();
+    let t = super::util::threads(threads);
+    let (v, st) = py.detach(|| arch::conditions_batch(&m, flat, qs, &br, t))?;
+    Ok((array(py, v, &[n, COND_W])?, array(py, st, &[n])?))
+}
+
+/// Physical limits of ``(N, 4)`` poses → ``(values (N, 45), status (N,))``; layout in
+/// ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK (assembly modes).
+#[pyfunction]
+#[pyo3(signature = (model, limits, poses, branch, q=None, threads=0))]
+fn h4_check_limits<'py>(
+    py: Python<'py>,
+    model: &PyH4Model,
+    limits: &PyH4Limits,
+    poses: PyReadonlyArray2<'py, f64>,
+    branch: PyReadonlyArray1<'py, f64>,
+    q: Option<PyReadonlyArray2<'py, f64>>,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    let n = poses.shape()[0];
+    let flat = rows("poses", &poses, 4)?;
+    let br = four("branch", &branch)?;
+    let qs = opt_q(&q)?;
+    let m = model.inner.clone();
+    let l = limits.inner.clone();
+    let t = super::util::threads(threads);
+    let (v, st) = py.detach(|| arch::check_limits_batch(&m, &l, flat, qs, &br, t))?;
+    Ok((array(py, v, &[n, LIM_W])?, array(py, st, &[n])?))
+}
+
+/// Failure bit masks (uint32, (N,)) of ``(N, 4)`` poses for workspace scans: bit 0
+/// unreachable, 1 stroke, 2 cone, 3 rod-rod, 4 parallelogram, 5 rod-rail, 6 rod-nacelle,
+/// 7 nacelle self, 8 Eq. (5) conditions (only with ``condition_tol``).
+#[pyfunction]
+#[pyo3(signature = (model, limits, poses, branch, condition_tol=None, threads=0))]
+fn h4_workspace_flags<'py>(
+    py: Python<'py>,
+    model: &PyH4Model,
+    limits: &PyH4Limits,
+    poses: PyReadonlyArray2<'py, f64>,
+    branch: PyReadonlyArray1<'py, f64>,
+    condition_tol: Option<f64>,
+    threads: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = poses.shape()[0];
+    let flat = rows("poses", &poses, 4)?;
+    let br = four("branch", &branch)?;
+    let m = model.inner.clone();
+    let l = limits.inner.clone();
+    let t = super::util::threads(threads);
+    let f = py.detach(|| arch::workspace_flags_batch(&m, &l, flat, &br, condition_tol, t))?;
+    array(py, f, &[n])
+}
+
+/// Closed-form segment–segment distances of ``(N, 3)`` endpoint arrays → ``(N,)``.
+#[pyfunction]
+fn segment_distance<'py>(
+    py: Python<'py>,
+    p1: PyReadonlyArray2<'py, f64>,
+    q1: PyReadonlyArray2<'py, f64>,
+    p2: PyReadonlyArray2<'py, f64>,
+    q2: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = p1.shape()[0];
+    let a = rows("p1", &p1, 3)?;
+    let b = rows("q1", &q1, 3)?;
+    let c = rows("p2", &p2, 3)?;
+    let d = rows("q2", &q2, 3)?;
+    for (name, s) in [("q1", b), ("p2", c), ("q2", d)] {
+        if s.len() != a.len() {
+            return Err(crate::Error::shape(name, format!("({n}, 3) like p1"), &[s.len() / 3, 3]).into());
+        }
+    }
+    let out = py.detach(|| {
+        let v = |s: &[f64], r: usize| Vector3::new(s[3 * r], s[3 * r + 1], s[3 * r + 2]);
+        (0..n).map(|r| arch::segment_distance(&v(a, r), &v(b, r), &v(c, r), &v(d, r)).0).collect::<Vec<f64>>()
+    });
+    array(py, out, &[n])
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyH4Limits>()?;
+    m.add_function(wrap_pyfunction!(h4_conditions, m)?)?;
+    m.add_function(wrap_pyfunction!(h4_check_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(h4_workspace_flags, m)?)?;
+    m.add_function(wrap_pyfunction!(segment_distance, m)?)?;
+    Ok(())
+}
