@@ -173,8 +173,9 @@ def test_conditions_batched_equal_single_and_threads_bitwise():
     assert b1.status[5] == Status.INVALID_INPUT and not b1.ok[5]
     for k in ("w", "sc_sine", "eq5_value", "S_C1"):
         assert getattr(b1, k).tobytes() == getattr(b2, k).tobytes()
-    s = CH.architecture_conditions(P[7])
-    assert s.sc_sine == b1.sc_sine[7]
+    i = int(np.flatnonzero(b1.reachable)[0])
+    s = CH.architecture_conditions(P[i])
+    assert s.sc_sine == b1.sc_sine[i] and s.ok == b1.ok[i]
     with pytest.raises(E.NonFiniteError):
         CH.architecture_conditions([np.nan, 0, 0, 0])
     with pytest.raises(E.ShapeError):
@@ -232,25 +233,26 @@ def test_interference_distances_vs_brute_force_sampling(pose, s):
         return
     B = CH.ball_joints(pose)
     Apt = CH.rail_origins + q[:, None] * CH.rail_dirs
-    rods = [[(Apt[i] + sg * s / 2 * CH.u[i], B[i] + sg * s / 2 * CH.u[i]) for sg in (-1, 1)] for i in range(4)]
-    best, step = np.inf, 0.0
-    for i in range(4):
-        for j in range(i + 1, 4):
-            for a in rods[i]:
-                for b in rods[j]:
-                    best = min(best, brute_segment_distance(a[0], a[1], b[0], b[1]))
-                    step = max(step, (np.linalg.norm(a[1] - a[0]) + np.linalg.norm(b[1] - b[0])) / 300)
-    assert c.rod_rod_min <= best + 1e-9
-    assert best - c.rod_rod_min <= step + 1e-9
-    # rods vs the other chains' rails
+    n = 121
+    t = np.linspace(0.0, 1.0, n)[:, None]
+    # sampled rods: (chain, rod, n, 3)
+    pts = np.array([[(Apt[i] + sg * s / 2 * CH.u[i]) + t * (B[i] - Apt[i]) for sg in (-1, 1)] for i in range(4)])
+    step = 2 * np.max(np.linalg.norm(B - Apt, axis=1)) / (n - 1)
     best = np.inf
     for i in range(4):
-        for j in range(4):
-            if i != j:
-                r0, r1 = CH.rail_origins[j] - 40 * CH.rail_dirs[j], CH.rail_origins[j] + 40 * CH.rail_dirs[j]
-                for a in rods[i]:
-                    best = min(best, brute_segment_distance(a[0], a[1], r0, r1))
-    assert c.rod_rail_min <= best + 1e-9 and best - c.rod_rail_min <= 1.0
+        for j in range(i + 1, 4):
+            a, b = pts[i].reshape(-1, 3), pts[j].reshape(-1, 3)
+            best = min(best, np.min(np.linalg.norm(a[:, None] - b[None], axis=-1)))
+    assert c.rod_rod_min <= best + 1e-9
+    assert best - c.rod_rod_min <= step + 1e-9
+    # rods vs the other chains' rails (stroke ±40)
+    best = np.inf
+    tr = np.linspace(-40.0, 40.0, n)[:, None]
+    for j in range(4):
+        rail = CH.rail_origins[j] + tr * CH.rail_dirs[j]
+        others = np.concatenate([pts[i].reshape(-1, 3) for i in range(4) if i != j])
+        best = min(best, np.min(np.linalg.norm(others[:, None] - rail[None], axis=-1)))
+    assert c.rod_rail_min <= best + 1e-9 and best - c.rod_rail_min <= step + 80 / (n - 1) + 1e-9
 
 
 @given(st.lists(st.floats(-3, 3), min_size=12, max_size=12))

@@ -558,12 +558,12 @@ class H4Workspace:
         return P[i_theta][self.reachable[i_theta]]
 
 
-def _axis(a, name):
+def _axis(a, name, uniform=True):
     a = V.as_float_array(a, name)
     a = np.atleast_1d(a)
     if a.ndim != 1 or a.size == 0 or not np.all(np.isfinite(a)):
         raise InputError(f"{name}: expected a non-empty 1-D array of finite values, got shape {a.shape}", name=name)
-    if a.size > 1:
+    if uniform and a.size > 1:
         dd = np.diff(a)
         if not np.allclose(dd, dd[0], rtol=1e-9, atol=0) or dd[0] == 0:
             raise InputError(f"{name}: grid axes must be uniform and strictly monotonic", name=name)
@@ -580,7 +580,8 @@ def workspace(h4, xs, ys, zs, thetas, limits=None, *, require_conditions=False, 
     ``thetas`` is checked in Rust (IK, every enabled limit of ``limits``, and with
     ``require_conditions`` also Eq. 5 with tolerance ``condition_tol`` on ``sc_sine``).
     Uniform axes; each grid point stands for one voxel dx dy dz. See :class:`H4Workspace`."""
-    xs, ys, zs, ts = (_axis(a, n) for a, n in ((xs, "xs"), (ys, "ys"), (zs, "zs"), (thetas, "thetas")))
+    xs, ys, zs = (_axis(a, n) for a, n in ((xs, "xs"), (ys, "ys"), (zs, "zs")))
+    ts = _axis(thetas, "thetas", uniform=False)
     lim, core = _core_limits(h4, limits, branch)
     T, X, Y, Z = np.meshgrid(ts, xs, ys, zs, indexing="ij")
     flat = np.ascontiguousarray(np.stack([X.ravel(), Y.ravel(), Z.ravel(), T.ravel()], axis=-1))
