@@ -285,7 +285,7 @@ def validate_architecture(h4, poses=None, *, tol=1e-6, branch=1):
 _CHECKS = ("stroke", "cone", "rod_rod", "parallelograms", "rod_rail", "rod_nacelle", "nacelle_self")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class H4Limits:
     """Physical limits of an H4 (chapter §5: "mechanical limits on passive joints,
     interference links and limitations due to the actuators"). The chapter gives no
@@ -357,6 +357,11 @@ class H4Limits:
                             np.tile([0.0, 0.0, 1.0], (4, 1)), self.pair_spacing, self.rod_diameter,
                             self.nacelle_diameter, self.rail_diameter, self.central_bar_offset,
                             [getattr(self, "check_" + c) for c in _CHECKS])
+
+    def __eq__(self, other):
+        return isinstance(other, H4Limits) and self.to_dict() == other.to_dict()
+
+    __hash__ = None
 
     def to_dict(self) -> dict:
         """Plain values (lists, floats, bools) for robot files; ``None`` normals omitted."""

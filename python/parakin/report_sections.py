@@ -38,7 +38,7 @@ def _h4_architecture_section(robot, ctx):
     cond_rows = [("Eq. (5) value [(w1×w2)×(w3×w4)]·v", float(c.eq5_value)),
                  ("Eq. (5) normalised (n12×n34)·v", float(c.eq5_normalized)),
                  ("Eq. (57) (S_C1×S_C2)·v", float(c.sc_sine)),
-                 ("Eq. (6) |n12×v|, |n34×v|", f"{c.eq6_sine_12:.4g}, {c.eq6_sine_34:.4g}"),
+                 ("Eq. (6) sin∠(n12, v), sin∠(n34, v)", f"{c.eq6_sine_12:.4g}, {c.eq6_sine_34:.4g}"),
                  ("conditions hold", "yes" if c.ok else "NO: " + ", ".join(c.failed()))]
     md = [f"**Mobility, Eq. (1):** m = {m.mobility} (Σ dof = {m.dof_sum}, L = {m.loops} loops; {terms}).", "",
           "**Architecture conditions at the home pose** (scale-free sines; tolerance 1e-6):", "",
@@ -66,10 +66,11 @@ def _h4_architecture_section(robot, ctx):
                "the crossing of parallelograms 1 and 4 appears for rod-pair spacings ≥ 2.85 (see "
                "docs/derivations/h4_architecture.md).", ""]
     n = 13 if ctx.quick else 25
-    r_xy = 0.95 * float(np.min(robot.rod_lengths))
+    r_xy = 0.6 * float(np.min(robot.rod_lengths))
+    r_z = 0.9 * float(np.min(robot.rod_lengths))
     xs = robot.home[0] + np.linspace(-r_xy, r_xy, n)
     ys = robot.home[1] + np.linspace(-r_xy, r_xy, n)
-    zs = robot.home[2] + np.linspace(-r_xy, r_xy, n)
+    zs = robot.home[2] + np.linspace(-r_z, r_z, n)
     thetas = robot.home[3] + np.radians([-60.0, -30.0, 0.0, 30.0, 60.0])
     ws = robot.workspace(xs, ys, zs, thetas)
     plots_h4.workspace_slices(ws, path=ctx.figure_path("h4_workspace.png"))
