@@ -90,8 +90,9 @@ def bench_architecture(n, repeat):
     params = _replace(HA.chapter_params(), u=h4.u)
     lim = HA.H4Limits()
     P = rng.uniform([-30, -30, -80, -1.2], [30, 30, -10, 1.2], (n, 4))
-    np.testing.assert_allclose(h4.check_limits(P, threads=1).rod_rod_min, HA.check_limits(params, lim, P).rod_rod_min,
-                               rtol=1e-9)
+    mine, theirs = h4.check_limits(P, threads=1), HA.check_limits(params, lim, P)
+    assert np.array_equal(mine.reachable, theirs.reachable) and np.array_equal(mine.ok, theirs.ok)
+    np.testing.assert_allclose(mine.rod_rod_min[mine.reachable], theirs.rod_rod_min[mine.reachable], rtol=1e-9)
     report("H4 check_limits (chapter)", best(lambda: HA.check_limits(params, lim, P), repeat),
            best(lambda: h4.check_limits(P, threads=1), repeat), best(lambda: h4.check_limits(P, threads=2), repeat), n)
     report("H4 architecture conditions", best(lambda: HA.architecture_conditions(params, P), repeat),
