@@ -105,6 +105,35 @@ def bench_accuracy(n, repeat):
            best(lambda: h4.monte_carlo_accuracy(hp, n=ns, threads=2), repeat), ns)
 
 # --- area: architecture ---
+def bench_architecture(n, repeat):
+    """H4 physical-limit checks (interference by closed-form segment distances) and the
+    architecture conditions: parakin (Rust) against the pure-numpy reference."""
+    from dataclasses import replace as _replace
+
+    from parakin.reference import h4_architecture as HA
+
+    n = max(1, n // 10)  # the reference check is heavy: 1e4 poses by default
+    rng = np.random.default_rng(0)
+    h4 = pk.H4.chapter_example()
+    params = _replace(HA.chapter_params(), u=h4.u)
+    lim = HA.H4Limits()
+    P = rng.uniform([-30, -30, -80, -1.2], [30, 30, -10, 1.2], (n, 4))
+    mine, theirs = h4.check_limits(P, threads=1), HA.check_limits(params, lim, P)
+    assert np.array_equal(mine.reachable, theirs.reachable) and np.array_equal(mine.ok, theirs.ok)
+    np.testing.assert_allclose(mine.rod_rod_min[mine.reachable], theirs.rod_rod_min[mine.reachable], rtol=1e-9)
+    report("H4 check_limits (chapter)", best(lambda: HA.check_limits(params, lim, P), repeat),
+           best(lambda: h4.check_limits(P, threads=1), repeat), best(lambda: h4.check_limits(P, threads=2), repeat), n)
+    report("H4 architecture conditions", best(lambda: HA.architecture_conditions(params, P), repeat),
+           best(lambda: h4.architecture_conditions(P, threads=1), repeat),
+           best(lambda: h4.architecture_conditions(P, threads=2), repeat), n)
+    xs = np.linspace(-40, 40, 17)
+    zs = np.linspace(-90, 0, 19)
+    th = np.radians([0.0, 30.0, 60.0])
+    ng = xs.size ** 2 * zs.size * th.size
+    report("H4 workspace grid (17x17x19x3)", best(lambda: HA.workspace_grid(params, lim, xs, xs, zs, th), repeat),
+           best(lambda: h4.workspace(xs, xs, zs, th, threads=1), repeat),
+           best(lambda: h4.workspace(xs, xs, zs, th, threads=2), repeat), ng)
+
 
 BENCHES = {"kinematics": bench_kinematics}
 
@@ -124,6 +153,7 @@ BENCHES = {"kinematics": bench_kinematics}
 BENCHES["accuracy"] = bench_accuracy
 
 # --- area: architecture (BENCHES[...] = ...) ---
+BENCHES["architecture"] = bench_architecture
 
 
 def main():

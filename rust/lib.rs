@@ -42,6 +42,7 @@ pub mod status;
 pub mod accuracy;
 
 // --- area: architecture ---
+pub mod h4_architecture;
 
 #[cfg(feature = "python")]
 mod python;

@@ -44,6 +44,8 @@ from .control import LaserModel, PIDGains, TrackingResult, WinchModel, simulate_
 from .motion import Trajectory, fast_2001_motion, point_to_point
 
 # --- area: architecture ---
+from . import h4_architecture
+from .h4_architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
 
 __all__ = [
     "CableRobot",
@@ -80,4 +82,9 @@ __all__ = [
     "tune_pid",
 
     # --- area: architecture ---
+    "H4Limits",
+    "H4LimitsCheck",
+    "H4Conditions",
+    "H4Workspace",
+    "h4_architecture",
 ]

@@ -25,6 +25,7 @@ mod h4;
 mod accuracy;
 
 // --- area: architecture ---
+mod architecture;
 pub(crate) mod util;
 
 use pyo3::prelude::*;
@@ -52,6 +53,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     accuracy::register(m)?;
 
     // --- area: architecture ---
+    architecture::register(m)?;
     Ok(())
 }
 
