@@ -27,6 +27,7 @@ pub mod h4;
 pub mod status;
 
 // --- area: fk ---
+pub mod roots;
 
 // --- area: statics ---
 

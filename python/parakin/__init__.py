@@ -27,6 +27,8 @@ from .status import Status
 from .trajectory import fast_2001_trajectory
 
 # --- area: fk ---
+from . import h4_fk
+from .roots import roots, roots_full
 
 # --- area: statics ---
 
@@ -54,6 +56,9 @@ __all__ = [
     "__version__",
 
     # --- area: fk ---
+    "h4_fk",
+    "roots",
+    "roots_full",
 
     # --- area: statics ---
 

@@ -85,6 +85,18 @@ def h4_ik(model: H4Model, poses: F64, branch: F64, threads: int = 0) -> tuple[F6
 def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: int = 0) -> tuple[F64, U8]: ...
 
 # --- area: fk ---
+def poly_roots(coeffs: F64, threads: int = 0) -> tuple[F64, F64, U8, F64, U8]: ...
+def h4_fk(model: H4Model, q: F64, threads: int = 0) -> list[F64]: ...
+def h4_fk_polynomial(model: H4Model, q: F64, theta0: Optional[float] = None) -> tuple[F64, F64, U8]: ...
+def h4_fk_track(
+    model: H4Model,
+    q_traj: F64,
+    pose0: F64,
+    max_iter: int = 12,
+    max_dtheta: float = 0.25,
+    max_dx_rel: float = 0.1,
+    singular_rcond: float = 1e-7,
+) -> list[F64]: ...
 
 # --- area: statics ---
 

@@ -188,6 +188,85 @@ class H4:
         return jq, jx
 
     # --- area: fk ---
+    # Forward kinematics, velocities, accelerations, dexterity (chapter §3.2-3.6); the
+    # implementations and full docstrings live in parakin.h4_fk.
+    def fk(self, q, *, threads=None):
+        """All real assembly modes for joint coordinates ``q`` (4,) or (N, 4) →
+        :class:`parakin.h4_fk.H4FK` (``.poses``, ``.residuals``, ``.branches``,
+        ``.near_singular``, ``.roots``, ``.status``, ``.reason``). Unreachable q → empty
+        result with status UNREACHABLE and a reason."""
+        from . import h4_fk
+
+        return h4_fk.fk(self, q, threads=threads)
+
+    def fk_polynomial(self, q, method="direct", theta0=0.0):
+        """FK polynomial in T = tan((θ − θ0)/2), highest power first: ``"direct"`` (degree
+        8, minimal) or ``"chapter"`` (Eqs. 15-32, degree 12 = 8 × spurious quartic)."""
+        from . import h4_fk
+
+        return h4_fk.fk_polynomial(self, q, method, theta0)
+
+    def fk_track(self, q_traj, pose0, **options):
+        """Real-time FK along ``q_traj`` (N, 4) from ``pose0`` → :class:`parakin.h4_fk.H4Track`;
+        raises :class:`UnreachablePoseError` when no assembly mode continues."""
+        from . import h4_fk
+
+        return h4_fk.fk_track(self, q_traj, pose0, **options)
+
+    def joint_velocity(self, pose, xdot, branch=1):
+        """``q̇ = J⁻¹ ẋ`` (Eq. 35)."""
+        from . import h4_fk
+
+        return h4_fk.joint_velocity(self, pose, xdot, branch)
+
+    def twist(self, pose, qdot, method="solve", branch=1, **kw):
+        """Nacelle twist ẋ from q̇: solve ``J⁻¹ ẋ = q̇`` (Eq. 36) or ``method="quasi-newton"``
+        (Eq. 37 corrected)."""
+        from . import h4_fk
+
+        return h4_fk.twist(self, pose, qdot, method, branch, **kw)
+
+    def acceleration(self, pose, xdot, xddot, branch=1):
+        """Joint accelerations ``q̈ = J⁻¹ ẍ + (d/dt J⁻¹) ẋ`` (derived from Eq. 12)."""
+        from . import h4_fk
+
+        return h4_fk.acceleration(self, pose, xdot, xddot, branch)
+
+    def forward_acceleration(self, pose, xdot, qddot, branch=1):
+        """Nacelle acceleration ``ẍ = J (q̈ − (d/dt J⁻¹) ẋ)``."""
+        from . import h4_fk
+
+        return h4_fk.forward_acceleration(self, pose, xdot, qddot, branch)
+
+    def homogenised_inverse_jacobian(self, pose, length=None, branch=1):
+        """``J⁻¹ diag(1, 1, 1, 1/L)`` (characteristic length L)."""
+        from . import h4_fk
+
+        return h4_fk.homogenised_inverse_jacobian(self, pose, length, branch)
+
+    def condition_number(self, pose, length=None, ord=2, branch=1):
+        """``κ = ‖J⁻¹‖‖J‖`` (Eq. 42), 2-norm; ≈ 8.559 at the chapter's origin pose."""
+        from . import h4_fk
+
+        return h4_fk.condition_number(self, pose, length, ord, branch)
+
+    def manipulability(self, pose, length=None, branch=1):
+        """``|det J| = 1/|det J⁻¹|`` (§3.6.1)."""
+        from . import h4_fk
+
+        return h4_fk.manipulability(self, pose, length, branch)
+
+    def optimal_characteristic_length(self, pose, bounds=(1e-2, 1e3), branch=1):
+        """``(L, κ)`` minimising the homogenised condition number at one pose."""
+        from . import h4_fk
+
+        return h4_fk.optimal_characteristic_length(self, pose, bounds, branch)
+
+    def is_isotropic(self, pose, length=None, tol=1e-9, branch=1):
+        """``κ == 1`` within ``tol`` (``length="optimal"`` allowed)."""
+        from . import h4_fk
+
+        return h4_fk.is_isotropic(self, pose, length, tol, branch)
 
     # --- area: statics ---
 

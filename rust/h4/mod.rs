@@ -1,5 +1,6 @@
 //! H4 Schoenflies-motion parallel robots (InTech chapter, §3).
 
+pub mod fk;
 pub mod kinematics;
 pub mod model;
 

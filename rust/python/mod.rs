@@ -10,6 +10,7 @@ mod error;
 mod h4;
 
 // --- area: fk ---
+mod fk;
 
 // --- area: statics ---
 
@@ -36,6 +37,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     h4::register(m)?;
 
     // --- area: fk ---
+    fk::register(m)?;
 
     // --- area: statics ---
 

@@ -1,0 +1,858 @@
+//! H4 forward kinematics (chapter §3.2, Eqs. 12-32): every real assembly mode, and
+//! real-time tracking. Derivation and pitfalls: `docs/derivations/h4_fk.md`; the Python
+//! oracle is `parakin.reference.h4_fk` (same construction, same tolerances).
+//!
+//! Closure equations, Eq. (14): `Φ_i = |B_i − A_i|² − M_i² = 0` with `B_i` of Eq. (12) and
+//! `A_i = P_i + q_i z_i`. Written as `X·X + 2 X·g_i(θ) + K_i(θ) = 0` (X = (x, y, z)), the
+//! pairwise differences are linear in X; Cramer's rule on the pairs (1,2), (3,4), (1,3)
+//! and closure 1 give the *direct* polynomial `F` in `T = tan((θ − θ0)/2)`: degree 8 for
+//! the chapter's E-pattern (rows (1,2) and (3,4) have constant coefficients because
+//! E11 = E12, E13 = E14). The Weierstrass blind spot θ = θ0 + π (leading coefficient
+//! `F(θ0 + π)`) is guarded by rotating the half-angle variable (θ0 from
+//! [`THETA0_CANDIDATES`]).
+
+use super::kinematics::{ball_joint, ball_joint_dtheta};
+use super::model::H4Model;
+use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::error::{Error, Result};
+use crate::roots::{roots, FLAG_CLOSE_PAIR};
+use crate::status::Status;
+use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
+
+/// Largest weight of a homogenised trigonometric polynomial handled here (degree 16 in T).
+const KMAX: usize = 8;
+/// Maximum number of real assembly modes returned per input (padding width of batches).
+pub const MAX_MODES: usize = 16;
+/// θ0 candidates of the rotation guard, tried in order (θ0 = 0 is the chapter's variable).
+pub const THETA0_CANDIDATES: [f64; 5] = [0.0, std::f64::consts::FRAC_PI_2, 1.0, -1.0, 2.0];
+/// `|c_lead| / max|c|` under which θ0 is rotated.
+pub const THETA0_REL: f64 = 1e-6;
+/// Roots with `|Im T| ≤ IMAG_TOL (1 + |T|)` are tried as real (close pairs may come out
+/// slightly complex; Newton decides).
+pub const IMAG_TOL: f64 = 1e-4;
+/// Two modes are the same when `max|ΔX| < DEDUP_TOL (1 + max M)` and `|Δθ| < DEDUP_TOL`.
+pub const DEDUP_TOL: f64 = 1e-7;
+/// Reciprocal condition number (of the closure Jacobian with its θ column divided by h)
+/// under which a mode is flagged near-singular (parallel singularity, merging modes).
+pub const NEAR_SINGULAR_RCOND: f64 = 1e-6;
+
+// ---------------------------------------------------------------------------------------
+// homogenised trigonometric polynomials  p(θ) = c(T) / (1 + T²)^k  (Eq. 32)
+// ---------------------------------------------------------------------------------------
+
+/// `c` low power first, `deg c ≤ 2k`.
+#[derive(Clone, Copy, Debug)]
+struct Tp {
+    c: [f64; 2 * KMAX + 1],
+    k: usize,
+}
+
+impl Tp {
+    fn konst(v: f64) -> Tp {
+        let mut c = [0.0; 2 * KMAX + 1];
+        c[0] = v;
+        Tp { c, k: 0 }
+    }
+    /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first).
+    fn lin(alpha: f64, beta: f64, gamma: f64, theta0: f64) -> Tp {
+        if alpha == 0.0 && beta == 0.0 {
+            return Tp::konst(gamma);
+        }
+        let (s0, c0) = theta0.sin_cos();
+        let a = alpha * c0 + beta * s0;
+        let b = -alpha * s0 + beta * c0;
+        let mut c = [0.0; 2 * KMAX + 1];
+        c[0] = gamma + a;
+        c[1] = 2.0 * b;
+        c[2] = gamma - a;
+        Tp { c, k: 1 }
+    }
+    fn lift(&self, k: usize) -> Tp {
+        let mut out = *self;
+        while out.k < k {
+            let mut n = [0.0; 2 * KMAX + 1];
+            for i in 0..=2 * out.k {
+                n[i] += out.c[i];
+                if i + 2 <= 2 * KMAX {
+                    n[i + 2] += out.c[i];
+                }
+            }
+            out.c = n;
+            out.k += 1;
+        }
+        out
+    }
+    fn add(&self, o: &Tp) -> Tp {
+        let k = self.k.max(o.k);
+        let (a, b) = (self.lift(k), o.lift(k));
+        let mut c = [0.0; 2 * KMAX + 1];
+        for i in 0..=2 * k {
+            c[i] = a.c[i] + b.c[i];
+        }
+        Tp { c, k }
+    }
+    fn sub(&self, o: &Tp) -> Tp {
+        self.add(&o.scale(-1.0))
+    }
+    fn scale(&self, s: f64) -> Tp {
+        let mut out = *self;
+        for v in out.c.iter_mut() {
+            *v *= s;
+        }
+        out
+    }
+    fn mul(&self, o: &Tp) -> Result<Tp> {
+        let k = self.k + o.k;
+        if k > KMAX {
+            return Err(Error::Invalid(format!("internal: trigonometric weight {k} exceeds {KMAX}")));
+        }
+        let mut c = [0.0; 2 * KMAX + 1];
+        for i in 0..=2 * self.k {
+            if self.c[i] == 0.0 {
+                continue;
+            }
+            for j in 0..=2 * o.k {
+                c[i + j] += self.c[i] * o.c[j];
+            }
+        }
+        Ok(Tp { c, k })
+    }
+}
+
+fn det3(r: &[[Tp; 3]; 3]) -> Result<Tp> {
+    let m = |a: &Tp, b: &Tp| a.mul(b);
+    let t0 = m(&r[1][1], &r[2][2])?.sub(&m(&r[1][2], &r[2][1])?);
+    let t1 = m(&r[1][0], &r[2][2])?.sub(&m(&r[1][2], &r[2][0])?);
+    let t2 = m(&r[1][0], &r[2][1])?.sub(&m(&r[1][1], &r[2][0])?);
+    Ok(m(&r[0][0], &t0)?.sub(&m(&r[0][1], &t1)?).add(&m(&r[0][2], &t2)?))
+}
+
+/// Trig-linear coefficients `(α, β, γ)` of `g_i` (three components) and `K_i`.
+fn closure_terms(model: &H4Model, a: &[Vector3<f64>; 4]) -> ([[[f64; 3]; 3]; 4], [[f64; 3]; 4]) {
+    let (h, d) = (model.h, model.d);
+    let mut g = [[[0.0; 3]; 3]; 4];
+    let mut k = [[0.0; 3]; 4];
+    for i in 0..4 {
+        let (e1, e2) = (model.e1[i], model.e2[i]);
+        let (ax, ay, az) = (a[i].x, a[i].y, a[i].z);
+        g[i] = [[h * e1, 0.0, -ax], [0.0, h * e1, d * e2 - ay], [0.0, 0.0, -az]];
+        let m = model.rod_lengths[i];
+        k[i] = [
+            -2.0 * h * e1 * ax,
+            2.0 * h * e1 * (d * e2 - ay),
+            h * h + ax * ax + (d * e2 - ay) * (d * e2 - ay) + az * az - m * m,
+        ];
+    }
+    (g, k)
+}
+
+/// Actuator points `A_i = P_i + q_i z_i`.
+pub fn actuator_points(model: &H4Model, q: &[f64; 4]) -> [Vector3<f64>; 4] {
+    [0, 1, 2, 3].map(|i| model.rail_origins[i] + q[i] * model.rail_dirs[i])
+}
+
+/// Pairs of chains (0-based) of the direct elimination.
+const DIRECT_PAIRS: [(usize, usize); 3] = [(0, 1), (2, 3), (0, 2)];
+
+/// Direct (minimal) FK polynomial in `T = tan((θ − θ0)/2)`, coefficients **highest power
+/// first**: `F = N·N + 2 D3 N·g_1 + D3² K_1` (closure 1 times `D3²` with `X = N/D3`, Cramer
+/// on the differences of Eq. 14 for the pairs (1,2), (3,4), (1,3)). Degree 8 (9
+/// coefficients) for the chapter's E-pattern; other E-patterns give up to 2·7 + 1.
+/// The leading coefficient equals `F(θ0 + π)`.
+pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f64>> {
+    let a = actuator_points(model, q);
+    let (g, k) = closure_terms(model, &a);
+    let lin = |u: &[f64; 3], v: &[f64; 3], s: f64| Tp::lin(s * (u[0] - v[0]), s * (u[1] - v[1]), s * (u[2] - v[2]), theta0);
+    let mut r = [[Tp::konst(0.0); 3]; 3];
+    let mut rhs = [Tp::konst(0.0); 3];
+    for (m, &(i, j)) in DIRECT_PAIRS.iter().enumerate() {
+        for c in 0..3 {
+            r[m][c] = lin(&g[i][c], &g[j][c], 2.0);
+        }
+        rhs[m] = lin(&k[i], &k[j], -1.0);
+    }
+    let d3 = det3(&r)?;
+    let mut nn = [Tp::konst(0.0); 3];
+    for c in 0..3 {
+        let mut rc = r;
+        for m in 0..3 {
+            rc[m][c] = rhs[m];
+        }
+        nn[c] = det3(&rc)?;
+    }
+    let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], theta0));
+    let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], theta0);
+    let nsq = nn[0].mul(&nn[0])?.add(&nn[1].mul(&nn[1])?).add(&nn[2].mul(&nn[2])?);
+    let ng = nn[0].mul(&g1[0])?.add(&nn[1].mul(&g1[1])?).add(&nn[2].mul(&g1[2])?);
+    let f = nsq.add(&d3.mul(&ng)?.scale(2.0)).add(&d3.mul(&d3)?.mul(&k1)?);
+    let w = f.k.max(4);
+    let f = f.lift(w);
+    Ok((0..=2 * w).rev().map(|i| f.c[i]).collect())
+}
+
+/// θ0 of the rotation guard: the first candidate whose `|c_lead|/max|c| > THETA0_REL`,
+/// else the best one. Returns `(θ0, coefficients)`.
+pub fn choose_theta0(model: &H4Model, q: &[f64; 4]) -> Result<(f64, Vec<f64>)> {
+    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    for &t0 in THETA0_CANDIDATES.iter() {
+        let c = fk_polynomial(model, q, t0)?;
+        let mx = c.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let r = c[0].abs() / mx;
+        if r > THETA0_REL {
+            return Ok((t0, c));
+        }
+        if best.as_ref().is_none_or(|b| r > b.1) {
+            best = Some((t0, r, c));
+        }
+    }
+    match best {
+        Some((t0, _, c)) => Ok((t0, c)),
+        None => Err(Error::Invalid("internal: no theta0 candidate".into())),
+    }
+}
+
+/// Closure residuals Φ_i of Eq. (14).
+#[inline]
+pub fn closure_residuals(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Vector4<f64> {
+    let mut f = Vector4::zeros();
+    for i in 0..4 {
+        let u = ball_joint(model, pose, i) - a[i];
+        f[i] = u.norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
+    }
+    f
+}
+
+/// Analytic Jacobian of Eq. (14) in (x, y, z, θ): row i = `2 u_i·[e_x, e_y, e_z, ∂B_i/∂θ]`
+/// (= 2 J_x of Eq. 34 on the closure manifold).
+#[inline]
+pub fn closure_jacobian(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Matrix4<f64> {
+    let mut j = Matrix4::zeros();
+    for i in 0..4 {
+        let u = ball_joint(model, pose, i) - a[i];
+        j[(i, 0)] = 2.0 * u.x;
+        j[(i, 1)] = 2.0 * u.y;
+        j[(i, 2)] = 2.0 * u.z;
+        j[(i, 3)] = 2.0 * u.dot(&ball_joint_dtheta(model, pose, i));
+    }
+    j
+}
+
+/// Candidate positions X for a given θ (back-substitution): SVD of the differences (1,2),
+/// (1,3), (1,4); the (pseudo-)solution when σ3 > 1e-12 σ1 and, when σ3 ≤ 1e-4 σ1 (Cramer
+/// determinant vanishing, e.g. equal q), also the two intersections of the solution line
+/// with closure 1. Up to 3 candidates.
+fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>) {
+    out.clear();
+    let p0 = [0.0, 0.0, 0.0, theta];
+    let mut g = [Vector3::zeros(); 4];
+    let mut k = [0.0; 4];
+    for i in 0..4 {
+        g[i] = ball_joint(model, &p0, i) - a[i];
+        k[i] = g[i].norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
+    }
+    let mut r = Matrix3::zeros();
+    let mut rhs = Vector3::zeros();
+    for m in 0..3 {
+        let row = 2.0 * (g[0] - g[m + 1]);
+        r[(m, 0)] = row.x;
+        r[(m, 1)] = row.y;
+        r[(m, 2)] = row.z;
+        rhs[m] = -(k[0] - k[m + 1]);
+    }
+    if r.iter().any(|v| !v.is_finite()) || rhs.iter().any(|v| !v.is_finite()) {
+        return;
+    }
+    let svd = r.svd(true, true);
+    let (u, vt) = match (svd.u, svd.v_t) {
+        (Some(u), Some(vt)) => (u, vt),
+        _ => return,
+    };
+    let s = svd.singular_values;
+    if s[0] == 0.0 || s[1] < 1e-9 * s[0] {
+        return;
+    }
+    let utr = u.transpose() * rhs;
+    if s[2] > 1e-12 * s[0] {
+        let y = Vector3::new(utr[0] / s[0], utr[1] / s[1], utr[2] / s[2]);
+        out.push(vt.transpose() * y);
+    }
+    if s[2] <= 1e-4 * s[0] {
+        let xp = vt.row(0).transpose() * (utr[0] / s[0]) + vt.row(1).transpose() * (utr[1] / s[1]);
+        let n = vt.row(2).transpose();
+        let bq = n.dot(&(xp + g[0]));
+        let cq = xp.dot(&xp) + 2.0 * xp.dot(&g[0]) + k[0];
+        let disc = bq * bq - cq;
+        if disc >= -1e-9 * (bq * bq).max(cq.abs()).max(1.0) {
+            let sq = disc.max(0.0).sqrt();
+            out.push(xp + (-bq + sq) * n);
+            out.push(xp + (-bq - sq) * n);
+        }
+    }
+}
+
+/// Least-squares-safe Newton step `J Δ = −F`: LU when well conditioned, else the SVD
+/// pseudo-inverse with numpy's lstsq cutoff. Also returns an rcond estimate.
+fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
+    let lu = j.lu();
+    let uu = lu.u();
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..4 {
+        lo = lo.min(uu[(i, i)].abs());
+        hi = hi.max(uu[(i, i)].abs());
+    }
+    if hi > 0.0 && lo > 1e-10 * hi {
+        if let Some(x) = lu.solve(&(-f)) {
+            if x.iter().all(|v| v.is_finite()) {
+                return Some(x);
+            }
+        }
+    }
+    let svd = j.svd(true, true);
+    let smax = svd.singular_values.max();
+    let eps = 4.0 * f64::EPSILON * smax;
+    svd.solve(&(-f), eps).ok().filter(|x| x.iter().all(|v| v.is_finite()))
+}
+
+/// Newton polishing on Eq. (14) (≤ 50 iterations, stop when `max|Δ| < 1e-13 (1 + max|X|)`);
+/// converged when `max|Φ| < 1e-9 max M²`.
+pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 4], bool) {
+    let mut p = pose;
+    let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
+    for _ in 0..50 {
+        let f = closure_residuals(model, a, &p);
+        let j = closure_jacobian(model, a, &p);
+        let step = match newton_step(&j, &f) {
+            Some(s) => s,
+            None => break,
+        };
+        for i in 0..4 {
+            p[i] += step[i];
+        }
+        if p.iter().any(|v| !v.is_finite()) {
+            return (p, false);
+        }
+        let mx = p[0].abs().max(p[1].abs()).max(p[2].abs());
+        if step.amax() < 1e-13 * (1.0 + mx) {
+            break;
+        }
+    }
+    let f = closure_residuals(model, a, &p);
+    (p, f.amax() < 1e-9 * scale)
+}
+
+/// Wrap an angle to (−π, π].
+#[inline]
+pub fn wrap(t: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    let w = (t + pi).rem_euclid(2.0 * pi) - pi;
+    if w == -pi { pi } else { w }
+}
+
+/// One real assembly mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Mode {
+    /// Pose `[x, y, z, θ]`, θ in (−π, π].
+    pub pose: [f64; 4],
+    /// `||A_iB_i| − M_i|` per chain.
+    pub residuals: [f64; 4],
+    /// Branch of Eq. (11) per chain: `sign((A_i − B_i)·z_i)` (+1 = actuator above its ball
+    /// joint along the rail, the chapter's), 0 at a serial singularity.
+    pub branches: [f64; 4],
+    /// Near a parallel singularity (close roots / ill-conditioned closure Jacobian).
+    pub near_singular: bool,
+}
+
+/// All real assembly modes for one actuator vector.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FkSolution {
+    /// Modes sorted by (θ, z).
+    pub modes: Vec<Mode>,
+    /// All complex roots T of the polynomial (ascending real part).
+    pub roots: Vec<nalgebra::Complex<f64>>,
+    /// Half-angle offset θ0 (T = tan((θ − θ0)/2)).
+    pub theta0: f64,
+    /// [`Status::Ok`] (≥ 1 mode), [`Status::Unreachable`] (no real mode),
+    /// [`Status::InvalidInput`] (non-finite q), [`Status::Singular`] (polynomial ≡ 0).
+    pub status: Status,
+}
+
+/// Branch signs and residuals of a pose.
+fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let mut res = [0.0; 4];
+    let mut br = [0.0; 4];
+    for i in 0..4 {
+        let u = ball_joint(model, pose, i) - a[i];
+        res[i] = (u.norm() - model.rod_lengths[i]).abs();
+        let s = -u.dot(&model.rail_dirs[i]);
+        br[i] = if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { 0.0 };
+    }
+    (res, br)
+}
+
+/// rcond of the closure Jacobian with its θ column divided by h (dimensionless).
+fn closure_rcond(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> f64 {
+    let mut j = closure_jacobian(model, a, pose);
+    for i in 0..4 {
+        j[(i, 3)] /= model.h;
+    }
+    super::kinematics::rcond4(&j)
+}
+
+/// Forward kinematics: every real assembly mode (chapter §3.2).
+///
+/// 1. θ0 by [`choose_theta0`], direct polynomial (degree 8); 2. all roots
+/// ([`crate::roots::roots`]), keep `|Im T| ≤ IMAG_TOL (1 + |T|)` (and flagged close pairs);
+/// 3. θ = θ0 + 2 atan(Re T), positions by SVD back-substitution with the line–sphere
+/// fallback; 4. Newton on the four Eq. (14) residuals, keep converged ones; 5. de-duplicate,
+/// sort by (θ, z), residuals, branches and the near-singularity flag.
+pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
+    let empty = |st: Status, t0: f64| FkSolution { modes: vec![], roots: vec![], theta0: t0, status: st };
+    if q.iter().any(|v| !v.is_finite()) {
+        return empty(Status::InvalidInput, 0.0);
+    }
+    let (theta0, coeffs) = match choose_theta0(model, q) {
+        Ok(v) => v,
+        Err(_) => return empty(Status::Singular, 0.0),
+    };
+    if coeffs.iter().all(|&c| c == 0.0) {
+        return empty(Status::Singular, theta0);
+    }
+    let rt = match roots(&coeffs) {
+        Ok(r) => r,
+        Err(_) => return empty(Status::Singular, theta0),
+    };
+    let a = actuator_points(model, q);
+    let mscale = 1.0 + model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(*v));
+    let mut found: Vec<Mode> = Vec::with_capacity(8);
+    let mut cand: Vec<Vector3<f64>> = Vec::with_capacity(3);
+    for (t, &flag) in rt.z.iter().zip(&rt.flags) {
+        let close = flag == FLAG_CLOSE_PAIR;
+        if !(t.im.abs() <= IMAG_TOL * (1.0 + t.norm()) || close) {
+            continue;
+        }
+        // a conjugate pair gives the same real part: skip the second one
+        if t.im < 0.0 && rt.z.iter().any(|o| o.im > 0.0 && (o.conj() - t).norm() == 0.0) {
+            continue;
+        }
+        let th = theta0 + 2.0 * t.re.atan();
+        positions_from_theta(model, &a, th, &mut cand);
+        for x in cand.iter() {
+            let (mut p, ok) = polish(model, &a, [x.x, x.y, x.z, th]);
+            if !ok {
+                continue;
+            }
+            p[3] = wrap(p[3]);
+            let dup = found.iter().any(|f| {
+                let dx = (p[0] - f.pose[0]).abs().max((p[1] - f.pose[1]).abs()).max((p[2] - f.pose[2]).abs());
+                dx < DEDUP_TOL * mscale && wrap(p[3] - f.pose[3]).abs() < DEDUP_TOL
+            });
+            if dup || found.len() >= MAX_MODES {
+                continue;
+            }
+            let (res, br) = mode_info(model, &a, &p);
+            let near = close || closure_rcond(model, &a, &p) < NEAR_SINGULAR_RCOND;
+            found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
+        }
+    }
+    found.sort_by(|u, v| {
+        u.pose[3].partial_cmp(&v.pose[3]).unwrap_or(std::cmp::Ordering::Equal).then(
+            u.pose[2].partial_cmp(&v.pose[2]).unwrap_or(std::cmp::Ordering::Equal),
+        )
+    });
+    let status = if found.is_empty() { Status::Unreachable } else { Status::Ok };
+    FkSolution { modes: found, roots: rt.z, theta0, status }
+}
+
+/// Batched forward kinematics of `(N, 4)` actuator vectors.
+pub struct FkBatch {
+    /// `(N, MAX_MODES, 4)` poses, NaN-padded.
+    pub poses: Vec<f64>,
+    /// `(N, MAX_MODES, 4)` residuals, NaN-padded.
+    pub residuals: Vec<f64>,
+    /// `(N, MAX_MODES, 4)` branches, NaN-padded.
+    pub branches: Vec<f64>,
+    /// `(N, MAX_MODES)` near-singularity flags (1.0/0.0, NaN-padded).
+    pub near_singular: Vec<f64>,
+    /// `(N,)` number of real modes per row.
+    pub count: Vec<f64>,
+    /// `(N, 2 MAX_DEG)` roots as (re, im) pairs, NaN-padded; `MAX_DEG` = 16.
+    pub roots: Vec<f64>,
+    /// `(N,)` θ0 used.
+    pub theta0: Vec<f64>,
+    /// `(N,)` status.
+    pub status: Vec<u8>,
+}
+
+/// Root slots per row of [`FkBatch::roots`].
+pub const MAX_ROOTS: usize = 16;
+
+/// See [`FkBatch`]; rows are independent (identical for any thread count).
+pub fn fk_batch(model: &H4Model, q: &[f64], threads: Threads) -> Result<FkBatch> {
+    let n = rows_of("q", q, 4)?;
+    let w = MAX_MODES;
+    let mut poses = vec![f64::NAN; n * w * 4];
+    let mut residuals = vec![f64::NAN; n * w * 4];
+    let mut branches = vec![f64::NAN; n * w * 4];
+    let mut near = vec![f64::NAN; n * w];
+    let mut count = vec![0.0; n];
+    let mut rts = vec![f64::NAN; n * 2 * MAX_ROOTS];
+    let mut th0 = vec![0.0; n];
+    let mut status = vec![0u8; n];
+    run_rows(
+        n,
+        threads,
+        vec![
+            Out { data: &mut poses, width: w * 4 },
+            Out { data: &mut residuals, width: w * 4 },
+            Out { data: &mut branches, width: w * 4 },
+            Out { data: &mut near, width: w },
+            Out { data: &mut count, width: 1 },
+            Out { data: &mut rts, width: 2 * MAX_ROOTS },
+            Out { data: &mut th0, width: 1 },
+        ],
+        &mut status,
+        || (),
+        |_, ch| {
+            for r in 0..ch.len {
+                let g = ch.start + r;
+                let qq = [q[4 * g], q[4 * g + 1], q[4 * g + 2], q[4 * g + 3]];
+                let sol = forward_kinematics(model, &qq);
+                for (m, md) in sol.modes.iter().enumerate().take(w) {
+                    let o = (r * w + m) * 4;
+                    ch.outs[0][o..o + 4].copy_from_slice(&md.pose);
+                    ch.outs[1][o..o + 4].copy_from_slice(&md.residuals);
+                    ch.outs[2][o..o + 4].copy_from_slice(&md.branches);
+                    ch.outs[3][r * w + m] = if md.near_singular { 1.0 } else { 0.0 };
+                }
+                ch.outs[4][r] = sol.modes.len().min(w) as f64;
+                for (k, z) in sol.roots.iter().enumerate().take(MAX_ROOTS) {
+                    ch.outs[5][r * 2 * MAX_ROOTS + 2 * k] = z.re;
+                    ch.outs[5][r * 2 * MAX_ROOTS + 2 * k + 1] = z.im;
+                }
+                ch.outs[6][r] = sol.theta0;
+                ch.status[r] = sol.status.code();
+            }
+        },
+    )?;
+    Ok(FkBatch { poses, residuals, branches, near_singular: near, count, roots: rts, theta0: th0, status })
+}
+
+/// Direct polynomials of `(N, 4)` actuator vectors at a fixed θ0 (`None`: the rotation
+/// guard per row). Returns `(coefficients (N, ncoef), θ0 (N,), status (N,), ncoef)`.
+pub fn fk_polynomial_batch(model: &H4Model, q: &[f64], theta0: Option<f64>) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>, usize)> {
+    let n = rows_of("q", q, 4)?;
+    let ncoef = fk_polynomial(model, &[0.0; 4], 0.0)?.len();
+    let mut out = vec![f64::NAN; n * ncoef];
+    let mut t0s = vec![f64::NAN; n];
+    let mut st = vec![0u8; n];
+    for r in 0..n {
+        let qq = [q[4 * r], q[4 * r + 1], q[4 * r + 2], q[4 * r + 3]];
+        if qq.iter().any(|v| !v.is_finite()) {
+            st[r] = Status::InvalidInput.code();
+            continue;
+        }
+        let (t0, c) = match theta0 {
+            Some(t) => (t, fk_polynomial(model, &qq, t)?),
+            None => choose_theta0(model, &qq)?,
+        };
+        let m = c.len().min(ncoef);
+        out[r * ncoef..r * ncoef + m].copy_from_slice(&c[..m]);
+        t0s[r] = t0;
+    }
+    Ok((out, t0s, st, ncoef))
+}
+
+// ---------------------------------------------------------------------------------------
+// tracking
+// ---------------------------------------------------------------------------------------
+
+/// Options of [`fk_track`].
+#[derive(Debug, Clone, Copy)]
+pub struct TrackOptions {
+    /// Newton iterations per step before falling back to the full solve.
+    pub max_iter: usize,
+    /// Largest accepted |Δθ| of one Newton step (rad); longer steps are scaled down.
+    pub max_dtheta: f64,
+    /// Largest accepted |ΔX| of one Newton step, as a fraction of max M.
+    pub max_dx_rel: f64,
+    /// Fall back when the closure Jacobian's rcond (θ column / h) drops below this.
+    pub singular_rcond: f64,
+}
+
+impl Default for TrackOptions {
+    fn default() -> Self {
+        TrackOptions { max_iter: 12, max_dtheta: 0.25, max_dx_rel: 0.1, singular_rcond: 1e-7 }
+    }
+}
+
+/// Result of [`fk_track`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Track {
+    /// `(N, 4)` poses (θ continuous along the trajectory, not wrapped).
+    pub poses: Vec<f64>,
+    /// `(N,)` Newton iterations per step (full-solve steps count 0).
+    pub iterations: Vec<f64>,
+    /// `(N,)` 1 where the full polynomial solve was used.
+    pub fallback: Vec<u8>,
+    /// `(N, 4)` branches per step.
+    pub branches: Vec<f64>,
+    /// The assembly-mode label: branches of the first tracked pose.
+    pub label: [f64; 4],
+}
+
+fn pose_dist(model: &H4Model, a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let dt = wrap(a[3] - b[3]) * model.h;
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2) + dt * dt).sqrt()
+}
+
+/// Newton continuation from `start` for actuators `a`; `None` if it fails or nears a
+/// singularity. Returns `(pose, iterations)`.
+fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &TrackOptions) -> Option<([f64; 4], usize)> {
+    let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
+    let mmax = scale.sqrt();
+    let tol = 1e-12 * scale;
+    let mut p = start;
+    let mut f = closure_residuals(model, a, &p);
+    let mut fn2 = f.norm_squared();
+    for it in 0..=o.max_iter {
+        if f.amax() <= tol {
+            let mut j = closure_jacobian(model, a, &p);
+            for i in 0..4 {
+                j[(i, 3)] /= model.h;
+            }
+            if super::kinematics::rcond4(&j) < o.singular_rcond {
+                return None;
+            }
+            return Some((p, it));
+        }
+        if it == o.max_iter {
+            break;
+        }
+        let j = closure_jacobian(model, a, &p);
+        let lu = j.lu();
+        let uu = lu.u();
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        for i in 0..4 {
+            lo = lo.min(uu[(i, i)].abs());
+            hi = hi.max(uu[(i, i)].abs());
+        }
+        if !(hi > 0.0) || lo < 1e-10 * hi {
+            return None;
+        }
+        let mut step = lu.solve(&(-f))?;
+        // step control: bounded step, then backtracking on |Φ|
+        let mut s = 1.0f64;
+        if step[3].abs() > o.max_dtheta {
+            s = s.min(o.max_dtheta / step[3].abs());
+        }
+        let dx = (step[0] * step[0] + step[1] * step[1] + step[2] * step[2]).sqrt();
+        if dx > o.max_dx_rel * mmax {
+            s = s.min(o.max_dx_rel * mmax / dx);
+        }
+        step *= s;
+        let mut accepted = false;
+        for _ in 0..8 {
+            let cand = [p[0] + step[0], p[1] + step[1], p[2] + step[2], p[3] + step[3]];
+            let fc = closure_residuals(model, a, &cand);
+            let n2 = fc.norm_squared();
+            if n2.is_finite() && (n2 < fn2 || fc.amax() <= tol) {
+                p = cand;
+                f = fc;
+                fn2 = n2;
+                accepted = true;
+                break;
+            }
+            step *= 0.5;
+        }
+        if !accepted {
+            return None;
+        }
+    }
+    None
+}
+
+/// Real-time FK along a trajectory `q_traj` `(N, 4)`, starting from `pose0` (a pose near
+/// the assembly mode to follow).
+///
+/// Each step: Newton on Eq. (14) from the linear prediction of the two previous poses (the
+/// analytic 4×4 closure Jacobian, LU, at most `max_iter` iterations, bounded steps with
+/// backtracking). Fallback to [`forward_kinematics`] (nearest mode to the prediction,
+/// θ unwrapped to the nearest turn) when Newton fails, the Jacobian nears a singularity,
+/// or the branches (the mode label) change. Errors: [`Error::Unreachable`] when no real
+/// mode exists at a step, [`Error::NonFinite`] for NaN/inf input.
+pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOptions) -> Result<Track> {
+    let n = rows_of("q_traj", q_traj, 4)?;
+    crate::error::check_finite("q_traj", q_traj)?;
+    crate::error::check_finite("pose0", pose0)?;
+    let mut poses = vec![0.0; n * 4];
+    let mut iters = vec![0.0; n];
+    let mut fb = vec![0u8; n];
+    let mut brs = vec![0.0; n * 4];
+    let mut label = [0.0; 4];
+    let mut prev: Option<[f64; 4]> = None;
+    let mut prev2: Option<[f64; 4]> = None;
+    for k in 0..n {
+        let q = [q_traj[4 * k], q_traj[4 * k + 1], q_traj[4 * k + 2], q_traj[4 * k + 3]];
+        let a = actuator_points(model, &q);
+        let pred = match (prev, prev2) {
+            (Some(p1), Some(p2)) => [0, 1, 2, 3].map(|i| 2.0 * p1[i] - p2[i]),
+            (Some(p1), None) => p1,
+            _ => *pose0,
+        };
+        let base = prev.unwrap_or(*pose0);
+        let mut res = track_newton(model, &a, pred, o);
+        if res.is_none() && prev2.is_some() {
+            res = track_newton(model, &a, base, o);
+        }
+        let accepted = res.and_then(|(p, it)| {
+            let (_, br) = mode_info(model, &a, &p);
+            let jump = (p[3] - base[3]).abs() > 0.5 || pose_dist(model, &p, &base) > 0.25 * model.rod_lengths[0].max(model.rod_lengths[3]);
+            if (k > 0 && br != label) || jump {
+                None
+            } else {
+                Some((p, it, br))
+            }
+        });
+        let (p, it, br, used_fb) = match accepted {
+            Some((p, it, br)) => (p, it, br, false),
+            None => {
+                let sol = forward_kinematics(model, &q);
+                if sol.modes.is_empty() {
+                    return Err(Error::Unreachable {
+                        chain: 0,
+                        reason: format!("fk_track: step {k}: q = {q:?} has no real assembly mode to continue"),
+                    });
+                }
+                let mut best = sol.modes[0];
+                let mut bd = f64::INFINITY;
+                for m in sol.modes.iter() {
+                    let d = pose_dist(model, &m.pose, &pred);
+                    if d < bd {
+                        bd = d;
+                        best = *m;
+                    }
+                }
+                let mut p = best.pose;
+                // unwrap θ to the turn nearest the prediction
+                let turns = ((pred[3] - p[3]) / (2.0 * std::f64::consts::PI)).round();
+                p[3] += turns * 2.0 * std::f64::consts::PI;
+                (p, 0usize, best.branches, true)
+            }
+        };
+        if k == 0 {
+            label = br;
+        }
+        poses[4 * k..4 * k + 4].copy_from_slice(&p);
+        brs[4 * k..4 * k + 4].copy_from_slice(&br);
+        iters[k] = it as f64;
+        fb[k] = used_fb as u8;
+        prev2 = prev;
+        prev = Some(p);
+    }
+    Ok(Track { poses, iterations: iters, fallback: fb, branches: brs, label })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::h4::kinematics::inverse_kinematics;
+    use proptest::prelude::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn chapter_example_two_modes() {
+        let m = H4Model::chapter_example();
+        let q = inverse_kinematics(&m, &[5.0, -5.0, -30.0, PI / 6.0], &[1.0; 4]).q;
+        let c = fk_polynomial(&m, &q, 0.0).unwrap();
+        assert_eq!(c.len(), 9);
+        let sol = forward_kinematics(&m, &q);
+        assert_eq!(sol.status, Status::Ok);
+        assert_eq!(sol.modes.len(), 2);
+        let a = sol.modes[0].pose; // θ = −2.47 first
+        let b = sol.modes[1].pose;
+        assert!((b[0] - 5.0).abs() < 1e-9 && (b[1] + 5.0).abs() < 1e-9 && (b[2] + 30.0).abs() < 1e-9 && (b[3] - PI / 6.0).abs() < 1e-9);
+        assert!((a[0] - 3.0).abs() < 0.01 && (a[1] + 7.95).abs() < 0.01 && (a[2] + 14.58).abs() < 0.01 && (a[3] + 2.47).abs() < 0.01);
+        // the real roots are the chapter's T = 0.268 and −2.882
+        let real: Vec<f64> = sol.roots.iter().filter(|z| z.im == 0.0).map(|z| z.re).collect();
+        assert_eq!(real.len(), 2);
+        assert!((real[0] + 2.882).abs() < 6e-4 && (real[1] - 0.268).abs() < 6e-4);
+    }
+
+    #[test]
+    fn equal_joint_coordinates_give_mirror_modes() {
+        let m = H4Model::chapter_example();
+        let sol = forward_kinematics(&m, &[0.0; 4]);
+        assert_eq!(sol.modes.len(), 4, "{:?}", sol.modes);
+        assert!(sol.modes.iter().any(|md| (md.pose[2] + 42.0).abs() < 1e-8 && md.pose[3].abs() < 1e-8));
+    }
+
+    #[test]
+    fn bad_input_statuses() {
+        let m = H4Model::chapter_example();
+        assert_eq!(forward_kinematics(&m, &[f64::NAN, 0.0, 0.0, 0.0]).status, Status::InvalidInput);
+        let far = forward_kinematics(&m, &[0.0, 0.0, 0.0, 1e4]);
+        assert_eq!(far.status, Status::Unreachable);
+        assert!(far.modes.is_empty());
+        assert!(fk_track(&m, &[0.0, 0.0, 0.0, 1e4], &[0.0, 0.0, -42.0, 0.0], &TrackOptions::default()).is_err());
+    }
+
+    #[test]
+    fn theta_pi_is_guarded() {
+        let m = H4Model::chapter_example();
+        let pose = [1.0, 2.0, -40.0, PI];
+        let q = inverse_kinematics(&m, &pose, &[1.0; 4]).q;
+        let sol = forward_kinematics(&m, &q);
+        assert!(sol.theta0 != 0.0);
+        assert!(sol.modes.iter().any(|md| pose_dist(&m, &md.pose, &pose) < 1e-8));
+    }
+
+    #[test]
+    fn batch_threads_bitwise() {
+        let m = H4Model::chapter_example();
+        let mut q = Vec::new();
+        for i in 0..300 {
+            let t = i as f64 * 0.01;
+            let pose = [5.0 * t.sin(), 4.0 * t.cos(), -40.0 + t, 0.5 * t.sin()];
+            q.extend(inverse_kinematics(&m, &pose, &[1.0; 4]).q);
+        }
+        let a = fk_batch(&m, &q, Threads::Exactly(1)).unwrap();
+        let b = fk_batch(&m, &q, Threads::Exactly(2)).unwrap();
+        let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.poses), bits(&b.poses));
+        assert_eq!(a.status, b.status);
+        assert!(a.count.iter().all(|&c| c >= 1.0));
+    }
+
+    #[test]
+    fn tracking_follows_a_smooth_trajectory() {
+        let m = H4Model::chapter_example();
+        let mut q = Vec::new();
+        let mut truth = Vec::new();
+        for i in 0..200 {
+            let t = i as f64 * 0.02;
+            let pose = [6.0 * t.sin(), 3.0 * (2.0 * t).sin(), -42.0 + 5.0 * t.sin(), 0.8 * t.sin()];
+            q.extend(inverse_kinematics(&m, &pose, &[1.0; 4]).q);
+            truth.push(pose);
+        }
+        let tr = fk_track(&m, &q, &truth[0], &TrackOptions::default()).unwrap();
+        for (k, p) in truth.iter().enumerate() {
+            let got = [tr.poses[4 * k], tr.poses[4 * k + 1], tr.poses[4 * k + 2], tr.poses[4 * k + 3]];
+            assert!(pose_dist(&m, &got, p) < 1e-8, "step {k}: {got:?} vs {p:?}");
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn ik_fk_round_trip(x in -12.0..12.0f64, y in -12.0..12.0f64, z in -70.0..-10.0f64, th in -3.0..3.0f64) {
+            let m = H4Model::chapter_example();
+            let pose = [x, y, z, th];
+            let ik = inverse_kinematics(&m, &pose, &[1.0; 4]);
+            prop_assume!(ik.status == Status::Ok);
+            let sol = forward_kinematics(&m, &ik.q);
+            prop_assert!(sol.modes.iter().any(|md| pose_dist(&m, &md.pose, &pose) < 1e-7), "{:?} not in {:?}", pose, sol.modes);
+            for md in &sol.modes {
+                prop_assert!(md.residuals.iter().all(|r| *r < 1e-9));
+            }
+        }
+    }
+}
