@@ -81,6 +81,65 @@ def bench_kinematics(n, repeat):
 BENCHES = {"kinematics": bench_kinematics}
 
 # --- area: fk (BENCHES[...] = ...) ---
+def bench_fk(n, repeat):
+    """pk.roots (degree 16) vs numpy.roots; h4.fk vs the pure-numpy reference; fk_track
+    per step vs the reference Newton (reference.h4_fk.polish from the previous pose)."""
+    import mpmath
+
+    from parakin.reference import h4_fk as rfk
+
+    rng = np.random.default_rng(0)
+    nr = min(n, 20000)
+    C = rng.standard_normal((nr, 17))
+    t_np = best(lambda: [np.roots(c) for c in C], 1)
+    report("roots deg 16 (per-poly loop)", t_np, best(lambda: pk.roots(C, threads=1), repeat),
+           best(lambda: pk.roots(C, threads=2), repeat), nr)
+    t_np1 = best(lambda: [np.roots(c) for c in C[:2000]], repeat) / 2000
+    t_pk1 = best(lambda: [pk.roots(c) for c in C[:2000]], repeat) / 2000
+    print(f"{'  one call each (Python overhead)':<34} numpy {t_np1 * 1e6:7.1f} us | parakin {t_pk1 * 1e6:7.1f} us "
+          f"({t_np1 / t_pk1:5.1f}x)")
+    # accuracy vs mpmath on 30 polynomials
+    e_pk = e_np = 0.0
+    for c in C[:30]:
+        with mpmath.workdps(50):
+            ex = np.array([complex(z) for z in mpmath.polyroots([mpmath.mpf(float(v)) for v in c], maxsteps=300, extraprec=300)])
+        for got, which in ((pk.roots(c), "pk"), (np.roots(c), "np")):
+            err = max(np.min(np.abs(ex - g)) / max(abs(g), 1e-300) for g in got)
+            if which == "pk":
+                e_pk = max(e_pk, err)
+            else:
+                e_np = max(e_np, err)
+    print(f"{'  max rel root error vs mpmath':<34} numpy {e_np:.2e} | parakin {e_pk:.2e}   [30 polys]")
+
+    h4 = pk.H4.chapter_example()
+    nf = min(n, 2000)
+    P = np.c_[rng.uniform(-10, 10, (nf, 2)), rng.uniform(-60, -20, nf), rng.uniform(-2, 2, nf)]
+    Q = h4.ik(P)
+    Q = Q[np.all(np.isfinite(Q), axis=1)]
+    g = (h4.h, h4.d, h4.rail_origins, h4.rail_dirs, h4.rod_lengths)
+    nref = 100
+    t_ref = best(lambda: [rfk.fk(*g, q) for q in Q[:nref]], 1) / nref * len(Q)
+    report("H4 fk all modes (ref: 100, scaled)", t_ref, best(lambda: h4.fk(Q, threads=1), repeat),
+           best(lambda: h4.fk(Q, threads=2), repeat), len(Q))
+
+    steps = min(n, 5000)
+    t = np.linspace(0, 3, steps)
+    X = np.c_[6 * np.sin(t), 3 * np.sin(2 * t), -42 + 5 * np.sin(t), 1.5 * np.sin(t)]
+    QT = h4.ik(X)
+
+    def ref_track(m):
+        p = X[0].copy()
+        for q in QT[:m]:
+            p, _ = rfk.polish(g[0], g[1], g[2], g[3], g[4], q, p)
+        return p
+
+    t_ref = best(lambda: ref_track(200), 1) / 200 * steps
+    t_pk = best(lambda: h4.fk_track(QT, X[0]), repeat)
+    report("H4 fk_track per step (ref: 200, scaled)", t_ref, t_pk, t_pk, steps)
+    print(f"{'  per step':<34} reference Newton {t_ref / steps * 1e6:8.1f} us | parakin {t_pk / steps * 1e6:6.3f} us")
+
+
+BENCHES["fk"] = bench_fk
 
 # --- area: statics (BENCHES[...] = ...) ---
 
