@@ -222,11 +222,12 @@ fn polish_real(c: &[f64], rev: &[f64], x: f64) -> f64 {
     if inv { 1.0 / t } else { t }
 }
 
-/// Classify a conjugate pair with centre `x0` and imaginary part `y0 > 0` at the
-/// critical point of `p`. Returns `Some((x1, x2))` for two real roots, `None` for a genuine
-/// complex pair, `Err(())` when double precision cannot tell.
-fn resolve_pair(c: &[f64], x0: f64, y0: f64) -> std::result::Result<Option<(f64, f64)>, ()> {
-    // critical point: Newton on p'
+/// Decide a cluster of two roots near the real axis with centre `x0` and half-size
+/// `half` at the critical point `x*` of `p` (Newton on `p'`): `p(x*)·p''(x*) < 0` ⇒ two
+/// real roots `x* ± √(−2p/p'')`; `> 0` ⇒ the complex pair `x* ± i√(2p/p'')`; `|p(x*)|`
+/// below the compensated error bound ⇒ undecidable in double precision: the best guess
+/// with [`FLAG_CLOSE_PAIR`].
+fn resolve_cluster(c: &[f64], x0: f64, half: f64) -> (C, C, u8) {
     let mut xs = x0;
     for _ in 0..8 {
         let (_, d1, d2) = horner3(c, xs);
@@ -234,7 +235,7 @@ fn resolve_pair(c: &[f64], x0: f64, y0: f64) -> std::result::Result<Option<(f64,
             break;
         }
         let step = d1 / d2;
-        if !step.is_finite() || step.abs() > 4.0 * y0 + 1e-300 {
+        if !step.is_finite() || (xs - step - x0).abs() > 4.0 * half {
             break;
         }
         xs -= step;
@@ -245,17 +246,16 @@ fn resolve_pair(c: &[f64], x0: f64, y0: f64) -> std::result::Result<Option<(f64,
     let (p, bound) = comp_horner(c, xs);
     let (_, _, d2) = horner3(c, xs);
     if !(d2.abs() > 0.0) || !p.is_finite() {
-        return Err(());
+        return (C::new(x0, half), C::new(x0, -half), FLAG_CLOSE_PAIR);
     }
-    if p.abs() <= bound {
-        return Err(());
-    }
+    let flag = if p.abs() <= bound { FLAG_CLOSE_PAIR } else { FLAG_OK };
     let r = -2.0 * p / d2;
-    if r > 0.0 {
+    if r >= 0.0 {
         let s = r.sqrt();
-        Ok(Some((xs - s, xs + s)))
+        (C::new(xs - s, 0.0), C::new(xs + s, 0.0), flag)
     } else {
-        Ok(None)
+        let s = (-r).sqrt();
+        (C::new(xs, s), C::new(xs, -s), flag)
     }
 }
 
@@ -343,15 +343,77 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         }
     }
     let mut flags: Vec<u8> = done.iter().map(|&d| if d { FLAG_OK } else { FLAG_NOT_CONVERGED }).collect();
-    // conjugate pairing
-    let mut partner: Vec<Option<usize>> = vec![None; n];
+    // close clusters of two roots near the real axis: decide real pair / complex pair /
+    // undecidable at the critical point (compensated evaluation)
+    let mut handled = vec![false; n];
     for i in 0..n {
-        if partner[i].is_some() || !(z[i].im > 0.0) {
+        if handled[i] {
             continue;
         }
         let mut best: Option<(usize, f64)> = None;
         for j in 0..n {
-            if j == i || partner[j].is_some() || !(z[j].im < 0.0) {
+            if j != i {
+                let dd = (z[j] - z[i]).norm();
+                if best.is_none_or(|(_, b)| dd < b) {
+                    best = Some((j, dd));
+                }
+            }
+        }
+        let Some((j, dij)) = best else { continue };
+        if handled[j] {
+            continue;
+        }
+        let scale = 1.0 + 0.5 * (z[i].re + z[j].re).abs();
+        let near_axis = z[i].im.abs() <= 1e-3 * scale && z[j].im.abs() <= 1e-3 * scale;
+        if !near_axis || dij > 1e-3 * scale {
+            continue;
+        }
+        let mut iso = f64::INFINITY;
+        for k in 0..n {
+            if k != i && k != j {
+                iso = iso.min((z[k] - z[i]).norm()).min((z[k] - z[j]).norm());
+            }
+        }
+        if dij >= 0.25 * iso {
+            continue;
+        }
+        let inv = (0.5 * (z[i].re + z[j].re)).abs() > 1.0;
+        let (poly, zi, zj) = if inv { (rev, z[i].inv(), z[j].inv()) } else { (c, z[i], z[j]) };
+        let x0 = 0.5 * (zi.re + zj.re);
+        let half = 0.5 * (zi - zj).norm() + 0.5 * (zi.im.abs() + zj.im.abs());
+        let (a, b, flag) = resolve_cluster(poly, x0, half.max(1e-300));
+        let back = |w: C| if inv { w.inv() } else { w };
+        let (mut a, mut b) = (back(a), back(b));
+        if a.im == 0.0 && b.im == 0.0 {
+            a = C::new(polish_real(c, rev, a.re), 0.0);
+            b = C::new(polish_real(c, rev, b.re), 0.0);
+        } else {
+            // complex pair: a couple of Newton steps, then exact conjugates
+            for _ in 0..3 {
+                let (r, _) = newton_ratio(c, rev, a);
+                if r.re.is_finite() && r.im.is_finite() {
+                    a -= r;
+                }
+            }
+            a = C::new(a.re, a.im.abs());
+            b = a.conj();
+        }
+        z[i] = a;
+        z[j] = b;
+        flags[i] = flags[i].max(flag);
+        flags[j] = flags[j].max(flag);
+        handled[i] = true;
+        handled[j] = true;
+    }
+    // conjugate pairing of the rest
+    let mut partner: Vec<Option<usize>> = vec![None; n];
+    for i in 0..n {
+        if handled[i] || partner[i].is_some() || !(z[i].im > 0.0) {
+            continue;
+        }
+        let mut best: Option<(usize, f64)> = None;
+        for j in 0..n {
+            if j == i || handled[j] || partner[j].is_some() || !(z[j].im < 0.0) {
                 continue;
             }
             let dist = (z[j] - z[i].conj()).norm();
@@ -367,44 +429,17 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         }
     }
     for i in 0..n {
+        if handled[i] {
+            continue;
+        }
         match partner[i] {
             None => {
                 z[i] = C::new(polish_real(c, rev, z[i].re), 0.0);
             }
             Some(j) if z[i].im > 0.0 => {
-                // symmetrise
                 let m = C::new(0.5 * (z[i].re + z[j].re), 0.5 * (z[i].im - z[j].im));
                 z[i] = m;
                 z[j] = m.conj();
-                // close-pair test when the pair is small and isolated
-                let y = m.im;
-                let mut iso = f64::INFINITY;
-                for k in 0..n {
-                    if k != i && k != j {
-                        iso = iso.min((z[k] - m).norm());
-                    }
-                }
-                if y <= 1e-3 * (1.0 + m.re.abs()) && y < 0.25 * iso {
-                    let poly_rev = m.re.abs() > 1.0;
-                    let res = if poly_rev {
-                        // in y = 1/x the pair maps to 1/m
-                        let mi = m.inv();
-                        resolve_pair(rev, mi.re, mi.im.abs()).map(|o| o.map(|(a, b)| (1.0 / a, 1.0 / b)))
-                    } else {
-                        resolve_pair(c, m.re, y)
-                    };
-                    match res {
-                        Ok(Some((a, b))) => {
-                            z[i] = C::new(polish_real(c, rev, a), 0.0);
-                            z[j] = C::new(polish_real(c, rev, b), 0.0);
-                        }
-                        Ok(None) => {}
-                        Err(()) => {
-                            flags[i] = flags[i].max(FLAG_CLOSE_PAIR);
-                            flags[j] = flags[j].max(FLAG_CLOSE_PAIR);
-                        }
-                    }
-                }
             }
             Some(_) => {}
         }

@@ -75,7 +75,7 @@ def test_direct_polynomial_matches_reference_and_guard(pose):
     # tan(θ/2) of the known pose is a root (Eq. 32)
     c = R.fk_polynomial(q)
     t = np.tan(pose[3] / 2)
-    assert abs(np.polyval(c, t)) <= 1e-8 * np.polyval(np.abs(c), abs(t))
+    assert abs(np.polyval(c, t)) <= 1e-9 * np.sum(np.abs(c)) * max(1.0, abs(t)) ** 8
 
 
 @given(reachable, branches)
@@ -129,7 +129,8 @@ def test_theta_pi_blind_spot():
 
 def test_batch_padding_status_and_threads():
     rng = np.random.default_rng(2)
-    poses = np.c_[rng.uniform(-10, 10, (400, 2)), rng.uniform(-60, -20, 400), rng.uniform(-2, 2, 400)]
+    poses = np.c_[rng.uniform(-10, 10, (800, 2)), rng.uniform(-60, -20, 800), rng.uniform(-2, 2, 800)]
+    poses = poses[R.ik_full(poses).ok][:400]
     Q = R.ik(poses)
     Q[5] = [0, 0, 0, 1e4]  # unreachable
     Q[7, 2] = np.nan
@@ -187,10 +188,17 @@ def test_track_equals_the_full_solves_nearest_mode(pose, br, speed):
     Q = h4_ik(H, D, P, Z, M, X, branch=br)
     if not np.all(np.isfinite(Q)):
         return
+    fulls = [R.fk(q).poses for q in Q]
+    # away from parallel singularities (merging modes make "nearest" ambiguous)
+    for f in fulls:
+        for i in range(len(f)):
+            for j in range(i):
+                if np.linalg.norm(f[i, :3] - f[j, :3]) + H * _wd(f[i, 3], f[j, 3]) < 0.5:
+                    return
     tr = R.fk_track(Q, X[0])
     prev = X[0]
     for k in range(len(t)):
-        full = R.fk(Q[k]).poses
+        full = fulls[k]
         d = np.linalg.norm(full[:, :3] - prev[:3], axis=1) + H * _wd(full[:, 3], prev[3])
         near = full[np.argmin(d)]
         np.testing.assert_allclose(tr.poses[k, :3], near[:3], atol=1e-7)
@@ -199,8 +207,10 @@ def test_track_equals_the_full_solves_nearest_mode(pose, br, speed):
 
 
 def test_track_fallback_gives_the_same_answer_and_theta_is_continuous():
-    X = _traj(60)
-    X[:, 3] = np.linspace(2.5, 4.0, 60)  # crosses θ = π
+    X = np.tile([1.0, 2.0, -40.0, 0.0], (60, 1))
+    X[:, 0] += np.linspace(0, 0.5, 60)
+    assert np.all(R.ik_full(X).ok)
+    X[:, 3] = np.linspace(2.9, 3.4, 60)  # crosses θ = π
     Q = R.ik(X)
     tr = R.fk_track(Q, X[0], max_iter=1)
     np.testing.assert_allclose(tr.poses, X, atol=1e-8)

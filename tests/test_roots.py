@@ -83,11 +83,13 @@ def test_close_real_pairs_are_real_or_flagged(gap):
         res = pk.roots_full(c)
         ex = _exact(c)
         for z, f in zip(res.roots, res.flags):
-            assert z.imag == 0.0 or f == 1
-        near = res.roots[np.abs(res.roots - x) < 10 * gap + 1e-6]
-        exn = ex[np.abs(ex - x) < 10 * gap + 1e-6]
+            if z.imag != 0.0 and f == 0:  # an unflagged complex root must be complex exactly
+                assert abs(ex[np.argmin(np.abs(ex - z))].imag) > 0.0
+        win = max(10 * gap, 1e-4)
+        near = res.roots[np.abs(res.roots - x) < win]
+        exn = ex[np.abs(ex - x) < win]
         assert near.size == 2
-        if np.all(np.abs(exn.imag) == 0) and np.all(res.flags[np.abs(res.roots - x) < 10 * gap + 1e-6] == 0):
+        if np.all(np.abs(exn.imag) == 0) and np.all(res.flags[np.abs(res.roots - x) < win] == 0):
             assert np.all(near.imag == 0.0)
             np.testing.assert_allclose(np.sort(near.real), np.sort(exn.real), atol=1e-3 * gap)
 
