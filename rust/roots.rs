@@ -31,6 +31,11 @@ use nalgebra::Complex;
 
 type C = Complex<f64>;
 
+#[inline]
+fn md(z: C) -> f64 {
+    z.norm_sqr().sqrt()
+}
+
 /// Largest supported degree.
 pub const MAX_DEGREE: usize = 32;
 /// Cap on Aberth sweeps.
@@ -116,7 +121,7 @@ fn horner3(c: &[f64], x: f64) -> (f64, f64, f64) {
 fn horner_c(c: &[f64], z: C) -> (C, C, f64) {
     let mut p = C::new(c[0], 0.0);
     let mut d = C::new(0.0, 0.0);
-    let az = z.norm();
+    let az = md(z);
     let mut abs = c[0].abs();
     for &ci in &c[1..] {
         d = d * z + p;
@@ -134,12 +139,12 @@ fn newton_ratio(c: &[f64], rev: &[f64], z: C) -> (C, bool) {
     let tol = 4.0 * n * EPS;
     if z.norm_sqr() <= 1.0 {
         let (p, d, abs) = horner_c(c, z);
-        let small = p.norm() <= tol * abs;
+        let small = md(p) <= tol * abs;
         (p / d, small)
     } else {
         let y = z.inv();
         let (r, dr, abs) = horner_c(rev, y);
-        let small = r.norm() <= tol * abs;
+        let small = md(r) <= tol * abs;
         // p/p' = z r / (n r − y r')
         (z * r / (r * n - y * dr), small)
     }
@@ -311,8 +316,9 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
     let mut z = vec![C::new(0.0, 0.0); n];
     initial_points(c, &mut z);
     let mut done = vec![false; n];
+    let mut last = vec![f64::INFINITY; n];
     let mut left = n;
-    for _ in 0..MAX_ITER {
+    for _sweep in 0..MAX_ITER {
         if left == 0 {
             break;
         }
@@ -335,10 +341,13 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             let w = ratio / (C::new(1.0, 0.0) - ratio * s);
             if w.re.is_finite() && w.im.is_finite() {
                 z[i] -= w;
-                if w.norm() <= EPS * z[i].norm() {
+                let wn = md(w);
+                // converged, or stagnating at the rounding-noise level
+                if wn <= 4.0 * EPS * md(z[i]) || (wn >= last[i] && wn <= 1e-7 * md(z[i])) {
                     done[i] = true;
                     left -= 1;
                 }
+                last[i] = wn;
             }
         }
     }
@@ -353,7 +362,7 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         let mut best: Option<(usize, f64)> = None;
         for j in 0..n {
             if j != i {
-                let dd = (z[j] - z[i]).norm();
+                let dd = md(z[j] - z[i]);
                 if best.is_none_or(|(_, b)| dd < b) {
                     best = Some((j, dd));
                 }
@@ -371,7 +380,7 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         let mut iso = f64::INFINITY;
         for k in 0..n {
             if k != i && k != j {
-                iso = iso.min((z[k] - z[i]).norm()).min((z[k] - z[j]).norm());
+                iso = iso.min(md(z[k] - z[i])).min(md(z[k] - z[j]));
             }
         }
         if dij >= 0.25 * iso {
@@ -380,7 +389,7 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         let inv = (0.5 * (z[i].re + z[j].re)).abs() > 1.0;
         let (poly, zi, zj) = if inv { (rev, z[i].inv(), z[j].inv()) } else { (c, z[i], z[j]) };
         let x0 = 0.5 * (zi.re + zj.re);
-        let half = 0.5 * (zi - zj).norm() + 0.5 * (zi.im.abs() + zj.im.abs());
+        let half = 0.5 * md(zi - zj) + 0.5 * (zi.im.abs() + zj.im.abs());
         let (a, b, flag) = resolve_cluster(poly, x0, half.max(1e-300));
         let back = |w: C| if inv { w.inv() } else { w };
         let (mut a, mut b) = (back(a), back(b));
@@ -416,7 +425,7 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             if j == i || handled[j] || partner[j].is_some() || !(z[j].im < 0.0) {
                 continue;
             }
-            let dist = (z[j] - z[i].conj()).norm();
+            let dist = md(z[j] - z[i].conj());
             if best.is_none_or(|(_, b)| dist < b) {
                 best = Some((j, dist));
             }

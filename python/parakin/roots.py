@@ -54,7 +54,7 @@ def roots_full(coeffs, *, threads=None) -> RootsResult:
     if single:
         k = int(deg[0])
         return RootsResult(z[0, :k].copy(), fl[0, :k].copy(), k, int(st[0]))
-    return RootsResult(z.reshape(lead + (w,)), fl.reshape(lead + (w,)), deg.reshape(lead).astype(int),
+    return RootsResult(z.reshape(lead + (w,)), fl.reshape(lead + (w,)), np.nan_to_num(deg, nan=0.0).reshape(lead).astype(int),
                        st.reshape(lead))
 
 
