@@ -176,6 +176,28 @@ class CableRobot:
     # --- area: importers ---
 
     # --- area: singularity ---
+    def lsm_jacobian(self, pose, frame="rpy"):
+        """The Jacobian by the local structurization method (Su et al. Eqs. 15-37) with the
+        minus signs lost in the paper's extraction restored (``docs/derivations/singularity.md``
+        §2): :class:`parakin.singularity.LSMJacobian` with ``J1`` (lower triangular,
+        det = l_1⋯l_6, Eq. 38), ``J2`` (Eqs. 32-35), ``jacobian = J1⁻¹ J2`` (equal to
+        :meth:`jacobian`: ``l̇ = J [ṗ; ω]``), ``forward = J2⁻¹ J1`` and ``printed = J1 J2⁻¹``
+        (the literal Eq. 30, which is neither). ``frame``: leg-1 frame, ``"rpy"`` (Eq. 17) or
+        ``"plane"`` (the text's); J1, J2 depend on it, their ratio and determinants do not.
+        Six-cable robots only. Pure numpy (the reference implementation): for fast det J2
+        use :meth:`det_j2`."""
+        from .singularity import cable_lsm_jacobian
+
+        return cable_lsm_jacobian(self, pose, frame)
+
+    def det_j2(self, pose, *, threads=None, return_status=False):
+        """``det J2`` of the LSM (Su et al. Eq. 39) = ``l_1⋯l_6 · det J`` exactly, in m⁹:
+        it vanishes exactly where the standard Jacobian is singular, with the same sign.
+        Float for one pose, (N,) for a batch (Rust, LU per pose; NaN + status for bad rows).
+        Six-cable robots only."""
+        from .singularity import cable_det_j2
+
+        return cable_det_j2(self, pose, threads=threads, return_status=return_status)
 
     # --- area: scan ---
 

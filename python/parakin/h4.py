@@ -196,6 +196,86 @@ class H4:
     # --- area: importers ---
 
     # --- area: singularity ---
+    def governing_lines(self, pose, branch=1, *, u=None, threads=None, return_status=False):
+        """Governing-line matrix ``J_S`` (chapter Eq. 51): (6, 6) or (N, 6, 6).
+
+        Columns are Plücker lines (direction; moment about the nacelle centre B):
+        ``[S_i; BC_k × S_i]`` for the rod forces (S_i unit from B_i towards A_i; k = 1 for
+        chains 1-2, 2 for 3-4) and ``[0; S_C1]``, ``[0; S_C2]`` for the constraint moments
+        (``S_C = unit((S_n × S_n') × v)``, ``S_ni = unit(A_iB_i × u_i)``), so
+        ``J_S [f; m_C] = [F_e; M_e]`` (Eq. 52). ``u`` (4, 3): parallelogram short-side
+        directions (default: the chapter's printed ones). Independent of z. Single pose:
+        unreachable → :class:`UnreachablePoseError`, undefined S_C → :class:`SingularityError`;
+        batched: NaN rows (``return_status=True`` also returns the status)."""
+        from .singularity import h4_governing_lines
+
+        return h4_governing_lines(self, pose, branch, u=u, threads=threads, return_status=return_status)
+
+    def lcaa(self, pose, branch=1, *, u=None, threads=None):
+        """Closest linear complex of the six governing lines (chapter Eqs. 58-60).
+
+        Returns :class:`parakin.singularity.H4LCAA` with ``.axis`` (6,) Plücker ``(c, c̄ − p c)``
+        (moments about B), ``.pitch``, ``.sigma`` (= √λ, 0 at a singularity), ``.eigenvalue`` λ,
+        ``.complex`` (c, c̄) with |c| = 1; batched inputs give arrays and a ``.status``.
+        Matrix: ``M = Ω J_S J_Sᵀ Ω`` with ``D = diag(1,1,1,0,0,0)`` (exact 3×3 Schur reduction).
+        This reproduces the chapter's two cases (§4.4) to the printed digits *after* projecting
+        its 4-decimal poses with :meth:`project_to_singularity` (tests)."""
+        from .singularity import h4_lcaa
+
+        return h4_lcaa(self, pose, branch, u=u, threads=threads)
+
+    def singularities(self, pose, branch=1, *, u=None, rank_rtol=1e-8, meet_atol=1e-8, serial_tol=1e-9,
+                      threads=None):
+        """Named singularity measures (:class:`parakin.singularity.H4Singularities`):
+        ``det`` (det J_S = ``constraint × parallel``), ``constraint`` ((S_C1 × S_C2)·v, Eqs.
+        57/64), ``parallel`` (zero iff J⁻¹ of Eq. 35 is singular), ``architecture`` (both zero
+        iff rank J_S[:, :4] < 4), ``serial`` (diag of J_P, Eqs. 54-56) and ``serial_singular``,
+        ``condition`` / ``type`` (Grassmann 3a/3b/3c/3d; "Type II" = 3b), ``rank_ratio``,
+        ``klein_max`` (Eq. 53). One pose or (N, 4) poses (arrays + ``status``)."""
+        from .singularity import h4_singularities
+
+        return h4_singularities(self, pose, branch, u=u, rank_rtol=rank_rtol, meet_atol=meet_atol,
+                                serial_tol=serial_tol, threads=threads)
+
+    def serial_jacobian(self, pose, branch=1, *, threads=None):
+        """``J_P = diag(cos θ_i)``, ``cos θ_i = z_i·S_i`` (chapter Eqs. 54-56): (4, 4) or
+        (N, 4, 4). Serial singularity where a rod is perpendicular to its rail."""
+        from .singularity import h4_serial_jacobian
+
+        return h4_serial_jacobian(self, pose, branch, threads=threads)
+
+    def project_to_singularity(self, pose, kind="architecture", branch=1, *, u=None, free=(0, 1, 3),
+                               tol=1e-14, maxiter=50):
+        """Nearest pose on a singular set by minimum-norm Gauss-Newton (central differences)
+        over the coordinates ``free`` (default x, y, θ; z is irrelevant for J_S).
+
+        ``kind``: ``"architecture"`` (both conditions of ``singularities().architecture``: a
+        curve in (x, y, θ)), ``"constraint"`` ((S_C1 × S_C2)·v = 0, Eq. 64) or ``"parallel"``.
+        The chapter prints its singular poses to 4 decimals, too few for its LCAA digits:
+        project them first (moves < 4e-5). Returns :class:`parakin.singularity.Projection`."""
+        from .singularity import h4_project_to_singularity
+
+        return h4_project_to_singularity(self, pose, kind, branch, u=u, free=free, tol=tol, maxiter=maxiter)
+
+    def lcaa_map(self, xs, ys, theta=-1.5080, z=0.0, branch=1, *, u=None, threads=None):
+        """σ and pitch of the closest linear complex (plus λ, det J_S, constraint and parallel
+        factors) over the grid ``xs × ys`` at fixed (θ, z): the chapter's Figs. 21-22 use
+        x ∈ [−10.1, −9.1], y ∈ [−9.9, −8.9], θ = −1.5080, z = 0. Returns
+        :class:`parakin.singularity.LCAAMap` ((nx, ny) arrays, ``indexing="ij"``; NaN where a
+        chain cannot reach)."""
+        from .singularity import h4_lcaa_map
+
+        return h4_lcaa_map(self, xs, ys, theta, z, branch, u=u, threads=threads)
+
+    def constraint_surface(self, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None, max_roots=8, threads=None):
+        """The constraint-singular surface (Eq. 64, Fig. 20) as θ(x, y): all θ ∈ [−π, π) with
+        (S_C1 × S_C2)·v = 0 per grid node, (nx, ny, max_roots) ascending, NaN-padded. Sign
+        changes of the smooth unnormalised product on an ``n_theta`` grid, refined by
+        bisection (60 halvings); roots where S_C is undefined or a chain cannot reach are
+        dropped."""
+        from .singularity import h4_constraint_surface
+
+        return h4_constraint_surface(self, xs, ys, n_theta, z, branch, u=u, max_roots=max_roots, threads=threads)
 
     # --- area: scan ---
 

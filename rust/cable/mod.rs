@@ -4,3 +4,6 @@ pub mod kinematics;
 pub mod model;
 
 pub use model::{CableModel, CableParams};
+
+// --- area: singularity ---
+pub mod lsm;

@@ -4,3 +4,7 @@ pub mod kinematics;
 pub mod model;
 
 pub use model::{H4Model, H4Params};
+
+// --- area: singularity ---
+pub mod lcaa;
+pub mod lines;

@@ -18,6 +18,7 @@ mod h4;
 // --- area: importers ---
 
 // --- area: singularity ---
+mod singularity;
 
 // --- area: scan ---
 
@@ -44,6 +45,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: importers ---
 
     // --- area: singularity ---
+    singularity::register(m)?;
 
     // --- area: scan ---
 

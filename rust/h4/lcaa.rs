@@ -1,0 +1,245 @@
+//! Linear complex approximation (LCAA) of a set of lines (Pottmann et al. 1999; H4
+//! chapter §4.3-4.4, Eqs. 58-60), batched over H4 poses.
+//!
+//! A linear complex `χ = (c, c̄)` is the set of lines `(l, l̄)` with `c̄·l + c·l̄ = 0`; as a
+//! twist it is `ω = c`, `v_B = c̄` (moments and velocities about the nacelle centre B for
+//! the H4). The moment of a line about the complex is `m(L, χ) = |c̄·l + c·l̄| / |c|`
+//! (Eq. 58). The closest complex minimises `F(χ) = Σ_i (c̄·l_i + c·l̄_i)² = χᵀ M χ` with
+//! `M = Ω (J_S J_Sᵀ) Ω` (Eq. 60; Ω swaps the two 3-blocks: "the Gramian of J_S" is this
+//! matrix, not `J_Sᵀ J_S`) subject to `χᵀ D χ = |c|² = 1`, `D = diag(1, 1, 1, 0, 0, 0)`.
+//!
+//! D is singular (three infinite eigenvalues of the pencil `M χ = λ D χ`), so the finite
+//! ones are found from the 3 × 3 Schur complement: with `M = [[M11, M12], [M21, M22]]`
+//! (`M22 = Σ l_i l_iᵀ`, the direction Gram),
+//! `S = M11 − M12 M22⁺ M21`, `S c = λ c` (smallest λ), `c̄ = −M22⁺ M21 c`
+//! (the pseudo-inverse is valid because M is positive semidefinite). Normalisation
+//! `|c| = 1`, sign such that the largest-magnitude component of c is positive (first index
+//! on ties); pitch `p = c·c̄`; axis `(c, c̄ − p c)` (a real line); `λ = F(χ)` evaluated from
+//! the residuals (accurate to ~ε² near a singularity, where `χᵀMχ` would carry ~ε|M|);
+//! `σ = √(λ / (k − 5))` with k lines (k = 6 for the H4, σ = √λ).
+
+use super::lines::{governing_lines_of, line_geometry};
+use super::model::H4Model;
+use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::status::Status;
+use crate::Result;
+use nalgebra::{Matrix3, SymmetricEigen, Vector3, Vector6};
+
+/// Relative cut of the symmetric pseudo-inverse of `M22`.
+pub const PINV_RCOND: f64 = 1e-12;
+
+/// The closest linear complex of a set of lines.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lcaa {
+    /// `χ = (c, c̄)` with `|c| = 1` (= the twist `ω = c`, `v_B = c̄`).
+    pub complex: [f64; 6],
+    /// Axis of the complex as a Plücker line `(c, c̄ − p c)`.
+    pub axis: [f64; 6],
+    /// Pitch `p = c·c̄ / |c|²` (length units).
+    pub pitch: f64,
+    /// Smallest generalised eigenvalue `λ = F(χ)` (from the residuals).
+    pub eigenvalue: f64,
+    /// `σ = √(λ / (k − 5))` (NaN for k ≤ 5).
+    pub sigma: f64,
+    /// All three finite eigenvalues of the Schur complement, ascending (as computed by the
+    /// eigen-solver; `eigenvalues[0]` ≈ `eigenvalue`).
+    pub eigenvalues: [f64; 3],
+    /// True when the direction Gram `M22` is rank deficient (then `c̄` is the min-norm one).
+    pub degenerate: bool,
+}
+
+fn sym_eigen_sorted(m: Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
+    let e = SymmetricEigen::new(m);
+    let mut idx = [0usize, 1, 2];
+    idx.sort_by(|&a, &b| e.eigenvalues[a].partial_cmp(&e.eigenvalues[b]).unwrap_or(std::cmp::Ordering::Equal));
+    let vals = [e.eigenvalues[idx[0]], e.eigenvalues[idx[1]], e.eigenvalues[idx[2]]];
+    let vecs = Matrix3::from_columns(&[
+        e.eigenvectors.column(idx[0]).into_owned(),
+        e.eigenvectors.column(idx[1]).into_owned(),
+        e.eigenvectors.column(idx[2]).into_owned(),
+    ]);
+    (vals, vecs)
+}
+
+/// LCAA of `lines` (Plücker `(l; l̄)`, any count k ≥ 1; σ needs k > 5). Returns `None`
+/// when the input is not finite or the direction Gram is zero.
+pub fn lcaa_lines(lines: &[Vector6<f64>]) -> Option<Lcaa> {
+    let mut m22 = Matrix3::zeros(); // Σ l lᵀ
+    let mut m11 = Matrix3::zeros(); // Σ l̄ l̄ᵀ
+    let mut m12 = Matrix3::zeros(); // Σ l̄ lᵀ
+    for li in lines {
+        let l = Vector3::new(li[0], li[1], li[2]);
+        let lb = Vector3::new(li[3], li[4], li[5]);
+        m22 += l * l.transpose();
+        m11 += lb * lb.transpose();
+        m12 += lb * l.transpose();
+    }
+    if m11.iter().chain(m12.iter()).chain(m22.iter()).any(|v| !v.is_finite()) {
+        return None;
+    }
+    // symmetric pseudo-inverse of M22
+    let (w, v) = sym_eigen_sorted(m22);
+    let wmax = w[2].abs().max(w[0].abs());
+    if !(wmax > 0.0) {
+        return None;
+    }
+    let mut pinv = Matrix3::zeros();
+    for k in 0..3 {
+        if w[k].abs() > PINV_RCOND * wmax {
+            let col = v.column(k);
+            pinv += (col * col.transpose()) / w[k];
+        }
+    }
+    let degenerate = w[0] <= PINV_RCOND * wmax.max(1e-300);
+    let pm21 = pinv * m12.transpose(); // M22⁺ M21
+    let mut s = m11 - m12 * pm21;
+    s = 0.5 * (s + s.transpose());
+    let (lam, vs) = sym_eigen_sorted(s);
+    let mut c: Vector3<f64> = vs.column(0).into_owned();
+    let cn = c.norm();
+    if !(cn > 0.0) {
+        return None;
+    }
+    c /= cn;
+    let mut cb = -(pm21 * c);
+    // sign rule: largest-magnitude component of c positive (first index on ties)
+    let mut imax = 0;
+    for k in 1..3 {
+        if c[k].abs() > c[imax].abs() {
+            imax = k;
+        }
+    }
+    if c[imax] < 0.0 {
+        c = -c;
+        cb = -cb;
+    }
+    let pitch = c.dot(&cb) / c.dot(&c);
+    let ax = cb - pitch * c;
+    let mut f = 0.0;
+    for li in lines {
+        let r = li[0] * cb[0] + li[1] * cb[1] + li[2] * cb[2] + li[3] * c[0] + li[4] * c[1] + li[5] * c[2];
+        f += r * r;
+    }
+    let k = lines.len();
+    let sigma = if k > 5 { (f.max(0.0) / (k as f64 - 5.0)).sqrt() } else { f64::NAN };
+    Some(Lcaa {
+        complex: [c[0], c[1], c[2], cb[0], cb[1], cb[2]],
+        axis: [c[0], c[1], c[2], ax[0], ax[1], ax[2]],
+        pitch,
+        eigenvalue: f,
+        sigma,
+        eigenvalues: lam,
+        degenerate,
+    })
+}
+
+/// Values per pose written by [`lcaa_batch`]: `complex (6), axis (6), pitch, eigenvalue,
+/// sigma, eigenvalues (3), degenerate (0/1)`.
+pub const LCAA_WIDTH: usize = 19;
+
+/// LCAA of the six governing lines `J_S` (Eq. 51, moments about B) at `N` poses
+/// (row-major `(N, 4)`) → `((N, LCAA_WIDTH), (N,) status)`. Status as
+/// [`line_geometry`]; NaN outputs where not OK.
+pub fn lcaa_batch(
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    threads: Threads,
+) -> Result<(Vec<f64>, Vec<u8>)> {
+    let n = rows_of("poses", poses, 4)?;
+    let w = LCAA_WIDTH;
+    let mut out = vec![0.0; n * w];
+    let mut status = vec![0u8; n];
+    run_rows(n, threads, vec![Out { data: &mut out, width: w }], &mut status, || (), |_, chunk| {
+        for r in 0..chunk.len {
+            let dst = &mut chunk.outs[0][w * r..w * r + w];
+            let mut p = [0.0; 4];
+            p.copy_from_slice(&poses[4 * (chunk.start + r)..4 * (chunk.start + r) + 4]);
+            let res = match line_geometry(model, u, &p, branch) {
+                Ok(g) => {
+                    let js = governing_lines_of(&g);
+                    let cols = super::lines::columns(&js);
+                    lcaa_lines(&cols).ok_or(Status::Singular)
+                }
+                Err(st) => Err(st),
+            };
+            match res {
+                Ok(l) => {
+                    dst[0..6].copy_from_slice(&l.complex);
+                    dst[6..12].copy_from_slice(&l.axis);
+                    dst[12] = l.pitch;
+                    dst[13] = l.eigenvalue;
+                    dst[14] = l.sigma;
+                    dst[15..18].copy_from_slice(&l.eigenvalues);
+                    dst[18] = if l.degenerate { 1.0 } else { 0.0 };
+                    chunk.status[r] = Status::Ok.code();
+                }
+                Err(st) => {
+                    dst.iter_mut().for_each(|v| *v = f64::NAN);
+                    chunk.status[r] = st.code();
+                }
+            }
+        }
+    })?;
+    Ok((out, status))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::h4::lines::u_chapter;
+
+    #[test]
+    fn lines_of_a_known_complex_are_recovered() {
+        // complex with axis along d through point a, pitch p: c = d, c̄ = a × d + p d.
+        let d = Vector3::new(0.3, -0.4, 0.866).normalize();
+        let a = Vector3::new(1.0, 2.0, -0.5);
+        let p = 0.7;
+        let cb = a.cross(&d) + p * d;
+        // lines in the complex: pick a direction l and a point x with cb·l + d·(x × l) = 0
+        let mut lines = Vec::new();
+        let dirs = [[1.0, 0.0, 0.2], [0.0, 1.0, -0.3], [0.5, 0.5, 1.0], [-1.0, 0.3, 0.1], [0.2, -1.0, 0.4], [0.7, 0.1, -0.6], [0.1, 0.9, 0.9]];
+        for (k, dd) in dirs.iter().enumerate() {
+            let l = Vector3::new(dd[0], dd[1], dd[2]).normalize();
+            // moment lb with l·lb = 0 and cb·l + d·lb = 0: lb = t1 e1 + t2 e2 in l⊥
+            let e1 = l.cross(&Vector3::new(0.3, 0.7, 0.1 + k as f64)).normalize();
+            let e2 = l.cross(&e1);
+            // choose t2 free, solve t1
+            let t2 = 0.5 * k as f64 - 1.0;
+            let t1 = -(cb.dot(&l) + t2 * d.dot(&e2)) / d.dot(&e1);
+            let lb = t1 * e1 + t2 * e2;
+            lines.push(Vector6::new(l.x, l.y, l.z, lb.x, lb.y, lb.z));
+        }
+        let r = lcaa_lines(&lines).unwrap();
+        assert!(r.eigenvalue < 1e-20, "{}", r.eigenvalue);
+        assert!((r.pitch - p).abs() < 1e-10);
+        let s = if d[2] > 0.0 { 1.0 } else { -1.0 };
+        for k in 0..3 {
+            assert!((r.complex[k] - s * d[k]).abs() < 1e-10);
+            assert!((r.complex[k + 3] - s * cb[k]).abs() < 1e-10);
+        }
+        // axis is a real line through a: moment = a × direction
+        let m = a.cross(&Vector3::new(r.axis[0], r.axis[1], r.axis[2]));
+        for k in 0..3 {
+            assert!((r.axis[k + 3] - m[k]).abs() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn chapter_architecture_case() {
+        // projected Eq. (62) pose (derivation note §4.5): axis (0 0 1 −5.2937 −0.3331 0),
+        // pitch −9.4047, σ = 0
+        let m = H4Model::chapter_example();
+        let (out, st) =
+            lcaa_batch(&m, &u_chapter(), &[-9.581202, -9.413010, 0.0, -1.507961], &[1.0; 4], Threads::Exactly(1))
+                .unwrap();
+        assert_eq!(st[0], 0);
+        assert!((out[12] + 9.4047).abs() < 2e-4, "{}", out[12]);
+        let printed = [0.0, 0.0, 1.0, -5.2937, -0.3331, 0.0];
+        for k in 0..6 {
+            assert!((out[6 + k] - printed[k]).abs() < 2e-4, "{k}: {}", out[6 + k]);
+        }
+        assert!(out[14] < 1e-4);
+    }
+}
