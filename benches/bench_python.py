@@ -89,6 +89,44 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: importers (BENCHES[...] = ...) ---
 
 # --- area: singularity (BENCHES[...] = ...) ---
+def bench_singularity(n, repeat):
+    """H4 LCAA (Eqs. 58-60) and singularity measures vs the numpy reference; cable det J2."""
+    from parakin.reference import cable_singularity as refc
+    from parakin.reference import h4_lines as refh
+
+    rng = np.random.default_rng(5)
+    h4 = pk.H4.chapter_example()
+    Q = rng.uniform([-15, -15, -60, -3], [15, 15, 0, 3], (n, 4))
+    Q = Q[h4.ik_full(Q).ok]
+    r = h4.lcaa(Q, threads=1)
+    ref = refh.h4_lcaa(Q)
+    np.testing.assert_allclose(r.pitch, ref.pitch, atol=1e-6)
+    report("H4 LCAA (chapter, reachable)", best(lambda: refh.h4_lcaa(Q), repeat),
+           best(lambda: h4.lcaa(Q, threads=1), repeat), best(lambda: h4.lcaa(Q, threads=2), repeat), len(Q))
+
+    def ref_sing():
+        J = refh.h4_governing_lines(Q)
+        return np.linalg.det(J), refh.h4_constraint_residual(Q), refh.h4_parallel_factor(Q), \
+            refh.h4_architecture_residual(Q), np.linalg.svd(J[:, :, :4], compute_uv=False)
+
+    report("H4 singularity measures", best(ref_sing, repeat), best(lambda: h4.singularities(Q, threads=1), repeat),
+           best(lambda: h4.singularities(Q, threads=2), repeat), len(Q))
+    cr = pk.CableRobot.fast_2001()
+    lo, hi = refc.fast_workspace_box("wide")
+    P = rng.uniform(lo, hi, (n, 6))
+    base, plat = cr.base, cr.platform
+
+    def np_det_j2():
+        return np.prod(ref.cable_ik(base, plat, P)[0], axis=1) * np.linalg.det(ref.cable_jacobian(base, plat, P))
+
+    np.testing.assert_allclose(cr.det_j2(P, threads=1), np_det_j2(), rtol=1e-8)
+    report("cable det J2 = prod(l) det J", best(np_det_j2, repeat), best(lambda: cr.det_j2(P, threads=1), repeat),
+           best(lambda: cr.det_j2(P, threads=2), repeat), n)
+    report("cable det J2, Eq. (39) ten terms", best(lambda: refc.det_j2_eq39(base, plat, P), repeat),
+           best(lambda: cr.det_j2(P, threads=1), repeat), best(lambda: cr.det_j2(P, threads=2), repeat), n)
+
+
+BENCHES["singularity"] = bench_singularity
 
 # --- area: scan (BENCHES[...] = ...) ---
 
