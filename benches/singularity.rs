@@ -30,7 +30,7 @@ fn bench(c: &mut Criterion) {
     for (name, t) in [("1thread", Threads::Exactly(1)), ("2threads", Threads::Exactly(2))] {
         g.bench_function(format!("h4_lcaa_{name}"), |b| b.iter(|| black_box(lcaa::lcaa_batch(&h4, &u, &hp, &[1.0; 4], t))));
         g.bench_function(format!("h4_singularities_{name}"), |b| {
-            b.iter(|| black_box(lines::singularities_batch(&h4, &u, &hp, &[1.0; 4], 1e-8, 1e-8, t)))
+            b.iter(|| black_box(lines::singularities_batch(&h4, &u, &hp, &[1.0; 4], 1e-8, 1e-8, true, t)))
         });
         g.bench_function(format!("cable_det_j2_{name}"), |b| b.iter(|| black_box(lsm::det_j2_batch(&cable, &cp, t))));
     }

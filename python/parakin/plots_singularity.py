@@ -61,10 +61,11 @@ def plot_constraint_surface(xs, ys, roots, ax=None):
     ax = _axes(ax, projection="3d", figsize=(7, 5.5))
     X, Y = np.meshgrid(np.asarray(xs, float), np.asarray(ys, float), indexing="ij")
     r = np.asarray(roots, dtype=float)
-    for k in range(r.shape[2]):
-        ok = np.isfinite(r[:, :, k])
-        if ok.any():
-            ax.scatter(X[ok], Y[ok], r[:, :, k][ok], s=3, c=r[:, :, k][ok], cmap="plasma", vmin=-np.pi, vmax=np.pi)
+    ok = np.isfinite(r)
+    Xb = np.broadcast_to(X[:, :, None], r.shape)[ok]
+    Yb = np.broadcast_to(Y[:, :, None], r.shape)[ok]
+    if ok.any():  # one scatter call (matplotlib 3-D is slow per call)
+        ax.scatter(Xb, Yb, r[ok], s=3, c=r[ok], cmap="plasma", vmin=-np.pi, vmax=np.pi)
     ax.set_xlabel("x")
     ax.set_ylabel("y")
     ax.set_zlabel("θ [rad]")

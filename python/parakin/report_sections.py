@@ -53,7 +53,7 @@ def _h4_singularity_section(robot, ctx):
         J = robot.governing_lines(pc.pose)
 
         def v(a):
-            return "(" + ", ".join(f"{x:.4f}" for x in np.asarray(a)) + ")"
+            return "(" + ", ".join(f"{x:.4f}".replace("-0.0000", "0.0000") for x in np.asarray(a)) + ")"
 
         rows = [
             ["architecture (Eq. 62)", "pose (x, y, θ)", "(-9.5812, -9.4130, -1.5080)",
@@ -77,7 +77,10 @@ def _h4_singularity_section(robot, ctx):
             + md_table(["case", "quantity", "printed", "computed"], rows)
             + "\n\nThe chapter calls the architecture case Type I (3c); with its own Eq. (51) lines 1-2 always "
             "meet at C1 and lines 3-4 at C2 (|C1C2| = 2h), so the rank-deficient set is condition 3b (Type II). "
-            f"det J_S there = {sa.det:.1e}, constraint factor {sa.constraint:.3f} (a pure architecture case); at "
+            f"det J_S there = {sa.det:.1e}, constraint factor {sa.constraint:.3f} (a pure architecture case). The computed axis "
+            f"coordinate {ra.axis[3]:.5f} rounds to one unit below the printed -5.2937 (the chapter's exact pose lies "
+            f"elsewhere on the singular curve inside its rounding box; at the rounded pose itself it reads "
+            f"{robot.lcaa(CHAPTER_ARCHITECTURE_POSE).axis[3]:.5f}). At "
             f"the constraint case the rod columns stay independent (σ₄/σ₁ = {sc.rank_ratio:.2e}).")
         xs = np.linspace(-10.1, -9.1, 41 if ctx.quick else 121)
         ys = np.linspace(-9.9, -8.9, 41 if ctx.quick else 121)

@@ -225,11 +225,11 @@ def h4_lcaa(robot, pose, branch=1, *, u=None, threads=None) -> H4LCAA:
                   complex=out[:, 0:6], eigenvalues=out[:, 15:18], degenerate=out[:, 18] == 1.0, status=st)
 
 
-def _sing_raw(robot, P, branch, u, threads, rank_rtol=1e-8, meet_atol=1e-8):
+def _sing_raw(robot, P, branch, u, threads, rank_rtol=1e-8, meet_atol=1e-8, classify=True):
     from .h4 import _branch
 
     return _core.h4_singularities(robot._model, P, _branch(branch), _u(u), float(rank_rtol), float(meet_atol),
-                                  V.threads(threads))
+                                  bool(classify), V.threads(threads))
 
 
 def h4_singularities(robot, pose, branch=1, *, u=None, rank_rtol=1e-8, meet_atol=1e-8, serial_tol=1e-9,
@@ -260,7 +260,7 @@ def h4_serial_jacobian(robot, pose, branch=1, *, u=None, threads=None):
     """``J_P = diag(cos theta_i)`` (Eqs. 54-56), (4, 4) or (N, 4, 4) (NaN rows where the
     status is not OK)."""
     P, single = V.poses(pose, 4)
-    v, st = _sing_raw(robot, P, branch, u, threads)
+    v, st = _sing_raw(robot, P, branch, u, threads, classify=False)
     JP = v[:, 8:12, None] * np.eye(4)
     if single:
         if st[0] != Status.OK:
@@ -280,7 +280,7 @@ def _residual_fn(robot, kind, branch, u):
         raise InputError(f"kind must be 'architecture', 'constraint' or 'parallel', got {kind!r}", name="kind")
 
     def fun(P):
-        v, st = _sing_raw(robot, np.ascontiguousarray(P, dtype=float), branch, u, 1)
+        v, st = _sing_raw(robot, np.ascontiguousarray(P, dtype=float), branch, u, 1, classify=False)
         r = v[:, cols]
         r[st != Status.OK] = np.nan
         return r
@@ -333,15 +333,15 @@ def h4_lcaa_map(robot, xs, ys, theta=-1.5080, z=0.0, branch=1, *, u=None, thread
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), np.full_like(X, theta)], axis=-1).reshape(-1, 4)
     r = h4_lcaa(robot, P, branch, u=u, threads=threads)
-    s = h4_singularities(robot, P, branch, u=u, threads=threads)
+    sv, _ = _sing_raw(robot, P, branch, u, threads, classify=False)
     ok = r.status == Status.OK
     sh = X.shape
 
     def g(a):
         return np.where(ok, a, np.nan).reshape(sh)
 
-    return LCAAMap(x=X, y=Y, sigma=g(r.sigma), pitch=g(r.pitch), eigenvalue=g(r.eigenvalue), det=g(s.det),
-                   constraint=g(s.constraint), parallel=g(s.parallel), reachable=ok.reshape(sh),
+    return LCAAMap(x=X, y=Y, sigma=g(r.sigma), pitch=g(r.pitch), eigenvalue=g(r.eigenvalue), det=g(sv[:, 0]),
+                   constraint=g(sv[:, 1]), parallel=g(sv[:, 5]), reachable=ok.reshape(sh),
                    theta=theta, z=z)
 
 
@@ -360,7 +360,7 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
     th = np.linspace(-np.pi, np.pi, n_theta, endpoint=False)
     X, Y, T = np.meshgrid(xs, ys, th, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), T], axis=-1).reshape(-1, 4)
-    v, st = _sing_raw(robot, P, branch, u, threads)
+    v, st = _sing_raw(robot, P, branch, u, threads, classify=False)
     f = np.where(st == Status.OK, v[:, 2], np.nan).reshape(nx, ny, n_theta)
     fa = f
     fb = np.roll(f, -1, axis=2)  # periodic: last bracket is [th[-1], pi]
@@ -378,7 +378,7 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
     for _ in range(int(iterations)):
         m = 0.5 * (a + b)
         Pm = np.stack([xi, yi, np.full_like(m, z), m], axis=-1)
-        vm, sm = _sing_raw(robot, Pm, branch, u, threads)
+        vm, sm = _sing_raw(robot, Pm, branch, u, threads, classify=False)
         gm = np.where(sm == Status.OK, vm[:, 2], np.nan)
         left = (ga * gm <= 0) | exact
         b = np.where(left, m, b)
@@ -386,7 +386,7 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
         ga = np.where(left, ga, gm)
     root = np.where(exact, ta[idx], 0.5 * (a + b))
     Pr = np.stack([xi, yi, np.full_like(root, z), root], axis=-1)
-    vr, sr = _sing_raw(robot, Pr, branch, u, threads)
+    vr, sr = _sing_raw(robot, Pr, branch, u, threads, classify=False)
     keep = (sr == Status.OK) & (np.minimum(vr[:, 3], vr[:, 4]) >= c_tol)
     root = (root + np.pi) % (2 * np.pi) - np.pi
     out = np.full((nx, ny, int(max_roots)), np.nan)

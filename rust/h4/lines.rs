@@ -272,8 +272,16 @@ pub struct H4Singularities {
     pub klein_max: f64,
 }
 
-/// All singularity measures of one pose from its line geometry.
-pub fn singularities_of(model: &H4Model, g: &H4LineGeometry, rank_rtol: f64, meet_atol: f64) -> H4Singularities {
+/// All singularity measures of one pose from its line geometry. With `classify = false`
+/// the SVD-based Grassmann analysis is skipped (its fields are NaN / [`LineCondition::Full`]
+/// with rank 0) — the cheap path for dense scans of the closed-form factors.
+pub fn singularities_of(
+    model: &H4Model,
+    g: &H4LineGeometry,
+    rank_rtol: f64,
+    meet_atol: f64,
+    classify: bool,
+) -> H4Singularities {
     let v = Vector3::z();
     let constraint = g.sc[0].cross(&g.sc[1]).dot(&v);
     let constraint_raw = g.c_raw[0].cross(&g.c_raw[1]).dot(&v);
@@ -287,8 +295,12 @@ pub fn singularities_of(model: &H4Model, g: &H4LineGeometry, rank_rtol: f64, mee
         serial[i] = model.rail_dirs[i].dot(&g.s[i]);
     }
     let js = governing_lines_of(g);
-    let four: Matrix6x4<f64> = js.fixed_columns::<4>(0).into_owned();
-    let arch = classify_four_lines(&four, rank_rtol, meet_atol);
+    let arch = if classify {
+        let four: Matrix6x4<f64> = js.fixed_columns::<4>(0).into_owned();
+        classify_four_lines(&four, rank_rtol, meet_atol)
+    } else {
+        ArchitectureInfo { singular_values: [f64::NAN; 4], rank: 0, condition: LineCondition::Full }
+    };
     let klein_max = klein_form(&js).iter().fold(0.0f64, |a, b| a.max(b.abs()));
     H4Singularities {
         det: constraint * parallel,
@@ -350,7 +362,8 @@ pub fn governing_lines_batch(
 pub const SING_WIDTH: usize = 20;
 
 /// Singularity measures of `N` poses → `((N, SING_WIDTH) row-major, (N,) status)`, NaN
-/// where the status is not OK. The condition code is [`LineCondition`] as f64.
+/// where the status is not OK. The condition code is [`LineCondition`] as f64; with
+/// `classify = false` the SVD columns (sv, rank, code, ratio) are NaN.
 pub fn singularities_batch(
     model: &H4Model,
     u: &[Vector3<f64>; 4],
@@ -358,6 +371,7 @@ pub fn singularities_batch(
     branch: &[f64; 4],
     rank_rtol: f64,
     meet_atol: f64,
+    classify: bool,
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
@@ -369,7 +383,7 @@ pub fn singularities_batch(
             let dst = &mut chunk.outs[0][w * r..w * r + w];
             match line_geometry(model, u, &pose_at(poses, chunk.start + r), branch) {
                 Ok(g) => {
-                    let s = singularities_of(model, &g, rank_rtol, meet_atol);
+                    let s = singularities_of(model, &g, rank_rtol, meet_atol, classify);
                     let mut vals = [0.0; SING_WIDTH];
                     vals[0] = s.det;
                     vals[1] = s.constraint;
@@ -381,8 +395,8 @@ pub fn singularities_batch(
                     vals[7] = s.architecture[1];
                     vals[8..12].copy_from_slice(&s.serial);
                     vals[12..16].copy_from_slice(&s.arch.singular_values);
-                    vals[16] = s.arch.rank as f64;
-                    vals[17] = s.arch.condition as u8 as f64;
+                    vals[16] = if classify { s.arch.rank as f64 } else { f64::NAN };
+                    vals[17] = if classify { s.arch.condition as u8 as f64 } else { f64::NAN };
                     vals[18] = s.klein_max;
                     vals[19] = s.arch.singular_values[3] / s.arch.singular_values[0];
                     dst.copy_from_slice(&vals);
@@ -426,7 +440,7 @@ mod tests {
         let pose = [2.0, -3.0, -40.0, 0.4];
         let g = line_geometry(&m, &u, &pose, &UP).unwrap();
         let js = governing_lines_of(&g);
-        let s = singularities_of(&m, &g, RANK_RTOL, MEET_ATOL);
+        let s = singularities_of(&m, &g, RANK_RTOL, MEET_ATOL, true);
         assert!((s.det - js.determinant()).abs() < 1e-12 * (1.0 + s.det.abs()));
         assert!(s.klein_max < 1e-13);
         assert_eq!(s.arch.condition, LineCondition::Full);
@@ -498,8 +512,8 @@ mod tests {
                 }
             })
             .collect();
-        let a = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, Threads::Exactly(1)).unwrap();
-        let b = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, Threads::Exactly(2)).unwrap();
+        let a = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, true, Threads::Exactly(1)).unwrap();
+        let b = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, true, Threads::Exactly(2)).unwrap();
         assert_eq!(a.1, b.1);
         let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&a.0), bits(&b.0));

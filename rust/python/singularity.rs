@@ -54,9 +54,10 @@ fn h4_governing_lines<'py>(
 }
 
 /// Singularity measures of ``(N, 4)`` poses → ``(values (N, 20), status (N,))``; column
-/// order documented in ``rust/h4/lines.rs`` (``SING_WIDTH``).
+/// order documented in ``rust/h4/lines.rs`` (``SING_WIDTH``); ``classify=False`` skips
+/// the SVD/Grassmann columns (NaN).
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, u, rank_rtol=lines::RANK_RTOL, meet_atol=lines::MEET_ATOL, threads=0))]
+#[pyo3(signature = (model, poses, branch, u, rank_rtol=lines::RANK_RTOL, meet_atol=lines::MEET_ATOL, classify=true, threads=0))]
 #[allow(clippy::too_many_arguments)]
 fn h4_singularities<'py>(
     py: Python<'py>,
@@ -66,6 +67,7 @@ fn h4_singularities<'py>(
     u: PyReadonlyArray2<'py, f64>,
     rank_rtol: f64,
     meet_atol: f64,
+    classify: bool,
     threads: usize,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     let n = poses.shape()[0];
@@ -77,7 +79,7 @@ fn h4_singularities<'py>(
     }
     let m = model.inner.clone();
     let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| lines::singularities_batch(&m, &uu, flat, &br, rank_rtol, meet_atol, t))?;
+    let (v, st) = py.detach(|| lines::singularities_batch(&m, &uu, flat, &br, rank_rtol, meet_atol, classify, t))?;
     Ok((array(py, v, &[n, lines::SING_WIDTH])?, array(py, st, &[n])?))
 }
 
