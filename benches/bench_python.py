@@ -99,8 +99,8 @@ def bench_singularity(n, repeat):
     Q = rng.uniform([-15, -15, -60, -3], [15, 15, 0, 3], (n, 4))
     Q = Q[h4.ik_full(Q).ok]
     r = h4.lcaa(Q, threads=1)
-    ref = refh.h4_lcaa(Q)
-    np.testing.assert_allclose(r.pitch, ref.pitch, atol=1e-6)
+    rl = refh.h4_lcaa(Q)
+    np.testing.assert_allclose(r.pitch, rl.pitch, atol=1e-6)
     report("H4 LCAA (chapter, reachable)", best(lambda: refh.h4_lcaa(Q), repeat),
            best(lambda: h4.lcaa(Q, threads=1), repeat), best(lambda: h4.lcaa(Q, threads=2), repeat), len(Q))
 

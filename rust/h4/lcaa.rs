@@ -61,9 +61,60 @@ fn sym_eigen_sorted(m: Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
     (vals, vecs)
 }
 
+/// Eigenvalues (ascending) of a symmetric 3 × 3 matrix in closed form (Smith 1961) and
+/// the unit eigenvector of the smallest one from cross products of the rows of
+/// `S − λ_min I`. Returns `None` when the two smallest eigenvalues are too close
+/// (relative gap < 1e-4) for the cross-product vector to be accurate: the caller then
+/// uses the iterative solver.
+fn sym3_smallest_closed_form(s: &Matrix3<f64>) -> Option<([f64; 3], Vector3<f64>)> {
+    let p1 = s[(0, 1)] * s[(0, 1)] + s[(0, 2)] * s[(0, 2)] + s[(1, 2)] * s[(1, 2)];
+    let q = (s[(0, 0)] + s[(1, 1)] + s[(2, 2)]) / 3.0;
+    let p2 = (s[(0, 0)] - q).powi(2) + (s[(1, 1)] - q).powi(2) + (s[(2, 2)] - q).powi(2) + 2.0 * p1;
+    let p = (p2 / 6.0).sqrt();
+    if !(p > 0.0) || !p.is_finite() {
+        return None; // multiple of the identity (or non-finite): all eigenvalues tie
+    }
+    let b = (s - Matrix3::identity() * q) / p;
+    let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
+    let phi = r.acos() / 3.0;
+    let l_max = q + 2.0 * p * phi.cos();
+    let l_min = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    let l_mid = 3.0 * q - l_max - l_min;
+    let scale = l_max.abs().max(l_min.abs()).max(f64::MIN_POSITIVE);
+    if !(l_mid - l_min > 1e-4 * scale) {
+        return None;
+    }
+    let a = s - Matrix3::identity() * l_min;
+    let r0 = Vector3::new(a[(0, 0)], a[(0, 1)], a[(0, 2)]);
+    let r1 = Vector3::new(a[(1, 0)], a[(1, 1)], a[(1, 2)]);
+    let r2 = Vector3::new(a[(2, 0)], a[(2, 1)], a[(2, 2)]);
+    let cands = [r0.cross(&r1), r0.cross(&r2), r1.cross(&r2)];
+    let mut best = cands[0];
+    for c in &cands[1..] {
+        if c.norm_squared() > best.norm_squared() {
+            best = *c;
+        }
+    }
+    let n = best.norm();
+    if !(n > 0.0) || !n.is_finite() {
+        return None;
+    }
+    Some(([l_min, l_mid, l_max], best / n))
+}
+
 /// LCAA of `lines` (Plücker `(l; l̄)`, any count k ≥ 1; σ needs k > 5). Returns `None`
 /// when the input is not finite or the direction Gram is zero.
+///
+/// Fast path: `M22⁻¹` by the adjugate when `M22` is well conditioned and closed-form 3 × 3
+/// eigenvalues with a cross-product eigenvector when the smallest eigenvalue is separated;
+/// otherwise nalgebra's symmetric eigen-solver (pseudo-inverse with relative cut
+/// [`PINV_RCOND`]). Both paths solve the same equations (tested against each other).
 pub fn lcaa_lines(lines: &[Vector6<f64>]) -> Option<Lcaa> {
+    lcaa_lines_impl(lines, true)
+}
+
+/// [`lcaa_lines`] with the fast closed-form path switched on or off (for testing).
+pub fn lcaa_lines_impl(lines: &[Vector6<f64>], fast: bool) -> Option<Lcaa> {
     let mut m22 = Matrix3::zeros(); // Σ l lᵀ
     let mut m11 = Matrix3::zeros(); // Σ l̄ l̄ᵀ
     let mut m12 = Matrix3::zeros(); // Σ l̄ lᵀ
@@ -77,25 +128,44 @@ pub fn lcaa_lines(lines: &[Vector6<f64>]) -> Option<Lcaa> {
     if m11.iter().chain(m12.iter()).chain(m22.iter()).any(|v| !v.is_finite()) {
         return None;
     }
-    // symmetric pseudo-inverse of M22
-    let (w, v) = sym_eigen_sorted(m22);
-    let wmax = w[2].abs().max(w[0].abs());
-    if !(wmax > 0.0) {
-        return None;
+    // M22⁺: adjugate inverse when well conditioned (det vs (trace/3)³), else eigen pinv
+    let tr = m22.trace();
+    let det22 = m22.determinant();
+    let mut pinv = None;
+    let mut degenerate = false;
+    if fast && tr > 0.0 && det22 > 1e-6 * (tr / 3.0).powi(3) {
+        pinv = m22.try_inverse();
     }
-    let mut pinv = Matrix3::zeros();
-    for k in 0..3 {
-        if w[k].abs() > PINV_RCOND * wmax {
-            let col = v.column(k);
-            pinv += (col * col.transpose()) / w[k];
+    let pinv = match pinv {
+        Some(p) => p,
+        None => {
+            let (w, v) = sym_eigen_sorted(m22);
+            let wmax = w[2].abs().max(w[0].abs());
+            if !(wmax > 0.0) {
+                return None;
+            }
+            let mut p = Matrix3::zeros();
+            for k in 0..3 {
+                if w[k].abs() > PINV_RCOND * wmax {
+                    let col = v.column(k);
+                    p += (col * col.transpose()) / w[k];
+                }
+            }
+            degenerate = w[0] <= PINV_RCOND * wmax.max(1e-300);
+            p
         }
-    }
-    let degenerate = w[0] <= PINV_RCOND * wmax.max(1e-300);
+    };
     let pm21 = pinv * m12.transpose(); // M22⁺ M21
     let mut s = m11 - m12 * pm21;
     s = 0.5 * (s + s.transpose());
-    let (lam, vs) = sym_eigen_sorted(s);
-    let mut c: Vector3<f64> = vs.column(0).into_owned();
+    let closed = if fast { sym3_smallest_closed_form(&s) } else { None };
+    let (lam, mut c) = match closed {
+        Some((l, v)) => (l, v),
+        None => {
+            let (l, vs) = sym_eigen_sorted(s);
+            (l, vs.column(0).into_owned())
+        }
+    };
     let cn = c.norm();
     if !(cn > 0.0) {
         return None;
@@ -196,7 +266,7 @@ mod tests {
         let d = Vector3::new(0.3, -0.4, 0.866).normalize();
         let a = Vector3::new(1.0, 2.0, -0.5);
         let p = 0.7;
-        let cb = a.cross(&d) + p * d;
+        let cb: Vector3<f64> = a.cross(&d) + p * d;
         // lines in the complex: pick a direction l and a point x with cb·l + d·(x × l) = 0
         let mut lines = Vec::new();
         let dirs = [[1.0, 0.0, 0.2], [0.0, 1.0, -0.3], [0.5, 0.5, 1.0], [-1.0, 0.3, 0.1], [0.2, -1.0, 0.4], [0.7, 0.1, -0.6], [0.1, 0.9, 0.9]];
@@ -224,6 +294,36 @@ mod tests {
         for k in 0..3 {
             assert!((r.axis[k + 3] - m[k]).abs() < 1e-10);
         }
+    }
+
+    #[test]
+    fn fast_and_iterative_paths_agree() {
+        let m = H4Model::chapter_example();
+        let u = u_chapter();
+        let mut seed = 11u64;
+        let mut n_ok = 0;
+        for _ in 0..400 {
+            let mut r = || {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((seed >> 11) as f64) / ((1u64 << 53) as f64)
+            };
+            let pose = [-15.0 + 30.0 * r(), -15.0 + 30.0 * r(), -40.0, -3.0 + 6.0 * r()];
+            let Ok(g) = crate::h4::lines::line_geometry(&m, &u, &pose, &[1.0; 4]) else { continue };
+            let cols = crate::h4::lines::columns(&governing_lines_of(&g));
+            let (a, b) = (lcaa_lines_impl(&cols, true).unwrap(), lcaa_lines_impl(&cols, false).unwrap());
+            if b.eigenvalues[1] - b.eigenvalues[0] < 1e-4 * b.eigenvalues[2] {
+                continue;
+            }
+            n_ok += 1;
+            for k in 0..6 {
+                assert!((a.complex[k] - b.complex[k]).abs() < 1e-9 * (1.0 + b.complex[k].abs()), "{:?} {:?}", a, b);
+            }
+            assert!((a.eigenvalue - b.eigenvalue).abs() <= 1e-8 * b.eigenvalue + 1e-24);
+            for k in 0..3 {
+                assert!((a.eigenvalues[k] - b.eigenvalues[k]).abs() <= 1e-9 * b.eigenvalues[2]);
+            }
+        }
+        assert!(n_ok > 50);
     }
 
     #[test]
