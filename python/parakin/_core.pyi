@@ -110,6 +110,13 @@ def h4_fk_track(
 # --- area: importers ---
 
 # --- area: singularity ---
+def h4_governing_lines(model: H4Model, poses: F64, branch: F64, u: F64, threads: int = 0) -> tuple[F64, U8]: ...
+def h4_singularities(
+    model: H4Model, poses: F64, branch: F64, u: F64, rank_rtol: float = 1e-8, meet_atol: float = 1e-8,
+    classify: bool = True, threads: int = 0,
+) -> tuple[F64, U8]: ...
+def h4_lcaa(model: H4Model, poses: F64, branch: F64, u: F64, threads: int = 0) -> tuple[F64, U8]: ...
+def cable_det_j2(model: CableModel, poses: F64, threads: int = 0) -> tuple[F64, U8]: ...
 
 # --- area: scan ---
 

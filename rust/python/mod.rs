@@ -19,6 +19,7 @@ mod fk;
 // --- area: importers ---
 
 // --- area: singularity ---
+mod singularity;
 
 // --- area: scan ---
 
@@ -48,6 +49,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: importers ---
 
     // --- area: singularity ---
+    singularity::register(m)?;
 
     // --- area: scan ---
 
