@@ -31,6 +31,7 @@ pub mod status;
 // --- area: statics ---
 
 // --- area: forces ---
+pub mod forces;
 
 // --- area: importers ---
 

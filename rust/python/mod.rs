@@ -14,6 +14,7 @@ mod h4;
 // --- area: statics ---
 
 // --- area: forces ---
+mod forces;
 
 // --- area: importers ---
 
@@ -40,6 +41,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: statics ---
 
     // --- area: forces ---
+    forces::register(m)?;
 
     // --- area: importers ---
 

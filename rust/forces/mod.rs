@@ -1,0 +1,679 @@
+//! Cable forces: NNLS/BVLS kernels, force feasibility of `Jᵀ f = w` (Su et al. 2001,
+//! Eq. 45), and the capacity margin of the available wrench set (hyperplane shifting).
+//!
+//! Statics convention (`CONVENTIONS.md`): `J` is the m × 6 cable Jacobian (row i =
+//! `[u_iᵀ, ((R b_i) × u_i)ᵀ]`), tensions `f ≥ 0` pull the platform along `−u_i`, and the
+//! applied external wrench `w = [F; M]` (about p; gravity = `(0, 0, −m g)` at the COM)
+//! balances as `Jᵀ f = w`. The algorithms and tolerances follow
+//! `parakin.reference.forces` (see `docs/derivations/forces.md`).
+
+pub mod lsq;
+
+use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
+use crate::cable::CableModel;
+use crate::error::{Error, Result};
+use crate::status::Status;
+use lsq::{bvls, nnls, LsqStatus, LsqWork, EPS};
+use nalgebra::{DMatrix, DVector, Matrix5, Matrix6, Vector3, Vector6};
+
+/// Default relative tolerance of the equilibrium residual.
+pub const RTOL_RESIDUAL: f64 = 1e-9;
+/// Condition number above which an m = 6 direct solve is called near-singular.
+pub const COND_MAX: f64 = 1e10;
+/// Relative threshold for degenerate generator subsets / singular values.
+pub const RANK_RTOL: f64 = 1e-10;
+
+// ---------------------------------------------------------------------------------------
+// batched NNLS / BVLS over many small problems
+// ---------------------------------------------------------------------------------------
+
+/// Output of [`nnls_batch`] / [`bvls_batch`]: `x` (N, n), `rnorm` (N), `status` (N):
+/// OK, NOT_CONVERGED (cap hit, feasible iterate returned) or INVALID_INPUT (non-finite).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LsqBatch {
+    pub x: Vec<f64>,
+    pub rnorm: Vec<f64>,
+    pub status: Vec<u8>,
+}
+
+fn check_batch(a: &[f64], b: &[f64], m: usize, n: usize) -> Result<usize> {
+    if m == 0 || n == 0 {
+        return Err(Error::Invalid(format!("nnls: need m, n >= 1, got ({m}, {n})")));
+    }
+    let nb = rows_of("b", b, m)?;
+    if a.len() != nb * m * n {
+        return Err(Error::shape("A", format!("({nb}, {m}, {n})"), &[a.len()]));
+    }
+    Ok(nb)
+}
+
+/// NNLS for `N` problems: `a` row-major `(N, m, n)`, `b` `(N, m)`.
+pub fn nnls_batch(a: &[f64], b: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, threads: Threads) -> Result<LsqBatch> {
+    let nb = check_batch(a, b, m, n)?;
+    let mut out = LsqBatch { x: vec![0.0; nb * n], rnorm: vec![0.0; nb], status: vec![0; nb] };
+    run_rows(
+        nb,
+        threads,
+        vec![Out { data: &mut out.x, width: n }, Out { data: &mut out.rnorm, width: 1 }],
+        &mut out.status,
+        || (LsqWork::default(), vec![0.0; m * n]),
+        |(ws, acol), c| {
+            for r in 0..c.len {
+                let g = c.start + r;
+                let ar = &a[g * m * n..(g + 1) * m * n];
+                let br = &b[g * m..(g + 1) * m];
+                let xr = &mut c.outs[0][r * n..(r + 1) * n];
+                if ar.iter().chain(br).any(|v| !v.is_finite()) {
+                    xr.iter_mut().for_each(|v| *v = f64::NAN);
+                    c.outs[1][r] = f64::NAN;
+                    c.status[r] = Status::InvalidInput.code();
+                    continue;
+                }
+                for i in 0..m {
+                    for j in 0..n {
+                        acol[j * m + i] = ar[i * n + j];
+                    }
+                }
+                let info = nnls(acol, m, n, br, xr, maxiter, tol, ws);
+                c.outs[1][r] = info.rnorm;
+                c.status[r] = if info.status == LsqStatus::Converged { Status::Ok } else { Status::NotConverged }.code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+/// BVLS for `N` problems: `a` `(N, m, n)`, `b` `(N, m)`, bounds `(N, n)`. A row with
+/// `lo > hi` or NaN bounds gets INVALID_INPUT.
+#[allow(clippy::too_many_arguments)]
+pub fn bvls_batch(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, threads: Threads) -> Result<LsqBatch> {
+    let nb = check_batch(a, b, m, n)?;
+    if lo.len() != nb * n || hi.len() != nb * n {
+        return Err(Error::shape("lo/hi", format!("({nb}, {n})"), &[lo.len(), hi.len()]));
+    }
+    let mut out = LsqBatch { x: vec![0.0; nb * n], rnorm: vec![0.0; nb], status: vec![0; nb] };
+    run_rows(
+        nb,
+        threads,
+        vec![Out { data: &mut out.x, width: n }, Out { data: &mut out.rnorm, width: 1 }],
+        &mut out.status,
+        || (LsqWork::default(), vec![0.0; m * n]),
+        |(ws, acol), c| {
+            for r in 0..c.len {
+                let g = c.start + r;
+                let ar = &a[g * m * n..(g + 1) * m * n];
+                let br = &b[g * m..(g + 1) * m];
+                let (l, h) = (&lo[g * n..(g + 1) * n], &hi[g * n..(g + 1) * n]);
+                let xr = &mut c.outs[0][r * n..(r + 1) * n];
+                let bad_bounds = l.iter().zip(h).any(|(a, b)| a.is_nan() || b.is_nan() || a > b || *a == f64::INFINITY || *b == f64::NEG_INFINITY);
+                if bad_bounds || ar.iter().chain(br).any(|v| !v.is_finite()) {
+                    xr.iter_mut().for_each(|v| *v = f64::NAN);
+                    c.outs[1][r] = f64::NAN;
+                    c.status[r] = Status::InvalidInput.code();
+                    continue;
+                }
+                for i in 0..m {
+                    for j in 0..n {
+                        acol[j * m + i] = ar[i * n + j];
+                    }
+                }
+                let info = bvls(acol, m, n, br, l, h, xr, maxiter, tol, ws);
+                c.outs[1][r] = info.rnorm;
+                c.status[r] = if info.status == LsqStatus::Converged { Status::Ok } else { Status::NotConverged }.code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+// ---------------------------------------------------------------------------------------
+// force feasibility, Su et al. (2001) Sec. 3.2, Eq. (45)
+// ---------------------------------------------------------------------------------------
+
+/// Verdict of a force-feasibility check.
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// A tension vector within bounds balances the wrench.
+    Feasible = 0,
+    /// No tension vector within bounds balances the wrench.
+    Infeasible = 1,
+    /// Within rounding of the boundary (a cable at its limit): feasible, not exact.
+    Marginal = 2,
+    /// m = 6 with cond(J) > cond_max (or rank-deficient J): verdict from the residual only.
+    Singular = 3,
+}
+
+/// Which solver produced the tensions.
+#[repr(u8)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// m = 6, unique solution `J⁻ᵀ w`.
+    Direct = 0,
+    /// NNLS after the shift `f = f_min + g` (f_max = ∞).
+    Nnls = 1,
+    /// BVLS (finite upper bounds).
+    Bvls = 2,
+}
+
+/// Tolerances of [`force_feasibility`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FeasibilityOptions {
+    /// Relative residual tolerance (default 1e-9).
+    pub rtol: f64,
+    /// Condition-number limit of the m = 6 direct solve (default 1e10).
+    pub cond_max: f64,
+}
+
+impl Default for FeasibilityOptions {
+    fn default() -> Self {
+        FeasibilityOptions { rtol: RTOL_RESIDUAL, cond_max: COND_MAX }
+    }
+}
+
+/// One pose's force-feasibility result.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Feasibility {
+    /// Constrained least-squares tensions (NNLS / BVLS) or `J⁻ᵀ w` when direct, N.
+    pub tensions: Vec<f64>,
+    /// `‖Jᵀ f − w‖₂` of the constrained LS tensions.
+    pub residual: f64,
+    /// `rtol (‖w‖ + ‖|Jᵀ| |f|‖)`.
+    pub residual_tol: f64,
+    pub feasible: bool,
+    pub verdict: Verdict,
+    /// True when the verdict is certain at double precision.
+    pub exact: bool,
+    pub method: Method,
+    /// 2-norm condition number of J.
+    pub cond: f64,
+    /// m = 6: `min_i min(f_i − lo_i, hi_i − f_i)` of the unique solution (N); NaN otherwise.
+    pub margin: f64,
+    /// `J⁻ᵀ w` (m = 6) or the minimum-norm `pinv(Jᵀ) w`.
+    pub unconstrained: Vec<f64>,
+}
+
+/// Scratch for [`force_feasibility`].
+#[derive(Debug, Clone, Default)]
+pub struct FeasWork {
+    lsq: LsqWork,
+    rhs: Vec<f64>,
+}
+
+/// Force feasibility of one pose (Su et al. 2001, Eq. 45): `jac` row-major m × 6 (which
+/// is `Jᵀ` column-major), `w` the applied wrench, bounds `lo ≤ f ≤ hi` (finite `lo`,
+/// `hi` may be +∞). See `docs/derivations/forces.md` §4.4 for the verdict rules.
+pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[f64], opt: FeasibilityOptions, ws: &mut FeasWork) -> Feasibility {
+    let j = DMatrix::from_row_slice(m, 6, &jac[..m * 6]);
+    let svd = j.clone().svd(m > 6, m > 6);
+    let sv = &svd.singular_values;
+    let smax = sv.iter().fold(0.0f64, |s, &v| s.max(v));
+    let smin = sv.iter().fold(f64::INFINITY, |s, &v| s.min(v));
+    let cond = if smin > 0.0 { smax / smin } else { f64::INFINITY };
+    // constrained least squares (A = Jᵀ is 6 × m column-major = jac)
+    let mut f = vec![0.0; m];
+    let method;
+    if hi.iter().all(|v| v.is_infinite()) {
+        ws.rhs.clear();
+        ws.rhs.extend_from_slice(w);
+        for c in 0..m {
+            for i in 0..6 {
+                ws.rhs[i] -= jac[c * 6 + i] * lo[c];
+            }
+        }
+        let rhs = std::mem::take(&mut ws.rhs);
+        nnls(jac, 6, m, &rhs, &mut f, None, None, &mut ws.lsq);
+        ws.rhs = rhs;
+        for c in 0..m {
+            f[c] += lo[c];
+        }
+        method = Method::Nnls;
+    } else {
+        bvls(jac, 6, m, w, lo, hi, &mut f, None, None, &mut ws.lsq);
+        method = Method::Bvls;
+    }
+    let mut r = [0.0f64; 6];
+    let mut absterm = [0.0f64; 6];
+    for c in 0..m {
+        for i in 0..6 {
+            r[i] += jac[c * 6 + i] * f[c];
+            absterm[i] += (jac[c * 6 + i] * f[c]).abs();
+        }
+    }
+    let mut res2 = 0.0;
+    for i in 0..6 {
+        res2 += (r[i] - w[i]).powi(2);
+    }
+    let residual = res2.sqrt();
+    let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let an = absterm.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let residual_tol = opt.rtol * (wn + an);
+    let wv = Vector6::from_column_slice(w);
+    let mut out = Feasibility {
+        tensions: f,
+        residual,
+        residual_tol,
+        feasible: false,
+        verdict: Verdict::Singular,
+        exact: false,
+        method,
+        cond,
+        margin: f64::NAN,
+        unconstrained: vec![f64::NAN; m],
+    };
+    if m == 6 && cond.is_finite() && cond <= opt.cond_max {
+        let jt = Matrix6::from_column_slice(&jac[..36]); // column c = row c of J → Jᵀ
+        if let Some(fu) = jt.lu().solve(&wv) {
+            let mut margin = f64::INFINITY;
+            let mut fmax = 0.0f64;
+            for c in 0..6 {
+                margin = margin.min((fu[c] - lo[c]).min(hi[c] - fu[c]));
+                fmax = fmax.max(fu[c].abs());
+                out.unconstrained[c] = fu[c];
+            }
+            let tol_f = opt.rtol.max(10.0 * 6.0 * EPS * cond) * fmax.max(1e-300);
+            out.margin = margin;
+            out.method = Method::Direct;
+            if margin > tol_f {
+                out.verdict = Verdict::Feasible;
+                out.feasible = true;
+                out.exact = true;
+            } else if margin < -tol_f {
+                out.verdict = Verdict::Infeasible;
+                out.exact = true;
+            } else {
+                out.verdict = Verdict::Marginal;
+                out.feasible = true;
+            }
+            return out;
+        }
+    }
+    // minimum-norm unconstrained solution pinv(Jᵀ) w = U Σ⁺ Vᵀ w (J = U Σ Vᵀ)
+    if m > 6 {
+        if let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) {
+            let thr = RANK_RTOL * smax;
+            let vw = vt * &wv;
+            let mut coef = DVector::zeros(sv.len());
+            for k in 0..sv.len() {
+                if sv[k] > thr {
+                    coef[k] = vw[k] / sv[k];
+                }
+            }
+            let fu = u * coef;
+            for c in 0..m {
+                out.unconstrained[c] = fu[c];
+            }
+        }
+    }
+    out.feasible = residual <= residual_tol;
+    if m == 6 || !(cond.is_finite() && cond <= opt.cond_max) {
+        out.verdict = Verdict::Singular;
+        out.exact = false;
+    } else if out.feasible {
+        out.verdict = Verdict::Feasible;
+        out.exact = true;
+    } else if residual <= 1e3 * residual_tol {
+        out.verdict = Verdict::Marginal;
+        out.exact = false;
+    } else {
+        out.verdict = Verdict::Infeasible;
+        out.exact = true;
+    }
+    out
+}
+
+/// Batched output of [`feasibility_batch`] (row-major).
+#[derive(Debug, Clone, PartialEq)]
+pub struct FeasibilityBatch {
+    /// (N, m) tensions, N.
+    pub tensions: Vec<f64>,
+    /// (N, m) unconstrained solution.
+    pub unconstrained: Vec<f64>,
+    /// (N, 6) per pose: residual, residual_tol, cond, margin, verdict, method (as f64),
+    /// then feasible and exact as 0/1.
+    pub scalars: Vec<f64>,
+    /// (N,) status: OK (feasible or marginal), INFEASIBLE, SINGULAR (verdict from the
+    /// residual only, or a zero-length cable), INVALID_INPUT (non-finite pose / wrench).
+    pub status: Vec<u8>,
+}
+
+/// Width of [`FeasibilityBatch::scalars`].
+pub const FEAS_SCALARS: usize = 8;
+
+/// Applied wrench of the platform weight at its COM: `F = (0, 0, −m g)`, `M = (R c) × F`.
+pub fn gravity_wrench(model: &CableModel, rot: &nalgebra::Matrix3<f64>) -> [f64; 6] {
+    let fz = -model.mass * model.g;
+    let f = Vector3::new(0.0, 0.0, fz);
+    let mo = (rot * model.com).cross(&f);
+    [0.0, 0.0, fz, mo.x, mo.y, mo.z]
+}
+
+/// Force feasibility of `N` poses. `wrenches`: `None` = platform weight at the COM, or a
+/// row-major `(N, 6)` slice. `lo`/`hi`: `(m,)` tension bounds (finite `lo ≥ …`, `hi` may
+/// be +∞; validated by the caller).
+pub fn feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option<&[f64]>, lo: &[f64], hi: &[f64], opt: FeasibilityOptions, threads: Threads) -> Result<FeasibilityBatch> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    if let Some(w) = wrenches {
+        if w.len() != n * 6 {
+            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
+        }
+    }
+    check_bounds(lo, hi, m, true)?;
+    let mut out = FeasibilityBatch {
+        tensions: vec![0.0; n * m],
+        unconstrained: vec![0.0; n * m],
+        scalars: vec![0.0; n * FEAS_SCALARS],
+        status: vec![0; n],
+    };
+    run_rows(
+        n,
+        threads,
+        vec![
+            Out { data: &mut out.tensions, width: m },
+            Out { data: &mut out.unconstrained, width: m },
+            Out { data: &mut out.scalars, width: FEAS_SCALARS },
+        ],
+        &mut out.status,
+        || (CableData::new(model), FeasWork::default(), vec![0.0; m * 6]),
+        |(data, ws, jac), c| {
+            for r in 0..c.len {
+                let g = c.start + r;
+                let mut pose = [0.0; 6];
+                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
+                let st = inverse_kinematics(model, data, &pose);
+                let w: [f64; 6] = match wrenches {
+                    Some(ws_) => {
+                        let mut a = [0.0; 6];
+                        a.copy_from_slice(&ws_[6 * g..6 * g + 6]);
+                        a
+                    }
+                    None => gravity_wrench(model, &data.rot),
+                };
+                let bad = st != Status::Ok || w.iter().any(|v| !v.is_finite());
+                if bad {
+                    c.outs[0][r * m..(r + 1) * m].iter_mut().for_each(|v| *v = f64::NAN);
+                    c.outs[1][r * m..(r + 1) * m].iter_mut().for_each(|v| *v = f64::NAN);
+                    let s = &mut c.outs[2][r * FEAS_SCALARS..(r + 1) * FEAS_SCALARS];
+                    s.iter_mut().for_each(|v| *v = f64::NAN);
+                    s[6] = 0.0;
+                    s[7] = 0.0;
+                    c.status[r] = if st == Status::Ok { Status::InvalidInput } else { st }.code();
+                    continue;
+                }
+                jacobian_into(data, jac);
+                let res = force_feasibility(jac, m, &w, lo, hi, opt, ws);
+                c.outs[0][r * m..(r + 1) * m].copy_from_slice(&res.tensions);
+                c.outs[1][r * m..(r + 1) * m].copy_from_slice(&res.unconstrained);
+                let s = &mut c.outs[2][r * FEAS_SCALARS..(r + 1) * FEAS_SCALARS];
+                s[0] = res.residual;
+                s[1] = res.residual_tol;
+                s[2] = res.cond;
+                s[3] = res.margin;
+                s[4] = res.verdict as u8 as f64;
+                s[5] = res.method as u8 as f64;
+                s[6] = res.feasible as u8 as f64;
+                s[7] = res.exact as u8 as f64;
+                c.status[r] = match res.verdict {
+                    Verdict::Feasible | Verdict::Marginal => Status::Ok,
+                    Verdict::Infeasible => Status::Infeasible,
+                    Verdict::Singular => Status::Singular,
+                }
+                .code();
+            }
+        },
+    )?;
+    Ok(out)
+}
+
+fn check_bounds(lo: &[f64], hi: &[f64], m: usize, allow_inf_hi: bool) -> Result<()> {
+    if lo.len() != m || hi.len() != m {
+        return Err(Error::shape("bounds", format!("({m},)"), &[lo.len(), hi.len()]));
+    }
+    for i in 0..m {
+        if !lo[i].is_finite() {
+            return Err(Error::Invalid(format!("bounds: f_min[{i}] must be finite, got {}", lo[i])));
+        }
+        if hi[i].is_nan() || hi[i] < lo[i] || (!allow_inf_hi && !hi[i].is_finite()) {
+            return Err(Error::Invalid(format!(
+                "bounds: need f_min[{i}] <= f_max[{i}]{} (got {} and {})",
+                if allow_inf_hi { "" } else { " < inf" },
+                lo[i],
+                hi[i]
+            )));
+        }
+    }
+    Ok(())
+}
+
+// ---------------------------------------------------------------------------------------
+// capacity margin by hyperplane shifting
+// ---------------------------------------------------------------------------------------
+
+/// All 5-subsets of `0..m` in lexicographic order (as `itertools.combinations`).
+pub fn combos5(m: usize) -> Vec<[usize; 5]> {
+    let mut out = Vec::new();
+    if m < 5 {
+        return out;
+    }
+    let mut c = [0usize, 1, 2, 3, 4];
+    loop {
+        out.push(c);
+        // next combination
+        let mut i = 5;
+        loop {
+            if i == 0 {
+                return out;
+            }
+            i -= 1;
+            if c[i] < m - 5 + i {
+                c[i] += 1;
+                for k in (i + 1)..5 {
+                    c[k] = c[k - 1] + 1;
+                }
+                break;
+            }
+        }
+    }
+}
+
+/// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
+/// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
+/// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
+/// `[w_lo, w_hi]`, after the metric `diag(weights)`. `s > 0`: the box is inside and `s` is
+/// its distance to the boundary; `s < 0`: −s is the largest facet violation. Rank(J) < 6
+/// adds the left-null directions of Jᵀ with h = 0.
+#[allow(clippy::too_many_arguments)]
+pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> f64 {
+    arows.clear();
+    let mut cvec = [0.0f64; 6];
+    for i in 0..m {
+        let mut a = [0.0; 6];
+        for k in 0..6 {
+            a[k] = jac[i * 6 + k] * weights[k];
+        }
+        let fm = 0.5 * (lo[i] + hi[i]);
+        for k in 0..6 {
+            cvec[k] += a[k] * fm;
+        }
+        arows.push(a);
+    }
+    let mut mid = [0.0f64; 6];
+    let mut rho = [0.0f64; 6];
+    for k in 0..6 {
+        let (a, b) = (w_lo[k] * weights[k], w_hi[k] * weights[k]);
+        let (a, b) = (a.min(b), a.max(b));
+        mid[k] = 0.5 * (a + b);
+        rho[k] = 0.5 * (b - a);
+    }
+    let norms: Vec<f64> = arows.iter().map(|a| a.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
+    let mut s = f64::INFINITY;
+    let mut full_rank = false;
+    for comb in combos {
+        // 6 × 5 matrix M with columns a_j (j in comb); e_k = (−1)^k det(M without row k)
+        let mut e = [0.0f64; 6];
+        for (k, ek) in e.iter_mut().enumerate() {
+            let mut minor = Matrix5::<f64>::zeros();
+            for (col, &j) in comb.iter().enumerate() {
+                let mut rr = 0;
+                for row in 0..6 {
+                    if row == k {
+                        continue;
+                    }
+                    minor[(rr, col)] = arows[j][row];
+                    rr += 1;
+                }
+            }
+            let d = minor.determinant();
+            *ek = if k % 2 == 0 { d } else { -d };
+        }
+        let en = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let gn: f64 = comb.iter().map(|&j| norms[j]).product();
+        if !(en > RANK_RTOL * gn) {
+            continue;
+        }
+        for v in e.iter_mut() {
+            *v /= en;
+        }
+        let mut h = 0.0;
+        for i in 0..m {
+            let d = 0.5 * (hi[i] - lo[i]);
+            let ea: f64 = (0..6).map(|k| e[k] * arows[i][k]).sum();
+            if !comb.contains(&i) && ea.abs() > 1e-8 * norms[i] {
+                full_rank = true;
+            }
+            h += d * ea.abs();
+        }
+        let dc: f64 = (0..6).map(|k| e[k] * (cvec[k] - mid[k])).sum();
+        let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
+        s = s.min(h - dc.abs() - spread);
+    }
+    if !full_rank {
+        // possibly rank-deficient: left-null directions of Aᵀ (6 × m) with h = 0
+        let mut at = DMatrix::<f64>::zeros(6, m);
+        for i in 0..m {
+            for k in 0..6 {
+                at[(k, i)] = arows[i][k];
+            }
+        }
+        let svd = at.svd(true, false);
+        if let Some(u) = &svd.u {
+            let sv = &svd.singular_values;
+            let smax = sv.iter().fold(0.0f64, |a, &v| a.max(v));
+            for k in 0..6 {
+                let sk = if k < sv.len() { sv[k] } else { 0.0 };
+                if sk <= RANK_RTOL * smax {
+                    let mut dc = 0.0;
+                    let mut spread = 0.0;
+                    for q in 0..6 {
+                        let eq = if k < u.ncols() { u[(q, k)] } else { 0.0 };
+                        dc += eq * (cvec[q] - mid[q]);
+                        spread += eq.abs() * rho[q];
+                    }
+                    s = s.min(-dc.abs() - spread);
+                }
+            }
+        }
+    }
+    s
+}
+
+/// Capacity margin of `N` poses for wrench boxes `w_lo`, `w_hi` `(N, 6)` and finite
+/// bounds `(m,)`. Status: OK (s ≥ 0), INFEASIBLE (s < 0), SINGULAR (zero-length cable),
+/// INVALID_INPUT (non-finite pose/box or box lo > hi). Output `s` (N,).
+#[allow(clippy::too_many_arguments)]
+pub fn capacity_margin_batch(model: &CableModel, poses: &[f64], w_lo: &[f64], w_hi: &[f64], lo: &[f64], hi: &[f64], weights: &[f64; 6], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    if w_lo.len() != n * 6 || w_hi.len() != n * 6 {
+        return Err(Error::shape("w_lo/w_hi", format!("({n}, 6)"), &[w_lo.len(), w_hi.len()]));
+    }
+    check_bounds(lo, hi, m, false)?;
+    if weights.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Invalid("weights must be finite".into()));
+    }
+    let combos = combos5(m);
+    let mut s = vec![0.0; n];
+    let mut status = vec![0u8; n];
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut s, width: 1 }],
+        &mut status,
+        || (CableData::new(model), vec![0.0; m * 6], Vec::with_capacity(m)),
+        |(data, jac, arows), c| {
+            for r in 0..c.len {
+                let g = c.start + r;
+                let mut pose = [0.0; 6];
+                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
+                let mut bl = [0.0; 6];
+                let mut bh = [0.0; 6];
+                bl.copy_from_slice(&w_lo[6 * g..6 * g + 6]);
+                bh.copy_from_slice(&w_hi[6 * g..6 * g + 6]);
+                let st = inverse_kinematics(model, data, &pose);
+                if st != Status::Ok || bl.iter().chain(&bh).any(|v| !v.is_finite()) || (0..6).any(|k| bl[k] > bh[k]) {
+                    c.outs[0][r] = f64::NAN;
+                    c.status[r] = if st == Status::Ok { Status::InvalidInput } else { st }.code();
+                    continue;
+                }
+                jacobian_into(data, jac);
+                let v = capacity_margin(jac, m, lo, hi, &bl, &bh, weights, &combos, arows);
+                c.outs[0][r] = v;
+                c.status[r] = if v >= 0.0 { Status::Ok } else { Status::Infeasible }.code();
+            }
+        },
+    )?;
+    Ok((s, status))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_home_tensions_are_equal() {
+        // Home pose: all six tensions m g |l| / (6 · 150 m) = 63 108.1 N (forces.md §5).
+        let model = CableModel::fast_2001();
+        let b = feasibility_batch(&model, &[0.0, 0.0, -150.0, 0.0, 0.0, 0.0], None, &[0.0; 6], &[f64::INFINITY; 6], FeasibilityOptions::default(), Threads::Exactly(1)).unwrap();
+        let l = (250.0f64.powi(2) + 3.0f64.powi(2) - 2.0 * 250.0 * 3.0 * 40f64.to_radians().cos() + 150.0f64.powi(2)).sqrt();
+        let expect = 20_000.0 * crate::cable::model::G0 * l / (6.0 * 150.0);
+        for &f in &b.tensions {
+            assert!((f - expect).abs() < 1e-8 * expect, "{f} vs {expect}");
+        }
+        assert_eq!(b.status[0], 0);
+        assert_eq!(b.scalars[7], 1.0); // exact
+    }
+
+    #[test]
+    fn combos_count_and_order() {
+        assert_eq!(combos5(8).len(), 56);
+        assert_eq!(combos5(6), vec![[0, 1, 2, 3, 4], [0, 1, 2, 3, 5], [0, 1, 2, 4, 5], [0, 1, 3, 4, 5], [0, 2, 3, 4, 5], [1, 2, 3, 4, 5]]);
+    }
+
+    #[test]
+    fn capacity_margin_identity_box() {
+        // Jᵀ = I (6 cables along the axes), f in [0, 2] → AWS = [0, 2]^6; point box at 0.5:
+        // margin = 0.5 (distance to the facet w_k = 0).
+        let mut jac = vec![0.0; 36];
+        for i in 0..6 {
+            jac[i * 6 + i] = 1.0;
+        }
+        let combos = combos5(6);
+        let mut rows = Vec::new();
+        let s = capacity_margin(&jac, 6, &[0.0; 6], &[2.0; 6], &[0.5; 6], &[0.5; 6], &[1.0; 6], &combos, &mut rows);
+        assert!((s - 0.5).abs() < 1e-14);
+        let s = capacity_margin(&jac, 6, &[0.0; 6], &[2.0; 6], &[-0.25; 6], &[1.0; 6], &[1.0; 6], &combos, &mut rows);
+        assert!((s + 0.25).abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_inputs_are_errors_or_status() {
+        let model = CableModel::fast_2001();
+        assert!(feasibility_batch(&model, &[0.0; 5], None, &[0.0; 6], &[1.0; 6], FeasibilityOptions::default(), Threads::All).is_err());
+        assert!(feasibility_batch(&model, &[0.0; 6], None, &[2.0; 6], &[1.0; 6], FeasibilityOptions::default(), Threads::All).is_err());
+        let b = feasibility_batch(&model, &[f64::NAN, 0.0, -150.0, 0.0, 0.0, 0.0], None, &[0.0; 6], &[f64::INFINITY; 6], FeasibilityOptions::default(), Threads::All).unwrap();
+        assert_eq!(b.status[0], Status::InvalidInput.code());
+        assert!(nnls_batch(&[1.0; 5], &[1.0; 2], 2, 3, None, None, Threads::All).is_err());
+    }
+}
