@@ -67,6 +67,57 @@ def bench_kinematics(n, repeat):
 # --- area: statics ---
 
 # --- area: forces ---
+def bench_forces(n, repeat):
+    """NNLS 6x6 / 6x8 batched vs a loop of scipy.optimize.nnls; capacity margin (m = 8) vs
+    the vectorised numpy reference; FAST force feasibility vs the reference."""
+    from scipy.optimize import nnls as scipy_nnls
+
+    from parakin.reference import forces as rf
+
+    rng = np.random.default_rng(0)
+    k = min(n, 20_000)
+    for cols in (6, 8):
+        A = rng.normal(size=(k, 6, cols))
+        b = rng.normal(size=(k, 6))
+
+        def loop():
+            return [scipy_nnls(A[i], b[i]) for i in range(k)]
+
+        x, rn = pk.nnls(A, b, threads=1)
+        ref_rn = np.array([r[1] for r in loop()])
+        assert np.allclose(rn, ref_rn, rtol=1e-8, atol=1e-12)
+        report(f"NNLS 6x{cols} (vs scipy loop)", best(loop, repeat), best(lambda: pk.nnls(A, b, threads=1), repeat),
+               best(lambda: pk.nnls(A, b, threads=2), repeat), k)
+    import itertools
+
+    base, plat = [], []
+    for sx, sy, sz in itertools.product((-1, 1), repeat=3):
+        base.append([2.0 * sx, 2.0 * sy, 2.0 * sz])
+        plat.append([-0.15 * sx, 0.10 * sy, 0.05 * sz] if sz > 0 else [0.15 * sx, -0.10 * sy, 0.05 * sz])
+    cr = pk.CableRobot(base, plat, 5.0, f_min=10.0, f_max=1000.0)
+    kc = min(n, 5_000)
+    P = np.c_[rng.uniform(-0.4, 0.4, (kc, 3)), rng.uniform(-0.2, 0.2, (kc, 3))]
+    wlo = np.array([-20.0, -20, -80, -2, -2, -2])
+    whi = -wlo
+
+    def ref_cm():
+        return rf.capacity_margin(ref.cable_jacobian(cr.base, cr.platform, P), cr.f_min, cr.f_max, wlo, whi)
+
+    assert np.allclose(cr.capacity_margin(P, wlo, whi, threads=1), ref_cm(), rtol=1e-8, atol=1e-7)
+    report("capacity margin m=8 (vs numpy ref)", best(ref_cm, repeat),
+           best(lambda: cr.capacity_margin(P, wlo, whi, threads=1), repeat),
+           best(lambda: cr.capacity_margin(P, wlo, whi, threads=2), repeat), kc)
+    fast = pk.CableRobot.fast_2001()
+    kf = min(n, 2_000)
+    FP = pk.fast_2001_trajectory(np.linspace(0, 200, kf))
+    wg = rf.gravity_wrench(fast.mass)
+
+    def ref_ff():
+        return rf.force_feasibility(ref.cable_jacobian(fast.base, fast.platform, FP), wg)
+
+    report("FAST force feasibility (vs ref)", best(ref_ff, repeat),
+           best(lambda: fast.force_feasibility(FP, threads=1), repeat),
+           best(lambda: fast.force_feasibility(FP, threads=2), repeat), kf)
 
 # --- area: importers ---
 
@@ -85,6 +136,7 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: statics (BENCHES[...] = ...) ---
 
 # --- area: forces (BENCHES[...] = ...) ---
+BENCHES["forces"] = bench_forces
 
 # --- area: importers (BENCHES[...] = ...) ---
 

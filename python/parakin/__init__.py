@@ -31,8 +31,11 @@ from .trajectory import fast_2001_trajectory
 # --- area: statics ---
 
 # --- area: forces ---
+from . import forces
+from .forces import bvls, nnls
 
 # --- area: importers ---
+from . import importers
 
 # --- area: singularity ---
 
@@ -58,8 +61,12 @@ __all__ = [
     # --- area: statics ---
 
     # --- area: forces ---
+    "forces",
+    "nnls",
+    "bvls",
 
     # --- area: importers ---
+    "importers",
 
     # --- area: singularity ---
 

@@ -172,6 +172,42 @@ class CableRobot:
     # --- area: statics ---
 
     # --- area: forces ---
+    def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, threads=None):
+        """Can the cables hold the platform? ``Jᵀ f = w`` with bounded tensions (Su Eq. 45).
+        ``wrench=None``: platform weight at the COM; ``bounds=None``: the robot's
+        ``(f_min, f_max)``. See :func:`parakin.forces.force_feasibility`."""
+        from . import forces
+
+        return forces.force_feasibility(self, pose, wrench, bounds, rtol=rtol, cond_max=cond_max, threads=threads)
+
+    def feasibility_along(self, poses, times=None, wrench=None, bounds=None, *, threads=None):
+        """First loss of force feasibility along poses or a trajectory ``t ↦ pose``
+        (see :func:`parakin.forces.feasibility_along`)."""
+        from . import forces
+
+        return forces.feasibility_along(self, poses, times, wrench, bounds, threads=threads)
+
+    def tension_distribution(self, pose, wrench=None, method="auto", bounds=None, *, fallback="exact", threads=None):
+        """Tension distribution for m ≥ 6 (Pott's closed / improved closed form with an
+        exact fallback; see :func:`parakin.forces.tension_distribution`)."""
+        from . import forces
+
+        return forces.tension_distribution(self, pose, wrench, method, bounds, fallback=fallback, threads=threads)
+
+    def capacity_margin(self, pose, w_lo, w_hi, bounds=None, *, weights=None, threads=None, return_status=False):
+        """Capacity margin of the wrench box ``[w_lo, w_hi]`` (hyperplane shifting; see
+        :func:`parakin.forces.capacity_margin`)."""
+        from . import forces
+
+        return forces.capacity_margin(self, pose, w_lo, w_hi, bounds, weights=weights, threads=threads,
+                                      return_status=return_status)
+
+    def wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds=None, *, weights=None, threads=None):
+        """Which poses hold every wrench of the box (capacity margin ≥ 0; see
+        :func:`parakin.forces.wrench_feasible_workspace`)."""
+        from . import forces
+
+        return forces.wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds, weights=weights, threads=threads)
 
     # --- area: importers ---
 
