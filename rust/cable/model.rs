@@ -130,8 +130,9 @@ impl CableModel {
         }
         let scale = p.base.iter().flat_map(|a| a.iter()).fold(0.0f64, |s, v| s.max(v.abs()));
         check_distinct("base", &p.base, scale)?;
-        let pscale = p.platform.iter().flat_map(|a| a.iter()).fold(0.0f64, |s, v| s.max(v.abs()));
-        check_distinct("platform", &p.platform, pscale)?;
+        // Platform anchors may coincide (several cables tied to one point, common in real
+        // robots such as CASPR's FAST and WireX's IPAnema); a cable that duplicates another
+        // one entirely (same base and platform anchor) is rejected by the base check above.
         Ok(CableModel {
             base: p.base.iter().map(|a| Vector3::new(a[0], a[1], a[2])).collect(),
             platform: p.platform.iter().map(|a| Vector3::new(a[0], a[1], a[2])).collect(),
@@ -230,7 +231,10 @@ mod tests {
         assert!(matches!(CableModel::new(p), Err(Error::Model { field, .. }) if field == "mass"));
         let mut p = params();
         p.platform[2] = p.platform[1];
-        assert!(matches!(CableModel::new(p), Err(Error::Model { field, .. }) if field == "platform"));
+        assert!(CableModel::new(p).is_ok(), "shared platform anchors are allowed");
+        let mut p = params();
+        p.base[2] = p.base[1];
+        assert!(matches!(CableModel::new(p), Err(Error::Model { field, .. }) if field == "base"));
         let mut p = params();
         p.base[0][1] = f64::NAN;
         assert!(matches!(CableModel::new(p), Err(Error::Model { field, .. }) if field == "base"));
