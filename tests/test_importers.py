@@ -34,7 +34,7 @@ def _sane(cr):
     L = cr.ik(cr.home)
     span = np.ptp(cr.base, axis=0).max() + 2 * np.abs(cr.platform).max()
     assert np.all(np.isfinite(L)) and np.all(L > 0) and np.all(L <= span * 1.01)
-    np.testing.assert_allclose(L, cable_ik(cr.base, cr.platform, cr.home), rtol=1e-12)
+    np.testing.assert_allclose(L, cable_ik(cr.base, cr.platform, cr.home)[0], rtol=1e-12)
 
 
 def test_bundled_file_lists():
@@ -99,10 +99,12 @@ def test_wirex_loads(path):
     pl = root.find("robot").find("platform")
     assert cr.mass == float(pl.get("mass"))
     cab = root.find("cable")
-    np.testing.assert_array_equal(cr.cable_mass, float(cab.get("weight")))
-    if cab.get("elasticity"):
+    if cab is None:  # no cable element: massless, inextensible
+        assert np.all(cr.cable_mass == 0) and cr.ea is None
+    elif cab.get("elasticity"):
         E, r = float(cab.get("elasticity")), float(cab.get("radius"))
         np.testing.assert_allclose(cr.ea, E * math.pi * r * r, rtol=1e-15)
+        np.testing.assert_array_equal(cr.cable_mass, float(cab.get("weight")))
     else:
         assert cr.ea is None
     assert np.all(cr.f_max > 0) and np.all(cr.f_min >= 0)

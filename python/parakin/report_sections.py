@@ -75,7 +75,7 @@ def _force_feasibility_section(robot, ctx):
     fig.tight_layout()
     fig.savefig(ctx.figure_path("tensions.png"), dpi=110)
     plt.close(fig)
-    return _Section("Force feasibility", "\n".join(lines), ["tensions.png"])
+    return _Section("Force feasibility", "\n\n".join(x for x in lines if x), ["tensions.png"])
 
 # --- area: importers ---
 
