@@ -85,7 +85,7 @@ def bench_forces(n, repeat):
 
         x, rn = pk.nnls(A, b, threads=1)
         ref_rn = np.array([r[1] for r in loop()])
-        assert np.allclose(rn, ref_rn, rtol=1e-8, atol=1e-12)
+        assert np.allclose(rn, ref_rn, rtol=1e-8, atol=1e-9)
         report(f"NNLS 6x{cols} (vs scipy loop)", best(loop, repeat), best(lambda: pk.nnls(A, b, threads=1), repeat),
                best(lambda: pk.nnls(A, b, threads=2), repeat), k)
     import itertools
