@@ -81,7 +81,8 @@ def test_raw_core_rejects_bad_shapes_without_panicking():
 @pytest.mark.parametrize("field,kwargs", [
     ("base", dict(base=np.zeros((5, 3)), platform=np.zeros((5, 3)))),
     ("mass", dict(mass=-1.0)),
-    ("platform", dict(platform=np.vstack([FAST.platform[:5], FAST.platform[:1]]))),
+    # shared platform anchors are legal (real CASPR/WireX robots); a NaN anchor is not
+    ("platform", dict(platform=np.where(np.eye(6, 3, dtype=bool), np.nan, FAST.platform))),
     ("base", dict(base=np.vstack([FAST.base[:5], FAST.base[:1]]))),
     ("base", dict(base=np.where(np.eye(6, 3, dtype=bool), np.nan, FAST.base))),
     ("cable_mass", dict(cable_mass=-1.0)),
