@@ -32,6 +32,7 @@ pub mod roots;
 // --- area: statics ---
 
 // --- area: forces ---
+pub mod forces;
 
 // --- area: importers ---
 

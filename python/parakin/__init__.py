@@ -33,8 +33,11 @@ from .roots import roots, roots_full
 # --- area: statics ---
 
 # --- area: forces ---
+from . import forces
+from .forces import bvls, nnls
 
 # --- area: importers ---
+from . import importers
 
 # --- area: singularity ---
 
@@ -68,8 +71,12 @@ __all__ = [
     # --- area: statics ---
 
     # --- area: forces ---
+    "forces",
+    "nnls",
+    "bvls",
 
     # --- area: importers ---
+    "importers",
 
     # --- area: singularity ---
 

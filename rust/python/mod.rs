@@ -15,6 +15,7 @@ mod fk;
 // --- area: statics ---
 
 // --- area: forces ---
+mod forces;
 
 // --- area: importers ---
 
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: statics ---
 
     // --- area: forces ---
+    forces::register(m)?;
 
     // --- area: importers ---
 
