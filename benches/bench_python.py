@@ -73,6 +73,75 @@ def bench_kinematics(n, repeat):
 # --- area: singularity ---
 
 # --- area: scan ---
+def bench_scan(n, repeat):
+    """FAST det / σ_min scan from poses: parakin vs vectorised numpy (IK + Jacobian +
+    np.linalg.det / svd), and an H4 det J⁻¹ grid scan reduced to its minimum."""
+    from parakin.reference import cable_singularity as cs
+
+    rng = np.random.default_rng(0)
+    cr = pk.CableRobot.fast_2001()
+    lo, hi = cs.fast_workspace_box("wide")
+    P = rng.uniform(lo, hi, (n, 6))
+    base, plat = cr.base, cr.platform
+
+    def np_det():
+        return np.linalg.det(ref.cable_jacobian(base, plat, P))
+
+    def np_det_smin():
+        J = ref.cable_jacobian(base, plat, P)
+        return np.linalg.det(J), np.linalg.svd(J, compute_uv=False)[:, -1]
+
+    def pk_scan(metrics, t):
+        return pk.scan(cr, P, metrics=metrics, threads=t, progress=False, chunk_size=1 << 20)
+
+    np.testing.assert_allclose(pk_scan(["det"], 1)["det"], np_det(), rtol=1e-9)
+    report("FAST scan det", best(np_det, repeat), best(lambda: pk_scan(["det"], 1), repeat),
+           best(lambda: pk_scan(["det"], 2), repeat), n)
+    report("FAST scan det + sigma_min", best(np_det_smin, repeat),
+           best(lambda: pk_scan(["det", "sigma_min"], 1), repeat),
+           best(lambda: pk_scan(["det", "sigma_min"], 2), repeat), n)
+    h4 = pk.H4.chapter_example()
+    m = max(2, int(round(n ** (1 / 3))))
+    g = pk.grid(h4, x=np.linspace(-30, 30, m), y=np.linspace(-30, 30, m), theta=np.linspace(-1, 1, m))
+    args = (h4.h, h4.d, h4.rail_origins, h4.rail_dirs, h4.rod_lengths)
+
+    def np_h4():
+        return np.nanmin(np.linalg.det(ref.h4_inverse_jacobian(*args, g.poses())))
+
+    def pk_h4(t):
+        return pk.scan(h4, g, metrics=["det"], reduce="min", threads=t, progress=False)["det"].min
+
+    assert abs(np_h4() - pk_h4(1)) <= 1e-9 * abs(np_h4())
+    report("H4 det J^-1 grid scan, min", best(np_h4, repeat), best(lambda: pk_h4(1), repeat),
+           best(lambda: pk_h4(2), repeat), g.size)
+
+
+def bench_scan_dask(n, repeat):
+    """A Dask LocalCluster scan (2 worker processes x 1 thread) against the local scan on
+    2 threads, FAST det reduced to min over an n-pose lazy grid (run once with --n 10000000)."""
+    from distributed import Client, LocalCluster
+
+    cr = pk.CableRobot.fast_2001()
+    m = max(2, int(round(n ** (1 / 3))))
+    g = pk.grid(cr, x=np.linspace(-50, 50, m), y=np.linspace(-50, 50, m), alpha=np.linspace(-0.3, 0.3, m))
+    cs = 1 << 18
+
+    def local():
+        return pk.scan(cr, g, metrics=["det"], reduce="min", threads=2, chunk_size=cs, progress=False)
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as lc, \
+            Client(lc) as client:
+        def dask():
+            return pk.scan(cr, g, metrics=["det"], reduce="min", threads=1, chunk_size=cs, progress=False,
+                           client=client)
+
+        a, b = local(), dask()
+        assert a["det"].min == b["det"].min and a["det"].argmin == b["det"].argmin
+        t_local = best(local, repeat)
+        t_dask = best(dask, repeat)
+    print(f"{'FAST det min, Dask vs local':<34} local 2 threads {t_local:8.3f} s | Dask 2x1 {t_dask:8.3f} s "
+          f"({t_dask / t_local:4.2f}x the local time)   [N={g.size}]")
+
 
 # --- area: accuracy ---
 
@@ -91,6 +160,8 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: singularity (BENCHES[...] = ...) ---
 
 # --- area: scan (BENCHES[...] = ...) ---
+BENCHES["scan"] = bench_scan
+BENCHES["scan_dask"] = bench_scan_dask
 
 # --- area: accuracy (BENCHES[...] = ...) ---
 

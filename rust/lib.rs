@@ -37,6 +37,7 @@ pub mod status;
 // --- area: singularity ---
 
 // --- area: scan ---
+pub mod scan;
 
 // --- area: accuracy ---
 

@@ -37,6 +37,7 @@ from .trajectory import fast_2001_trajectory
 # --- area: singularity ---
 
 # --- area: scan ---
+from .workspace_scan import find_singularity, grid, register_metric, scan
 
 # --- area: accuracy ---
 
@@ -64,6 +65,10 @@ __all__ = [
     # --- area: singularity ---
 
     # --- area: scan ---
+    "find_singularity",
+    "grid",
+    "register_metric",
+    "scan",
 
     # --- area: accuracy ---
 

@@ -95,6 +95,31 @@ def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: in
 # --- area: singularity ---
 
 # --- area: scan ---
+def scan_chunk(
+    model: CableModel | H4Model,
+    names: list[str],
+    start: int,
+    stop: int,
+    poses: Optional[F64] = None,
+    base: Optional[F64] = None,
+    coords: list[int] = ...,
+    axes: list[F64] = ...,
+    branch: Optional[F64] = None,
+    threads: int = 0,
+) -> tuple[F64, U8]: ...
+def scan_chunk_reduce(
+    model: CableModel | H4Model,
+    names: list[str],
+    start: int,
+    stop: int,
+    poses: Optional[F64] = None,
+    base: Optional[F64] = None,
+    coords: list[int] = ...,
+    axes: list[F64] = ...,
+    branch: Optional[F64] = None,
+    bins: list[Optional[F64]] = ...,
+    threads: int = 0,
+) -> dict: ...
 
 # --- area: accuracy ---
 

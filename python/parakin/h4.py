@@ -198,6 +198,12 @@ class H4:
     # --- area: singularity ---
 
     # --- area: scan ---
+    def __reduce__(self):
+        """Pickle as ``to_dict()`` (rebuilt by the validated constructor), so robots can
+        be shipped to Dask workers (``pk.scan(..., client=...)``)."""
+        from ._robot_pickle import rebuild_robot
+
+        return (rebuild_robot, (self.to_dict(),))
 
     # --- area: accuracy ---
 

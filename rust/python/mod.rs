@@ -20,6 +20,7 @@ mod h4;
 // --- area: singularity ---
 
 // --- area: scan ---
+mod scan;
 
 // --- area: accuracy ---
 
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: singularity ---
 
     // --- area: scan ---
+    scan::register(m)?;
 
     // --- area: accuracy ---
 

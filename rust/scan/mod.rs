@@ -1,0 +1,265 @@
+//! Dense workspace scans: metric kernels evaluated over lazily generated pose grids,
+//! chunk by chunk, with reductions that need no full output.
+//!
+//! Design
+//! - A metric kernel implements [`PoseMetric`]: for one pose of width
+//!   [`PoseMetric::pose_width`] it writes [`PoseMetric::width`] values (its selected
+//!   columns, e.g. `det`, `sigma_min`) and returns a [`Status`]. Kernels own no mutable
+//!   state; per-thread scratch comes from [`PoseMetric::scratch`]. Kernels here:
+//!   [`cable::CableMetrics`] (det J, σ_min, σ_max, cond₂ of the m × 6 Jacobian, det J2 of
+//!   Su Eq. 39, reachability, min/max cable length) and [`h4::H4Metrics`] (det J⁻¹,
+//!   det J_x, σ/cond of J⁻¹, reachability). Other areas plug in by implementing the trait
+//!   (e.g. an H4 constraint-singularity or LCAA-σ kernel, a cable force-margin kernel) and
+//!   adding one match arm in `rust/python/scan.rs`; the executor and the reductions are
+//!   generic.
+//! - A pose source ([`Poses`]) is an explicit row-major `(N, k)` slice or an [`AxesGrid`]:
+//!   the lazy Cartesian product of 1-D axes over a subset of the pose coordinates, the
+//!   other coordinates fixed at a base pose, flattened in C order (last axis fastest).
+//! - [`scan_full`] evaluates a range of grid indices into `(n, width)` values + statuses
+//!   (through [`crate::batch::run_rows`]); [`scan_reduce`] evaluates a range into
+//!   per-column [`reduce::Acc`] accumulators (min/argmin, max/argmax, sum/count for the
+//!   mean, optional histogram) and per-status counts, without storing the values.
+//!   Work is split into fixed sub-chunks of [`SUBCHUNK`] poses whose partial results are
+//!   merged in index order, so every result is bitwise identical for any thread count
+//!   (and for any split of the index range into calls, as long as the calls are merged in
+//!   order with [`reduce::Acc::merge`]).
+
+pub mod cable;
+pub mod h4;
+pub mod reduce;
+
+use crate::batch::{run_rows, Out, Threads};
+use crate::error::{Error, Result};
+use crate::status::Status;
+use rayon::prelude::*;
+use reduce::{Acc, ReduceOut};
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, OnceLock};
+
+/// Poses per work item of [`scan_reduce`] (fixed: results never depend on the threads).
+pub const SUBCHUNK: usize = 2048;
+
+/// A batched pose metric (see the module docs). `eval` must not panic for any finite or
+/// non-finite pose; it writes exactly `width()` values into `out`.
+pub trait PoseMetric: Sync {
+    /// Per-thread scratch.
+    type Scratch: Send;
+    /// Number of pose coordinates k (6 for cable robots, 4 for the H4).
+    fn pose_width(&self) -> usize;
+    /// Number of output values per pose.
+    fn width(&self) -> usize;
+    /// Fresh scratch.
+    fn scratch(&self) -> Self::Scratch;
+    /// Evaluate one pose (`pose.len() == pose_width()`, `out.len() == width()`).
+    fn eval(&self, scratch: &mut Self::Scratch, pose: &[f64], out: &mut [f64]) -> Status;
+}
+
+/// The lazy Cartesian product of 1-D axes over some pose coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxesGrid {
+    base: Vec<f64>,
+    coords: Vec<usize>,
+    axes: Vec<Vec<f64>>,
+    len: usize,
+}
+
+impl AxesGrid {
+    /// `base` (k,) fixes the coordinates not scanned; `coords[j]` is the pose coordinate
+    /// that `axes[j]` runs over (distinct, < k). An empty axis list is the single pose
+    /// `base`.
+    pub fn new(base: Vec<f64>, coords: Vec<usize>, axes: Vec<Vec<f64>>) -> Result<Self> {
+        let k = base.len();
+        if coords.len() != axes.len() {
+            return Err(Error::Invalid(format!("{} coordinates for {} axes", coords.len(), axes.len())));
+        }
+        for (j, &c) in coords.iter().enumerate() {
+            if c >= k {
+                return Err(Error::Invalid(format!("axis {j}: coordinate {c} out of range for a pose of width {k}")));
+            }
+            if coords[..j].contains(&c) {
+                return Err(Error::Invalid(format!("coordinate {c} is scanned by two axes")));
+            }
+        }
+        let mut len: usize = 1;
+        for (j, a) in axes.iter().enumerate() {
+            len = len
+                .checked_mul(a.len())
+                .ok_or_else(|| Error::Invalid(format!("axis {j}: grid size overflows")))?;
+        }
+        Ok(AxesGrid { base, coords, axes, len })
+    }
+    /// Number of poses.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// True when some axis is empty.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// Write pose number `flat` (C order, last axis fastest) into `out` (length k).
+    pub fn pose_into(&self, flat: usize, out: &mut [f64]) {
+        out.copy_from_slice(&self.base);
+        let mut rest = flat;
+        for j in (0..self.axes.len()).rev() {
+            let n = self.axes[j].len().max(1);
+            let i = rest % n;
+            rest /= n;
+            if let Some(v) = self.axes[j].get(i) {
+                out[self.coords[j]] = *v;
+            }
+        }
+    }
+}
+
+/// Where the poses of a scan come from.
+#[derive(Debug, Clone, Copy)]
+pub enum Poses<'a> {
+    /// Row-major `(n, k)` poses; index `i` is row `i`.
+    Explicit(&'a [f64]),
+    /// A lazy grid; index `i` is grid pose `i`.
+    Grid(&'a AxesGrid),
+}
+
+impl Poses<'_> {
+    fn check(&self, k: usize, start: usize, stop: usize) -> Result<()> {
+        if stop < start {
+            return Err(Error::Invalid(format!("range {start}..{stop} is reversed")));
+        }
+        match self {
+            Poses::Explicit(p) => {
+                if p.len() % k != 0 {
+                    return Err(Error::shape("poses", format!("(N, {k})"), &[p.len()]));
+                }
+                if stop > p.len() / k {
+                    return Err(Error::Invalid(format!("range end {stop} beyond {} poses", p.len() / k)));
+                }
+            }
+            Poses::Grid(g) => {
+                if g.base.len() != k {
+                    return Err(Error::shape("base", format!("({k},)"), &[g.base.len()]));
+                }
+                if stop > g.len() {
+                    return Err(Error::Invalid(format!("range end {stop} beyond {} grid poses", g.len())));
+                }
+            }
+        }
+        Ok(())
+    }
+    #[inline]
+    fn pose_into(&self, i: usize, k: usize, out: &mut [f64]) {
+        match self {
+            Poses::Explicit(p) => out.copy_from_slice(&p[i * k..(i + 1) * k]),
+            Poses::Grid(g) => g.pose_into(i, out),
+        }
+    }
+}
+
+fn pool(n: usize) -> Option<Arc<rayon::ThreadPool>> {
+    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
+    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
+    let mut guard = pools.lock().ok()?;
+    if let Some(p) = guard.get(&n) {
+        return Some(p.clone());
+    }
+    let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().ok()?);
+    guard.insert(n, p.clone());
+    Some(p)
+}
+
+/// Evaluate poses `start..stop` of `poses`: returns `((stop − start) × width` row-major
+/// values, `(stop − start)` status codes).
+pub fn scan_full<M: PoseMetric>(
+    metric: &M,
+    poses: Poses<'_>,
+    start: usize,
+    stop: usize,
+    threads: Threads,
+) -> Result<(Vec<f64>, Vec<u8>)> {
+    let k = metric.pose_width();
+    poses.check(k, start, stop)?;
+    let n = stop - start;
+    let w = metric.width();
+    let mut values = vec![0.0; n * w];
+    let mut status = vec![0u8; n];
+    run_rows(
+        n,
+        threads,
+        vec![Out { data: &mut values, width: w }],
+        &mut status,
+        || (metric.scratch(), vec![0.0; k]),
+        |(s, pose), chunk| {
+            for r in 0..chunk.len {
+                poses.pose_into(start + chunk.start + r, k, pose);
+                let st = metric.eval(s, pose, &mut chunk.outs[0][r * w..(r + 1) * w]);
+                chunk.status[r] = st.code();
+            }
+        },
+    )?;
+    Ok((values, status))
+}
+
+/// Evaluate poses `start..stop` and reduce them column by column (no full output).
+/// `bins[c]` (increasing edges, ≥ 2) requests a histogram of column `c` with
+/// `numpy.histogram` semantics (last bin closed; values outside the edges not counted).
+/// Indices in the accumulators are global (`start + local`).
+pub fn scan_reduce<M: PoseMetric>(
+    metric: &M,
+    poses: Poses<'_>,
+    start: usize,
+    stop: usize,
+    threads: Threads,
+    bins: &[Option<Vec<f64>>],
+) -> Result<ReduceOut> {
+    let k = metric.pose_width();
+    poses.check(k, start, stop)?;
+    let w = metric.width();
+    if bins.len() != w {
+        return Err(Error::Invalid(format!("{} histogram specs for {} columns", bins.len(), w)));
+    }
+    for (c, b) in bins.iter().enumerate() {
+        if let Some(e) = b {
+            if e.len() < 2 || e.iter().any(|v| !v.is_finite()) || e.windows(2).any(|p| !(p[1] > p[0])) {
+                return Err(Error::Invalid(format!(
+                    "column {c}: histogram bins must be >= 2 finite, strictly increasing edges"
+                )));
+            }
+        }
+    }
+    let n = stop - start;
+    let n_sub = n.div_ceil(SUBCHUNK);
+    let work = |ci: usize| -> ReduceOut {
+        let mut out = ReduceOut::new(bins);
+        let mut s = metric.scratch();
+        let mut pose = vec![0.0; k];
+        let mut vals = vec![0.0; w];
+        let lo = start + ci * SUBCHUNK;
+        let hi = (lo + SUBCHUNK).min(stop);
+        for i in lo..hi {
+            poses.pose_into(i, k, &mut pose);
+            let st = metric.eval(&mut s, &pose, &mut vals);
+            out.push(i as u64, &vals, st.code());
+        }
+        out
+    };
+    let parts: Vec<ReduceOut> = match threads {
+        Threads::Exactly(1) => (0..n_sub).map(work).collect(),
+        Threads::Exactly(t) => match pool(t) {
+            Some(p) => p.install(|| (0..n_sub).into_par_iter().map(work).collect()),
+            None => (0..n_sub).map(work).collect(),
+        },
+        Threads::All => (0..n_sub).into_par_iter().map(work).collect(),
+    };
+    let mut total = ReduceOut::new(bins);
+    for p in &parts {
+        total.merge(p);
+    }
+    Ok(total)
+}
+
+/// Convenience: the accumulator of one column.
+pub fn column(out: &ReduceOut, c: usize) -> Option<&Acc> {
+    out.cols.get(c)
+}
+
+#[cfg(test)]
+mod tests;
