@@ -87,8 +87,10 @@ def test_h4_metrics_match_the_reference():
     np.testing.assert_allclose(res["det_jx"].ravel()[reach], np.linalg.det(jx), rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(res["cond"].ravel()[reach], np.linalg.cond(Ji), rtol=1e-8)
     assert np.all(np.isnan(res["det"].ravel()[~reach]))
-    # the origin: J⁻¹ of §3.4 (4th column sign per the definition) has det 24
-    assert abs(pk.scan(H4, H4.home, metrics=["det"], progress=False)["det"][0] - 24.0) < 1e-9
+    # the origin: J⁻¹ of §3.4 (4th column sign per the definition) has det 48 (numpy)
+    printed = np.array([[-1, -1, 1, 6], [-1, 1, 1, -6], [0, 1, 1, 6], [1, 0, 1, 0.0]])
+    assert pk.scan(H4, H4.home, metrics=["det"], progress=False)["det"][0] == pytest.approx(np.linalg.det(printed),
+                                                                                          rel=1e-12)
 
 
 def test_threads_and_chunking_do_not_change_values():
@@ -100,9 +102,9 @@ def test_threads_and_chunking_do_not_change_values():
     g = pk.grid(H4, x=np.linspace(-30, 30, 61), y=np.linspace(-30, 30, 61), theta=[-0.5, 0.0, 0.5])
     r1 = pk.scan(H4, g, metrics=["det", "cond"], reduce="min", threads=1, chunk_size=3000, progress=False)
     r2 = pk.scan(H4, g, metrics=["det", "cond"], reduce="min", threads=2, chunk_size=3000, progress=False)
-    assert r1.summaries == r2.summaries or all(
-        np.array_equal(np.asarray(getattr(r1["det"], f)), np.asarray(getattr(r2["det"], f)), equal_nan=True)
-        for f in ("min", "argmin", "max", "argmax", "mean", "count"))
+    for m in ("det", "cond"):
+        for f in ("min", "argmin", "max", "argmax", "mean", "count"):
+            assert np.asarray(getattr(r1[m], f)).tobytes() == np.asarray(getattr(r2[m], f)).tobytes(), (m, f)
     assert r1["det"].mean == r2["det"].mean and r1["cond"].argmax == r2["cond"].argmax
 
 

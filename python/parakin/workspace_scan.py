@@ -274,8 +274,9 @@ def _eval_chunk(robot, plan: _Plan, start: int, stop: int, threads: int, poses=N
         acc = {}
         for name in plan.names:
             c = plan.metric_cols[name][1]
-            acc[name] = {"min": float(r["min"][c]), "argmin": int(r["argmin"][c]) + (start - lo),
-                         "max": float(r["max"][c]), "argmax": int(r["argmax"][c]) + (start - lo),
+            imin, imax = int(r["argmin"][c]), int(r["argmax"][c])
+            acc[name] = {"min": float(r["min"][c]), "argmin": imin + (start - lo) if imin >= 0 else -1,
+                         "max": float(r["max"][c]), "argmax": imax + (start - lo) if imax >= 0 else -1,
                          "sum": float(r["sum"][c]), "count": int(r["count"][c]), "hist": r["hist"][c]}
         return {"values": {}, "status": None, "acc": acc, "status_counts": np.asarray(r["status_counts"], np.int64)}
     if plan.rust_names:
@@ -430,10 +431,10 @@ class ScanResult:
             data["poses"] = (("pose", "coord"), np.asarray(self.poses))
         attrs = {"kind": self.kind, "robot": self.robot_name, "complete": int(self.complete),
                  "n_evaluated": self.n_evaluated, "status_counts": np.asarray(self.status_counts),
-                 "metrics": list(self.metrics), "chunk_size": self.chunk_size}
+                 "metrics": ",".join(self.metrics), "chunk_size": self.chunk_size}
         if self.base is not None:
             attrs["base"] = np.asarray(self.base)
-            attrs["base_coords"] = list(coords_names)
+            attrs["base_coords"] = ",".join(coords_names)
         for name, s in self.summaries.items():
             for f in ("min", "argmin", "max", "argmax", "mean", "count"):
                 attrs[f"{name}_{f}"] = getattr(s, f)
@@ -476,7 +477,7 @@ class ScanResult:
         arrs["status_counts"] = np.asarray(self.status_counts)
         arrs["meta"] = np.array([self.kind, self.robot_name, str(int(self.complete)), str(self.n_evaluated),
                                  ",".join(self.metrics), ",".join(str(s) for s in self.shape), str(self.chunk_size)])
-        np.savez_compressed(p if p.suffix == ".npz" else p.with_suffix(p.suffix + ".npz") if p.suffix else p, **arrs)
+        np.savez_compressed(p, **arrs)  # numpy appends ".npz" when missing
 
 
 def load_scan(path) -> ScanResult:

@@ -136,9 +136,9 @@ fn h4_metrics_match_the_kinematics_module() {
     }
     assert!(n_ok > 100 && n_bad > 100, "{n_ok} {n_bad}");
     // origin: J⁻¹ = [[-1,-1,1,6],[-1,1,1,-6],[0,1,1,6],[1,0,1,0]] (chapter §3.4 with the
-    // definition's 4th-column sign); its determinant by cofactors is 24.
+    // definition's 4th-column sign); its determinant is 48 (numpy.linalg.det).
     let (v, _) = scan_full(&k, Poses::Explicit(&[0.0, 0.0, -42.0, 0.0]), 0, 1, Threads::Exactly(1)).unwrap();
-    assert!((v[0] - 24.0).abs() < 1e-9, "{}", v[0]);
+    assert!((v[0] - 48.0).abs() < 1e-9, "{}", v[0]);
     assert!(H4Metrics::new(&m, [1.0, 0.5, 1.0, 1.0], vec![]).is_err());
 }
 
