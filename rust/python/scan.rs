@@ -14,7 +14,7 @@ use crate::scan::h4::H4Metrics;
 use crate::scan::reduce::ReduceOut;
 use crate::scan::{scan_full, scan_reduce, AxesGrid, Poses};
 use crate::Error;
-use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use std::sync::Arc;

@@ -120,7 +120,10 @@ impl PoseMetric for CableMetrics<'_> {
         let det = if self.need_det { Matrix6::from_row_slice(&s.jac).determinant() } else { f64::NAN };
         let (smin, smax) = if self.need_svd {
             let sv = if m == 6 {
-                Matrix6::from_row_slice(&s.jac).singular_values().as_slice().to_vec()
+                match jacobi_singular_values6(&s.jac) {
+                    Some(v) => v.to_vec(),
+                    None => Matrix6::from_row_slice(&s.jac).singular_values().as_slice().to_vec(),
+                }
             } else {
                 DMatrix::from_row_slice(m, 6, &s.jac).singular_values().as_slice().to_vec()
             };
@@ -151,4 +154,57 @@ impl PoseMetric for CableMetrics<'_> {
         }
         Status::Ok
     }
+}
+
+/// Singular values of a row-major 6 × 6 matrix by one-sided (Hestenes) Jacobi rotations
+/// on its columns: high relative accuracy (also for tiny σ near a singularity) and much
+/// faster than a general SVD for this size. `None` if it has not converged in 40 sweeps
+/// (the caller then falls back to nalgebra's SVD) or the input is not finite.
+pub fn jacobi_singular_values6(a: &[f64]) -> Option<[f64; 6]> {
+    if a.len() != 36 || a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let mut c = [[0.0f64; 6]; 6]; // c[j] = column j
+    for i in 0..6 {
+        for j in 0..6 {
+            c[j][i] = a[6 * i + j];
+        }
+    }
+    let mut nrm = [0.0f64; 6];
+    for j in 0..6 {
+        nrm[j] = c[j].iter().map(|v| v * v).sum();
+    }
+    const TOL: f64 = 4e-15 * 6.0;
+    for _sweep in 0..40 {
+        let mut rotated = false;
+        for p in 0..5 {
+            for q in (p + 1)..6 {
+                let (cp, cq) = (c[p], c[q]);
+                let g: f64 = (0..6).map(|k| cp[k] * cq[k]).sum();
+                let (al, be) = (nrm[p], nrm[q]);
+                if g == 0.0 || g.abs() <= TOL * (al * be).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (be - al) / (2.0 * g);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let cs = 1.0 / (1.0 + t * t).sqrt();
+                let sn = cs * t;
+                for k in 0..6 {
+                    c[p][k] = cs * cp[k] - sn * cq[k];
+                    c[q][k] = sn * cp[k] + cs * cq[k];
+                }
+                nrm[p] = c[p].iter().map(|v| v * v).sum();
+                nrm[q] = c[q].iter().map(|v| v * v).sum();
+            }
+        }
+        if !rotated {
+            let mut sv = [0.0; 6];
+            for j in 0..6 {
+                sv[j] = nrm[j].sqrt();
+            }
+            return Some(sv);
+        }
+    }
+    None
 }

@@ -188,3 +188,23 @@ fn threads_and_range_splits_are_bitwise_identical() {
     assert!(scan_reduce(&k, Poses::Grid(&g), 0, n, Threads::All, &[None]).is_err());
     assert!(scan_reduce(&k, Poses::Grid(&g), 0, n, Threads::All, &[Some(vec![1.0, 0.0]), None, None]).is_err());
 }
+
+#[test]
+fn jacobi_singular_values_agree_with_nalgebra_and_stay_accurate_near_singularity() {
+    let model = CableModel::fast_2001();
+    let mut data = CableData::new(&model);
+    let mut jac = vec![0.0; 36];
+    for pose in [[3.0, -4.0, -140.0, 0.2, -0.1, 0.05], [0.0, 0.0, -150.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0]] {
+        inverse_kinematics(&model, &mut data, &pose);
+        jacobian_into(&data, &mut jac);
+        let mut a = super::cable::jacobi_singular_values6(&jac).unwrap().to_vec();
+        let mut b = Matrix6::from_row_slice(&jac).singular_values().as_slice().to_vec();
+        a.sort_by(|x, y| x.total_cmp(y));
+        b.sort_by(|x, y| x.total_cmp(y));
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() < 1e-12 * b[5], "{x} {y}");
+        }
+    }
+    assert!(super::cable::jacobi_singular_values6(&[f64::NAN; 36]).is_none());
+    assert!(super::cable::jacobi_singular_values6(&[1.0; 35]).is_none());
+}
