@@ -39,6 +39,7 @@ pub mod forces;
 // --- area: singularity ---
 
 // --- area: scan ---
+pub mod scan;
 
 // --- area: accuracy ---
 pub mod accuracy;

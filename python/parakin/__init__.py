@@ -42,6 +42,7 @@ from . import importers
 # --- area: singularity ---
 
 # --- area: scan ---
+from .workspace_scan import find_singularity, grid, register_metric, scan
 
 # --- area: accuracy ---
 from . import accuracy, control, motion
@@ -81,6 +82,10 @@ __all__ = [
     # --- area: singularity ---
 
     # --- area: scan ---
+    "find_singularity",
+    "grid",
+    "register_metric",
+    "scan",
 
     # --- area: accuracy ---
     "LaserModel",

@@ -123,6 +123,31 @@ def h4_lcaa(model: H4Model, poses: F64, branch: F64, u: F64, threads: int = 0) -
 def cable_det_j2(model: CableModel, poses: F64, threads: int = 0) -> tuple[F64, U8]: ...
 
 # --- area: scan ---
+def scan_chunk(
+    model: CableModel | H4Model,
+    names: list[str],
+    start: int,
+    stop: int,
+    poses: Optional[F64] = None,
+    base: Optional[F64] = None,
+    coords: list[int] = ...,
+    axes: list[F64] = ...,
+    branch: Optional[F64] = None,
+    threads: int = 0,
+) -> tuple[F64, U8]: ...
+def scan_chunk_reduce(
+    model: CableModel | H4Model,
+    names: list[str],
+    start: int,
+    stop: int,
+    poses: Optional[F64] = None,
+    base: Optional[F64] = None,
+    coords: list[int] = ...,
+    axes: list[F64] = ...,
+    branch: Optional[F64] = None,
+    bins: list[Optional[F64]] = ...,
+    threads: int = 0,
+) -> dict: ...
 
 # --- area: accuracy ---
 def cable_accuracy_bound(

@@ -256,6 +256,12 @@ class CableRobot:
         return cable_det_j2(self, pose, threads=threads, return_status=return_status)
 
     # --- area: scan ---
+    def __reduce__(self):
+        """Pickle as ``to_dict()`` (rebuilt by the validated constructor), so robots can
+        be shipped to Dask workers (``pk.scan(..., client=...)``)."""
+        from ._robot_pickle import rebuild_robot
+
+        return (rebuild_robot, (self.to_dict(),))
 
     # --- area: accuracy ---
     def accuracy_bound(self, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, threads=None):

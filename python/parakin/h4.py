@@ -368,6 +368,12 @@ class H4:
         return h4_constraint_surface(self, xs, ys, n_theta, z, branch, u=u, max_roots=max_roots, threads=threads)
 
     # --- area: scan ---
+    def __reduce__(self):
+        """Pickle as ``to_dict()`` (rebuilt by the validated constructor), so robots can
+        be shipped to Dask workers (``pk.scan(..., client=...)``)."""
+        from ._robot_pickle import rebuild_robot
+
+        return (rebuild_robot, (self.to_dict(),))
 
     # --- area: accuracy ---
     def accuracy_bound(self, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threads=None):

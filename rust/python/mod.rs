@@ -23,6 +23,7 @@ mod forces;
 mod singularity;
 
 // --- area: scan ---
+mod scan;
 
 // --- area: accuracy ---
 mod accuracy;
@@ -54,6 +55,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     singularity::register(m)?;
 
     // --- area: scan ---
+    scan::register(m)?;
 
     // --- area: accuracy ---
     accuracy::register(m)?;
