@@ -65,6 +65,42 @@ def bench_kinematics(n, repeat):
 # --- area: fk ---
 
 # --- area: statics ---
+def bench_statics(n, repeat):
+    """Catenary platform statics (m = 6, FAST) per pose: parakin (Rust Newton) against the
+    reference numpy/scipy Newton solver (parakin.reference.catenary), same poses."""
+    from parakin.reference import catenary as cref
+
+    cr = pk.CableRobot.fast_2001()
+    base, plat, mass, q = cref.fast_2001_geometry()
+    n_ref = min(n, 200)                      # the reference loops in Python: keep it short
+    t = np.linspace(0.0, 200.0, n_ref)
+    P = pk.fast_2001_trajectory(t)
+    ref = cref.catenary_statics(base, plat, mass, q, P)
+    np.testing.assert_allclose(cr.catenary_statics(P, threads=1).H, ref.H, rtol=1e-9)
+    rep = max(1, min(repeat, 2))
+    t_ref = best(lambda: cref.catenary_statics(base, plat, mass, q, P), rep)
+    report("catenary statics, Newton (FAST traj.)", t_ref, best(lambda: cr.catenary_statics(P, threads=1), repeat),
+           best(lambda: cr.catenary_statics(P, threads=2), repeat), n_ref)
+    report("  ... warm-started (chunks of 256)", t_ref,
+           best(lambda: cr.catenary_statics(P, threads=1, warm_start=True), repeat),
+           best(lambda: cr.catenary_statics(P, threads=2, warm_start=True), repeat), n_ref)
+    t_fp = best(lambda: cref.catenary_statics(base, plat, mass, q, P, method="fixed_point"), rep)
+    report("catenary statics, paper fixed point", t_fp,
+           best(lambda: cr.catenary_statics(P, method="paper", threads=1), repeat),
+           best(lambda: cr.catenary_statics(P, method="paper", threads=2), repeat), n_ref)
+    ea = 1e8
+    cre = pk.CableRobot(base, plat, mass, cable_mass=6.28, ea=ea, home=cref.FAST_HOME_POSE)
+    Pe = P[:: max(1, n_ref // 50)]
+    t_e = best(lambda: cref.catenary_statics(base, plat, mass, q, Pe, EA=ea), rep)
+    report("elastic catenary statics, Newton", t_e, best(lambda: cre.catenary_statics(Pe, threads=1), repeat),
+           best(lambda: cre.catenary_statics(Pe, threads=2), repeat), len(Pe))
+    # large batch: throughput of parakin alone
+    Pn = pk.fast_2001_trajectory(np.linspace(0.0, 200.0, n))
+    t1 = best(lambda: cr.catenary_statics(Pn, threads=1), repeat)
+    t2 = best(lambda: cr.catenary_statics(Pn, threads=2), repeat)
+    print(f"{'catenary statics, parakin only':<34} 1 thread {t1 * 1e3:8.2f} ms ({t1 / n * 1e6:.2f} us/pose) | "
+          f"2 threads {t2 * 1e3:8.2f} ms ({t2 / n * 1e6:.2f} us/pose)   [N={n}]")
+
 
 # --- area: forces ---
 
@@ -83,6 +119,7 @@ BENCHES = {"kinematics": bench_kinematics}
 # --- area: fk (BENCHES[...] = ...) ---
 
 # --- area: statics (BENCHES[...] = ...) ---
+BENCHES["statics"] = bench_statics
 
 # --- area: forces (BENCHES[...] = ...) ---
 

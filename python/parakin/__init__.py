@@ -29,6 +29,8 @@ from .trajectory import fast_2001_trajectory
 # --- area: fk ---
 
 # --- area: statics ---
+from . import statics
+from .statics import CatenaryStatics, ApproximationError
 
 # --- area: forces ---
 
@@ -56,6 +58,9 @@ __all__ = [
     # --- area: fk ---
 
     # --- area: statics ---
+    "statics",
+    "CatenaryStatics",
+    "ApproximationError",
 
     # --- area: forces ---
 

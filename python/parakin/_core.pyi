@@ -87,6 +87,21 @@ def h4_jacobian(model: H4Model, poses: F64, branch: F64, which: str, threads: in
 # --- area: fk ---
 
 # --- area: statics ---
+def catenary_statics(
+    model: CableModel,
+    poses: F64,
+    kind: str = "catenary",
+    method: str = "newton",
+    tol: float = 1e-12,
+    max_iter: int = 100,
+    warm_start: bool = False,
+    threads: int = 0,
+) -> dict[str, np.ndarray]: ...
+def cable_curves(model: CableModel, pose: F64, n: int = 101, kind: str = "catenary", method: str = "newton") -> tuple[F64, int]: ...
+def catenary_from_h(s: F64, h: F64, big_h: F64, q: F64) -> dict[str, np.ndarray]: ...
+def catenary_from_length(s: F64, h: F64, length: F64, q: F64) -> dict[str, np.ndarray]: ...
+def elastic_catenary(big_h: F64, v: F64, l0: F64, q: F64, ea: F64) -> tuple[F64, F64, F64, F64]: ...
+def elastic_catenary_solve(s: float, h: float, l0: float, q: float, ea: float, tol: float = 1e-13, max_iter: int = 100) -> tuple[float, float, bool, int, float]: ...
 
 # --- area: forces ---
 

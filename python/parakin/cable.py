@@ -170,6 +170,33 @@ class CableRobot:
     # --- area: fk ---
 
     # --- area: statics ---
+    def catenary_statics(self, pose, model=None, method="newton", *, warm_start=False, tol=1e-12,
+                         max_iter=100, threads=None):
+        """Platform equilibrium with sagging cables (Su Eq. 1), m = 6: ``.H``, ``.V``
+        (platform end, + up), ``.V_base``, ``.T_platform``, ``.T_base``, ``.lengths``
+        (catenary arc), ``.unstretched``, ``.straight``, ``.delta`` (Eq. 13), ``.sag``,
+        ``.status``, ``.cable_status``, ``.converged``, ``.iterations``, ``.residual``.
+        ``model`` "catenary" | "elastic" | "straight" (default: elastic if EA is set),
+        ``method`` "newton" | "paper". See :func:`parakin.statics.catenary_statics`."""
+        from .statics import catenary_statics
+
+        return catenary_statics(self, pose, model=model, method=method, warm_start=warm_start,
+                                tol=tol, max_iter=max_iter, threads=threads)
+
+    def approximation_error(self, poses, model=None, method="newton", *, warm_start=True, threads=None):
+        """Eq. (13): max |S_i − S_li| per pose (``.per_pose``) and overall (``.max``) [m].
+        See :func:`parakin.statics.approximation_error`."""
+        from .statics import approximation_error
+
+        return approximation_error(self, poses, model=model, method=method, warm_start=warm_start,
+                                   threads=threads)
+
+    def cable_curves(self, pose, n=101, model=None, method="newton"):
+        """World-frame points ``(m, n, 3)`` along each sagging cable at one pose (base
+        anchor first). See :func:`parakin.statics.cable_curves`."""
+        from .statics import cable_curves
+
+        return cable_curves(self, pose, n=n, model=model, method=method)
 
     # --- area: forces ---
 

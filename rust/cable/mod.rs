@@ -1,6 +1,8 @@
 //! Cable-driven parallel robots (Su et al. 2001 and beyond).
 
+pub mod catenary;
 pub mod kinematics;
+pub mod statics;
 pub mod model;
 
 pub use model::{CableModel, CableParams};

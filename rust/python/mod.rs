@@ -12,6 +12,7 @@ mod h4;
 // --- area: fk ---
 
 // --- area: statics ---
+mod statics;
 
 // --- area: forces ---
 
@@ -38,6 +39,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // --- area: fk ---
 
     // --- area: statics ---
+    statics::register(m)?;
 
     // --- area: forces ---
 

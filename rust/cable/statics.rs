@@ -1,0 +1,1087 @@
+//! Platform equilibrium with sagging cables, m = 6 (Su et al. 2001, Eq. 1; derivation in
+//! `docs/derivations/catenary.md` §5).
+//!
+//! Force of cable i on the platform (world frame): `f_i = −H_i e_i + V_i ẑ`, `e_i` the
+//! horizontal unit vector from the base anchor towards the platform anchor. Equilibrium
+//! (Eq. 1): `Σ f_i + F = 0`, `Σ (R b_i) × f_i + M = 0` with the platform weight
+//! `F = (0, 0, −m g)` at the centre of mass (`M = (R com) × F`, moments about p).
+//!
+//! Models: [`CableKind::Catenary`] (inextensible, unknowns H_i, Eqs. 4-7),
+//! [`CableKind::Elastic`] (Irvine, unknowns (H_i, V_i, L0_i): the unstretched lengths a
+//! winch must pay out), [`CableKind::Straight`] (massless straight cables, `Jᵀ f = w`;
+//! linear-elastic when EA is given: unstretched `L0 = |l_i|/(1 + f_i/EA)`).
+//!
+//! Solvers: [`Method::Newton`] (analytic Jacobian, straight-line initial guess, step kept
+//! H > 0, backtracking) and [`Method::Paper`] (the paper's fixed-point iteration: H →
+//! shapes → cable-weight shares → new H from the linear system `A H = B`, with
+//! `A = Jᵀ diag(|l_i|/s_i)` constant). The paper's iteration stops contracting next to a
+//! drooping cable; it then reports non-convergence, never a wrong answer.
+//!
+//! Warm start ([`StaticsOptions::warm_start`]): within each fixed chunk of
+//! [`crate::batch::CHUNK`] rows, row r starts from the converged solution of row r − 1
+//! (the first row of each chunk, and any row whose warm-started solve fails, start cold).
+//! Chunk boundaries do not depend on the thread count, so serial and parallel results stay
+//! bitwise identical; they differ from cold-started results by rounding only.
+
+use super::catenary::{
+    catenary_dv_dh, catenary_from_h, elastic_endpoint, elastic_jacobian, elastic_stretched_length, state_of,
+    CableState,
+};
+use super::kinematics::{inverse_kinematics, CableData};
+use super::model::CableModel;
+use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::status::Status;
+use crate::{Error, Result};
+use nalgebra::{Matrix6, Vector3, Vector6};
+
+/// Cable model used by [`solve_pose`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CableKind {
+    /// Inextensible catenary (Su et al. Eqs. 4-7).
+    Catenary,
+    /// Elastic catenary (Irvine) with the model's EA.
+    Elastic,
+    /// Straight massless cable (linear-elastic if EA is given).
+    Straight,
+}
+
+/// Solver.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Newton with the analytic Jacobian (default).
+    Newton,
+    /// The paper's fixed-point iteration `A H = B` (Eq. 1).
+    Paper,
+}
+
+/// Options of the statics solve.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StaticsOptions {
+    pub kind: CableKind,
+    pub method: Method,
+    /// Relative stopping tolerance (default 1e-12).
+    pub tol: f64,
+    /// Iteration cap (default 100).
+    pub max_iter: usize,
+    /// Warm-start row to row within fixed chunks (batched calls only).
+    pub warm_start: bool,
+}
+
+impl Default for StaticsOptions {
+    fn default() -> Self {
+        StaticsOptions { kind: CableKind::Catenary, method: Method::Newton, tol: 1e-12, max_iter: 100, warm_start: false }
+    }
+}
+
+/// Per-cable status codes reported by the statics (as [`Status`] codes): OK, SLACK
+/// (slack: H ≤ 0, or drooping: V ≤ 0 at the platform end), OUT_OF_BOUNDS (a tension
+/// outside [f_min, f_max]).
+pub fn cable_status_code(state: CableState, t_platform: f64, t_base: f64, f_min: f64, f_max: f64) -> u8 {
+    match state {
+        CableState::Ok | CableState::Taut => {
+            let lo = t_platform.min(t_base);
+            let hi = t_platform.max(t_base);
+            if lo < f_min || hi > f_max {
+                Status::OutOfBounds.code()
+            } else {
+                Status::Ok.code()
+            }
+        }
+        CableState::TooShort => Status::Unreachable.code(),
+        _ => Status::Slack.code(),
+    }
+}
+
+/// Result of one pose (vectors of length m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PoseStatics {
+    /// Horizontal tension H_i [N].
+    pub big_h: Vec<f64>,
+    /// Vertical force on the platform (+ up) [N].
+    pub v: Vec<f64>,
+    /// Vertical force on the base anchor (+ up) [N].
+    pub v_base: Vec<f64>,
+    pub t_platform: Vec<f64>,
+    pub t_base: Vec<f64>,
+    /// Catenary (stretched) arc length [m].
+    pub lengths: Vec<f64>,
+    /// Unstretched length [m] (= lengths when inextensible).
+    pub unstretched: Vec<f64>,
+    /// Chord |l_i| (Eq. 12) [m].
+    pub straight: Vec<f64>,
+    /// lengths − straight (Eq. 13) [m].
+    pub delta: Vec<f64>,
+    /// Max vertical sag below the chord [m] (NaN for the elastic model).
+    pub sag: Vec<f64>,
+    /// Per-cable state.
+    pub state: Vec<CableState>,
+    /// Per-cable status code (see [`cable_status_code`]).
+    pub cable_status: Vec<u8>,
+    pub status: Status,
+    pub converged: bool,
+    pub iterations: usize,
+    /// Max-norm of the equilibrium residual [N, N m] (elastic: max with the end-point
+    /// residual [m]).
+    pub residual: f64,
+}
+
+impl PoseStatics {
+    fn nan(m: usize, status: Status) -> Self {
+        let n = vec![f64::NAN; m];
+        PoseStatics {
+            big_h: n.clone(),
+            v: n.clone(),
+            v_base: n.clone(),
+            t_platform: n.clone(),
+            t_base: n.clone(),
+            lengths: n.clone(),
+            unstretched: n.clone(),
+            straight: n.clone(),
+            delta: n.clone(),
+            sag: n,
+            state: vec![CableState::Slack; m],
+            cable_status: vec![status.code(); m],
+            status,
+            converged: false,
+            iterations: 0,
+            residual: f64::NAN,
+        }
+    }
+}
+
+/// Per-pose plane geometry (6 cables).
+#[derive(Debug, Clone)]
+pub struct Geometry {
+    pub rb: [Vector3<f64>; 6],
+    pub e: [Vector3<f64>; 6],
+    pub s: [f64; 6],
+    pub h: [f64; 6],
+    pub chord: [f64; 6],
+    /// Jᵀ (column i = [u_i; R b_i × u_i]).
+    pub jt: Matrix6<f64>,
+    /// External wrench (platform weight) [F; M] about p.
+    pub w: Vector6<f64>,
+    /// Scale of forces for tolerances: max(m g, Σ q |l_i|, 1).
+    pub scale: f64,
+}
+
+/// Build the geometry of a pose; `Err(status)` for a non-finite pose or a degenerate cable.
+pub fn geometry(model: &CableModel, data: &mut CableData, pose: &[f64; 6], q: &[f64]) -> std::result::Result<Geometry, Status> {
+    let st = inverse_kinematics(model, data, pose);
+    if st != Status::Ok {
+        return Err(st);
+    }
+    let mut g = Geometry {
+        rb: [Vector3::zeros(); 6],
+        e: [Vector3::zeros(); 6],
+        s: [0.0; 6],
+        h: [0.0; 6],
+        chord: [0.0; 6],
+        jt: Matrix6::zeros(),
+        w: Vector6::zeros(),
+        scale: 1.0,
+    };
+    let f = Vector3::new(0.0, 0.0, -model.mass * model.g);
+    let mm = (data.rot * model.com).cross(&f);
+    g.w = Vector6::new(f.x, f.y, f.z, mm.x, mm.y, mm.z);
+    let mut qsum = 0.0;
+    for i in 0..6 {
+        let l = data.l[i];
+        let s = l.x.hypot(l.y);
+        // a vertical cable has no catenary plane (H = 0): degenerate for this solver
+        if !(s > 1e-12 * data.lengths[i]) {
+            return Err(Status::Singular);
+        }
+        g.rb[i] = data.rb[i];
+        g.e[i] = Vector3::new(l.x / s, l.y / s, 0.0);
+        g.s[i] = s;
+        g.h[i] = l.z;
+        g.chord[i] = data.lengths[i];
+        let u = data.u[i];
+        let c = data.rb[i].cross(&u);
+        for k in 0..3 {
+            g.jt[(k, i)] = u[k];
+            g.jt[(k + 3, i)] = c[k];
+        }
+        qsum += (q[i] * data.lengths[i]).abs();
+    }
+    g.scale = (model.mass * model.g).abs().max(qsum).max(1.0);
+    Ok(g)
+}
+
+fn wrench_col(rb: &Vector3<f64>, d: &Vector3<f64>) -> Vector6<f64> {
+    let m = rb.cross(d);
+    Vector6::new(d.x, d.y, d.z, m.x, m.y, m.z)
+}
+
+/// Equilibrium residual `[Σ f_i + F; Σ rb_i × f_i + M]`, `f_i = −H_i e_i + V_i ẑ`.
+pub fn equilibrium_residual(g: &Geometry, big_h: &[f64], v: &[f64]) -> Vector6<f64> {
+    let mut r = g.w;
+    for i in 0..6 {
+        let f = -big_h[i] * g.e[i] + Vector3::new(0.0, 0.0, v[i]);
+        r += wrench_col(&g.rb[i], &f);
+    }
+    r
+}
+
+fn inf_norm(r: &Vector6<f64>) -> f64 {
+    r.iter().fold(0.0f64, |a, &b| if b.is_nan() { f64::NAN } else { a.max(b.abs()) })
+}
+
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+}
+
+/// The straight massless solution `Jᵀ f = w`; `None` if Jᵀ is singular.
+fn straight_tensions(g: &Geometry) -> Option<Vector6<f64>> {
+    let lu = g.jt.lu();
+    let f = lu.solve(&g.w)?;
+    if f.iter().all(|x| x.is_finite()) {
+        Some(f)
+    } else {
+        None
+    }
+}
+
+struct Inext {
+    big_h: [f64; 6],
+    converged: bool,
+    iterations: usize,
+}
+
+fn v_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> [f64; 6] {
+    let mut v = [0.0; 6];
+    for i in 0..6 {
+        v[i] = catenary_from_h(g.s[i], g.h[i], big_h[i], q[i]).v;
+    }
+    v
+}
+
+fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize) -> Inext {
+    let mut big_h = h0;
+    let mut r = equilibrium_residual(g, &big_h, &v_of(g, &big_h, q));
+    let mut converged = false;
+    let mut it = 0;
+    for k in 1..=max_iter {
+        it = k;
+        let mut jac = Matrix6::zeros();
+        for i in 0..6 {
+            let dv = catenary_dv_dh(g.s[i], g.h[i], big_h[i], q[i]);
+            let col = wrench_col(&g.rb[i], &(-g.e[i] + Vector3::new(0.0, 0.0, dv)));
+            jac.set_column(i, &col);
+        }
+        let dh = match jac.lu().solve(&(-r)) {
+            Some(d) if d.iter().all(|x| x.is_finite()) => d,
+            _ => break,
+        };
+        let mut lam = 1.0f64;
+        for i in 0..6 {
+            if dh[i] < 0.0 {
+                lam = lam.min(0.9 * big_h[i] / -dh[i]);
+            }
+        }
+        let nr = inf_norm(&r);
+        let mut hn = big_h;
+        let mut rn = r;
+        for _ in 0..60 {
+            for i in 0..6 {
+                hn[i] = big_h[i] + lam * dh[i];
+            }
+            rn = equilibrium_residual(g, &hn, &v_of(g, &hn, q));
+            if inf_norm(&rn) <= nr || nr <= tol * g.scale {
+                break;
+            }
+            lam *= 0.5;
+        }
+        let step = (0..6).fold(0.0f64, |a, i| a.max((lam * dh[i]).abs()));
+        big_h = hn;
+        r = rn;
+        let rr = inf_norm(&r);
+        if rr <= tol * g.scale || step <= tol * max_abs(&big_h) {
+            converged = rr <= 1e-8 * g.scale;
+            break;
+        }
+        if !rr.is_finite() {
+            break;
+        }
+    }
+    Inext { big_h, converged, iterations: it }
+}
+
+fn paper_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize) -> Inext {
+    // A H = B: A = Jᵀ diag(|l|/s) (geometry only), B = w − Σ share_i [ẑ; rb_i × ẑ]
+    let lu = g.jt.lu();
+    let z = Vector3::z();
+    let mut big_h = h0;
+    let mut converged = false;
+    let mut it = 0;
+    for k in 1..=max_iter {
+        it = k;
+        let mut b = g.w;
+        for i in 0..6 {
+            let share = catenary_from_h(g.s[i], g.h[i], big_h[i], q[i]).platform_share;
+            b -= share * wrench_col(&g.rb[i], &z);
+        }
+        let t = match lu.solve(&b) {
+            Some(t) => t,
+            None => break,
+        };
+        let mut dh = 0.0f64;
+        let mut hn = [0.0; 6];
+        for i in 0..6 {
+            hn[i] = t[i] * g.s[i] / g.chord[i];
+            dh = dh.max((hn[i] - big_h[i]).abs());
+        }
+        big_h = hn;
+        if big_h.iter().any(|x| !(*x > 0.0)) {
+            break;
+        }
+        if dh <= tol * max_abs(&big_h) {
+            converged = true;
+            break;
+        }
+    }
+    if converged {
+        let r = equilibrium_residual(g, &big_h, &v_of(g, &big_h, q));
+        converged = inf_norm(&r) <= 1e-8 * g.scale;
+    }
+    Inext { big_h, converged, iterations: it }
+}
+
+fn cold_guess(g: &Geometry) -> Option<([f64; 6], bool)> {
+    let f = straight_tensions(g)?;
+    let mut h = [0.0; 6];
+    for i in 0..6 {
+        h[i] = f[i] * g.s[i] / g.chord[i];
+    }
+    let bad = h.iter().any(|x| !(*x > 0.0));
+    Some((h, bad))
+}
+
+fn clamp_guess(h: &[f64; 6]) -> [f64; 6] {
+    let mx = max_abs(h);
+    let mut out = *h;
+    for x in out.iter_mut() {
+        if !(*x > 0.0) {
+            *x = 0.05 * mx;
+        }
+    }
+    out
+}
+
+/// Fill the per-cable results of an inextensible solution.
+fn finish_inext(model: &CableModel, g: &Geometry, q: &[f64], big_h: &[f64; 6], converged: bool, iterations: usize) -> PoseStatics {
+    let mut out = PoseStatics::nan(6, Status::Ok);
+    let mut all_pos = true;
+    for i in 0..6 {
+        let c = catenary_from_h(g.s[i], g.h[i], big_h[i], q[i]);
+        out.big_h[i] = big_h[i];
+        out.v[i] = c.v;
+        out.v_base[i] = c.v_base;
+        out.t_platform[i] = c.t_platform;
+        out.t_base[i] = c.t_base;
+        out.lengths[i] = c.length;
+        out.unstretched[i] = c.length;
+        out.straight[i] = g.chord[i];
+        out.delta[i] = c.length - g.chord[i];
+        out.sag[i] = c.sag;
+        let st = state_of(big_h[i], c.v);
+        out.state[i] = st;
+        out.cable_status[i] = cable_status_code(st, c.t_platform, c.t_base, model.f_min[i], model.f_max[i]);
+        all_pos &= big_h[i] > 0.0;
+    }
+    out.residual = if all_pos { inf_norm(&equilibrium_residual(g, big_h, &out.v)) } else { f64::INFINITY };
+    out.converged = converged && all_pos && out.residual <= 1e-8 * g.scale;
+    out.iterations = iterations;
+    out.status = pose_status(&out);
+    out
+}
+
+fn pose_status(out: &PoseStatics) -> Status {
+    let any_slack = out.cable_status.iter().any(|&c| c == Status::Slack.code());
+    let any_oob = out.cable_status.iter().any(|&c| c == Status::OutOfBounds.code());
+    if !out.converged {
+        Status::NotConverged
+    } else if any_slack {
+        Status::Slack
+    } else if any_oob {
+        Status::OutOfBounds
+    } else {
+        Status::Ok
+    }
+}
+
+fn solve_inext(model: &CableModel, g: &Geometry, q: &[f64], opt: &StaticsOptions, warm: Option<&[f64]>) -> PoseStatics {
+    let run = |h0: [f64; 6]| match opt.method {
+        Method::Newton => newton_inext(g, q, h0, opt.tol, opt.max_iter),
+        Method::Paper => paper_inext(g, q, h0, opt.tol, opt.max_iter),
+    };
+    if let Some(w) = warm {
+        if w.len() >= 6 && w[..6].iter().all(|x| *x > 0.0 && x.is_finite()) {
+            let mut h0 = [0.0; 6];
+            h0.copy_from_slice(&w[..6]);
+            let r = run(h0);
+            let out = finish_inext(model, g, q, &r.big_h, r.converged, r.iterations);
+            if out.converged {
+                return out;
+            }
+        }
+    }
+    let (h0, bad) = match cold_guess(g) {
+        Some(x) => x,
+        None => return PoseStatics::nan(6, Status::Singular),
+    };
+    let start = if bad { clamp_guess(&h0) } else { h0 };
+    let r = run(start);
+    let out = finish_inext(model, g, q, &r.big_h, r.converged, r.iterations);
+    if bad && !out.converged {
+        // report the straight massless H with its non-positive entries (slack), honestly
+        let mut o = finish_inext(model, g, q, &h0, false, r.iterations);
+        o.residual = f64::INFINITY;
+        // the straight solution already needs a pushing cable: no taut equilibrium
+        o.status = Status::Slack;
+        return o;
+    }
+    out
+}
+
+// ---------------------------------------------------------------------------------------
+// elastic (H, V, L0) per cable
+// ---------------------------------------------------------------------------------------
+
+struct Elastic {
+    big_h: [f64; 6],
+    v: [f64; 6],
+    l0: [f64; 6],
+    converged: bool,
+    iterations: usize,
+    residual: f64,
+}
+
+fn elastic_resid(g: &Geometry, q: &[f64], ea: &[f64], big_h: &[f64; 6], v: &[f64; 6], l0: &[f64; 6]) -> (Vector6<f64>, [f64; 6], [f64; 6]) {
+    let req = equilibrium_residual(g, big_h, v) / g.scale;
+    let mut rs = [0.0; 6];
+    let mut rh = [0.0; 6];
+    for i in 0..6 {
+        let (sp, hp) = elastic_endpoint(big_h[i], v[i], l0[i], q[i], ea[i]);
+        rs[i] = sp - g.s[i];
+        rh[i] = hp - g.h[i];
+    }
+    (req, rs, rh)
+}
+
+fn enorm(r: &(Vector6<f64>, [f64; 6], [f64; 6])) -> f64 {
+    inf_norm(&r.0).max(max_abs(&r.1)).max(max_abs(&r.2))
+        + if r.0.iter().chain(r.1.iter()).chain(r.2.iter()).any(|x| !x.is_finite()) { f64::INFINITY } else { 0.0 }
+}
+
+fn newton_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], [f64; 6]), tol: f64, max_iter: usize) -> Elastic {
+    let (mut big_h, mut v, mut l0) = x0;
+    let mut r = elastic_resid(g, q, ea, &big_h, &v, &l0);
+    let mut converged = false;
+    let mut it = 0;
+    let z = Vector3::z();
+    for k in 1..=max_iter {
+        it = k;
+        // Schur complement: per cable, [∂s/∂V ∂s/∂L0; ∂h/∂V ∂h/∂L0] (dV, dL0) = −r_i − [∂s/∂H; ∂h/∂H] dH
+        // ⇒ dV_i = α_i + β_i dH_i; then (E + Z diag β) dH = −r_eq − Z α.
+        let mut alpha = [0.0; 6];
+        let mut beta = [0.0; 6];
+        let mut gam = [0.0; 6]; // dL0 = γ + δ dH
+        let mut delt = [0.0; 6];
+        let mut ok = true;
+        for i in 0..6 {
+            let j = elastic_jacobian(big_h[i], v[i], l0[i], q[i], ea[i]);
+            let (a, b, c, d) = (j[0][1], j[0][2], j[1][1], j[1][2]);
+            let det = a * d - b * c;
+            if !(det.abs() > 0.0) || !det.is_finite() {
+                ok = false;
+                break;
+            }
+            // solve [a b; c d] y = rhs for rhs = (−r_s, −r_h) and (−∂s/∂H, −∂h/∂H)
+            let sol = |p: f64, w: f64| ((p * d - b * w) / det, (a * w - c * p) / det);
+            let (a0, g0) = sol(-r.1[i], -r.2[i]);
+            let (a1, g1) = sol(-j[0][0], -j[1][0]);
+            alpha[i] = a0;
+            gam[i] = g0;
+            beta[i] = a1;
+            delt[i] = g1;
+        }
+        if !ok {
+            break;
+        }
+        let mut m = Matrix6::zeros();
+        let mut rhs = -r.0;
+        for i in 0..6 {
+            let zc = wrench_col(&g.rb[i], &z) / g.scale;
+            let ec = wrench_col(&g.rb[i], &(-g.e[i])) / g.scale;
+            m.set_column(i, &(ec + zc * beta[i]));
+            rhs -= zc * alpha[i];
+        }
+        let dh = match m.lu().solve(&rhs) {
+            Some(d) if d.iter().all(|x| x.is_finite()) => d,
+            _ => break,
+        };
+        let mut dv = [0.0; 6];
+        let mut dl = [0.0; 6];
+        for i in 0..6 {
+            dv[i] = alpha[i] + beta[i] * dh[i];
+            dl[i] = gam[i] + delt[i] * dh[i];
+        }
+        let mut lam = 1.0f64;
+        for i in 0..6 {
+            if dh[i] < 0.0 {
+                lam = lam.min(0.9 * big_h[i] / -dh[i]);
+            }
+            if dl[i] < 0.0 {
+                lam = lam.min(0.9 * l0[i] / -dl[i]);
+            }
+        }
+        let nr = enorm(&r);
+        let (mut hn, mut vn, mut ln) = (big_h, v, l0);
+        let mut rn = r;
+        for _ in 0..60 {
+            for i in 0..6 {
+                hn[i] = big_h[i] + lam * dh[i];
+                vn[i] = v[i] + lam * dv[i];
+                ln[i] = l0[i] + lam * dl[i];
+            }
+            rn = elastic_resid(g, q, ea, &hn, &vn, &ln);
+            if enorm(&rn) <= nr || nr <= tol {
+                break;
+            }
+            lam *= 0.5;
+        }
+        let small = (0..6).all(|i| {
+            (lam * dh[i]).abs() <= tol * (hn[i].abs() + 1.0)
+                && (lam * dv[i]).abs() <= tol * (vn[i].abs() + 1.0)
+                && (lam * dl[i]).abs() <= tol * (ln[i].abs() + 1.0)
+        });
+        big_h = hn;
+        v = vn;
+        l0 = ln;
+        r = rn;
+        let rr = enorm(&r);
+        if rr <= tol || small {
+            converged = true;
+            break;
+        }
+        if !rr.is_finite() {
+            break;
+        }
+    }
+    let residual = (inf_norm(&r.0) * g.scale).max(max_abs(&r.1)).max(max_abs(&r.2));
+    let conv = converged && big_h.iter().all(|x| *x > 0.0) && enorm(&r) <= 1e-8;
+    Elastic { big_h, v, l0, converged: conv, iterations: it, residual }
+}
+
+/// Given H_i, solve each cable's (V_i, L0_i) from its two end-point equations (2 × 2 Newton).
+fn cable_vl(g: &Geometry, i: usize, q: f64, ea: f64, big_h: f64, v: &mut f64, l0: &mut f64) -> bool {
+    for _ in 0..50 {
+        let (sp, hp) = elastic_endpoint(big_h, *v, *l0, q, ea);
+        let (rs, rh) = (sp - g.s[i], hp - g.h[i]);
+        let j = elastic_jacobian(big_h, *v, *l0, q, ea);
+        let (a, b, c, d) = (j[0][1], j[0][2], j[1][1], j[1][2]);
+        let det = a * d - b * c;
+        if !(det.abs() > 0.0) || !det.is_finite() {
+            return false;
+        }
+        let dv = (-rs * d + b * rh) / det;
+        let dl = (-a * rh + c * rs) / det;
+        *v += dv;
+        *l0 += dl;
+        if !(v.is_finite() && l0.is_finite()) {
+            return false;
+        }
+        if dv.abs().max(dl.abs()) <= 1e-15 * (v.abs().max(l0.abs()) + 1.0) {
+            return true;
+        }
+    }
+    true
+}
+
+fn paper_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], [f64; 6]), tol: f64, max_iter: usize) -> Elastic {
+    let (mut big_h, mut v, mut l0) = x0;
+    let lu = g.jt.lu();
+    let z = Vector3::z();
+    let mut converged = false;
+    let mut it = 0;
+    for k in 1..=max_iter {
+        it = k;
+        let mut ok = true;
+        for i in 0..6 {
+            ok &= cable_vl(g, i, q[i], ea[i], big_h[i], &mut v[i], &mut l0[i]);
+        }
+        if !ok {
+            break;
+        }
+        let mut b = g.w;
+        for i in 0..6 {
+            let share = -v[i] - big_h[i] * g.h[i] / g.s[i];
+            b -= share * wrench_col(&g.rb[i], &z);
+        }
+        let t = match lu.solve(&b) {
+            Some(t) => t,
+            None => break,
+        };
+        let mut dh = 0.0f64;
+        for i in 0..6 {
+            let hn = t[i] * g.s[i] / g.chord[i];
+            dh = dh.max((hn - big_h[i]).abs());
+            big_h[i] = hn;
+        }
+        if big_h.iter().any(|x| !(*x > 0.0)) {
+            break;
+        }
+        if dh <= tol * max_abs(&big_h) {
+            converged = true;
+            break;
+        }
+    }
+    if big_h.iter().all(|x| *x > 0.0) {
+        for i in 0..6 {
+            cable_vl(g, i, q[i], ea[i], big_h[i], &mut v[i], &mut l0[i]);
+        }
+    }
+    let r = elastic_resid(g, q, ea, &big_h, &v, &l0);
+    let residual = (inf_norm(&r.0) * g.scale).max(max_abs(&r.1)).max(max_abs(&r.2));
+    let conv = converged && big_h.iter().all(|x| *x > 0.0) && enorm(&r) <= 1e-8;
+    Elastic { big_h, v, l0, converged: conv, iterations: it, residual }
+}
+
+fn finish_elastic(model: &CableModel, g: &Geometry, q: &[f64], ea: &[f64], e: &Elastic) -> PoseStatics {
+    let mut out = PoseStatics::nan(6, Status::Ok);
+    for i in 0..6 {
+        let (hh, vv, ll) = (e.big_h[i], e.v[i], e.l0[i]);
+        out.big_h[i] = hh;
+        out.v[i] = vv;
+        let vb = -(vv + q[i] * ll);
+        out.v_base[i] = vb;
+        out.t_platform[i] = hh.hypot(vv);
+        out.t_base[i] = hh.hypot(vb);
+        out.lengths[i] = if hh > 0.0 { elastic_stretched_length(hh, vv, ll, q[i], ea[i]) } else { f64::NAN };
+        out.unstretched[i] = ll;
+        out.straight[i] = g.chord[i];
+        out.delta[i] = out.lengths[i] - g.chord[i];
+        let st = state_of(hh, vv);
+        out.state[i] = st;
+        out.cable_status[i] = cable_status_code(st, out.t_platform[i], out.t_base[i], model.f_min[i], model.f_max[i]);
+    }
+    out.converged = e.converged;
+    out.iterations = e.iterations;
+    out.residual = e.residual;
+    out.status = pose_status(&out);
+    out
+}
+
+fn solve_elastic(model: &CableModel, g: &Geometry, q: &[f64], ea: &[f64], opt: &StaticsOptions, warm: Option<&[f64]>) -> PoseStatics {
+    let run = |x0| match opt.method {
+        Method::Newton => newton_elastic(g, q, ea, x0, opt.tol, opt.max_iter),
+        Method::Paper => paper_elastic(g, q, ea, x0, opt.tol, opt.max_iter),
+    };
+    if let Some(w) = warm {
+        if w.len() >= 18 && w.iter().all(|x| x.is_finite()) && w[..6].iter().all(|x| *x > 0.0) {
+            let mut x0 = ([0.0; 6], [0.0; 6], [0.0; 6]);
+            x0.0.copy_from_slice(&w[..6]);
+            x0.1.copy_from_slice(&w[6..12]);
+            x0.2.copy_from_slice(&w[12..18]);
+            let e = run(x0);
+            if e.converged {
+                return finish_elastic(model, g, q, ea, &e);
+            }
+        }
+    }
+    // initial guess: the inextensible solution, L0 shortened by the mean strain
+    let ini = solve_inext(model, g, q, &StaticsOptions { method: Method::Newton, ..*opt }, None);
+    if !ini.big_h.iter().all(|x| *x > 0.0 && x.is_finite()) {
+        let mut o = ini;
+        o.converged = false;
+        o.sag = vec![f64::NAN; 6];
+        o.status = pose_status(&o);
+        return o;
+    }
+    let mut x0 = ([0.0; 6], [0.0; 6], [0.0; 6]);
+    for i in 0..6 {
+        x0.0[i] = ini.big_h[i];
+        x0.1[i] = ini.v[i];
+        x0.2[i] = ini.lengths[i] / (1.0 + 0.5 * (ini.t_platform[i] + ini.t_base[i]) / ea[i]);
+    }
+    let e = run(x0);
+    finish_elastic(model, g, q, ea, &e)
+}
+
+// ---------------------------------------------------------------------------------------
+// straight
+// ---------------------------------------------------------------------------------------
+
+fn solve_straight(model: &CableModel, g: &Geometry) -> PoseStatics {
+    let f = match straight_tensions(g) {
+        Some(f) => f,
+        None => return PoseStatics::nan(6, Status::Singular),
+    };
+    let mut out = PoseStatics::nan(6, Status::Ok);
+    let mut hv = [0.0; 6];
+    let mut vv = [0.0; 6];
+    for i in 0..6 {
+        let t = f[i];
+        hv[i] = t * g.s[i] / g.chord[i];
+        vv[i] = -t * g.h[i] / g.chord[i];
+        out.big_h[i] = hv[i];
+        out.v[i] = vv[i];
+        out.v_base[i] = -vv[i];
+        out.t_platform[i] = t;
+        out.t_base[i] = t;
+        out.lengths[i] = g.chord[i];
+        out.unstretched[i] = match &model.ea {
+            Some(ea) => g.chord[i] / (1.0 + t / ea[i]),
+            None => g.chord[i],
+        };
+        out.straight[i] = g.chord[i];
+        out.delta[i] = 0.0;
+        out.sag[i] = 0.0;
+        // a straight massless cable cannot droop: only T ≤ 0 is slack
+        let st = if t > 0.0 { CableState::Ok } else { CableState::Slack };
+        out.state[i] = st;
+        out.cable_status[i] = cable_status_code(st, t, t, model.f_min[i], model.f_max[i]);
+    }
+    out.converged = true;
+    out.iterations = 0;
+    out.residual = inf_norm(&(g.jt * f - g.w));
+    out.status = pose_status(&out);
+    out
+}
+
+/// Weight per length q_i = ρ_i g [N/m] of the model's cables.
+pub fn cable_weights(model: &CableModel) -> Vec<f64> {
+    model.cable_mass.iter().map(|r| r * model.g).collect()
+}
+
+/// Check that the model and options can be solved: m = 6, EA for the elastic model.
+pub fn check_model(model: &CableModel, opt: &StaticsOptions) -> Result<()> {
+    if model.n_cables() != 6 {
+        return Err(Error::Invalid(format!(
+            "catenary statics needs exactly 6 cables (a square equilibrium system), the robot has {}",
+            model.n_cables()
+        )));
+    }
+    if opt.kind == CableKind::Elastic && model.ea.is_none() {
+        return Err(Error::Invalid("model='elastic' needs the cable stiffness EA (the robot is inextensible)".into()));
+    }
+    if !(opt.tol > 0.0 && opt.tol < 1.0) {
+        return Err(Error::Invalid(format!("tol must be in (0, 1), got {}", opt.tol)));
+    }
+    if opt.max_iter == 0 || opt.max_iter > 100_000 {
+        return Err(Error::Invalid(format!("max_iter must be in 1..=100000, got {}", opt.max_iter)));
+    }
+    Ok(())
+}
+
+/// Statics of one pose. `warm` is an optional initial guess (H (6) for the catenary,
+/// (H, V, L0) (18) for the elastic model); it is used only if the solve from it converges.
+pub fn solve_pose(
+    model: &CableModel,
+    data: &mut CableData,
+    pose: &[f64; 6],
+    opt: &StaticsOptions,
+    warm: Option<&[f64]>,
+) -> PoseStatics {
+    let q = cable_weights(model);
+    let g = match geometry(model, data, pose, &q) {
+        Ok(g) => g,
+        Err(st) => return PoseStatics::nan(6, st),
+    };
+    match opt.kind {
+        CableKind::Catenary => solve_inext(model, &g, &q, opt, warm),
+        CableKind::Straight => solve_straight(model, &g),
+        CableKind::Elastic => match &model.ea {
+            Some(ea) => solve_elastic(model, &g, &q, ea, opt, warm),
+            None => PoseStatics::nan(6, Status::InvalidInput),
+        },
+    }
+}
+
+/// Statics of one pose as a `Result`: non-convergence → [`Error::Convergence`], singular
+/// geometry → [`Error::Singular`], non-finite pose → [`Error::NonFinite`].
+pub fn statics(model: &CableModel, pose: &[f64; 6], opt: &StaticsOptions) -> Result<PoseStatics> {
+    check_model(model, opt)?;
+    crate::error::check_finite("pose", pose)?;
+    let mut data = CableData::new(model);
+    let r = solve_pose(model, &mut data, pose, opt, None);
+    match r.status {
+        Status::Singular => Err(Error::Singular { what: "cable geometry (vertical or zero-length cable, or singular Jᵀ)".into(), rcond: 0.0 }),
+        _ if !r.converged => Err(Error::Convergence {
+            what: format!("catenary statics ({:?}, {:?})", opt.kind, opt.method),
+            iterations: r.iterations,
+            residual: r.residual,
+        }),
+        _ => Ok(r),
+    }
+}
+
+/// Output of [`statics_batch`]: row-major arrays.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticsBatch {
+    /// (N, 6) each.
+    pub big_h: Vec<f64>,
+    pub v: Vec<f64>,
+    pub v_base: Vec<f64>,
+    pub t_platform: Vec<f64>,
+    pub t_base: Vec<f64>,
+    pub lengths: Vec<f64>,
+    pub unstretched: Vec<f64>,
+    pub straight: Vec<f64>,
+    pub delta: Vec<f64>,
+    pub sag: Vec<f64>,
+    /// (N, 6) per-cable status codes.
+    pub cable_status: Vec<u8>,
+    /// (N, 6) per-cable state codes ([`CableState::code`]).
+    pub cable_state: Vec<u8>,
+    /// (N,) per pose.
+    pub status: Vec<u8>,
+    pub converged: Vec<bool>,
+    pub iterations: Vec<u32>,
+    pub residual: Vec<f64>,
+}
+
+/// Statics of `N` poses (row-major `(N, 6)`), batched on rayon (see the module doc for the
+/// warm-start rule). Per-pose failures are status codes, never errors.
+pub fn statics_batch(model: &CableModel, poses: &[f64], opt: &StaticsOptions, threads: Threads) -> Result<StaticsBatch> {
+    check_model(model, opt)?;
+    let n = rows_of("poses", poses, 6)?;
+    const W: usize = 6;
+    let mut bufs: Vec<Vec<f64>> = (0..12).map(|_| vec![0.0; n * W]).collect();
+    let mut per_pose: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0; n]).collect();
+    let mut status = vec![0u8; n];
+    {
+        let mut outs: Vec<Out<'_>> = bufs.iter_mut().map(|b| Out { data: b, width: W }).collect();
+        outs.extend(per_pose.iter_mut().map(|b| Out { data: b, width: 1 }));
+        run_rows(
+            n,
+            threads,
+            outs,
+            &mut status,
+            || (CableData::new(model), Vec::<f64>::with_capacity(18)),
+            |(data, warm), chunk| {
+                warm.clear();
+                for r in 0..chunk.len {
+                    let row = chunk.start + r;
+                    let mut pose = [0.0; 6];
+                    pose.copy_from_slice(&poses[6 * row..6 * row + 6]);
+                    let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
+                    let res = solve_pose(model, data, &pose, opt, w);
+                    warm.clear();
+                    if opt.warm_start && res.converged {
+                        warm.extend_from_slice(&res.big_h);
+                        if opt.kind == CableKind::Elastic {
+                            warm.extend_from_slice(&res.v);
+                            warm.extend_from_slice(&res.unstretched);
+                        }
+                    }
+                    let fields: [&Vec<f64>; 10] = [
+                        &res.big_h,
+                        &res.v,
+                        &res.v_base,
+                        &res.t_platform,
+                        &res.t_base,
+                        &res.lengths,
+                        &res.unstretched,
+                        &res.straight,
+                        &res.delta,
+                        &res.sag,
+                    ];
+                    for (k, f) in fields.iter().enumerate() {
+                        chunk.outs[k][r * W..(r + 1) * W].copy_from_slice(&f[..W]);
+                    }
+                    for i in 0..W {
+                        chunk.outs[10][r * W + i] = res.cable_status[i] as f64;
+                        chunk.outs[11][r * W + i] = res.state[i].code() as f64;
+                    }
+                    chunk.outs[12][r] = if res.converged { 1.0 } else { 0.0 };
+                    chunk.outs[13][r] = res.iterations as f64;
+                    chunk.outs[14][r] = res.residual;
+                    chunk.status[r] = res.status.code();
+                }
+            },
+        )?;
+    }
+    let mut it = bufs.into_iter();
+    let mut next = || it.next().unwrap_or_default();
+    let big_h = next();
+    let v = next();
+    let v_base = next();
+    let t_platform = next();
+    let t_base = next();
+    let lengths = next();
+    let unstretched = next();
+    let straight = next();
+    let delta = next();
+    let sag = next();
+    let cs = next();
+    let cst = next();
+    let mut pp = per_pose.into_iter();
+    let conv = pp.next().unwrap_or_default();
+    let iters = pp.next().unwrap_or_default();
+    let residual = pp.next().unwrap_or_default();
+    Ok(StaticsBatch {
+        big_h,
+        v,
+        v_base,
+        t_platform,
+        t_base,
+        lengths,
+        unstretched,
+        straight,
+        delta,
+        sag,
+        cable_status: cs.iter().map(|&x| x as u8).collect(),
+        cable_state: cst.iter().map(|&x| x as u8).collect(),
+        status,
+        converged: conv.iter().map(|&x| x != 0.0).collect(),
+        iterations: iters.iter().map(|&x| x as u32).collect(),
+        residual,
+    })
+}
+
+/// World-frame points along each cable at one solved pose: `(6, n, 3)` row-major, from
+/// the base anchor (point 0) to the platform anchor (point n − 1). Catenary: Eq. (5) in
+/// its stable form; elastic: sub-cables of unstretched length σ with platform-end vertical
+/// force `V + q (L0 − σ)`; straight: the chord. Slack cables (H ≤ 0) give NaN.
+pub fn cable_curves(model: &CableModel, pose: &[f64; 6], res: &PoseStatics, kind: CableKind, n: usize) -> Result<Vec<f64>> {
+    if n < 2 || n > 1_000_000 {
+        return Err(Error::Invalid(format!("n must be in 2..=1000000, got {n}")));
+    }
+    crate::error::check_finite("pose", pose)?;
+    let q = cable_weights(model);
+    let mut data = CableData::new(model);
+    let g = geometry(model, &mut data, pose, &q)
+        .map_err(|_| Error::Singular { what: "cable geometry".into(), rcond: 0.0 })?;
+    let mut out = vec![f64::NAN; 6 * n * 3];
+    for i in 0..6 {
+        let a = model.base[i];
+        let hh = res.big_h.get(i).copied().unwrap_or(f64::NAN);
+        if !(hh > 0.0) && kind != CableKind::Straight {
+            continue;
+        }
+        let cat = catenary_from_h(g.s[i], g.h[i], hh, q[i]);
+        for k in 0..n {
+            let t = k as f64 / (n - 1) as f64;
+            let (x, z) = match kind {
+                CableKind::Straight => (t * g.s[i], t * g.h[i]),
+                CableKind::Catenary => {
+                    let x = t * g.s[i];
+                    (x, if k == n - 1 { g.h[i] } else { cat.z(x) })
+                }
+                CableKind::Elastic => {
+                    let ea = model.ea.as_ref().and_then(|e| e.get(i).copied()).unwrap_or(f64::INFINITY);
+                    let l0 = res.unstretched.get(i).copied().unwrap_or(f64::NAN);
+                    let v = res.v.get(i).copied().unwrap_or(f64::NAN);
+                    let sig = t * l0;
+                    if k == 0 {
+                        (0.0, 0.0)
+                    } else {
+                        elastic_endpoint(hh, v + q[i] * (l0 - sig), sig, q[i], ea)
+                    }
+                }
+            };
+            let p = a + x * g.e[i] + Vector3::new(0.0, 0.0, z);
+            let o = (i * n + k) * 3;
+            out[o] = p.x;
+            out[o + 1] = p.y;
+            out[o + 2] = p.z;
+        }
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn home() -> [f64; 6] {
+        [0.0, 0.0, -150.0, 0.0, 0.0, 0.0]
+    }
+
+    #[test]
+    fn fast_home_pose_known_values() {
+        // docs/derivations/catenary.md §6: H = 68.45 kN, V = m g/6 = 32.69 kN, ΔS = 0.439 m
+        let model = CableModel::fast_2001();
+        let r = statics(&model, &home(), &StaticsOptions::default()).unwrap();
+        for i in 0..6 {
+            assert!((r.v[i] - 20_000.0 * 9.80665 / 6.0).abs() < 1e-6 * r.v[i]);
+            assert!((r.big_h[i] - 68.45e3).abs() < 0.01e3, "{}", r.big_h[i]);
+            assert!((r.delta[i] - 0.439).abs() < 1e-3, "{}", r.delta[i]);
+        }
+        assert!(r.converged && r.iterations <= 10);
+        let p = statics(&model, &home(), &StaticsOptions { method: Method::Paper, ..Default::default() }).unwrap();
+        for i in 0..6 {
+            assert!((p.big_h[i] - r.big_h[i]).abs() <= 1e-9 * r.big_h[i]);
+        }
+    }
+
+    #[test]
+    fn paper_iteration_fails_next_to_drooping_cable_newton_does_not() {
+        let model = CableModel::fast_2001();
+        let pose = [-10.0, -10.0, -150.0, 0.15, -0.15, 0.15];
+        let r = statics(&model, &pose, &StaticsOptions::default()).unwrap();
+        assert_eq!(r.status, Status::Slack);
+        assert_eq!(r.state[3], CableState::Drooping);
+        let p = statics(&model, &pose, &StaticsOptions { method: Method::Paper, ..Default::default() });
+        assert!(matches!(p, Err(Error::Convergence { .. })));
+    }
+
+    #[test]
+    fn batch_threads_bitwise_and_warm_start() {
+        let model = CableModel::fast_2001();
+        let n = 600;
+        let poses: Vec<f64> = (0..n)
+            .flat_map(|k| {
+                let t = k as f64 / 3.0;
+                let w = 0.00075;
+                [0.01 * t, -0.01 * t, -150.0 - 0.005 * t, -w * t, -w * t, w * t]
+            })
+            .collect();
+        for warm in [false, true] {
+            let opt = StaticsOptions { warm_start: warm, ..Default::default() };
+            let a = statics_batch(&model, &poses, &opt, Threads::Exactly(1)).unwrap();
+            let b = statics_batch(&model, &poses, &opt, Threads::Exactly(2)).unwrap();
+            assert_eq!(a, b);
+            assert!(a.converged.iter().all(|&c| c));
+        }
+        let cold = statics_batch(&model, &poses, &StaticsOptions::default(), Threads::Exactly(1)).unwrap();
+        let warm = statics_batch(&model, &poses, &StaticsOptions { warm_start: true, ..Default::default() }, Threads::Exactly(1)).unwrap();
+        for (a, b) in cold.big_h.iter().zip(&warm.big_h) {
+            assert!((a - b).abs() <= 1e-9 * a.abs());
+        }
+        let ic: u32 = cold.iterations.iter().sum();
+        let iw: u32 = warm.iterations.iter().sum();
+        assert!(iw < ic, "warm {iw} cold {ic}");
+    }
+
+    #[test]
+    fn elastic_tends_to_inextensible_and_straight_is_direct() {
+        let mut p = CableModel::fast_2001();
+        p.ea = Some(vec![1e16; 6]);
+        let e = statics(&p, &home(), &StaticsOptions { kind: CableKind::Elastic, ..Default::default() }).unwrap();
+        let c = statics(&CableModel::fast_2001(), &home(), &StaticsOptions::default()).unwrap();
+        for i in 0..6 {
+            assert!((e.big_h[i] - c.big_h[i]).abs() < 1e-6 * c.big_h[i]);
+        }
+        let s = statics(&CableModel::fast_2001(), &home(), &StaticsOptions { kind: CableKind::Straight, ..Default::default() }).unwrap();
+        assert!(s.residual < 1e-6 && s.delta.iter().all(|d| *d == 0.0));
+    }
+
+    #[test]
+    fn bad_input_is_an_error_or_status() {
+        let model = CableModel::fast_2001();
+        assert!(matches!(statics(&model, &[f64::NAN, 0.0, -150.0, 0.0, 0.0, 0.0], &StaticsOptions::default()), Err(Error::NonFinite { .. })));
+        assert!(statics(&model, &home(), &StaticsOptions { kind: CableKind::Elastic, ..Default::default() }).is_err());
+        let b = statics_batch(&model, &[f64::NAN, 0.0, -150.0, 0.0, 0.0, 0.0], &StaticsOptions::default(), Threads::All).unwrap();
+        assert_eq!(b.status, vec![Status::InvalidInput.code()]);
+        assert!(statics_batch(&model, &[0.0; 5], &StaticsOptions::default(), Threads::All).is_err());
+        // vertical cable: base anchor right above the platform anchor → singular geometry
+        let a0 = model.base[0];
+        let b0 = model.platform[0];
+        let pose = [a0.x - b0.x, a0.y - b0.y, -100.0, 0.0, 0.0, 0.0];
+        assert!(matches!(statics(&model, &pose, &StaticsOptions::default()), Err(Error::Singular { .. })));
+    }
+}
