@@ -853,8 +853,8 @@ pub fn statics_batch(model: &CableModel, poses: &[f64], opt: &StaticsOptions, th
     let mut per_pose: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0; n]).collect();
     let mut status = vec![0u8; n];
     {
-        let mut outs: Vec<Out<'_>> = bufs.iter_mut().map(|b| Out { data: b, width: W }).collect();
-        outs.extend(per_pose.iter_mut().map(|b| Out { data: b, width: 1 }));
+        let mut outs: Vec<Out<'_>> = bufs.iter_mut().map(|b| Out { data: &mut b[..], width: W }).collect();
+        outs.extend(per_pose.iter_mut().map(|b| Out { data: &mut b[..], width: 1 }));
         run_rows(
             n,
             threads,
