@@ -74,15 +74,16 @@ def _catenary_statics_section(robot, ctx):
     ax.set_yscale("log")
     ax.set_title("Eq. (13): catenary minus straight length")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
-    fig.savefig(ctx.figure_path("catenary_error.png"), dpi=110)
+    fig.subplots_adjust(left=0.1, right=0.97, bottom=0.13, top=0.9)
+    fig.savefig(ctx.figure_path("catenary_error.png"), dpi=100)
     plt.close(fig)
     n_bad = int(_np.sum(ae.status != 0))
     if _np.isfinite(ae.max):
         i0, c0 = ae.argmax
         Hs = ae.statics.H[i0, c0]
-        worst = (f"The largest difference is **{ae.max:.3f} m** (cable {c0}, at {xlab.split(' ')[0]} = "
-                 f"{xs[i0]:g}; H = {Hs / 1e3:.1f} kN there).")
+        at = f"t = {xs[i0]:g} s" if fast else f"pose index {i0}: {_np.array2string(P[i0], precision=3)}"
+        worst = (f"The largest difference is **{ae.max:.3f} m** (cable {c0}, at {at}; "
+                 f"H = {Hs / 1e3:.3g} kN there).")
     else:
         worst = "No pose converged."
     cmp = ""
@@ -98,9 +99,9 @@ def _catenary_statics_section(robot, ctx):
                f"span, drop, q and m g printed in the paper. The 10 cm figure is not reproduced "
                f"(docs/derivations/catenary.md §6).")
     md_err = (f"Approximation error of the straight-line model (Eq. 13) over {where}, {len(P)} poses "
-              f"({n_bad} not OK: see status). {worst} Paper's bound: 0.10 m.{cmp}")
+              f"({n_bad} not OK: see status). {worst}{cmp}")
     # --- cable shapes at home --------------------------------------------------------------
-    pts = robot.cable_curves(robot.home, n=101, model=model)
+    pts = robot.cable_curves(robot.home, n=61, model=model)
     fig = plt.figure(figsize=(11, 4.5))
     ax3 = fig.add_subplot(1, 2, 1, projection="3d")
     ax2 = fig.add_subplot(1, 2, 2)
@@ -117,8 +118,8 @@ def _catenary_statics_section(robot, ctx):
     ax2.set_ylabel("z − z_chord [m]")
     ax2.set_title("sag below the chord")
     ax2.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(ctx.figure_path("catenary_shapes.png"), dpi=110)
+    fig.subplots_adjust(left=0.02, right=0.98, bottom=0.12, top=0.9, wspace=0.25)
+    fig.savefig(ctx.figure_path("catenary_shapes.png"), dpi=100)
     plt.close(fig)
     md = (note + f"Inextensible catenary (Su Eqs. 4-7), platform equilibrium (Eq. 1) by Newton with the analytic "
           f"Jacobian: {st.iterations} iterations, residual {st.residual:.2e} N. Cable weight "
