@@ -358,3 +358,47 @@ def test_bad_input():
     assert CR.catenary_statics(pose[None]).status[0] == pk.Status.SINGULAR
     # empty batch
     assert CR.catenary_statics(np.zeros((0, 6))).H.shape == (0, 6)
+
+
+def test_raw_core_and_extreme_values_do_not_crash():
+    with pytest.raises(E.ShapeError):
+        pk._core.catenary_statics(CR._model, np.zeros((3, 5)))
+    with pytest.raises(E.InputError):
+        pk._core.catenary_statics(CR._model, np.zeros((3, 12))[:, ::2])
+    with pytest.raises(E.InputError):
+        pk._core.catenary_statics(CR._model, np.zeros((2, 6)), "catenary", "newton", 1e-12, 0)
+    with pytest.raises(E.ShapeError):
+        pk._core.catenary_from_h(np.ones(2), np.ones(3), np.ones(2), np.ones(2))
+    with pytest.raises(E.InputError):
+        pk._core.cable_curves(CR._model, HOME, 1)
+    # absurd poses: status codes, no panic, no hang
+    P = np.array([[1e300, 0, -150, 0, 0, 0], [0, 0, -1e-300, 0, 0, 0], [0, 0, -150, 1e6, -1e6, 3.0],
+                  [1e5, -1e5, -1e5, 0, 0, 0], [0, 0, -1e8, 0, 0, 0]])
+    for model in ("catenary", "straight"):
+        for method in ("newton", "paper"):
+            r = CR.catenary_statics(P, model=model, method=method)
+            assert r.status.shape == (5,)
+            ok = r.status == pk.Status.OK
+            assert np.all(np.isfinite(r.H[ok]))
+    r = elastic_robot(1e8).catenary_statics(P)
+    assert r.status.shape == (5,)
+    # single-cable functions with extreme arguments
+    out = S.catenary_cable([1e-300, 1e300, 100.0], [0.0, -1e300, -50.0], [1e-300, 1.0, 1e300], [1.0, 1.0, 1.0])
+    assert out["state"].shape == (3,)
+    s, h, J, L = S.elastic_catenary([1e-300, 1e300], [0.0, 1e300], [1.0, 1.0], [1.0, 0.0], [1.0, np.inf])
+    assert J.shape == (2, 2, 3)
+
+
+def test_report_section_handles_other_robots(tmp_path):
+    from parakin import report, report_sections as rs
+
+    ctx = report.Context(out=tmp_path, progress=False)
+    ang = np.radians(np.arange(8) * 45.0)
+    r8 = pk.CableRobot(np.c_[10 * np.cos(ang), 10 * np.sin(ang), np.zeros(8)],
+                       np.c_[np.cos(ang + 0.3), np.sin(ang + 0.3), np.zeros(8)], 10.0, cable_mass=0.1)
+    sec = rs._catenary_statics_section(r8, ctx)
+    assert "6 cables" in sec.markdown and sec.figures == []
+    small = pk.CableRobot(BASE * 0.1, PLAT * 0.3, 50.0, cable_mass=0.05, name="small")
+    sec = rs._catenary_statics_section(small, ctx)
+    assert "S − S_l" in sec.markdown and "10 cm" not in sec.markdown
+    assert all((tmp_path / f).exists() for f in sec.figures)

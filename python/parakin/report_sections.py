@@ -98,6 +98,20 @@ def _catenary_statics_section(robot, ctx):
                f"is an assumption (the paper's Fig. 3 is missing), but the home value depends only on the "
                f"span, drop, q and m g printed in the paper. The 10 cm figure is not reproduced "
                f"(docs/derivations/catenary.md §6).")
+    if fast:
+        from .reference.catenary import fast_2001_workspace_grid
+
+        grid = fast_2001_workspace_grid()
+        ag = robot.approximation_error(grid, model=model, warm_start=False)
+        taut = _np.all(ag.statics.cable_state == "ok", axis=1) & (ag.status == 0)
+        n_droop = int(_np.sum(_np.any(ag.statics.cable_state == "drooping", axis=1)))
+        gmax = float(_np.nanmax(ag.per_pose[taut])) if taut.any() else float("nan")
+        cmp += (f"\n\n**Workspace grid** ({len(grid)} poses: x, y ∈ {{−10, −5, 0, 5, 10}} m, z ∈ {{−155, −150, "
+                f"−145}} m, α, β, γ ∈ {{−0.15, 0, 0.15}} rad; a box around the trajectory): max |S − S_l| = "
+                f"**{gmax:.2f} m** over the {int(taut.sum())} poses with all cables taut; {n_droop} poses have a "
+                f"drooping cable (V ≤ 0 at the cabin), where the difference reaches {ag.max:.0f} m; "
+                f"min H over the grid {_np.nanmin(ag.statics.H) / 1e3:.2f} kN (the paper's claim that the "
+                f"horizontal forces stay positive holds).")
     md_err = (f"Approximation error of the straight-line model (Eq. 13) over {where}, {len(P)} poses "
               f"({n_bad} not OK: see status). {worst}{cmp}")
     # --- cable shapes at home --------------------------------------------------------------

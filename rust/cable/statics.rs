@@ -263,6 +263,10 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
     let mut converged = false;
     let mut it = 0;
     for k in 1..=max_iter {
+        if inf_norm(&r) <= tol * g.scale {
+            converged = true;
+            break;
+        }
         it = k;
         let mut jac = Matrix6::zeros();
         for i in 0..6 {
@@ -482,6 +486,10 @@ fn newton_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], 
     let mut it = 0;
     let z = Vector3::z();
     for k in 1..=max_iter {
+        if enorm(&r) <= tol {
+            converged = true;
+            break;
+        }
         it = k;
         // Schur complement: per cable, [∂s/∂V ∂s/∂L0; ∂h/∂V ∂h/∂L0] (dV, dL0) = −r_i − [∂s/∂H; ∂h/∂H] dH
         // ⇒ dV_i = α_i + β_i dH_i; then (E + Z diag β) dH = −r_eq − Z α.
@@ -747,6 +755,13 @@ fn solve_straight(model: &CableModel, g: &Geometry) -> PoseStatics {
     out.converged = true;
     out.iterations = 0;
     out.residual = inf_norm(&(g.jt * f - g.w));
+    // Jᵀ numerically singular (e.g. all cables horizontal): the "solution" is meaningless
+    let finite = hv.iter().chain(vv.iter()).all(|x| x.is_finite());
+    if !finite || !(out.residual <= 1e-8 * g.scale) {
+        let mut o = PoseStatics::nan(6, Status::Singular);
+        o.residual = out.residual;
+        return o;
+    }
     out.status = pose_status(&out);
     out
 }
