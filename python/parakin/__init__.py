@@ -31,6 +31,8 @@ from . import h4_fk
 from .roots import roots, roots_full
 
 # --- area: statics ---
+from . import statics
+from .statics import CatenaryStatics, ApproximationError
 
 # --- area: forces ---
 from . import forces
@@ -70,6 +72,9 @@ __all__ = [
     "roots_full",
 
     # --- area: statics ---
+    "statics",
+    "CatenaryStatics",
+    "ApproximationError",
 
     # --- area: forces ---
     "forces",

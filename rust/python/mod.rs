@@ -13,6 +13,7 @@ mod h4;
 mod fk;
 
 // --- area: statics ---
+mod statics;
 
 // --- area: forces ---
 mod forces;
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     fk::register(m)?;
 
     // --- area: statics ---
+    statics::register(m)?;
 
     // --- area: forces ---
     forces::register(m)?;
