@@ -44,6 +44,7 @@ from . import importers
 # --- area: singularity ---
 
 # --- area: scan ---
+from . import scan_metrics as _scan_metrics  # noqa: E402,F401  (registers cross-area metrics)
 from .workspace_scan import find_singularity, grid, register_metric, scan
 
 # --- area: accuracy ---

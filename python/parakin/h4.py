@@ -201,14 +201,58 @@ class H4:
     # --- area: fk ---
     # Forward kinematics, velocities, accelerations, dexterity (chapter §3.2-3.6); the
     # implementations and full docstrings live in parakin.h4_fk.
-    def fk(self, q, *, threads=None):
+    def fk(self, q, *, limits=None, realizable=False, threads=None):
         """All real assembly modes for joint coordinates ``q`` (4,) or (N, 4) →
         :class:`parakin.h4_fk.H4FK` (``.poses``, ``.residuals``, ``.branches``,
         ``.near_singular``, ``.roots``, ``.status``, ``.reason``). Unreachable q → empty
-        result with status UNREACHABLE and a reason."""
+        result with status UNREACHABLE and a reason.
+
+        With ``limits`` (an :class:`parakin.H4Limits`, or ``True`` for the robot's own /
+        default limits) or ``realizable=True``, every mode is checked against the physical
+        limits (stroke, ball-joint cones, rod/parallelogram interference, rotation range):
+        ``.limits`` holds the :class:`parakin.H4LimitsCheck` of the modes and ``.realizable``
+        their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q)."""
         from . import h4_fk
 
-        return h4_fk.fk(self, q, threads=threads)
+        res = h4_fk.fk(self, q, threads=threads)
+        if limits is None and not realizable:
+            return res
+        lim = None if limits is True else limits
+        import dataclasses
+
+        if np.ndim(res.count) == 0:
+            k = int(res.count)
+            qq = V.fixed(q, (4,), "q")
+            if k == 0:
+                chk = None
+                ok = np.zeros(0, dtype=bool)
+            else:
+                chk = self.check_limits(res.poses, lim, q=np.tile(qq, (k, 1)))
+                ok = np.asarray(chk.ok, dtype=bool).reshape(k)
+            out = dataclasses.replace(res)
+            if realizable and k:
+                keep = np.flatnonzero(ok)
+                out = dataclasses.replace(res, poses=res.poses[keep], residuals=res.residuals[keep],
+                                          branches=res.branches[keep], near_singular=res.near_singular[keep],
+                                          count=int(keep.size))
+                chk = self.check_limits(out.poses, lim, q=np.tile(qq, (keep.size, 1))) if keep.size else None
+                ok = ok[keep]
+            object.__setattr__(out, "limits", chk)
+            object.__setattr__(out, "realizable", ok)
+            return out
+        # batch: per-row flags over the padded (N, 16) modes
+        Q = np.asarray(q, dtype=float)
+        N, kmax = res.poses.shape[:2]
+        flat = res.poses.reshape(-1, 4)
+        valid = np.isfinite(flat).all(axis=1)
+        ok = np.zeros(N * kmax, dtype=bool)
+        if valid.any():
+            chk = self.check_limits(flat[valid], lim, q=np.repeat(Q, kmax, axis=0)[valid])
+            ok[valid] = np.asarray(chk.ok, dtype=bool)
+        out = dataclasses.replace(res)
+        object.__setattr__(out, "limits", None)
+        object.__setattr__(out, "realizable", ok.reshape(N, kmax))
+        return out
 
     def fk_polynomial(self, q, method="direct", theta0=0.0):
         """FK polynomial in T = tan((θ − θ0)/2), highest power first: ``"direct"`` (degree
