@@ -1172,7 +1172,7 @@ REPRODUCTIONS = [
      "published": {"mobility": 4, "dof_sum": 22, "loops": 3}, "computed": _repro_mobility, "status": "reproduced",
      "reason": "Grubler-Kutzbach with L = J - N + 1 = 14 - 12 + 1 = 3 independent loops"},
     {"source": "H4chapter", "item": "section 3.2.2: rod-pair vectors u_i = B_i1 B_i2",
-     "published": _CHAPTER_U.tolist(), "computed": _repro_u, "status": "reproduced",
+     "published": _CHAPTER_U.tolist(), "computed": _repro_u, "status": "reproduced", "compare": "direction",
      "reason": "computed = unit directions; the printed u_i are parallel to unit(v x (B_i - P_i)) at the home "
                "pose (short side horizontal, perpendicular to the rod's plan view); printed lengths sqrt2, sqrt2, 1, 1 "
                "do not matter for Eqs. (2)-(6)"},
