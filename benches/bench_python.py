@@ -11,12 +11,17 @@ Other benchmark groups register themselves in ``BENCHES`` (see the bottom of the
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
 import parakin as pk
-from parakin.reference import kinematics as ref
+
+# the numpy baselines are the test oracles (tests/reference), not shipped with the package
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+from reference import kinematics as ref  # noqa: E402
 
 
 def best(fn, repeat):
@@ -67,8 +72,8 @@ def bench_kinematics(n, repeat):
 # --- area: statics ---
 def bench_statics(n, repeat):
     """Catenary platform statics (m = 6, FAST) per pose: parakin (Rust Newton) against the
-    reference numpy/scipy Newton solver (parakin.reference.catenary), same poses."""
-    from parakin.reference import catenary as cref
+    reference numpy/scipy Newton solver (reference.catenary), same poses."""
+    from reference import catenary as cref
 
     cr = pk.CableRobot.fast_2001()
     base, plat, mass, q = cref.fast_2001_geometry()
@@ -108,7 +113,7 @@ def bench_forces(n, repeat):
     the vectorised numpy reference; FAST force feasibility vs the reference."""
     from scipy.optimize import nnls as scipy_nnls
 
-    from parakin.reference import forces as rf
+    from reference import forces as rf
 
     rng = np.random.default_rng(0)
     k = min(n, 20_000)
@@ -163,7 +168,7 @@ def bench_forces(n, repeat):
 def bench_scan(n, repeat):
     """FAST det / σ_min scan from poses: parakin vs vectorised numpy (IK + Jacobian +
     np.linalg.det / svd), and an H4 det J⁻¹ grid scan reduced to its minimum."""
-    from parakin.reference import cable_singularity as cs
+    from reference import cable_singularity as cs
 
     rng = np.random.default_rng(0)
     cr = pk.CableRobot.fast_2001()
@@ -235,8 +240,8 @@ def bench_scan_dask(n, repeat):
 
 def bench_accuracy(n, repeat):
     """Monte Carlo (exact FK) in Rust vs the reference numpy batched Newton; bound over poses."""
-    from parakin.reference import accuracy as ra
-    from parakin.reference import trajectory as rt
+    from reference import accuracy as ra
+    from reference import trajectory as rt
 
     cr = pk.CableRobot.fast_2001()
     base, plat = cr.base, cr.platform
@@ -266,7 +271,7 @@ def bench_architecture(n, repeat):
     architecture conditions: parakin (Rust) against the pure-numpy reference."""
     from dataclasses import replace as _replace
 
-    from parakin.reference import h4_architecture as HA
+    from reference import h4_architecture as HA
 
     n = max(1, n // 10)  # the reference check is heavy: 1e4 poses by default
     rng = np.random.default_rng(0)
@@ -299,7 +304,7 @@ def bench_fk(n, repeat):
     per step vs the reference Newton (reference.h4_fk.polish from the previous pose)."""
     import mpmath
 
-    from parakin.reference import h4_fk as rfk
+    from reference import h4_fk as rfk
 
     rng = np.random.default_rng(0)
     nr = min(n, 20000)
@@ -365,8 +370,8 @@ BENCHES["forces"] = bench_forces
 # --- area: singularity (BENCHES[...] = ...) ---
 def bench_singularity(n, repeat):
     """H4 LCAA (Eqs. 58-60) and singularity measures vs the numpy reference; cable det J2."""
-    from parakin.reference import cable_singularity as refc
-    from parakin.reference import h4_lines as refh
+    from reference import cable_singularity as refc
+    from reference import h4_lines as refh
 
     rng = np.random.default_rng(5)
     h4 = pk.H4.chapter_example()

@@ -1,6 +1,6 @@
 """Kinematic accuracy (Rust) against the pure-numpy reference and analytic results.
 
-Oracles: ``parakin.reference.accuracy`` (Su et al. Eqs. 49-51, Newton FK, H4 closure FK),
+Oracles: ``reference.accuracy`` (Su et al. Eqs. 49-51, Newton FK, H4 closure FK),
 the geometry-free lower bound of docs/derivations/accuracy_control.md §2.3, the analytic
 covariance of a linear map of independent errors, and the printed Eq. (53) values.
 """
@@ -13,9 +13,9 @@ from hypothesis import strategies as st
 import parakin as pk
 from parakin import _core
 from parakin.errors import InputError, NonFiniteError, ShapeError, UnreachablePoseError
-from parakin.reference import accuracy as ra
-from parakin.reference import trajectory as rt
-from parakin.reference.kinematics import cable_ik, h4_ik
+from reference import accuracy as ra
+from reference import trajectory as rt
+from reference.kinematics import cable_ik, h4_ik
 
 CR = pk.CableRobot.fast_2001()
 H4 = pk.H4.chapter_example()
@@ -65,7 +65,7 @@ def test_fast_emax_along_trajectory_against_reference_and_docs():
     assert np.all(np.abs(got - [29.72, 37.23, 25.54, 0.2164, 0.1648, 0.0811]) <= [0.005] * 3 + [5e-5] * 3), got
     np.testing.assert_array_equal(al.argmax_time[[0, 1, 2]], [0.0, 200.0, 0.0])
     # the printed E_max violates the lower bounds (x < 10 cm, third orientation < 0.033 rad)
-    assert pk.accuracy.SU2001_EMAX_SI[0] < 0.10 and pk.accuracy.SU2001_EMAX_SI[5] < 0.1 / 3
+    assert pk.cable.accuracy.SU2001_EMAX_SI[0] < 0.10 and pk.cable.accuracy.SU2001_EMAX_SI[5] < 0.1 / 3
 
 
 def test_bound_batch_status_and_threads_bitwise():
@@ -215,7 +215,7 @@ def test_straight_line_fk_inverts_ik_and_flags_bad_rows():
 # straight cables where the cables sag
 # --------------------------------------------------------------------------------------
 def test_sag_effect_uses_the_catenary_and_is_consistent():
-    from parakin.reference import catenary as cat
+    from reference import catenary as cat
 
     poses = pk.fast_2001_trajectory(np.array([0.0, 200.0]))
     se = CR.sag_effect(poses)

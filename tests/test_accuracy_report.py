@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import parakin as pk
-from parakin import plots_accuracy as pa
-from parakin.report import Context
-from parakin.report_accuracy import accuracy_section
-from parakin.reference import catenary as cat
+from parakin.report.plots import accuracy as pa
+from parakin.report.render import Context
+from parakin.report.sections.accuracy import accuracy_and_tracking as accuracy_section
+from reference import catenary as cat
 
 
 @pytest.mark.parametrize("robot", [pk.CableRobot.fast_2001(), pk.H4.chapter_example()], ids=["fast", "h4"])

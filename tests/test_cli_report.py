@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import parakin as pk
-from parakin import cli
-from parakin.reproduce import STATUSES, collect
+from parakin.report import cli
+from parakin.papers import STATUSES, collect
 
 
 @pytest.mark.parametrize("robot", ["h4-chapter", "fast-2001"])
@@ -38,7 +38,7 @@ def test_cli_ik_and_info(capsys):
 
 
 def test_console_script_entry_point():
-    r = subprocess.run([sys.executable, "-m", "parakin.cli", "--help"], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "parakin.report.cli", "--help"], capture_output=True, text=True)
     assert r.returncode == 0 and "analyze" in r.stdout
 
 

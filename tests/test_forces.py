@@ -1,6 +1,6 @@
 """Rust force kernels (NNLS, BVLS, force feasibility, capacity margin, tension distribution)
 against independent oracles: scipy.optimize.nnls / lsq_linear (full-rank problems), the
-pure-numpy reference (parakin.reference.forces), HiGHS LPs, ConvexHull vertex enumeration
+pure-numpy reference (reference.forces), HiGHS LPs, ConvexHull vertex enumeration
 and the analytic FAST home tensions (docs/derivations/forces.md)."""
 
 from __future__ import annotations
@@ -18,8 +18,8 @@ from scipy.spatial import ConvexHull
 import parakin as pk
 from parakin import forces as PF
 from parakin.errors import ConvergenceError, InputError, NonFiniteError, ShapeError
-from parakin.reference import forces as REF
-from parakin.reference.kinematics import cable_jacobian
+from reference import forces as REF
+from reference.kinematics import cable_jacobian
 
 G0 = 9.80665
 seeds = st.integers(0, 2**31 - 1)

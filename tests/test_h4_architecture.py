@@ -1,6 +1,6 @@
-"""H4 architecture conditions, physical limits and workspace (parakin.h4_architecture, Rust
+"""H4 architecture conditions, physical limits and workspace (parakin.h4.architecture, Rust
 core rust/h4_architecture.rs) against the pure-numpy reference
-(parakin.reference.h4_architecture), the chapter's numbers (equation numbers cited),
+(reference.h4_architecture), the chapter's numbers (equation numbers cited),
 brute-force sampled distances and the velocity-constraint oracle."""
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from hypothesis import given, strategies as st
 
 import parakin as pk
 from parakin import errors as E
-from parakin import h4_architecture as A
-from parakin.reference import h4_architecture as H
-from parakin.reference.kinematics import h4_ik as ref_h4_ik
+from parakin.h4 import architecture as A
+from reference import h4_architecture as H
+from reference.kinematics import h4_ik as ref_h4_ik
 from parakin.status import Status
 
 CH = pk.H4.chapter_example()
@@ -296,7 +296,7 @@ def test_check_limits_stroke_and_disabled_checks():
 
 def test_second_fk_solution_interference():
     # §3.2.2 / Fig. 11: the second real assembly mode for q = IK(5, −5, −30, π/6)
-    r = A.second_solution_check()
+    r = A.second_solution_check(pk.H4.chapter_example())
     np.testing.assert_allclose(r.pose2, [3.00327, -7.95104, -14.57907, -2.47368], atol=1e-5)
     np.testing.assert_allclose(np.tan(r.pose2[3] / 2), -2.882, atol=1e-3)  # printed T
     assert r.check1.ok
@@ -308,7 +308,7 @@ def test_second_fk_solution_interference():
     _cmp_limits(r.check1, ref["check1"])
     assert tuple(r.check2.rod_rod_pair) == (1, 4)
     # the verdict depends on the assumed spacing: slim parallelograms (s = 1) do not cross
-    slim = A.second_solution_check(limits=pk.H4Limits(pair_spacing=1.0))
+    slim = A.second_solution_check(pk.H4.chapter_example(), limits=pk.H4Limits(pair_spacing=1.0))
     assert slim.check2.parallelogram_ok
 
 

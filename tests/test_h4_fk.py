@@ -1,7 +1,7 @@
 """H4 forward kinematics (rust/h4/fk.rs via h4.fk / fk_polynomial / fk_track).
 
 Oracles: the chapter's §3.2.2 example (two printed assembly modes), the pure-numpy
-reference parakin.reference.h4_fk (polynomial coefficients, mode sets), known solutions
+reference reference.h4_fk (polynomial coefficients, mode sets), known solutions
 (poses pushed through the IK with any branch per chain), and the reference tests' eight-mode
 geometry.
 """
@@ -14,8 +14,8 @@ from hypothesis import given, strategies as st
 
 import parakin as pk
 from parakin.errors import InputError, NonFiniteError, ShapeError, UnreachablePoseError
-from parakin.reference import h4_fk as ref
-from parakin.reference.kinematics import h4_ik
+from reference import h4_fk as ref
+from reference.kinematics import h4_ik
 
 R = pk.H4.chapter_example()
 H, D, P, Z, M = ref.chapter_geometry()

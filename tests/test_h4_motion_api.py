@@ -1,8 +1,8 @@
-"""H4 velocities, accelerations and dexterity through the public API (parakin.h4_fk).
+"""H4 velocities, accelerations and dexterity through the public API (parakin.h4.fk).
 
 Oracles: the chapter's §3.4 / §3.5 / §3.6 numbers (corrected where the printed equations
 are wrong, see docs/derivations/h4_fk.md §6-8), second differences of the IK, and the
-pure-numpy reference parakin.reference.h4_motion.
+pure-numpy reference reference.h4_motion.
 """
 
 from __future__ import annotations
@@ -13,9 +13,9 @@ from hypothesis import assume, given, strategies as st
 
 import parakin as pk
 from parakin.errors import ConvergenceError, UnreachablePoseError
-from parakin.reference import h4_motion as hm
-from parakin.reference.h4_fk import chapter_geometry
-from parakin.reference.kinematics import h4_ik
+from reference import h4_motion as hm
+from reference.h4_fk import chapter_geometry
+from reference.kinematics import h4_ik
 
 R = pk.H4.chapter_example()
 G = chapter_geometry()

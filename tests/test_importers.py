@@ -16,8 +16,8 @@ import pytest
 
 import parakin as pk
 from parakin.errors import RobotFileError
-from parakin.importers import caspr_pose
-from parakin.reference.kinematics import cable_ik, rotation_zyx
+from parakin.io.caspr import caspr_pose
+from reference.kinematics import cable_ik, rotation_zyx
 
 DATA = Path(__file__).parent / "data"
 CASPR = sorted(p for p in (DATA / "caspr").iterdir() if p.is_dir())

@@ -4,8 +4,8 @@ and the accuracy module's sag model running on the Rust catenary statics."""
 import numpy as np
 
 import parakin as pk
-from parakin import accuracy
-from parakin.reference import catenary as refcat
+from parakin.cable import accuracy
+from reference import catenary as refcat
 
 H4 = pk.H4.chapter_example()
 FAST = pk.CableRobot.fast_2001()

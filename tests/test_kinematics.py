@@ -9,7 +9,7 @@ from hypothesis import given, strategies as st
 from hypothesis.extra.numpy import arrays
 
 import parakin as pk
-from parakin.reference import kinematics as ref
+from reference import kinematics as ref
 
 FAST = pk.CableRobot.fast_2001()
 H4 = pk.H4.chapter_example()

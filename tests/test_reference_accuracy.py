@@ -1,9 +1,9 @@
-"""Tests of parakin.reference.accuracy (Su et al. 2001 Eqs. 47-53, Monte Carlo, H4).
+"""Tests of reference.accuracy (Su et al. 2001 Eqs. 47-53, Monte Carlo, H4).
 
 Oracles: forward kinematics solved by scipy.optimize.least_squares on the straight-line
 IK (independent of the Newton solver under test), finite differences, the analytic
 covariance of a linear map of Gaussian errors, scipy.stats, the H4 chapter's Eq. (33),
-and the inverse Jacobian of parakin.reference.kinematics.
+and the inverse Jacobian of reference.kinematics.
 """
 
 import numpy as np
@@ -14,9 +14,9 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 from scipy.stats import halfnorm
 
-from parakin.reference import accuracy as ac
-from parakin.reference import trajectory as tr
-from parakin.reference.kinematics import cable_ik, cable_jacobian, h4_ik, h4_inverse_jacobian
+from reference import accuracy as ac
+from reference import trajectory as tr
+from reference.kinematics import cable_ik, cable_jacobian, h4_ik, h4_inverse_jacobian
 
 BASE, PLAT = tr.fast_2001_geometry()
 POSE = tr.fast_2001_trajectory(120.0)

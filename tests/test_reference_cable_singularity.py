@@ -12,8 +12,8 @@ from hypothesis import strategies as st
 from scipy import linalg as sla
 from scipy import optimize
 
-from parakin.reference import cable_singularity as C
-from parakin.reference.kinematics import cable_ik, cable_jacobian, rotation_zyx
+from reference import cable_singularity as C
+from reference.kinematics import cable_ik, cable_jacobian, rotation_zyx
 
 BASE, PLAT = C.fast_geometry()
 HOME = C.FAST_HOME

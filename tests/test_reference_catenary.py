@@ -1,4 +1,4 @@
-"""Tests of the sagging-cable reference (python/parakin/reference/catenary.py).
+"""Tests of the sagging-cable reference (tests/reference/catenary.py).
 
 Every reference value comes from an independent oracle: the paper's own Eq. (5)-(7)
 solved numerically (scipy brentq + quad), direct numerical integration of the cable
@@ -19,8 +19,8 @@ from hypothesis import Phase, given, settings, assume, strategies as st
 from scipy import integrate, optimize
 from scipy.spatial.transform import Rotation
 
-from parakin.reference import catenary as cat
-from parakin.reference.kinematics import cable_jacobian, cable_vectors, rotation_zyx
+from reference import catenary as cat
+from reference.kinematics import cable_jacobian, cable_vectors, rotation_zyx
 
 G = 9.80665
 FAST = cat.fast_2001_geometry()

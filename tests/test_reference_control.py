@@ -1,4 +1,4 @@
-"""Tests of parakin.reference.control (Su et al. 2001 Sec. 4, Eq. 46: per-winch PID).
+"""Tests of reference.control (Su et al. 2001 Sec. 4, Eq. 46: per-winch PID).
 
 Oracles: the closed-form step response of P control on a first-order plant (continuous
 and exact discrete), scipy.signal.lsim of the continuous closed loop, the textbook
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from parakin.reference import control as c
-from parakin.reference import trajectory as tr
-from parakin.reference.kinematics import cable_ik
+from reference import control as c
+from reference import trajectory as tr
+from reference.kinematics import cable_ik
 
 BASE, PLAT = tr.fast_2001_geometry()
 

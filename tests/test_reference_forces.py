@@ -1,4 +1,4 @@
-"""Tests of parakin.reference.forces against independent oracles.
+"""Tests of reference.forces against independent oracles.
 
 Oracles: scipy.optimize.nnls / lsq_linear / linprog (HiGHS), scipy.spatial.ConvexHull,
 closed-form solutions derived by hand (stated in each test), brute-force enumeration of
@@ -19,8 +19,8 @@ from scipy.optimize import brentq, linprog, lsq_linear
 from scipy.optimize import nnls as scipy_nnls
 from scipy.spatial import ConvexHull
 
-from parakin.reference import forces as F
-from parakin.reference.kinematics import cable_jacobian, rotation_zyx
+from reference import forces as F
+from reference.kinematics import cable_jacobian, rotation_zyx
 
 G0 = 9.80665
 SETTINGS = settings(max_examples=60, deadline=None, database=None,

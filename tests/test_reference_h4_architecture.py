@@ -1,4 +1,4 @@
-"""Tests of the H4 architecture / physical-workspace reference (parakin.reference.h4_architecture).
+"""Tests of the H4 architecture / physical-workspace reference (reference.h4_architecture).
 
 Reference values come from the chapter (equation numbers cited), known mechanisms, closed
 forms, brute-force sampling, finite differences or an independent oracle (the velocity-
@@ -16,8 +16,8 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import least_squares
 
-from parakin.reference import h4_architecture as H
-from parakin.reference.kinematics import h4_ball_joints, h4_ik
+from reference import h4_architecture as H
+from reference.kinematics import h4_ball_joints, h4_ik
 
 SET = settings(max_examples=40, deadline=None)
 CH = H.chapter_params()

@@ -1,4 +1,4 @@
-"""Tests of the H4 forward-kinematics reference (parakin.reference.h4_fk).
+"""Tests of the H4 forward-kinematics reference (reference.h4_fk).
 
 Reference values come from the chapter (equation / section numbers in the test names),
 from known solutions (poses pushed through the inverse kinematics of kinematics.py), from
@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from parakin.reference import h4_fk
-from parakin.reference.h4_fk import (
+from reference import h4_fk
+from reference.h4_fk import (
     CHAPTER_FK_POSE,
     actuator_points,
     choose_theta0,
@@ -24,7 +24,7 @@ from parakin.reference.h4_fk import (
     fk_polynomial_direct,
     positions_from_theta,
 )
-from parakin.reference.kinematics import h4_ik, h4_jacobians
+from reference.kinematics import h4_ik, h4_jacobians
 
 H, D, P, Z, M = chapter_geometry()
 HYP = settings(max_examples=20, deadline=None, database=None)
@@ -469,19 +469,21 @@ def test_reproductions_list():
                                [[5, -5, -30, 0.524], [3, -7.95, -14.58, -2.47]], atol=5e-3)
 
 
-def test_reference_modules_do_not_need_the_compiled_extension():
-    """The reference must import without parakin._core (run in a clean interpreter with a
-    bare 'parakin' namespace, so the package __init__ is not executed)."""
+def test_reference_modules_import_nothing_of_parakin():
+    """The oracles are independent of the product: every reference module imports in a clean
+    interpreter that has only tests/ on its path, without loading any parakin module."""
     import pathlib
     import subprocess
     import sys
 
-    pkg_dir = pathlib.Path(h4_fk.__file__).resolve().parents[1]
+    tests_dir = pathlib.Path(h4_fk.__file__).resolve().parents[1]
     code = (
-        "import sys, types; pkg = types.ModuleType('parakin'); pkg.__path__ = [%r]; sys.modules['parakin'] = pkg; "
-        "import parakin.reference.h4_fk as f, parakin.reference.h4_motion; n = len(f.REPRODUCTIONS); "
-        "assert 'parakin._core' not in sys.modules, 'compiled extension imported'; print(n)" % str(pkg_dir)
+        "import sys, pkgutil, importlib; sys.path.insert(0, %r); import reference; "
+        "mods = [importlib.import_module('reference.' + m.name) for m in pkgutil.iter_modules(reference.__path__)]; "
+        "bad = sorted(m for m in sys.modules if m == 'parakin' or m.startswith('parakin.')); "
+        "assert not bad, bad; print(len(mods))" % str(tests_dir)
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    out = subprocess.run([sys.executable, "-I", "-c", code], capture_output=True, text=True, timeout=120,
+                         cwd=str(tests_dir.parent.parent))
     assert out.returncode == 0, out.stderr
     assert int(out.stdout.strip()) >= 10

@@ -13,8 +13,8 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy import optimize
 
-from parakin.reference import h4_lines as H
-from parakin.reference.kinematics import h4_ik, h4_inverse_jacobian, h4_jacobians
+from reference import h4_lines as H
+from reference.kinematics import h4_ik, h4_inverse_jacobian, h4_jacobians
 
 P = H.h4_chapter_params()
 KIN = (P.h, P.d, P.rail_origins, P.rail_dirs, P.rod_lengths)
@@ -98,7 +98,7 @@ def test_serial_jacobian_against_Jq(pose):
 def test_serial_singularity_at_workspace_boundary():
     """At the reach limit of a chain (Eq. 11 discriminant = 0) its rod is perpendicular to
     the rail: cos theta_i = 0 and J_P is singular (Eqs. 54-56)."""
-    from parakin.reference.kinematics import h4_ball_joints
+    from reference.kinematics import h4_ball_joints
 
     def disc(x):
         Bj = h4_ball_joints(P.h, P.d, np.array([x, 0.2, -30.0, 0.3]))

@@ -1,4 +1,4 @@
-"""Tests of the H4 velocity / acceleration / dexterity reference (parakin.reference.h4_motion).
+"""Tests of the H4 velocity / acceleration / dexterity reference (reference.h4_motion).
 
 Oracles: finite differences of the inverse kinematics (kinematics.py) and of the forward
 kinematics (h4_fk.fk) along trajectories, the chapter's printed matrices and numbers, exact
@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings, strategies as st
 
-from parakin.reference import h4_motion as hm
-from parakin.reference.h4_fk import chapter_geometry, fk
-from parakin.reference.kinematics import h4_ball_joints, h4_ik
+from reference import h4_motion as hm
+from reference.h4_fk import chapter_geometry, fk
+from reference.kinematics import h4_ball_joints, h4_ik
 
 G = chapter_geometry()
 H, D, P, Z, M = G

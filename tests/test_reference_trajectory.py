@@ -1,4 +1,4 @@
-"""Tests of parakin.reference.trajectory (Su et al. 2001 Eq. 8, rotations, point-to-point).
+"""Tests of reference.trajectory (Su et al. 2001 Eq. 8, rotations, point-to-point).
 
 Oracles: scipy.spatial.transform.Rotation (independent rotation code), central finite
 differences, closed-form minimum-time profiles, and the paper's Eq. (8) numbers.
@@ -10,7 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
-from parakin.reference import trajectory as tr
+from reference import trajectory as tr
 
 T = np.diag([1.0, -1.0, -1.0])
 EQ8 = np.array([1.0, 1.0, 0.5, 0.00075, 0.00075, 0.00075])  # Su et al. Eq. (8), cm/s and rad/s

@@ -9,9 +9,9 @@ import pytest
 
 import parakin as pk
 from parakin import errors as E
-from parakin.reference import cable_singularity as cs
-from parakin.reference import kinematics as ref
-from parakin.workspace_scan import NOT_EVALUATED, load_scan
+from reference import cable_singularity as cs
+from reference import kinematics as ref
+from parakin.scans import NOT_EVALUATED, load_scan
 
 CR = pk.CableRobot.fast_2001()
 H4 = pk.H4.chapter_example()
@@ -277,7 +277,7 @@ def test_plots_scan(tmp_path):
     import matplotlib
 
     matplotlib.use("Agg")
-    from parakin import plots_scan
+    from parakin.report.plots import scan as plots_scan
 
     t = np.linspace(0, 200, 21)
     res = pk.scan(CR, pk.fast_2001_trajectory(t), metrics=["det"], progress=False)

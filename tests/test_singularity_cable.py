@@ -8,8 +8,8 @@ import pytest
 
 import parakin as pk
 from parakin import errors
-from parakin.reference import cable_singularity as C
-from parakin.reference.kinematics import cable_jacobian
+from reference import cable_singularity as C
+from reference.kinematics import cable_jacobian
 
 cr = pk.CableRobot.fast_2001()
 BASE, PLAT = cr.base, cr.platform

@@ -1,6 +1,6 @@
 """H4 singularity analysis in Rust (parakin.H4.governing_lines / singularities / lcaa /
 project_to_singularity / lcaa_map / constraint_surface) against the pure-numpy reference
-(``parakin.reference.h4_lines``), numpy/scipy oracles (np.linalg.det, SVD) and the chapter's
+(``reference.h4_lines``), numpy/scipy oracles (np.linalg.det, SVD) and the chapter's
 printed numbers (section 4.4, after projecting its 4-decimal poses onto the singular sets).
 """
 
@@ -11,8 +11,8 @@ from hypothesis import strategies as st
 
 import parakin as pk
 from parakin import errors
-from parakin.reference import h4_lines as H
-from parakin.singularity import CHAPTER_ARCHITECTURE_POSE, CHAPTER_CONSTRAINT_POSE, U_CHAPTER
+from reference import h4_lines as H
+from parakin.h4.singularity import CHAPTER_ARCHITECTURE_POSE, CHAPTER_CONSTRAINT_POSE, U_CHAPTER
 
 h4 = pk.H4.chapter_example()
 pose_st = st.tuples(st.floats(-15, 15), st.floats(-15, 15), st.floats(-60, 0), st.floats(-np.pi, np.pi)).map(np.array)

@@ -1,5 +1,5 @@
-"""Sagging-cable statics in Rust (parakin.statics, CableRobot.catenary_statics) against the
-pure-numpy reference (parakin.reference.catenary), the paper's equations, finite
+"""Sagging-cable statics in Rust (parakin.cable.statics, CableRobot.catenary_statics) against the
+pure-numpy reference (reference.catenary), the paper's equations, finite
 differences, limits (EA -> inf, q -> 0) and constructed slack / drooping poses."""
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from hypothesis import given, settings, strategies as st
 import parakin as pk
 from parakin import errors as E
 from parakin import statics as S
-from parakin.reference import catenary as cat
-from parakin.reference.kinematics import cable_vectors, rotation_zyx
+from reference import catenary as cat
+from reference.kinematics import cable_vectors, rotation_zyx
 
 G = 9.80665
 BASE, PLAT, MASS, Q = cat.fast_2001_geometry()
@@ -390,15 +390,16 @@ def test_raw_core_and_extreme_values_do_not_crash():
 
 
 def test_report_section_handles_other_robots(tmp_path):
-    from parakin import report, report_sections as rs
+    from parakin.report.render import Context
+    from parakin.report.sections.statics import catenary_statics as statics_section
 
-    ctx = report.Context(out=tmp_path, progress=False)
+    ctx = Context(out=tmp_path, progress=False)
     ang = np.radians(np.arange(8) * 45.0)
     r8 = pk.CableRobot(np.c_[10 * np.cos(ang), 10 * np.sin(ang), np.zeros(8)],
                        np.c_[np.cos(ang + 0.3), np.sin(ang + 0.3), np.zeros(8)], 10.0, cable_mass=0.1)
-    sec = rs._catenary_statics_section(r8, ctx)
+    sec = statics_section(r8, ctx)
     assert "6 cables" in sec.markdown and sec.figures == []
     small = pk.CableRobot(BASE * 0.1, PLAT * 0.3, 50.0, cable_mass=0.05, name="small")
-    sec = rs._catenary_statics_section(small, ctx)
+    sec = statics_section(small, ctx)
     assert "S − S_l" in sec.markdown and "10 cm" not in sec.markdown
     assert all((tmp_path / f).exists() for f in sec.figures)

@@ -1,6 +1,6 @@
 """Trajectories and the tracking simulation against the reference and analytic results.
 
-Oracles: the pure-numpy reference ``parakin.reference.control.simulate_tracking`` (numpy
+Oracles: the pure-numpy reference ``reference.control.simulate_tracking`` (numpy
 Newton FK), the SISO winch loop (decoupling of Eq. 46 with exact geometry and an ideal
 laser, accuracy_control.md §3.3), the analytic twist of Eq. (8), the profile limits.
 """
@@ -10,8 +10,8 @@ import pytest
 
 import parakin as pk
 from parakin.errors import InputError
-from parakin.reference import control as rc
-from parakin.reference import trajectory as rt
+from reference import control as rc
+from reference import trajectory as rt
 
 CR = pk.CableRobot.fast_2001()
 H4 = pk.H4.chapter_example()
@@ -113,7 +113,7 @@ def test_catenary_sag_offset_is_compensated_by_the_pose_feedback():
     start = rt.FAST_HOME + [0.5, -0.3, 0.2, 0.0, 0.0, 0.0]
     res = pk.simulate_tracking(CR, tr, g, w, pk.LaserModel(delay=0.1), sag_offset="catenary", initial_pose=start)
     # the cables pay out chord + sag (~0.44 m each at home) and the pose converges
-    delta = pk.accuracy.sag_length_offset(CR, rt.FAST_HOME)[0][0]
+    delta = pk.cable.accuracy.sag_length_offset(CR, rt.FAST_HOME)[0][0]
     np.testing.assert_allclose(res.lengths_actual[-1], CR.ik(rt.FAST_HOME) + delta, atol=1e-4)
     assert np.max(np.abs(res.pose_error[-1])) < 1e-4
     assert res.max_position_error > 0.5  # it started 0.62 m away

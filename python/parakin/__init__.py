@@ -1,8 +1,9 @@
 """parakin — analysis of parallel manipulators.
 
-Sagging-cable robots (Su et al. 2001, the FAST feed cabin) and H4 Schoenflies robots
-(the InTech chapter "A Novel 4-DOF Parallel Manipulator H4"). The numeric hot paths are
-Rust (``parakin._core``); this package is a thin, validated numpy layer over them.
+Sagging-cable robots (Su et al. 2001, the FAST feed cabin; CASPR/WireX robots) and H4
+Schoenflies robots (the InTech chapter "A Novel 4-DOF Parallel Manipulator H4"). The
+numeric hot paths are Rust (``parakin._core``); this package is a thin, validated numpy
+layer over them.
 
 Quick start::
 
@@ -12,102 +13,36 @@ Quick start::
     h4 = pk.H4.chapter_example()
     h4.ik([5, -5, -30, 3.14159 / 6])          # Eq. (33): [13.021, -7.488, 9.679, 15.770]
 
-Conventions: see ``parakin.conventions`` (mirrors ``CONVENTIONS.md``).
+Layout: leaf modules (:mod:`~parakin.errors`, :mod:`~parakin.status`,
+:mod:`~parakin.config`, :mod:`~parakin.geometry`, :mod:`~parakin.solvers`), one package per
+robot (:mod:`parakin.cable`, :mod:`parakin.h4`), then :mod:`parakin.motion`,
+:mod:`parakin.scans`, :mod:`parakin.io`, :mod:`parakin.papers` and :mod:`parakin.report`.
+Imports run one way, from the top of this list to the bottom. Conventions: CONVENTIONS.md.
 """
 
 from __future__ import annotations
 
-from . import _core, errors
+from . import _core, errors, geometry, solvers
 from ._core import __version__
 from .cable import CableRobot
+from .cable import forces, statics
+from .cable.statics import ApproximationError, CatenaryStatics
 from .config import set_threads
 from .h4 import H4
-from .io import load_robot, preset
+from .h4.architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
+from .io.load import load_robot, preset
+from .motion import Trajectory, control, fast_2001_motion, fast_2001_trajectory, point_to_point
+from .motion.control import LaserModel, PIDGains, WinchModel, tune_pid
+from .motion.tracking import TrackingResult, simulate_tracking
+from .scans import find_singularity, grid, register_metric, scan
+from .solvers import bvls, nnls, roots, roots_full
 from .status import Status
-from .trajectory import fast_2001_trajectory
-
-# --- area: fk ---
-from . import h4_fk
-from .roots import roots, roots_full
-
-# --- area: statics ---
-from . import statics
-from .statics import CatenaryStatics, ApproximationError
-
-# --- area: forces ---
-from . import forces
-from .forces import bvls, nnls
-
-# --- area: importers ---
-from . import importers
-
-# --- area: singularity ---
-
-# --- area: scan ---
-from . import scan_metrics as _scan_metrics  # noqa: E402,F401  (registers cross-area metrics)
-from .workspace_scan import find_singularity, grid, register_metric, scan
-
-# --- area: accuracy ---
-from . import accuracy, control, motion
-from .control import LaserModel, PIDGains, TrackingResult, WinchModel, simulate_tracking, tune_pid
-from .motion import Trajectory, fast_2001_motion, point_to_point
-
-# --- area: architecture ---
-from . import h4_architecture
-from .h4_architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
 
 __all__ = [
-    "CableRobot",
-    "H4",
-    "Status",
-    "errors",
-    "fast_2001_trajectory",
-    "load_robot",
-    "preset",
-    "set_threads",
-    "__version__",
-
-    # --- area: fk ---
-    "h4_fk",
-    "roots",
-    "roots_full",
-
-    # --- area: statics ---
-    "statics",
-    "CatenaryStatics",
-    "ApproximationError",
-
-    # --- area: forces ---
-    "forces",
-    "nnls",
-    "bvls",
-
-    # --- area: importers ---
-    "importers",
-
-    # --- area: singularity ---
-
-    # --- area: scan ---
-    "find_singularity",
-    "grid",
-    "register_metric",
-    "scan",
-
-    # --- area: accuracy ---
-    "LaserModel",
-    "PIDGains",
-    "TrackingResult",
-    "Trajectory",
-    "WinchModel",
-    "fast_2001_motion",
-    "point_to_point",
-    "simulate_tracking",
-    "tune_pid",
-
-    # --- area: architecture ---
-    "H4Limits",
-    "H4LimitsCheck",
-    "H4Conditions",
-    "H4Workspace",
-    "h4_architecture",
+    "ApproximationError", "CableRobot", "CatenaryStatics", "H4", "H4Conditions", "H4Limits", "H4LimitsCheck",
+    "H4Workspace", "LaserModel", "PIDGains", "Status", "TrackingResult", "Trajectory", "WinchModel",
+    "__version__", "bvls", "control", "errors", "fast_2001_motion", "fast_2001_trajectory",
+    "find_singularity", "forces", "geometry", "grid", "load_robot", "nnls",
+    "point_to_point", "preset", "register_metric", "roots", "roots_full", "scan", "set_threads",
+    "simulate_tracking", "solvers", "statics", "tune_pid",
 ]

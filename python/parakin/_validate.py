@@ -5,9 +5,13 @@ Everything becomes a C-contiguous float64 array; shape errors quote the offendin
 
 from __future__ import annotations
 
+import math
+import operator
+import os
+
 import numpy as np
 
-from .errors import NonFiniteError, ShapeError, InputError
+from .errors import InputError, NonFiniteError, ShapeError
 
 
 def as_float_array(x, name: str) -> np.ndarray:
@@ -73,13 +77,74 @@ def points(x, name: str) -> np.ndarray:
     return a
 
 
-def threads(n) -> int:
-    """Thread count: ``None``/0 = all cores (rayon's pool), 1 = serial."""
-    from . import config
+#: Upper bound of ``threads=``: more threads than this only adds contention.
+MAX_THREADS = 4 * (os.cpu_count() or 1)
 
+
+def integer(x, name: str, lo: int, hi: int) -> int:
+    """An integer option in ``[lo, hi]``: ints, or floats/numpy scalars with an integral
+    value; anything else (bool, NaN, inf, 1.5, strings) raises :class:`InputError` naming
+    the option."""
+    if isinstance(x, (bool, np.bool_)):
+        raise InputError(f"{name} must be an integer, got {x!r}", name=name)
+    try:
+        v = operator.index(x)
+    except TypeError:
+        try:
+            f = float(x)
+        except (TypeError, ValueError):
+            raise InputError(f"{name} must be an integer, got {x!r}", name=name) from None
+        if not math.isfinite(f) or f != int(f):
+            raise InputError(f"{name} must be an integer, got {x!r}", name=name) from None
+        v = int(f)
+    if not lo <= v <= hi:
+        raise InputError(f"{name} must be in [{lo}, {hi}], got {v}", name=name)
+    return v
+
+
+_default_threads = 0
+
+
+def set_default_threads(n) -> None:
+    """Set the process default of ``threads=`` (what :func:`parakin.set_threads` does)."""
+    global _default_threads
+    _default_threads = integer(n, "threads", 0, MAX_THREADS)
+
+
+def default_threads() -> int:
+    return _default_threads
+
+
+def threads(n) -> int:
+    """Thread count: ``None`` = the process default (:func:`parakin.set_threads`), 0 = all
+    cores (rayon's pool), 1 = serial, at most :data:`MAX_THREADS`."""
     if n is None:
-        n = config.threads
-    n = int(n)
-    if n < 0:
-        raise InputError(f"threads must be >= 0, got {n}")
-    return n
+        return _default_threads
+    return integer(n, "threads", 0, MAX_THREADS)
+
+
+def real(x, name: str, lo: float = -math.inf, hi: float = math.inf, *, open_lo: bool = False,
+         open_hi: bool = False, finite: bool = True) -> float:
+    """A real option in ``[lo, hi]`` (``open_lo``/``open_hi`` exclude the ends): a number
+    (not bool, not complex); NaN, and infinities when ``finite``, raise :class:`InputError`
+    naming the option."""
+    if isinstance(x, (bool, np.bool_)) or isinstance(x, (complex, np.complexfloating)):
+        raise InputError(f"{name} must be a real number, got {x!r}", name=name)
+    try:
+        v = float(x)
+    except (TypeError, ValueError, OverflowError):
+        raise InputError(f"{name} must be a real number, got {x!r}", name=name) from None
+    if math.isnan(v) or (finite and math.isinf(v)):
+        raise InputError(f"{name} must be a finite real number, got {x!r}", name=name)
+    if v < lo or v > hi or (open_lo and v == lo) or (open_hi and v == hi):
+        lb = "(" if open_lo else "["
+        rb = ")" if open_hi else "]"
+        raise InputError(f"{name} must be in {lb}{lo:g}, {hi:g}{rb}, got {v:g}", name=name)
+    return v
+
+
+def choice(x, name: str, choices) -> str:
+    """One of ``choices`` (strings), else :class:`InputError` listing them."""
+    if not isinstance(x, str) or x not in choices:
+        raise InputError(f"{name} must be one of {tuple(choices)}, got {x!r}", name=name)
+    return x

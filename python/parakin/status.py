@@ -21,6 +21,8 @@ from __future__ import annotations
 
 import enum
 
+from .errors import ConvergenceError, NonFiniteError, SingularityError, UnreachablePoseError
+
 
 class Status(enum.IntEnum):
     OK = 0
@@ -33,4 +35,32 @@ class Status(enum.IntEnum):
     INFEASIBLE = 7
 
 
-__all__ = ["Status"]
+#: Status codes that mean "no answer" and become an exception for a single-pose call.
+_RAISES = {
+    Status.UNREACHABLE: (UnreachablePoseError, "cannot be reached"),
+    Status.SINGULAR: (SingularityError, "is singular"),
+    Status.NOT_CONVERGED: (ConvergenceError, "did not converge"),
+    Status.INVALID_INPUT: (NonFiniteError, "got a non-finite input"),
+}
+
+
+def raise_for_status(status, what: str, message: str | None = None, **details) -> None:
+    """The one place a status code becomes an exception (single-pose calls; batched calls
+    return the status array instead). OK, SLACK, OUT_OF_BOUNDS and INFEASIBLE are answers,
+    not failures, and return quietly; UNREACHABLE → :class:`UnreachablePoseError`, SINGULAR
+    → :class:`SingularityError`, NOT_CONVERGED → :class:`ConvergenceError`, INVALID_INPUT →
+    :class:`NonFiniteError`, with ``message`` (default: ``"<what> <reason>"``) and
+    ``details`` as the exception's attributes (``what`` is always set)."""
+    code = int(status)
+    if code not in _RAISES:
+        if code not in Status._value2member_map_:
+            raise ValueError(f"{what}: unknown status code {code}")
+        return
+    cls, reason = _RAISES[code]
+    details.setdefault("what", what)
+    if cls is SingularityError:
+        details.setdefault("rcond", 0.0)
+    raise cls(message or f"{what} {reason}", status=Status(code), **details)
+
+
+__all__ = ["Status", "raise_for_status"]

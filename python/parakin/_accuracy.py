@@ -1,0 +1,150 @@
+"""Shared pieces of the accuracy analyses (cable robots: :mod:`parakin.cable.accuracy`;
+H4: :mod:`parakin.h4.accuracy`): result types common to both, tolerance parsing and the
+Monte Carlo summary statistics. A leaf module: it knows no robot class."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+import parakin._validate as V
+from .errors import InputError, SingularityError
+from .status import Status
+
+
+@dataclass(frozen=True)
+class AccuracyAlong:
+    """Bound along a trajectory or over a grid: ``worst`` (N, k) per pose, ``emax`` (k,)
+    the component-wise maximum over the OK poses (Su's E_max, Eq. 53), ``argmax`` (k,)
+    the pose index attaining it, ``times`` (N,) when a trajectory was given, ``status``."""
+
+    poses: np.ndarray
+    worst: np.ndarray
+    emax: np.ndarray
+    argmax: np.ndarray
+    status: np.ndarray
+    times: np.ndarray | None = None
+    parts: dict = field(default_factory=dict)
+
+    @property
+    def argmax_time(self):
+        """Times (k,) at which each component's maximum is attained (needs ``times``)."""
+        return None if self.times is None else self.times[self.argmax]
+
+
+@dataclass(frozen=True)
+class MonteCarloAccuracy:
+    """Monte Carlo accuracy at one pose.
+
+    ``samples`` (n, k) pose errors (cable: ``[δp (m), φ (rad)]``; H4: ``[δx, δy, δz, δθ]``),
+    ``status`` (n,) per sample (OK, NOT_CONVERGED, SINGULAR; statistics use OK samples
+    only); ``rms`` (k,); ``rms_position`` √mean|δp_xyz|²; ``percentiles`` {q: (k,) of
+    |component|, "position": {q: of |δp_xyz|}}; ``convergence`` {"n", "rms" (c, k),
+    "stderr" (c, k), "rms_position" (c,), "stderr_position" (c,)}: the running estimate
+    over the first n samples with its delta-method standard error; ``linear_rms`` (k,) the
+    analytic RMS of the linear model (covariance of a linear map of independent errors);
+    ``bound`` the worst-case linear bound with tolerances = ``tolerance_factor`` × σ
+    (default 3σ); ``requirement_rms``, ``meets_requirement`` and
+    ``sigma_scale_for_requirement`` (factor on all σ that meets it, linear scaling);
+    ``draws`` (n, w) the drawn errors when requested.
+    """
+
+    samples: np.ndarray
+    status: np.ndarray
+    rms: np.ndarray
+    rms_position: float
+    percentiles: dict
+    convergence: dict
+    linear_rms: np.ndarray
+    bound: object
+    method: str
+    seed: int
+    requirement_rms: float | None = None
+    meets_requirement: bool | None = None
+    sigma_scale_for_requirement: float | None = None
+    draws: np.ndarray | None = None
+
+    @property
+    def n_ok(self) -> int:
+        return int(np.sum(self.status == Status.OK))
+
+
+def _nonneg(x, shape, name):
+    a = V.fixed(x, shape, name)
+    if np.any(a < 0):
+        raise InputError(f"{name}: tolerances must be >= 0", name=name)
+    return a
+
+
+def _anchor_tol(x, m, name):
+    """Scalar, (m,) or (m, 3) → (3m,)."""
+    a = V.as_float_array(x, name)
+    if a.ndim == 1 and a.shape == (m,):
+        a = np.repeat(a[:, None], 3, axis=1)
+    elif a.ndim == 0:
+        a = np.full((m, 3), float(a))
+    return _nonneg(a, (m, 3), name).reshape(-1).copy()
+
+
+def _summarise(samples, pos_cols, percentiles, requirement_rms):
+    n = samples.shape[0]
+    if n == 0:
+        raise InputError("no converged Monte Carlo sample to summarise")
+    sq = samples**2
+    rms = np.sqrt(sq.mean(0))
+    pos_sq = sq[:, pos_cols].sum(-1)
+    rms_pos = float(np.sqrt(pos_sq.mean()))
+    pct = {float(q): np.percentile(np.abs(samples), q, axis=0) for q in percentiles}
+    pct["position"] = {float(q): float(np.percentile(np.sqrt(pos_sq), q)) for q in percentiles}
+    ns = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
+    c_rms, c_se, c_pos, c_pse = [], [], [], []
+    csum = np.cumsum(sq, axis=0)
+    csum2 = np.cumsum(sq**2, axis=0)
+    psum = np.cumsum(pos_sq)
+    psum2 = np.cumsum(pos_sq**2)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        for k in ns:
+            ms = csum[k - 1] / k
+            r = np.sqrt(ms)
+            # delta method: se(sqrt(mean x²)) = sd(x²) / (2 rms sqrt(k))
+            var = (csum2[k - 1] - k * ms**2) / (k - 1) if k > 1 else np.full_like(ms, np.nan)
+            c_se.append(np.sqrt(np.maximum(var, 0)) / (2 * r * np.sqrt(k)))
+            c_rms.append(r)
+            pm = psum[k - 1] / k
+            pv = (psum2[k - 1] - k * pm**2) / (k - 1) if k > 1 else np.nan
+            c_pos.append(np.sqrt(pm))
+            c_pse.append(np.sqrt(max(pv, 0.0)) / (2 * np.sqrt(pm) * np.sqrt(k)) if k > 1 else np.nan)
+    conv = {"n": ns, "rms": np.array(c_rms), "stderr": np.array(c_se), "rms_position": np.array(c_pos),
+            "stderr_position": np.array(c_pse)}
+    meets = scale = None
+    if requirement_rms is not None:
+        meets = bool(rms_pos <= requirement_rms)
+        scale = float(requirement_rms / rms_pos) if rms_pos > 0 else float("inf")
+    return rms, rms_pos, pct, conv, meets, scale
+
+
+def _seed(seed) -> int:
+    return V.integer(seed, "seed", 0, 2**64 - 1)
+
+
+def _check_choice(x, choices, name):
+    V.choice(x, name, choices)
+
+
+def _poses_times(trajectory):
+    times = getattr(trajectory, "times", None)
+    poses = getattr(trajectory, "poses", trajectory)
+    return poses, (None if times is None else np.asarray(times, dtype=float))
+
+
+def _along(worst, status, poses, times, parts):
+    ok = np.asarray(status) == Status.OK
+    if not ok.any():
+        raise SingularityError("no pose with a regular Jacobian along the trajectory", what="J", rcond=0.0)
+    w = np.where(ok[:, None], worst, -np.inf)
+    arg = np.argmax(w, axis=0)
+    return AccuracyAlong(poses, worst, w.max(axis=0), arg, status, times, parts)
+
+
+__all__ = ["AccuracyAlong", "MonteCarloAccuracy"]

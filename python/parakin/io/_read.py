@@ -1,0 +1,41 @@
+"""Bounded reading of robot files: never more than :data:`MAX_BYTES` from any file (a
+symlink to ``/dev/zero`` or a huge file fails fast with a clear error), whatever
+``st_size`` claims."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..errors import InputError, RobotFileError
+
+#: Robot files are a few kB; anything larger than this is refused.
+MAX_BYTES = 4 * 1024 * 1024
+
+
+def as_path(path) -> Path:
+    """A :class:`Path` from ``str``/``os.PathLike``, else :class:`InputError`."""
+    try:
+        return Path(path)
+    except TypeError:
+        raise InputError(f"a robot file is given by a path or a preset name, got {type(path).__name__}",
+                         name="path") from None
+
+
+def read_bytes(path: Path, what: str = "robot file") -> bytes:
+    """At most :data:`MAX_BYTES` of ``path``; larger or unreadable files raise
+    :class:`RobotFileError` naming the file."""
+    try:
+        if path.is_dir():
+            raise RobotFileError(f"{path}: is a folder, not a {what}", path=str(path), key=None, expected="a file")
+        with open(path, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except OSError as exc:
+        raise RobotFileError(f"{path}: cannot read ({exc})", path=str(path), key=None,
+                             expected="a readable file") from None
+    if len(data) > MAX_BYTES:
+        raise RobotFileError(f"{path}: larger than {MAX_BYTES} bytes: not a {what}", path=str(path), key="file",
+                             expected=f"at most {MAX_BYTES} bytes")
+    return data
+
+
+__all__ = ["MAX_BYTES", "as_path", "read_bytes"]

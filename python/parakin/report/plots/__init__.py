@@ -1,0 +1,2 @@
+"""Figures (matplotlib, imported on first use): accuracy and tracking, H4 workspace, scans,
+singularities."""
