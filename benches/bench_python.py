@@ -3,7 +3,8 @@
     python benches/bench_python.py [--n 100000] [--repeat 5] [--only kinematics]
 
 Prints, per workload, the best-of-``repeat`` wall time of each implementation and the
-ratio. Threads: "1 thread" runs parakin with ``threads=1``; "2 threads" with ``threads=2``.
+ratio. The first two groups (``goals``, ``latency``) are the rows of the performance table
+of the Rust-core issue with their goals and verdicts; the others are per-area details. Threads: "1 thread" runs parakin with ``threads=1``; "2 threads" with ``threads=2``.
 numpy runs as it is configured (vectorised; BLAS threads do not matter for these kernels).
 Other benchmark groups register themselves in ``BENCHES`` (see the bottom of the file).
 """
@@ -296,7 +297,195 @@ def bench_architecture(n, repeat):
            best(lambda: h4.workspace(xs, xs, zs, th, threads=2), repeat), ng)
 
 
-BENCHES = {"kinematics": bench_kinematics}
+# ---------------------------------------------------------------------------------------
+# the performance goals, one row each, baseline and parakin side by side
+# ---------------------------------------------------------------------------------------
+GOAL_ROWS = []
+
+
+def goal(name, t_base, t_1, t_2, n, *, ratio=None, per_item=None, absolute=None, base_name="numpy"):
+    """Print one goal row: baseline, parakin on 1 and 2 threads (per-item times), the ratio
+    and whether the goal (``ratio`` ≥ x over the baseline, ``per_item`` ≤ seconds per item,
+    ``absolute`` ≤ seconds for the whole call) is met on 1 thread."""
+    r1 = t_base / t_1 if t_base else float("nan")
+    r2 = t_base / t_2 if t_base else float("nan")
+    met = []
+    if ratio is not None:
+        met.append(r1 >= ratio)
+    if per_item is not None:
+        met.append(t_1 / n <= per_item)
+    if absolute is not None:
+        met.append(t_1 <= absolute)
+    want = " & ".join(x for x in (f">= {ratio:g}x" if ratio else "", f"<= {per_item * 1e6:g} us/item" if per_item else "",
+                                  f"<= {absolute:g} s" if absolute else "") if x)
+    verdict = "met" if met and all(met) else "NOT met"
+    base = f"{base_name} {t_base / n * 1e6:9.2f} us" if t_base else f"{'':>{len(base_name) + 13}}"
+    print(f"{name:<40} {base} | 1 thr {t_1 / n * 1e6:8.3f} us ({r1:7.1f}x) | 2 thr {t_2 / n * 1e6:8.3f} us "
+          f"({r2:7.1f}x, {t_1 / t_2:4.2f}x over 1) | goal {want}: {verdict}   [N={n}]")
+    GOAL_ROWS.append((name, t_base, t_1, t_2, n, r1, r2, want, verdict))
+
+
+def bench_goals(n, repeat):
+    """Every row of the performance table of the Rust-core issue, in its order (per-item
+    times; ratios on 1 thread decide the verdict)."""
+    import itertools
+
+    from scipy.optimize import linprog
+    from scipy.optimize import nnls as scipy_nnls
+
+    from reference import catenary as cref
+    from reference import forces as rf
+    from reference import h4_fk as rfk
+    from reference import h4_lines as refh
+    from reference import accuracy as ra
+
+    rng = np.random.default_rng(0)
+    cr = pk.CableRobot.fast_2001()
+    base, plat = cr.base, cr.platform
+    N = n
+    P = rng.uniform([-50, -50, -200, -0.3, -0.3, -0.3], [50, 50, -100, 0.3, 0.3, 0.3], (N, 6))
+
+    def np_ikj():
+        L, U, _ = ref.cable_ik(base, plat, P)
+        return L, ref.cable_jacobian(base, plat, P)
+
+    goal("cable IK + Jacobian", best(np_ikj, repeat), best(lambda: cr.ik_jacobian(P, threads=1), repeat),
+         best(lambda: cr.ik_jacobian(P, threads=2), repeat), N, ratio=30)
+
+    def scan(metrics, t):
+        return pk.scan(cr, P, metrics=metrics, threads=t, progress=False, chunk_size=1 << 20)
+
+    goal("det scan from poses (IK + J + det)", best(lambda: np.linalg.det(ref.cable_jacobian(base, plat, P)), repeat),
+         best(lambda: scan(["det"], 1), repeat), best(lambda: scan(["det"], 2), repeat), N, ratio=30)
+
+    def np_det_smin():
+        J = ref.cable_jacobian(base, plat, P)
+        return np.linalg.det(J), np.linalg.svd(J, compute_uv=False)[:, -1]
+
+    goal("det + sigma_min scan", best(np_det_smin, repeat), best(lambda: scan(["det", "sigma_min"], 1), repeat),
+         best(lambda: scan(["det", "sigma_min"], 2), repeat), N, ratio=10)
+
+    nr = min(N, 20000)
+    C = rng.standard_normal((nr, 17))
+    goal("pk.roots degree 16, batched", best(lambda: [np.roots(c) for c in C], 1),
+         best(lambda: pk.roots(C, threads=1), repeat), best(lambda: pk.roots(C, threads=2), repeat), nr, ratio=20,
+         base_name="np.roots")
+
+    h4 = pk.H4.chapter_example()
+    nf = min(N, 2000)
+    X = np.c_[rng.uniform(-10, 10, (nf, 2)), rng.uniform(-60, -20, nf), rng.uniform(-2, 2, nf)]
+    Q = h4.ik(X)
+    Q = Q[np.all(np.isfinite(Q), axis=1)]
+    g = (h4.h, h4.d, h4.rail_origins, h4.rail_dirs, h4.rod_lengths)
+    nref = 100
+    t_ref = best(lambda: [rfk.fk(*g, q) for q in Q[:nref]], 1) / nref * len(Q)
+    goal("h4.fk all modes, batched", t_ref, best(lambda: h4.fk(Q, threads=1), repeat),
+         best(lambda: h4.fk(Q, threads=2), repeat), len(Q), ratio=1000, per_item=5e-6)
+
+    steps = min(N, 5000)
+    t = np.linspace(0, 3, steps)
+    XT = np.c_[6 * np.sin(t), 3 * np.sin(2 * t), -42 + 5 * np.sin(t), 1.5 * np.sin(t)]
+    QT = h4.ik(XT)
+
+    def ref_track(m):
+        p = XT[0].copy()
+        for q in QT[:m]:
+            p, _ = rfk.polish(g[0], g[1], g[2], g[3], g[4], q, p)
+        return p
+
+    t_ref = best(lambda: ref_track(200), 1) / 200 * steps
+    t_pk = best(lambda: h4.fk_track(QT, XT[0]), repeat)
+    goal("h4.fk_track per step", t_ref, t_pk, t_pk, steps, ratio=1000, per_item=0.5e-6)
+
+    k = min(N, 20_000)
+    for cols in (6, 8):
+        A = rng.normal(size=(k, 6, cols))
+        b = rng.normal(size=(k, 6))
+        goal(f"NNLS 6x{cols} batched", best(lambda: [scipy_nnls(A[i], b[i]) for i in range(k)], repeat),
+             best(lambda: pk.nnls(A, b, threads=1), repeat), best(lambda: pk.nnls(A, b, threads=2), repeat), k,
+             ratio=20, base_name="scipy")
+
+    b8, p8 = [], []
+    for sx, sy, sz in itertools.product((-1, 1), repeat=3):
+        b8.append([2.0 * sx, 2.0 * sy, 2.0 * sz])
+        p8.append([-0.15 * sx, 0.10 * sy, 0.05 * sz] if sz > 0 else [0.15 * sx, -0.10 * sy, 0.05 * sz])
+    c8 = pk.CableRobot(b8, p8, 5.0, f_min=10.0, f_max=1000.0)
+    kc = min(N, 5_000)
+    P8 = np.c_[rng.uniform(-0.4, 0.4, (kc, 3)), rng.uniform(-0.2, 0.2, (kc, 3))]
+    wlo = np.array([-20.0, -20, -80, -2, -2, -2])
+    J8 = ref.cable_jacobian(c8.base, c8.platform, P8)
+    goal("capacity margin, m = 8", best(lambda: rf.capacity_margin(ref.cable_jacobian(c8.base, c8.platform, P8),
+                                                                   c8.f_min, c8.f_max, wlo, -wlo), repeat),
+         best(lambda: c8.capacity_margin(P8, wlo, -wlo, threads=1), repeat),
+         best(lambda: c8.capacity_margin(P8, wlo, -wlo, threads=2), repeat), kc, ratio=50)
+
+    QL = rng.uniform([-15, -15, -60, -3], [15, 15, 0, 3], (N, 4))
+    QL = QL[h4.ik_full(QL).ok]
+    JS = refh.h4_governing_lines(QL)
+    goal("LCAA batched (J_S included in parakin)", best(lambda: refh.lcaa(JS), repeat),
+         best(lambda: h4.lcaa(QL, threads=1), repeat), best(lambda: h4.lcaa(QL, threads=2), repeat), len(QL),
+         ratio=25, per_item=120e-9)
+
+    bq, pq, mass, qw = cref.fast_2001_geometry()
+    nc = min(N, 200)
+    PC = pk.fast_2001_trajectory(np.linspace(0.0, 200.0, nc))
+    goal("catenary equilibrium m = 6, cold", best(lambda: cref.catenary_statics(bq, pq, mass, qw, PC), 1),
+         best(lambda: cr.catenary_statics(PC, threads=1), repeat), best(lambda: cr.catenary_statics(PC, threads=2), repeat),
+         nc, ratio=150, per_item=3e-6)
+
+    kt = min(N, 1000)
+    PT = np.c_[rng.uniform(-0.3, 0.3, (kt, 3)), rng.uniform(-0.1, 0.1, (kt, 3))]
+    JT = ref.cable_jacobian(c8.base, c8.platform, PT)
+    W = np.tile([0.0, 0.0, -5.0 * 9.80665, 0.0, 0.0, 0.0], (kt, 1))
+    mid = 0.5 * (c8.f_min + c8.f_max)
+
+    def lp_loop():
+        out = []
+        for i in range(kt):
+            # min sum f subject to J^T f = w, f_min <= f <= f_max (HiGHS)
+            out.append(linprog(np.ones(8), A_eq=JT[i].T, b_eq=W[i], bounds=list(zip(c8.f_min, c8.f_max)),
+                               method="highs").x)
+        return out
+
+    goal("tension distribution, m = 8", best(lp_loop, 1),
+         best(lambda: c8.tension_distribution(PT, W, threads=1), repeat),
+         best(lambda: c8.tension_distribution(PT, W, threads=2), repeat), kt, ratio=50, base_name="linprog")
+    del mid
+
+    motion = pk.fast_2001_motion(200.0, 0.01)
+    t_sim = best(lambda: pk.simulate_tracking(cr, motion, winch=pk.control.FAST_WINCH, laser=pk.control.FAST_LASER,
+                                              seed=0), 1)
+    goal("simulate_tracking FAST 200 s @ 100 Hz", 0.0, t_sim, t_sim, 1, absolute=1.0)
+
+    ns = max(1000, min(N, 20000) // 2)
+    home = cr.home
+    goal("Monte Carlo accuracy, exact FK", best(lambda: ra.monte_carlo_accuracy(base, plat, home, n=ns, method="fk"), 1),
+         best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=1), repeat),
+         best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=2), repeat), ns, ratio=30)
+
+
+def bench_latency(n, repeat):
+    """Single calls (one pose / polynomial) end to end from Python, against the goals."""
+    cr = pk.CableRobot.fast_2001()
+    h4 = pk.H4.chapter_example()
+    pose = cr.home.copy()
+    hp = np.array([5.0, -5.0, -30.0, np.pi / 6])
+    q = h4.ik(hp)
+    c = np.random.default_rng(1).standard_normal(17)
+    m = 2000
+    for name, fn, lim in (("cr.ik(pose)", lambda: cr.ik(pose), 3e-6), ("cr.jacobian(pose)", lambda: cr.jacobian(pose), 3e-6),
+                          ("h4.ik(pose)", lambda: h4.ik(hp), 3e-6), ("h4.fk(q)", lambda: h4.fk(q), 10e-6),
+                          ("pk.roots(c), degree 16", lambda: pk.roots(c), 10e-6)):
+        def loop(fn=fn):
+            for _ in range(m):
+                fn()
+
+        t = best(loop, repeat) / m
+        print(f"{'single call ' + name:<40} {t * 1e6:8.2f} us | goal <= {lim * 1e6:g} us: "
+              f"{'met' if t <= lim else 'NOT met'}")
+
+
+BENCHES = {"goals": bench_goals, "latency": bench_latency, "kinematics": bench_kinematics}
 
 # --- area: fk (BENCHES[...] = ...) ---
 def bench_fk(n, repeat):
