@@ -17,9 +17,11 @@ import pytest
 import parakin as pk
 from parakin.errors import RobotFileError
 from parakin.io.caspr import caspr_pose
+from parakin.io.examples import DATA as EXAMPLES_DATA
+from parakin.io.examples import DATA as EXAMPLES_DATA
 from reference.kinematics import cable_ik, rotation_zyx
 
-DATA = Path(__file__).parent / "data"
+DATA = EXAMPLES_DATA  # the robot files bundled with the package (parakin/data)
 CASPR = sorted(p for p in (DATA / "caspr").iterdir() if p.is_dir())
 WIREX = sorted((DATA / "wirex").glob("*.wcrfx"))
 PLANAR = {"2DIPAnema2.wcrfx"}  # 4 cables: parakin analyses spatial robots with m >= 6

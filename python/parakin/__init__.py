@@ -30,7 +30,7 @@ from .cable.statics import ApproximationError, CatenaryStatics
 from .config import set_threads
 from .h4 import H4
 from .h4.architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
-from .io.load import load_robot, preset
+from .io.load import examples, load_robot, preset
 from .motion import Trajectory, control, fast_2001_motion, fast_2001_trajectory, point_to_point
 from .motion.control import LaserModel, PIDGains, WinchModel, tune_pid
 from .motion.tracking import TrackingResult, simulate_tracking
@@ -41,7 +41,7 @@ from .status import Status
 __all__ = [
     "ApproximationError", "CableRobot", "CatenaryStatics", "H4", "H4Conditions", "H4Limits", "H4LimitsCheck",
     "H4Workspace", "LaserModel", "PIDGains", "Status", "TrackingResult", "Trajectory", "WinchModel",
-    "__version__", "bvls", "control", "errors", "fast_2001_motion", "fast_2001_trajectory",
+    "__version__", "bvls", "control", "errors", "examples", "fast_2001_motion", "fast_2001_trajectory",
     "find_singularity", "forces", "geometry", "grid", "load_robot", "nnls",
     "point_to_point", "preset", "register_metric", "roots", "roots_full", "scan", "set_threads",
     "simulate_tracking", "solvers", "statics", "tune_pid",

@@ -3,7 +3,8 @@
 * a preset name: ``"fast-2001"`` or ``"h4-chapter"``;
 * a parakin TOML robot file (``*.toml``, written by ``robot.to_toml(path)``);
 * a CASPR model: ``NAME_cables.xml`` + ``NAME_bodies.xml`` (either file, or their folder);
-* a WireX ``.wcrfx`` file.
+* a WireX ``.wcrfx`` file;
+* a bundled example: ``"caspr:NAME"`` or ``"wirex:NAME"`` (:func:`parakin.examples` lists them).
 
 Malformed or incomplete files raise :class:`parakin.errors.RobotFileError` naming the file,
 the key and what was expected.
@@ -19,6 +20,7 @@ from ..errors import ModelError, RobotFileError
 from ..h4.model import H4
 from ._read import as_path
 from .caspr import read_caspr
+from .examples import example_path, examples
 from .toml import read_toml
 from .wirex import read_wirex
 
@@ -68,15 +70,22 @@ def load_wirex(path):
 
 
 def load_robot(path):
-    """Load a robot from a preset name or a file (see the module docstring)."""
+    """Load a robot from a preset name, a bundled example (``"caspr:IPAnema_2"``,
+    ``"wirex:CoGiRo"``; see :func:`parakin.examples`) or a file (see the module docstring)."""
     if isinstance(path, str) and not os.path.exists(path):
         try:
             return preset(path)
         except KeyError:
             pass
+        if path.startswith(("caspr:", "wirex:")):
+            try:
+                return load_robot(example_path(path))
+            except KeyError as exc:
+                raise FileNotFoundError(exc.args[0]) from None
     p = as_path(path)
     if not p.exists():
-        raise FileNotFoundError(f"no robot file or preset named {str(path)!r} (presets: {', '.join(PRESETS)})")
+        raise FileNotFoundError(f"no robot file, preset or example named {str(path)!r} (presets and examples: "
+                                f"{', '.join(examples())})")
     n = p.name.lower()
     if p.suffix.lower() == ".toml":
         return load_toml(p)
@@ -88,4 +97,4 @@ def load_robot(path):
                          expected=".toml, CASPR *_cables.xml/*_bodies.xml (or their folder), or WireX .wcrfx")
 
 
-__all__ = ["load_robot", "load_toml", "load_caspr", "load_wirex", "preset", "PRESETS"]
+__all__ = ["examples", "load_robot", "load_toml", "load_caspr", "load_wirex", "preset", "PRESETS"]
