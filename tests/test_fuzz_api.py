@@ -1,0 +1,1881 @@
+"""Hostile-input fuzz campaign over the public API (issue 12).
+
+Every public entry point gets a hypothesis strategy of hostile arguments: NaN, ±inf,
+1e308, 5e-324, -0.0 and other special values; wrong shapes (0-d, extra axes, empty,
+huge-but-allocatable); wrong dtypes (complex, object, str, bool, int8, big-endian ...);
+non-contiguous, reversed, broadcast and read-only arrays; Python objects that are not
+arrays; degenerate geometry, unreachable poses, slack cables; absurd option values
+(``threads=-1, 2**40, 1.5, nan, 'x'``, ``chunk_size=0``, ``tol``, ``max_iter``, ``rtol``,
+``cond_max``, ``branch``, ``method``, ``model`` ...); hostile robot files.
+
+The contract each call must meet (:func:`call`):
+
+* it returns normally, and then every status array is uint8 with documented codes, rows
+  with status OK carry finite outputs, and a single-pose answer is finite; or
+* it raises a :class:`parakin.errors.ParakinError` with a non-empty message (or, where
+  documented, ``KeyError`` for an unknown preset, ``FileNotFoundError`` for a missing
+  file, ``OSError`` from the file writers, ``SystemExit(2)`` from the CLI's argument
+  parser);
+* within :data:`CALL_BUDGET` seconds (a ``SIGALRM`` guard raises inside Python code;
+  elapsed time is checked after every call, so a slow native call fails too).
+
+Anything else (TypeError, IndexError, OverflowError, ZeroDivisionError, numpy errors,
+RecursionError, MemoryError, a pyo3 ``PanicException``, which is a ``BaseException``) is a
+failure. Known defects that live in Rust or in modules being rewritten elsewhere are
+listed in :data:`KNOWN` (matched by entry and message, counted, not failed) and each one
+has a strict ``xfail`` regression test below, so that the fix makes it XPASS and the
+entry is removed.
+
+Sizes: the default (CI) hypothesis profile runs a few dozen examples per entry point
+(derandomized, well under a minute on two cores); ``HYPOTHESIS_PROFILE=thorough`` (or
+``PARAKIN_THOROUGH=1``) runs enough for >= 1e5 hostile calls and prints the totals in the
+last test of this module.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import faulthandler
+import io
+import math
+import os
+import pickle
+import re
+import resource
+import signal
+import sys
+import time
+from decimal import Decimal
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, note, settings
+from hypothesis import strategies as st
+
+import parakin as pk
+from parakin import errors as E
+from parakin._validate import MAX_THREADS
+from parakin.report import cli
+from parakin.scans.grid import COORDS
+from parakin.h4.architecture import workspace as h4_workspace
+
+DATA = Path(__file__).parent / "data"
+THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get("PARAKIN_THOROUGH") == "1"
+#: Examples per entry point: the profile's count in CI; the thorough run scales it up to
+#: reach >= 1e5 calls in total.
+N_EXAMPLES = 1500 if THOROUGH else settings().max_examples
+#: Seconds one call may take before it counts as a hang.
+CALL_BUDGET = 10.0
+#: Seconds a hostile robot file may take to be rejected.
+FILE_BUDGET = 2.0
+
+# ---------------------------------------------------------------------------------------
+# the contract
+# ---------------------------------------------------------------------------------------
+
+
+class Hang(BaseException):
+    """Raised by the SIGALRM guard inside a call that exceeded its budget."""
+
+
+@dataclasses.dataclass
+class Stats:
+    calls: int = 0
+    returned: int = 0
+    raised: int = 0
+    known: int = 0
+    failures: int = 0
+    slowest: float = 0.0
+    slowest_what: str = ""
+
+
+STATS = Stats()
+KNOWN_SEEN: dict = {}
+
+
+@dataclasses.dataclass(frozen=True)
+class Known:
+    """A known defect: ``what`` (regex on the entry name) and ``message`` (regex on
+    ``"<ExceptionType>: <message>"`` or on the contract violation) identify it."""
+
+    id: str
+    what: str
+    message: str
+    where: str
+
+
+#: Known defects outside this branch's reach (Rust, or Python being rewritten on another
+#: branch). Each has a strict-xfail regression test in this module.
+KNOWN: list[Known] = []
+
+
+class ContractViolation(AssertionError):
+    pass
+
+
+def _short(x, n=300):
+    try:
+        if isinstance(x, np.ndarray):
+            s = f"ndarray(shape={x.shape}, dtype={x.dtype}, c={x.flags.c_contiguous}, w={x.flags.writeable}, " \
+                f"data={np.array2string(x.ravel()[:12], threshold=12)})"
+        else:
+            s = repr(x)
+    except Exception as exc:  # a hostile object's repr may itself fail
+        s = f"<unrepresentable {type(x).__name__}: {exc}>"
+    return s if len(s) <= n else s[:n] + "..."
+
+
+def _known(what, message):
+    for k in KNOWN:
+        if re.search(k.what, what) and re.search(k.message, message, re.S):
+            KNOWN_SEEN[k.id] = KNOWN_SEEN.get(k.id, 0) + 1
+            STATS.known += 1
+            note(f"known defect {k.id}: {what}: {message[:200]}")
+            return True
+    return False
+
+
+def _violation(what, message, args=(), kw=None):
+    if _known(what, message):
+        return
+    STATS.failures += 1
+    detail = "\n  ".join([f"arg{i} = {_short(a)}" for i, a in enumerate(args)] +
+                         [f"{k} = {_short(v)}" for k, v in (kw or {}).items()])
+    raise ContractViolation(f"{what}: {message}\n  {detail}")
+
+
+@contextlib.contextmanager
+def _alarm(seconds):
+    def handler(signum, frame):
+        raise Hang(f"call exceeded {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, handler)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    # last resort for a native call that never returns (no Python code runs in it):
+    # dump every thread's stack and end the process instead of blocking CI forever
+    faulthandler.dump_traceback_later(6 * seconds, exit=True)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+        faulthandler.cancel_dump_traceback_later()
+
+
+def call(what, fn, *args, allow=(), check=None, budget=CALL_BUDGET, **kw):
+    """Call ``fn(*args, **kw)`` under the contract (see the module docstring).
+
+    ``allow``: further documented exception types. ``check(out)``: contract checks of a
+    normal return (raise :class:`ContractViolation` through :func:`_violation`). Returns
+    ``("ok", out)``, ``("error", exc)`` or ``("known", exc)``."""
+    STATS.calls += 1
+    t0 = time.monotonic()
+    try:
+        with _alarm(budget):
+            try:
+                out = fn(*args, **kw)
+            except Hang:
+                raise
+            except E.ParakinError as exc:
+                res = ("error", exc)
+            except allow as exc:  # noqa: B030 (a tuple of types)
+                res = ("error", exc)
+            except (KeyboardInterrupt, ContractViolation):
+                raise
+            except BaseException as exc:  # PanicException is a BaseException
+                res = ("bad", exc)
+            else:
+                res = ("ok", out)
+    except Hang:
+        _violation(what, f"HANG: no return within {budget} s", args, kw)
+        return ("known", None)
+    dt = time.monotonic() - t0
+    if dt > STATS.slowest:
+        STATS.slowest, STATS.slowest_what = dt, what
+    if dt > budget:
+        _violation(what, f"HANG: took {dt:.1f} s (budget {budget} s)", args, kw)
+    kind, val = res
+    if kind == "bad":
+        _violation(what, f"{type(val).__module__}.{type(val).__name__}: {val}", args, kw)
+        return ("known", val)
+    if kind == "error":
+        STATS.raised += 1
+        if isinstance(val, E.ParakinError) and not str(val).strip():
+            _violation(what, f"{type(val).__name__} with an empty message", args, kw)
+        return res
+    STATS.returned += 1
+    if check is not None:
+        try:
+            check(val)
+        except ContractViolation:
+            raise
+        except AssertionError as exc:
+            _violation(what, f"contract: {exc}", args, kw)
+            return ("known", val)
+        except Exception as exc:  # the check itself must not crash on a legal output
+            _violation(what, f"output not inspectable: {type(exc).__name__}: {exc}", args, kw)
+            return ("known", val)
+    return res
+
+
+# --- output checks ----------------------------------------------------------------------
+
+STATUS_CODES = set(range(8))
+
+
+def _is_num(a):
+    return isinstance(a, np.ndarray) and a.dtype.kind in "fc"
+
+
+def _fields(out):
+    """Name -> value of a result object (dataclass, tuple, dict)."""
+    if dataclasses.is_dataclass(out) and not isinstance(out, type):
+        return {f.name: getattr(out, f.name) for f in dataclasses.fields(out)}
+    if isinstance(out, dict):
+        return dict(out)
+    if isinstance(out, (tuple, list)):
+        return {f"[{i}]": v for i, v in enumerate(out)}
+    return {"value": out}
+
+
+def check_status_array(st, codes=STATUS_CODES, name="status"):
+    assert isinstance(st, np.ndarray), f"{name} is {type(st).__name__}, not an array"
+    assert st.dtype == np.uint8, f"{name} dtype {st.dtype}, expected uint8"
+    bad = set(np.unique(st).tolist()) - set(codes)
+    assert not bad, f"{name} holds undocumented codes {sorted(bad)}"
+
+
+def check_finite(name, a):
+    """A single answer: every float is finite."""
+    if isinstance(a, (float, np.floating, complex, np.complexfloating)):
+        assert np.isfinite(a), f"{name} = {a} in a normal single-pose answer"
+    elif _is_num(np.asarray(a)) and isinstance(a, np.ndarray):
+        bad = ~np.isfinite(a)
+        assert not bad.any(), f"{name}: non-finite value(s) {a[bad][:4]} in a normal single-pose answer"
+
+
+def check_result(out, *, single, allow=(), status_name="status", codes=STATUS_CODES, nan_ok=False):
+    """Generic result check. ``single``: the call got one pose (no per-row status: every
+    float finite, except fields in ``allow``). Batched with a status: status uint8 in
+    ``codes``; rows with status OK finite (except ``allow``). Batched without a status
+    (``nan_ok``): NaN allowed (undefined rows), infinities not."""
+    f = _fields(out)
+    stv = f.get(status_name)
+    if single:
+        if stv is not None and not isinstance(stv, np.ndarray):
+            assert int(stv) in codes, f"status {stv} not a documented code"
+            if int(stv) != 0:
+                return
+        for k, v in f.items():
+            if k not in allow and k != status_name:
+                check_finite(k, v)
+        return
+    if isinstance(stv, np.ndarray):
+        check_status_array(stv, codes, status_name)
+        n = stv.shape[0]
+        ok = stv.reshape(n, -1)[:, 0] == 0 if stv.ndim > 1 else stv == 0
+        for k, v in f.items():
+            if k in allow or k == status_name or not _is_num(v) or v.ndim == 0 or v.shape[0] != n:
+                continue
+            bad = ~np.isfinite(v[ok])
+            if bad.any():
+                rows = np.flatnonzero(ok)[np.flatnonzero(bad.reshape(bad.shape[0], -1).any(axis=1))]
+                raise AssertionError(f"{k}: non-finite output on row(s) {rows[:5].tolist()} with status OK "
+                                     f"(values {v[rows[0]].ravel()[:6]})")
+        return
+    if nan_ok:
+        for k, v in f.items():
+            if k not in allow and _is_num(v):
+                assert not np.isinf(v).any(), f"{k}: infinite output in a batch without a status"
+
+
+def checker(**kw):
+    return lambda out: check_result(out, **kw)
+
+
+# ---------------------------------------------------------------------------------------
+# hostile values
+# ---------------------------------------------------------------------------------------
+
+SPECIAL = [math.nan, math.inf, -math.inf, 1e308, -1e308, 1.7976931348623157e308, 5e-324, -5e-324, -0.0, 0.0,
+           1e-300, 1e300, 1e155, -1e155, 2.2250738585072014e-308, 1e16, 1e-16, 1.0, -1.0]
+
+
+class _Weird:
+    """An object numpy can only hold as dtype=object."""
+
+    def __repr__(self):
+        return "<Weird>"
+
+
+HOSTILE_SCALARS = [math.nan, math.inf, -math.inf, -1, -1.0, 0, 0.0, -0.0, 5e-324, 1e-300, 1e300, 1e308, 2**31,
+                   2**40, 2**63, 2**64, 10**400, 1.5, True, False, None, "x", "", "1", "nan", 1j, complex(1, 0),
+                   [1.0], [[1.0]], (), np.array([1.0, 2.0]), np.float64(math.nan), np.int64(-1),
+                   np.uint64(2**64 - 1), np.float32(1.5), np.bool_(True), Decimal("1.5"), Decimal("NaN"),
+                   Fraction(1, 3), b"1", _Weird(), {"a": 1}, {1, 2}, slice(1), Ellipsis]
+HOSTILE_STRINGS = ["", " ", "x", "NEWTON", "newton ", "None", "\x00", "é", "a" * 10000, None, 1, 1.0, b"newton",
+                   ["newton"], math.nan, True, _Weird()]
+THREADS_VALID = [None, 0, 1, 2, np.int64(2), 2.0, MAX_THREADS]
+THREADS_HOSTILE = [-1, -2**40, 2**40, 2**64, MAX_THREADS + 1, 1.5, math.nan, math.inf, "x", "2", True, None, [2],
+                   np.float64(math.nan), 1j, Decimal("2"), Fraction(5, 2), _Weird()]
+
+
+class D:
+    """Convenience wrapper around hypothesis' ``data`` (every draw is hypothesis-seeded:
+    the numpy generator's seed is drawn too, so runs are reproducible)."""
+
+    def __init__(self, data):
+        self.data = data
+        self.rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1), label="seed"))
+
+    def choice(self, seq, label=None):
+        return self.data.draw(st.sampled_from(list(seq)), label=label)
+
+    def flag(self, p=0.5):
+        return self.data.draw(st.integers(0, 999)) < int(1000 * p)
+
+    def int(self, lo, hi):
+        return self.data.draw(st.integers(lo, hi))
+
+    def opt(self, valid, hostile=HOSTILE_SCALARS, p=0.2, label=None):
+        """A valid option value (one of ``valid``) most of the time, a hostile one with
+        probability ``p``."""
+        if self.flag(p):
+            return self.choice(hostile, label)
+        return self.choice(valid, label)
+
+    def threads(self, p=0.25):
+        return self.opt(THREADS_VALID, THREADS_HOSTILE, p, "threads")
+
+    def text(self, valid, p=0.2):
+        return self.opt(valid, HOSTILE_STRINGS, p)
+
+
+def _noise(d, shape, scale):
+    s = d.choice([0.0, 1e-12, 1e-3, 0.1, 1.0, 10.0, 1e3, 1e6]) * scale
+    return d.rng.standard_normal(shape) * s
+
+
+def inject(d, a, p=0.35):
+    """Replace some entries of float array ``a`` by special values."""
+    a = np.array(a, dtype=float, copy=True)
+    if a.size and d.flag(p):
+        k = d.int(1, min(a.size, 4))
+        for _ in range(k):
+            a.flat[d.int(0, a.size - 1)] = d.choice(SPECIAL)
+    return a
+
+
+def mutate(d, a, p=0.3, huge=True):
+    """A structural mutation of a numeric array: shape, dtype, layout or Python type."""
+    if not d.flag(p):
+        return a
+    kind = d.choice(["shape", "dtype", "layout", "layout", "py"])
+    a = np.asarray(a, dtype=float)
+    if kind == "shape":
+        opts = ["0d", "drop", "add", "newaxis", "lastaxis", "empty0", "emptylast", "stack", "transpose"]
+        if huge:
+            opts += ["huge"]
+        m = d.choice(opts)
+        flat = a.ravel()
+        if m == "0d":
+            return np.float64(flat[0] if flat.size else 1.0)
+        if m == "drop":
+            return flat[:-1] if flat.size else flat
+        if m == "add":
+            return np.append(flat, 1.0)
+        if m == "newaxis":
+            return a[None]
+        if m == "lastaxis":
+            return a[..., None]
+        if m == "empty0":
+            return np.zeros((0,) + a.shape[1:])
+        if m == "emptylast":
+            return np.zeros(a.shape[:-1] + (0,)) if a.ndim else np.zeros(0)
+        if m == "stack":
+            return np.stack([a, a, a])
+        if m == "transpose":
+            return a.T
+        return np.zeros((1, 1 << 20)) if d.flag() else np.zeros(1 << 20)
+    if kind == "dtype":
+        m = d.choice(["complex", "complexi", "object", "objnone", "str", "bool", "int8", "uint64", "float16",
+                      "float32", ">f8", "longdouble", "datetime", "void"])
+        with np.errstate(all="ignore"):
+            if m == "complex":
+                return a.astype(complex)
+            if m == "complexi":
+                return a + 1j
+            if m == "object":
+                return a.astype(object)
+            if m == "objnone":
+                o = a.astype(object)
+                if o.size:
+                    o.flat[0] = None
+                return o
+            if m == "str":
+                return a.astype(str)
+            if m == "bool":
+                return a.astype(bool)
+            if m == "int8":
+                return np.nan_to_num(a).astype(np.int8)
+            if m == "uint64":
+                return np.nan_to_num(np.abs(a)).astype(np.uint64)
+            if m == "float16":
+                return a.astype(np.float16)
+            if m == "float32":
+                return a.astype(np.float32)
+            if m == ">f8":
+                return a.astype(">f8")
+            if m == "longdouble":
+                return a.astype(np.longdouble)
+            if m == "datetime":
+                return np.zeros(a.shape, dtype="M8[s]")
+            return np.zeros(a.shape, dtype="V8")
+    if kind == "layout":
+        m = d.choice(["strided", "fortran", "reversed", "readonly", "broadcast", "readonly_strided"])
+        if a.ndim == 0:
+            return a
+        if m in ("strided", "readonly_strided"):
+            big = np.zeros(a.shape[:-1] + (2 * a.shape[-1],))
+            big[..., ::2] = a
+            v = big[..., ::2]
+            if m == "readonly_strided":
+                v.setflags(write=False)
+            return v
+        if m == "fortran":
+            return np.asfortranarray(a)
+        if m == "reversed":
+            return np.ascontiguousarray(a[::-1])[::-1]
+        if m == "readonly":
+            b = a.copy()
+            b.setflags(write=False)
+            return b
+        return np.broadcast_to(a[:1] if a.ndim > 1 and a.shape[0] else a, a.shape) if a.size else a
+    m = d.choice(["list", "liststr", "ragged", "none", "str", "dict", "set", "bytes", "decimal", "fraction",
+                  "generator", "masked", "matrix", "tuple"])
+    if m == "list":
+        return a.tolist()
+    if m == "liststr":
+        lst = a.ravel().tolist()
+        if lst:
+            lst[0] = "1.0x"
+        return lst
+    if m == "ragged":
+        return [[1.0, 2.0], [3.0]]
+    if m == "none":
+        return None
+    if m == "str":
+        return "0 0 0 0 0 0"
+    if m == "dict":
+        return {"x": 1.0}
+    if m == "set":
+        return {1.0, 2.0}
+    if m == "bytes":
+        return a.tobytes()
+    if m == "decimal":
+        return [Decimal(repr(float(x))) for x in a.ravel()]
+    if m == "fraction":
+        return [Fraction(1, 3)] * a.size
+    if m == "generator":
+        return (float(x) for x in a.ravel())
+    if m == "masked":
+        return np.ma.masked_array(a, mask=np.zeros(a.shape, bool) | (a.size > 0))
+    if m == "matrix":
+        return np.asmatrix(np.atleast_2d(a))
+    return tuple(a.ravel().tolist())
+
+
+def hostile(d, a, *, p_inject=0.35, p_mutate=0.3, huge=True):
+    """``a`` (a valid float array) with special values injected and/or a structural
+    mutation."""
+    return mutate(d, inject(d, a, p_inject), p_mutate, huge)
+
+
+# ---------------------------------------------------------------------------------------
+# robots and poses
+# ---------------------------------------------------------------------------------------
+
+FAST = pk.CableRobot.fast_2001()
+IPA = pk.load_robot(DATA / "caspr" / "IPAnema_2")
+FAST_EA = pk.CableRobot(FAST.base, FAST.platform, FAST.mass, cable_mass=FAST.cable_mass, ea=2.0e9, f_min=0.0,
+                        f_max=5.0e6, name="FAST elastic", home=FAST.home)
+H4C = pk.H4.chapter_example()
+H4S = pk.H4.symmetric()
+CABLES = [FAST, IPA, FAST_EA]
+H4S_ = [H4C, H4S]
+
+
+def scale(robot):
+    """Typical length of a robot's workspace [its length unit]."""
+    pts = robot.base if robot.kind == "cable" else robot.rail_origins
+    with np.errstate(all="ignore"):
+        s = float(np.nanmax(np.ptp(np.asarray(pts, dtype=float), axis=0))) / 5.0
+    return s if math.isfinite(s) and s > 0 else 1.0
+
+
+def cable_special_poses(robot):
+    """Degenerate poses: a cable of zero length, the platform above/at the anchors, far away,
+    gimbal lock, huge angles."""
+    a, b = robot.base, robot.platform
+    h = robot.home
+    zero = np.array([*(a[0] - b[0]), 0.0, 0.0, 0.0])
+    top = a[:, 2].max()
+    return [h, zero, np.array([h[0], h[1], top + 10.0, 0, 0, 0]), np.array([h[0], h[1], top, 0, 0, 0]),
+            np.array([1e6, 0, 0, 0, 0, 0]), np.array([*h[:3], 0, math.pi / 2, 0]), np.array([*h[:3], 1e10, 0, 0]),
+            np.array([*h[:3], math.pi, math.pi, math.pi]), np.array([1e155, 0, 0, 0, 0, 0]),
+            np.array([0, 0, 0, 0, 5e-324, 0]), np.array([*h[:2], -1e6, 0, 0, 0])]
+
+
+def h4_special_poses(robot):
+    h = robot.home
+    return [h, np.array([1000.0, 0, -42, 0]), np.array([0.0, 0, 0, 0]), np.array([0, 0, -42, math.pi / 2]),
+            np.array([0, 0, 1e6, 0]), np.array([-9.6, -9.4, 0, -1.508]), np.array([0, 0, -42, 1e10]),
+            np.array([5, -5, -30, math.pi / 6]), np.array([0, 0, -1e-300, 0])]
+
+
+def pose_array(d, robot, *, batch=None, realistic=None):
+    """A (k,) or (N, k) float pose array near ``robot.home`` with special poses mixed in."""
+    k = 6 if robot.kind == "cable" else 4
+    specials = cable_special_poses(robot) if robot.kind == "cable" else h4_special_poses(robot)
+    batch = d.flag(0.55) if batch is None else batch
+    n = d.choice([0, 1, 2, 3, 5, 8]) if batch else 1
+    sc = scale(robot)
+    P = np.tile(robot.home, (n, 1)).astype(float)
+    if n:
+        amp = np.r_[np.full(3, sc), np.full(k - 3, 0.3)]
+        P = P + d.rng.standard_normal((n, k)) * amp * d.choice([0.0, 1e-9, 0.01, 0.1, 0.5, 2.0, 100.0])
+        for i in range(n):
+            if d.flag(0.25):
+                P[i] = d.choice(specials)
+    return P if batch else P[0]
+
+
+def poses(d, robot, **kw):
+    """Hostile pose argument."""
+    return hostile(d, pose_array(d, robot, **kw))
+
+
+def wrench(d, n=None):
+    w = np.array([0.0, 0.0, -FAST.weight, 0.0, 0.0, 0.0]) * d.choice([1.0, 0.0, -1.0, 1e-3, 1e3])
+    if n and d.flag(0.3):
+        w = np.tile(w, (n, 1)) + d.rng.standard_normal((n, 6))
+    return hostile(d, w)
+
+
+def bounds_arg(d, robot):
+    m = robot.n_cables
+    lo = d.choice([0.0, 1.0, -1.0, 1e3, np.zeros(m), np.full(m, 10.0)])
+    hi = d.choice([1e6, 5e6, math.inf, 1e308, np.full(m, 2e6), 0.0, 200.0])
+    if d.flag(0.3):
+        return d.choice([None, (lo,), (lo, hi, 1), "x", 5.0, (math.nan, 1.0), (1.0, 0.0), (hostile(d, np.full(m, 1.0)),
+                                                                                        hostile(d, np.full(m, 9e6)))])
+    return d.choice([None, (lo, hi)])
+
+
+def n_rows(P):
+    a = np.asarray(P) if isinstance(P, np.ndarray) else None
+    return a.shape[0] if a is not None and a.ndim == 2 else None
+
+
+def is_single(P, k):
+    """Whether a (possibly hostile) argument was accepted as one pose."""
+    try:
+        a = np.asarray(P, dtype=float)
+    except Exception:
+        return False
+    return a.shape == (k,)
+
+
+# ---------------------------------------------------------------------------------------
+# the table of entry points
+# ---------------------------------------------------------------------------------------
+
+ENTRIES: dict = {}
+
+
+def entry(name, examples=1.0):
+    """Register ``fn(d)`` as the fuzz driver of entry point ``name``; ``examples`` scales
+    the number of hypothesis examples (slow entry points run fewer)."""
+
+    def deco(fn):
+        ENTRIES[name] = (fn, examples)
+        return fn
+
+    return deco
+
+
+def _cable(d, six=False):
+    return d.choice([FAST, FAST_EA] if six else CABLES, label="robot")
+
+
+def _h4(d):
+    return d.choice(H4S_, label="robot")
+
+
+def _rows(arrays, status, **kw):
+    """Check a tuple-style batched answer: ``arrays`` by name with their ``status``."""
+    check_result(dict(arrays, status=status), single=False, **kw)
+
+
+def _maybe_status(out, names, single, return_status, nan_ok=True):
+    """Check ``out`` of a method with ``return_status``: ``(a, b, ..., status)`` or ``(a, b, ...)``
+    (or a bare array for one name)."""
+    vals = list(out) if isinstance(out, tuple) else [out]
+    if single:
+        for n, v in zip(names, vals):
+            check_finite(n, v)
+        if return_status:
+            assert int(vals[-1]) in STATUS_CODES
+        return
+    if return_status:
+        _rows(dict(zip(names, vals[:-1])), vals[-1])
+    elif nan_ok:
+        check_result(dict(zip(names, vals)), single=False, nan_ok=True)
+
+
+# --- CableRobot: kinematics -------------------------------------------------------------
+
+@entry("CableRobot.ik")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.ik", r.ik, P, threads=d.threads(), check=checker(single=is_single(P, 6), nan_ok=True))
+
+
+@entry("CableRobot.ik_full")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.ik_full", r.ik_full, P, threads=d.threads(), check=checker(single=is_single(P, 6)))
+
+
+@entry("CableRobot.ik_jacobian")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    rs = d.opt([False, True], [None, 1, "yes", np.array([1, 2])], 0.1)
+    single = is_single(P, 6)
+    call("CableRobot.ik_jacobian", r.ik_jacobian, P, threads=d.threads(), return_status=rs,
+         check=lambda o: _maybe_status(o, ["lengths", "J"], single, bool(rs) if isinstance(rs, bool) else rs))
+
+
+@entry("CableRobot.jacobian")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    rs = d.choice([False, True])
+    single = is_single(P, 6)
+    call("CableRobot.jacobian", r.jacobian, P, threads=d.threads(), return_status=rs,
+         check=lambda o: _maybe_status(o, ["J"], single, rs))
+
+
+# --- CableRobot: sagging cables -----------------------------------------------------------
+
+def _check_statics(out, single):
+    """Statics contract: status codes documented; a converged or OK answer is finite
+    (``sag`` is NaN for the elastic model by definition)."""
+    allow = ("sag",) if out.model == "elastic" else ()
+    f = _fields(out)
+    if single:
+        assert int(out.status) in STATUS_CODES
+        if out.converged or int(out.status) == 0:
+            for k, v in f.items():
+                if k not in allow:
+                    check_finite(k, v)
+        return
+    check_status_array(out.status)
+    conv = np.asarray(out.converged, bool)
+    st_ok = np.asarray(out.status) == 0
+    for k, v in f.items():
+        if k in allow or not _is_num(v) or v.ndim == 0:
+            continue
+        if not v.size:
+            continue
+        bad = ~np.isfinite(v.reshape(v.shape[0], -1)).all(axis=1)
+        assert not np.any(bad & st_ok), f"{k}: non-finite output on row(s) {np.flatnonzero(bad & st_ok)[:4]} " \
+                                        f"with status OK"
+        assert not np.any(bad & conv), f"{k}: non-finite output on row(s) {np.flatnonzero(bad & conv)[:4]} " \
+                                       f"reported converged (status {np.asarray(out.status)[bad & conv][:4]})"
+
+
+MODELS = [None, "catenary", "elastic", "straight"]
+
+
+@entry("CableRobot.catenary_statics", 0.7)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    kw = dict(model=d.text(MODELS), method=d.text(["newton", "paper"]),
+              warm_start=d.opt([False, True], [None, 1, "x", np.array([1.0, 2.0])], 0.1),
+              tol=d.opt([1e-12, 1e-8, 1e-3]), max_iter=d.opt([100, 1, 3, 1000]), threads=d.threads())
+    single = is_single(P, 6)
+    call("CableRobot.catenary_statics", r.catenary_statics, P, check=lambda o: _check_statics(o, single), **kw)
+
+
+@entry("CableRobot.approximation_error", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+
+    def chk(o):
+        check_status_array(o.status)
+        _check_statics(o.statics, False)
+        assert np.isnan(o.max) or np.isfinite(o.max), f"max = {o.max}"
+
+    call("CableRobot.approximation_error", r.approximation_error, P, model=d.text(MODELS),
+         method=d.text(["newton", "paper"]), warm_start=d.choice([True, False]), threads=d.threads(), check=chk)
+
+
+@entry("CableRobot.cable_curves", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r, batch=d.flag(0.2))
+    call("CableRobot.cable_curves", r.cable_curves, P, n=d.opt([2, 3, 101]), model=d.text(MODELS),
+         method=d.text(["newton", "paper"]), check=lambda o: check_finite("points", o))
+
+
+# --- CableRobot: forces -------------------------------------------------------------------
+
+@entry("CableRobot.force_feasibility")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    n = n_rows(P)
+    allow = () if r.n_cables == 6 else ("margin",)
+    call("CableRobot.force_feasibility", r.force_feasibility, P, d.choice([None, None, wrench(d, n)]),
+         bounds_arg(d, r), rtol=d.opt([1e-9, 1e-3, 1e-15]), cond_max=d.opt([1e10, 1.0, math.inf, 1e300]),
+         threads=d.threads(), check=checker(single=is_single(P, 6), allow=allow))
+
+
+def _traj_callable(d):
+    kind = d.choice(["fast", "nan", "shape", "scalar"])
+    if kind == "fast":
+        return pk.fast_2001_trajectory
+    if kind == "nan":
+        return lambda t: np.full((np.size(t), 6), np.nan)
+    if kind == "shape":
+        return lambda t: np.zeros((np.size(t), 5))
+    return lambda t: 1.0
+
+
+@entry("CableRobot.feasibility_along", 0.5)
+def _(d):
+    r = _cable(d)
+    if d.flag(0.4):
+        P = _traj_callable(d)
+        times = d.choice([None, np.linspace(0, 200, 11), hostile(d, np.linspace(0, 10, 5)), [], "x"])
+    else:
+        P = poses(d, r, batch=True)
+        k = n_rows(P) or 1
+        times = d.choice([None, np.arange(float(k)), hostile(d, np.arange(float(k))), np.arange(k + 1.0)])
+    call("CableRobot.feasibility_along", r.feasibility_along, P, times, d.choice([None, wrench(d)]),
+         bounds_arg(d, r), threads=d.threads())
+
+
+@entry("CableRobot.tension_distribution", 0.5)
+def _(d):
+    r = d.choice([IPA, IPA, FAST_EA, FAST])
+    P = poses(d, r)
+    call("CableRobot.tension_distribution", r.tension_distribution, P, d.choice([None, None, wrench(d, n_rows(P))]),
+         d.text(["auto", "closed-form", "improved", "exact", "qp", "lp-sum", "lp-max"]), bounds_arg(d, r),
+         fallback=d.text(["exact", "lp-sum", "lp-max", None]), threads=d.threads())
+
+
+def _box(d):
+    w = np.array([50.0, 50.0, 50.0, 5.0, 5.0, 5.0]) * d.choice([1.0, 0.0, 1e3, 1e-3])
+    c = np.array([0, 0, -IPA.weight, 0, 0, 0])
+    lo, hi = c - w, c + w
+    if d.flag(0.15):
+        lo, hi = hi, lo
+    return hostile(d, lo), hostile(d, hi)
+
+
+@entry("CableRobot.capacity_margin")
+def _(d):
+    r = d.choice([IPA, IPA, FAST_EA, FAST])
+    P = poses(d, r)
+    lo, hi = _box(d)
+    rs = d.choice([False, True])
+    single = is_single(P, 6)
+    call("CableRobot.capacity_margin", r.capacity_margin, P, lo, hi, bounds_arg(d, r),
+         weights=d.choice([None, None, hostile(d, np.ones(6))]), threads=d.threads(), return_status=rs,
+         check=lambda o: _maybe_status(o, ["margin"], single, rs))
+
+
+@entry("CableRobot.wrench_feasible_workspace", 0.5)
+def _(d):
+    r = d.choice([IPA, FAST_EA])
+    P = poses(d, r, batch=True)
+    lo, hi = _box(d)
+    call("CableRobot.wrench_feasible_workspace", r.wrench_feasible_workspace, P, lo, hi, bounds_arg(d, r),
+         weights=d.choice([None, hostile(d, np.ones(6))]), threads=d.threads(),
+         check=lambda o: check_status_array(o.status))
+
+
+# --- CableRobot: singularity and accuracy ---------------------------------------------------
+
+@entry("CableRobot.lsm_jacobian", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    single = is_single(P, 6)
+
+    def chk(o):
+        if single:
+            for k in ("J1", "J2", "jacobian", "det_j1", "det_j2", "q", "k"):
+                check_finite(k, getattr(o, k))
+
+    call("CableRobot.lsm_jacobian", r.lsm_jacobian, P, frame=d.text(["rpy", "plane"]), check=chk)
+
+
+@entry("CableRobot.det_j2")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    rs = d.choice([False, True])
+    single = is_single(P, 6)
+    call("CableRobot.det_j2", r.det_j2, P, threads=d.threads(), return_status=rs,
+         check=lambda o: _maybe_status(o, ["det_j2"], single, rs))
+
+
+def _tol(d, m, name):
+    return hostile(d, d.choice([0.1, 0.0, np.full(m, 0.01), np.full((m, 3), 0.01)]), p_mutate=0.2)
+
+
+@entry("CableRobot.accuracy_bound")
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    m = r.n_cables
+    kw = {}
+    if d.flag(0.3):
+        kw["dp_platform"] = _tol(d, m, "dp_platform")
+    if d.flag(0.3):
+        kw["dp_base"] = _tol(d, m, "dp_base")
+    call("CableRobot.accuracy_bound", r.accuracy_bound, P, _tol(d, m, "dl"), _tol(d, m, "dp"), threads=d.threads(),
+         check=checker(single=is_single(P, 6), allow=("dl", "dp")), **kw)
+
+
+@entry("CableRobot.accuracy_along", 0.5)
+def _(d):
+    r = _cable(d)
+    if d.flag(0.3):
+        arg = pk.Trajectory(np.arange(4.0), np.tile(r.home, (4, 1)) + d.rng.standard_normal((4, 6)) * 0.01)
+    else:
+        arg = poses(d, r, batch=True)
+    call("CableRobot.accuracy_along", r.accuracy_along, arg, _tol(d, r.n_cables, "dl"), 0.01, threads=d.threads())
+
+
+@entry("CableRobot.monte_carlo_accuracy", 0.4)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r, batch=d.flag(0.1))
+    kw = dict(n=d.opt([1, 2, 50, 200]), sigma_l=d.opt([0.03, 0.0, 1e-9]), sigma_p=d.opt([0.003, 0.0]),
+              seed=d.opt([0, 1, 2**64 - 1]), method=d.text(["linear", "fk"]),
+              requirement_rms=d.opt([None, 0.01, 0.0]), threads=d.threads())
+    if d.flag(0.2):
+        kw["distribution"] = d.text(["normal", "uniform"])
+    if d.flag(0.2):
+        kw["percentiles"] = d.choice([(50.0,), (), (101.0,), (math.nan,), ("x",), (-1.0,)])
+    if d.flag(0.2):
+        kw["tolerance_factor"] = d.opt([3.0, 0.0])
+    if d.flag(0.1):
+        kw["return_draws"] = d.choice([True, False])
+    call("CableRobot.monte_carlo_accuracy", r.monte_carlo_accuracy, P, **kw)
+
+
+@entry("CableRobot.sag_effect", 0.3)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r, batch=True)
+    call("CableRobot.sag_effect", r.sag_effect, P, threads=d.threads(), check=lambda o: check_status_array(o.status))
+
+
+# --- CableRobot: construction, files, pickling -----------------------------------------------
+
+def _cable_kwargs(d):
+    base = FAST.base.copy()
+    plat = FAST.platform.copy()
+    geo = d.choice(["ok", "ok", "coincident", "collinear", "planar_plat", "tiny", "huge", "eight", "five", "zero"])
+    if geo == "coincident":
+        base[1] = base[0]
+    elif geo == "collinear":
+        base[:, 1:] = 0.0
+    elif geo == "planar_plat":
+        plat[:] = 0.0
+    elif geo == "tiny":
+        base, plat = base * 1e-300, plat * 1e-300
+    elif geo == "huge":
+        base = base * 1e300
+    elif geo == "eight":
+        base, plat = IPA.base.copy(), IPA.platform.copy()
+    elif geo == "five":
+        base, plat = base[:5], plat[:5]
+    elif geo == "zero":
+        base[:] = 0.0
+    m = base.shape[0]
+    kw = dict(base=hostile(d, base, p_inject=0.15, p_mutate=0.15), platform=hostile(d, plat, p_inject=0.15, p_mutate=0.15),
+              mass=d.opt([20000.0, 1.0, 0.0, -1.0]))
+    for k, valid in (("com", [(0.0, 0.0, 0.0), np.zeros(3)]), ("cable_mass", [0.0, 6.28, np.full(m, 1.0)]),
+                     ("ea", [None, 1e9, np.full(m, 1e6)]), ("f_min", [0.0, 10.0]), ("f_max", [math.inf, 1e6]),
+                     ("g", [9.80665, 0.0, 1.62]), ("name", ["x", ""]), ("home", [None, FAST.home])):
+        if d.flag(0.3):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS + [hostile(d, np.zeros(6))], 0.4)
+    return kw
+
+
+@entry("CableRobot()", 1.0)
+def _(d):
+    kw = _cable_kwargs(d)
+    st_, r = call("CableRobot()", pk.CableRobot, allow=(), **kw)
+    if st_ == "ok":
+        # the robot was accepted: its basic calls keep the contract too
+        P = pose_array(d, r, batch=d.flag(0.5))
+        call("CableRobot().ik_full", r.ik_full, P, check=checker(single=P.ndim == 1))
+        call("CableRobot().jacobian", r.jacobian, P, check=lambda o: _maybe_status(o, ["J"], P.ndim == 1, False))
+        if r.n_cables == 6 and d.flag(0.5):
+            call("CableRobot().catenary_statics", r.catenary_statics, P, max_iter=30,
+                 check=lambda o: _check_statics(o, P.ndim == 1))
+        if d.flag(0.3):
+            call("CableRobot().force_feasibility", r.force_feasibility, P)
+        if d.flag(0.2):
+            call("CableRobot() pickle", lambda: pickle.loads(pickle.dumps(r)))
+
+
+@entry("CableRobot.to_toml", 0.5)
+def _(d):
+    r = d.choice(CABLES + H4S_)
+    tmp = _tmpdir()
+    target = d.choice([tmp / "robot.toml", tmp, tmp / "missing" / "x.toml", str(tmp / "r.toml"), None, 1, b"x",
+                       tmp / "robot.toml" / "sub.toml", "", "\x00"])
+    st_, _ = call("to_toml", r.to_toml, target, allow=(OSError,))
+    if st_ == "ok" and isinstance(target, (str, Path)) and Path(target).is_file():
+        st2, back = call("load_robot(to_toml)", pk.load_robot, target)
+        assert st2 == "ok", f"to_toml wrote a file load_robot cannot read: {back!r}"
+        assert np.array_equal(back.home, r.home)
+
+
+_TMP = []
+
+
+def _tmpdir():
+    if not _TMP:
+        import tempfile
+
+        _TMP.append(Path(tempfile.mkdtemp(prefix="parakin-fuzz-")))
+    return _TMP[0]
+
+
+# --- H4 -------------------------------------------------------------------------------------
+
+BRANCH_VALID = [1, -1, [1, -1, 1, -1], np.array([1, 1, -1, -1]), (1, 1, 1, 1)]
+BRANCH_HOSTILE = [0, 2, -2, 1.5, math.nan, math.inf, "x", "+", None, True, [1, 1], [1, 1, 1, 1, 1], [[1, 1, 1, 1]],
+                  np.array([1, 0, 1, 1]), np.array([1.0, math.nan, 1, 1]), [1, "x", 1, 1], 2**64, _Weird()]
+
+
+def _branch(d, p=0.2):
+    return d.opt(BRANCH_VALID, BRANCH_HOSTILE, p, "branch")
+
+
+def _h4_pose_call(name, method, *, status=True, batched_tuple=False, extra=None, threads=True, examples=1.0):
+    """Register a driver for an H4 method ``method(pose, branch, threads=...)``."""
+
+    @entry(f"H4.{name}", examples)
+    def _(d):
+        r = _h4(d)
+        P = poses(d, r)
+        single = is_single(P, 4)
+        kw = {"threads": d.threads()} if threads else {}
+        if extra:
+            kw.update(extra(d))
+
+        def chk(o):
+            if batched_tuple and not single and isinstance(o, tuple):
+                _rows({"J": o[0]}, o[1])
+            elif status:
+                check_result(o, single=single, allow=("chain",))
+            elif single:
+                for k, v in _fields(o).items():
+                    check_finite(k, v)
+
+        call(f"H4.{name}", getattr(r, method), P, _branch(d), check=chk, **kw)
+
+
+_h4_pose_call("ik_full", "ik_full")
+_h4_pose_call("ik", "ik", status=False)
+_h4_pose_call("inverse_jacobian", "inverse_jacobian", status=False, batched_tuple=True)
+_h4_pose_call("jacobian", "jacobian", status=False, batched_tuple=True)
+_h4_pose_call("jacobians", "jacobians", status=False)
+_h4_pose_call("serial_jacobian", "serial_jacobian", status=False)
+_h4_pose_call("lcaa", "lcaa", extra=lambda d: {"u": d.choice([None, None, hostile(d, pk.h4.singularity.U_CHAPTER)])})
+_h4_pose_call("governing_lines", "governing_lines", status=False,
+              extra=lambda d: {"u": d.choice([None, None, hostile(d, pk.h4.singularity.U_CHAPTER)]),
+                               "return_status": d.choice([False, True])})
+
+
+@entry("H4.architecture_conditions")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    q = None if d.flag(0.7) else hostile(d, np.zeros(4) if is_single(P, 4) else np.zeros((n_rows(P) or 1, 4)))
+    call("H4.architecture_conditions", r.architecture_conditions, P, tol=d.opt([1e-6, 0.0, 1.0]), q=q,
+         branch=_branch(d), threads=d.threads())
+
+
+@entry("H4.singularities")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    single = is_single(P, 4)
+    kw = dict(u=d.choice([None, None, hostile(d, pk.h4.singularity.U_CHAPTER)]), rank_rtol=d.opt([1e-8, 0.0, 1.0]),
+              meet_atol=d.opt([1e-8, 0.0]), serial_tol=d.opt([1e-9, 0.0]), threads=d.threads())
+    call("H4.singularities", r.singularities, P, _branch(d),
+         check=checker(single=single, allow=("condition", "type", "serial_singular", "rank")), **kw)
+
+
+@entry("H4.ball_joints")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    call("H4.ball_joints", r.ball_joints, P, check=checker(single=is_single(P, 4), nan_ok=True))
+
+
+def _h4_limits(d):
+    if not d.flag(0.4):
+        return None
+    kw = {}
+    for k, valid in (("q_min", [-40.0, -1e6]), ("q_max", [40.0, 1e6]), ("cone_max", [0.7, math.pi, 1e-9]),
+                     ("rod_diameter", [1.0, 0.0]), ("theta_min", [-math.pi]), ("theta_max", [math.pi]),
+                     ("pair_spacing", [6.0, 0.0]), ("normal_A", [None, np.tile([0, 0, 1.0], (4, 1))]),
+                     ("check_cone", [True, False])):
+        if d.flag(0.3):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS, 0.4)
+    st_, lim = call("H4Limits()", pk.H4Limits, **kw)
+    return lim if st_ == "ok" else d.choice([None, "x", {"q_min": 1}, 1.0])
+
+
+@entry("H4.check_limits")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    q = None
+    if d.flag(0.3):
+        q = hostile(d, np.zeros(4) if is_single(P, 4) else np.zeros((n_rows(P) or 1, 4)))
+    call("H4.check_limits", r.check_limits, P, _h4_limits(d), q=q, branch=_branch(d), threads=d.threads(),
+         check=checker(single=is_single(P, 4), allow=("failed",)))
+
+
+def _qvec(d, r, batch=None):
+    """Joint coordinates: IK of poses near home (some unreachable), hostile."""
+    P = pose_array(d, r, batch=batch)
+    q = np.asarray(r.ik(np.atleast_2d(P)), dtype=float)
+    q = np.where(np.isfinite(q), q, d.choice([0.0, 1e3, -1e3]))
+    q = q if np.ndim(P) == 2 else q[0]
+    return hostile(d, q)
+
+
+@entry("H4.fk")
+def _(d):
+    r = _h4(d)
+    q = _qvec(d, r)
+    kw = {}
+    if d.flag(0.2):
+        kw["limits"] = d.choice([True, None, pk.H4Limits(), "x"])
+    if d.flag(0.2):
+        kw["realizable"] = d.choice([True, False])
+    single = is_single(q, 4)
+
+    def chk(o):
+        if single:
+            assert int(o.status) in STATUS_CODES
+            assert o.poses.shape == (o.count, 4), f"poses {o.poses.shape} for count {o.count}"
+            check_finite("poses", o.poses)
+            check_finite("residuals", o.residuals)
+        else:
+            check_status_array(o.status)
+            cnt = np.asarray(o.count)
+            for i in range(cnt.shape[0]):
+                k = int(cnt[i])
+                assert np.isfinite(o.poses[i, :k]).all(), f"row {i}: non-finite mode among its {k} modes"
+                assert np.isnan(o.poses[i, k:]).all(), f"row {i}: padding beyond {k} modes is not NaN"
+
+    call("H4.fk", r.fk, q, threads=d.threads(), check=chk, **kw)
+
+
+@entry("H4.fk_polynomial")
+def _(d):
+    r = _h4(d)
+    q = _qvec(d, r)
+    call("H4.fk_polynomial", r.fk_polynomial, q, d.text(["direct", "chapter"]), d.opt([0.0, None, 1.0, math.pi]))
+
+
+@entry("H4.fk_track", 0.7)
+def _(d):
+    r = _h4(d)
+    n = d.choice([1, 2, 5, 20])
+    P = np.tile(r.home, (n, 1)) + np.linspace(0, 1, n)[:, None] * d.choice([0.0, 1.0, 10.0, 100.0]) * \
+        d.rng.standard_normal(4)
+    q = np.asarray(r.ik(P), dtype=float)
+    q = hostile(d, np.where(np.isfinite(q), q, 0.0))
+    pose0 = hostile(d, r.home)
+    kw = {}
+    for k, valid in (("max_iter", [12, 1]), ("max_dtheta", [0.25, 1e-9]), ("max_dx_rel", [0.1, 10.0]),
+                     ("singular_rcond", [1e-7, 0.0, 1.0])):
+        if d.flag(0.25):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS, 0.5)
+    call("H4.fk_track", r.fk_track, q, pose0, check=lambda o: check_finite("poses", o.poses), **kw)
+
+
+def _rates(d, P, k=4):
+    n = n_rows(P)
+    v = d.rng.standard_normal(4) * d.choice([0.0, 1.0, 1e3])
+    if n and d.flag(0.3):
+        v = d.rng.standard_normal((n, 4))
+    return hostile(d, v, p_mutate=0.2)
+
+
+def _h4_rate_call(name, nrates, extra=None, examples=1.0):
+    @entry(f"H4.{name}", examples)
+    def _(d):
+        r = _h4(d)
+        P = poses(d, r)
+        single = is_single(P, 4)
+        args = [_rates(d, P) for _ in range(nrates)]
+        kw = extra(d) if extra else {}
+        call(f"H4.{name}", getattr(r, name), P, *args, branch=_branch(d),
+             check=(lambda o: check_finite(name, o)) if single else None, **kw)
+
+
+_h4_rate_call("joint_velocity", 1)
+_h4_rate_call("acceleration", 2)
+_h4_rate_call("forward_acceleration", 2)
+
+
+@entry("H4.twist")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    single = is_single(P, 4)
+    kw = dict(method=d.text(["solve", "quasi-newton", "quasi_newton"]))
+    if kw["method"] != "solve" and d.flag(0.5):
+        kw.update(tol=d.opt([1e-12, 1e-3]), maxiter=d.opt([500, 0, 1]))
+        if d.flag(0.3):
+            kw["J0"] = hostile(d, np.eye(4))
+    call("H4.twist", r.twist, P, _rates(d, P), branch=_branch(d),
+         check=(lambda o: check_finite("twist", o)) if single else None, **kw)
+
+
+LENGTHS = [None, 1.0, 42.0, 1e-9]
+
+
+@entry("H4.homogenised_inverse_jacobian")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    call("H4.homogenised_inverse_jacobian", r.homogenised_inverse_jacobian, P, d.opt(LENGTHS), _branch(d))
+
+
+@entry("H4.condition_number")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    call("H4.condition_number", r.condition_number, P, d.opt(LENGTHS), d.opt([2, 1, np.inf, -2, "fro"]), _branch(d))
+
+
+@entry("H4.manipulability")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    call("H4.manipulability", r.manipulability, P, d.opt(LENGTHS), _branch(d))
+
+
+@entry("H4.optimal_characteristic_length", 0.5)
+def _(d):
+    r = _h4(d)
+    P = poses(d, r, batch=d.flag(0.2))
+    b = d.opt([(1e-2, 1e3), (1.0, 10.0)], [(0.0, 1.0), (-1.0, 1.0), (10.0, 1.0), (math.nan, 1.0), (1.0,), "x",
+                                            None, (1e-300, 1e300), (math.inf, math.inf), 5.0], 0.3)
+    call("H4.optimal_characteristic_length", r.optimal_characteristic_length, P, b, _branch(d),
+         check=lambda o: (check_finite("L", o[0]), check_finite("kappa", o[1])))
+
+
+@entry("H4.is_isotropic", 0.5)
+def _(d):
+    r = _h4(d)
+    P = poses(d, r, batch=d.flag(0.3))
+    call("H4.is_isotropic", r.is_isotropic, P, d.opt(LENGTHS + ["optimal"]), d.opt([1e-9, 0.0, 1.0]), _branch(d))
+
+
+@entry("H4.project_to_singularity", 0.5)
+def _(d):
+    r = _h4(d)
+    P = poses(d, r, batch=d.flag(0.1))
+    kw = dict(kind=d.text(["architecture", "constraint", "parallel"]), u=d.choice([None, None, np.eye(4, 3)]),
+              free=d.opt([(0, 1, 3), (0,), (3,), [0, 1]], [(), (4,), (0, 0), ("x",), (1.5,), None, 3, (-1,)], 0.2),
+              tol=d.opt([1e-14, 1e-6]), maxiter=d.opt([50, 0, 3]))
+    call("H4.project_to_singularity", r.project_to_singularity, P, branch=_branch(d), **kw)
+
+
+def _axis(d, c, s, n_max=6):
+    n = d.choice([1, 2, 3, n_max])
+    a = np.linspace(c - s, c + s, n)
+    return hostile(d, a, p_mutate=0.15, huge=False)
+
+
+@entry("H4.lcaa_map", 0.5)
+def _(d):
+    r = _h4(d)
+    call("H4.lcaa_map", r.lcaa_map, _axis(d, -9.6, 0.5), _axis(d, -9.4, 0.5), d.opt([-1.508, 0.0]), d.opt([0.0, -42.0]),
+         _branch(d), u=d.choice([None, None, hostile(d, pk.h4.singularity.U_CHAPTER)]), threads=d.threads())
+
+
+@entry("H4.constraint_surface", 0.3)
+def _(d):
+    r = _h4(d)
+    kw = dict(n_theta=d.opt([3, 16, 60]), z=d.opt([0.0, -42.0]), max_roots=d.opt([8, 1, 0]), threads=d.threads())
+    call("H4.constraint_surface", r.constraint_surface, _axis(d, -9.6, 0.5, 3), _axis(d, -9.4, 0.5, 3),
+         branch=_branch(d), **kw)
+
+
+@entry("H4.accuracy_bound")
+def _(d):
+    r = _h4(d)
+    P = poses(d, r)
+    tol = [0.01, 0.0, np.full(4, 0.01)]
+    call("H4.accuracy_bound", r.accuracy_bound, P, hostile(d, d.choice(tol), p_mutate=0.2),
+         hostile(d, d.choice(tol), p_mutate=0.2), hostile(d, d.choice(tol + [np.full((4, 3), 0.01)]), p_mutate=0.2),
+         _branch(d), threads=d.threads(), check=checker(single=is_single(P, 4)))
+
+
+@entry("H4.accuracy_along", 0.5)
+def _(d):
+    r = _h4(d)
+    P = poses(d, r, batch=True)
+    call("H4.accuracy_along", r.accuracy_along, P, 0.01, hostile(d, 0.01), 0.01, _branch(d), threads=d.threads())
+
+
+@entry("H4.monte_carlo_accuracy", 0.4)
+def _(d):
+    r = _h4(d)
+    P = poses(d, r, batch=d.flag(0.1))
+    kw = dict(n=d.opt([1, 2, 50]), sigma_q=d.opt([0.003, 0.0]), sigma_M=d.opt([0.003, 0.0]),
+              sigma_P=d.opt([0.003, 0.0]), seed=d.opt([0, 7]), method=d.text(["fk", "linear"]),
+              requirement_rms=d.opt([None, 0.01]))
+    call("H4.monte_carlo_accuracy", r.monte_carlo_accuracy, P, **kw)
+
+
+@entry("H4.mobility")
+def _(d):
+    r = _h4(d)
+    chains = d.opt([("P-U-U",) * 4, ("R-U-U",) * 4, ["P-S-S"] * 4],
+                   [(), ("P-U-U",), ("X-Y",) * 4, ("",) * 4, "P-U-U", None, (1, 2, 3, 4), ("P-U-U-" * 1000,) * 4,
+                    ("P--U",) * 4, ("p-u-u",) * 4], 0.5)
+    call("H4.mobility", r.mobility, chains)
+
+
+@entry("H4.validate_architecture", 0.3)
+def _(d):
+    r = _h4(d)
+    P = d.choice([None, pose_array(d, r, batch=True)])
+    if P is not None:
+        P = hostile(d, P)
+    call("H4.validate_architecture", r.validate_architecture, P, tol=d.opt([1e-6, 0.0, 1.0]))
+
+
+@entry("H4.workspace", 0.5)
+def _(d):
+    r = _h4(d)
+    kw = dict(limits=_h4_limits(d), require_conditions=d.choice([False, True]), condition_tol=d.opt([1e-6, 0.0]),
+              branch=_branch(d), threads=d.threads())
+    fn = r.workspace
+    if d.flag(0.4):  # the free function also takes the chunk size
+        fn = lambda *a, **k: h4_workspace(r, *a, **k)  # noqa: E731
+        kw["chunk"] = d.opt([1_000_000, 1, 7], HOSTILE_SCALARS, 0.5)
+    call("H4.workspace", fn, _axis(d, 0, 20), _axis(d, 0, 20), _axis(d, -42, 10), _axis(d, 0, 1), **kw,
+         check=lambda o: (check_finite("volume", o.volume), check_finite("voxel_volume", o.voxel_volume)))
+
+
+@entry("H4()")
+def _(d):
+    P = H4C.rail_origins.copy()
+    M = H4C.rod_lengths.copy()
+    geo = d.choice(["ok", "ok", "coincident", "zero_rods", "huge", "tiny", "flat_dirs"])
+    Z = None
+    if geo == "coincident":
+        P[1] = P[0]
+    elif geo == "zero_rods":
+        M[:] = 0.0
+    elif geo == "huge":
+        P = P * 1e300
+    elif geo == "tiny":
+        P, M = P * 1e-300, M * 1e-300
+    elif geo == "flat_dirs":
+        Z = np.tile([1.0, 0.0, 0.0], (4, 1))
+    kw = dict(rail_origins=hostile(d, P, p_inject=0.15, p_mutate=0.15), rod_lengths=hostile(d, M, p_inject=0.15,
+                                                                                          p_mutate=0.15),
+              h=d.opt([6.0, 0.0, -6.0]), d=d.opt([6.0, 0.0]))
+    if Z is not None or d.flag(0.2):
+        kw["rail_dirs"] = hostile(d, Z if Z is not None else H4C.rail_dirs, p_mutate=0.2)
+    for k, valid in (("e1", [(1, -1, 1, -1), np.ones(4)]), ("e2", [(1, 1, -1, -1)]), ("axis", [(0, 0, 1.0), (1, 0, 0)]),
+                     ("name", ["h"]), ("home", [None, H4C.home, (0, 0, 0, 0)]), ("u", [None, np.eye(4, 3)]),
+                     ("limits", [None, {"q_min": -10.0}, {"bogus": 1}]), ("check_architecture", [False, True])):
+        if d.flag(0.2):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS + [hostile(d, np.zeros(4))], 0.4)
+    st_, r = call("H4()", pk.H4, **kw)
+    if st_ == "ok":
+        P = pose_array(d, r)
+        call("H4().ik_full", r.ik_full, P, check=checker(single=P.ndim == 1, allow=("chain",)))
+        if d.flag(0.3):
+            call("H4().fk", r.fk, np.zeros(4))
+        if d.flag(0.2):
+            call("H4() pickle", lambda: pickle.loads(pickle.dumps(r)))
+
+
+@entry("H4.symmetric/inclined_rails", 0.5)
+def _(d):
+    if d.flag():
+        kw = {k: d.opt([v], HOSTILE_SCALARS, 0.3) for k, v in (("radius", 48.0), ("qz", 42.0), ("h", 6.0), ("d", 6.0))}
+        call("H4.symmetric", pk.H4.symmetric, **kw)
+    else:
+        call("H4.inclined_rails", pk.H4.inclined_rails, d.opt([20.0, 0.0, -20.0, 89.0], HOSTILE_SCALARS, 0.4),
+             d.choice([None, H4C, "x", FAST]))
+
+
+# --- solvers ----------------------------------------------------------------------------------
+
+def _poly(d):
+    n = d.choice([0, 1, 2, 3, 4, 8, 16, 32, 33, 40])
+    batch = d.flag(0.3)
+    shape = ((d.choice([0, 1, 3]),) if batch else ()) + (n,)
+    c = d.rng.standard_normal(shape) * 10.0 ** d.rng.integers(-200, 200, size=shape) if d.flag(0.3) else \
+        d.rng.standard_normal(shape)
+    if n and d.flag(0.2):
+        c[..., : d.int(1, n)] = 0.0  # leading zeros
+    if n and d.flag(0.1):
+        c[...] = 0.0
+    if n > 2 and d.flag(0.2):  # clustered real roots
+        c[...] = np.poly(np.r_[1.0, 1.0 + 1e-6, d.rng.standard_normal(n - 3)]) if not batch else c
+    return hostile(d, c)
+
+
+def _check_roots(o, single):
+    flags = np.asarray(o.flags)
+    assert set(np.unique(flags).tolist()) <= {0, 1, 2}, f"flags {np.unique(flags)}"
+    if single:
+        assert int(o.status) in STATUS_CODES
+        assert o.roots.shape == (int(o.degree),), f"{o.roots.shape} roots for degree {o.degree}"
+        check_finite("roots", o.roots)
+    else:
+        check_status_array(o.status)
+        deg = np.asarray(o.degree)
+        n_fin = np.isfinite(o.roots).sum(axis=-1)
+        ok = np.asarray(o.status) == 0
+        assert np.array_equal(n_fin[ok], deg[ok]), "finite roots != degree on an OK row"
+
+
+@entry("roots")
+def _(d):
+    c = _poly(d)
+    single = is_single(c, np.size(np.asarray(c, dtype=object))) and np.ndim(np.asarray(c, dtype=object)) == 1
+    call("roots", pk.roots, c, threads=d.threads())
+    call("roots_full", pk.roots_full, c, threads=d.threads(), check=lambda o: _check_roots(o, single))
+
+
+def _lsq_problem(d):
+    m, n = d.choice([1, 2, 3, 6]), d.choice([1, 2, 3, 8])
+    batch = (d.choice([0, 1, 3]),) if d.flag(0.25) else ()
+    A = d.rng.standard_normal(batch + (m, n)) * d.choice([1.0, 1.0, 1e-200, 1e200, 1e-10])
+    if d.flag(0.2):
+        A[..., :, 0] = 0.0  # a zero column
+    if n > 1 and d.flag(0.2):
+        A[..., :, 1] = A[..., :, 0]  # dependent columns
+    b = d.rng.standard_normal(batch + (m,)) * d.choice([1.0, 1e200, 1e-200])
+    return hostile(d, A, p_inject=0.2), hostile(d, b, p_inject=0.2), n
+
+
+def _check_lsq(o, lo=0.0, hi=math.inf):
+    x, rn = o
+    x = np.asarray(x)
+    rn = np.asarray(rn)
+    assert np.isfinite(x).all(), f"x non-finite: {x.ravel()[:6]}"
+    assert np.isfinite(rn).all() and (rn >= 0).all(), f"rnorm {rn.ravel()[:6]}"
+    with np.errstate(invalid="ignore"):
+        assert np.all(x >= np.asarray(lo) - 0.0) and np.all(x <= np.asarray(hi)), "x outside its bounds"
+
+
+def _solver_opts(d):
+    kw = {"threads": d.threads()}
+    if d.flag(0.3):
+        kw["maxiter"] = d.opt([None, 1, 100])
+    if d.flag(0.3):
+        kw["tol"] = d.opt([None, 1e-12, 1.0])
+    return kw
+
+
+@entry("nnls")
+def _(d):
+    A, b, _ = _lsq_problem(d)
+    call("nnls", pk.nnls, A, b, check=_check_lsq, **_solver_opts(d))
+
+
+@entry("bvls")
+def _(d):
+    A, b, n = _lsq_problem(d)
+    lo = d.choice([0.0, -1.0, -math.inf, -1e308, np.zeros(n), np.full(n, -math.inf)])
+    hi = d.choice([1.0, math.inf, 1e308, np.ones(n), np.full(n, math.inf)])
+    lo, hi = hostile(d, lo, p_inject=0.1, p_mutate=0.1), hostile(d, hi, p_inject=0.1, p_mutate=0.1)
+    call("bvls", pk.bvls, A, b, lo, hi, check=lambda o: _check_lsq(o, lo, hi), **_solver_opts(d))
+
+
+# --- scans ---------------------------------------------------------------------------------------
+
+SCAN_METRICS = {"cable": ["det", "sigma_min", "cond", "det_j2", "reachable", "min_length", "feasible",
+                          "min_tension", "catenary_error"],
+                "h4": ["det", "det_jx", "sigma_min", "cond", "reachable", "lcaa_sigma", "det_js", "limits_ok"]}
+
+
+def _metric_fn(d):
+    kind = d.choice(["ok", "status300", "status-1", "short", "float_status", "nan"])
+
+    def fn(P):
+        n = len(P)
+        if kind == "ok":
+            return np.ones(n), np.zeros(n, np.uint8)
+        if kind == "status300":
+            return np.ones(n), np.full(n, 300)
+        if kind == "status-1":
+            return np.ones(n), np.full(n, -1)
+        if kind == "short":
+            return np.ones(max(n - 1, 0))
+        if kind == "float_status":
+            return np.ones(n), np.full(n, 0.5)
+        return np.full(n, np.nan)
+
+    fn.__name__ = f"user_{kind}"
+    return fn
+
+
+def _grid_or_poses(d, r):
+    k = 6 if r.kind == "cable" else 4
+    names = COORDS[r.kind]
+    if d.flag(0.4):
+        return poses(d, r, batch=True)
+    axes = {}
+    for _ in range(d.choice([0, 1, 2, 3])):
+        c = d.opt(list(names), ["w", 7, -1, None, 1.5, "ALPHA", ""], 0.1)
+        n = d.choice([1, 2, 3, 7, 20])
+        axes[c] = hostile(d, r.home[names.index(c)] + np.linspace(-1, 1, n) * scale(r) * 0.2
+                          if c in names else np.linspace(0, 1, n), p_mutate=0.1, huge=False)
+    base = d.choice([None, None, hostile(d, r.home, p_mutate=0.2)])
+    st_, g = call("grid", pk.grid, r, axes, base=base)
+    if st_ != "ok":
+        return None
+    assert g.size == math.prod(g.shape)
+    return g
+
+
+@entry("scan", 0.7)
+def _(d):
+    r = d.choice(CABLES + H4S_)
+    g = _grid_or_poses(d, r)
+    if g is None:
+        return
+    pool = SCAN_METRICS[r.kind]
+    metrics = d.opt([[d.choice(pool)], [d.choice(pool), d.choice(pool)], d.choice(pool)],
+                    [[], ["nope"], "nope", None, 5, [_metric_fn(d)], [("u", _metric_fn(d))]], 0.25)
+    reduce = d.opt([None, None, "min", "summary", ("hist", [0.0, 1.0, 2.0])],
+                   ["bogus", {"zz": "min"}, ("hist", [1.0]), ("hist", [2.0, 1.0]), ("hist", [0.0, math.nan]), 5,
+                    ("hist",), ["min", "max"]], 0.2)
+    kw = dict(chunk_size=d.opt([1, 2, 7, 1 << 16], HOSTILE_SCALARS + [2**60, 1 << 25], 0.25), progress=False,
+              threads=d.threads())
+    if r.kind == "h4":
+        kw["branch"] = _branch(d)
+
+    def chk(o):
+        codes = STATUS_CODES | {pk.scans.NOT_EVALUATED}
+        if o.status is not None:
+            check_status_array(o.status, codes)
+        assert o.complete and o.n_evaluated == o.size, f"complete={o.complete}, n_evaluated={o.n_evaluated}, " \
+                                                       f"size={o.size}"
+        assert int(np.sum(o.status_counts)) <= o.n_evaluated
+
+    call("scan", pk.scan, r, g, metrics, reduce, check=chk, **kw)
+
+
+@entry("find_singularity", 0.3)
+def _(d):
+    r = d.choice([FAST, H4C, IPA])
+    k = 6 if r.kind == "cable" else 4
+    lo = r.home - d.choice([0.0, 0.1, 1.0]) * np.r_[np.ones(3) * scale(r) * 0.1, np.ones(k - 3) * 0.1]
+    hi = 2 * r.home - lo
+    if d.flag(0.1):
+        lo, hi = hi, lo
+    kw = dict(metric=d.text(["det", "sigma_min", "cond", "catenary_error"]), method=d.text(["grid+local", "de"]),
+              seed=d.opt([0, 1]), n_grid=d.opt([16, 2, 64]), n_starts=d.opt([1, 2]), maxiter=d.opt([20, 1, 50]),
+              threads=d.threads(), popsize=d.opt([5, 2]))
+    if r.kind == "h4":
+        kw["branch"] = _branch(d)
+    call("find_singularity", pk.find_singularity, r, hostile(d, lo, p_mutate=0.15), hostile(d, hi, p_mutate=0.15),
+         check=lambda o: (check_finite("pose", o.pose)), **kw)
+
+
+@entry("register_metric")
+def _(d):
+    name = d.text([f"fuzz_metric_{d.int(0, 3)}"])
+    call("register_metric", pk.register_metric, name, d.text(["cable", "h4", "any"]),
+         d.choice([None, _metric_fn(d), "x", 5]), rust=d.choice([None, None, "det", "bogus", 5]),
+         overwrite=d.choice([True, False]))
+
+
+# --- files --------------------------------------------------------------------------------------
+
+@entry("load_robot")
+def _(d):
+    tmp = _tmpdir()
+    arg = d.choice(["fast-2001", "FAST_2001", "h4", "H4-Chapter", "fast", "nope", "", " ", "\x00", "a" * 5000,
+                    str(DATA / "caspr" / "IPAnema_2"), DATA / "caspr" / "IPAnema_2" / "IPAnema_2_cables.xml",
+                    DATA / "wirex" / "IPAnema2.wcrfx", DATA / "caspr", DATA, tmp, tmp / "none.toml",
+                    None, 1, 1.5, b"fast-2001", ["fast-2001"], _Weird(), Path("/dev/null"), "/dev/null",
+                    Path("/proc/self/status")])
+    call("load_robot", pk.load_robot, arg, allow=(FileNotFoundError,))
+
+
+@entry("preset")
+def _(d):
+    call("preset", pk.preset, d.text(["fast-2001", "h4-chapter", "fast", "h4", "FAST_2001"], 0.5), allow=(KeyError,))
+
+
+# --- motion ---------------------------------------------------------------------------------------
+
+def _traj_args(d, k):
+    n = d.choice([0, 1, 2, 3, 10, 40])
+    t = np.arange(float(n)) * d.choice([0.1, 1.0, 1e-9, 1e9])
+    if d.flag(0.1):
+        t = t[::-1]
+    home = FAST.home if k == 6 else H4C.home
+    P = np.tile(home, (n, 1)) + d.rng.standard_normal((n, k)) * d.choice([0.0, 0.01, 1.0])
+    return hostile(d, t, p_mutate=0.15), hostile(d, P, p_mutate=0.15)
+
+
+@entry("Trajectory")
+def _(d):
+    k = d.choice([6, 4])
+    t, P = _traj_args(d, k)
+    tw = None if d.flag(0.7) else hostile(d, np.zeros(np.shape(P)) if isinstance(P, np.ndarray) else np.zeros(3))
+    st_, tr = call("Trajectory", pk.Trajectory, t, P, tw)
+    if st_ == "ok":
+        call("Trajectory.resample", tr.resample, d.opt([0.1, 1.0, tr.duration / 3 or 1.0],
+                                                       HOSTILE_SCALARS + [1e-12, 1e-300], 0.5),
+             check=lambda o: check_finite("poses", o.poses))
+        call("Trajectory.pose", tr.pose, hostile(d, np.linspace(-1, 50, 5)))
+        call("Trajectory.twist", tr.twist, d.opt([0.0, [0.0, 1.0]], HOSTILE_SCALARS, 0.5))
+
+
+@entry("point_to_point")
+def _(d):
+    k = d.choice([6, 4])
+    home = FAST.home if k == 6 else H4C.home
+    p0 = hostile(d, home, p_mutate=0.15)
+    p1 = hostile(d, home + d.rng.standard_normal(k) * d.choice([0.0, 1.0, 1e6]), p_mutate=0.15)
+    kw = dict(vmax=d.opt([1.0, 0.1], HOSTILE_SCALARS, 0.25), amax=d.opt([1.0, 10.0], HOSTILE_SCALARS, 0.25),
+              dt=d.opt([0.1, 0.5], HOSTILE_SCALARS + [1e-9, 1e-300], 0.3),
+              jmax=d.opt([None, 5.0], HOSTILE_SCALARS, 0.2))
+    call("point_to_point", pk.point_to_point, p0, p1, check=lambda o: check_finite("poses", o.poses), **kw)
+
+
+@entry("simulate_tracking", 0.3)
+def _(d):
+    r = d.choice([FAST, H4C, IPA])
+    k = 6 if r.kind == "cable" else 4
+    n = d.choice([2, 5, 20])
+    t = np.arange(float(n)) * 0.1
+    P = np.tile(r.home, (n, 1)) + np.linspace(0, 1, n)[:, None] * d.rng.standard_normal(k) * \
+        d.choice([0.0, 0.01, 1.0, 1e3]) * scale(r) / 10
+    traj = d.choice([pk.Trajectory(t, P), (t, P), (t, hostile(d, P)), P, None, (t,)])
+    kw = dict(seed=d.opt([0, 1, 2**64 - 1]), dt=d.opt([None, 0.1, 0.05], HOSTILE_SCALARS + [1e-9], 0.2),
+              initial_pose=d.choice([None, None, hostile(d, r.home)]), feedforward=d.choice([False, True]),
+              match_delay=d.choice([False, True]))
+    if r.kind == "h4":
+        kw["branch"] = _branch(d)
+    elif d.flag(0.2):
+        kw["sag_offset"] = d.choice([None, "catenary", "x", lambda p: np.zeros(r.n_cables)])
+    call("simulate_tracking", pk.simulate_tracking, r, traj, **kw,
+         check=lambda o: check_finite("t", o.t))
+
+
+@entry("fast_2001_trajectory/motion")
+def _(d):
+    if d.flag():
+        call("fast_2001_trajectory", pk.fast_2001_trajectory,
+             d.opt([0.0, 10.0, np.linspace(0, 200, 5)], HOSTILE_SCALARS + [hostile(d, np.linspace(0, 200, 5))], 0.4))
+    else:
+        call("fast_2001_motion", pk.fast_2001_motion, d.opt([10.0, 1.0], HOSTILE_SCALARS, 0.3),
+             d.opt([0.1, 1.0], HOSTILE_SCALARS + [1e-12], 0.3))
+
+
+# --- single-cable statics -----------------------------------------------------------------------
+
+def _cable_vals(d, center):
+    v = center * d.choice([1.0, 0.0, -1.0, 1e-9, 1e9]) + (d.rng.standard_normal(d.choice([(), (3,), (2, 2)]))
+                                                           * center * 0.1 if d.flag(0.3) else 0.0)
+    return hostile(d, np.asarray(v, dtype=float), p_mutate=0.15)
+
+
+def _check_cable_dict(o):
+    state = np.asarray(o["state"])
+    ok = state == "ok"
+    for k, v in o.items():
+        if k == "state":
+            continue
+        a = np.asarray(v, dtype=float)
+        if a.shape == state.shape:
+            bad = ~np.isfinite(a) & ok
+            assert not bad.any(), f"{k}: non-finite value {a[bad].ravel()[:3]} where state == 'ok'"
+
+
+@entry("statics.catenary_cable")
+def _(d):
+    call("statics.catenary_cable", pk.statics.catenary_cable, _cable_vals(d, 100.0), _cable_vals(d, -50.0),
+         _cable_vals(d, 1e5), _cable_vals(d, 61.6), check=_check_cable_dict)
+
+
+@entry("statics.catenary_from_length")
+def _(d):
+    call("statics.catenary_from_length", pk.statics.catenary_from_length, _cable_vals(d, 100.0),
+         _cable_vals(d, -50.0), _cable_vals(d, 112.0), _cable_vals(d, 61.6), check=_check_cable_dict)
+
+
+@entry("statics.elastic_catenary")
+def _(d):
+    call("statics.elastic_catenary", pk.statics.elastic_catenary, _cable_vals(d, 1e5), _cable_vals(d, 3e4),
+         _cable_vals(d, 150.0), _cable_vals(d, 61.6), d.choice([None, _cable_vals(d, 1e9)]))
+
+
+# --- geometry, configuration ---------------------------------------------------------------------
+
+@entry("geometry")
+def _(d):
+    g = pk.geometry
+    R0 = g.rotation_zyx(0.3, -0.2, 0.1)
+    fn = d.choice(["rotation_zyx", "pose_to_rotation", "rotation_to_zyx", "rotvec_to_matrix", "matrix_to_rotvec",
+                   "pose_error", "skew"])
+    if fn == "rotation_zyx":
+        args = [hostile(d, np.asarray(v)) for v in (0.3, -0.2, 0.1)]
+    elif fn in ("pose_to_rotation",):
+        args = [hostile(d, FAST.home)]
+    elif fn in ("rotation_to_zyx", "matrix_to_rotvec"):
+        args = [hostile(d, R0)]
+    elif fn == "rotvec_to_matrix":
+        args = [hostile(d, np.array([0.1, 0.2, 0.3]))]
+    elif fn == "pose_error":
+        args = [hostile(d, FAST.home), hostile(d, FAST.home)]
+    else:
+        args = [hostile(d, np.array([1.0, 2.0, 3.0]))]
+    call(f"geometry.{fn}", getattr(g, fn), *args)
+
+
+@entry("set_threads")
+def _(d):
+    old = pk.config.get_threads()
+    try:
+        call("set_threads", pk.set_threads, d.opt(THREADS_VALID[1:], THREADS_HOSTILE, 0.6))
+        assert 0 <= pk.config.get_threads() <= MAX_THREADS
+    finally:
+        pk.set_threads(old)
+
+
+# --- command line --------------------------------------------------------------------------------
+
+POSE_TOKENS = ["0", "-150", "1e3", "nan", "inf", "-inf", "1e999", "0x10", "1_000", ";", ",", "", " ", "a", "١٢",
+               "--", "-", "1,2", "1;2", "\x00", "1e-400", "5e-324", "+1", ".5", "1.", "e5"]
+
+
+def _cli_argv(d):
+    cmd = d.choice(["info", "ik", "ik", "analyze", "reproduce", "bogus", "", "--help", "-h"])
+    robot = d.choice(["fast-2001", "h4-chapter", "nope", "", str(DATA / "caspr" / "IPAnema_2"),
+                      str(_tmpdir() / "missing.toml"), str(_hostile_file(d))])
+    if cmd == "ik":
+        k = d.choice([0, 1, 4, 6, 7, 12])
+        toks = [d.choice(POSE_TOKENS[:3]) if d.flag(0.7) else d.choice(POSE_TOKENS) for _ in range(k)]
+        return ["ik", robot] + toks
+    if cmd == "info":
+        return ["info", robot] + d.choice([[], ["extra"]])
+    if cmd in ("analyze", "reproduce"):
+        plain = _tmpdir() / "plain_file"
+        plain.write_text("x")
+        out = d.choice(["", " ", str(plain / "sub"), str(plain), "\x00"])  # never a usable folder: stays fast
+        args = [cmd] + ([robot] if cmd == "analyze" else []) + ["--out", out, "--no-progress"]
+        return args + d.choice([[], ["--quick"]])
+    return [cmd] if cmd else []
+
+
+@entry("cli.main", 0.7)
+def _(d):
+    argv = _cli_argv(d)
+
+    def run():
+        out, err = io.StringIO(), io.StringIO()
+        with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+            try:
+                rc = cli.main(argv)
+            except SystemExit as exc:  # argparse: usage errors exit 2, --help exits 0
+                rc = ("exit", exc.code)
+        return rc, out.getvalue(), err.getvalue()
+
+    def chk(o):
+        rc, out, err = o
+        if isinstance(rc, tuple):
+            assert rc[1] in (0, 2), f"SystemExit({rc[1]!r})"
+            return
+        assert rc in (0, 1, 2), f"exit code {rc!r}"
+        if rc:
+            assert err.startswith("error:") or "error" in err, f"exit {rc} without an error message: {err!r}"
+        else:
+            assert out.strip(), f"exit 0 without output for {argv}"
+            assert "Traceback" not in err
+
+    call("cli.main", run, check=chk)
+
+
+# --- hostile robot files ---------------------------------------------------------------------------
+
+def _templates():
+    tmp = _tmpdir() / "templates"
+    tmp.mkdir(exist_ok=True)
+    FAST_EA.to_toml(tmp / "cable.toml")
+    H4C.to_toml(tmp / "h4.toml")
+    cab = DATA / "caspr" / "IPAnema_2"
+    return {"cable.toml": (tmp / "cable.toml").read_bytes(), "h4.toml": (tmp / "h4.toml").read_bytes(),
+            "_cables.xml": (cab / "IPAnema_2_cables.xml").read_bytes(),
+            "_bodies.xml": (cab / "IPAnema_2_bodies.xml").read_bytes(),
+            ".wcrfx": (DATA / "wirex" / "IPAnema2.wcrfx").read_bytes()}
+
+
+TEMPLATES = _templates()
+NUM_RE = re.compile(rb"-?\d+(\.\d+)?(e-?\d+)?")
+HOSTILE_TOKENS = [b"nan", b"inf", b"-inf", b"1e999", b"-0", b"1" + b"0" * 400, b"x", b"true", b"[]", b"{}", b'"1"',
+                  b"0x10", b"1_000", b"\xff", b"\x00", b"[[[[1]]]]", b"5e-324", b"-1e308", b"", b"1.", b"&amp;",
+                  b"&lol;", b"]]>", b"<x/>"]
+_FILE_N = [0]
+
+
+def _mutate_bytes(d, data, xml):
+    for _ in range(d.choice([1, 1, 2, 3])):
+        m = d.choice(["number", "number", "truncate", "drop_line", "dup_line", "insert", "key", "nest", "entity",
+                      "encoding"] if xml else ["number", "number", "truncate", "drop_line", "dup_line", "insert",
+                                                "key", "nest", "table"])
+        lines = data.split(b"\n")
+        if m == "number":
+            nums = list(NUM_RE.finditer(data))
+            if nums:
+                k = nums[d.int(0, len(nums) - 1)]
+                data = data[:k.start()] + d.choice(HOSTILE_TOKENS) + data[k.end():]
+        elif m == "truncate":
+            data = data[:d.int(0, len(data))]
+        elif m == "drop_line" and lines:
+            i = d.int(0, len(lines) - 1)
+            data = b"\n".join(lines[:i] + lines[i + 1:])
+        elif m == "dup_line" and lines:
+            i = d.int(0, len(lines) - 1)
+            data = b"\n".join(lines[:i + 1] + lines[i:])
+        elif m == "insert":
+            i = d.int(0, len(data))
+            data = data[:i] + d.choice(HOSTILE_TOKENS + [b"\n", b"=", b"\"", b"<", b">", b"'''", b"\xc3("]) + data[i:]
+        elif m == "key":
+            data = data.replace(d.choice([b"mass", b"base", b"kind", b"cable", b"link", b"attachment", b"location",
+                                          b"platform", b"rod_lengths", b"chain"]), d.choice([b"", b"x", b"mass"]), 1)
+        elif m == "nest":
+            depth = d.choice([10, 200, 1000, 5000])
+            data += (b"\nzz = " + b"[" * depth + b"]" * depth) if not xml else \
+                data.replace(b"</", b"<a>" * depth + b"</a>" * depth + b"</", 1)
+        elif m == "table":
+            data += d.choice([b"\n[limits]\nq_min = \"x\"\n", b"\n[[base]]\n", b"\nkind = \"h4\"\n",
+                              b"\nlimits = { bogus = 1 }\n"])
+        elif m == "entity":
+            decl = d.choice([b'<!DOCTYPE r [<!ENTITY lol "lol"><!ENTITY lol2 "&lol;&lol;&lol;&lol;">]>',
+                             b'<!DOCTYPE r [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>',
+                             b'<!DOCTYPE r SYSTEM "http://127.0.0.1:9/x.dtd">',
+                             b'<!DOCTYPE r [<!ENTITY % p SYSTEM "file:///etc/passwd"> %p;]>'])
+            i = data.find(b"?>")
+            data = data[:i + 2] + b"\n" + decl + data[i + 2:] if i >= 0 else decl + data
+            if d.flag():
+                data = data.replace(b"<location>", b"<location>&lol2;", 1)
+        elif m == "encoding":
+            data = re.sub(rb'encoding="[^"]*"', b'encoding="' + d.choice([b"klingon", b"utf-16", b"ascii", b"x"]) + b'"',
+                          data, 1)
+    return data
+
+
+def _hostile_file(d):
+    """Write a mutated robot file (TOML, CASPR pair or WireX) into a fresh folder; returns
+    the path to load."""
+    kind = d.choice(["cable.toml", "h4.toml", "caspr", ".wcrfx"])
+    _FILE_N[0] += 1
+    folder = _tmpdir() / f"f{_FILE_N[0]}"
+    folder.mkdir()
+    if kind == "caspr":
+        which = d.choice(["_cables.xml", "_bodies.xml"])
+        for part in ("_cables.xml", "_bodies.xml"):
+            data = TEMPLATES[part]
+            if part == which:
+                data = _mutate_bytes(d, data, True)
+            (folder / f"r{part}").write_bytes(data)
+        return d.choice([folder, folder / "r_cables.xml", folder / "r_bodies.xml"])
+    data = _mutate_bytes(d, TEMPLATES[kind], kind == ".wcrfx")
+    path = folder / ("robot.toml" if kind.endswith(".toml") else "robot.wcrfx")
+    path.write_bytes(data)
+    return path
+
+
+@entry("load_robot(mutated file)", 1.5)
+def _(d):
+    path = _hostile_file(d)
+    st_, r = call("load_robot(mutated file)", pk.load_robot, path, budget=FILE_BUDGET)
+    if st_ == "ok":  # still a valid file: the robot must work
+        call("load_robot(mutated file).ik", r.ik_full, r.home, check=checker(single=True, allow=("chain",)))
+
+
+# ---------------------------------------------------------------------------------------
+# the generated tests: one per entry point
+# ---------------------------------------------------------------------------------------
+
+@pytest.fixture(scope="module", autouse=True)
+def _bounded_memory():
+    """Cap the address space so that an unbounded allocation fails with MemoryError (a
+    contract failure) instead of exhausting the shared machine."""
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    vm = 0
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmSize:"):
+                vm = int(line.split()[1]) * 1024
+    cap = vm + (8 << 30)
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    yield
+    resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+def _make_test(name, fn, factor):
+    n = max(5, int(round(N_EXAMPLES * factor)))
+
+    @settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck))
+    @given(data=st.data())
+    def test(data):
+        fn(D(data))
+
+    test.__name__ = "test_fuzz_" + re.sub(r"\W+", "_", name).strip("_")
+    test.__qualname__ = test.__name__
+    test.__doc__ = f"Hostile arguments to {name} keep the contract (module docstring)."
+    return test
+
+
+for _name, (_fn, _factor) in list(ENTRIES.items()):
+    _t = _make_test(_name, _fn, _factor)
+    assert _t.__name__ not in globals(), _t.__name__
+    globals()[_t.__name__] = _t
+del _name, _fn, _factor, _t
