@@ -1879,3 +1879,27 @@ for _name, (_fn, _factor) in list(ENTRIES.items()):
     assert _t.__name__ not in globals(), _t.__name__
     globals()[_t.__name__] = _t
 del _name, _fn, _factor, _t
+
+
+# ---------------------------------------------------------------------------------------
+# regression cases of the defects the campaign found and this branch fixed
+# ---------------------------------------------------------------------------------------
+
+def _raises(exc_type, fn, *args, **kw):
+    """``fn`` raises ``exc_type`` (a ParakinError subclass) with a message naming ``name``
+    when given."""
+    name = kw.pop("_names", None)
+    with pytest.raises(exc_type) as ei:
+        fn(*args, **kw)
+    assert str(ei.value).strip()
+    if name:
+        assert name in str(ei.value), str(ei.value)
+    return ei.value
+
+
+def test_regression_int_beyond_float_range_is_an_input_error():
+    """10**400 (a Python int) in an array argument raised OverflowError."""
+    _raises(E.InputError, FAST.ik, [10**400, 0, 0, 0, 0, 0], _names="pose")
+    _raises(E.ModelError, pk.CableRobot, FAST.base, FAST.platform, 1.0, home=[10**400, 0, 0, 0, 0, 0],
+            _names="home")
+    _raises(E.ModelError, pk.H4, H4C.rail_origins, [10**400] * 4, 6.0, 6.0)

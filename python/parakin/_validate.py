@@ -22,7 +22,7 @@ def as_float_array(x, name: str) -> np.ndarray:
         a = np.asarray(x, dtype=np.float64)
         if a.ndim:
             a = np.ascontiguousarray(a)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:  # OverflowError: an int beyond the float range
         raise InputError(f"{name}: cannot convert to a float64 array ({exc})", name=name) from None
     return a
 
