@@ -1903,3 +1903,25 @@ def test_regression_int_beyond_float_range_is_an_input_error():
     _raises(E.ModelError, pk.CableRobot, FAST.base, FAST.platform, 1.0, home=[10**400, 0, 0, 0, 0, 0],
             _names="home")
     _raises(E.ModelError, pk.H4, H4C.rail_origins, [10**400] * 4, 6.0, 6.0)
+
+
+@pytest.mark.parametrize("bad", [np.array([1, 2]), "yes", None, 2, math.nan])
+def test_regression_yes_no_options_are_validated(bad):
+    """``return_status=np.array([1, 2])`` raised numpy's "truth value is ambiguous"
+    ValueError; strings and None were silently taken as True/False."""
+    P = np.tile(FAST.home, (2, 1))
+    _raises(E.InputError, FAST.ik_jacobian, P, return_status=bad, _names="return_status")
+    _raises(E.InputError, FAST.jacobian, P, return_status=bad, _names="return_status")
+    _raises(E.InputError, FAST.det_j2, P, return_status=bad, _names="return_status")
+    _raises(E.InputError, IPA.capacity_margin, IPA.home, -np.ones(6), np.ones(6), return_status=bad,
+            _names="return_status")
+    _raises(E.InputError, FAST.catenary_statics, P, warm_start=bad, _names="warm_start")
+    _raises(E.InputError, H4C.governing_lines, H4C.home, return_status=bad, _names="return_status")
+    _raises(E.InputError, H4C.fk, np.zeros(4), realizable=bad, _names="realizable")
+    _raises(E.InputError, H4C.workspace, [0.0], [0.0], [-42.0], [0.0], require_conditions=bad,
+            _names="require_conditions")
+    _raises(E.ModelError, pk.H4, H4C.rail_origins, H4C.rod_lengths, 6.0, 6.0, check_architecture=bad,
+            _names="check_architecture")
+    # the documented values keep working
+    assert len(FAST.jacobian(P, return_status=True)) == 2
+    assert len(FAST.jacobian(P, return_status=np.bool_(False))) == 2  # (2, 6, 6) array

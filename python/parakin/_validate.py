@@ -143,6 +143,16 @@ def real(x, name: str, lo: float = -math.inf, hi: float = math.inf, *, open_lo: 
     return v
 
 
+def flag(x, name: str) -> bool:
+    """A yes/no option: ``bool``/``numpy.bool_`` or the integers 0 and 1; anything else
+    (arrays, strings, None, NaN ...) raises :class:`InputError` naming the option."""
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)) and x in (0, 1):
+        return bool(x)
+    raise InputError(f"{name} must be True or False, got {x!r}", name=name)
+
+
 def choice(x, name: str, choices) -> str:
     """One of ``choices`` (strings), else :class:`InputError` listing them."""
     if not isinstance(x, str) or x not in choices:

@@ -159,7 +159,7 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     sp = _anchor_tol(sigma_p if sigma_platform is None else sigma_platform, m, "sigma_platform")
     sb = _anchor_tol(sigma_p if sigma_base is None else sigma_base, m, "sigma_base")
     samples, status, draws = _core.cable_monte_carlo(robot._model, pose, n, sl, sp, sb, _seed(seed), distribution,
-                                                     method, bool(return_draws), V.threads(threads))
+                                                     method, V.flag(return_draws, "return_draws"), V.threads(threads))
     ok = status == Status.OK
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples[ok], [0, 1, 2], percentiles, requirement_rms)
     lin = cable_linear_rms(robot, pose, sl, sp, sb)

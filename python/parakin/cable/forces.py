@@ -355,6 +355,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     if single and np.any(bl > bh):
         raise InputError("capacity_margin: need w_lo <= w_hi")
     W = np.ones(6) if weights is None else V.fixed(weights, (6,), "weights")
+    return_status = V.flag(return_status, "return_status")
     s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
         if st[0] == Status.SINGULAR:

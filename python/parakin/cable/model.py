@@ -183,6 +183,7 @@ class CableRobot:
         """Lengths and Jacobian in one pass: ``(lengths (m,), J (m, 6))`` or batched
         ``((N, m), (N, m, 6))`` (plus the status array with ``return_status``)."""
         P, single = V.poses(pose, 6)
+        return_status = V.flag(return_status, "return_status")
         lengths, jac, status = _core.cable_ik_jacobian(self._model, P, V.threads(threads))
         if single:
             if status[0] == Status.SINGULAR:
@@ -195,6 +196,7 @@ class CableRobot:
         ``l̇ = J [ṗ; ω]`` (ω in the world frame); ``Jᵀ`` is the structure matrix of
         ``Jᵀ f = w``. With ``return_status`` also the per-pose status."""
         P, single = V.poses(pose, 6)
+        return_status = V.flag(return_status, "return_status")
         jac, status = _core.cable_jacobian(self._model, P, V.threads(threads))
         if single:
             if status[0] == Status.SINGULAR:

@@ -53,6 +53,7 @@ def _six(robot, what):
 def cable_det_j2(robot, pose, *, threads=None, return_status=False):
     _six(robot, "det_j2")
     P, single = V.poses(pose, 6)
+    return_status = V.flag(return_status, "return_status")
     out, st = _core.cable_det_j2(robot._model, P, V.threads(threads))
     if single:
         if st[0] == Status.SINGULAR:

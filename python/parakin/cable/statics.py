@@ -161,7 +161,7 @@ def catenary_statics(robot, pose, model=None, method="newton", *, warm_start=Fal
     P, single = V.poses(pose, 6)
     tol = V.real(tol, "tol", 0.0, 1.0, open_lo=True, open_hi=True)
     max_iter = V.integer(max_iter, "max_iter", 1, 100_000)
-    d = _core.catenary_statics(robot._model, P, kind, method, tol, max_iter, bool(warm_start),
+    d = _core.catenary_statics(robot._model, P, kind, method, tol, max_iter, V.flag(warm_start, "warm_start"),
                                V.threads(threads))
     data = dict(d, cable_state=CABLE_STATES[d["cable_state"]])
     res = build(CatenaryStatics, data, single, model=kind, method=method)

@@ -96,7 +96,7 @@ def h4_monte_carlo_accuracy(robot, pose, n=5000, sigma_q=0.01 / 3, sigma_M=0.01 
     pose = V.fixed(pose, (4,), "pose")
     sq, sm, sp = _h4_tol(sigma_q, sigma_M, sigma_P)
     samples, status, draws = _core.h4_monte_carlo(robot._model, pose, _branch(branch), n, sq, sm, sp, _seed(seed),
-                                                  distribution, method, bool(return_draws), V.threads(threads))
+                                                  distribution, method, V.flag(return_draws, "return_draws"), V.threads(threads))
     ok = status == Status.OK
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples[ok], [0, 1, 2], percentiles, requirement_rms)
     lin = h4_linear_rms(robot, pose, sq, sm, sp, branch)

@@ -582,6 +582,7 @@ def workspace(h4, xs, ys, zs, thetas, limits=None, *, require_conditions=False, 
     ``require_conditions`` also Eq. 5 with tolerance ``condition_tol`` on ``sc_sine``).
     Uniform axes; each grid point stands for one voxel dx dy dz. See :class:`H4Workspace`."""
     chunk = V.integer(chunk, "chunk", 1, 1 << 26)
+    require_conditions = V.flag(require_conditions, "require_conditions")
     xs, ys, zs = (_axis(a, n) for a, n in ((xs, "xs"), (ys, "ys"), (zs, "zs")))
     ts = _axis(thetas, "thetas", uniform=False)
     lim, core = _core_limits(h4, limits, branch)

@@ -68,6 +68,7 @@ class H4:
             U = None if u is None else V.fixed(u, (4, 3), "u", finite=False)
             h = V.real(h, "h", finite=False)
             d = V.real(d, "d", finite=False)
+            check_architecture = V.flag(check_architecture, "check_architecture")
             if home is not None:
                 home = V.fixed(home, (4,), "home")
         except ModelError:
@@ -202,6 +203,7 @@ class H4:
         limits (stroke, ball-joint cones, rod/parallelogram interference, rotation range):
         ``.limits`` holds the :class:`parakin.H4LimitsCheck` of the modes and ``.realizable``
         their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q)."""
+        realizable = V.flag(realizable, "realizable")
         res = _fk.fk(self, q, threads=threads)
         if limits is None and not realizable:
             return res

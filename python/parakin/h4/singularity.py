@@ -177,6 +177,7 @@ def _raise_single(robot, pose, st, what):
 def h4_governing_lines(robot, pose, branch=1, *, u=None, threads=None, return_status=False):
 
     P, single = V.poses(pose, 4)
+    return_status = V.flag(return_status, "return_status")
     J, st = _core.h4_governing_lines(robot._model, P, _branch(branch), _u(u), V.threads(threads))
     if single:
         if st[0] != Status.OK:
