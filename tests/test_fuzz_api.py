@@ -1925,3 +1925,27 @@ def test_regression_yes_no_options_are_validated(bad):
     # the documented values keep working
     assert len(FAST.jacobian(P, return_status=True)) == 2
     assert len(FAST.jacobian(P, return_status=np.bool_(False))) == 2  # (2, 6, 6) array
+
+
+@pytest.mark.parametrize("bad", [None, 1, b"robot.toml", "", " ", "a\x00b.toml"])
+def test_regression_to_toml_rejects_non_paths(bad):
+    """``robot.to_toml(None)`` / ``(1)`` / ``(b"x")`` raised pathlib's TypeError, a NUL
+    character numpy's ValueError."""
+    _raises(E.InputError, FAST.to_toml, bad)
+    _raises(E.InputError, H4C.to_toml, bad)
+
+
+def test_regression_load_robot_overlong_name():
+    """A 5000-character name raised OSError(ENAMETOOLONG) from ``Path.exists``."""
+    _raises(E.RobotFileError, pk.load_robot, "a" * 5000, _names="cannot access")
+    _raises(E.InputError, pk.load_robot, "a\x00b")
+    with pytest.raises(FileNotFoundError):
+        pk.load_robot("no-such-robot.toml")
+
+
+def test_to_toml_unwritable_target_raises_oserror(tmp_path):
+    """Documented: a target that cannot be written raises the operating system's error."""
+    with pytest.raises(OSError):
+        FAST.to_toml(tmp_path / "missing" / "x.toml")
+    FAST.to_toml(tmp_path / "x.toml")
+    assert np.array_equal(pk.load_robot(tmp_path / "x.toml").base, FAST.base)

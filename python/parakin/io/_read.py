@@ -13,12 +13,16 @@ MAX_BYTES = 4 * 1024 * 1024
 
 
 def as_path(path) -> Path:
-    """A :class:`Path` from ``str``/``os.PathLike``, else :class:`InputError`."""
+    """A :class:`Path` from ``str``/``os.PathLike``, else :class:`InputError` (also for an
+    empty name or one holding a NUL character, which no file system accepts)."""
     try:
-        return Path(path)
+        p = Path(path)
     except TypeError:
-        raise InputError(f"a robot file is given by a path or a preset name, got {type(path).__name__}",
-                         name="path") from None
+        raise InputError(f"a robot file is given by a path (str or os.PathLike) or a preset name, got "
+                         f"{type(path).__name__}", name="path") from None
+    if not str(path).strip() or "\x00" in str(p):
+        raise InputError(f"not a usable file name: {str(path)!r}", name="path")
+    return p
 
 
 def read_bytes(path: Path, what: str = "robot file") -> bytes:

@@ -75,7 +75,12 @@ def load_robot(path):
         except KeyError:
             pass
     p = as_path(path)
-    if not p.exists():
+    try:
+        exists = p.exists()
+    except OSError as exc:  # e.g. a name longer than the file system allows
+        raise RobotFileError(f"{str(path)[:200]!r}: cannot access ({exc.strerror})", path=str(path), key=None,
+                             expected="an existing robot file or a preset name") from None
+    if not exists:
         raise FileNotFoundError(f"no robot file or preset named {str(path)!r} (presets: {', '.join(PRESETS)})")
     n = p.name.lower()
     if p.suffix.lower() == ".toml":

@@ -28,7 +28,7 @@ except ModuleNotFoundError:  # pragma: no cover
     import tomli as tomllib
 
 from ..errors import RobotFileError
-from ._read import read_bytes
+from ._read import as_path, read_bytes
 
 _CABLE_REQUIRED = {"base": "an (m, 3) array of numbers", "platform": "an (m, 3) array of numbers",
                    "mass": "a number (kg)"}
@@ -130,7 +130,10 @@ def _toml_value(v) -> str:
 
 
 def save_toml(robot, path) -> None:
-    """Write ``robot`` as a parakin TOML file (floats written with full precision)."""
+    """Write ``robot`` as a parakin TOML file (floats written with full precision). A path
+    that is not a str/os.PathLike raises :class:`~parakin.errors.InputError`; a file that
+    cannot be written raises the ``OSError`` of the operating system."""
+    path = as_path(path)
     d = robot.to_dict()
     lines = ["# parakin robot file", 'format = "parakin-robot"', "version = 1"]
     for key in ("kind", "name"):
@@ -141,7 +144,7 @@ def save_toml(robot, path) -> None:
             lines.append(f"{key} = [\n  {inner},\n]")
         else:
             lines.append(f"{key} = {_toml_value(value)}")
-    Path(path).write_text("\n".join(lines) + "\n")
+    path.write_text("\n".join(lines) + "\n")
 
 
 __all__ = ["read_toml", "save_toml"]
