@@ -1949,3 +1949,10 @@ def test_to_toml_unwritable_target_raises_oserror(tmp_path):
         FAST.to_toml(tmp_path / "missing" / "x.toml")
     FAST.to_toml(tmp_path / "x.toml")
     assert np.array_equal(pk.load_robot(tmp_path / "x.toml").base, FAST.base)
+
+
+@pytest.mark.parametrize("bad", [["exact"], {"a": 1}, None, 1.5])
+def test_regression_tension_distribution_method_must_be_a_name(bad):
+    """``method=['newton']`` raised "unhashable type: 'list'" (a TypeError)."""
+    _raises(E.InputError, IPA.tension_distribution, IPA.home, None, bad, _names="method")
+    _raises(E.InputError, IPA.tension_distribution, IPA.home, None, "auto", fallback=[1], _names="fallback")

@@ -281,9 +281,9 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
 
     Jacobians and the distribution run in the Rust core (:mod:`parakin.cable.tension`).
     """
-    if method not in _TD_METHODS:
-        raise InputError(f"unknown method {method!r}; choose from {sorted(_TD_METHODS)}")
-    fb = None if fallback is None else _TD_METHODS.get(fallback)
+    if not isinstance(method, str) or method not in _TD_METHODS:
+        raise InputError(f"unknown method {method!r}; choose from {sorted(_TD_METHODS)}", name="method")
+    fb = None if fallback is None else (_TD_METHODS.get(fallback) if isinstance(fallback, str) else "")
     if fallback is not None and fb not in ("qp", "lp-sum", "lp-max"):
         raise InputError(f"unknown fallback {fallback!r}; choose from 'exact', 'lp-sum', 'lp-max', None")
     P, single = V.poses(pose, 6)
