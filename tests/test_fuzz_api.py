@@ -1956,3 +1956,15 @@ def test_regression_tension_distribution_method_must_be_a_name(bad):
     """``method=['newton']`` raised "unhashable type: 'list'" (a TypeError)."""
     _raises(E.InputError, IPA.tension_distribution, IPA.home, None, bad, _names="method")
     _raises(E.InputError, IPA.tension_distribution, IPA.home, None, "auto", fallback=[1], _names="fallback")
+
+
+def test_regression_sag_effect_singular_row_is_nan():
+    """A batch with one pose of singular J (platform in the anchor plane) raised numpy's
+    LinAlgError for the whole batch; now that row is NaN and the others are computed."""
+    P = np.array([FAST.home, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]])
+    assert np.linalg.det(FAST.jacobian(P[1])) == 0.0  # exactly singular
+    r = FAST.sag_effect(P)
+    assert np.isnan(r.pose_error_linear[1]).all()
+    assert np.isfinite(r.pose_error_linear[0]).all()
+    # the regular row is the first-order pose error -J⁻¹ δl (Su Eq. 13 into Eq. 49)
+    np.testing.assert_allclose(r.pose_error_linear[0], -np.linalg.solve(FAST.jacobian(P[0]), r.delta_l[0]))

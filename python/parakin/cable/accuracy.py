@@ -180,6 +180,19 @@ def sag_length_offset(robot, poses):
     return delta, np.asarray(st.status, dtype=np.uint8), "parakin catenary_statics"
 
 
+def _solve_rows(J, b, square):
+    """``J⁻¹ b`` (square) or ``pinv(J) b`` row by row; NaN rows where J or b is not
+    finite or J is singular (instead of numpy's LinAlgError for the whole batch)."""
+    out = np.full(J.shape[:1] + J.shape[2:], np.nan)
+    ok = np.isfinite(J).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
+    for i in np.flatnonzero(ok):
+        try:
+            out[i] = np.linalg.solve(J[i], b[i]) if square else np.linalg.pinv(J[i]) @ b[i]
+        except np.linalg.LinAlgError:
+            pass
+    return out
+
+
 def sag_effect(robot, poses, *, threads=None):
     """Pose error caused by commanding straight-line lengths to cables that sag.
 
@@ -191,8 +204,7 @@ def sag_effect(robot, poses, *, threads=None):
     P, _ = V.poses(np.atleast_2d(V.as_float_array(poses, "poses")), 6)
     delta, status, name = sag_length_offset(robot, P)
     J = robot.jacobian(P)
-    lin = -np.linalg.solve(J, delta[..., None])[..., 0] if robot.n_cables == 6 else \
-        -np.einsum("nij,nj->ni", np.linalg.pinv(J), delta)
+    lin = -_solve_rows(J, delta, robot.n_cables == 6)
     L = robot.ik(P)
     fkp, _, fst = _core.accuracy_cable_fk(robot._model, np.ascontiguousarray(L - delta), P, 50, V.threads(threads))
     perr = pose_error(fkp, P)
