@@ -1968,3 +1968,66 @@ def test_regression_sag_effect_singular_row_is_nan():
     assert np.isfinite(r.pose_error_linear[0]).all()
     # the regular row is the first-order pose error -J⁻¹ δl (Su Eq. 13 into Eq. 49)
     np.testing.assert_allclose(r.pose_error_linear[0], -np.linalg.solve(FAST.jacobian(P[0]), r.delta_l[0]))
+
+
+@pytest.mark.parametrize("bad", ["x", {1, 2}, 1j, Ellipsis, [1.0], 10**400, math.nan])
+def test_regression_h4_real_options_are_validated(bad):
+    """Real-valued H4 options went through ``float()``: strings, None, sets, complex
+    numbers and huge ints raised TypeError / ValueError / OverflowError, and a zero
+    characteristic length ZeroDivisionError."""
+    P = np.tile(H4C.home, (2, 1))
+    _raises(E.InputError, H4C.singularities, P, rank_rtol=bad, _names="rank_rtol")
+    _raises(E.InputError, H4C.singularities, P, meet_atol=bad, _names="meet_atol")
+    _raises(E.InputError, H4C.singularities, P, serial_tol=bad, _names="serial_tol")
+    _raises(E.InputError, H4C.fk_polynomial, np.zeros(4), theta0=bad, _names="theta0")
+    _raises(E.InputError, H4C.lcaa_map, [0.0], [0.0], theta=bad, _names="theta")
+    _raises(E.InputError, H4C.lcaa_map, [0.0], [0.0], z=bad, _names="z")
+    _raises(E.InputError, H4C.constraint_surface, [0.0], [0.0], n_theta=8, z=bad, _names="z")
+    _raises(E.InputError, H4C.constraint_surface, [0.0], [0.0], n_theta=8, max_roots=bad, _names="max_roots")
+    _raises(E.InputError, H4C.manipulability, H4C.home, bad, _names="length")
+    _raises(E.InputError, H4C.condition_number, H4C.home, bad, _names="length")
+    _raises(E.InputError, H4C.homogenised_inverse_jacobian, H4C.home, bad, _names="length")
+    _raises(E.InputError, H4C.is_isotropic, H4C.home, None, bad, _names="tol")
+    _raises(E.InputError, H4C.project_to_singularity, H4C.home, tol=bad, _names="tol")
+    _raises(E.InputError, H4C.monte_carlo_accuracy, H4C.home, n=5, requirement_rms=bad, _names="requirement_rms")
+    _raises(E.InputError, FAST.monte_carlo_accuracy, FAST.home, n=5, tolerance_factor=bad, _names="tolerance_factor")
+    _raises(E.ModelError, pk.H4.inclined_rails, bad)
+    _raises(E.ModelError, pk.H4Limits, cone_max=bad)
+    _raises(E.InputError, H4C.singularities, P, rank_rtol=None, _names="rank_rtol")  # None is no tolerance
+
+
+@pytest.mark.parametrize("length", [0, 0.0, -1.0, 5e-324, math.inf])
+def test_regression_characteristic_length_must_be_positive(length):
+    """``manipulability(pose, 0)`` raised ZeroDivisionError; 5e-324 gave 1/L = inf."""
+    _raises(E.InputError, H4C.manipulability, H4C.home, length, _names="length")
+
+
+def test_regression_h4_option_shapes_and_choices():
+    """``ord='x'`` raised numpy's ValueError, ``free=3`` "int is not iterable",
+    ``bounds=None`` "NoneType is not subscriptable", a non-string chain AttributeError,
+    ``chains=None`` TypeError, ``percentiles=(101,)`` numpy's ValueError."""
+    _raises(E.InputError, H4C.condition_number, H4C.home, None, "x", _names="ord")
+    _raises(E.InputError, H4C.condition_number, H4C.home, None, 3, _names="ord")
+    assert H4C.condition_number(H4C.home, None, np.inf) > 1.0
+    _raises(E.InputError, H4C.project_to_singularity, H4C.home, free=3, _names="free")
+    _raises(E.InputError, H4C.project_to_singularity, H4C.home, free=(0, 4), _names="free")
+    _raises(E.InputError, H4C.project_to_singularity, H4C.home, maxiter=-1, _names="maxiter")
+    _raises(E.InputError, H4C.optimal_characteristic_length, H4C.home, None, _names="bounds")
+    _raises(E.InputError, H4C.optimal_characteristic_length, H4C.home, (10.0, 1.0), _names="bounds")
+    _raises(E.InputError, H4C.mobility, None, _names="chains")
+    _raises(E.InputError, H4C.mobility, (1, 2, 3, 4), _names="chains")
+    _raises(E.InputError, H4C.mobility, "P-U-U", _names="chains")
+    _raises(E.InputError, H4C.mobility, ("P-(S-S)99999999999",) * 4, _names="chains")  # was a huge list
+    assert H4C.mobility().mobility == 4  # the chapter's count (Eq. 1)
+    _raises(E.InputError, FAST.monte_carlo_accuracy, FAST.home, n=5, percentiles=(101.0,), _names="percentiles")
+    _raises(E.InputError, FAST.monte_carlo_accuracy, FAST.home, n=5, percentiles="50", _names="percentiles")
+    _raises(E.ModelError, pk.H4Limits, check_cone="x")
+    _raises(E.ModelError, pk.H4.inclined_rails, 20.0, FAST, _names="base")
+
+
+def test_regression_h4_maps_bound_their_size():
+    """``lcaa_map`` / ``constraint_surface`` allocate nx × ny (× n_theta) poses at once:
+    a size beyond the limit is an InputError naming it, not a MemoryError."""
+    x = np.linspace(-10, -9, 5000)
+    _raises(E.InputError, H4C.lcaa_map, x, x, _names="poses")
+    _raises(E.InputError, H4C.constraint_surface, x[:200], x[:200], n_theta=721, _names="poses")

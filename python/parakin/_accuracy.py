@@ -124,6 +124,21 @@ def _summarise(samples, pos_cols, percentiles, requirement_rms):
     return rms, rms_pos, pct, conv, meets, scale
 
 
+def _mc_options(percentiles, requirement_rms, tolerance_factor):
+    """Validated Monte Carlo summary options: percentiles in [0, 100], a requirement
+    (RMS, >= 0) or None, a tolerance factor >= 0."""
+    if isinstance(percentiles, (str, bytes)):
+        raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
+                         name="percentiles")
+    try:
+        pcts = tuple(V.real(q, "percentiles", 0.0, 100.0) for q in percentiles)
+    except TypeError:  # not iterable
+        raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
+                         name="percentiles") from None
+    req = None if requirement_rms is None else V.real(requirement_rms, "requirement_rms", 0.0)
+    return pcts, req, V.real(tolerance_factor, "tolerance_factor", 0.0)
+
+
 def _seed(seed) -> int:
     return V.integer(seed, "seed", 0, 2**64 - 1)
 

@@ -81,21 +81,30 @@ def points(x, name: str) -> np.ndarray:
 MAX_THREADS = 4 * (os.cpu_count() or 1)
 
 
+def _show(x, n: int = 60) -> str:
+    """``repr(x)`` cut to ``n`` characters (a 400-digit integer makes no clear message)."""
+    try:
+        r = repr(x)
+    except Exception:  # noqa: BLE001 (a hostile object's repr)
+        r = f"<{type(x).__name__}>"
+    return r if len(r) <= n else r[: n - 3] + "..."
+
+
 def integer(x, name: str, lo: int, hi: int) -> int:
     """An integer option in ``[lo, hi]``: ints, or floats/numpy scalars with an integral
     value; anything else (bool, NaN, inf, 1.5, strings) raises :class:`InputError` naming
     the option."""
     if isinstance(x, (bool, np.bool_)):
-        raise InputError(f"{name} must be an integer, got {x!r}", name=name)
+        raise InputError(f"{name} must be an integer, got {_show(x)}", name=name)
     try:
         v = operator.index(x)
     except TypeError:
         try:
             f = float(x)
         except (TypeError, ValueError):
-            raise InputError(f"{name} must be an integer, got {x!r}", name=name) from None
+            raise InputError(f"{name} must be an integer, got {_show(x)}", name=name) from None
         if not math.isfinite(f) or f != int(f):
-            raise InputError(f"{name} must be an integer, got {x!r}", name=name) from None
+            raise InputError(f"{name} must be an integer, got {_show(x)}", name=name) from None
         v = int(f)
     if not lo <= v <= hi:
         raise InputError(f"{name} must be in [{lo}, {hi}], got {v}", name=name)
@@ -129,13 +138,13 @@ def real(x, name: str, lo: float = -math.inf, hi: float = math.inf, *, open_lo: 
     (not bool, not complex); NaN, and infinities when ``finite``, raise :class:`InputError`
     naming the option."""
     if isinstance(x, (bool, np.bool_)) or isinstance(x, (complex, np.complexfloating)):
-        raise InputError(f"{name} must be a real number, got {x!r}", name=name)
+        raise InputError(f"{name} must be a real number, got {_show(x)}", name=name)
     try:
         v = float(x)
     except (TypeError, ValueError, OverflowError):
-        raise InputError(f"{name} must be a real number, got {x!r}", name=name) from None
+        raise InputError(f"{name} must be a real number, got {_show(x)}", name=name) from None
     if math.isnan(v) or (finite and math.isinf(v)):
-        raise InputError(f"{name} must be a finite real number, got {x!r}", name=name)
+        raise InputError(f"{name} must be a finite real number, got {_show(x)}", name=name)
     if v < lo or v > hi or (open_lo and v == lo) or (open_hi and v == hi):
         lb = "(" if open_lo else "["
         rb = ")" if open_hi else "]"
@@ -150,11 +159,11 @@ def flag(x, name: str) -> bool:
         return bool(x)
     if isinstance(x, (int, np.integer)) and x in (0, 1):
         return bool(x)
-    raise InputError(f"{name} must be True or False, got {x!r}", name=name)
+    raise InputError(f"{name} must be True or False, got {_show(x)}", name=name)
 
 
 def choice(x, name: str, choices) -> str:
     """One of ``choices`` (strings), else :class:`InputError` listing them."""
     if not isinstance(x, str) or x not in choices:
-        raise InputError(f"{name} must be one of {tuple(choices)}, got {x!r}", name=name)
+        raise InputError(f"{name} must be one of {tuple(choices)}, got {_show(x)}", name=name)
     return x

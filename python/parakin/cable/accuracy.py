@@ -29,8 +29,8 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _nonneg,
-                         _poses_times, _seed, _summarise)
+from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
+                         _nonneg, _poses_times, _seed, _summarise)
 from ..errors import InputError, SingularityError
 from ..geometry import pose_error, rotation_zyx
 from ..status import Status
@@ -152,6 +152,7 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     """
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
+    percentiles, requirement_rms, tolerance_factor = _mc_options(percentiles, requirement_rms, tolerance_factor)
     n = V.integer(n, "n", 1, 10_000_000)
     pose = V.fixed(pose, (6,), "pose")
     m = robot.n_cables
@@ -163,7 +164,7 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     ok = status == Status.OK
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples[ok], [0, 1, 2], percentiles, requirement_rms)
     lin = cable_linear_rms(robot, pose, sl, sp, sb)
-    f = float(tolerance_factor)
+    f = V.real(tolerance_factor, "tolerance_factor", 0.0)
     bound = cable_accuracy_bound(robot, pose, f * sl, dp_platform=(f * sp).reshape(m, 3), dp_base=(f * sb).reshape(m, 3))
     return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, _seed(seed), requirement_rms,
                               meets, scale, draws if return_draws else None)

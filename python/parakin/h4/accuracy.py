@@ -15,8 +15,8 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _nonneg,
-                         _poses_times, _seed, _summarise)
+from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
+                         _nonneg, _poses_times, _seed, _summarise)
 from ..errors import InputError, SingularityError, UnreachablePoseError
 from ..status import Status
 from .kinematics import branch_signs as _branch
@@ -92,15 +92,17 @@ def h4_monte_carlo_accuracy(robot, pose, n=5000, sigma_q=0.01 / 3, sigma_M=0.01 
     Draws (n, 20) are ``[δq, δM, δP (4×3)]``."""
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
+    percentiles, requirement_rms, tolerance_factor = _mc_options(percentiles, requirement_rms, tolerance_factor)
     n = V.integer(n, "n", 1, 10_000_000)
     pose = V.fixed(pose, (4,), "pose")
     sq, sm, sp = _h4_tol(sigma_q, sigma_M, sigma_P)
     samples, status, draws = _core.h4_monte_carlo(robot._model, pose, _branch(branch), n, sq, sm, sp, _seed(seed),
-                                                  distribution, method, V.flag(return_draws, "return_draws"), V.threads(threads))
+                                                  distribution, method, V.flag(return_draws, "return_draws"),
+                                                  V.threads(threads))
     ok = status == Status.OK
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples[ok], [0, 1, 2], percentiles, requirement_rms)
     lin = h4_linear_rms(robot, pose, sq, sm, sp, branch)
-    f = float(tolerance_factor)
+    f = V.real(tolerance_factor, "tolerance_factor", 0.0)
     bound = h4_accuracy_bound(robot, pose, f * sq, f * sm, (f * sp).reshape(4, 3), branch)
     return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, _seed(seed), requirement_rms,
                               meets, scale, draws if return_draws else None)

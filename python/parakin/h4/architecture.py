@@ -75,12 +75,16 @@ class Mobility:
 def _parse_chain(text: str):
     """``"P-U-U"`` → (joints, moving bodies inside the limb, idle DOFs); a trailing group
     ``(J-..-J)n`` is n sub-chains in parallel (``"P-(S-S)2"`` = a parallelogram)."""
+    if not isinstance(text, str):
+        raise InputError(f"chains: a chain is a string such as 'P-U-U', got {text!r}", name="chains")
     t = text.replace(" ", "").upper()
     m = re.fullmatch(r"((?:[A-Z]-)*)\(([A-Z](?:-[A-Z])*)\)(\d+)", t)
     if m:
         prefix = [j for j in m.group(1).split("-") if j]
         sub = m.group(2).split("-")
         n = int(m.group(3))
+        if not 1 <= n <= 100:
+            raise InputError(f"chain {text!r}: {n} parallel sub-chains (expected 1..100)", name="chains")
         joints = prefix + sub * n
         bodies = len(prefix) + n * (len(sub) - 1)
         idle = n * sum(a == b == "S" for a, b in zip(sub, sub[1:]))
@@ -111,6 +115,9 @@ def mobility(chains=("P-U-U",) * 4, nacelle="articulated") -> Mobility:
         nb, pj = 1, ()
     else:
         raise InputError(f"nacelle must be 'articulated' or 'rigid', got {nacelle!r}")
+    if isinstance(chains, str) or not isinstance(chains, (list, tuple)) or not chains:
+        raise InputError(f"chains must be a non-empty list of limb strings such as ('P-U-U',) * 4, got {chains!r}",
+                         name="chains")
     parsed = [_parse_chain(c) for c in chains]
     n_bodies = 1 + nb + sum(p[1] for p in parsed)
     dofs = [JOINT_DOF[j] for p in parsed for j in p[0]] + [JOINT_DOF[j] for j in pj]
@@ -337,14 +344,11 @@ class H4Limits:
                     object.__setattr__(self, k, V.fixed(getattr(self, k), (4, 3), k))
             for k in ("cone_max", "rod_diameter", "nacelle_diameter", "rail_diameter", "central_bar_offset",
                       "theta_min", "theta_max"):
-                v = float(getattr(self, k))
-                if not math.isfinite(v):
-                    raise ModelError(f"limits.{k}: must be finite, got {v}", field=k)
-                object.__setattr__(self, k, v)
+                object.__setattr__(self, k, V.real(getattr(self, k), k))
             for f in fields(self):
                 if f.name.startswith("check_"):
-                    object.__setattr__(self, f.name, bool(getattr(self, f.name)))
-        except (InputError, TypeError) as exc:
+                    object.__setattr__(self, f.name, V.flag(getattr(self, f.name), f.name))
+        except (ValueError, TypeError, OverflowError) as exc:  # InputError is a ValueError
             raise ModelError(f"H4Limits: {exc}", field=getattr(exc, "name", None)) from None
         if self.theta_min > self.theta_max:
             raise ModelError(f"limits: theta_min {self.theta_min} > theta_max {self.theta_max}", field="theta_min")

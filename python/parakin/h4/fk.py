@@ -143,14 +143,14 @@ def fk_polynomial(robot, q, method="direct", theta0=0.0):
         if theta0 is None:
             c, _, st = _core.h4_fk_polynomial(robot._model, Q, None)
         else:
-            c, _, st = _core.h4_fk_polynomial(robot._model, Q, float(theta0))
+            c, _, st = _core.h4_fk_polynomial(robot._model, Q, V.real(theta0, "theta0"))
         return c[0] if single else c
     if method == "chapter":
         if not _is_chapter_pattern(robot):
             raise InputError("fk_polynomial(method='chapter') is written for the chapter's E-sign pattern only")
         if not np.all(np.isfinite(Q)):
             raise InputError("q: non-finite values (method='chapter' has no per-row status)")
-        t0 = 0.0 if theta0 is None else float(theta0)
+        t0 = 0.0 if theta0 is None else V.real(theta0, "theta0")
         try:
             out = np.stack([_chapter.fk_polynomial_chapter(robot.h, robot.d, robot.rail_origins, robot.rod_lengths, qi,
                                                       robot.rail_dirs, t0) for qi in Q])
@@ -367,11 +367,34 @@ def homogenised_inverse_jacobian(robot, pose, length=None, branch=1):
     P, single = V.poses(pose, 4)
     J, st = _inv_jac(robot, P, branch, single)
     if length is not None:
-        L = float(length)
-        if not (L > 0 and math.isfinite(L)):
-            raise InputError(f"length must be a positive finite characteristic length, got {length!r}")
-        J = J * np.array([1.0, 1.0, 1.0, 1.0 / L])
+        J = J * np.array([1.0, 1.0, 1.0, 1.0 / _length(length)])
     return J[0] if single else (J, st)
+
+
+def _length(length) -> float:
+    """A characteristic length: a positive finite real (1/L must be finite too)."""
+    L = V.real(length, "length", 0.0, open_lo=True)
+    if not math.isfinite(1.0 / L):
+        raise InputError(f"length must be a positive finite characteristic length, got {length!r}", name="length")
+    return L
+
+
+_ORDS = (None, 1, -1, 2, -2, math.inf, -math.inf, "fro")
+
+
+def _check_ord(ord):
+    """``ord`` of :func:`numpy.linalg.cond`: None, ±1, ±2, ±inf or "fro"."""
+    if isinstance(ord, str):
+        ok = ord == "fro"
+    elif ord is None or isinstance(ord, (bool, np.bool_)):
+        ok = ord is None
+    else:
+        try:
+            ok = float(ord) in (1.0, -1.0, 2.0, -2.0, math.inf, -math.inf)
+        except (TypeError, ValueError, OverflowError):
+            ok = False
+    if not ok:
+        raise InputError(f"ord must be one of {_ORDS} (numpy.linalg.cond), got {ord!r}", name="ord")
 
 
 def _cond(J, ord):
@@ -390,13 +413,12 @@ def condition_number(robot, pose, length=None, ord=2, branch=1):
     unreachable), (N,) for a batch with NaN where unreachable / singular (inf at an exact
     parallel singularity)."""
     P, single = V.poses(pose, 4)
+    _check_ord(ord)
+    L = None if length is None else _length(length)
     J, _ = robot.inverse_jacobian(P, branch)
     if single:
         robot.ik_full(P[0], branch)  # raises for an unreachable pose
-    if length is not None:
-        L = float(length)
-        if not (L > 0 and math.isfinite(L)):
-            raise InputError(f"length must be a positive finite characteristic length, got {length!r}")
+    if L is not None:
         J = J * np.array([1.0, 1.0, 1.0, 1.0 / L])
     k = _cond(J, ord)
     return float(k[0]) if single else k
@@ -406,11 +428,12 @@ def manipulability(robot, pose, length=None, branch=1):
     """Yoshikawa's index ``√det(J Jᵀ) = |det J| = 1/|det J⁻¹|`` (§3.6.1), of the raw or
     homogenised J⁻¹. Float or (N,); NaN where unreachable."""
     P, single = V.poses(pose, 4)
+    L = None if length is None else _length(length)
     J, _ = robot.inverse_jacobian(P, branch)
     if single:
         robot.ik_full(P[0], branch)
-    if length is not None:
-        J = J * np.array([1.0, 1.0, 1.0, 1.0 / float(length)])
+    if L is not None:
+        J = J * np.array([1.0, 1.0, 1.0, 1.0 / L])
     with np.errstate(all="ignore"):
         m = 1.0 / np.abs(np.linalg.det(np.where(np.isfinite(J), J, 0.0)))
     m[~np.all(np.isfinite(J), axis=(1, 2))] = np.nan
@@ -423,12 +446,19 @@ def optimal_characteristic_length(robot, pose, bounds=(1e-2, 1e3), branch=1):
     P, single = V.poses(pose, 4)
     if not single:
         raise InputError("optimal_characteristic_length takes one pose")
+    try:
+        lo, hi = (_length(b) for b in bounds)
+    except (TypeError, ValueError):  # not a pair (InputError is a ValueError)
+        raise InputError(f"bounds must be a pair (L_min, L_max) of positive finite lengths, L_min < L_max, got "
+                         f"{bounds!r}", name="bounds") from None
+    if not lo < hi:
+        raise InputError(f"bounds must satisfy L_min < L_max, got {bounds!r}", name="bounds")
     J = homogenised_inverse_jacobian(robot, P[0], None, branch)
 
     def f(lg):
         return float(np.linalg.cond(J * np.array([1.0, 1.0, 1.0, math.exp(-lg)]), 2))
 
-    a, b = math.log(bounds[0]), math.log(bounds[1])
+    a, b = math.log(lo), math.log(hi)
     g = (math.sqrt(5) - 1) / 2
     c, d = b - g * (b - a), a + g * (b - a)
     fc, fd = f(c), f(d)
@@ -451,6 +481,7 @@ def is_isotropic(robot, pose, length=None, tol=1e-9, branch=1):
     """Isotropy (§3.6.2): ``κ = 1`` within ``tol`` (``J⁻ᵀJ⁻¹`` a multiple of the identity).
     ``length="optimal"`` uses the best characteristic length at each pose. Bool or (N,)."""
     P, single = V.poses(pose, 4)
+    tol = V.real(tol, "tol", 0.0)
     if isinstance(length, str):
         if length != "optimal":
             raise InputError(f"length must be a number, None or 'optimal', got {length!r}")

@@ -436,7 +436,13 @@ class H4:
         axis to P_i). P_i, M_i, u_i and the home pose of ``base`` are kept (q ≠ 0 at home).
         The IK is the general Eq. (11) with ``d_i·z_i``."""
         base = cls.chapter_example() if base is None else base
-        t = math.radians(float(tilt_deg))
+        if not isinstance(base, H4):
+            raise ModelError(f"inclined_rails: base must be an H4, got {type(base).__name__}", field="base")
+        try:
+            tilt_deg = V.real(tilt_deg, "tilt_deg", -90.0, 90.0)
+        except ValueError as exc:
+            raise ModelError(str(exc), field="tilt_deg") from None
+        t = math.radians(tilt_deg)
         er = base.rail_origins * np.array([1.0, 1.0, 0.0])
         n = np.linalg.norm(er, axis=1, keepdims=True)
         if np.any(n < 1e-12):

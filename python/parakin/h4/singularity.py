@@ -156,6 +156,17 @@ def _u(u) -> np.ndarray:
     return a
 
 
+#: Largest number of poses a map (``lcaa_map``, ``constraint_surface``) evaluates at once:
+#: ~2 GB of pose and result arrays. Larger maps: split the grid, or use :func:`parakin.scan`.
+MAX_MAP_POSES = 20_000_000
+
+
+def _check_grid_size(n, what):
+    if n > MAX_MAP_POSES:
+        raise InputError(f"{what}: {n} poses exceed the limit of {MAX_MAP_POSES} evaluated at once "
+                         "(split the grid or use parakin.scan)", name="grid")
+
+
 def _raise_single(robot, pose, st, what):
     """Typed exception for a failed single-pose call."""
     if st == Status.UNREACHABLE:
@@ -202,13 +213,14 @@ def h4_lcaa(robot, pose, branch=1, *, u=None, threads=None) -> H4LCAA:
 
 def _sing_raw(robot, P, branch, u, threads, rank_rtol=1e-8, meet_atol=1e-8, classify=True):
 
-    return _core.h4_singularities(robot._model, P, _branch(branch), _u(u), float(rank_rtol), float(meet_atol),
-                                  bool(classify), V.threads(threads))
+    return _core.h4_singularities(robot._model, P, _branch(branch), _u(u), V.real(rank_rtol, "rank_rtol", 0.0),
+                                  V.real(meet_atol, "meet_atol", 0.0), bool(classify), V.threads(threads))
 
 
 def h4_singularities(robot, pose, branch=1, *, u=None, rank_rtol=1e-8, meet_atol=1e-8, serial_tol=1e-9,
                      threads=None) -> H4Singularities:
     P, single = V.poses(pose, 4)
+    serial_tol = V.real(serial_tol, "serial_tol", 0.0)
     v, st = _sing_raw(robot, P, branch, u, threads, rank_rtol, meet_atol)
     code = v[:, 17]
     cond = np.array([CONDITIONS.get(int(c), None) if np.isfinite(c) else None for c in code], dtype=object)
@@ -266,9 +278,15 @@ def h4_project_to_singularity(robot, pose, kind="architecture", branch=1, *, u=N
                               tol=1e-14, maxiter=50, step=1e-7) -> Projection:
     """Minimum-norm Gauss-Newton projection onto a singular set (see the H4 method)."""
     pose0 = V.fixed(pose, (4,), "pose")
-    free = [int(i) for i in free]
-    if not free or any(i not in (0, 1, 2, 3) for i in free) or len(set(free)) != len(free):
+    try:
+        free = [V.integer(i, "free", 0, 3) for i in free]
+    except TypeError:  # not iterable
+        raise InputError(f"free must list distinct coordinates among 0..3, got {free!r}", name="free") from None
+    if not free or len(set(free)) != len(free):
         raise InputError(f"free must list distinct coordinates among 0..3, got {free}", name="free")
+    tol = V.real(tol, "tol", 0.0)
+    maxiter = V.integer(maxiter, "maxiter", 0, 100_000)
+    step = V.real(step, "step", 0.0, open_lo=True)
     fun = _residual_fn(robot, kind, branch, u)
     x = pose0.copy()
     nf = len(free)
@@ -301,9 +319,8 @@ def h4_lcaa_map(robot, xs, ys, theta=-1.5080, z=0.0, branch=1, *, u=None, thread
     for name, a in (("xs", xs), ("ys", ys)):
         if a.size == 0 or not np.all(np.isfinite(a)):
             raise InputError(f"{name}: expected a non-empty finite 1-D grid", name=name)
-    theta, z = float(theta), float(z)
-    if not (np.isfinite(theta) and np.isfinite(z)):
-        raise NonFiniteError("theta and z must be finite", name="theta")
+    theta, z = V.real(theta, "theta"), V.real(z, "z")
+    _check_grid_size(xs.size * ys.size, "lcaa_map")
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), np.full_like(X, theta)], axis=-1).reshape(-1, 4)
     r = h4_lcaa(robot, P, branch, u=u, threads=threads)
@@ -329,8 +346,12 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
     n_theta = V.integer(n_theta, "n_theta", 2, 10**7)
     if n_theta < 3:
         raise InputError(f"n_theta must be >= 3, got {n_theta}", name="n_theta")
-    z = float(z)
+    z = V.real(z, "z")
+    max_roots = V.integer(max_roots, "max_roots", 0, 10_000)
+    iterations = V.integer(iterations, "iterations", 0, 200)
+    c_tol = V.real(c_tol, "c_tol", 0.0)
     nx, ny = xs.size, ys.size
+    _check_grid_size(nx * ny * n_theta, "constraint_surface")
     th = np.linspace(-np.pi, np.pi, n_theta, endpoint=False)
     X, Y, T = np.meshgrid(xs, ys, th, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), T], axis=-1).reshape(-1, 4)
