@@ -29,8 +29,8 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _nonneg,
-                         _poses_times, _seed, _summarise)
+from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
+                         _nonneg, _poses_times, _seed, _summarise)
 from ..errors import InputError, SingularityError
 from ..geometry import pose_error, rotation_zyx
 from ..status import Status
@@ -152,6 +152,7 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     """
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
+    percentiles, requirement_rms, tolerance_factor = _mc_options(percentiles, requirement_rms, tolerance_factor)
     n = V.integer(n, "n", 1, 10_000_000)
     pose = V.fixed(pose, (6,), "pose")
     m = robot.n_cables
@@ -159,11 +160,11 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     sp = _anchor_tol(sigma_p if sigma_platform is None else sigma_platform, m, "sigma_platform")
     sb = _anchor_tol(sigma_p if sigma_base is None else sigma_base, m, "sigma_base")
     samples, status, draws = _core.cable_monte_carlo(robot._model, pose, n, sl, sp, sb, _seed(seed), distribution,
-                                                     method, bool(return_draws), V.threads(threads))
+                                                     method, V.flag(return_draws, "return_draws"), V.threads(threads))
     ok = status == Status.OK
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples[ok], [0, 1, 2], percentiles, requirement_rms)
     lin = cable_linear_rms(robot, pose, sl, sp, sb)
-    f = float(tolerance_factor)
+    f = V.real(tolerance_factor, "tolerance_factor", 0.0)
     bound = cable_accuracy_bound(robot, pose, f * sl, dp_platform=(f * sp).reshape(m, 3), dp_base=(f * sb).reshape(m, 3))
     return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, _seed(seed), requirement_rms,
                               meets, scale, draws if return_draws else None)
@@ -180,6 +181,19 @@ def sag_length_offset(robot, poses):
     return delta, np.asarray(st.status, dtype=np.uint8), "parakin catenary_statics"
 
 
+def _solve_rows(J, b, square):
+    """``J⁻¹ b`` (square) or ``pinv(J) b`` row by row; NaN rows where J or b is not
+    finite or J is singular (instead of numpy's LinAlgError for the whole batch)."""
+    out = np.full(J.shape[:1] + J.shape[2:], np.nan)
+    ok = np.isfinite(J).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
+    for i in np.flatnonzero(ok):
+        try:
+            out[i] = np.linalg.solve(J[i], b[i]) if square else np.linalg.pinv(J[i]) @ b[i]
+        except np.linalg.LinAlgError:
+            pass
+    return out
+
+
 def sag_effect(robot, poses, *, threads=None):
     """Pose error caused by commanding straight-line lengths to cables that sag.
 
@@ -191,8 +205,7 @@ def sag_effect(robot, poses, *, threads=None):
     P, _ = V.poses(np.atleast_2d(V.as_float_array(poses, "poses")), 6)
     delta, status, name = sag_length_offset(robot, P)
     J = robot.jacobian(P)
-    lin = -np.linalg.solve(J, delta[..., None])[..., 0] if robot.n_cables == 6 else \
-        -np.einsum("nij,nj->ni", np.linalg.pinv(J), delta)
+    lin = -_solve_rows(J, delta, robot.n_cables == 6)
     L = robot.ik(P)
     fkp, _, fst = _core.accuracy_cable_fk(robot._model, np.ascontiguousarray(L - delta), P, 50, V.threads(threads))
     perr = pose_error(fkp, P)

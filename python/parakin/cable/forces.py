@@ -281,9 +281,9 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
 
     Jacobians and the distribution run in the Rust core (:mod:`parakin.cable.tension`).
     """
-    if method not in _TD_METHODS:
-        raise InputError(f"unknown method {method!r}; choose from {sorted(_TD_METHODS)}")
-    fb = None if fallback is None else _TD_METHODS.get(fallback)
+    if not isinstance(method, str) or method not in _TD_METHODS:
+        raise InputError(f"unknown method {method!r}; choose from {sorted(_TD_METHODS)}", name="method")
+    fb = None if fallback is None else (_TD_METHODS.get(fallback) if isinstance(fallback, str) else "")
     if fallback is not None and fb not in ("qp", "lp-sum", "lp-max"):
         raise InputError(f"unknown fallback {fallback!r}; choose from 'exact', 'lp-sum', 'lp-max', None")
     P, single = V.poses(pose, 6)
@@ -355,6 +355,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     if single and np.any(bl > bh):
         raise InputError("capacity_margin: need w_lo <= w_hi")
     W = np.ones(6) if weights is None else V.fixed(weights, (6,), "weights")
+    return_status = V.flag(return_status, "return_status")
     s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
         if st[0] == Status.SINGULAR:

@@ -83,7 +83,12 @@ def load_robot(path):
             except KeyError as exc:
                 raise FileNotFoundError(exc.args[0]) from None
     p = as_path(path)
-    if not p.exists():
+    try:
+        exists = p.exists()
+    except OSError as exc:  # e.g. a name longer than the file system allows
+        raise RobotFileError(f"{str(path)[:200]!r}: cannot access ({exc.strerror})", path=str(path), key=None,
+                             expected="an existing robot file or a preset name") from None
+    if not exists:
         raise FileNotFoundError(f"no robot file, preset or example named {str(path)!r} (presets and examples: "
                                 f"{', '.join(examples())})")
     n = p.name.lower()
