@@ -26,22 +26,35 @@ G0 = 9.80665
 
 
 class CableRobot:
-    """A cable robot with m ≥ 6 cables (immutable).
+    """A cable robot with m ≥ 6 cables (immutable). All parameters in SI units.
 
-    Parameters (SI units)
+    Parameters
     ----------
-    base : (m, 3) base anchors ``a_i`` in the world frame [m]
-    platform : (m, 3) platform anchors ``b_i`` in the platform frame [m]
-    mass : platform mass [kg]
-    com : (3,) centre of mass in the platform frame [m]
-    cable_mass : cable mass per length [kg/m], scalar or (m,)
-    ea : axial stiffness EA [N], scalar or (m,), ``None`` = inextensible
-    f_min, f_max : tension bounds [N], scalar or (m,)
-    g : gravity [m/s²]
-    name : label used in reports
-    home : optional (6,) home pose
+    base : (m, 3) array_like
+        Base anchors ``a_i`` in the world frame [m].
+    platform : (m, 3) array_like
+        Platform anchors ``b_i`` in the platform frame [m].
+    mass : float
+        Platform mass [kg].
+    com : (3,) array_like
+        Centre of mass in the platform frame [m].
+    cable_mass : float or (m,) array_like
+        Cable mass per length [kg/m].
+    ea : float or (m,) array_like or None
+        Axial stiffness EA [N]; ``None`` = inextensible.
+    f_min, f_max : float or (m,) array_like
+        Tension bounds [N].
+    g : float
+        Gravity [m/s²].
+    name : str
+        Label used in reports.
+    home : (6,) array_like, optional
+        Home pose.
 
-    Invalid parameters raise :class:`parakin.errors.ModelError` naming the field.
+    Raises
+    ------
+    parakin.errors.ModelError
+        Invalid parameters, naming the field.
     """
 
     kind = "cable"
@@ -217,7 +230,7 @@ class CableRobot:
                                 tol=tol, max_iter=max_iter, threads=threads)
 
     def approximation_error(self, poses, model=None, method="newton", *, warm_start=True, threads=None):
-        """Eq. (13): max |S_i − S_li| per pose (``.per_pose``) and overall (``.max``) [m].
+        """Eq. (13): max ``|S_i − S_li|`` per pose (``.per_pose``) and overall (``.max``) [m].
         See :func:`parakin.cable.statics.approximation_error`."""
         return _statics.approximation_error(self, poses, model=model, method=method, warm_start=warm_start,
                                    threads=threads)
@@ -283,8 +296,8 @@ class CableRobot:
     # --- accuracy (Su §4; parakin.cable.accuracy) --------------------------------------
     def accuracy_bound(self, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, threads=None):
         """Worst-case pose error over error signs (Su et al. Eqs. 49-53): ``.worst`` (6,) or
-        (N, 6) [m, m, m, rad, rad, rad] = ``.from_lengths`` (|δl| ≤ dl) + ``.from_anchors``
-        (|δp| ≤ dp per anchor coordinate). See :mod:`parakin.cable.accuracy`."""
+        (N, 6) [m, m, m, rad, rad, rad] = ``.from_lengths`` (``|δl| ≤ dl``) + ``.from_anchors``
+        (``|δp| ≤ dp`` per anchor coordinate). See :mod:`parakin.cable.accuracy`."""
         return _acc.cable_accuracy_bound(self, pose, dl, dp, dp_platform=dp_platform, dp_base=dp_base, threads=threads)
 
     def accuracy_along(self, poses, dl=0.10, dp=0.01, *, threads=None, **kw):
