@@ -25,6 +25,10 @@ from .errors import ConvergenceError, NonFiniteError, SingularityError, Unreacha
 
 
 class Status(enum.IntEnum):
+    """Per-pose status code of batched results, an ``int`` (the table of :mod:`parakin.status`).
+
+    ``Status(result.status)`` names a code; compare with ``result.status == Status.OK``."""
+
     OK = 0
     UNREACHABLE = 1
     SINGULAR = 2
