@@ -33,7 +33,7 @@ Rust kernels (one IK + Jacobian per pose shared by all requested metrics):
   SINGULAR.
 
 Python metrics (evaluated chunk by chunk, no Rust change needed): the table in
-:mod:`parakin.scan.metrics` (force feasibility, catenary length error, LCAA σ ...), or your
+:mod:`parakin.scans.metrics` (force feasibility, catenary length error, LCAA σ ...), or your
 own registered with :func:`register_metric` (``fn(robot, poses (n, k)) -> values (n,)`` or
 ``(values, status)``), or passed inline in ``metrics=`` as ``(name, fn)`` or a bare
 callable ``fn(poses (n, k))``. A batched Rust kernel plugs in by implementing the Rust trait
@@ -285,33 +285,45 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
 
     Parameters
     ----------
-    robot : :class:`parakin.CableRobot` or :class:`parakin.H4`
-    grid : an ``(N, k)`` pose array, a :class:`Grid` (:func:`grid`), or a dict / list of
-        ``(coordinate, axis)`` pairs (others at ``robot.home``)
-    metrics : registered names (see the module docs; ``metrics_for(robot.kind)``), inline
+    robot : CableRobot or H4
+        :class:`parakin.CableRobot` or :class:`parakin.H4`.
+    grid : (N, k) array_like, Grid, dict or list
+        An ``(N, k)`` pose array, a :class:`Grid` (:func:`grid`), or a dict / list of
+        ``(coordinate, axis)`` pairs (others at ``robot.home``).
+    metrics : sequence
+        Registered names (see the module docs; ``metrics_for(robot.kind)``), inline
         ``(name, fn)`` pairs or callables ``fn(poses (n, k)) -> (n,)`` (or ``(values,
-        status)``)
-    reduce : None (full output for every metric) or ``{metric: reducer}`` (or one reducer
+        status)``).
+    reduce : None, reducer or dict, optional
+        None (full output for every metric) or ``{metric: reducer}`` (or one reducer
         for all) with reducer ``"min"``, ``"max"``, ``"mean"``, ``"summary"`` (all give the
         same :class:`Summary`: min/argmin/max/argmax/mean/count), ``("hist", bins)`` or a
         list of these. Reduced metrics keep no per-pose output, so 1e8+ poses fit in
         bounded memory (with every metric reduced, ``status`` is None too and only
         ``status_counts`` is kept).
-    chunk_size : poses per chunk (the unit of progress, interruption and Dask tasks;
-        inside a chunk Rust splits the work over rayon threads)
-    progress : True (tqdm bar), False, or a callable ``progress(done, total)`` called after
-        every chunk (raising KeyboardInterrupt from it stops the scan cleanly)
-    client : a ``dask.distributed.Client``: chunks are shipped to its workers, which call
-        the same Rust kernel; results are identical to the local scan. Point it at a real
-        cluster with ``Client("tcp://scheduler-host:8786")``; every worker needs the same
-        parakin version installed (``pip install parakin`` in the workers' environment, e.g.
+    chunk_size : int
+        Poses per chunk (the unit of progress, interruption and Dask tasks; inside a
+        chunk Rust splits the work over rayon threads).
+    progress : bool or callable
+        True (tqdm bar), False, or a callable ``progress(done, total)`` called after
+        every chunk (raising KeyboardInterrupt from it stops the scan cleanly).
+    client : dask.distributed.Client, optional
+        Chunks are shipped to its workers, which call the same Rust kernel; results are
+        identical to the local scan. Point it at a real cluster with
+        ``Client("tcp://scheduler-host:8786")``; every worker needs the same parakin
+        version installed (``pip install parakin`` in the workers' environment, e.g.
         ``dask worker tcp://scheduler-host:8786 --nthreads 1 --nworkers <cores>``). The
         robot and the grid are scattered once; explicit pose arrays travel chunk by chunk.
-    threads : rayon threads per chunk (None = ``pk.set_threads`` default, 0 = all cores);
-        with a ``client`` the default is 1 per task (give the workers one thread per core)
-    branch : H4 IK branch (+1/−1 or four of them)
+    threads : int, optional
+        Rayon threads per chunk (None = ``pk.set_threads`` default, 0 = all cores); with
+        a ``client`` the default is 1 per task (give the workers one thread per core).
+    branch : int or (4,) array_like
+        H4 IK branch (+1/−1 or four of them).
 
-    Returns a :class:`ScanResult`. Interrupts: see the module docs.
+    Returns
+    -------
+    ScanResult
+        The scan's result. Interrupts: see the module docs.
     """
     t0 = time.perf_counter()
     g, P = _as_grid(robot, grid)
