@@ -38,7 +38,7 @@ EQ8_OMEGA_PRINTED = np.array([0.00075, 0.00075, 0.00075])
 PAPER_FRAME_FLIP = np.diag([1.0, -1.0, -1.0])
 #: Fig. 4 caption: the cable appearance "at time t = 200 min".
 FIG4_TIME_PRINTED = "t = 200 min"
-#: Eq. (13): the approximation error |S_i - S_li| stated as at most 10 cm (m).
+#: Eq. (13): the approximation error ``|S_i - S_li|`` stated as at most 10 cm (m).
 APPROXIMATION_ERROR_PRINTED = 0.10
 #: Eq. (40) as extracted: "det(J2)_min = 1.131 10 5" (the exponent's sign may be lost).
 EQ40_DET_J2_MIN_PRINTED = 1.131e5
@@ -85,7 +85,7 @@ def fast_2001_workspace_grid(xy=(-10.0, -5.0, 0.0, 5.0, 10.0), z=(-155.0, -150.0
 def fast_workspace_box(kind="tracking"):
     """``(lo, hi)`` (6,) of a pose box. ``"tracking"``: the bounding box of the Eq. (8)
     trajectory over t in [0, 200 s] (the motion is monotone in every coordinate, so the end
-    poses bound it); ``"wide"``: |x|, |y| <= 50 m, z in [-170, -130] m, |angles| <= 0.3 rad."""
+    poses bound it); ``"wide"``: ``|x|, |y| <= 50`` m, z in [-170, -130] m, ``|angles| <= 0.3`` rad."""
     if kind == "tracking":
         a, b = _traj(0.0), _traj(T_END)
         return np.minimum(a, b), np.maximum(a, b)
@@ -96,13 +96,13 @@ def fast_workspace_box(kind="tracking"):
 
 
 def worst_case_lower_bounds(robot, pose, dl=DL):
-    """Geometry-free lower bounds on any worst-case error bound from length errors |dl_i| <= dl.
+    """Geometry-free lower bounds on any worst-case error bound from length errors ``|dl_i| <= dl``.
 
     Row k of J^-1 has ``r_k . J[:, k] = 1``, hence ``sum_i |r_ki| >= 1 / max_i |J_ik|``: the
     worst-case component k is at least ``dl / max_i |J_ik|`` (pose-specific). Position
-    columns are unit-vector components (|J_ik| <= 1) and orientation columns are
-    components of (R b_i) x u_i (|J_ik| <= |b_i|), so every position component is >= dl and
-    every orientation component >= dl / max|b_i| whatever the pose (universal).
+    columns are unit-vector components (``|J_ik| <= 1``) and orientation columns are
+    components of ``(R b_i) x u_i`` (``|J_ik| <= |b_i|``), so every position component is >= dl and
+    every orientation component ``>= dl / max|b_i|`` whatever the pose (universal).
     Returns ``(pose_specific (..., 6), universal (6,))`` for a :class:`parakin.CableRobot`."""
     J = robot.jacobian(pose)
     pose_specific = dl / np.max(np.abs(J), axis=-2)
