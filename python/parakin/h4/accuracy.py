@@ -25,7 +25,7 @@ from .kinematics import branch_signs as _branch
 @dataclass(frozen=True)
 class H4AccuracyBound:
     """Worst-case H4 pose error ``[x, y, z, θ]`` (robot units, rad): ``worst`` = sum of
-    ``actuator`` (|δq| ≤ dq), ``rod_length`` (|δM| ≤ dM) and ``rail_position`` (|δP| ≤ dP)
+    ``actuator`` (``|δq| ≤ dq``), ``rod_length`` (``|δM| ≤ dM``) and ``rail_position`` (``|δP| ≤ dP``)
     parts; ``status``."""
 
     worst: np.ndarray
@@ -41,7 +41,7 @@ def _h4_tol(dq, dM, dP):
 
 def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threads=None):
     """Worst-case H4 pose error ``[x, y, z, θ]`` over error signs: actuator positions
-    |δq_i| ≤ dq, rod lengths |δM_i| ≤ dM, rail-origin coordinates |δP_ic| ≤ dP (scalars,
+    ``|δq_i| ≤ dq``, rod lengths ``|δM_i| ≤ dM``, rail-origin coordinates ``|δP_ic| ≤ dP`` (scalars,
     (4,) or (4, 3) for dP), through ``δX = J_x⁻¹[diag(J_q) δq + diag(M) δM + A_iB_iᵀ δP]``
     (Eq. 34). Robot units (chapter preset: as printed) and rad. One pose raises on an
     unreachable pose or singular J_x; (N, 4) returns a status per pose."""
