@@ -12,7 +12,7 @@ two quadratics in z with the same leading coefficient ``λ0 = |n_23 × n_24|² /
 (Eqs. 24, 27), and Eq. (30) is their resultant. Their difference is the plane of
 closure 2 − closure 1, normal ``n_21 = 2(C_1 − C_2)``, so the common root of the two
 quadratics is the point X* where the three planes meet, and (with D3 = det[n_23; n_24;
-n_21] = Δ0 (λ1 − λ1'), N = D3 X* the Cramer numerators)
+n_21] = Δ0 (λ1 − λ1'), N = D3 X* the Cramer numerators)::
 
     Eq. (30) = λ0 (λ1 − λ1')² · (closure 2 at X*) = |n_23 × n_24|² (|N − D3 C_2|² − D3² M_2²) / Δ0⁴.
 
