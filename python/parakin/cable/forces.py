@@ -332,7 +332,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
                     return_status=False):
     """Capacity margin of the required wrench box ``[w_lo, w_hi]`` (applied wrenches, N and
     N·m, (6,) or (N, 6)) at ``pose`` (Guay et al. 2014; hyperplane shifting, Gouttefarde
-    et al. 2011), for the available wrench zonotope ``{Jᵀ f : f_min ≤ f ≤ f_max}``:
+    et al. 2011), for the available wrench zonotope ``{Jᵀ f : f_min ≤ f ≤ f_max}``::
 
         s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)
 
