@@ -60,7 +60,7 @@ def rotation_to_zyx(R, tol=1e-10):
     """ZYX angles ``(α, β, γ)`` with ``R = Rz(α) Ry(β) Rx(γ)``: (..., 3, 3) → (..., 3),
     β in [−π/2, π/2].
 
-    At gimbal lock (|cos β| < ``tol``) only α ∓ γ is defined: γ = 0 and
+    At gimbal lock (``|cos β| < tol``) only α ∓ γ is defined: γ = 0 and
     α = atan2(−R01, R11), which reproduces R for β = +π/2 and for β = −π/2."""
     R = _mat(R, "R")
     sb = np.clip(-R[..., 2, 0], -1.0, 1.0)
@@ -76,7 +76,7 @@ def rotation_to_zyx(R, tol=1e-10):
 def rotvec_to_matrix(r):
     """Exponential map ``exp([r]×)``: rotation vectors (..., 3) → (..., 3, 3).
 
-    Through the unit quaternion ``(cos(θ/2), sin(θ/2) r/θ)``, θ = |r|; the factor
+    Through the unit quaternion ``(cos(θ/2), sin(θ/2) r/θ)``, ``θ = |r|``; the factor
     ``sin(θ/2)/θ`` is ``sinc`` (exact at θ = 0)."""
     r = _last(r, 3, "r")
     th = np.sqrt(np.einsum("...i,...i->...", r, r))
@@ -111,7 +111,7 @@ def _quaternion(R):
 
 
 def matrix_to_rotvec(R):
-    """Logarithm map: the rotation vector ``φ`` with ``exp([φ]×) = R``, |φ| in [0, π]:
+    """Logarithm map: the rotation vector ``φ`` with ``exp([φ]×) = R``, ``|φ|`` in [0, π]:
     (..., 3, 3) → (..., 3). At exactly a half turn the axis sign makes its largest
     component positive."""
     R = _mat(R, "R")
