@@ -48,7 +48,7 @@ QDOT_PRINTED = [1, -1, 1, None]  # the 4th rate is missing in the chapter
 TWIST_PRINTED = [0.5, -0.25, 0.5, -0.125]
 #: Eq. (37): the pose of the approximate Jacobian J_0 used in the quasi-Newton example.
 EQ37_J0_POSE = np.array([2.0, -1.0, -42.0, 0.1])
-#: Section 3.5: q'' = (10, -10, 10, 10) at rest gives |a| = 23 and |theta''| = 2.5.
+#: Section 3.5: ``q'' = (10, -10, 10, 10)`` at rest gives ``|a| = 23`` and ``|theta''| = 2.5``.
 QDDOT_PRINTED = np.array([10.0, -10.0, 10.0, 10.0])
 ACCELERATION_PRINTED = [23, 2.5]
 #: Section 3.6.2: condition number at the origin pose.
@@ -274,7 +274,7 @@ def _arch_rank_ratio_printed():
 def _column_gram_pitch():
     """The closest-complex pitch with ``M = J_S^T J_S`` (a reading of Eq. 60's "Gramian of
     J_S") in place of ``Omega J_S J_S^T Omega``: minimise ``[x; xbar]^T M [x; xbar]`` over
-    |x| = 1 (exact reduction to the 3x3 Schur complement), pitch = x . xbar."""
+    ``|x| = 1`` (exact reduction to the 3x3 Schur complement), pitch = x . xbar."""
     J = _robot().governing_lines(projected_architecture_pose())
     M = J.T @ J
     A, B, C = M[:3, :3], M[:3, 3:], M[3:, 3:]
