@@ -9,7 +9,7 @@ the batched Rust kernels of their area (so they also run on Dask workers):
   singularity factor), ``limits_ok`` (1 where every physical limit of ``robot.limits`` or
   the defaults holds).
 * Cable: ``feasible`` (1 where Jᵀf = w has f within the tension bounds, weight as the
-  load), ``min_tension`` [N], ``catenary_error`` (max |S_i − S_li| over the cables, Su
+  load), ``min_tension`` [N], ``catenary_error`` (max ``|S_i − S_li|`` over the cables, Su
   Eq. 13, m).
 
 Users add their own with :func:`register_metric`.
