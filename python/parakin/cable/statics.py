@@ -1,6 +1,6 @@
 """Sagging-cable statics (Su et al. 2001, §2, Eqs. 1-13): single-cable models and the
 platform equilibrium of a six-cable robot. Numerics in Rust (``rust/cable/catenary.rs``,
-``rust/cable/statics.rs``); oracle: ``parakin.reference.catenary``; derivation:
+``rust/cable/statics.rs``); oracle: ``tests/reference/catenary.py``; derivation:
 ``docs/derivations/catenary.md``.
 
 Conventions (``CONVENTIONS.md``), SI units (m, N, kg):
@@ -53,7 +53,7 @@ class CatenaryStatics:
     vertical force on the base anchor (+ up); ``T_platform``, ``T_base`` tension magnitudes
     at the two ends; ``lengths`` catenary (stretched) arc lengths S_i (Eq. 7);
     ``unstretched`` unstretched lengths L0_i (= lengths when inextensible; straight model
-    with EA: ``|l_i|/(1 + T_i/EA)``); ``straight`` chord lengths S_li = |l_i| (Eq. 12);
+    with EA: ``|l_i|/(1 + T_i/EA)``); ``straight`` chord lengths ``S_li = |l_i|`` (Eq. 12);
     ``delta = lengths − straight`` (Eq. 13); ``sag`` maximum vertical sag below the chord
     (NaN for the elastic model, 0 for the straight one); ``status`` per pose (``Status``
     int, or (N,) uint8); ``cable_status`` per cable (Status codes: OK, SLACK for slack or
