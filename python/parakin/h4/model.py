@@ -35,21 +35,34 @@ class H4:
 
     Parameters
     ----------
-    rail_origins : (4, 3) rail origins ``P_i``
-    rod_lengths : (4,) parallelogram rod lengths ``M_i``
-    h, d : nacelle offsets of Eq. (12)
-    rail_dirs : (4, 3) rail directions ``z_i`` (default +z for all)
-    e1, e2 : E-sign patterns of Eq. (12) (default the chapter's)
-    axis : nacelle revolute axis v (only +z is supported by Eq. 12)
-    name, home : label and home pose ``[x, y, z, θ]``
-    u : (4, 3) rod-pair directions ``u_i = B_i1 B_i2`` (§3.2.2; normalised). Default: the
+    rail_origins : (4, 3) array_like
+        Rail origins ``P_i``.
+    rod_lengths : (4,) array_like
+        Parallelogram rod lengths ``M_i``.
+    h, d : float
+        Nacelle offsets of Eq. (12).
+    rail_dirs : (4, 3) array_like, optional
+        Rail directions ``z_i`` (default +z for all).
+    e1, e2 : (4,) array_like, optional
+        E-sign patterns of Eq. (12) (default the chapter's).
+    axis : (3,) array_like
+        Nacelle revolute axis v (only +z is supported by Eq. 12).
+    name, home : str, (4,) array_like
+        Label and home pose ``[x, y, z, θ]``.
+    u : (4, 3) array_like, optional
+        Rod-pair directions ``u_i = B_i1 B_i2`` (§3.2.2; normalised). Default: the
         chapter's rule ``u_i ∥ v × (B_i − P_i)`` at x = y = θ = 0, which reproduces the
-        printed u_i of the chapter preset
-    limits : :class:`parakin.H4Limits` physical limits (default ``None`` = ``H4Limits()``)
-    check_architecture : if true, reject (``ModelError``) a design that cannot rotate about
-        v anywhere in its nominal workspace (:func:`parakin.h4.architecture.validate_architecture`)
+        printed u_i of the chapter preset.
+    limits : H4Limits, optional
+        :class:`parakin.H4Limits` physical limits (default ``None`` = ``H4Limits()``).
+    check_architecture : bool
+        If true, reject (``ModelError``) a design that cannot rotate about v anywhere in
+        its nominal workspace (:func:`parakin.h4.architecture.validate_architecture`).
 
-    Invalid parameters raise :class:`parakin.errors.ModelError` naming the field.
+    Raises
+    ------
+    parakin.errors.ModelError
+        Invalid parameters, naming the field.
     """
 
     kind = "h4"
@@ -308,7 +321,7 @@ class H4:
 
         Returns :class:`parakin.h4.singularity.H4LCAA` with ``.axis`` (6,) Plücker ``(c, c̄ − p c)``
         (moments about B), ``.pitch``, ``.sigma`` (= √λ, 0 at a singularity), ``.eigenvalue`` λ,
-        ``.complex`` (c, c̄) with |c| = 1; batched inputs give arrays and a ``.status``.
+        ``.complex`` (c, c̄) with ``|c| = 1``; batched inputs give arrays and a ``.status``.
         Matrix: ``M = Ω J_S J_Sᵀ Ω`` with ``D = diag(1,1,1,0,0,0)`` (exact 3×3 Schur reduction).
         This reproduces the chapter's two cases (§4.4) to the printed digits *after* projecting
         its 4-decimal poses with :meth:`project_to_singularity` (tests)."""
