@@ -4,7 +4,7 @@
   ``q(t) = q0 + (q1 − q0) s(t)`` on one normalised minimum-time profile s: 0 → 1,
   trapezoidal (``jmax=None``) or jerk-limited double-S (Biagiotti & Melchiorri,
   *Trajectory Planning for Automatic Machines*, 2008, §3.4, zero boundary rates). The
-  normalised limits are the tightest over the moving coordinates (min_k vmax_k/|Δq_k|, …),
+  normalised limits are the tightest over the moving coordinates (``min_k vmax_k/|Δq_k|``, …),
   so no coordinate exceeds its own limit and all start and stop together.
 * ``fast_2001_twist(t)``: the analytic twist ``[ṗ, ω]`` of ``fast_2001_trajectory``.
 * ``angular_velocity(t, R)``: world angular velocity of sampled rotations by central
