@@ -5,7 +5,7 @@ Eq. (46): ``u_i = K_P (l_di − l_i) + K_I ∫(l_di − l_i) dt + K_D (l̇_di �
 controller per winch (H4: per linear actuator, with ``q_i`` in place of ``l_i``).
 
 What is modelled (a *model*: Su et al. give no gains, winch data or results)
----------------------------------------------------------------------------
+----------------------------------------------------------------------------
 * **Desired actuator values**: straight-line IK (Eq. 12) of the desired poses with the
   nominal geometry (H4: Eq. 11 on ``branch``); desired rates ``l̇_d = J [ṗ; ω]`` from the
   trajectory's twists (H4: ``q̇_d = J⁻¹ ẋ``, Eq. 35).
