@@ -14,7 +14,7 @@ Conventions (``CONVENTIONS.md``; derivations in ``docs/derivations/singularity.m
   the chapter's printed ``u = (-1,1,0), (1,1,0), (1,0,0), (0,-1,0)`` (section 3.2.2); pass
   ``u=`` (4, 3) for another design.
 * LCAA: ``M = Omega J_S J_S^T Omega`` (Omega swaps the 3-blocks), ``D = diag(1,1,1,0,0,0)``
-  handled by the exact 3x3 Schur-complement reduction, ``|c| = 1``, sign: largest |c_k|
+  handled by the exact 3x3 Schur-complement reduction, ``|c| = 1``, sign: largest ``|c_k|``
   positive; pitch ``c . cbar``; axis ``(c, cbar - p c)`` about B; ``sigma = sqrt(lambda)``
   (k = 6 lines) with lambda the sum of squared residuals. As a twist ``omega = c``,
   ``v_B = cbar``. Results do not depend on z.
@@ -89,8 +89,9 @@ class H4Singularities:
       ``rank_ratio`` sigma_4/sigma_1; ``condition`` Grassmann condition ("full", "3a",
       "3b", "3c", "3d", "rank<=2") and ``type`` the chapter's name ("Type I" = 3c,
       "Type II" = 3b; None when full). For this J_S lines 1, 2 meet at C1 and 3, 4 at C2
-      (|C1C2| = 2h), so 3c (Type I) cannot occur.
-    * ``klein_max``: largest |Klein form| of the columns (Eq. 53), ~1e-16 for real lines.
+      (``|C1C2| = 2h``), so 3c (Type I) cannot occur.
+    * ``klein_max``: largest ``|Klein form|`` of the columns (Eq. 53), ~1e-16 for real lines.
+
     Batched: leading N axis; ``condition``/``type`` become object arrays."""
 
     det: np.ndarray | float
@@ -114,7 +115,7 @@ class H4Singularities:
 class Projection:
     """Result of :meth:`parakin.H4.project_to_singularity`: the projected ``pose`` (4,),
     the ``residual`` of the singularity conditions there, ``iterations``, ``converged``
-    (max |residual| <= tol), ``moved`` (Euclidean distance from the start in (x, y, theta))."""
+    (``max |residual| <= tol``), ``moved`` (Euclidean distance from the start in (x, y, theta))."""
 
     pose: np.ndarray
     residual: np.ndarray
