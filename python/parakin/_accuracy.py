@@ -39,8 +39,8 @@ class MonteCarloAccuracy:
 
     ``samples`` (n, k) pose errors (cable: ``[δp (m), φ (rad)]``; H4: ``[δx, δy, δz, δθ]``),
     ``status`` (n,) per sample (OK, NOT_CONVERGED, SINGULAR; statistics use OK samples
-    only); ``rms`` (k,); ``rms_position`` √mean|δp_xyz|²; ``percentiles`` {q: (k,) of
-    |component|, "position": {q: of |δp_xyz|}}; ``convergence`` {"n", "rms" (c, k),
+    only); ``rms`` (k,); ``rms_position`` ``√mean|δp_xyz|²``; ``percentiles`` ``{q: (k,) of
+    |component|, "position": {q: of |δp_xyz|}}``; ``convergence`` {"n", "rms" (c, k),
     "stderr" (c, k), "rms_position" (c,), "stderr_position" (c,)}: the running estimate
     over the first n samples with its delta-method standard error; ``linear_rms`` (k,) the
     analytic RMS of the linear model (covariance of a linear map of independent errors);
