@@ -1,4 +1,4 @@
-"""Singularity search: the pose of smallest |metric| in a box (grid seeding + local
+"""Singularity search: the pose of smallest ``|metric|`` in a box (grid seeding + local
 Nelder–Mead, or differential evolution)."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from .metrics import metrics_for
 
 @dataclass
 class SingularitySearch:
-    """Result of :func:`find_singularity`: ``pose`` (k,), ``value`` = |metric| there,
+    """Result of :func:`find_singularity`: ``pose`` (k,), ``value`` = ``|metric|`` there,
     ``metric_value`` (signed), ``evaluations`` (poses evaluated), ``method``, ``metric``,
     ``seed_pose`` / ``seed_value`` (the best grid seed, for grid+local)."""
 
