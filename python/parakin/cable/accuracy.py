@@ -4,10 +4,10 @@ Monte Carlo, and the pose error that sagging cables cause. The numeric kernels a
 ``monte_carlo_accuracy`` / ``sag_effect`` call the functions here.
 
 Error model (derivation: ``docs/derivations/accuracy_control.md`` §2)
--------------------------------------------------------------------
+---------------------------------------------------------------------
 The commanded cable lengths are the straight-line IK of the nominal geometry at the
-nominal pose. Each real cable is longer by ``δl_i`` (|δl_i| ≤ dl; Su's Eq. 47 "generalised
-length error", 10 cm), each anchor coordinate is off by ``δp_j`` (|δp_j| ≤ dp; Eq. 48,
+nominal pose. Each real cable is longer by ``δl_i`` (``|δl_i| ≤ dl``; Su's Eq. 47 "generalised
+length error", 10 cm), each anchor coordinate is off by ``δp_j`` (``|δp_j| ≤ dp``; Eq. 48,
 1 cm; platform anchors in the platform frame, base anchors in the world frame). To first
 order ``δx = J_l⁻¹ δl + J_p δp`` (Eqs. 49-51) with ``J_l`` the Jacobian (Eq. 50, rows
 ``[u_iᵀ, ((R b_i) × u_i)ᵀ]``) and ``J_p = −J_l⁻¹ D`` (Eq. 51). The pose error
