@@ -17,7 +17,7 @@ Conventions: ``CONVENTIONS.md`` (pose ``[x, y, z, θ]``, θ counter-clockwise ab
 ball joints of Eq. 12, ``A_i = P_i + q_i z_i``, branch +1 = actuator above its ball joint).
 Lengths are in the robot's unit (the chapter preset: the chapter's mm as printed), angles
 in rad. Derivations, assumed dimensions and findings: ``docs/derivations/h4_architecture.md``;
-the pure-numpy oracle is :mod:`parakin.reference.h4_architecture`.
+the pure-numpy oracle is ``tests/reference/h4_architecture.py``.
 """
 
 from __future__ import annotations
