@@ -1,7 +1,7 @@
 # Developer shortcuts. `make test` is the README's test command.
 PY ?= python3
 
-.PHONY: dev test test-rust test-py bench bench-rust bench-py report reproduce clean
+.PHONY: dev test test-rust test-py bench bench-rust bench-py report reproduce docs clean
 
 dev:
 	$(PY) -m pip install -e ".[test]"
@@ -30,6 +30,10 @@ report:
 reproduce:
 	parakin reproduce --out report/reproduce
 
+# API documentation (Sphinx, warnings are errors); needs `pip install -e ".[docs]"`
+docs:
+	PY=$(PY) bash docs/build.sh
+
 clean:
 	cargo clean
-	rm -rf report build dist python/parakin/*.so
+	rm -rf report build dist python/parakin/*.so docs/_build
