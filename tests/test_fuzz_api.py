@@ -56,13 +56,14 @@ from hypothesis import HealthCheck, given, note, settings
 from hypothesis import strategies as st
 
 import parakin as pk
+from parakin.io.examples import DATA as EXAMPLES_DATA
 from parakin import errors as E
 from parakin._validate import MAX_THREADS
 from parakin.report import cli
 from parakin.scans.grid import COORDS
 from parakin.h4.architecture import workspace as h4_workspace
 
-DATA = Path(__file__).parent / "data"
+DATA = EXAMPLES_DATA  # the robot files bundled with the package
 THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get("PARAKIN_THOROUGH") == "1"
 #: Examples per entry point: the profile's count in CI; the thorough run scales it up to
 #: reach >= 1e5 calls in total.
