@@ -8,6 +8,7 @@
 //! `parakin.reference.forces` (see `docs/derivations/forces.md`).
 
 pub mod lsq;
+pub mod tension;
 
 use crate::batch::{rows_of, run_rows, Out, Threads};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
