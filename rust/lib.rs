@@ -43,6 +43,7 @@ pub mod scan;
 
 // --- area: accuracy ---
 pub mod accuracy;
+pub mod control;
 
 // --- area: architecture ---
 pub mod h4_architecture;
