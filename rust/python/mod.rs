@@ -17,6 +17,7 @@ mod statics;
 
 // --- area: forces ---
 mod forces;
+mod tension;
 
 // --- area: importers ---
 
@@ -28,6 +29,7 @@ mod scan;
 
 // --- area: accuracy ---
 mod accuracy;
+mod control;
 
 // --- area: architecture ---
 mod architecture;
@@ -50,6 +52,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
     // --- area: forces ---
     forces::register(m)?;
+    tension::register(m)?;
 
     // --- area: importers ---
 
@@ -61,6 +64,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
     // --- area: accuracy ---
     accuracy::register(m)?;
+    control::register(m)?;
 
     // --- area: architecture ---
     architecture::register(m)?;
