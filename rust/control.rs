@@ -28,7 +28,7 @@
 //! 3 position normals then 3 rotation-vector normals; H4: 3 + 1; winch loop: m), so it is
 //! reproducible and independent of everything else. The loop itself is sequential.
 
-use crate::accuracy::{cable_fk_newton, h4_fk_newton, rotation_error, rotation_to_zyx, SampleRng};
+use crate::accuracy::{cable_fk_newton, h4_fk_newton, rotation_to_zyx, SampleRng};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
 use crate::forces::tension::min_norm_tensions;
@@ -450,6 +450,35 @@ pub struct Tracking {
     pub fk_status: Vec<u8>,
 }
 
+/// Rotation vector φ with `exp([φ]×) = ra · rbᵀ`, accurate for small angles (the angle from
+/// `atan2(|w|/2, (tr − 1)/2)` of the antisymmetric part w; near π the axis comes from the
+/// symmetric part, as the reference `matrix_to_rotvec`).
+pub fn rotation_log(ra: &Matrix3<f64>, rb: &Matrix3<f64>) -> Vector3<f64> {
+    let r = ra * rb.transpose();
+    let w = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let s = 0.5 * w.norm();
+    let c = 0.5 * (r.trace() - 1.0);
+    let th = s.atan2(c);
+    if th < std::f64::consts::PI - 1e-6 {
+        if s > 0.0 {
+            return w * (th / (2.0 * s));
+        }
+        return Vector3::zeros();
+    }
+    // near π: the symmetric part (R + Rᵀ)/2 = c I + (1 − c) n nᵀ gives the axis
+    let sym = (r + r.transpose()) * 0.5;
+    let b = (sym - Matrix3::identity() * c) / (1.0 - c);
+    let mut k = 0;
+    for i in 1..3 {
+        if b[(i, i)] > b[(k, k)] {
+            k = i;
+        }
+    }
+    let n = b.column(k).into_owned() / b[(k, k)].max(1e-300).sqrt();
+    let sign = if n.dot(&w) < 0.0 { -1.0 } else { 1.0 };
+    n * (sign * th)
+}
+
 fn check_rows(name: &str, a: &[f64], n: usize, k: usize) -> Result<()> {
     if a.len() != n * k {
         return Err(Error::shape(name, format!("({n}, {k})"), &[a.len()]));
@@ -573,7 +602,7 @@ pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Resul
         let ang = rotation_to_zyx(&ra);
         pose_actual[6 * k..6 * k + 6].copy_from_slice(&[pa.x, pa.y, pa.z, ang[0], ang[1], ang[2]]);
         let q = &inp.poses[6 * k..6 * k + 6];
-        let phi = rotation_error(&ra, &rots_d[k]);
+        let phi = rotation_log(&ra, &rots_d[k]);
         pose_error[6 * k..6 * k + 6].copy_from_slice(&[pa.x - q[0], pa.y - q[1], pa.z - q[2], phi.x, phi.y, phi.z]);
         lengths(nom, &pa, &ra, &mut lnom);
         for i in 0..m {
@@ -863,6 +892,18 @@ mod tests {
         }
         assert!(r.fk_status.iter().all(|&s| s == 0));
         assert!(r.pose_error[4 * (n - 1)..].iter().all(|v| v.abs() < 1e-6));
+    }
+
+    #[test]
+    fn rotation_log_inverts_the_exponential_map() {
+        for (k, th) in [1e-12, 3e-8, 1e-4, 0.3, 2.0, std::f64::consts::PI - 1e-7].iter().enumerate() {
+            let axis = Vector3::new(0.3, -0.5 + k as f64 * 0.1, 0.8).normalize();
+            let phi = axis * *th;
+            let rb = rotation_zyx(0.2, -0.4, 1.0);
+            let ra = Rotation3::new(phi).into_inner() * rb;
+            let got = rotation_log(&ra, &rb);
+            assert!((got - phi).norm() <= 1e-15 + 1e-9 * th, "{th}: {got:?} vs {phi:?}");
+        }
     }
 
     #[test]
