@@ -546,7 +546,8 @@ pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Resul
     for i in 0..m {
         l_init[i] += off[i];
     }
-    let passes = if sag.pose_dependent() { 2 } else { 1 };
+    let dependent = sag.pose_dependent();
+    let passes = if dependent { 2 } else { 1 };
     let nd = inp.settings.delay;
     let mut p_hist: Vec<Vector3<f64>> = vec![Vector3::zeros(); n];
     let mut r_hist: Vec<Matrix3<f64>> = vec![Matrix3::identity(); n];
@@ -562,8 +563,12 @@ pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Resul
             let lk = &hist[k * m..(k + 1) * m];
             let mut st = Status::Ok;
             for _ in 0..passes {
-                let ang = rotation_to_zyx(&rot);
-                let pose = [p.x, p.y, p.z, ang[0], ang[1], ang[2]];
+                let pose = if dependent {
+                    let ang = rotation_to_zyx(&rot);
+                    [p.x, p.y, p.z, ang[0], ang[1], ang[2]]
+                } else {
+                    [0.0; 6] // a table / no sag ignores the pose
+                };
                 sag.offset(k, &pose, &mut off)?;
                 for i in 0..m {
                     chord[i] = lk[i] - off[i];

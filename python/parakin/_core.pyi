@@ -126,6 +126,18 @@ def bvls_batch(a: F64, b: F64, lo: F64, hi: F64, maxiter: int | None = None, tol
 def cable_force_feasibility(model: CableModel, poses: F64, wrench: F64 | None, f_min: F64, f_max: F64, rtol: float = 1e-9, cond_max: float = 1e10, threads: int = 0) -> tuple[F64, F64, F64, U8]: ...
 def cable_capacity_margin(model: CableModel, poses: F64, w_lo: F64, w_hi: F64, f_min: F64, f_max: F64, weights: F64, threads: int = 0) -> tuple[F64, U8]: ...
 
+# tension distribution (m >= 6): dict of tensions (N, m), residual (N,), outcome (N,) u8,
+# method (N,) u8, dropped (N,) u32, status (N,) u8; code names from tension_code_names()
+def tension_distribution_batch(
+    jac: F64, w: F64, f_min: F64, f_max: F64, method: str = "auto", fallback: str | None = "qp",
+    rtol: float = 1e-9, threads: int = 0,
+) -> dict[str, npt.NDArray]: ...
+def cable_tension_distribution(
+    model: CableModel, poses: F64, wrench: F64 | None, f_min: F64, f_max: F64, method: str = "auto",
+    fallback: str | None = "qp", rtol: float = 1e-9, threads: int = 0,
+) -> dict[str, npt.NDArray]: ...
+def tension_code_names() -> dict[str, list[str]]: ...
+
 # --- area: importers ---
 
 # --- area: singularity ---
@@ -184,6 +196,27 @@ def cable_monte_carlo(
 def accuracy_cable_fk(
     model: CableModel, lengths: F64, pose0: F64, max_iter: int = 50, threads: int = 0
 ) -> tuple[F64, F64, U8]: ...
+# tracking loop (Su Eq. 46), the whole loop in Rust; dicts of (N, k) / (N, m) arrays
+def simulate_tracking_cable(
+    model: CableModel, true_model: CableModel, dt: float, poses: F64, twists: F64, kp: F64, ki: F64, kd: F64,
+    initial_pose: F64, *, winch_kind: str = "velocity", tau: float = 0.2, gain: float = 1.0,
+    rate_limit: float = ..., accel_limit: float = ..., u_limit: float = ..., delay: int = 0, rate_filter: float = 0.0,
+    feedforward: bool = False, match_delay: bool = False, noise: F64 | None = None, seed: int = 0,
+    sigma_position: float = 0.0, sigma_angle: float = 0.0, sag: object = None, fk_max_iter: int = 50,
+) -> dict[str, npt.NDArray | None]: ...
+def simulate_tracking_h4(
+    model: H4Model, true_model: H4Model, dt: float, poses: F64, twists: F64, kp: F64, ki: F64, kd: F64,
+    initial_pose: F64, branch: F64, *, winch_kind: str = "velocity", tau: float = 0.2, gain: float = 1.0,
+    rate_limit: float = ..., accel_limit: float = ..., u_limit: float = ..., delay: int = 0, rate_filter: float = 0.0,
+    feedforward: bool = False, match_delay: bool = False, noise: F64 | None = None, seed: int = 0,
+    sigma_position: float = 0.0, sigma_angle: float = 0.0, fk_max_iter: int = 50,
+) -> dict[str, npt.NDArray | None]: ...
+def simulate_winch_loop(
+    dt: float, reference: F64, reference_rate: F64, initial: F64, kp: F64, ki: F64, kd: F64, *,
+    winch_kind: str = "velocity", tau: float = 0.2, gain: float = 1.0, rate_limit: float = ...,
+    accel_limit: float = ..., u_limit: float = ..., delay: int = 0, rate_filter: float = 0.0,
+    feedforward: bool = False, match_delay: bool = False, noise: F64 | None = None, seed: int = 0, sigma: float = 0.0,
+) -> dict[str, npt.NDArray]: ...
 def h4_accuracy_bound(
     model: H4Model, poses: F64, branch: F64, dq: F64, dm: F64, dp: F64, threads: int = 0
 ) -> tuple[F64, F64, F64, F64, U8]: ...

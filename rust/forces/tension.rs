@@ -257,19 +257,20 @@ impl Qr6 {
         let k = self.rows.len();
         self.k = k;
         self.kk = k.min(6);
-        let a = &mut self.a;
-        for c in 0..6 {
-            for (i, &r) in self.rows.iter().enumerate() {
-                a[c * k + i] = jac[r * 6 + c];
+        let a = &mut self.a[..6 * k];
+        for (i, &r) in self.rows.iter().enumerate() {
+            let row = &jac[r * 6..r * 6 + 6];
+            for c in 0..6 {
+                a[c * k + i] = row[c];
             }
         }
         let mut diag = [0.0f64; 6];
         for c in 0..self.kk {
-            let x0 = a[c * k + c];
-            let mut tail = 0.0;
-            for i in (c + 1)..k {
-                tail += a[c * k + i] * a[c * k + i];
-            }
+            let (left, right) = a.split_at_mut((c + 1) * k);
+            let col = &left[c * k..];
+            let x0 = col[c];
+            let v = &col[c + 1..];
+            let tail: f64 = v.iter().map(|x| x * x).sum();
             let s = (x0 * x0 + tail).sqrt();
             if s == 0.0 || !s.is_finite() {
                 self.tau[c] = 0.0;
@@ -283,15 +284,13 @@ impl Qr6 {
             self.v0[c] = v0;
             self.tau[c] = tau;
             diag[c] = alpha;
-            for d in (c + 1)..6 {
-                let mut dot = v0 * a[d * k + c];
-                for i in (c + 1)..k {
-                    dot += a[c * k + i] * a[d * k + i];
-                }
+            for y in right.chunks_exact_mut(k) {
+                let (yh, yt) = y[c..].split_at_mut(1);
+                let dot = v0 * yh[0] + v.iter().zip(yt.iter()).map(|(p, q)| p * q).sum::<f64>();
                 let t = tau * dot;
-                a[d * k + c] -= t * v0;
-                for i in (c + 1)..k {
-                    a[d * k + i] -= t * a[c * k + i];
+                yh[0] -= t * v0;
+                for (yi, vi) in yt.iter_mut().zip(v) {
+                    *yi -= t * vi;
                 }
             }
         }
@@ -346,14 +345,13 @@ impl Qr6 {
                 continue;
             }
             let v0 = self.v0[c];
-            let mut dot = v0 * y[c];
-            for i in (c + 1)..k {
-                dot += self.a[c * k + i] * y[i];
-            }
+            let v = &self.a[c * k + c + 1..(c + 1) * k];
+            let (yh, yt) = y[c..k].split_at_mut(1);
+            let dot = v0 * yh[0] + v.iter().zip(yt.iter()).map(|(p, q)| p * q).sum::<f64>();
             let t = tau * dot;
-            y[c] -= t * v0;
-            for i in (c + 1)..k {
-                y[i] -= t * self.a[c * k + i];
+            yh[0] -= t * v0;
+            for (yi, vi) in yt.iter_mut().zip(v) {
+                *yi -= t * vi;
             }
         }
     }
