@@ -61,7 +61,12 @@ def test_cable_tracking_equals_reference_simulation():
     g = pk.PIDGains(1.5, 2.0, 0.5)
     laser = pk.LaserModel(0.002, 1e-4, 0.1, 0.2)
     start = tr.poses[0] + np.array([0.05, -0.03, 0.02, 0.001, 0.0, -0.001])
-    ours = pk.simulate_tracking(CR, tr, g, rc.FAST_WINCH, laser, seed=3, initial_pose=start)
+    # the oracle draws its laser noise with numpy's default_rng(3); the product draws its own
+    # (counter-based, in Rust), so the oracle's sequence is passed in
+    rng = np.random.default_rng(3)
+    noise = np.c_[rng.standard_normal((len(t), 3)) * laser.sigma_position,
+                  rng.standard_normal((len(t), 3)) * laser.sigma_angle]
+    ours = pk.simulate_tracking(CR, tr, g, rc.FAST_WINCH, laser, initial_pose=start, noise=noise)
     ref = rc.simulate_tracking(BASE, PLAT, t, tr.poses, g, rc.FAST_WINCH, laser, seed=3,
                                rates_desired=tr.twists, initial_pose=start)
     np.testing.assert_allclose(ours.lengths_actual, ref.lengths_actual, atol=1e-8)
@@ -70,10 +75,11 @@ def test_cable_tracking_equals_reference_simulation():
     assert np.all(ours.fk_converged)
     assert ours.rms_position_error == pytest.approx(ref.rms_position_error, rel=1e-6)
     # deterministic with a seed, different with another
+    seeded = pk.simulate_tracking(CR, tr, g, rc.FAST_WINCH, laser, seed=3, initial_pose=start)
     again = pk.simulate_tracking(CR, tr, g, rc.FAST_WINCH, laser, seed=3, initial_pose=start)
-    np.testing.assert_array_equal(again.pose_actual, ours.pose_actual)
+    np.testing.assert_array_equal(again.pose_actual, seeded.pose_actual)
     other = pk.simulate_tracking(CR, tr, g, rc.FAST_WINCH, laser, seed=4, initial_pose=start)
-    assert not np.allclose(other.pose_measured, ours.pose_measured)
+    assert not np.allclose(other.pose_measured, seeded.pose_measured)
 
 
 def test_cable_tensions_hold_the_weight_and_slack_is_flagged():

@@ -276,7 +276,8 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     results after a fix are labelled "heuristic" - one pinned feasible case is missed),
     ``"exact"`` (the same objective with the bounds, solved exactly as a least-distance
     problem through NNLS: optimal or certified infeasible), ``"lp-sum"`` / ``"lp-max"``
-    (HiGHS LP), or ``"auto"`` (improved, then ``fallback``, default ``"exact"``).
+    (``min Σ f`` / ``min max f``, bounded simplex; ``f_max`` may be infinite), or ``"auto"``
+    (improved, then ``fallback``, default ``"exact"``).
     ``wrench`` as in :meth:`force_feasibility` (default: weight at the COM).
 
     Jacobians and the distribution run in the Rust core (:mod:`parakin.cable.tension`).
@@ -302,7 +303,8 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     if single and not ok[0]:
         raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
     if np.any(ok):
-        r = _tension.distribute(J[ok], w[ok], lo, hi, method=_TD_METHODS[method], fallback=fb)
+        r = _tension.distribute(J[ok], w[ok], lo, hi, method=_TD_METHODS[method], fallback=fb,
+                                threads=V.threads(threads))
         for k in out:
             out[k][ok] = getattr(r, k)
     if single:

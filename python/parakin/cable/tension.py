@@ -1,4 +1,61 @@
-# TEMPORARY LOCAL SHIM (not to be committed)
-import sys, pathlib
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[3] / "tests"))
-from reference.forces import tension_distribution as distribute  # noqa
+"""Tension distribution for m ≥ 6 cables, in Rust (``parakin._core``; batched, GIL
+released): tensions ``f`` with ``Jᵀ f = w`` and ``f_min ≤ f ≤ f_max``.
+
+Methods (``docs/derivations/forces.md`` §4.5): ``"closed-form"`` (Pott, Bruckmann &
+Mikelsons 2009), ``"improved"`` (Pott 2014), ``"qp"`` (exact ``min ‖f − f_m‖₂`` with the
+bounds: null space + least-distance programming through NNLS), ``"lp-sum"`` / ``"lp-max"``
+(``min Σ f`` / ``min max f``: a bounded-variable simplex on the scaled problem) and
+``"auto"`` (improved, then ``fallback``). :meth:`CableRobot.tension_distribution` is the
+user-facing entry point; :func:`distribute` works on given Jacobians.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+import parakin._core as _core
+from ..errors import ShapeError
+
+_NAMES = _core.tension_code_names()
+_OUTCOME = np.array(_NAMES["outcome"])
+_METHOD = np.array(_NAMES["method"])
+
+__all__ = ["Distribution", "distribute"]
+
+
+@dataclass(frozen=True)
+class Distribution:
+    """Result of :func:`distribute`, arrays over the batch: ``tensions`` (N, m) (NaN where
+    none was found), ``success``, ``status`` ("optimal", "feasible", "infeasible",
+    "not-found", "invalid" for a non-finite row), ``label`` ("exact" when optimal or
+    certified infeasible, else "heuristic"), ``method`` (the method used), ``dropped``
+    (cables fixed at a bound by the improved closed form), ``residual`` ``‖Jᵀ f − w‖``."""
+
+    tensions: np.ndarray
+    success: np.ndarray
+    status: np.ndarray
+    label: np.ndarray
+    method: np.ndarray
+    dropped: np.ndarray
+    residual: np.ndarray
+
+
+def distribute(J, w, f_min, f_max, *, method="auto", fallback="qp", rtol=1e-9, threads=0) -> Distribution:
+    """Tension distribution of Jacobians ``J`` (N, m, 6) and applied wrenches ``w`` (N, 6)
+    with bounds ``f_min``, ``f_max`` (scalars or (m,)). Bad bounds or options raise
+    :class:`~parakin.errors.InputError`."""
+    J = np.ascontiguousarray(J, dtype=float)
+    w = np.ascontiguousarray(w, dtype=float)
+    if J.ndim != 3 or J.shape[2] != 6 or w.shape != (J.shape[0], 6):
+        raise ShapeError(f"distribute: need J (N, m, 6) and w (N, 6), got {J.shape} and {w.shape}",
+                         name="J", expected="(N, m, 6), (N, 6)", got=(J.shape, w.shape))
+    m = J.shape[1]
+    lo = np.ascontiguousarray(np.broadcast_to(np.asarray(f_min, dtype=float), (m,)))
+    hi = np.ascontiguousarray(np.broadcast_to(np.asarray(f_max, dtype=float), (m,)))
+    d = _core.tension_distribution_batch(J, w, lo, hi, method, fallback, float(rtol), int(threads))
+    status = _OUTCOME[d["outcome"]]
+    return Distribution(d["tensions"], np.isin(status, ("optimal", "feasible")), status,
+                        np.where(np.isin(status, ("optimal", "infeasible")), "exact", "heuristic"),
+                        _METHOD[d["method"]], d["dropped"].astype(int), d["residual"])

@@ -399,8 +399,15 @@ def _decoupling_check():
 
 
 def _fast_rms_position_mm():
-    sim = pk.simulate_tracking(_robot(), pk.fast_2001_motion(60.0, 0.05), winch=pk.control.FAST_WINCH,
-                               laser=pk.control.FAST_LASER, seed=0)
+    # a model output that depends on the noise realisation: the laser noise is fixed as
+    # numpy's default_rng(0) draws (positions, then rotation vectors), as in the derivation
+    # note, and passed to the loop (whose own seeded draws come from another generator)
+    motion = pk.fast_2001_motion(60.0, 0.05)
+    laser = pk.control.FAST_LASER
+    rng = np.random.default_rng(0)
+    n = len(motion.times)
+    noise = np.c_[rng.standard_normal((n, 3)) * laser.sigma_position, rng.standard_normal((n, 3)) * laser.sigma_angle]
+    sim = pk.simulate_tracking(_robot(), motion, winch=pk.control.FAST_WINCH, laser=laser, noise=noise)
     return float(sim.rms_position_error * 1000.0)
 
 
