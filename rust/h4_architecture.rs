@@ -809,6 +809,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
         #[test]
         fn segment_distance_vs_brute_force(a in proptest::collection::vec(-3.0..3.0f64, 12)) {
             let (p1, q1, p2, q2) = (v([a[0], a[1], a[2]]), v([a[3], a[4], a[5]]), v([a[6], a[7], a[8]]), v([a[9], a[10], a[11]]));

@@ -50,5 +50,8 @@ pub mod h4_architecture;
 #[cfg(feature = "python")]
 mod python;
 
+#[cfg(test)]
+pub(crate) mod testutil;
+
 pub use error::{Error, Result};
 pub use status::Status;

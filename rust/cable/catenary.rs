@@ -710,6 +710,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
         #[test]
         fn inverse_round_trip_and_dvdh(s in 1.0..500.0f64, hs in -2.0..2.0f64, u in 1e-3..4.0f64, q in 0.1..100.0f64) {
             let h = hs * s;
@@ -757,6 +758,23 @@ mod tests {
                 prop_assert!(close(sol.big_h, big_h, 1e-6, 1e-6 * v.abs()));
             }
         }
+    }
+
+    /// Regression: the case a random-seed run of `elastic_jacobian_matches_fd` found (a
+    /// short, stiff, nearly taut cable): the old solver stopped with a residual the test
+    /// accepted as converged while H was off by far more than 1e-6.
+    #[test]
+    #[ignore = "the robust elastic inverse lands in the next commit"]
+    fn regression_elastic_taut_stiff_short_cable() {
+        let (big_h, vr, l0, d, lea) = (1000.0, -1.8938012727598468, 1.0, 0.004373976434653048, 9.242216917184129);
+        let v = vr * big_h;
+        let q = d * big_h / l0;
+        let ea = big_h * 10f64.powf(lea);
+        let (s, h) = elastic_endpoint(big_h, v, l0, q, ea);
+        let sol = elastic_solve(s, h, l0, q, ea, 1e-13, 100);
+        assert!(sol.converged, "{sol:?}");
+        assert!(close(sol.big_h, big_h, 1e-6, 1e-6 * v.abs()), "{sol:?}");
+        assert!(close(sol.v, v, 1e-6, 1e-6 * big_h), "{sol:?}");
     }
 
     #[test]

@@ -258,6 +258,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
         #[test]
         fn jacobian_matches_finite_differences(
             x in -50.0..50.0f64, y in -50.0..50.0f64, z in -200.0..-100.0f64,

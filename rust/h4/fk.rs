@@ -842,6 +842,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
         #[test]
         fn ik_fk_round_trip(x in -12.0..12.0f64, y in -12.0..12.0f64, z in -70.0..-10.0f64, th in -3.0..3.0f64) {
             let m = H4Model::chapter_example();

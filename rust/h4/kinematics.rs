@@ -264,6 +264,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
         #[test]
         fn inverse_jacobian_matches_fd_and_inverts_jacobian(
             x in -10.0..10.0f64, y in -10.0..10.0f64, z in -60.0..-20.0f64, th in -1.0..1.0f64,

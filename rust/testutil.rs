@@ -1,0 +1,28 @@
+//! Helpers shared by the crate's unit tests (compiled only under `cfg(test)`).
+//!
+//! Property tests are deterministic by default: every `proptest!` block takes its
+//! configuration from [`proptest_config`], which fixes the RNG seed so `cargo test` draws
+//! the same cases on every machine and every run. Set `PARAKIN_THOROUGH=1` to draw fresh
+//! random cases (10× as many); a failure found that way is kept as an explicit regression
+//! test next to the property it broke.
+
+use proptest::test_runner::{Config, RngSeed};
+
+/// Seed of the deterministic (CI) mode.
+pub const CI_SEED: u64 = 0x5041_5241_4b49_4e31; // "PARAKIN1"
+
+/// True when `PARAKIN_THOROUGH=1` (random seeds, more cases).
+pub fn thorough() -> bool {
+    std::env::var("PARAKIN_THOROUGH").is_ok_and(|v| v.trim() == "1")
+}
+
+/// Proptest configuration with `cases` cases and a fixed seed, or (thorough mode) a random
+/// seed and `10 × cases` cases. Failure persistence files are not written: regressions are
+/// kept as named unit tests instead.
+pub fn proptest_config(cases: u32) -> Config {
+    if thorough() {
+        Config { cases: cases.saturating_mul(10), rng_seed: RngSeed::Random, failure_persistence: None, ..Config::default() }
+    } else {
+        Config { cases, rng_seed: RngSeed::Fixed(CI_SEED), failure_persistence: None, ..Config::default() }
+    }
+}
