@@ -13,6 +13,8 @@
 //! cables), so `q = 0` is exact and the taut limit is accurate. The pure-numpy oracle is
 //! `parakin.reference.catenary`.
 
+use crate::status::Status;
+
 /// Below this |u| the series expansions are used.
 const SMALL: f64 = 0.1;
 
@@ -404,13 +406,20 @@ pub fn catenary_dv_dh(s: f64, h: f64, big_h: f64, q: f64) -> f64 {
 /// Solve `sinh(u)/u = 1 + eps` (eps ≥ 0) for u ≥ 0: monotone Newton from above on the
 /// increasing convex `log(sinh u/u) − log1p(eps)` (never fails to bracket).
 pub fn solve_shc(eps: f64) -> f64 {
+    solve_shc_counted(eps).0
+}
+
+/// [`solve_shc`] with the number of Newton steps taken.
+pub fn solve_shc_counted(eps: f64) -> (f64, usize) {
     let target = eps.ln_1p();
     let mut u = (6.0 * eps).sqrt();
     let ub = 2.0 * (2.0 * (1.0 + eps)).ln() + 1.0;
     if log_shc(ub) >= target && ub < u {
         u = ub;
     }
-    for _ in 0..200 {
+    let mut it = 0;
+    for k in 1..=200 {
+        it = k;
         let f = log_shc(u) - target;
         let fp = coth_minus_inv(u);
         let du = if u > 0.0 && fp > 0.0 { (f / fp).max(0.0) } else { 0.0 };
@@ -421,7 +430,7 @@ pub fn solve_shc(eps: f64) -> f64 {
         }
         u = un;
     }
-    u
+    (u, it)
 }
 
 /// Inverse problem: given the span (s, h), the cable length `L` and q, find H (and all
@@ -524,7 +533,8 @@ pub fn elastic_stretched_length(big_h: f64, v: f64, l0: f64, q: f64, ea: f64) ->
     l0 + big_h * l0 / (2.0 * ea) * rg
 }
 
-/// Result of [`elastic_solve`].
+/// Result of [`elastic_solve`] (kept for callers of the old interface; see
+/// [`elastic_catenary_solve`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ElasticSolve {
     pub big_h: f64,
@@ -536,98 +546,563 @@ pub struct ElasticSolve {
     pub state: CableState,
 }
 
-/// Inverse problem of one elastic catenary: given (s > 0, h), L0, q and EA, find (H, V)
-/// with `elastic_endpoint(H, V, L0) = (s, h)`. Damped Newton on (log H, V) with the
-/// analytic Jacobian, from the inextensible catenary of length L0 (if L0 > chord) or the
-/// straight elastic cable `T = EA (chord/L0 − 1)`.
+/// Inverse problem of one elastic catenary (old interface): [`elastic_catenary_solve`]
+/// with the result in an [`ElasticSolve`].
 pub fn elastic_solve(s: f64, h: f64, l0: f64, q: f64, ea: f64, tol: f64, max_iter: usize) -> ElasticSolve {
-    let fail = |st| ElasticSolve {
-        big_h: f64::NAN,
-        v: f64::NAN,
-        converged: false,
-        iterations: 0,
-        residual: f64::NAN,
-        state: st,
+    let r = elastic_catenary_solve(s, h, l0, q, ea, tol, max_iter);
+    ElasticSolve {
+        big_h: r.big_h,
+        v: r.v,
+        converged: r.converged,
+        iterations: r.iterations,
+        residual: r.residual,
+        state: r.state,
+    }
+}
+
+/// Result of [`elastic_catenary_solve`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ElasticCatenary {
+    /// Horizontal tension H [N] (NaN when there is no solution, +∞ for an inextensible
+    /// cable exactly as long as its chord).
+    pub big_h: f64,
+    /// Vertical force the cable exerts on the platform (far) end, + up [N].
+    pub v: f64,
+    /// The end-point residual meets the tolerance (never true for a non-finite H or V).
+    pub converged: bool,
+    /// Function evaluations of the scalar root search (bracketing included).
+    pub iterations: usize,
+    /// Euclidean norm of the end-point residual `elastic_endpoint(H, V, L0) − (s, h)` [m].
+    pub residual: f64,
+    /// Cable state (ok / drooping / slack / too short / taut).
+    pub state: CableState,
+    /// Status: OK (converged, V > 0), SLACK (converged, drooping V ≤ 0 or slack massless
+    /// cable), NOT_CONVERGED, UNREACHABLE (inextensible cable shorter than or exactly as
+    /// long as its chord: no finite tension), INVALID_INPUT (NaN/inf, s ≤ 0, L0 ≤ 0,
+    /// q < 0, EA ≤ 0).
+    pub status: Status,
+}
+
+impl ElasticCatenary {
+    /// Massless cable at least as long as its chord: H = V = 0 exactly.
+    fn slack_massless() -> Self {
+        ElasticCatenary {
+            big_h: 0.0,
+            v: 0.0,
+            converged: true,
+            iterations: 0,
+            residual: 0.0,
+            state: CableState::Slack,
+            status: Status::Slack,
+        }
+    }
+
+    fn fail(state: CableState, status: Status) -> Self {
+        ElasticCatenary {
+            big_h: f64::NAN,
+            v: f64::NAN,
+            converged: false,
+            iterations: 0,
+            residual: f64::NAN,
+            state,
+            status,
+        }
+    }
+}
+
+/// A point of the scalar search of [`elastic_catenary_solve`]: the horizontal tension H
+/// and the rigid span `s_r = s − H L0/EA`, both kept to full relative precision: while
+/// `H L0/EA ≤ s/2` H is primary (s_r follows without cancellation); beyond, s_r is primary
+/// and `H = (s − s_r) EA/L0` (strongly stretched cables, H next to its limit EA s/L0).
+#[derive(Debug, Clone, Copy)]
+struct Pt {
+    big_h: f64,
+    sr: f64,
+    chart_sr: bool,
+}
+
+impl Pt {
+    fn from_h(s: f64, ae: f64, big_h: f64) -> Pt {
+        Pt { big_h, sr: s - big_h * ae, chart_sr: false }
+    }
+    fn from_sr(s: f64, ae: f64, sr: f64) -> Pt {
+        Pt { big_h: (s - sr) / ae, sr, chart_sr: true }
+    }
+    /// The point of generalized coordinate z (continuous, increasing in H): `z =
+    /// ln(H/H_ref)` for z ≤ 0 (H chart, `H_ref = EA s/(2 L0)`, the chart boundary),
+    /// `z = −ln(2 s_r/s)` for z > 0 (s_r chart). Without an s_r chart (`H_ref` = 1):
+    /// `z = ln H`.
+    fn from_z(s: f64, ae: f64, z: f64, href: f64, sr_chart_ok: bool) -> Pt {
+        if z <= 0.0 || !sr_chart_ok {
+            Pt::from_h(s, ae, href * z.exp())
+        } else {
+            Pt::from_sr(s, ae, 0.5 * s * (-z).exp())
+        }
+    }
+    fn z(&self, s: f64, href: f64) -> f64 {
+        if self.chart_sr {
+            -(2.0 * self.sr / s).ln()
+        } else {
+            (self.big_h / href).ln()
+        }
+    }
+    /// Strict order along the search line (H increasing).
+    fn lt(&self, o: &Pt) -> bool {
+        match (self.chart_sr, o.chart_sr) {
+            (false, false) => self.big_h < o.big_h,
+            (true, true) => self.sr > o.sr,
+            (false, true) => true,
+            (true, false) => false,
+        }
+    }
+    /// Relative distance between two points of the same chart (∞ across charts).
+    fn rel_gap(&self, o: &Pt) -> f64 {
+        match (self.chart_sr, o.chart_sr) {
+            (false, false) => (self.big_h / o.big_h).ln().abs(),
+            (true, true) => (self.sr / o.sr).ln().abs(),
+            _ => f64::INFINITY,
+        }
+    }
+}
+
+/// One evaluation of the scalar equation of [`elastic_catenary_solve`] at horizontal
+/// tension `H`: `F = L0 − S` (S the arc length of the inextensible catenary with tension H
+/// over the rigid span), `dF/d ln H`, and the platform-end vertical force `V`.
+#[derive(Debug, Clone, Copy)]
+struct ElasticEval {
+    f: f64,
+    df: f64,
+    v: f64,
+    /// Rounding-error level of `f` [m].
+    noise: f64,
+}
+
+/// d(u coth u)/du = coth u − u/sh²u (= 2u/3 − 4u³/45 + …).
+#[inline]
+fn ducoth(u: f64) -> f64 {
+    if u.abs() < SMALL {
+        let u2 = u * u;
+        u * (2.0 / 3.0 + u2 * (-4.0 / 45.0 + u2 * (4.0 / 315.0 + u2 * (-8.0 / 4725.0))))
+    } else {
+        let sh = u.sinh();
+        1.0 / u.tanh() - u / sh / sh
+    }
+}
+
+/// The scalar equation of the elastic inverse at H (q > 0, finite EA).
+///
+/// With `a_e = L0/EA`: rigid span `s_r = s − H a_e`, `u = q s_r/(2H)`,
+/// `K = H u coth(u)/s_r`, `h_r = h/(1 + K a_e)`, mid-arc vertical force `P = −K h_r`,
+/// `S = √(h_r² + (s_r sh(u)/u)²)`, `F = L0 − S` (evaluated as `(L0² − S²)/(L0 + S)` with
+/// `L0² − s_r² − h_r²` in compensated arithmetic when S ≈ L0), `V = P − q L0/2`.
+fn elastic_eval(s: f64, h: f64, l0: f64, q: f64, ea: f64, pt: Pt) -> ElasticEval {
+    let ae = l0 / ea;
+    let (big_h, sr) = (pt.big_h, pt.sr);
+    if !(sr > 0.0) || !(big_h > 0.0) {
+        // beyond the largest admissible tension: the rigid span vanishes, S → 0
+        return ElasticEval { f: l0, df: f64::NAN, v: f64::NAN, noise: 0.0 };
+    }
+    let u = q * sr / (2.0 * big_h);
+    let psi = shc(u);
+    // s_r sh(u)/u without overflow of sh(u) (u > 710 can still give a finite product)
+    let d = if u < 700.0 { sr * psi } else { (sr.ln() + u - (2.0 * u).ln()).exp() };
+    let uc = ucoth(u);
+    let k = big_h * uc / sr;
+    let den = 1.0 + k * ae;
+    let hr = h / den;
+    let big_s = hr.hypot(d);
+    if !big_s.is_finite() || !k.is_finite() {
+        // tension far too small: the catenary through the span is astronomically long
+        return ElasticEval { f: f64::NEG_INFINITY, df: f64::NAN, v: f64::NAN, noise: 0.0 };
+    }
+    let f = if big_s > 0.5 * l0 && big_s < 2.0 * l0 && u < 700.0 {
+        let pm1 = u * shc_m1_over_u(u); // ψ − 1
+        let num = sq_diff(l0, sr, hr) - sr * sr * pm1 * (psi + 1.0);
+        num / (l0 + big_s)
+    } else {
+        l0 - big_s
     };
-    if !(s > 0.0) || !h.is_finite() || !(l0 > 0.0) || !(q >= 0.0) || !(ea > 0.0) || !l0.is_finite() {
-        return fail(CableState::Slack);
+    // derivatives with respect to H
+    let dsr = -ae;
+    let du = -(u + q * ae / 2.0) / big_h;
+    let dd = d * (dsr / sr + coth_minus_inv(u) * du);
+    let dk = uc * s / (sr * sr) + big_h / sr * ducoth(u) * du;
+    let dhr = -h * ae * dk / (den * den);
+    let ds = if big_s > 0.0 { (hr * dhr + d * dd) / big_s } else { f64::NAN };
+    let p = -k * hr;
+    // rounding level of F: s_r carries the rounding of s − H L0/EA in the H chart
+    let noise = 8.0 * f64::EPSILON * (l0 + if pt.chart_sr { sr } else { s } + hr.abs());
+    ElasticEval { f, df: -big_h * ds, v: p - q * l0 / 2.0, noise }
+}
+
+/// Parabolic taut-cable estimate of the horizontal tension: the mean tension T solves
+/// `L0 (1 + T/EA) = c + p² c³/(24 T²)` (stretch = geometric excess of a parabola with
+/// transverse load p = q L0 s/c² per chord length), a convex increasing cubic solved by
+/// Newton from an upper bound; `H = T s/c`.
+fn parabolic_guess(s: f64, c: f64, l0: f64, q: f64, ea: f64) -> f64 {
+    let p = q * l0 * s / (c * c);
+    let kp = p * p * c * c * c / 24.0;
+    let ae = l0 / ea;
+    let tb = (kp / ae).cbrt();
+    let mut t = if l0 > c {
+        let ta = (kp / (l0 - c)).sqrt();
+        ta.min(tb)
+    } else {
+        tb + (c - l0) / ae
+    };
+    for _ in 0..30 {
+        let g = t * t * (ae * t + (l0 - c)) - kp;
+        let dg = t * (3.0 * ae * t + 2.0 * (l0 - c));
+        if !(dg > 0.0) || !g.is_finite() {
+            break;
+        }
+        let tn = t - g / dg;
+        if !(tn > 0.0) || !tn.is_finite() {
+            break;
+        }
+        let done = (t - tn).abs() <= 1e-6 * t;
+        t = tn;
+        if done {
+            break;
+        }
+    }
+    t * s / c
+}
+
+/// End-point residual norm of a solution [m].
+fn endpoint_residual(s: f64, h: f64, big_h: f64, v: f64, l0: f64, q: f64, ea: f64) -> f64 {
+    let (sp, hp) = elastic_endpoint(big_h, v, l0, q, ea);
+    (sp - s).hypot(hp - h)
+}
+
+/// Length scale of the end-point tolerance of [`elastic_catenary_solve`]:
+/// `max(L0, chord, q L0²/EA)`. The end point is a sum of terms of at most that size (the
+/// elastic displacements are bounded by the chord, the weight term `q L0²/(2 EA)` is
+/// not), so a residual below `tol` times it is a backward error of relative size `tol`.
+/// It depends on the inputs only.
+pub fn elastic_residual_scale(s: f64, h: f64, l0: f64, q: f64, ea: f64) -> f64 {
+    let w = if ea.is_finite() { q * l0 * (l0 / ea) } else { 0.0 };
+    l0.max(s.hypot(h)).max(if w.is_finite() { w } else { 0.0 })
+}
+
+fn finish_elastic_solution(s: f64, h: f64, l0: f64, q: f64, ea: f64, tol: f64, big_h: f64, v: f64, iterations: usize) -> ElasticCatenary {
+    let residual = endpoint_residual(s, h, big_h, v, l0, q, ea);
+    let scale = elastic_residual_scale(s, h, l0, q, ea);
+    let converged = big_h.is_finite() && big_h > 0.0 && v.is_finite() && residual <= tol * scale;
+    let state = state_of(big_h, v);
+    let status = if !converged {
+        Status::NotConverged
+    } else if state == CableState::Ok {
+        Status::Ok
+    } else {
+        Status::Slack
+    };
+    ElasticCatenary { big_h, v, converged, iterations, residual, state, status }
+}
+
+/// Default relative end-point tolerance of [`elastic_catenary_solve`].
+pub const ELASTIC_TOL: f64 = 1e-12;
+/// Default evaluation cap of [`elastic_catenary_solve`].
+pub const ELASTIC_MAX_ITER: usize = 200;
+
+/// Inverse problem of one elastic catenary (Irvine): given the platform-anchor position
+/// `(s > 0, h)` relative to the base anchor, the unstretched length `L0 > 0`, the weight
+/// per unstretched length `q ≥ 0` [N/m] and the axial stiffness `ea > 0` [N] (`+∞` =
+/// inextensible), find the horizontal tension H and the platform-end vertical force V
+/// (+ up) with `elastic_endpoint(H, V, L0, q, EA) = (s, h)`.
+///
+/// Method (globally convergent from the slack to the taut limit; derivation in
+/// `docs/derivations/catenary.md` §4): the elastic stretch moves the end by
+/// `(L0/EA)(H, −P)`, `P = V + q L0/2` the mid-arc vertical force, so the rigid part spans
+/// `s_r = s − H L0/EA`, `h_r = h + L0 P/EA` as an inextensible catenary of length L0. For a
+/// given H the vertical relation of that catenary, `P = −(H h_r/s_r) u coth u`, is linear
+/// in P and gives `h_r = h/(1 + K L0/EA)`, `K = H u coth(u)/s_r`, `u = q s_r/(2H)`, in
+/// closed form. What remains is one scalar equation `S(H) = L0`, S the arc length of the
+/// inextensible catenary with tension H over (s_r, h_r), strictly decreasing from +∞
+/// (H → 0) to 0 (H → EA s/L0): a unique root, bracketed and found by Newton in ln H
+/// safeguarded by bisection (geometric mean), started at the smaller of the parabolic
+/// taut-cable estimate (stretch balanced against the sag of a parabola: right for taut and
+/// stiff cables) and the inextensible catenary of length L0 (an upper bound on H: right
+/// for slack cables). `S − L0` is evaluated in compensated arithmetic next to the taut
+/// limit. EA = ∞ uses [`catenary_from_length`] (closed form up to a monotone 1-D Newton);
+/// q = 0 the straight elastic bar `T = EA (c − L0)/L0`.
+///
+/// `tol` is the relative tolerance of the end-point residual (`|residual| ≤ tol ·`
+/// [`elastic_residual_scale`]; values below 4 ε are raised to 4 ε); `max_iter` caps the
+/// function evaluations. Never panics; failures are in `status`. Limits: a cable whose
+/// strain `chord/L0 − 1` exceeds ~1e15 is followed in the s_r chart to full precision;
+/// beyond the floating-point range (e.g. `sinh` of the catenary parameter overflowing at
+/// the solution) the result is NOT_CONVERGED, never a wrong converged answer.
+pub fn elastic_catenary_solve(s: f64, h: f64, l0: f64, q: f64, ea: f64, tol: f64, max_iter: usize) -> ElasticCatenary {
+    let tol = if tol.is_finite() && tol > 0.0 { tol.max(4.0 * f64::EPSILON) } else { ELASTIC_TOL };
+    let max_iter = max_iter.max(1);
+    let finite = s.is_finite() && h.is_finite() && l0.is_finite() && q.is_finite();
+    if !finite || !(s > 0.0) || !(l0 > 0.0) || !(q >= 0.0) || !(ea > 0.0) {
+        return ElasticCatenary::fail(CableState::Slack, Status::InvalidInput);
     }
     let c = s.hypot(h);
-    let (mut hh, mut vv);
-    if l0 > c * (1.0 + 1e-9) && q > 0.0 {
-        let cab = catenary_from_length(s, h, l0, q);
-        hh = cab.big_h;
-        vv = cab.v;
-        if ea.is_finite() {
-            let cab2 = catenary_from_length(s, h, l0 * (1.0 + (cab.t_platform / ea).min(0.5)), q);
-            if cab2.big_h.is_finite() && cab2.big_h > 0.0 {
-                hh = cab2.big_h;
-                vv = cab2.v;
-            }
-        }
-    } else {
-        if !ea.is_finite() {
-            return fail(if l0 < c { CableState::TooShort } else { CableState::Taut });
-        }
-        let t = ea * (c / l0 - 1.0) + q * l0;
-        if !(t > 0.0) {
-            return fail(CableState::Slack);
-        }
-        hh = t * s / c;
-        vv = -t * h / c - q * l0 / 2.0;
+    if !c.is_finite() {
+        return ElasticCatenary::fail(CableState::Slack, Status::InvalidInput);
     }
-    if !(hh > 0.0 && hh.is_finite() && vv.is_finite()) {
-        return fail(CableState::Slack);
+    if ea == f64::INFINITY {
+        // inextensible: L0² − s² − h² in compensated arithmetic decides too short / taut;
+        // any positive excess, however small, has a finite-tension solution
+        let d2 = sq_diff(l0, s, h);
+        if d2 < 0.0 {
+            return ElasticCatenary::fail(CableState::TooShort, Status::Unreachable);
+        }
+        if d2 == 0.0 {
+            return ElasticCatenary { big_h: f64::INFINITY, ..ElasticCatenary::fail(CableState::Taut, Status::Unreachable) };
+        }
+        if q == 0.0 {
+            return ElasticCatenary::slack_massless();
+        }
+        let dd = (d2 + s * s).sqrt();
+        let eps = d2 / ((dd + s) * s);
+        let (u, it) = solve_shc_counted(eps);
+        let big_h = q * s / (2.0 * u);
+        if !(big_h > 0.0 && big_h.is_finite()) {
+            return ElasticCatenary { iterations: it, ..ElasticCatenary::fail(CableState::Taut, Status::NotConverged) };
+        }
+        let cab = catenary_from_h(s, h, big_h, q);
+        return finish_elastic_solution(s, h, l0, q, ea, tol, big_h, cab.v, it);
     }
-    let scale = c.max(1.0);
-    let mut x = [hh.ln(), vv];
-    let res = |x: &[f64; 2]| {
-        let (sp, hp) = elastic_endpoint(x[0].exp(), x[1], l0, q, ea);
-        [sp - s, hp - h]
+    if q == 0.0 {
+        if l0 >= c {
+            // massless and not stretched: slack, no force
+            return ElasticCatenary::slack_massless();
+        }
+        let t = ea * ((c - l0) / l0);
+        let (big_h, v) = straight_forces(s, h, t);
+        return finish_elastic_solution(s, h, l0, q, ea, tol, big_h, v, 0);
+    }
+    // --- general case: scalar root of F(H) = L0 − S(H), increasing in H on (0, H_max) ---
+    let ae = l0 / ea;
+    let h_max = s / ae; // may be +∞ (EA s/L0 overflows): then the H chart only
+    let sr_ok = h_max.is_finite() && ae > 0.0;
+    let href = if sr_ok { 0.5 * h_max } else { 1.0 };
+    let mut evals = 0usize;
+    let eval = |pt: Pt, evals: &mut usize| {
+        *evals += 1;
+        elastic_eval(s, h, l0, q, ea, pt)
     };
-    let norm = |r: &[f64; 2]| r[0].hypot(r[1]);
-    let mut r = res(&x);
-    let mut it = 0;
-    for k in 1..=max_iter {
-        it = k;
-        let hx = x[0].exp();
-        let j = elastic_jacobian(hx, x[1], l0, q, ea);
-        let (a, b, cc, d) = (j[0][0] * hx, j[0][1], j[1][0] * hx, j[1][1]);
-        let det = a * d - b * cc;
-        if !(det.abs() > 0.0) || !det.is_finite() {
+    // starting point: the smaller of the parabolic taut estimate and the inextensible
+    // catenary of length L0 (an upper bound on H)
+    let mut h0 = parabolic_guess(s, c, l0, q, ea);
+    if l0 > c {
+        let cab = catenary_from_length(s, h, l0, q);
+        if cab.big_h > 0.0 && cab.big_h.is_finite() && !(cab.big_h >= h0) {
+            h0 = cab.big_h;
+        }
+    }
+    if !(h0 > 0.0 && h0.is_finite()) {
+        h0 = (q * l0).max(f64::MIN_POSITIVE);
+    }
+    let p0 = if sr_ok && h0 * ae > 0.5 * s {
+        // the guess lies in the s_r chart: s_r from the straight elastic bar, at least
+        // a sliver of the span
+        let sr = if l0 < c { s * (l0 / c) } else { 0.5 * s };
+        Pt::from_sr(s, ae, sr.clamp(f64::MIN_POSITIVE, 0.5 * s))
+    } else {
+        Pt::from_h(s, ae, h0)
+    };
+    let e0 = eval(p0, &mut evals);
+    if e0.f == 0.0 {
+        return finish_elastic_solution(s, h, l0, q, ea, tol, p0.big_h, e0.v, evals);
+    }
+    // bracket [lo, hi] with F(lo) < 0 < F(hi): steps of growing size in z
+    let mut lo: Option<(Pt, ElasticEval)> = None;
+    let mut hi: Option<(Pt, ElasticEval)> = None;
+    if e0.f > 0.0 {
+        hi = Some((p0, e0));
+    } else {
+        lo = Some((p0, e0));
+    }
+    let z_lo_limit = (f64::MIN_POSITIVE / href).ln().max(-1500.0);
+    let z_hi_limit = if sr_ok { -(2.0 * f64::MIN_POSITIVE / s).ln().min(1500.0) } else { (f64::MAX / href).ln() };
+    let mut z = p0.z(s, href);
+    let mut step = 1.5f64;
+    while lo.is_none() || hi.is_none() {
+        if evals >= max_iter || !z.is_finite() {
             break;
         }
-        let dx = [(-r[0] * d + r[1] * b) / det, (r[0] * cc - r[1] * a) / det];
-        let nr = norm(&r);
-        let mut lam = 1.0;
-        let mut xn = x;
-        let mut rn = r;
-        for _ in 0..60 {
-            xn = [x[0] + lam * dx[0], x[1] + lam * dx[1]];
-            rn = res(&xn);
-            if (rn[0].is_finite() && rn[1].is_finite() && norm(&rn) < nr * (1.0 - 1e-4 * lam)) || nr == 0.0 {
-                break;
-            }
-            lam *= 0.5;
+        z = if lo.is_none() { (z - step).max(z_lo_limit) } else { (z + step).min(z_hi_limit) };
+        let pt = Pt::from_z(s, ae, z, href, sr_ok);
+        if !(pt.big_h > 0.0 && pt.big_h.is_finite() && pt.sr > 0.0) {
+            break;
         }
-        let small = (lam * dx[0]).abs() <= 1e-15 * (x[0].abs() + 1.0) && (lam * dx[1]).abs() <= 1e-15 * (x[1].abs() + 1.0);
+        let ey = eval(pt, &mut evals);
+        if ey.f == 0.0 {
+            return finish_elastic_solution(s, h, l0, q, ea, tol, pt.big_h, ey.v, evals);
+        }
+        if ey.f < 0.0 {
+            lo = Some((pt, ey));
+        } else if ey.f > 0.0 {
+            hi = Some((pt, ey));
+        } else {
+            break; // NaN: cannot bracket
+        }
+        if (lo.is_none() && z <= z_lo_limit) || (hi.is_none() && z >= z_hi_limit) {
+            break;
+        }
+        step *= 2.0;
+    }
+    let (Some((mut lo, e_lo)), Some((mut hi, e_hi))) = (lo, hi) else {
+        // no bracket within the evaluation budget or the floating-point range: report
+        // the start honestly as not converged
+        let mut r = finish_elastic_solution(s, h, l0, q, ea, tol, p0.big_h, e0.v, evals);
+        r.converged = false;
+        r.status = Status::NotConverged;
+        return r;
+    };
+    // safeguarded Newton (as rtsafe) in ln H (H chart) or ln s_r (s_r chart), bisection in
+    // z as the fallback; start from the bracket end with the smaller |F|
+    let (mut x, mut e) = if e_hi.f.abs() < e_lo.f.abs() { (hi, e_hi) } else { (lo, e_lo) };
+    let mut dz_old = f64::INFINITY;
+    let mut dz = f64::INFINITY;
+    while evals < max_iter && !(e.f.abs() <= e.noise) {
+        if lo.rel_gap(&hi) <= 4.0 * f64::EPSILON {
+            break;
+        }
+        // Newton in the chart of x: d ln H = −F/(dF/d ln H); in the s_r chart
+        // d ln s_r = −F/(dF/d ln s_r), dF/d ln s_r = −(s_r/(H ae)) dF/d ln H
+        let newton = if e.df > 0.0 && e.df.is_finite() && e.f.is_finite() {
+            let st = e.f / e.df;
+            if x.chart_sr {
+                let k = x.sr / (x.big_h * ae);
+                let dl = st / k; // + : s_r grows (H falls) when F > 0
+                Some((Pt::from_sr(s, ae, x.sr * dl.exp()), st.abs()))
+            } else {
+                Some((Pt::from_h(s, ae, x.big_h * (-st).exp()), st.abs()))
+            }
+        } else {
+            None
+        };
+        let mut use_newton = false;
+        let mut xn = x;
+        if let Some((pn, st)) = newton {
+            // a Newton point that leaves its chart is re-expressed in the right one
+            let pn = if sr_ok && !pn.chart_sr && pn.big_h * ae > 0.5 * s {
+                Pt::from_sr(s, ae, (s - pn.big_h * ae).max(0.0))
+            } else if pn.chart_sr && pn.sr > 0.5 * s {
+                Pt::from_h(s, ae, pn.big_h)
+            } else {
+                pn
+            };
+            if lo.lt(&pn) && pn.lt(&hi) && 2.0 * st <= dz_old && pn.sr > 0.0 && pn.big_h > 0.0 {
+                use_newton = true;
+                xn = pn;
+                dz_old = dz;
+                dz = st;
+            }
+        }
+        if !use_newton {
+            let zm = 0.5 * (lo.z(s, href) + hi.z(s, href));
+            let mut m = Pt::from_z(s, ae, zm, href, sr_ok);
+            if !(lo.lt(&m) && m.lt(&hi)) {
+                // z rounding: bisect the primary variable of the chart instead
+                m = if lo.chart_sr == hi.chart_sr {
+                    if lo.chart_sr {
+                        Pt::from_sr(s, ae, lo.sr.sqrt() * hi.sr.sqrt())
+                    } else {
+                        Pt::from_h(s, ae, lo.big_h.sqrt() * hi.big_h.sqrt())
+                    }
+                } else {
+                    Pt::from_h(s, ae, 0.5 * h_max)
+                };
+            }
+            if !(lo.lt(&m) && m.lt(&hi)) {
+                break; // lo and hi are adjacent doubles
+            }
+            dz_old = dz;
+            dz = 0.5 * lo.rel_gap(&hi).min(1e300);
+            xn = m;
+        }
         x = xn;
-        r = rn;
-        if norm(&r) <= tol * scale || small {
+        e = eval(x, &mut evals);
+        if e.f < 0.0 {
+            lo = x;
+        } else if e.f > 0.0 {
+            hi = x;
+        } else {
+            break; // exact root (or NaN: reported through the residual)
+        }
+        if use_newton && dz <= 2.0 * f64::EPSILON {
             break;
         }
     }
-    let big_h = x[0].exp();
-    let v = x[1];
-    let resid = norm(&r);
-    ElasticSolve {
+    finish_elastic_solution(s, h, l0, q, ea, tol, x.big_h, e.v, evals)
+}
+
+/// Output of [`elastic_catenary_batch`] (one entry per cable).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ElasticCatenaryBatch {
+    pub big_h: Vec<f64>,
+    pub v: Vec<f64>,
+    pub converged: Vec<bool>,
+    pub iterations: Vec<u32>,
+    pub status: Vec<u8>,
+    pub residual: Vec<f64>,
+}
+
+/// [`elastic_catenary_solve`] element-wise over equal-length slices, on rayon in fixed
+/// chunks (results do not depend on the thread count).
+#[allow(clippy::too_many_arguments)]
+pub fn elastic_catenary_batch(
+    s: &[f64],
+    h: &[f64],
+    l0: &[f64],
+    q: &[f64],
+    ea: &[f64],
+    tol: f64,
+    max_iter: usize,
+    threads: crate::batch::Threads,
+) -> crate::Result<ElasticCatenaryBatch> {
+    let n = s.len();
+    for (name, a) in [("h", h), ("L0", l0), ("q", q), ("EA", ea)] {
+        if a.len() != n {
+            return Err(crate::Error::shape(name, format!("({n},)"), &[a.len()]));
+        }
+    }
+    let mut big_h = vec![0.0; n];
+    let mut v = vec![0.0; n];
+    let mut conv = vec![0.0; n];
+    let mut iters = vec![0.0; n];
+    let mut resid = vec![0.0; n];
+    let mut status = vec![0u8; n];
+    crate::batch::run_rows(
+        n,
+        threads,
+        vec![
+            crate::batch::Out { data: &mut big_h, width: 1 },
+            crate::batch::Out { data: &mut v, width: 1 },
+            crate::batch::Out { data: &mut conv, width: 1 },
+            crate::batch::Out { data: &mut iters, width: 1 },
+            crate::batch::Out { data: &mut resid, width: 1 },
+        ],
+        &mut status,
+        || (),
+        |_, c| {
+            for r in 0..c.len {
+                let i = c.start + r;
+                let e = elastic_catenary_solve(s[i], h[i], l0[i], q[i], ea[i], tol, max_iter);
+                c.outs[0][r] = e.big_h;
+                c.outs[1][r] = e.v;
+                c.outs[2][r] = if e.converged { 1.0 } else { 0.0 };
+                c.outs[3][r] = e.iterations as f64;
+                c.outs[4][r] = e.residual;
+                c.status[r] = e.status.code();
+            }
+        },
+    )?;
+    Ok(ElasticCatenaryBatch {
         big_h,
         v,
-        converged: resid <= 1e-9 * scale,
-        iterations: it,
+        converged: conv.iter().map(|&x| x != 0.0).collect(),
+        iterations: iters.iter().map(|&x| x as u32).collect(),
+        status,
         residual: resid,
-        state: state_of(big_h, v),
-    }
+    })
 }
 
 /// Cable state from (H, V): H ≤ 0 or NaN → `Slack`; V ≤ 0 → `Drooping`; else `Ok`.
@@ -754,17 +1229,98 @@ mod tests {
             let (s, h) = elastic_endpoint(big_h, v, l0, q, ea);
             prop_assume!(s > 1e-6 * l0);
             let sol = elastic_solve(s, h, l0, q, ea, 1e-13, 100);
-            if sol.converged {
-                prop_assert!(close(sol.big_h, big_h, 1e-6, 1e-6 * v.abs()));
+            prop_assert!(sol.converged, "{:?}", sol);
+            let tol = 1e-9 + 100.0 * f64::EPSILON * condition(big_h, v, l0, q, ea, s, h);
+            prop_assert!(close(sol.big_h, big_h, tol, tol * v.abs()), "{:?} H {} tol {}", sol, big_h, tol);
+        }
+
+        #[test]
+        fn elastic_scalar_equation_derivative_matches_fd(ld in -8.0..4.0f64, lea in 0.0..12.0f64, t in 0.0..1.0f64,
+                                                          r in -3.0..3.0f64, l0 in 0.01..1000.0f64, fac in 0.5..2.0f64) {
+            // a point on the manifold (s, h) of a known solution, evaluated at H·fac
+            let big_h = 1e3;
+            let d = 10f64.powf(ld);
+            let v = (-d * t + r) * big_h;
+            let q = d * big_h / l0;
+            let ea = big_h * 10f64.powf(lea);
+            let (s, h) = elastic_endpoint(big_h, v, l0, q, ea);
+            let x = big_h * fac;
+            prop_assume!(x < 0.5 * ea * s / l0);
+            let pt = |hh: f64| Pt::from_h(s, l0 / ea, hh);
+            let e = elastic_eval(s, h, l0, q, ea, pt(x));
+            let st = 1e-6f64;
+            let ep = elastic_eval(s, h, l0, q, ea, pt(x * st.exp()));
+            let em = elastic_eval(s, h, l0, q, ea, pt(x * (-st).exp()));
+            let fd = (ep.f - em.f) / (2.0 * st);
+            prop_assert!(e.df >= 0.0, "F not increasing: {}", e.df);
+            prop_assert!((e.df - fd).abs() <= 1e-5 * e.df.abs() + 1e-9 * l0, "{} vs {}", e.df, fd);
+        }
+
+        #[test]
+        fn elastic_inverse_round_trip_wide_range(ld in -8.0..4.0f64, lea in 0.0..12.0f64, t in 0.0..1.0f64,
+                                                 r in -3.0..3.0f64, l0 in 0.01..1000.0f64, lh in -3.0..9.0f64) {
+            // q L0/H over 12 decades, EA/H over 12 decades, slopes from hanging to taut
+            let big_h = 10f64.powf(lh);
+            let d = 10f64.powf(ld);
+            let v = (-d * t + r) * big_h;
+            let q = d * big_h / l0;
+            let ea = big_h * 10f64.powf(lea);
+            let (s, h) = elastic_endpoint(big_h, v, l0, q, ea);
+            prop_assume!(s > 0.0);
+            let sol = elastic_catenary_solve(s, h, l0, q, ea, ELASTIC_TOL, ELASTIC_MAX_ITER);
+            let scale = elastic_residual_scale(s, h, l0, q, ea);
+            prop_assert!(sol.converged, "{:?}", sol);
+            prop_assert!(sol.residual <= 1e-12 * scale, "{:?}", sol);
+            prop_assert!(sol.iterations <= 80, "{:?}", sol);
+            let tol = 1e-9 + 100.0 * f64::EPSILON * condition(big_h, v, l0, q, ea, s, h);
+            let tmag = big_h.hypot(v);
+            prop_assert!((sol.big_h - big_h).abs() <= tol * tmag, "{:?} H {} tol {}", sol, big_h, tol);
+            prop_assert!((sol.v - v).abs() <= tol * tmag, "{:?} V {} tol {}", sol, v, tol);
+            prop_assert_eq!(sol.status, if v > 0.0 { Status::Ok } else { Status::Slack });
+        }
+    }
+
+    proptest! {
+        #![proptest_config(crate::testutil::proptest_config(2000))]
+        /// Hostile inputs over the whole double range: never a panic, the evaluation cap
+        /// holds, and `converged` / `status` never claim a non-finite or inaccurate answer.
+        #[test]
+        fn elastic_inverse_hostile_inputs(ls in -300.0..300.0f64, lh in -300.0..300.0f64, hsign in -1.0..1.0f64,
+                                          ll in -300.0..300.0f64, lq in -300.0..300.0f64, lea in -300.0..310.0f64,
+                                          maxit in 1usize..300) {
+            let p = |e: f64| 10f64.powf(e);
+            let (s, h, l0, q) = (p(ls), hsign.signum() * p(lh), p(ll), p(lq));
+            let ea = if lea > 308.0 { f64::INFINITY } else { p(lea) };
+            let r = elastic_catenary_solve(s, h, l0, q, ea, 1e-12, maxit);
+            prop_assert!(r.iterations <= maxit.max(200), "{:?}", r);
+            if r.converged {
+                prop_assert!(r.big_h.is_finite() && r.v.is_finite() && r.big_h >= 0.0, "{:?}", r);
+                prop_assert!(matches!(r.status, Status::Ok | Status::Slack), "{:?}", r);
+                let (sp, hp) = elastic_endpoint(r.big_h, r.v, l0, q, ea);
+                let sc = elastic_residual_scale(s, h, l0, q, ea);
+                if r.big_h > 0.0 {
+                    prop_assert!((sp - s).hypot(hp - h) <= 1e-12 * sc, "{:?} {} {}", r, sp, hp);
+                }
+            } else {
+                prop_assert!(!matches!(r.status, Status::Ok | Status::Slack), "{:?}", r);
             }
         }
+    }
+
+    /// Relative condition number of the inverse: ‖J⁻¹‖ ‖(s, h)‖ / ‖(H, V)‖ (J the 2 × 2
+    /// end-point Jacobian in (H, V)).
+    fn condition(big_h: f64, v: f64, l0: f64, q: f64, ea: f64, s: f64, h: f64) -> f64 {
+        let j = elastic_jacobian(big_h, v, l0, q, ea);
+        let (a, b, c, d) = (j[0][0], j[0][1], j[1][0], j[1][1]);
+        let det = a * d - b * c;
+        let inv = (a * a + b * b + c * c + d * d).sqrt() / det.abs();
+        inv * l0.max(s.hypot(h)) / big_h.hypot(v)
     }
 
     /// Regression: the case a random-seed run of `elastic_jacobian_matches_fd` found (a
     /// short, stiff, nearly taut cable): the old solver stopped with a residual the test
     /// accepted as converged while H was off by far more than 1e-6.
     #[test]
-    #[ignore = "the robust elastic inverse lands in the next commit"]
     fn regression_elastic_taut_stiff_short_cable() {
         let (big_h, vr, l0, d, lea) = (1000.0, -1.8938012727598468, 1.0, 0.004373976434653048, 9.242216917184129);
         let v = vr * big_h;
@@ -793,3 +1349,4 @@ mod tests {
         assert!(elastic_solve(-1.0, 0.0, 1.0, 1.0, 1.0, 1e-12, 10).big_h.is_nan());
     }
 }
+

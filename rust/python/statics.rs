@@ -218,12 +218,108 @@ fn elastic_catenary<'py>(
     Ok((array(py, s, &[n])?, array(py, h, &[n])?, array(py, j, &[n, 2, 3])?, array(py, st, &[n])?))
 }
 
-/// Inverse elastic catenary of one cable: ``(H, V, converged, iterations, residual)``.
+/// Turn the five inputs of :func:`elastic_catenary_solve` into contiguous float64 arrays
+/// of one broadcast shape.
+fn broadcast_f64<'py>(py: Python<'py>, names: &[&str], args: &[&Bound<'py, PyAny>]) -> PyResult<(Vec<usize>, Vec<Bound<'py, PyAny>>)> {
+    let np = py.import("numpy")?;
+    let mut arrs = Vec::with_capacity(args.len());
+    for (name, a) in names.iter().zip(args) {
+        let arr = np.call_method1("asarray", (a,)).map_err(|e| {
+            PyErr::from(Error::Invalid(format!("elastic_catenary_solve: {name} must be a real number or array ({e})")))
+        })?;
+        let kind: String = arr.getattr("dtype")?.getattr("kind")?.extract()?;
+        if !matches!(kind.as_str(), "b" | "i" | "u" | "f") {
+            return Err(Error::Invalid(format!(
+                "elastic_catenary_solve: {name} must be real (got an array of dtype kind {kind:?})"
+            ))
+            .into());
+        }
+        arrs.push(arr);
+    }
+    let b = np.call_method1("broadcast_arrays", pyo3::types::PyTuple::new(py, &arrs)?).map_err(|_| {
+        let shapes: Vec<String> = arrs
+            .iter()
+            .map(|a| a.getattr("shape").and_then(|s| s.str()).map(|s| s.to_string()).unwrap_or_default())
+            .collect();
+        PyErr::from(Error::Invalid(format!(
+            "elastic_catenary_solve: s, h, L0, q, EA of shapes {} do not broadcast together",
+            shapes.join(", ")
+        )))
+    })?;
+    let kw = PyDict::new(py);
+    kw.set_item("dtype", "float64")?;
+    kw.set_item("order", "C")?;
+    let mut out = Vec::with_capacity(args.len());
+    let mut shape: Vec<usize> = Vec::new();
+    for (k, a) in b.try_iter()?.enumerate() {
+        // asarray keeps 0-d arrays 0-d (ascontiguousarray would make them 1-d)
+        let c = np.call_method("asarray", (a?,), Some(&kw))?;
+        if k == 0 {
+            shape = c.getattr("shape")?.extract()?;
+        }
+        out.push(c);
+    }
+    Ok((shape, out))
+}
+
+/// Inverse problem of single elastic catenaries (Irvine), element-wise over broadcastable
+/// arrays: horizontal span ``s > 0``, height ``h`` of the far (platform) end above the
+/// near (base) end, unstretched length ``l0``, weight per unstretched length ``q`` [N/m],
+/// axial stiffness ``ea`` [N] (``inf`` = inextensible) → ``(H, V, converged, iterations,
+/// status, residual)`` of the broadcast shape: horizontal tension H [N], vertical force V
+/// that the cable exerts on the far end (+ up) [N], converged (bool), iterations
+/// (uint32, function evaluations), status (uint8 Status codes: OK, SLACK for a drooping
+/// V ≤ 0 or slack massless cable, NOT_CONVERGED, UNREACHABLE for an inextensible cable
+/// shorter than or exactly as long as its chord, INVALID_INPUT), residual (end-point
+/// residual [m]). ``tol`` is the relative end-point tolerance, ``max_iter`` the
+/// evaluation cap per cable.
 #[pyfunction]
-#[pyo3(signature = (s, h, l0, q, ea, tol=1e-13, max_iter=100))]
-fn elastic_catenary_solve(s: f64, h: f64, l0: f64, q: f64, ea: f64, tol: f64, max_iter: usize) -> (f64, f64, bool, usize, f64) {
-    let r = catenary::elastic_solve(s, h, l0, q, ea, tol, max_iter.min(10_000));
-    (r.big_h, r.v, r.converged, r.iterations, r.residual)
+#[pyo3(signature = (s, h, l0, q, ea, tol=catenary::ELASTIC_TOL, max_iter=catenary::ELASTIC_MAX_ITER, threads=0))]
+#[allow(clippy::too_many_arguments, clippy::type_complexity)]
+fn elastic_catenary_solve<'py>(
+    py: Python<'py>,
+    s: &Bound<'py, PyAny>,
+    h: &Bound<'py, PyAny>,
+    l0: &Bound<'py, PyAny>,
+    q: &Bound<'py, PyAny>,
+    ea: &Bound<'py, PyAny>,
+    tol: f64,
+    max_iter: usize,
+    threads: usize,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    if !(tol > 0.0 && tol < 1.0) {
+        return Err(Error::Invalid(format!("elastic_catenary_solve: tol must be in (0, 1), got {tol}")).into());
+    }
+    if max_iter == 0 || max_iter > 100_000 {
+        return Err(Error::Invalid(format!("elastic_catenary_solve: max_iter must be in 1..=100000, got {max_iter}")).into());
+    }
+    let (shape, arrs) = broadcast_f64(py, &["s", "h", "L0", "q", "EA"], &[s, h, l0, q, ea])?;
+    let ro: Vec<numpy::PyReadonlyArrayDyn<'py, f64>> = arrs
+        .iter()
+        .map(|a| a.extract::<numpy::PyReadonlyArrayDyn<'py, f64>>().map_err(PyErr::from))
+        .collect::<PyResult<_>>()?;
+    let sl: Vec<&[f64]> = ro
+        .iter()
+        .map(|a| a.as_slice().map_err(|_| Error::Invalid("elastic_catenary_solve: internal: array not contiguous".into())))
+        .collect::<Result<_, Error>>()?;
+    let t = super::util::threads(threads);
+    let out = py.detach(|| catenary::elastic_catenary_batch(sl[0], sl[1], sl[2], sl[3], sl[4], tol, max_iter, t))?;
+    // 0-d inputs give 0-d outputs
+    let shaped = |a: Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {
+        if shape.is_empty() {
+            a.call_method1("reshape", (pyo3::types::PyTuple::empty(py),))
+        } else {
+            Ok(a)
+        }
+    };
+    Ok((
+        shaped(array(py, out.big_h, &shape)?)?,
+        shaped(array(py, out.v, &shape)?)?,
+        shaped(array(py, out.converged, &shape)?)?,
+        shaped(array(py, out.iterations, &shape)?)?,
+        shaped(array(py, out.status, &shape)?)?,
+        shaped(array(py, out.residual, &shape)?)?,
+    ))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
