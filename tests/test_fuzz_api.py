@@ -2031,3 +2031,26 @@ def test_regression_h4_maps_bound_their_size():
     x = np.linspace(-10, -9, 5000)
     _raises(E.InputError, H4C.lcaa_map, x, x, _names="poses")
     _raises(E.InputError, H4C.constraint_surface, x[:200], x[:200], n_theta=721, _names="poses")
+
+
+def test_regression_trajectory_sample_counts_are_bounded():
+    """A tiny ``dt`` or a huge move built the sample array first: numpy's MemoryError
+    ("Unable to allocate 142 PiB"), "Maximum allowed size exceeded", or an OverflowError
+    from int(inf). Now an InputError names the sample count before allocating."""
+    tr = pk.Trajectory([0.0, 10.0], np.tile(FAST.home, (2, 1)))
+    _raises(E.InputError, tr.resample, 1e-12, _names="samples")
+    _raises(E.InputError, tr.resample, [0.1], _names="dt")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1e6, 1e-9, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, 1e-300, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, "x", _names="dt")
+    assert len(pk.point_to_point(FAST.home, FAST.home + 1.0, 1.0, 1.0, 2**64).times) == 2  # dt > duration
+    _raises(E.InputError, pk.fast_2001_motion, 200.0, 1e-12, _names="samples")
+    _raises(E.InputError, pk.fast_2001_motion, math.inf, 0.1, _names="t_end")
+    _raises(E.InputError, pk.fast_2001_motion, {}, 0.1, _names="t_end")
+    _raises(E.InputError, tr.pose, "x", _names="t")
+    # documented sampling is unchanged: 0, dt, ..., t_end
+    m = pk.fast_2001_motion(200.0, 0.1)
+    assert len(m) == 2001 and m.times[-1] == pytest.approx(200.0)
+    p2p = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 1.0, 0.1)
+    assert p2p.times[0] == 0.0 and p2p.duration == pytest.approx(2.0)  # triangle: 2 sqrt(1/a)

@@ -107,6 +107,20 @@ def double_s(vmax, amax, jmax):
     return Profile(d, jerks, acc0)
 
 
+#: Most samples a trajectory may hold (80 MB per coordinate column of float64).
+MAX_SAMPLES = 10_000_000
+
+
+def sample_count(duration, dt) -> int:
+    """``floor(duration / dt)`` (+ 1e-9 against rounding) when it gives at most
+    :data:`MAX_SAMPLES` samples, else :class:`InputError` naming the count."""
+    n = duration / dt + 1e-9
+    if not np.isfinite(n) or n + 1 > MAX_SAMPLES:
+        raise InputError(f"a duration of {duration:g} s sampled every {dt:g} s gives {n:.3g} samples, more than "
+                         f"{MAX_SAMPLES}: use a larger dt", name="dt")
+    return int(np.floor(n))
+
+
 def _omega_from_euler_rates(angles, rates):
     """World angular velocity of ``R = Rz(α) Ry(β) Rx(γ)`` from the angle rates:
     ``ω = α̇ e_z + β̇ Rz(α) e_y + γ̇ R e_x`` (each rate turns about its axis as moved by the
@@ -158,13 +172,18 @@ def point_to_point(q0, q1, vmax, amax, dt, jmax=None) -> PointToPoint:
     if not np.any(mv):
         prof = _rest()
     else:
-        scaled = {n: float(np.min(x[mv] / span[mv])) for n, x in lim.items()}
+        with np.errstate(all="ignore"):
+            scaled = {n: float(np.min(x[mv] / span[mv])) for n, x in lim.items()}
+        bad = [n for n, v in scaled.items() if not (0.0 < v < np.inf)]
+        if bad:
+            raise InputError(f"{', '.join(bad)}: the limits relative to the distance {float(np.max(span)):g} are not "
+                             "representable (a zero or infinite normalised limit)", name=bad[0])
         if jmax is None:
             prof = trapezoid(scaled["vmax"], scaled["amax"])
         else:
             prof = double_s(scaled["vmax"], scaled["amax"], scaled["jmax"])
     T = prof.total_time
-    n = int(np.floor(T / dt + 1e-9))
+    n = sample_count(T, dt)
     times = dt * np.arange(n + 1)
     if times[-1] < T - 1e-12:
         times = np.append(times, T)

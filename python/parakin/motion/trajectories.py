@@ -81,21 +81,19 @@ class Trajectory:
 
     def pose(self, t):
         """Linearly interpolated pose(s) at time(s) ``t`` (clamped to the time range)."""
-        ta = np.asarray(t, dtype=float)
+        ta = V.as_float_array(t, "t")
         out = np.stack([np.interp(ta, self.times, self.poses[:, j]) for j in range(self.dof)], axis=-1)
         return out
 
     def twist(self, t):
         """Linearly interpolated twist(s) at time(s) ``t``."""
-        ta = np.asarray(t, dtype=float)
+        ta = V.as_float_array(t, "t")
         return np.stack([np.interp(ta, self.times, self.twists[:, j]) for j in range(self.dof)], axis=-1)
 
     def resample(self, dt):
         """Uniformly sampled copy with step ``dt`` [s] (last time included if on the grid)."""
-        dt = float(dt)
-        if not dt > 0:
-            raise InputError("dt must be > 0", name="dt")
-        n = int(np.floor(self.duration / dt + 1e-9))
+        dt = V.real(dt, "dt", 0.0, open_lo=True)
+        n = _profiles.sample_count(self.duration, dt)
         t = self.times[0] + np.arange(n + 1) * dt
         return Trajectory(t, self.pose(t), self.twist(t))
 
@@ -107,7 +105,9 @@ class Trajectory:
 def fast_2001_motion(t_end=200.0, dt=0.1):
     """The Su et al. Eq. (8) trajectory on [0, t_end] as a :class:`Trajectory` with its
     analytic twists (:func:`parakin.motion.profiles.fast_2001_twist`)."""
-    t = np.arange(0.0, float(t_end) + float(dt) / 2, float(dt))
+    t_end = V.real(t_end, "t_end", 0.0)
+    dt = V.real(dt, "dt", 0.0, open_lo=True)
+    t = np.arange(_profiles.sample_count(t_end, dt) + 1) * dt
     return Trajectory(t, fast_2001_trajectory(t), _profiles.fast_2001_twist(t))
 
 
@@ -129,9 +129,7 @@ def point_to_point(pose0, pose1, vmax, amax, dt, jmax=None) -> Trajectory:
     jm = None if jmax is None else V.fixed(jmax, (k,), "jmax")
     if np.any(vm <= 0) or np.any(am <= 0) or (jm is not None and np.any(jm <= 0)):
         raise InputError("vmax, amax and jmax must be positive")
-    dt = float(dt)
-    if not dt > 0 or not np.isfinite(dt):
-        raise InputError("dt must be a positive finite time step", name="dt")
+    dt = V.real(dt, "dt", 0.0, open_lo=True)
     r = _profiles.point_to_point(q0, q1, vm, am, dt, jm)
     if len(r.times) < 2:
         times = np.array([0.0, dt])
