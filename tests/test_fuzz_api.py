@@ -2054,3 +2054,27 @@ def test_regression_trajectory_sample_counts_are_bounded():
     assert len(m) == 2001 and m.times[-1] == pytest.approx(200.0)
     p2p = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 1.0, 0.1)
     assert p2p.times[0] == 0.0 and p2p.duration == pytest.approx(2.0)  # triangle: 2 sqrt(1/a)
+
+
+@pytest.mark.parametrize("bad", ["1.0x", {1.0, 2.0}, b"\x00" * 24, [[1.0, 2.0], [3.0]], (x for x in [1.0])])
+def test_regression_geometry_rejects_non_arrays(bad):
+    """The rotation helpers used ``np.asarray(x, float)``: strings, sets, bytes, ragged
+    lists and generators raised TypeError / ValueError."""
+    g = pk.geometry
+    _raises(E.InputError, g.skew, bad)
+    _raises(E.InputError, g.rotation_zyx, bad, 0.0, 0.0)
+    _raises(E.InputError, g.pose_to_rotation, bad)
+    _raises(E.InputError, g.rotation_to_zyx, bad)
+    _raises(E.InputError, g.matrix_to_rotvec, bad)
+    _raises(E.InputError, g.rotvec_to_matrix, bad)
+    _raises(E.InputError, g.pose_error, bad, FAST.home)
+
+
+def test_regression_geometry_shapes_that_do_not_broadcast():
+    g = pk.geometry
+    _raises(E.ShapeError, g.rotation_zyx, np.zeros(2), np.zeros(3), 0.0)
+    _raises(E.ShapeError, g.pose_error, np.zeros((2, 6)), np.zeros((3, 6)))
+    _raises(E.InputError, g.rotation_to_zyx, np.eye(3), tol="x", _names="tol")
+    # the documented conventions hold: R = Rz(a) Ry(b) Rx(g) and back
+    ang = np.array([0.3, -0.2, 0.1])
+    np.testing.assert_allclose(g.rotation_to_zyx(g.rotation_zyx(*ang)), ang, atol=1e-15)

@@ -13,11 +13,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._validate import as_float_array, real as V_real
 from .errors import ShapeError
 
 
+def _broadcast(*arrays, names):
+    try:
+        return np.broadcast_arrays(*arrays)
+    except ValueError:
+        raise ShapeError(f"{', '.join(names)}: shapes {[a.shape for a in arrays]} do not broadcast", name=names[0],
+                         expected="broadcastable shapes", got=tuple(a.shape for a in arrays)) from None
+
+
 def _last(a, n, name):
-    a = np.asarray(a, dtype=float)
+    a = as_float_array(a, name)
     if a.ndim == 0 or a.shape[-1] != n:
         raise ShapeError(f"{name}: expected shape (..., {n}), got {a.shape}", name=name,
                          expected=f"(..., {n})", got=a.shape)
@@ -25,7 +34,7 @@ def _last(a, n, name):
 
 
 def _mat(a, name):
-    a = np.asarray(a, dtype=float)
+    a = as_float_array(a, name)
     if a.ndim < 2 or a.shape[-2:] != (3, 3):
         raise ShapeError(f"{name}: expected shape (..., 3, 3), got {a.shape}", name=name,
                          expected="(..., 3, 3)", got=a.shape)
@@ -42,7 +51,8 @@ def skew(v):
 
 def rotation_zyx(alpha, beta, gamma):
     """``R = Rz(α) Ry(β) Rx(γ)`` (Su et al. Eq. 11); the angles broadcast, result (..., 3, 3)."""
-    a, b, g = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (alpha, beta, gamma)))
+    a, b, g = _broadcast(*(as_float_array(x, n) for x, n in ((alpha, "alpha"), (beta, "beta"), (gamma, "gamma"))),
+                         names=("alpha", "beta", "gamma"))
     ca, sa, cb, sb, cg, sg = np.cos(a), np.sin(a), np.cos(b), np.sin(b), np.cos(g), np.sin(g)
     r0 = np.stack([ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg], -1)
     r1 = np.stack([sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg], -1)
@@ -63,6 +73,7 @@ def rotation_to_zyx(R, tol=1e-10):
     At gimbal lock (|cos β| < ``tol``) only α ∓ γ is defined: γ = 0 and
     α = atan2(−R01, R11), which reproduces R for β = +π/2 and for β = −π/2."""
     R = _mat(R, "R")
+    tol = V_real(tol, "tol", 0.0)
     sb = np.clip(-R[..., 2, 0], -1.0, 1.0)
     cb_first = np.hypot(R[..., 0, 0], R[..., 1, 0])  # |cos β| from the first column
     cb_last = np.hypot(R[..., 2, 1], R[..., 2, 2])  # |cos β| from the last row
@@ -133,6 +144,7 @@ def pose_error(pose_a, pose_b):
     the coordinates in which ``J⁻¹ δl`` is expressed. The two arguments broadcast."""
     a, b = _last(pose_a, 6, "pose_a"), _last(pose_b, 6, "pose_b")
     Ra, Rb = pose_to_rotation(a), pose_to_rotation(b)
+    _broadcast(a, b, names=("pose_a", "pose_b"))
     phi = matrix_to_rotvec(Ra @ np.swapaxes(Rb, -1, -2))
     dp = a[..., :3] - b[..., :3]
     dp, phi = np.broadcast_arrays(dp, phi)
