@@ -2078,3 +2078,24 @@ def test_regression_geometry_shapes_that_do_not_broadcast():
     # the documented conventions hold: R = Rz(a) Ry(b) Rx(g) and back
     ang = np.array([0.3, -0.2, 0.1])
     np.testing.assert_allclose(g.rotation_to_zyx(g.rotation_zyx(*ang)), ang, atol=1e-15)
+
+
+@pytest.mark.parametrize("bad", [None, 1, 1.5, b"fast-2001", ["fast-2001"], True])
+def test_regression_preset_name_must_be_a_string(bad):
+    """``pk.preset(None)`` raised AttributeError ("'NoneType' object has no attribute
+    'lower'"), ``pk.preset(b"...")`` TypeError."""
+    _raises(E.InputError, pk.preset, bad, _names="preset")
+    with pytest.raises(KeyError):  # documented for an unknown name
+        pk.preset("no-such-robot")
+
+
+def test_regression_scan_metrics_and_registry_arguments():
+    """``scan(..., metrics=None)`` / ``metrics=5`` raised "object is not iterable";
+    ``register_metric(['a'], ...)`` "unhashable type: 'list'"."""
+    for bad in (None, 5, 1.5, {"det"}):
+        _raises(E.InputError, pk.scan, FAST, FAST.home[None], bad, progress=False, _names="metrics")
+    _raises(E.InputError, pk.register_metric, ["a"], "cable", lambda P: P[:, 0], _names="name")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", ["cable"], lambda P: P[:, 0], _names="kind")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", "not callable", _names="fn")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", rust=5, _names="rust")
+    assert "fuzz_reg" not in pk.scans.metrics_for("cable")

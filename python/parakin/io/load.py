@@ -15,7 +15,7 @@ import os
 from pathlib import Path
 
 from ..cable.model import CableRobot
-from ..errors import ModelError, RobotFileError
+from ..errors import InputError, ModelError, RobotFileError
 from ..h4.model import H4
 from ._read import as_path
 from .caspr import read_caspr
@@ -26,7 +26,10 @@ PRESETS = ("fast-2001", "h4-chapter")
 
 
 def preset(name: str):
-    """A built-in robot by name (``fast-2001`` | ``h4-chapter``)."""
+    """A built-in robot by name (``fast-2001`` | ``h4-chapter``); an unknown name raises
+    ``KeyError``, a name that is not a string :class:`~parakin.errors.InputError`."""
+    if not isinstance(name, str):
+        raise InputError(f"a preset name is a string ({', '.join(PRESETS)}), got {type(name).__name__}", name="name")
     key = name.lower().replace("_", "-")
     if key in ("fast-2001", "fast2001", "fast"):
         return CableRobot.fast_2001()

@@ -51,8 +51,16 @@ def register_metric(name: str, kind: str, fn: Callable | None = None, *, rust: s
     and ``values`` ``(n,)``; or ``(values, status)`` with a ``(n,)`` uint8 status per
     ``parakin.Status``). A Python metric runs chunk by chunk with the GIL held (on Dask
     workers it is shipped with cloudpickle)."""
+    if not isinstance(name, str) or not name:
+        raise InputError(f"register_metric: the name must be a non-empty string, got {name!r}", name="name")
     if (rust is None) == (fn is None):
         raise InputError("register_metric: give exactly one of rust= or fn=")
+    if fn is not None and not callable(fn):
+        raise InputError(f"register_metric: fn must be callable, got {fn!r}", name="fn")
+    if rust is not None and not isinstance(rust, str):
+        raise InputError(f"register_metric: rust must be a column name (str), got {rust!r}", name="rust")
+    if not isinstance(kind, str):
+        raise InputError(f"register_metric: kind must be 'cable', 'h4' or 'any', got {kind!r}", name="kind")
     kinds = ("cable", "h4") if kind == "any" else (kind,)
     spec = None
     for k in kinds:

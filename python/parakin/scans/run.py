@@ -197,6 +197,9 @@ def _parse_metrics(robot, metrics):
     known = metrics_for(kind)
     if isinstance(metrics, str) or callable(metrics):
         metrics = [metrics]
+    if not isinstance(metrics, (list, tuple)):
+        raise InputError(f"metrics: expected a metric name, a callable or a list of them, got {metrics!r}",
+                         name="metrics")
     names, cols, rust_names = [], {}, []
     for m in metrics:
         if isinstance(m, str):
