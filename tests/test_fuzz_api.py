@@ -2099,3 +2099,20 @@ def test_regression_scan_metrics_and_registry_arguments():
     _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", "not callable", _names="fn")
     _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", rust=5, _names="rust")
     assert "fuzz_reg" not in pk.scans.metrics_for("cable")
+
+
+def test_regression_batched_outputs_without_status_hold_no_infinity():
+    """``cr.ik`` / ``cr.ik_jacobian`` (no status returned) gave infinite lengths for a
+    pose whose lengths overflow (1e155 m), ``h4.ball_joints`` infinite joints for a
+    non-finite row: such rows are NaN now (their status, in ``ik_full``, is not OK)."""
+    P = np.array([[1e155, 0, 0, 0, 0, 0], FAST.home, [np.inf, 0, 0, 0, 0, 0]])
+    st = FAST.ik_full(P).status
+    assert st[0] != pk.Status.OK and st[1] == pk.Status.OK and st[2] == pk.Status.INVALID_INPUT
+    L = FAST.ik(P)
+    assert np.isnan(L[[0, 2]]).all()
+    # row 1: |p + R b_i - a_i| at the home pose, computed independently
+    np.testing.assert_allclose(L[1], np.linalg.norm(FAST.home[:3] + FAST.platform - FAST.base, axis=1), rtol=1e-14)
+    L2, J2 = FAST.ik_jacobian(P)
+    assert np.isnan(L2[0]).all() and np.isnan(J2[0]).all() and np.isfinite(J2[1]).all()
+    B = H4C.ball_joints(np.array([[np.inf, 0, 0, 0], H4C.home]))
+    assert np.isnan(B[0]).all() and np.isfinite(B[1]).all()

@@ -177,7 +177,7 @@ class CableRobot:
             if status[0] == Status.SINGULAR:
                 return self.ik_full(P[0]).lengths  # raises with the cable named
             return lengths[0]
-        return lengths
+        return _nan_rows(status, lengths)
 
     def ik_jacobian(self, pose, *, threads=None, return_status=False):
         """Lengths and Jacobian in one pass: ``(lengths (m,), J (m, 6))`` or batched
@@ -189,6 +189,7 @@ class CableRobot:
             if status[0] == Status.SINGULAR:
                 return self.ik_full(P[0])  # raises with the cable named
             return (lengths[0], jac[0], int(status[0])) if return_status else (lengths[0], jac[0])
+        lengths, jac = _nan_rows(status, lengths, jac)
         return (lengths, jac, status) if return_status else (lengths, jac)
 
     def jacobian(self, pose, *, threads=None, return_status=False):
@@ -303,6 +304,19 @@ class CableRobot:
         """Pose error from commanding straight-line lengths to sagging cables (Su Eq. 13
         feeding Eq. 49). See :func:`parakin.cable.accuracy.sag_effect`."""
         return _acc.sag_effect(self, poses, threads=threads)
+
+
+def _nan_rows(status, *arrays):
+    """Batched outputs without their status: a row that is not OK and holds an infinity
+    (a length that overflowed) becomes NaN, so that callers never see an infinite length."""
+    out = []
+    for a in arrays:
+        bad = (status != Status.OK) & ~np.isfinite(a).all(axis=tuple(range(1, a.ndim)))
+        if bad.any():
+            a = a.copy()
+            a[bad] = np.nan
+        out.append(a)
+    return out[0] if len(out) == 1 else tuple(out)
 
 
 #: Robot dimensions parakin computes with: coordinates and anchor spreads within

@@ -128,6 +128,7 @@ class H4:
         """Ball-joint centres ``B_i`` (Eq. 12): (4, 3) or (N, 4, 3)."""
         P, single = V.poses(pose, 4)
         B = _ball_joints(self.h, self.d, self.e1, self.e2, P)
+        B[~np.isfinite(P).all(axis=1)] = np.nan  # non-finite rows of a batch: undefined, as in every batch
         return B[0] if single else B
 
     # --- inverse kinematics -----------------------------------------------------------
