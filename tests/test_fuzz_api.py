@@ -2116,3 +2116,11 @@ def test_regression_batched_outputs_without_status_hold_no_infinity():
     assert np.isnan(L2[0]).all() and np.isnan(J2[0]).all() and np.isfinite(J2[1]).all()
     B = H4C.ball_joints(np.array([[np.inf, 0, 0, 0], H4C.home]))
     assert np.isnan(B[0]).all() and np.isfinite(B[1]).all()
+
+
+def test_regression_joint_velocity_overflow():
+    """``h4.joint_velocity(pose, [1e308, ...])`` returned -inf for one pose."""
+    _raises(E.InputError, H4C.joint_velocity, H4C.home, [1e308, 1e308, 0, 0], _names="overflow")
+    qd = H4C.joint_velocity(np.tile(H4C.home, (2, 1)), np.array([[1e308, 1e308, 0, 0], [0, 0, 1.0, 0]]))
+    assert np.isnan(qd[0]).all()
+    np.testing.assert_allclose(qd[1], 1.0, rtol=1e-12)  # vertical rails, pure ż: every q̇_i = ż

@@ -237,7 +237,11 @@ def joint_velocity(robot, pose, xdot, branch=1):
     P, single = V.poses(pose, 4)
     X = _rates(xdot, P.shape[0], "xdot")
     J, _ = _inv_jac(robot, P, branch, single)
-    qd = np.einsum("nij,nj->ni", J, X)
+    with np.errstate(over="ignore", invalid="ignore"):
+        qd = np.einsum("nij,nj->ni", J, X)
+    if single and not np.all(np.isfinite(qd[0])):
+        raise InputError(f"xdot {X[0].tolist()}: the joint velocity overflows (not representable)", name="xdot")
+    qd[~np.isfinite(qd).all(axis=1)] = np.nan
     return qd[0] if single else qd
 
 
