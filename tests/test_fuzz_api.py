@@ -2032,3 +2032,96 @@ def test_regression_h4_maps_bound_their_size():
     x = np.linspace(-10, -9, 5000)
     _raises(E.InputError, H4C.lcaa_map, x, x, _names="poses")
     _raises(E.InputError, H4C.constraint_surface, x[:200], x[:200], n_theta=721, _names="poses")
+
+
+def test_regression_trajectory_sample_counts_are_bounded():
+    """A tiny ``dt`` or a huge move built the sample array first: numpy's MemoryError
+    ("Unable to allocate 142 PiB"), "Maximum allowed size exceeded", or an OverflowError
+    from int(inf). Now an InputError names the sample count before allocating."""
+    tr = pk.Trajectory([0.0, 10.0], np.tile(FAST.home, (2, 1)))
+    _raises(E.InputError, tr.resample, 1e-12, _names="samples")
+    _raises(E.InputError, tr.resample, [0.1], _names="dt")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1e6, 1e-9, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, 1e-300, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, "x", _names="dt")
+    assert len(pk.point_to_point(FAST.home, FAST.home + 1.0, 1.0, 1.0, 2**64).times) == 2  # dt > duration
+    _raises(E.InputError, pk.fast_2001_motion, 200.0, 1e-12, _names="samples")
+    _raises(E.InputError, pk.fast_2001_motion, math.inf, 0.1, _names="t_end")
+    _raises(E.InputError, pk.fast_2001_motion, {}, 0.1, _names="t_end")
+    _raises(E.InputError, tr.pose, "x", _names="t")
+    # documented sampling is unchanged: 0, dt, ..., t_end
+    m = pk.fast_2001_motion(200.0, 0.1)
+    assert len(m) == 2001 and m.times[-1] == pytest.approx(200.0)
+    p2p = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 1.0, 0.1)
+    assert p2p.times[0] == 0.0 and p2p.duration == pytest.approx(2.0)  # triangle: 2 sqrt(1/a)
+
+
+@pytest.mark.parametrize("bad", ["1.0x", {1.0, 2.0}, b"\x00" * 24, [[1.0, 2.0], [3.0]], (x for x in [1.0])])
+def test_regression_geometry_rejects_non_arrays(bad):
+    """The rotation helpers used ``np.asarray(x, float)``: strings, sets, bytes, ragged
+    lists and generators raised TypeError / ValueError."""
+    g = pk.geometry
+    _raises(E.InputError, g.skew, bad)
+    _raises(E.InputError, g.rotation_zyx, bad, 0.0, 0.0)
+    _raises(E.InputError, g.pose_to_rotation, bad)
+    _raises(E.InputError, g.rotation_to_zyx, bad)
+    _raises(E.InputError, g.matrix_to_rotvec, bad)
+    _raises(E.InputError, g.rotvec_to_matrix, bad)
+    _raises(E.InputError, g.pose_error, bad, FAST.home)
+
+
+def test_regression_geometry_shapes_that_do_not_broadcast():
+    g = pk.geometry
+    _raises(E.ShapeError, g.rotation_zyx, np.zeros(2), np.zeros(3), 0.0)
+    _raises(E.ShapeError, g.pose_error, np.zeros((2, 6)), np.zeros((3, 6)))
+    _raises(E.InputError, g.rotation_to_zyx, np.eye(3), tol="x", _names="tol")
+    # the documented conventions hold: R = Rz(a) Ry(b) Rx(g) and back
+    ang = np.array([0.3, -0.2, 0.1])
+    np.testing.assert_allclose(g.rotation_to_zyx(g.rotation_zyx(*ang)), ang, atol=1e-15)
+
+
+@pytest.mark.parametrize("bad", [None, 1, 1.5, b"fast-2001", ["fast-2001"], True])
+def test_regression_preset_name_must_be_a_string(bad):
+    """``pk.preset(None)`` raised AttributeError ("'NoneType' object has no attribute
+    'lower'"), ``pk.preset(b"...")`` TypeError."""
+    _raises(E.InputError, pk.preset, bad, _names="preset")
+    with pytest.raises(KeyError):  # documented for an unknown name
+        pk.preset("no-such-robot")
+
+
+def test_regression_scan_metrics_and_registry_arguments():
+    """``scan(..., metrics=None)`` / ``metrics=5`` raised "object is not iterable";
+    ``register_metric(['a'], ...)`` "unhashable type: 'list'"."""
+    for bad in (None, 5, 1.5, {"det"}):
+        _raises(E.InputError, pk.scan, FAST, FAST.home[None], bad, progress=False, _names="metrics")
+    _raises(E.InputError, pk.register_metric, ["a"], "cable", lambda P: P[:, 0], _names="name")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", ["cable"], lambda P: P[:, 0], _names="kind")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", "not callable", _names="fn")
+    _raises(E.InputError, pk.register_metric, "fuzz_reg", "cable", rust=5, _names="rust")
+    assert "fuzz_reg" not in pk.scans.metrics_for("cable")
+
+
+def test_regression_batched_outputs_without_status_hold_no_infinity():
+    """``cr.ik`` / ``cr.ik_jacobian`` (no status returned) gave infinite lengths for a
+    pose whose lengths overflow (1e155 m), ``h4.ball_joints`` infinite joints for a
+    non-finite row: such rows are NaN now (their status, in ``ik_full``, is not OK)."""
+    P = np.array([[1e155, 0, 0, 0, 0, 0], FAST.home, [np.inf, 0, 0, 0, 0, 0]])
+    st = FAST.ik_full(P).status
+    assert st[0] != pk.Status.OK and st[1] == pk.Status.OK and st[2] == pk.Status.INVALID_INPUT
+    L = FAST.ik(P)
+    assert np.isnan(L[[0, 2]]).all()
+    # row 1: |p + R b_i - a_i| at the home pose, computed independently
+    np.testing.assert_allclose(L[1], np.linalg.norm(FAST.home[:3] + FAST.platform - FAST.base, axis=1), rtol=1e-14)
+    L2, J2 = FAST.ik_jacobian(P)
+    assert np.isnan(L2[0]).all() and np.isnan(J2[0]).all() and np.isfinite(J2[1]).all()
+    B = H4C.ball_joints(np.array([[np.inf, 0, 0, 0], H4C.home]))
+    assert np.isnan(B[0]).all() and np.isfinite(B[1]).all()
+
+
+def test_regression_joint_velocity_overflow():
+    """``h4.joint_velocity(pose, [1e308, ...])`` returned -inf for one pose."""
+    _raises(E.InputError, H4C.joint_velocity, H4C.home, [1e308, 1e308, 0, 0], _names="overflow")
+    qd = H4C.joint_velocity(np.tile(H4C.home, (2, 1)), np.array([[1e308, 1e308, 0, 0], [0, 0, 1.0, 0]]))
+    assert np.isnan(qd[0]).all()
+    np.testing.assert_allclose(qd[1], 1.0, rtol=1e-12)  # vertical rails, pure ż: every q̇_i = ż
