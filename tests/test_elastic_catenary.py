@@ -388,3 +388,19 @@ def test_iteration_cap_is_reported():
     q = 6.28 * G
     H, V, conv, it, st, res = _core.elastic_catenary_solve(100.0, -60.0, 150.0, q, 1e9, max_iter=1)
     assert int(it) <= 1 and not bool(conv) and int(st) == STATUS["NOT_CONVERGED"]
+
+
+def test_public_wrapper_pk_statics_elastic_catenary_solve():
+    """``pk.statics.elastic_catenary_solve(s, h, L0, q, EA)`` (CONVENTIONS name): the
+    mpmath end point of a known (H, V) comes back, scalars for scalars, arrays for arrays."""
+    import parakin as pk
+
+    H0, V0, L0, q, EA = 50.0, 3.0, 2.6, 0.023 * G, 2.0e5
+    s, h = (float(x) for x in endpoint_mp(H0, V0, L0, q, EA))
+    r = pk.statics.elastic_catenary_solve(s, h, L0, q, EA)
+    assert isinstance(r.H, float) and isinstance(r.converged, bool) and r.status == 0
+    assert r.H == pytest.approx(H0, rel=1e-7) and r.V == pytest.approx(V0, rel=1e-6, abs=1e-6)
+    rb = pk.statics.elastic_catenary_solve(np.array([s, s]), np.array([h, h]), L0, q, [EA, np.inf])
+    assert rb.H.shape == (2,) and rb.converged[0] and rb.H[0] == pytest.approx(H0, rel=1e-7)
+    with pytest.raises(pk.errors.InputError):
+        pk.statics.elastic_catenary_solve(s, h, L0, q, EA, max_iter=0)

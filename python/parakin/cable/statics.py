@@ -265,6 +265,44 @@ def elastic_catenary(H, V_, L0, q, EA=None):
     return s.reshape(shape), h.reshape(shape), j.reshape(shape + (2, 3)), st.reshape(shape)
 
 
-__all__ = ["CatenaryStatics", "ApproximationError", "catenary_statics", "approximation_error",
-           "cable_curves", "catenary_cable", "catenary_from_length", "elastic_catenary",
-           "CABLE_STATES"]
+@dataclass(frozen=True)
+class ElasticCatenarySolution:
+    """One elastic (Irvine) catenary from its end point (arrays broadcast like the inputs;
+    scalars for scalar inputs): ``H`` horizontal tension [N] (> 0), ``V`` vertical force
+    that the cable exerts on its far (platform) end [N] (+ up, CONVENTIONS), ``converged``,
+    ``iterations``, ``status`` (:class:`parakin.Status`: OK; SLACK for a solution whose
+    lowest point lies inside the span (V ≤ 0: drooping); UNREACHABLE for an inextensible
+    cable shorter than (or exactly as long as) the chord; NOT_CONVERGED; INVALID_INPUT)
+    and ``residual`` (end-point mismatch [m])."""
+
+    H: np.ndarray | float
+    V: np.ndarray | float
+    converged: np.ndarray | bool
+    iterations: np.ndarray | int
+    status: np.ndarray | int
+    residual: np.ndarray | float
+
+
+def elastic_catenary_solve(s, h, L0, q, EA=None, *, tol=1e-12, max_iter=200, threads=None) -> ElasticCatenarySolution:
+    """The single-cable elastic catenary inverse (Irvine): horizontal span ``s`` > 0 [m],
+    height ``h`` of the far end above the near end [m], unstretched length ``L0`` [m],
+    weight per length ``q`` [N/m] and axial stiffness ``EA`` [N] (``None`` or inf =
+    inextensible) → ``.H``, ``.V``, ``.converged`` (element-wise over broadcast arrays,
+    Rust). A globally convergent method from the slack to the taut limit: one monotone
+    scalar equation in the tension, bracketed and solved by safeguarded Newton from the
+    parabolic/inextensible start (``docs/derivations/catenary.md``). Non-convergence and
+    impossible inputs are statuses, never exceptions."""
+    EA = np.inf if EA is None else EA
+    shape, (s_, h_, L_, q_, E_) = _bcast(s, h, L0, q, EA, names=("s", "h", "L0", "q", "EA"))
+    tol = V.real(tol, "tol", 0.0, 1.0, open_lo=True, open_hi=True)
+    max_iter = V.integer(max_iter, "max_iter", 1, 100_000)
+    H, Vv, conv, it, st, res = _core.elastic_catenary_solve(s_, h_, L_, q_, E_, tol, max_iter, V.threads(threads))
+    out = dict(H=H, V=Vv, converged=conv, iterations=it, status=st, residual=res)
+    if shape == ():
+        return build(ElasticCatenarySolution, out, True)
+    return ElasticCatenarySolution(**{k: np.asarray(v).reshape(shape) for k, v in out.items()})
+
+
+__all__ = ["CatenaryStatics", "ApproximationError", "ElasticCatenarySolution", "catenary_statics",
+           "approximation_error", "cable_curves", "catenary_cable", "catenary_from_length", "elastic_catenary",
+           "elastic_catenary_solve", "CABLE_STATES"]
