@@ -3,8 +3,19 @@
 //!
 //! Matrices are **column-major** `m × n` slices (`a[j * m + i]` = A[i, j]): for the cable
 //! statics `A = Jᵀ` (6 × m), whose column j is row j of the row-major Jacobian, so no copy
-//! is needed. Follows `parakin.reference.forces` step by step, with the same tolerances
-//! (see `docs/derivations/forces.md` §4.1–4.2).
+//! is needed. Follows `reference.forces` step by step, with the same tolerances (see
+//! `docs/derivations/forces.md` §4.1–4.2), plus three safeguards for arbitrary input:
+//!
+//! * **Scaling.** Every column and `b` are scaled by powers of two (exact) to norms near 1
+//!   (norms computed without overflow or underflow), the scaled problem is solved and the
+//!   answer scaled back (`x_j = x̃_j 2^(e_b − e_j)`). The iterates, the tolerances and `rnorm` are therefore
+//!   invariant under `A → αA`, `b → βb` and column scaling, anywhere in the double range.
+//! * **Rank-revealing subset solves.** Householder QR with column pivoting: a column whose
+//!   remaining norm is at rounding level is dependent and gets `z_j = 0` (a basic optimal
+//!   solution), whatever its position. Any number of free variables (more than m, zero or
+//!   duplicated columns) is handled, never a panic.
+//! * **Feasible start for BVLS.** A variable starts at the point of `[lo, hi]` nearest 0
+//!   (free when `lo < 0 < hi`), so huge finite bounds never enter the residual.
 
 /// Machine epsilon.
 pub const EPS: f64 = f64::EPSILON;
@@ -22,6 +33,17 @@ pub enum LsqStatus {
 /// hot loop once sized).
 #[derive(Debug, Clone, Default)]
 pub struct LsqWork {
+    /// Scaled copy of A (m × n, column-major).
+    a: Vec<f64>,
+    /// Scaled b (m).
+    b: Vec<f64>,
+    /// Binary exponents of the column scales of A (n).
+    cs: Vec<f64>,
+    /// Column norms of the scaled A (in [0.5, 2), or 0).
+    cn: Vec<f64>,
+    /// Scaled bounds (n).
+    lo: Vec<f64>,
+    hi: Vec<f64>,
     q: Vec<f64>,
     rhs: Vec<f64>,
     z: Vec<f64>,
@@ -29,8 +51,8 @@ pub struct LsqWork {
     x: Vec<f64>,
     r: Vec<f64>,
     w: Vec<f64>,
-    cn: Vec<f64>,
     cols: Vec<usize>,
+    perm: Vec<usize>,
     passive: Vec<bool>,
     cand: Vec<bool>,
     state: Vec<i8>,
@@ -39,16 +61,18 @@ pub struct LsqWork {
 
 impl LsqWork {
     fn size(&mut self, m: usize, n: usize) {
-        let mk = m * n.min(m).max(1) + m;
-        if self.q.len() < mk {
-            self.q.resize(mk, 0.0);
+        let mn = m * n;
+        for v in [&mut self.a, &mut self.q] {
+            if v.len() < mn {
+                v.resize(mn, 0.0);
+            }
         }
-        for v in [&mut self.rhs, &mut self.r, &mut self.tmp] {
+        for v in [&mut self.b, &mut self.rhs, &mut self.r, &mut self.tmp] {
             if v.len() < m {
                 v.resize(m, 0.0);
             }
         }
-        for v in [&mut self.z, &mut self.zs, &mut self.x, &mut self.w, &mut self.cn] {
+        for v in [&mut self.cs, &mut self.cn, &mut self.lo, &mut self.hi, &mut self.z, &mut self.zs, &mut self.x, &mut self.w] {
             if v.len() < n {
                 v.resize(n, 0.0);
             }
@@ -58,91 +82,153 @@ impl LsqWork {
             self.cand.resize(n, false);
             self.state.resize(n, 0);
         }
+        if self.perm.len() < n {
+            self.perm.resize(n, 0);
+        }
     }
 }
 
-/// Least squares `min ‖A_S z − rhs‖` on the columns `cols` of `a` (Householder QR,
-/// column order as given). Writes `z` (len `cols.len()`), returns `|R_kk|` of the last
-/// column (the norm of the part of that column orthogonal to the span of the others).
-/// A column whose Householder diagonal is ≤ 100 ε ‖a_j‖ (numerically dependent on the
-/// earlier ones) gets `z_j = 0` (a basic least-squares solution).
-fn subset_lstsq(a: &[f64], m: usize, cols: &[usize], rhs_in: &[f64], cn: &[f64], q: &mut [f64], rhs: &mut [f64], z: &mut [f64]) -> f64 {
+/// Euclidean norm without overflow or underflow (scaled by the largest modulus).
+pub fn scaled_norm(v: &[f64]) -> f64 {
+    let mx = v.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
+    if mx == 0.0 || !mx.is_finite() {
+        return mx;
+    }
+    let s: f64 = v.iter().map(|&x| (x / mx) * (x / mx)).sum();
+    mx * s.sqrt()
+}
+
+/// Dependence threshold of a unit-norm column's remaining part.
+const DEP: f64 = 100.0 * EPS;
+
+/// Least squares `min ‖A_S z − rhs‖` on the columns `cols` of the scaled `a` (unit-norm
+/// or zero columns) by Householder QR with column pivoting. With `last_fixed` the last
+/// column is kept out of the pivoting and reduced after all the others, and the norm of
+/// its part orthogonal to their span is returned (the independence test of NNLS/BVLS);
+/// otherwise 0 is returned. Columns whose remaining norm is ≤ [`DEP`] are dependent and
+/// get `z = 0`. Writes `z` (len `cols.len()`, in the order of `cols`).
+#[allow(clippy::too_many_arguments)]
+fn subset_lstsq(a: &[f64], m: usize, cols: &[usize], rhs_in: &[f64], last_fixed: bool, q: &mut [f64], rhs: &mut [f64], z: &mut [f64], perm: &mut [usize]) -> f64 {
     let k = cols.len();
-    if k == 0 {
+    for zc in z[..k].iter_mut() {
+        *zc = 0.0;
+    }
+    if k == 0 || m == 0 {
         return 0.0;
     }
     for (c, &j) in cols.iter().enumerate() {
         q[c * m..(c + 1) * m].copy_from_slice(&a[j * m..(j + 1) * m]);
+        perm[c] = c;
     }
     rhs[..m].copy_from_slice(&rhs_in[..m]);
-    let mut last_diag = 0.0;
-    let kk = k.min(m);
-    for c in 0..kk {
-        let col = &q[c * m..(c + 1) * m];
-        let s = col[c..].iter().map(|v| v * v).sum::<f64>().sqrt();
-        let thr = 100.0 * EPS * cn[cols[c]];
-        if c == k - 1 {
-            last_diag = s;
-        }
-        if s <= thr || s == 0.0 {
-            // dependent column: no reflector, z_c = 0 (diagonal marked 0)
-            q[c * m + c] = 0.0;
-            continue;
-        }
-        let xc = col[c];
-        let alpha = if xc >= 0.0 { -s } else { s };
-        // v = col[c..] with v0 = xc - alpha; |v|² = s² − xc² + (xc − alpha)²
-        let v0 = xc - alpha;
-        let vn2 = s * s - xc * xc + v0 * v0;
-        if vn2 <= 0.0 {
-            q[c * m + c] = 0.0;
-            continue;
-        }
-        // apply to later columns and rhs
-        for d in (c + 1)..k {
-            let (left, right) = q.split_at_mut(d * m);
-            let v = &left[c * m..(c + 1) * m];
-            let y = &mut right[..m];
-            let mut dot = v0 * y[c];
-            for i in (c + 1)..m {
-                dot += v[i] * y[i];
-            }
-            let tau = 2.0 * dot / vn2;
-            y[c] -= tau * v0;
-            for i in (c + 1)..m {
-                y[i] -= tau * v[i];
+    let npiv = if last_fixed { k - 1 } else { k };
+    let mut rank = 0usize;
+    // pivoted Householder steps on the first npiv columns
+    for c in 0..npiv.min(m) {
+        let mut best = c;
+        let mut bn = -1.0f64;
+        for p in c..npiv {
+            let nrm = scaled_norm(&q[p * m + c..(p + 1) * m]);
+            if nrm > bn {
+                bn = nrm;
+                best = p;
             }
         }
-        {
-            let v = &q[c * m..(c + 1) * m];
-            let mut dot = v0 * rhs[c];
-            for i in (c + 1)..m {
-                dot += v[i] * rhs[i];
-            }
-            let tau = 2.0 * dot / vn2;
-            rhs[c] -= tau * v0;
-            for i in (c + 1)..m {
-                rhs[i] -= tau * v[i];
-            }
+        if !(bn > DEP) {
+            break;
         }
-        q[c * m + c] = alpha;
+        swap_cols(q, m, c, best);
+        perm.swap(c, best);
+        if !householder(q, m, k, c, rhs) {
+            break;
+        }
+        rank = c + 1;
     }
-    // back substitution (columns beyond m, if any, stay 0)
-    for c in (0..k).rev() {
-        if c >= kk {
-            z[c] = 0.0;
-            continue;
+    let mut last_diag = 0.0;
+    if last_fixed {
+        // bring the fixed last column next to the independent ones and reduce it
+        let lc = k - 1;
+        if rank < lc {
+            swap_cols(q, m, rank, lc);
+            perm.swap(rank, lc);
         }
-        let mut s = rhs[c];
-        for d in (c + 1)..kk {
-            s -= q[d * m + c] * z[d];
+        if rank < m {
+            last_diag = scaled_norm(&q[rank * m + rank..(rank + 1) * m]);
+            if last_diag > DEP && householder(q, m, rank + 1, rank, rhs) {
+                rank += 1;
+            }
+        }
+    }
+    // back substitution on the independent columns
+    for c in (0..rank).rev() {
+        let mut sum = rhs[c];
+        for d in (c + 1)..rank {
+            sum -= q[d * m + c] * z[perm[d]];
         }
         let dgl = q[c * m + c];
-        z[c] = if dgl != 0.0 { s / dgl } else { 0.0 };
+        z[perm[c]] = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
+        if !z[perm[c]].is_finite() {
+            z[perm[c]] = 0.0;
+        }
     }
     last_diag
 }
 
+fn swap_cols(q: &mut [f64], m: usize, i: usize, j: usize) {
+    if i == j {
+        return;
+    }
+    let (lo, hi) = if i < j { (i, j) } else { (j, i) };
+    let (left, right) = q.split_at_mut(hi * m);
+    left[lo * m..(lo + 1) * m].swap_with_slice(&mut right[..m]);
+}
+
+/// Householder reflector zeroing column `c` below row `c`, applied to columns `c+1..k`
+/// and to `rhs`; stores the diagonal at `q[c*m + c]`. False if the column is zero.
+fn householder(q: &mut [f64], m: usize, k: usize, c: usize, rhs: &mut [f64]) -> bool {
+    let sn = scaled_norm(&q[c * m + c..(c + 1) * m]);
+    if !(sn > 0.0) || !sn.is_finite() {
+        return false;
+    }
+    let xc = q[c * m + c];
+    let alpha = if xc >= 0.0 { -sn } else { sn };
+    let v0 = xc - alpha;
+    // |v|² = |x|² − xc² + v0² = 2 sn (sn + |xc|)
+    let vn2 = 2.0 * sn * (sn + xc.abs());
+    if !(vn2 > 0.0) {
+        return false;
+    }
+    for d in (c + 1)..k {
+        let (left, right) = q.split_at_mut(d * m);
+        let v = &left[c * m..(c + 1) * m];
+        let y = &mut right[..m];
+        let mut dot = v0 * y[c];
+        for i in (c + 1)..m {
+            dot += v[i] * y[i];
+        }
+        let tau = 2.0 * dot / vn2;
+        y[c] -= tau * v0;
+        for i in (c + 1)..m {
+            y[i] -= tau * v[i];
+        }
+    }
+    {
+        let v = &q[c * m..(c + 1) * m];
+        let mut dot = v0 * rhs[c];
+        for i in (c + 1)..m {
+            dot += v[i] * rhs[i];
+        }
+        let tau = 2.0 * dot / vn2;
+        rhs[c] -= tau * v0;
+        for i in (c + 1)..m {
+            rhs[i] -= tau * v[i];
+        }
+    }
+    q[c * m + c] = alpha;
+    true
+}
+
+/// `r = b − A x`, `w = Aᵀ r` on the scaled problem.
 fn residual_dual(a: &[f64], m: usize, n: usize, b: &[f64], x: &[f64], r: &mut [f64], w: &mut [f64]) {
     r[..m].copy_from_slice(&b[..m]);
     for j in 0..n {
@@ -162,10 +248,11 @@ fn residual_dual(a: &[f64], m: usize, n: usize, b: &[f64], x: &[f64], r: &mut [f
     }
 }
 
-/// Scale-aware dual tolerance `10 max(m, n) ε max_j‖a_j‖ (‖b‖ + Σ_j ‖a_j‖ |x_j|)`.
+/// Scale-aware dual tolerance `10 max(m, n) ε max_j‖a_j‖ (‖b‖ + Σ_j ‖a_j‖ |x_j|)` (on
+/// the scaled problem; the same rule on the original one up to the powers of two).
 fn dual_tol(cn: &[f64], b: &[f64], x: &[f64], m: usize, n: usize) -> f64 {
     let amax = cn[..n].iter().fold(0.0f64, |s, &v| s.max(v));
-    let bn = b[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
+    let bn = scaled_norm(&b[..m]);
     let mag = bn + (0..n).map(|j| cn[j] * x[j].abs()).sum::<f64>();
     10.0 * (m.max(n) as f64) * EPS * amax * mag
 }
@@ -188,17 +275,82 @@ pub struct LsqInfo {
     pub status: LsqStatus,
 }
 
+/// `x · 2^e`, exact whenever the result is a normal number (applied in steps so that no
+/// intermediate power of two over- or underflows).
+pub fn mul_pow2(x: f64, e: i32) -> f64 {
+    let mut x = x;
+    let mut e = e;
+    while e != 0 && x != 0.0 && x.is_finite() {
+        let step = e.clamp(-1000, 1000);
+        x *= f64::from_bits(((step + 1023) as u64) << 52);
+        e -= step;
+    }
+    x
+}
+
+/// Binary exponent that brings a positive finite `v` near 1 (`v · 2^−e ∈ [0.5, 2)`);
+/// 0 for zero or non-finite values.
+fn pow2_exponent(v: f64) -> i32 {
+    if v > 0.0 && v.is_finite() {
+        v.log2().round() as i32
+    } else {
+        0
+    }
+}
+
+/// Scale the problem into the workspace by powers of two (exact): `ws.a` = A with
+/// columns of norm in [0.5, 2) (zero columns stay zero), `ws.b` = b likewise. Column
+/// exponents go to `ws.cs` (as f64), the exponent of b is returned.
+fn scale_problem(a: &[f64], m: usize, n: usize, b: &[f64], ws: &mut LsqWork) -> i32 {
+    for j in 0..n {
+        let col = &a[j * m..(j + 1) * m];
+        let e = pow2_exponent(scaled_norm(col));
+        ws.cs[j] = e as f64;
+        for i in 0..m {
+            ws.a[j * m + i] = mul_pow2(col[i], -e);
+        }
+        ws.cn[j] = scaled_norm(&ws.a[j * m..(j + 1) * m]);
+    }
+    let eb = pow2_exponent(scaled_norm(&b[..m]));
+    for i in 0..m {
+        ws.b[i] = mul_pow2(b[i], -eb);
+    }
+    eb
+}
+
+/// `x_j = x̃_j 2^(e_b − e_j)`.
+#[inline]
+fn unscale(xt: f64, eb: i32, ej: f64) -> f64 {
+    mul_pow2(xt, eb - ej as i32)
+}
+
+/// Per-column dual threshold of the scaled problem: the user's `tol` (original units,
+/// on `w_j = a_jᵀ r`) becomes `tol 2^−(e_j + e_b)`; else the scale-aware default.
+#[inline]
+fn col_tol(tol: Option<f64>, default: f64, eb: i32, ej: f64) -> f64 {
+    match tol {
+        Some(t) => mul_pow2(t, -(ej as i32) - eb),
+        None => default,
+    }
+}
+
 /// Lawson–Hanson NNLS `min ‖A x − b‖₂, x ≥ 0` (Lawson & Hanson 1974, Ch. 23, with the
-/// independence and z-test safeguards of their Fortran code, as kept by scipy).
+/// independence and z-test safeguards of their Fortran code, as kept by scipy), on the
+/// column- and b-scaled problem (see the module doc).
 ///
 /// `a` column-major `m × n`, `b` (m), solution into `x` (n). `maxiter` caps the inner
-/// passes (default `3 n`, as scipy); `tol` overrides the scale-aware dual tolerance.
-/// Inputs are assumed finite (callers check).
+/// passes (default `3 n`, as scipy); `tol` overrides the scale-aware dual tolerance (in
+/// the units of `Aᵀ r`). Inputs are assumed finite (callers check).
+#[allow(clippy::too_many_arguments)]
 pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    if m == 0 || n == 0 || a.len() < m * n || b.len() < m || x.len() < n {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return LsqInfo { rnorm: scaled_norm(&b[..m.min(b.len())]), iterations: 0, status: LsqStatus::Converged };
+    }
     ws.size(m, n);
+    let eb = scale_problem(a, m, n, b, ws);
     let maxiter = maxiter.unwrap_or(3 * n);
     for j in 0..n {
-        ws.cn[j] = a[j * m..(j + 1) * m].iter().map(|v| v * v).sum::<f64>().sqrt();
         ws.passive[j] = false;
         ws.x[j] = 0.0;
     }
@@ -208,26 +360,23 @@ pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Op
     // outer loop: each pass adds one column; bounded by the inner cap (every outer pass
     // performs at least one inner pass) plus a hard guard.
     for _outer in 0..(maxiter + n + 1) {
-        residual_dual(a, m, n, b, &ws.x, &mut ws.r, &mut ws.w);
-        let tj = match tol {
-            Some(t) => t,
-            None => dual_tol(&ws.cn, b, &ws.x, m, n),
-        };
+        residual_dual(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r, &mut ws.w);
+        let td = dual_tol(&ws.cn, &ws.b, &ws.x, m, n);
         let np = ws.passive[..n].iter().filter(|&&p| p).count();
         if np >= kmax {
             break;
         }
         for j in 0..n {
-            ws.cand[j] = !ws.passive[j] && ws.w[j] > tj;
+            ws.cand[j] = !ws.passive[j] && ws.w[j] > col_tol(tol, td, eb, ws.cs[j]);
         }
         let mut accepted = None;
         while let Some(t) = argmax_masked(&ws.w[..n], &ws.cand[..n]) {
             ws.cols.clear();
             ws.cols.extend((0..n).filter(|&j| ws.passive[j]));
             ws.cols.push(t);
-            let d = subset_lstsq(a, m, &ws.cols, b, &ws.cn, &mut ws.q, &mut ws.rhs, &mut ws.zs);
+            let d = subset_lstsq(&ws.a, m, &ws.cols, &ws.b, true, &mut ws.q, &mut ws.rhs, &mut ws.zs, &mut ws.perm);
             let k = ws.cols.len();
-            if d <= 100.0 * EPS * ws.cn[t] || ws.zs[k - 1] <= 0.0 {
+            if d <= DEP || ws.zs[k - 1] <= 0.0 {
                 ws.cand[t] = false;
                 continue;
             }
@@ -261,6 +410,7 @@ pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Op
                     }
                 }
             }
+            let alpha = if alpha.is_finite() { alpha.clamp(0.0, 1.0) } else { 0.0 };
             for j in 0..n {
                 ws.x[j] += alpha * (ws.z[j] - ws.x[j]);
             }
@@ -277,7 +427,7 @@ pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Op
             }
             ws.cols.clear();
             ws.cols.extend((0..n).filter(|&j| ws.passive[j]));
-            subset_lstsq(a, m, &ws.cols, b, &ws.cn, &mut ws.q, &mut ws.rhs, &mut ws.zs);
+            subset_lstsq(&ws.a, m, &ws.cols, &ws.b, false, &mut ws.q, &mut ws.rhs, &mut ws.zs, &mut ws.perm);
             ws.z[..n].iter_mut().for_each(|v| *v = 0.0);
             for (c, &j) in ws.cols.iter().enumerate() {
                 ws.z[j] = ws.zs[c];
@@ -288,114 +438,131 @@ pub fn nnls(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Op
         }
     }
     for j in 0..n {
-        x[j] = if ws.passive[j] { ws.x[j] } else { 0.0 };
+        if !ws.passive[j] {
+            ws.x[j] = 0.0;
+        }
     }
-    residual_dual(a, m, n, b, x, &mut ws.r, &mut ws.w);
-    let rnorm = ws.r[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
+    residual_dual(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r, &mut ws.w);
+    let rnorm = mul_pow2(scaled_norm(&ws.r[..m]), eb);
+    for j in 0..n {
+        x[j] = unscale(ws.x[j], eb, ws.cs[j]).max(0.0);
+    }
     LsqInfo { rnorm, iterations: it, status }
 }
 
 /// Stark–Parker BVLS `min ‖A x − b‖₂, lo ≤ x ≤ hi` (Stark & Parker 1995), bounds may be
-/// ±∞ (`lo = 0, hi = ∞` is NNLS). Same safeguards and tolerances as [`nnls`]; default cap
-/// `10 n + 10` inner passes. Requires `lo ≤ hi` (callers check). A variable with both
-/// bounds infinite starts free; rank-deficient free sets get a basic LS solution.
+/// ±∞ (`lo = 0, hi = ∞` is NNLS). Same scaling, safeguards and tolerances as [`nnls`];
+/// default cap `10 n + 10` inner passes. Requires `lo ≤ hi`, `lo < ∞`, `hi > −∞` (callers
+/// check). Every variable starts at the point of its box nearest 0 (free when
+/// `lo < 0 < hi`); rank-deficient free sets get a basic least-squares solution.
 #[allow(clippy::too_many_arguments)]
 pub fn bvls(a: &[f64], m: usize, n: usize, b: &[f64], lo: &[f64], hi: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    if m == 0 || n == 0 || a.len() < m * n || b.len() < m || x.len() < n || lo.len() < n || hi.len() < n {
+        x.iter_mut().for_each(|v| *v = 0.0);
+        return LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged };
+    }
     ws.size(m, n);
+    let eb = scale_problem(a, m, n, b, ws);
     let maxiter = maxiter.unwrap_or(10 * n + 10);
     for j in 0..n {
-        ws.cn[j] = a[j * m..(j + 1) * m].iter().map(|v| v * v).sum::<f64>().sqrt();
-        ws.state[j] = if lo[j].is_finite() { -1 } else if hi[j].is_finite() { 1 } else { 0 };
-        ws.x[j] = match ws.state[j] {
-            -1 => lo[j],
-            1 => hi[j],
-            _ => 0.0,
-        };
+        // scaled bounds (a bound overflowing to ±∞ is beyond any representable optimum)
+        let f = ws.cs[j] as i32 - eb;
+        ws.lo[j] = mul_pow2(lo[j], f);
+        ws.hi[j] = mul_pow2(hi[j], f);
+        let (l, h) = (ws.lo[j], ws.hi[j]);
+        if l >= 0.0 || l == h {
+            ws.state[j] = -1;
+            ws.x[j] = l;
+        } else if h <= 0.0 {
+            ws.state[j] = 1;
+            ws.x[j] = h;
+        } else {
+            ws.state[j] = 0;
+            ws.x[j] = 0.0;
+        }
     }
     // solve for the free variables given the bound ones; result into ws.z (full length)
-    fn solve_free(a: &[f64], m: usize, n: usize, b: &[f64], ws: &mut LsqWork) {
+    fn solve_free(m: usize, n: usize, ws: &mut LsqWork) {
         for i in 0..m {
-            ws.tmp[i] = b[i];
+            ws.tmp[i] = ws.b[i];
         }
         for j in 0..n {
-            if ws.state[j] != 0 {
+            if ws.state[j] != 0 && ws.x[j] != 0.0 {
                 for i in 0..m {
-                    ws.tmp[i] -= a[j * m + i] * ws.x[j];
+                    ws.tmp[i] -= ws.a[j * m + i] * ws.x[j];
                 }
             }
         }
         ws.cols.clear();
         ws.cols.extend((0..n).filter(|&j| ws.state[j] == 0));
-        let tmp = std::mem::take(&mut ws.tmp);
-        subset_lstsq(a, m, &ws.cols, &tmp, &ws.cn, &mut ws.q, &mut ws.rhs, &mut ws.zs);
-        ws.tmp = tmp;
+        subset_lstsq(&ws.a, m, &ws.cols, &ws.tmp, false, &mut ws.q, &mut ws.rhs, &mut ws.zs, &mut ws.perm);
         ws.z[..n].copy_from_slice(&ws.x[..n]);
         for (c, &j) in ws.cols.iter().enumerate() {
             ws.z[j] = ws.zs[c];
         }
     }
-    if (0..n).any(|j| ws.state[j] == 0) {
-        solve_free(a, m, n, b, ws);
-        ws.x[..n].copy_from_slice(&ws.z[..n]);
-    }
     let mut it = 0usize;
     let mut status = LsqStatus::Converged;
-    for _outer in 0..(maxiter + n + 1) {
-        residual_dual(a, m, n, b, &ws.x, &mut ws.r, &mut ws.w);
-        let tj = match tol {
-            Some(t) => t,
-            None => dual_tol(&ws.cn, b, &ws.x, m, n),
-        };
-        for j in 0..n {
-            let score = match ws.state[j] {
-                -1 => ws.w[j],
-                1 => -ws.w[j],
-                _ => f64::NEG_INFINITY,
-            };
-            ws.cand[j] = ws.state[j] != 0 && lo[j] != hi[j] && score > tj;
-            // store the score in w for argmax
-            ws.w[j] = score;
-        }
-        let mut accepted = false;
-        while let Some(t) = argmax_masked(&ws.w[..n], &ws.cand[..n]) {
-            let old = ws.state[t];
-            // independence of column t from the free ones: QR with t last
-            ws.state[t] = 0;
-            // put t last in the column list
-            for i in 0..m {
-                ws.tmp[i] = b[i];
-            }
+    // with free variables at the start, begin with an inner pass (the LS step from the
+    // feasible start, cut back at the box)
+    let mut have_z = false;
+    if (0..n).any(|j| ws.state[j] == 0) {
+        solve_free(m, n, ws);
+        have_z = true;
+    }
+    for _outer in 0..(maxiter + n + 2) {
+        if !have_z {
+            residual_dual(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r, &mut ws.w);
+            let td = dual_tol(&ws.cn, &ws.b, &ws.x, m, n);
             for j in 0..n {
-                if ws.state[j] != 0 {
-                    for i in 0..m {
-                        ws.tmp[i] -= a[j * m + i] * ws.x[j];
+                let score = match ws.state[j] {
+                    -1 => ws.w[j],
+                    1 => -ws.w[j],
+                    _ => f64::NEG_INFINITY,
+                };
+                ws.cand[j] = ws.state[j] != 0 && ws.lo[j] != ws.hi[j] && score > col_tol(tol, td, eb, ws.cs[j]);
+                // store the score in w for argmax
+                ws.w[j] = score;
+            }
+            let mut accepted = false;
+            while let Some(t) = argmax_masked(&ws.w[..n], &ws.cand[..n]) {
+                let old = ws.state[t];
+                // independence of column t from the free ones: QR with t last
+                ws.state[t] = 0;
+                for i in 0..m {
+                    ws.tmp[i] = ws.b[i];
+                }
+                for j in 0..n {
+                    if ws.state[j] != 0 && ws.x[j] != 0.0 {
+                        for i in 0..m {
+                            ws.tmp[i] -= ws.a[j * m + i] * ws.x[j];
+                        }
                     }
                 }
+                ws.cols.clear();
+                ws.cols.extend((0..n).filter(|&j| ws.state[j] == 0 && j != t));
+                ws.cols.push(t);
+                let d = subset_lstsq(&ws.a, m, &ws.cols, &ws.tmp, true, &mut ws.q, &mut ws.rhs, &mut ws.zs, &mut ws.perm);
+                let k = ws.cols.len();
+                let zt = ws.zs[k - 1];
+                let moves_in = if old == -1 { zt > ws.lo[t] } else { zt < ws.hi[t] };
+                if d <= DEP || !moves_in {
+                    ws.state[t] = old;
+                    ws.cand[t] = false;
+                    continue;
+                }
+                ws.z[..n].copy_from_slice(&ws.x[..n]);
+                for (c, &j) in ws.cols.iter().enumerate() {
+                    ws.z[j] = ws.zs[c];
+                }
+                accepted = true;
+                break;
             }
-            ws.cols.clear();
-            ws.cols.extend((0..n).filter(|&j| ws.state[j] == 0 && j != t));
-            ws.cols.push(t);
-            let tmp = std::mem::take(&mut ws.tmp);
-            let d = subset_lstsq(a, m, &ws.cols, &tmp, &ws.cn, &mut ws.q, &mut ws.rhs, &mut ws.zs);
-            ws.tmp = tmp;
-            let k = ws.cols.len();
-            let zt = ws.zs[k - 1];
-            let moves_in = if old == -1 { zt > lo[t] } else { zt < hi[t] };
-            if d <= 100.0 * EPS * ws.cn[t] || !moves_in {
-                ws.state[t] = old;
-                ws.cand[t] = false;
-                continue;
+            if !accepted {
+                break;
             }
-            ws.z[..n].copy_from_slice(&ws.x[..n]);
-            for (c, &j) in ws.cols.iter().enumerate() {
-                ws.z[j] = ws.zs[c];
-            }
-            accepted = true;
-            break;
         }
-        if !accepted {
-            break;
-        }
+        have_z = false;
         loop {
             it += 1;
             if it > maxiter {
@@ -410,11 +577,11 @@ pub fn bvls(a: &[f64], m: usize, n: usize, b: &[f64], lo: &[f64], hi: &[f64], x:
                 if ws.state[j] != 0 {
                     continue;
                 }
-                let below = ws.z[j] <= lo[j];
-                let above = ws.z[j] >= hi[j];
+                let below = ws.z[j] <= ws.lo[j];
+                let above = ws.z[j] >= ws.hi[j];
                 if below || above {
                     any = true;
-                    let bound = if below { lo[j] } else { hi[j] };
+                    let bound = if below { ws.lo[j] } else { ws.hi[j] };
                     let ratio = (bound - ws.x[j]) / (ws.z[j] - ws.x[j]);
                     if ratio < alpha || ja == usize::MAX {
                         alpha = ratio;
@@ -434,28 +601,35 @@ pub fn bvls(a: &[f64], m: usize, n: usize, b: &[f64], lo: &[f64], hi: &[f64], x:
                 }
             }
             if ja < n {
-                ws.x[ja] = if ja_below { lo[ja] } else { hi[ja] };
+                ws.x[ja] = if ja_below { ws.lo[ja] } else { ws.hi[ja] };
             }
             for j in 0..n {
                 if ws.state[j] == 0 {
-                    if ws.x[j] <= lo[j] {
-                        ws.x[j] = lo[j];
+                    if ws.x[j] <= ws.lo[j] {
+                        ws.x[j] = ws.lo[j];
                         ws.state[j] = -1;
-                    } else if ws.x[j] >= hi[j] {
-                        ws.x[j] = hi[j];
+                    } else if ws.x[j] >= ws.hi[j] {
+                        ws.x[j] = ws.hi[j];
                         ws.state[j] = 1;
                     }
                 }
             }
-            solve_free(a, m, n, b, ws);
+            solve_free(m, n, ws);
         }
         if status == LsqStatus::MaxIter {
             break;
         }
     }
-    x[..n].copy_from_slice(&ws.x[..n]);
-    residual_dual(a, m, n, b, x, &mut ws.r, &mut ws.w);
-    let rnorm = ws.r[..m].iter().map(|v| v * v).sum::<f64>().sqrt();
+    residual_dual(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r, &mut ws.w);
+    let rnorm = mul_pow2(scaled_norm(&ws.r[..m]), eb);
+    for j in 0..n {
+        x[j] = unscale(ws.x[j], eb, ws.cs[j]).clamp(lo[j], hi[j]);
+        if ws.state[j] == -1 && lo[j].is_finite() && ws.x[j] == ws.lo[j] {
+            x[j] = lo[j]; // exactly at the bound, not a rounded image of it
+        } else if ws.state[j] == 1 && hi[j].is_finite() && ws.x[j] == ws.hi[j] {
+            x[j] = hi[j];
+        }
+    }
     LsqInfo { rnorm, iterations: it, status }
 }
 
@@ -496,6 +670,156 @@ mod tests {
         assert!((x[0] + x[1] - 2.0).abs() < 1e-14);
         assert_eq!(x[2], 0.0);
         assert!(info.rnorm < 1e-14);
+    }
+
+    /// KKT conditions of `min ‖A x − b‖, lo ≤ x ≤ hi` (an optimality certificate that
+    /// shares nothing with the solver): feasible, and the gradient g = Aᵀ(Ax − b) vanishes
+    /// on free variables, is ≥ 0 at a lower and ≤ 0 at an upper bound.
+    fn kkt_ok(a: &[f64], m: usize, n: usize, b: &[f64], lo: &[f64], hi: &[f64], x: &[f64], rel: f64) -> Result<(), String> {
+        let mut r = b.iter().map(|v| -v).collect::<Vec<f64>>();
+        for j in 0..n {
+            for i in 0..m {
+                r[i] += a[j * m + i] * x[j];
+            }
+        }
+        let nrm = |v: &[f64]| {
+            let mx = v.iter().fold(0.0f64, |s, x| s.max(x.abs()));
+            if mx == 0.0 { 0.0 } else { mx * v.iter().map(|x| (x / mx).powi(2)).sum::<f64>().sqrt() }
+        };
+        let (an, bn, xn) = (nrm(a), nrm(b), nrm(x));
+        let tol = rel * an * (bn + an * xn) + 1e-300;
+        for j in 0..n {
+            if !(x[j] >= lo[j] && x[j] <= hi[j]) {
+                return Err(format!("x[{j}] = {} outside [{}, {}]", x[j], lo[j], hi[j]));
+            }
+            let g: f64 = (0..m).map(|i| a[j * m + i] * r[i]).sum();
+            let at_lo = x[j] == lo[j];
+            let at_hi = x[j] == hi[j];
+            let ok = if at_lo && at_hi { true } else if at_lo { g >= -tol } else if at_hi { g <= tol } else { g.abs() <= tol };
+            if !ok {
+                return Err(format!("KKT fails at {j}: g = {g}, x = {}, tol {tol}", x[j]));
+            }
+        }
+        Ok(())
+    }
+
+    #[test]
+    fn bvls_many_free_variables_no_panic() {
+        // more than m + 1 free variables: used to index past the QR buffer
+        let inf = f64::INFINITY;
+        let (a, m, n) = colmajor(&[&[1.0, 1.0, 1.0]]);
+        let mut x = vec![0.0; 3];
+        let mut ws = LsqWork::default();
+        let info = bvls(&a, m, n, &[1.0], &[-inf; 3], &[inf; 3], &mut x, None, None, &mut ws);
+        assert_eq!(info.status, LsqStatus::Converged);
+        assert!((x.iter().sum::<f64>() - 1.0).abs() < 1e-15 && info.rnorm < 1e-15, "{x:?} {info:?}");
+        let rows: Vec<Vec<f64>> = (0..3).map(|i| (0..10).map(|j| ((i * 7 + j * 3) % 5) as f64 - 2.0).collect()).collect();
+        let rr: Vec<&[f64]> = rows.iter().map(|r| &r[..]).collect();
+        let (a, m, n) = colmajor(&rr);
+        let mut x = vec![0.0; n];
+        let b = [1.0, -2.0, 0.5];
+        let info = bvls(&a, m, n, &b, &vec![-inf; n], &vec![inf; n], &mut x, None, None, &mut ws);
+        assert_eq!(info.status, LsqStatus::Converged);
+        kkt_ok(&a, m, n, &b, &vec![-inf; n], &vec![inf; n], &x, 1e-12).unwrap();
+    }
+
+    #[test]
+    fn bvls_zero_or_dependent_free_column_is_optimal() {
+        let inf = f64::INFINITY;
+        let (a, m, n) = colmajor(&[&[0.0, 1.0]]);
+        let mut x = vec![0.0; 2];
+        let mut ws = LsqWork::default();
+        let info = bvls(&a, m, n, &[10.0], &[-inf; 2], &[inf; 2], &mut x, None, None, &mut ws);
+        assert_eq!(x, vec![0.0, 10.0]);
+        assert_eq!(info.rnorm, 0.0);
+        // duplicated free column followed by an independent one
+        let (a, m, n) = colmajor(&[&[1.0, 1.0, 0.0], &[0.0, 0.0, 1.0]]);
+        let mut x = vec![0.0; 3];
+        let info = bvls(&a, m, n, &[2.0, 3.0], &[-inf; 3], &[inf; 3], &mut x, None, None, &mut ws);
+        assert!((x[0] + x[1] - 2.0).abs() < 1e-15 && (x[2] - 3.0).abs() < 1e-15 && info.rnorm < 1e-15, "{x:?}");
+    }
+
+    #[test]
+    fn scale_invariance_and_huge_bounds() {
+        let (a, m, n) = colmajor(&[&[1.0, 2.0, 0.5], &[0.3, -1.0, 2.0], &[1.5, 0.2, -0.7], &[0.1, 0.4, 1.0]]);
+        let b = [1.0, -0.5, 2.0, 0.3];
+        let mut ws = LsqWork::default();
+        let mut x0 = vec![0.0; n];
+        let i0 = nnls(&a, m, n, &b, &mut x0, None, None, &mut ws);
+        assert!(i0.rnorm > 0.1 && x0.iter().any(|v| *v > 0.0));
+        for (sa, sb) in [(1e200, 1e200), (1e-190, 1.0), (1e-300, 1e-300), (1e150, 1e-150), (3.0, 7.0)] {
+            let a2: Vec<f64> = a.iter().map(|v| v * sa).collect();
+            let b2: Vec<f64> = b.iter().map(|v| v * sb).collect();
+            let mut x = vec![0.0; n];
+            let info = nnls(&a2, m, n, &b2, &mut x, None, None, &mut ws);
+            for j in 0..n {
+                let want = x0[j] * (sb / sa);
+                assert!((x[j] - want).abs() <= 1e-12 * want.abs().max(x0.iter().fold(0.0f64, |s, v| s.max(v.abs())) * (sb / sa)), "{sa} {sb}: {x:?}");
+            }
+            assert!((info.rnorm - i0.rnorm * sb).abs() <= 1e-12 * i0.rnorm * sb, "{sa} {sb}: {} vs {}", info.rnorm, i0.rnorm * sb);
+        }
+        // huge finite bounds behave as no bounds
+        let inf = f64::INFINITY;
+        let mut xf = vec![0.0; n];
+        let mut xb = vec![0.0; n];
+        bvls(&a, m, n, &b, &[-inf; 3], &[inf; 3], &mut xf, None, None, &mut ws);
+        bvls(&a, m, n, &b, &[-1e308; 3], &[1e308; 3], &mut xb, None, None, &mut ws);
+        for j in 0..n {
+            assert!((xf[j] - xb[j]).abs() <= 1e-13 * xf[j].abs().max(1.0), "{xf:?} {xb:?}");
+        }
+        kkt_ok(&a, m, n, &b, &[-1e308; 3], &[1e308; 3], &xb, 1e-12).unwrap();
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::testutil::proptest_config(512))]
+        #[test]
+        fn bvls_and_nnls_satisfy_kkt(m in 1usize..7, n in 1usize..11, vals in proptest::collection::vec(-3.0..3.0f64, 66 + 7 + 22),
+                                     kinds in proptest::collection::vec(0u8..6, 11), lsc in -200.0..200.0f64, dep in 0u8..4) {
+            let mut a: Vec<f64> = vals[..m * n].iter().map(|v| v * 10f64.powf(lsc)).collect();
+            if dep == 1 && n >= 2 {
+                // a duplicated column
+                for i in 0..m { a[m + i] = a[i]; }
+            } else if dep == 2 {
+                for i in 0..m { a[i] = 0.0; } // a zero column
+            }
+            let b: Vec<f64> = vals[66..66 + m].to_vec();
+            let mut lo = vec![0.0; n];
+            let mut hi = vec![0.0; n];
+            for j in 0..n {
+                let (u, v) = (vals[73 + 2 * j], vals[74 + 2 * j]);
+                let (l, h) = (u.min(v), u.max(v));
+                let inf = f64::INFINITY;
+                (lo[j], hi[j]) = match kinds[j] {
+                    0 => (-inf, inf),
+                    1 => (0.0, inf),
+                    2 => (l, h),
+                    3 => (-inf, h),
+                    4 => (l, l),
+                    _ => (-1e300, 1e300),
+                };
+            }
+            // the bounds live in the units of x: scale them with the problem
+            let xs = 10f64.powf(-lsc);
+            for j in 0..n {
+                lo[j] *= xs;
+                hi[j] *= xs;
+            }
+            let mut ws = LsqWork::default();
+            let mut x = vec![0.0; n];
+            let info = bvls(&a, m, n, &b, &lo, &hi, &mut x, None, None, &mut ws);
+            proptest::prop_assert_eq!(info.status, LsqStatus::Converged);
+            if let Err(e) = kkt_ok(&a, m, n, &b, &lo, &hi, &x, 1e-9) {
+                return Err(proptest::test_runner::TestCaseError::fail(format!("bvls: {e}; x {x:?}")));
+            }
+            let mut xn = vec![0.0; n];
+            let inf_hi = vec![f64::INFINITY; n];
+            let zero = vec![0.0; n];
+            let info = nnls(&a, m, n, &b, &mut xn, None, None, &mut ws);
+            proptest::prop_assert_eq!(info.status, LsqStatus::Converged);
+            if let Err(e) = kkt_ok(&a, m, n, &b, &zero, &inf_hi, &xn, 1e-9) {
+                return Err(proptest::test_runner::TestCaseError::fail(format!("nnls: {e}; x {xn:?}")));
+            }
+        }
     }
 
     #[test]
