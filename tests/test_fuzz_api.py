@@ -2124,3 +2124,143 @@ def test_regression_joint_velocity_overflow():
     qd = H4C.joint_velocity(np.tile(H4C.home, (2, 1)), np.array([[1e308, 1e308, 0, 0], [0, 0, 1.0, 0]]))
     assert np.isnan(qd[0]).all()
     np.testing.assert_allclose(qd[1], 1.0, rtol=1e-12)  # vertical rails, pure ż: every q̇_i = ż
+
+
+# ---------------------------------------------------------------------------------------
+# threads: results are bitwise identical for threads=1 and threads=2
+# ---------------------------------------------------------------------------------------
+
+def _same_bits(a, b, path="out"):
+    """``a`` and ``b`` are bitwise identical (arrays byte for byte, NaN payloads included)."""
+    if dataclasses.is_dataclass(a) and not isinstance(a, type):
+        for f in dataclasses.fields(a):
+            _same_bits(getattr(a, f.name), getattr(b, f.name), f"{path}.{f.name}")
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), path
+        for k in a:
+            _same_bits(a[k], b[k], f"{path}[{k!r}]")
+    elif isinstance(a, (tuple, list)):
+        assert len(a) == len(b), path
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same_bits(x, y, f"{path}[{i}]")
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape, path
+        if a.dtype.kind == "O":
+            assert a.tolist() == b.tolist(), path
+        else:
+            assert a.tobytes() == b.tobytes(), f"{path} differs between threads=1 and threads=2"
+    elif isinstance(a, float):
+        assert np.float64(a).tobytes() == np.float64(b).tobytes(), path
+    else:
+        assert a == b, path
+
+
+def _batch(d, r, n_min=3, n_max=40):
+    k = 6 if r.kind == "cable" else 4
+    n = d.int(n_min, n_max)
+    P = np.tile(r.home, (n, 1)) + d.rng.standard_normal((n, k)) * np.r_[np.full(3, scale(r) * 0.3),
+                                                                          np.full(k - 3, 0.2)]
+    if d.flag(0.3):
+        P[d.int(0, n - 1)] = np.nan
+    return P
+
+
+def _threads_cases():
+    """name -> builder(d, r, P) drawing every input first and returning ``f(threads)``."""
+
+    def grid_scan(d, r, P):
+        g = pk.grid(r, x=r.home[0] + np.linspace(-1, 1, d.int(2, 30)) * scale(r),
+                    y=r.home[1] + np.linspace(-1, 1, 7) * scale(r))
+        red, cs = d.choice([None, "summary"]), d.choice([7, 64])
+        return lambda t: pk.scan(r, g, ["sigma_min", "cond"], reduce=red, chunk_size=cs, progress=False, threads=t)
+
+    def mc(d, r, P):
+        seed, method = d.int(0, 9), d.choice(["linear", "fk"])
+        return lambda t: FAST.monte_carlo_accuracy(FAST.home, n=200, seed=seed, method=method, threads=t)
+
+    def statics(d, r, P):
+        Q, ws = _batch(d, FAST), d.choice([False, True])
+        return lambda t: FAST.catenary_statics(Q, warm_start=ws, threads=t)
+
+    def lsq(d, r, P, bounded):
+        A = d.rng.standard_normal((d.int(1, 30), 8, 6) if bounded else (d.int(1, 30), 6, 8))
+        b = d.rng.standard_normal(A.shape[1])
+        if bounded:
+            return lambda t: pk.bvls(A, b, -1.0, 1.0, threads=t)
+        return lambda t: pk.nnls(A, b, threads=t)
+
+    def h4(fn):
+        def build(d, r, P):
+            Q = _batch(d, H4C)
+            return lambda t: fn(Q, t)
+        return build
+
+    def roots(d, r, P):
+        C = d.rng.standard_normal((d.int(1, 30), d.int(2, 17)))
+        return lambda t: pk.roots_full(C, threads=t)
+
+    box = np.r_[5, 5, 5, 1, 1, 1.0]
+
+    def cap(d, r, P):
+        Q = _batch(d, IPA)
+        return lambda t: IPA.capacity_margin(Q, -box, box, threads=t, return_status=True)
+
+    def dj2(d, r, P):
+        Q = _batch(d, FAST)
+        return lambda t: FAST.det_j2(Q, threads=t, return_status=True)
+
+    return {
+        "CableRobot.ik_full": lambda d, r, P: lambda t: r.ik_full(P, threads=t),
+        "CableRobot.ik_jacobian": lambda d, r, P: lambda t: r.ik_jacobian(P, threads=t, return_status=True),
+        "CableRobot.catenary_statics": statics,
+        "CableRobot.force_feasibility": lambda d, r, P: lambda t: r.force_feasibility(P, threads=t),
+        "CableRobot.capacity_margin": cap,
+        "CableRobot.det_j2": dj2,
+        "CableRobot.accuracy_bound": lambda d, r, P: lambda t: r.accuracy_bound(P, threads=t),
+        "CableRobot.monte_carlo_accuracy": mc,
+        "H4.ik_full": h4(lambda Q, t: H4C.ik_full(Q, threads=t)),
+        "H4.fk": h4(lambda Q, t: H4C.fk(np.nan_to_num(H4C.ik(Q)), threads=t)),
+        "H4.lcaa": h4(lambda Q, t: H4C.lcaa(Q, threads=t)),
+        "H4.singularities": h4(lambda Q, t: H4C.singularities(Q, threads=t)),
+        "H4.check_limits": h4(lambda Q, t: H4C.check_limits(Q, threads=t)),
+        "H4.accuracy_bound": h4(lambda Q, t: H4C.accuracy_bound(Q, threads=t)),
+        "roots_full": roots,
+        "nnls": lambda d, r, P: lsq(d, r, P, False),
+        "bvls": lambda d, r, P: lsq(d, r, P, True),
+        "scan": grid_scan,
+        "H4.workspace": lambda d, r, P: lambda t: H4C.workspace(np.linspace(-20, 20, 9), np.linspace(-20, 20, 9),
+                                                                np.linspace(-50, -30, 5), [0.0, 0.5], threads=t),
+    }
+
+
+THREADS_CASES = _threads_cases()
+
+
+@settings(max_examples=max(20, N_EXAMPLES // 2), deadline=None, suppress_health_check=list(HealthCheck))
+@given(data=st.data())
+def test_threads_bitwise_identical(data):
+    """Valid random inputs: every batched entry point gives bitwise identical results with
+    threads=1 and threads=2 (the inputs are drawn once and reused)."""
+    d = D(data)
+    name = d.choice(sorted(THREADS_CASES), label="entry")
+    r = d.choice(CABLES)
+    f = THREADS_CASES[name](d, r, _batch(d, r))  # every input drawn here, once
+    out = []
+    for t in (1, 2):
+        st_, res = call(f"threads {name}", f, t)
+        assert st_ == "ok", f"{name} failed on a valid input: {res!r}"
+        out.append(res)
+    _same_bits(out[0], out[1], name)
+
+
+def test_regression_find_singularity_options():
+    """``n_starts=1.5`` raised "'float' object cannot be interpreted as an integer",
+    ``n_grid=-1`` a complex-power TypeError, a non-robot AttributeError."""
+    lo, hi = FAST.home - 1.0, FAST.home + 1.0
+    for kw, name in ((dict(n_starts=1.5), "n_starts"), (dict(n_grid=-1), "n_grid"), (dict(maxiter="x"), "maxiter"),
+                     (dict(popsize=0), "popsize"), (dict(method="simplex"), "method"),
+                     (dict(method="de", seed=-1), "seed")):
+        _raises(E.InputError, pk.find_singularity, FAST, lo, hi, _names=name, **kw)
+    _raises(E.InputError, pk.find_singularity, "robot", lo, hi, _names="robot")
+    r = pk.find_singularity(H4C, H4C.home - [1, 1, 0, 0.1], H4C.home + [1, 1, 0, 0.1], n_grid=16, maxiter=20)
+    assert r.value == abs(r.metric_value) and np.all(np.abs(r.pose - H4C.home) <= [1, 1, 0, 0.1])

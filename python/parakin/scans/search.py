@@ -89,7 +89,17 @@ def find_singularity(robot, box_lo, box_hi, metric="det", method="grid+local", s
     ``seed``. Unreachable / undefined poses count as +inf. Both are searches, not proofs:
     a dense :func:`scan` validates them. The H4 ``det`` is det J⁻¹, which also vanishes at
     parallel singularities (det J_x = 0); use ``metric="det_jx"`` for those alone."""
-    kind = robot.kind
+    kind = getattr(robot, "kind", None)
+    if kind not in COORDS:
+        raise InputError(f"find_singularity: expected a parakin robot (CableRobot or H4), got {type(robot).__name__}",
+                         name="robot")
+    V.choice(method, "method", ("grid+local", "de"))
+    n_grid = V.integer(n_grid, "n_grid", 1, 10_000_000)
+    n_starts = V.integer(n_starts, "n_starts", 1, 10_000)
+    maxiter = V.integer(maxiter, "maxiter", 0, 10_000_000)
+    popsize = V.integer(popsize, "popsize", 1, 100_000)
+    if method == "de":
+        seed = V.integer(seed, "seed", 0, 2**32 - 1)
     k = len(COORDS[kind])
     lo = V.fixed(box_lo, (k,), "box_lo")
     hi = V.fixed(box_hi, (k,), "box_hi")
