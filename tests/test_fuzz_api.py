@@ -109,7 +109,29 @@ class Known:
 
 #: Known defects outside this branch's reach (Rust, or Python being rewritten on another
 #: branch). Each has a strict-xfail regression test in this module.
-KNOWN: list[Known] = []
+KNOWN: list[Known] = [
+    Known("bvls-panic", r"^bvls$", r"PanicException: range end index",
+          "issue 12 item 1: rust/forces/lsq.rs:75 slices past the end when more than m+1 variables are free "
+          "(both bounds infinite): pk.bvls([[1, 1, 1]], [1], -inf, inf)"),
+    Known("lsq-scale", r"^(nnls|bvls)$", r"contract: (rnorm \[|x non-finite|x outside its bounds)",
+          "issue 12 item 7: rust/forces/lsq.rs is not scale-invariant: nnls(A*1e200, b*1e200) gives rnorm = inf, "
+          "bvls with bounds of 1e308 returns x = -inf"),
+    Known("det-j2-nan", r"det_j2", r"non-finite",
+          "issue 12 item 8: rust det J2 kernel returns NaN with status OK (pose [0, 0, 0, 0, 5e-324, 0], or "
+          "|p| = 1e6 where l1...l6 overflows against det J -> 0)"),
+    Known("roots-scale", r"^roots", r"roots: non-finite|finite roots != degree",
+          "issue 12 item 6: rust/roots.rs does not scale badly scaled polynomials: roots overflow to inf or come "
+          "back as NaN on an OK row"),
+    Known("catenary-converged-inf", r"catenary_statics|approximation_error",
+          r"reported converged|in a normal single-pose answer",
+          "issue 12 item 9: rust/cable/statics.rs reports converged=True with V = -inf, T = inf "
+          "(cr.catenary_statics([0, 0, -1e6, 0, 0, 0]))"),
+    Known("accuracy-overflow", r"accuracy_bound", r"non-finite",
+          "rust/accuracy.rs: a worst-case bound that overflows (tolerance 1e308) comes back as inf with status OK"),
+    Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
+          "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
+          "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
+]
 
 
 class ContractViolation(AssertionError):
@@ -2264,3 +2286,287 @@ def test_regression_find_singularity_options():
     _raises(E.InputError, pk.find_singularity, "robot", lo, hi, _names="robot")
     r = pk.find_singularity(H4C, H4C.home - [1, 1, 0, 0.1], H4C.home + [1, 1, 0, 0.1], n_grid=16, maxiter=20)
     assert r.value == abs(r.metric_value) and np.all(np.abs(r.pose - H4C.home) <= [1, 1, 0, 0.1])
+
+
+# ---------------------------------------------------------------------------------------
+# known defects outside this branch (Rust): strict xfails, one per KNOWN entry; a fix
+# makes its test XPASS (a failure under strict=True): then drop the KNOWN entry too
+# ---------------------------------------------------------------------------------------
+
+def _no_panic(fn, *args, **kw):
+    try:
+        return fn(*args, **kw)
+    except E.ParakinError:
+        raise
+    except BaseException as exc:  # PanicException is a BaseException: turn it into a plain failure
+        pytest.fail(f"{type(exc).__name__}: {exc}")
+
+
+@pytest.mark.xfail(strict=True, reason="bvls-panic: rust/forces/lsq.rs:75 panics (PanicException) with > m+1 "
+                                       "free variables")
+def test_known_bvls_free_variables_do_not_panic():
+    x, rnorm = _no_panic(pk.bvls, [[1.0, 1.0, 1.0]], [1.0], -np.inf, np.inf)
+    assert abs(sum(x) - 1.0) < 1e-12 and rnorm < 1e-12  # any x with x1 + x2 + x3 = 1 is optimal
+
+
+@pytest.mark.xfail(strict=True, reason="lsq-scale: nnls(A*1e200, b*1e200) returns x = 0, rnorm = inf "
+                                       "(rust/forces/lsq.rs not scale-invariant)")
+def test_known_nnls_is_scale_invariant():
+    A = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
+    b = np.array([1.0, 2.0, 3.0])
+    x, rnorm = pk.nnls(A * 1e200, b * 1e200)
+    # the optimum of the unscaled problem is x = (0, 0.5): A[:, 1] / 2 = b exactly
+    np.testing.assert_allclose(x, [0.0, 0.5], atol=1e-12)
+    assert np.isfinite(rnorm)
+
+
+@pytest.mark.xfail(strict=True, reason="det-j2-nan: the det J2 kernel returns NaN with status OK")
+def test_known_det_j2_nan_comes_with_a_status():
+    v, st = FAST.det_j2(np.array([[0, 0, 0, 0, 5e-324, 0], [1e6, 0, 0, 0, 0, 0]]), return_status=True)
+    assert not np.any(np.isnan(v) & (st == pk.Status.OK)), (v, st)
+
+
+@pytest.mark.xfail(strict=True, reason="roots-scale: pk.roots([1, 1e100, 1e200]) returns two real roots "
+                                       "(rust/roots.rs does not scale the polynomial)")
+def test_known_roots_of_a_badly_scaled_quadratic():
+    r = pk.roots_full([1.0, 1e100, 1e200])
+    # exact roots: 1e100 (-1 ± i sqrt(3)) / 2, a complex pair
+    ok = np.allclose(np.sort_complex(r.roots), 1e100 * np.array([-0.5 - 0.8660254037844386j,
+                                                                  -0.5 + 0.8660254037844386j]), rtol=1e-12)
+    assert ok or np.all(r.flags != 0), r
+
+
+@pytest.mark.xfail(strict=True, reason="catenary-converged-inf: catenary_statics reports converged=True with "
+                                       "V = -inf")
+def test_known_catenary_statics_converged_is_finite():
+    try:
+        st = FAST.catenary_statics([0, 0, -1e6, 0, 0, 0])
+    except E.ParakinError:
+        return  # a typed refusal is fine too
+    assert np.all(np.isfinite(st.V)) and np.all(np.isfinite(st.T_platform)), (st.converged, st.V)
+
+
+@pytest.mark.xfail(strict=True, reason="accuracy-overflow: an overflowing worst-case bound is inf with status OK")
+def test_known_accuracy_bound_overflow_is_reported():
+    try:
+        b = FAST.accuracy_bound(FAST.home, 0.1, 1e308)
+    except E.ParakinError:
+        return
+    assert np.all(np.isfinite(b.worst)), b.worst
+
+
+@pytest.mark.xfail(strict=True, reason="catenary-closed-form-inf: catenary_cable gives c1 = -inf with state 'ok'")
+def test_known_catenary_cable_ok_state_is_finite():
+    try:
+        r = pk.statics.catenary_cable(100.0, -5e10, 1.0, 1e-300)
+    except E.ParakinError:
+        return
+    assert r["state"] != "ok" or all(np.isfinite(r[k]) for k in ("k", "c1", "c2", "length", "V")), r
+
+
+def test_known_table_matches_the_xfails():
+    """Every KNOWN entry has its strict xfail above (ids appear in the reasons)."""
+    import inspect
+
+    src = inspect.getsource(sys.modules[__name__])
+    for k in KNOWN:
+        assert f'reason="{k.id}:' in src, k.id
+
+
+# ---------------------------------------------------------------------------------------
+# hostile robot files: every one is a RobotFileError within FILE_BUDGET seconds
+# ---------------------------------------------------------------------------------------
+
+_CABLE_TOML = TEMPLATES["cable.toml"].decode()
+
+
+def _toml_with(**replace):
+    """The cable TOML template with ``key = value`` lines replaced (value None: dropped)."""
+    lines = []
+    for line in _CABLE_TOML.splitlines():
+        key = line.split("=")[0].strip()
+        if key in replace:
+            if replace[key] is not None:
+                lines.append(f"{key} = {replace[key]}")
+            continue
+        lines.append(line)
+    return "\n".join(lines) + "\n"
+
+
+def _caspr_pair(folder, cables=None, bodies=None):
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "r_cables.xml").write_bytes(TEMPLATES["_cables.xml"] if cables is None else cables)
+    (folder / "r_bodies.xml").write_bytes(TEMPLATES["_bodies.xml"] if bodies is None else bodies)
+    return folder / "r_cables.xml"
+
+
+LAUGHS = (b'<?xml version="1.0"?>\n<!DOCTYPE lolz [<!ENTITY lol "lol">'
+          + b"".join(b'<!ENTITY lol%d "%s">' % (i, (b"&lol%d;" % (i - 1) if i > 1 else b"&lol;") * 10)
+                     for i in range(1, 10))
+          + b']>\n<cables default_cable_set="x"><cable_set id="x">&lol9;</cable_set></cables>')
+XXE = (b'<?xml version="1.0"?>\n<!DOCTYPE cables [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n'
+       b'<cables><cable_set id="x">&xxe;</cable_set></cables>')
+PARAM_XXE = (b'<?xml version="1.0"?>\n<!DOCTYPE cables [<!ENTITY % p SYSTEM "http://127.0.0.1:9/evil.dtd"> %p;]>\n'
+             b"<cables/>")
+
+
+def _hostile_files(tmp):
+    """name -> path of a hostile robot file built in ``tmp``."""
+    out = {}
+
+    def toml(name, text):
+        p = tmp / name / "robot.toml"
+        p.parent.mkdir(parents=True)
+        p.write_bytes(text if isinstance(text, bytes) else text.encode())
+        out[name] = p
+
+    toml("invalid_utf8", b"\xff\xfe\x00kind = \"cable\"\n" + TEMPLATES["cable.toml"])
+    toml("utf8_in_key", _CABLE_TOML.replace("mass", "m\u00e4ss", 1))
+    toml("nested_1000", _CABLE_TOML + "zz = " + "[" * 1000 + "]" * 1000 + "\n")
+    toml("nested_tables_1000", _CABLE_TOML + "zz = " + "{a = " * 1000 + "1" + "}" * 1000 + "\n")
+    toml("int_400_digits", _toml_with(mass="1" + "0" * 400))
+    toml("int_in_array_400_digits", _toml_with(com="[0, 0, " + "9" * 400 + "]"))
+    toml("mass_string", _toml_with(mass='"heavy"'))
+    toml("mass_nan", _toml_with(mass="nan"))
+    toml("mass_inf", _toml_with(mass="inf"))
+    toml("base_string", _toml_with(base='"x"'))
+    toml("base_ragged", _toml_with(base="[[1, 2, 3], [4, 5]]"))
+    toml("base_deep", _toml_with(base="[[[[1.0]]]]"))
+    toml("base_bools", _toml_with(base="[[true, false, true]]"))
+    toml("base_table", _toml_with(base="{ a = 1 }"))
+    toml("home_short", _toml_with(home="[1, 2]"))
+    toml("f_max_bool", _toml_with(f_max="true"))
+    toml("f_min_gt_f_max", _toml_with(f_min="1e9", f_max="1.0"))
+    toml("missing_base", _toml_with(base=None))
+    toml("missing_mass", _toml_with(mass=None))
+    toml("missing_kind", _toml_with(kind=None))
+    toml("kind_unknown", _toml_with(kind='"hexapod"'))
+    toml("kind_h4_with_cable_keys", _toml_with(kind='"h4"'))
+    toml("version_2", _toml_with(version="2"))
+    toml("unknown_key", _CABLE_TOML + "bogus = 1\n")
+    toml("duplicate_key", _CABLE_TOML + "mass = 2.0\n")
+    toml("name_not_string", _toml_with(name="42"))
+    toml("datetime_value", _toml_with(mass="1979-05-27T07:32:00Z"))
+    toml("empty", "")
+    toml("nul_bytes", b"\x00" * 100)
+    toml("truncated", _CABLE_TOML[: len(_CABLE_TOML) // 2])
+    toml("h4_limits_bad", TEMPLATES["h4.toml"].decode() + "\n[limits]\nq_min = \"x\"\n")
+    toml("h4_limits_unknown", TEMPLATES["h4.toml"].decode().replace("limits = {", "limits = { bogus = 1, ", 1)
+         if "limits = {" in TEMPLATES["h4.toml"].decode() else TEMPLATES["h4.toml"].decode() + "limits = { bogus = 1 }\n")
+    big = tmp / "big_10MB" / "robot.toml"
+    big.parent.mkdir()
+    with open(big, "wb") as fh:
+        fh.write(TEMPLATES["cable.toml"])
+        fh.write((b"# " + b"x" * 1021 + b"\n") * (10 * 1024))
+    out["big_10MB"] = big
+    d = tmp / "dir_named_robot.toml" / "robot.toml"
+    d.mkdir(parents=True)
+    out["dir_named_robot.toml"] = d
+    out["caspr_billion_laughs"] = _caspr_pair(tmp / "laughs", cables=LAUGHS)
+    out["caspr_external_entity"] = _caspr_pair(tmp / "xxe", cables=XXE)
+    out["caspr_parameter_entity"] = _caspr_pair(tmp / "pxxe", cables=PARAM_XXE)
+    out["caspr_unknown_encoding"] = _caspr_pair(
+        tmp / "enc", cables=b'<?xml version="1.0" encoding="klingon"?>\n' + TEMPLATES["_cables.xml"].split(b"?>", 1)[1])
+    out["caspr_utf16_declared"] = _caspr_pair(
+        tmp / "enc16", cables=b'<?xml version="1.0" encoding="utf-16"?>\n' + TEMPLATES["_cables.xml"].split(b"?>", 1)[1])
+    out["caspr_truncated"] = _caspr_pair(tmp / "trunc", cables=TEMPLATES["_cables.xml"][:300])
+    out["caspr_bodies_truncated"] = _caspr_pair(tmp / "btrunc", bodies=TEMPLATES["_bodies.xml"][:200])
+    out["caspr_not_xml"] = _caspr_pair(tmp / "notxml", cables=b"\xff\xfe garbage \x00")
+    out["caspr_deep"] = _caspr_pair(tmp / "deep", cables=b"<cables>" + b"<a>" * 100000 + b"</a>" * 100000 + b"</cables>")
+    out["caspr_nan_location"] = _caspr_pair(
+        tmp / "nanloc", cables=re.sub(rb"<location>[^<]*</location>", b"<location>nan 0 0</location>",
+                                      TEMPLATES["_cables.xml"], count=1))
+    out["caspr_one_cable"] = _caspr_pair(
+        tmp / "one", cables=re.sub(rb"(<cable_ideal.*?</cable_ideal>)(.*)(</cable_set>)", rb"\1\3",
+                                   TEMPLATES["_cables.xml"], flags=re.S))
+    (tmp / "lonely").mkdir()
+    (tmp / "lonely" / "r_cables.xml").write_bytes(TEMPLATES["_cables.xml"])
+    out["caspr_missing_bodies"] = tmp / "lonely" / "r_cables.xml"
+    w = tmp / "wirex_truncated.wcrfx"
+    w.write_bytes(TEMPLATES[".wcrfx"][:500])
+    out["wirex_truncated"] = w
+    w = tmp / "wirex_laughs.wcrfx"
+    w.write_bytes(LAUGHS.replace(b"cables", b"models"))
+    out["wirex_billion_laughs"] = w
+    w = tmp / "wirex_nan.wcrfx"
+    w.write_bytes(re.sub(rb'x="[^"]*"', b'x="nan"', TEMPLATES[".wcrfx"], count=1))
+    out["wirex_nan"] = w
+    w = tmp / "robot.xyz"
+    w.write_text("x")
+    out["unsupported_suffix"] = w
+    return out
+
+
+HOSTILE_FILE_NAMES = sorted(_hostile_files(Path(__import__("tempfile").mkdtemp(prefix="parakin-names-"))))
+
+
+@pytest.fixture(scope="module")
+def hostile_files(tmp_path_factory):
+    return _hostile_files(tmp_path_factory.mktemp("hostile"))
+
+
+def _rejects(path, budget=FILE_BUDGET):
+    t0 = time.monotonic()
+    with _alarm(budget):
+        try:
+            r = pk.load_robot(path)
+        except E.RobotFileError as exc:
+            assert path.parent.name in str(exc), f"the message does not name the file: {exc}"
+            r = exc
+        except Hang:
+            pytest.fail(f"{path}: not rejected within {budget} s")
+    dt = time.monotonic() - t0
+    assert dt < budget, f"{path}: took {dt:.2f} s"
+    return r
+
+
+@pytest.mark.parametrize("name", HOSTILE_FILE_NAMES)
+def test_hostile_robot_file_is_rejected_quickly(hostile_files, name):
+    STATS.calls += 1
+    r = _rejects(hostile_files[name])
+    assert isinstance(r, E.RobotFileError), f"{name}: loaded as {r!r}"
+    if name == "caspr_external_entity":
+        assert "root:" not in str(r)  # /etc/passwd was never read
+
+
+def _symlink_or_skip(target, link):
+    try:
+        link.symlink_to(target)
+    except (OSError, NotImplementedError) as exc:
+        pytest.skip(f"symlinks not allowed here: {exc}")
+    return link
+
+
+@pytest.mark.parametrize("name", ["x.toml", "x_cables.xml", "x_bodies.xml", "x.wcrfx"])
+def test_symlink_to_dev_zero_is_rejected_quickly(tmp_path, name):
+    """A symlink to /dev/zero reports st_size 0 and never ends: the reader must stop at
+    its size cap, fast."""
+    if not os.path.exists("/dev/zero"):
+        pytest.skip("no /dev/zero")
+    STATS.calls += 1
+    link = _symlink_or_skip("/dev/zero", tmp_path / name)
+    if name.endswith(".xml"):
+        other = name.replace("cables", "OTHER").replace("bodies", "cables").replace("OTHER", "bodies")
+        (tmp_path / other).write_bytes(TEMPLATES["_" + other.split("_", 1)[1]])
+    assert isinstance(_rejects(link), E.RobotFileError)
+
+
+@pytest.mark.parametrize("name", ["x.toml", "x_cables.xml", "x.wcrfx"])
+def test_fifo_is_rejected_without_blocking(tmp_path, name):
+    """Opening a FIFO for reading blocks until a writer appears: the reader must refuse
+    anything that is not a regular file instead of hanging."""
+    if not hasattr(os, "mkfifo"):
+        pytest.skip("no FIFOs")
+    STATS.calls += 1
+    p = tmp_path / name
+    os.mkfifo(p)
+    if name.endswith(".xml"):
+        (tmp_path / "x_bodies.xml").write_bytes(TEMPLATES["_bodies.xml"])
+    assert isinstance(_rejects(p), E.RobotFileError)
+
+
+@pytest.mark.parametrize("bad", [None, 1, 1.5, b"robot.toml", ["robot.toml"], _Weird(), "", "a\x00.toml"])
+def test_load_robot_non_path_argument_is_an_input_error(bad):
+    STATS.calls += 1
+    with pytest.raises(E.InputError):
+        pk.load_robot(bad)

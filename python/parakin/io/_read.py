@@ -1,9 +1,11 @@
 """Bounded reading of robot files: never more than :data:`MAX_BYTES` from any file (a
-symlink to ``/dev/zero`` or a huge file fails fast with a clear error), whatever
-``st_size`` claims."""
+huge file fails fast with a clear error, whatever ``st_size`` claims), and only from
+regular files (a FIFO would block, a symlink to ``/dev/zero`` never ends)."""
 
 from __future__ import annotations
 
+import os
+import stat
 from pathlib import Path
 
 from ..errors import InputError, RobotFileError
@@ -29,8 +31,12 @@ def read_bytes(path: Path, what: str = "robot file") -> bytes:
     """At most :data:`MAX_BYTES` of ``path``; larger or unreadable files raise
     :class:`RobotFileError` naming the file."""
     try:
-        if path.is_dir():
+        mode = os.stat(path).st_mode  # follows symlinks
+        if stat.S_ISDIR(mode):
             raise RobotFileError(f"{path}: is a folder, not a {what}", path=str(path), key=None, expected="a file")
+        if not stat.S_ISREG(mode):  # a FIFO would block open() forever, a device never ends
+            raise RobotFileError(f"{path}: not a regular file (a device, FIFO or socket), not a {what}",
+                                 path=str(path), key=None, expected="a regular file")
         with open(path, "rb") as fh:
             data = fh.read(MAX_BYTES + 1)
     except OSError as exc:
