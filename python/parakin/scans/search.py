@@ -105,7 +105,7 @@ def find_singularity(robot, box_lo, box_hi, metric="det", method="grid+local", s
     hi = V.fixed(box_hi, (k,), "box_hi")
     if np.any(hi < lo):
         raise InputError("find_singularity: box_hi must be >= box_lo")
-    spec = metrics_for(kind).get(metric)
+    spec = metrics_for(kind).get(metric) if isinstance(metric, str) else None
     if spec is None or spec.rust is None:
         raise InputError(f"find_singularity: metric must be a Rust scan metric of a {kind} robot "
                          f"(e.g. 'det', 'sigma_min'), got {metric!r}")
