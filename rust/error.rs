@@ -26,6 +26,27 @@ pub enum Error {
     /// Anything else that is wrong with the arguments.
     #[error("{0}")]
     Invalid(String),
+    /// An output (or work buffer) would need more memory than is available; checked
+    /// before allocating. `bytes` is the size asked for, `available` what the system
+    /// reported (None: the size overflows or exceeds the address space).
+    #[error("{what} would need {} ({bytes} bytes){}", human_bytes(*.bytes), match .available { Some(a) => format!(", more than the {} available", human_bytes(*a as u128)), None => String::new() })]
+    Memory { what: String, bytes: u128, available: Option<u64> },
+}
+
+/// `1536` → `"1.5 KiB"`.
+pub fn human_bytes(b: u128) -> String {
+    const UNITS: [&str; 7] = ["bytes", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"];
+    let mut v = b as f64;
+    let mut k = 0;
+    while v >= 1024.0 && k + 1 < UNITS.len() {
+        v /= 1024.0;
+        k += 1;
+    }
+    if k == 0 {
+        format!("{b} bytes")
+    } else {
+        format!("{v:.1} {}", UNITS[k])
+    }
 }
 
 /// Crate-wide result alias.

@@ -1,6 +1,11 @@
 //! Per-pose status codes of batched calls. The numeric values are part of the public API
 //! (mirrored by `parakin.Status` in Python); never renumber, only append.
 
+/// Status of a row that was not evaluated because the call was interrupted (Ctrl-C /
+/// a cancellation check): a fill value, not a [`Status`] (the same code as
+/// `parakin.workspace_scan.NOT_EVALUATED`).
+pub const NOT_EVALUATED: u8 = 255;
+
 /// Outcome of one row of a batched computation.
 #[repr(u8)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

@@ -1,0 +1,204 @@
+//! Instruction-count probe of the batched kernels, for `valgrind --tool=callgrind`
+//! (counts do not depend on the machine load, unlike timings).
+//!
+//! ```text
+//! cargo build --release --example kernel_probe
+//! valgrind --tool=callgrind --toggle-collect='kernel_probe::case_*' \
+//!     target/release/examples/kernel_probe <case>
+//! ```
+//! One case per run (`all` runs every case; `list` prints them). Each `case_*` function
+//! is `#[inline(never)]`, so only its work is counted (inputs are made outside). Every
+//! case runs serially (1 thread) on a fixed input; divide the count by the row count for
+//! instructions per row.
+use parakin::batch::Threads;
+use parakin::cable::{CableModel, CableParams};
+use parakin::h4::H4Model;
+use std::hint::black_box;
+
+const T1: Threads = Threads::Exactly(1);
+
+fn lcg(seed: &mut u64) -> f64 {
+    *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+}
+
+fn cube8() -> CableModel {
+    let mut base = Vec::new();
+    let mut platform = Vec::new();
+    for sx in [-1.0, 1.0] {
+        for sy in [-1.0, 1.0] {
+            for sz in [-1.0f64, 1.0] {
+                base.push([2.0 * sx, 2.0 * sy, 2.0 * sz]);
+                platform.push(if sz > 0.0 { [-0.15 * sx, 0.1 * sy, 0.05 * sz] } else { [0.15 * sx, -0.1 * sy, 0.05 * sz] });
+            }
+        }
+    }
+    CableModel::new(CableParams {
+        base,
+        platform,
+        mass: 5.0,
+        com: [0.0; 3],
+        cable_mass: vec![0.0; 8],
+        ea: None,
+        f_min: vec![10.0; 8],
+        f_max: vec![1000.0; 8],
+        g: 9.80665,
+    })
+    .expect("valid probe robot")
+}
+
+fn fast_poses(n: usize) -> Vec<f64> {
+    let mut s = 1u64;
+    (0..n)
+        .flat_map(|_| {
+            let mut r = |a: f64| a * lcg(&mut s);
+            [r(50.0), r(50.0), -150.0 + r(20.0), r(0.3), r(0.3), r(0.3)]
+        })
+        .collect()
+}
+
+fn cube_poses(n: usize) -> Vec<f64> {
+    let mut s = 3u64;
+    (0..n).flat_map(|_| [0.4 * lcg(&mut s), 0.4 * lcg(&mut s), 0.4 * lcg(&mut s), 0.2 * lcg(&mut s), 0.2 * lcg(&mut s), 0.2 * lcg(&mut s)]).collect()
+}
+
+fn h4_poses(n: usize) -> Vec<f64> {
+    let mut s = 5u64;
+    (0..n).flat_map(|_| [10.0 * lcg(&mut s), 10.0 * lcg(&mut s), -42.0 + 5.0 * lcg(&mut s), 0.5 * lcg(&mut s)]).collect()
+}
+
+const N: usize = 10_000;
+
+#[inline(never)]
+fn case_cable_ik(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::kinematics::ik_batch(m, p, T1).ok());
+}
+#[inline(never)]
+fn case_cable_lengths(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::kinematics::lengths_batch(m, p, T1).ok());
+}
+#[inline(never)]
+fn case_cable_ik_jacobian(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::kinematics::ik_jacobian_batch(m, p, T1).ok());
+}
+#[inline(never)]
+fn case_cable_jacobian(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::kinematics::jacobian_batch(m, p, T1).ok());
+}
+#[inline(never)]
+fn case_det_j2(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::lsm::det_j2_batch(m, p, T1).ok());
+}
+#[inline(never)]
+fn case_scan(m: &CableModel, p: &[f64], names: &[&str]) {
+    let names: Vec<String> = names.iter().map(|s| s.to_string()).collect();
+    let k = parakin::scan::cable::CableMetrics::from_names(m, &names).expect("metric");
+    let n = p.len() / 6;
+    black_box(parakin::scan::scan_full(&k, parakin::scan::Poses::Explicit(p), 0, n, T1).ok());
+}
+#[inline(never)]
+fn case_nnls(a: &[f64], b: &[f64], n: usize) {
+    black_box(parakin::forces::nnls_batch(a, b, 6, n, None, None, T1).ok());
+}
+#[inline(never)]
+fn case_feasibility(m: &CableModel, p: &[f64]) {
+    let k = m.n_cables();
+    black_box(
+        parakin::forces::feasibility_batch(m, p, None, &vec![0.0; k], &vec![f64::INFINITY; k], Default::default(), T1).ok(),
+    );
+}
+#[inline(never)]
+fn case_capacity(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
+    black_box(parakin::forces::capacity_margin_batch(m, p, wlo, whi, &[10.0; 8], &[1000.0; 8], &[1.0; 6], T1).ok());
+}
+#[inline(never)]
+fn case_roots(c: &[f64]) {
+    black_box(parakin::roots::roots_batch(c, 17, T1).ok());
+}
+#[inline(never)]
+fn case_h4_ik(m: &H4Model, p: &[f64]) {
+    black_box(parakin::h4::kinematics::ik_batch(m, p, &[1.0; 4], T1).ok());
+}
+#[inline(never)]
+fn case_h4_jacobian(m: &H4Model, p: &[f64]) {
+    black_box(parakin::h4::kinematics::jacobian_batch(m, p, &[1.0; 4], parakin::h4::kinematics::H4Jac::Inverse, T1).ok());
+}
+#[inline(never)]
+fn case_h4_fk(m: &H4Model, q: &[f64]) {
+    black_box(parakin::h4::fk::fk_batch(m, q, T1).ok());
+}
+#[inline(never)]
+fn case_h4_lcaa(m: &H4Model, p: &[f64]) {
+    let u = m.u;
+    black_box(parakin::h4::lcaa::lcaa_batch(m, &u, p, &[1.0; 4], T1).ok());
+}
+#[inline(never)]
+fn case_statics(m: &CableModel, p: &[f64]) {
+    black_box(parakin::cable::statics::statics_batch(m, p, &Default::default(), T1).ok());
+}
+#[inline(never)]
+fn case_accuracy_bound(m: &CableModel, p: &[f64]) {
+    let tol = parakin::accuracy::CableTolerances { dl: vec![1e-3; 6], dp_platform: vec![1e-3; 18], dp_base: vec![1e-3; 18] };
+    black_box(parakin::accuracy::cable_bound_batch(m, p, &tol, T1).ok());
+}
+#[inline(never)]
+fn case_single_ik(m: &CableModel, p: &[f64]) {
+    // 1000 separate one-pose batched calls: the per-call overhead of the batch path
+    for r in 0..1000 {
+        black_box(parakin::cable::kinematics::ik_batch(m, &p[6 * r..6 * r + 6], T1).ok());
+    }
+}
+
+fn main() {
+    let case = std::env::args().nth(1).unwrap_or_else(|| "list".into());
+    let fast = CableModel::fast_2001();
+    let cube = cube8();
+    let h4 = H4Model::chapter_example();
+    let fp = fast_poses(N);
+    let cp = cube_poses(N);
+    let hp = h4_poses(N);
+    let mut s = 11u64;
+    let a6: Vec<f64> = (0..N * 36).map(|_| lcg(&mut s)).collect();
+    let a8: Vec<f64> = (0..N * 48).map(|_| lcg(&mut s)).collect();
+    let b6: Vec<f64> = (0..N * 6).map(|_| lcg(&mut s)).collect();
+    let coef: Vec<f64> = (0..1000 * 17).map(|_| lcg(&mut s)).collect();
+    let wlo: Vec<f64> = (0..1000).flat_map(|_| [-20.0, -20.0, -80.0, -2.0, -2.0, -2.0]).collect();
+    let whi: Vec<f64> = wlo.iter().map(|v| -v).collect();
+    // H4 actuator vectors from the IK of the probe poses
+    let (hq, _) = parakin::h4::kinematics::ik_batch(&h4, &hp[..4000], &[1.0; 4], T1).expect("ik");
+    let hq: Vec<f64> = hq.into_iter().map(|v| if v.is_finite() { v } else { 0.0 }).collect();
+    let all = [
+        "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
+        "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
+        "h4_ik", "h4_jacobian", "h4_fk", "h4_lcaa", "statics", "accuracy_bound", "single_ik",
+    ];
+    let run = |c: &str| match c {
+        "cable_ik" => case_cable_ik(&fast, &fp),
+        "cable_lengths" => case_cable_lengths(&fast, &fp),
+        "cable_ik_jacobian" => case_cable_ik_jacobian(&fast, &fp),
+        "cable_jacobian" => case_cable_jacobian(&fast, &fp),
+        "cable_ik_jacobian_m8" => case_cable_ik_jacobian(&cube, &cp),
+        "det_j2" => case_det_j2(&fast, &fp),
+        "scan_det" => case_scan(&fast, &fp, &["det"]),
+        "scan_det_sigma_min" => case_scan(&fast, &fp, &["det", "sigma_min"]),
+        "scan_sigma_min_m8" => case_scan(&cube, &cp, &["sigma_min"]),
+        "nnls_6x6" => case_nnls(&a6, &b6, 6),
+        "nnls_6x8" => case_nnls(&a8, &b6, 8),
+        "feasibility" => case_feasibility(&fast, &fp[..6000]),
+        "capacity_m8" => case_capacity(&cube, &cp[..6000], &wlo, &whi),
+        "roots16" => case_roots(&coef),
+        "h4_ik" => case_h4_ik(&h4, &hp),
+        "h4_jacobian" => case_h4_jacobian(&h4, &hp),
+        "h4_fk" => case_h4_fk(&h4, &hq),
+        "h4_lcaa" => case_h4_lcaa(&h4, &hp),
+        "statics" => case_statics(&fast, &fp[..6000]),
+        "accuracy_bound" => case_accuracy_bound(&fast, &fp),
+        "single_ik" => case_single_ik(&fast, &fp),
+        other => eprintln!("unknown case {other:?}; cases: {all:?}"),
+    };
+    match case.as_str() {
+        "list" => println!("{}", all.join("\n")),
+        "all" => all.iter().for_each(|c| run(c)),
+        c => run(c),
+    }
+}
