@@ -24,7 +24,7 @@
 //! thread count or chunking; method "fk" solves the exact straight-line (resp. closure)
 //! forward kinematics of the perturbed robot by Newton from the nominal pose.
 
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Flat, Index, RowInput, Threads};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
 use crate::error::{check_finite, Error, Result};
@@ -186,16 +186,16 @@ impl CableTolerances {
     }
 }
 
-/// Output of [`cable_bound_batch`]: (N, 6) row-major arrays and (N,) status.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CableBound {
-    /// Worst case `from_lengths + from_anchors` (m, rad).
-    pub worst: Vec<f64>,
-    /// `Σ_i |J_l⁻¹|_ki dl_i`.
-    pub from_lengths: Vec<f64>,
-    /// `Σ_j |J_p|_kj dp_j`.
-    pub from_anchors: Vec<f64>,
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Output of [`cable_bound_into`]: (N, 6) arrays (NaN where the status is not OK).
+    pub struct CableBoundOut / CableBound () {
+        /// Worst case `from_lengths + from_anchors` (m, rad).
+        worst: f64 = [6],
+        /// `Σ_i |J_l⁻¹|_ki dl_i`.
+        from_lengths: f64 = [6],
+        /// `Σ_j |J_p|_kj dp_j`.
+        from_anchors: f64 = [6],
+    }
 }
 
 /// Per-thread scratch of the cable accuracy kernels.
@@ -250,42 +250,34 @@ fn cable_bound_one(
     Status::Ok
 }
 
-/// Worst-case accuracy bound of `N` poses (row-major `(N, 6)`), Su et al. Eqs. (49)-(51).
-/// Rows that are non-finite get [`Status::InvalidInput`], singular Jacobians
+/// Worst-case accuracy bound of `(N, 6)` poses into caller buffers, Su et al. Eqs.
+/// (49)-(51). Rows that are non-finite get [`Status::InvalidInput`], singular Jacobians
 /// [`Status::Singular`]; their outputs are NaN.
+pub fn cable_bound_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], tol: &CableTolerances, out: CableBoundOut<'_>, status: &mut [u8]) -> Result<Done> {
+    tol.check(model.n_cables())?;
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || CableScratch::new(model), |s, pose, mut o| {
+        let mut fl = [0.0; 6];
+        let mut fp = [0.0; 6];
+        let st = cable_bound_one(model, s, pose, tol, &mut fl, &mut fp);
+        let ok = st == Status::Ok;
+        for k in 0..6 {
+            o.worst[k] = if ok { fl[k] + fp[k] } else { f64::NAN };
+            o.from_lengths[k] = if ok { fl[k] } else { f64::NAN };
+            o.from_anchors[k] = if ok { fp[k] } else { f64::NAN };
+        }
+        st
+    })
+}
+
+/// Worst-case accuracy bound of `N` poses (row-major `(N, 6)`); see [`cable_bound_into`].
 pub fn cable_bound_batch(model: &CableModel, poses: &[f64], tol: &CableTolerances, threads: Threads) -> Result<CableBound> {
     let n = rows_of("poses", poses, 6)?;
     tol.check(model.n_cables())?;
-    let mut out = CableBound { worst: vec![0.0; 6 * n], from_lengths: vec![0.0; 6 * n], from_anchors: vec![0.0; 6 * n], status: vec![0; n] };
-    run_rows(
-        n,
-        threads,
-        vec![
-            Out { data: &mut out.worst, width: 6 },
-            Out { data: &mut out.from_lengths, width: 6 },
-            Out { data: &mut out.from_anchors, width: 6 },
-        ],
-        &mut out.status,
-        || CableScratch::new(model),
-        |s, chunk| {
-            for r in 0..chunk.len {
-                let g = chunk.start + r;
-                let mut pose = [0.0; 6];
-                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
-                let mut fl = [0.0; 6];
-                let mut fp = [0.0; 6];
-                let st = cable_bound_one(model, s, &pose, tol, &mut fl, &mut fp);
-                for k in 0..6 {
-                    let ok = st == Status::Ok;
-                    chunk.outs[0][6 * r + k] = if ok { fl[k] + fp[k] } else { f64::NAN };
-                    chunk.outs[1][6 * r + k] = if ok { fl[k] } else { f64::NAN };
-                    chunk.outs[2][6 * r + k] = if ok { fp[k] } else { f64::NAN };
-                }
-                chunk.status[r] = st.code();
-            }
-        },
-    )?;
-    Ok(out)
+    let mut b = CableBound::alloc(n)?;
+    let (v, st) = b.view();
+    cable_bound_into(&threads.into(), model, poses, tol, v, st)?;
+    Ok(b)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -386,52 +378,57 @@ pub fn rotation_to_zyx(r: &Matrix3<f64>) -> [f64; 3] {
     }
 }
 
-/// Batched straight-line FK: lengths `(N, m)`, start poses `(N, 6)` (or one start pose
-/// `(6,)` for all rows) → `((N, 6) poses, (N,) residuals, (N,) status)`.
-pub fn cable_fk_batch(model: &CableModel, lengths: &[f64], pose0: &[f64], max_iter: usize, threads: Threads) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>)> {
+crate::row_outputs! {
+    /// Output of [`cable_fk_into`].
+    pub struct CableFkOut / CableFkBatch () {
+        /// (N, 6) poses.
+        poses: f64 = [6],
+        /// (N,) max |residual| (m).
+        residual: f64 = [],
+    }
+}
+
+/// Batched straight-line FK into caller buffers: lengths `(N, m)`, start poses `(N, 6)`
+/// (or one start pose `(1, 6)` for all rows).
+pub fn cable_fk_into(exec: &Exec<'_>, model: &CableModel, lengths: &[f64], pose0: &[f64], max_iter: usize, out: CableFkOut<'_>, status: &mut [u8]) -> Result<Done> {
     let m = model.n_cables();
     let n = rows_of("lengths", lengths, m)?;
     let n0 = rows_of("pose0", pose0, 6)?;
     if n0 != n && n0 != 1 {
         return Err(Error::shape("pose0", format!("(6,) or ({n}, 6)"), &[n0, 6]));
     }
-    let mut poses = vec![0.0; 6 * n];
-    let mut res = vec![0.0; n];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut poses, width: 6 }, Out { data: &mut res, width: 1 }],
-        &mut status,
-        || (),
-        |_, chunk| {
-            for r in 0..chunk.len {
-                let g = chunk.start + r;
-                let lv = &lengths[m * g..m * g + m];
-                let q0 = if n0 == 1 { &pose0[0..6] } else { &pose0[6 * g..6 * g + 6] };
-                if lv.iter().chain(q0.iter()).any(|v| !v.is_finite()) {
-                    chunk.outs[0][6 * r..6 * r + 6].iter_mut().for_each(|v| *v = f64::NAN);
-                    chunk.outs[1][r] = f64::NAN;
-                    chunk.status[r] = Status::InvalidInput.code();
-                    continue;
-                }
-                let fk = cable_fk_newton(
-                    &model.base,
-                    &model.platform,
-                    lv,
-                    Vector3::new(q0[0], q0[1], q0[2]),
-                    rotation_zyx(q0[3], q0[4], q0[5]),
-                    max_iter,
-                );
-                let ang = rotation_to_zyx(&fk.rot);
-                let out = [fk.p.x, fk.p.y, fk.p.z, ang[0], ang[1], ang[2]];
-                chunk.outs[0][6 * r..6 * r + 6].copy_from_slice(&out);
-                chunk.outs[1][r] = fk.residual;
-                chunk.status[r] = fk.status.code();
-            }
-        },
-    )?;
-    Ok((poses, res, status))
+    let p0 = Fixed::<6>::new("pose0", pose0)?;
+    let input = (Index(n), Flat::with_rows("lengths", lengths, n, m)?);
+    batch::run(exec, &input, out, status, || (), |_, (g, lv), mut o| {
+        let q0 = p0.row(if n0 == 1 { 0 } else { g });
+        if lv.iter().chain(q0.iter()).any(|v| !v.is_finite()) {
+            o.poses.fill(f64::NAN);
+            o.residual[0] = f64::NAN;
+            return Status::InvalidInput;
+        }
+        let fk = cable_fk_newton(
+            &model.base,
+            &model.platform,
+            lv,
+            Vector3::new(q0[0], q0[1], q0[2]),
+            rotation_zyx(q0[3], q0[4], q0[5]),
+            max_iter,
+        );
+        let ang = rotation_to_zyx(&fk.rot);
+        o.poses.copy_from_slice(&[fk.p.x, fk.p.y, fk.p.z, ang[0], ang[1], ang[2]]);
+        o.residual[0] = fk.residual;
+        fk.status
+    })
+}
+
+/// Batched straight-line FK: lengths `(N, m)`, start poses `(N, 6)` (or one start pose
+/// `(6,)` for all rows) → `((N, 6) poses, (N,) residuals, (N,) status)`.
+pub fn cable_fk_batch(model: &CableModel, lengths: &[f64], pose0: &[f64], max_iter: usize, threads: Threads) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>)> {
+    let n = rows_of("lengths", lengths, model.n_cables())?;
+    let mut b = CableFkBatch::alloc(n)?;
+    let (v, st) = b.view();
+    cable_fk_into(&threads.into(), model, lengths, pose0, max_iter, v, st)?;
+    Ok((b.poses, b.residual, b.status))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -441,21 +438,23 @@ pub fn cable_fk_batch(model: &CableModel, lengths: &[f64], pose0: &[f64], max_it
 /// Standard deviations of a cable Monte Carlo run (same layout as [`CableTolerances`]).
 pub type CableSigmas = CableTolerances;
 
-/// Output of a Monte Carlo run: `(n, k)` pose errors, `(n,)` status, optionally the
-/// drawn errors `(n, w)` (cable: `[δl (m), δb (m × 3), δa (m × 3)]`; H4:
-/// `[δq (4), δM (4), δP (4 × 3)]`).
-#[derive(Debug, Clone, PartialEq)]
-pub struct McBatch {
-    pub samples: Vec<f64>,
-    pub status: Vec<u8>,
-    pub draws: Vec<f64>,
+crate::row_outputs! {
+    /// Output of a Monte Carlo run: `(n, k)` pose errors and optionally the drawn errors
+    /// `(n, w)` (cable: `[δl (m), δb (m × 3), δa (m × 3)]`; H4: `[δq (4), δM (4),
+    /// δP (4 × 3)]`; `w = 0` when not asked for).
+    pub struct McOut / McBatch (k: usize, w: usize) {
+        /// (n, k) pose errors.
+        samples: f64 = [k],
+        /// (n, w) draws.
+        draws: f64 = [w],
+    }
 }
 
 /// Monte Carlo accuracy of a cable robot at one pose: `n` samples of independent length
 /// errors and anchor-coordinate errors (std `sig`), mapped to pose errors `[δp, φ]` by the
 /// linear model or the exact FK. Sample `k` depends only on `(seed, k)`.
 #[allow(clippy::too_many_arguments)]
-pub fn cable_monte_carlo(
+pub fn cable_monte_carlo_exec(
     model: &CableModel,
     pose: &[f64; 6],
     n: usize,
@@ -464,7 +463,7 @@ pub fn cable_monte_carlo(
     dist: Distribution,
     method: McMethod,
     return_draws: bool,
-    threads: Threads,
+    exec: &Exec<'_>,
 ) -> Result<McBatch> {
     let m = model.n_cables();
     sig.check(m)?;
@@ -479,67 +478,65 @@ pub fn cable_monte_carlo(
     }
     let nominal = s0;
     let w = 7 * m;
-    let mut out = McBatch { samples: vec![0.0; 6 * n], status: vec![0; n], draws: vec![0.0; if return_draws { w * n } else { 0 }] };
+    let mut out = McBatch::alloc(n, 6, if return_draws { w } else { 0 })?;
+    let (v, st) = out.view();
     let p0 = Vector3::new(pose[0], pose[1], pose[2]);
     let r0 = nominal.data.rot;
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut out.samples, width: 6 }, Out { data: &mut out.draws, width: if return_draws { w } else { 0 } }],
-        &mut out.status,
+    batch::run(
+        exec,
+        &Index(n),
+        v,
+        st,
         || (vec![0.0; w], model.base.clone(), model.platform.clone(), vec![0.0; m]),
-        |(e, base, plat, lens), chunk| {
-            for r in 0..chunk.len {
-                let g = (chunk.start + r) as u64;
-                let mut rng = SampleRng::new(seed, g);
-                for i in 0..m {
-                    e[i] = dist.draw(&mut rng, sig.dl[i]);
-                }
-                for j in 0..3 * m {
-                    e[m + j] = dist.draw(&mut rng, sig.dp_platform[j]);
-                }
-                for j in 0..3 * m {
-                    e[4 * m + j] = dist.draw(&mut rng, sig.dp_base[j]);
-                }
-                let (sample, st) = match method {
-                    McMethod::Linear => {
-                        // δx = J_l⁻¹ (δl − u_i·(R δb_i) + u_i·δa_i)
-                        // lens is scratch here: the length mismatch of each cable
-                        for i in 0..m {
-                            let u = nominal.data.u[i];
-                            let db = Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
-                            let da = Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
-                            lens[i] = e[i] - u.dot(&(r0 * db)) + u.dot(&da);
-                        }
-                        let mut x = [0.0; 6];
-                        for (k, xk) in x.iter_mut().enumerate() {
-                            *xk = (0..m).map(|i| nominal.jinv[k * m + i] * lens[i]).sum();
-                        }
-                        (x, Status::Ok)
-                    }
-                    McMethod::Fk => {
-                        for i in 0..m {
-                            base[i] = model.base[i] + Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
-                            plat[i] = model.platform[i] + Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
-                            lens[i] = nominal.data.lengths[i] + e[i];
-                        }
-                        let fk = cable_fk_newton(base, plat, lens, p0, r0, 50);
-                        let phi = rotation_error(&fk.rot, &r0);
-                        let dp = fk.p - p0;
-                        let x = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
-                        if fk.status == Status::Singular {
-                            ([f64::NAN; 6], fk.status)
-                        } else {
-                            (x, fk.status)
-                        }
-                    }
-                };
-                chunk.outs[0][6 * r..6 * r + 6].copy_from_slice(&sample);
-                if return_draws {
-                    chunk.outs[1][w * r..w * r + w].copy_from_slice(e);
-                }
-                chunk.status[r] = st.code();
+        |(e, base, plat, lens), g, mut o| {
+            let mut rng = SampleRng::new(seed, g as u64);
+            for i in 0..m {
+                e[i] = dist.draw(&mut rng, sig.dl[i]);
             }
+            for j in 0..3 * m {
+                e[m + j] = dist.draw(&mut rng, sig.dp_platform[j]);
+            }
+            for j in 0..3 * m {
+                e[4 * m + j] = dist.draw(&mut rng, sig.dp_base[j]);
+            }
+            let (sample, st) = match method {
+                McMethod::Linear => {
+                    // δx = J_l⁻¹ (δl − u_i·(R δb_i) + u_i·δa_i)
+                    // lens is scratch here: the length mismatch of each cable
+                    for i in 0..m {
+                        let u = nominal.data.u[i];
+                        let db = Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
+                        let da = Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
+                        lens[i] = e[i] - u.dot(&(r0 * db)) + u.dot(&da);
+                    }
+                    let mut x = [0.0; 6];
+                    for (k, xk) in x.iter_mut().enumerate() {
+                        *xk = (0..m).map(|i| nominal.jinv[k * m + i] * lens[i]).sum();
+                    }
+                    (x, Status::Ok)
+                }
+                McMethod::Fk => {
+                    for i in 0..m {
+                        base[i] = model.base[i] + Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
+                        plat[i] = model.platform[i] + Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
+                        lens[i] = nominal.data.lengths[i] + e[i];
+                    }
+                    let fk = cable_fk_newton(base, plat, lens, p0, r0, 50);
+                    let phi = rotation_error(&fk.rot, &r0);
+                    let dp = fk.p - p0;
+                    let x = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
+                    if fk.status == Status::Singular {
+                        ([f64::NAN; 6], fk.status)
+                    } else {
+                        (x, fk.status)
+                    }
+                }
+            };
+            o.samples.copy_from_slice(&sample);
+            if return_draws {
+                o.draws.copy_from_slice(e);
+            }
+            st
         },
     )?;
     Ok(out)
@@ -591,74 +588,70 @@ fn h4_error_maps(model: &H4Model, pose: &[f64; 4], q: &[f64; 4]) -> Option<(Matr
     jx.try_inverse().map(|inv| (inv, jq, ab))
 }
 
-/// Output of [`h4_bound_batch`]: (N, 4) arrays and (N,) status.
-#[derive(Debug, Clone, PartialEq)]
-pub struct H4Bound {
-    pub worst: Vec<f64>,
-    pub actuator: Vec<f64>,
-    pub rod_length: Vec<f64>,
-    pub rail_position: Vec<f64>,
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Output of [`h4_bound_into`]: (N, 4) arrays (NaN where the status is not OK).
+    pub struct H4BoundOut / H4Bound () {
+        /// Worst case, the sum of the three parts.
+        worst: f64 = [4],
+        /// From the actuator tolerances.
+        actuator: f64 = [4],
+        /// From the rod-length tolerances.
+        rod_length: f64 = [4],
+        /// From the rail-position tolerances.
+        rail_position: f64 = [4],
+    }
 }
 
 /// Worst-case H4 pose error `[x, y, z, θ]` over error signs for |δq_i| ≤ dq_i, |δM_i| ≤ dM_i,
 /// |δP_ic| ≤ dP_ic: row sums of |J_x⁻¹| weighted by `|J_q,i| dq_i`, `M_i dM_i` and
 /// `Σ_c |A_iB_i,c| dP_ic`. Unreachable poses → [`Status::Unreachable`], singular `J_x`
 /// → [`Status::Singular`] (NaN outputs).
+pub fn h4_bound_into(exec: &Exec<'_>, model: &H4Model, poses: &[f64], branch: &[f64; 4], tol: &H4Tolerances, out: H4BoundOut<'_>, status: &mut [u8]) -> Result<Done> {
+    tol.check()?;
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+        let ik = h4_ik(model, pose, branch);
+        let res = if ik.status != Status::Ok {
+            Err(ik.status)
+        } else {
+            h4_error_maps(model, pose, &ik.q).ok_or(Status::Singular)
+        };
+        match res {
+            Ok((inv, jq, ab)) => {
+                for k in 0..4 {
+                    let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
+                    for i in 0..4 {
+                        let w = inv[(k, i)].abs();
+                        a += w * jq[i].abs() * tol.dq[i];
+                        b += w * model.rod_lengths[i] * tol.dm[i];
+                        c += w * (0..3).map(|j| ab[i][j].abs() * tol.dp[3 * i + j]).sum::<f64>();
+                    }
+                    o.worst[k] = a + b + c;
+                    o.actuator[k] = a;
+                    o.rod_length[k] = b;
+                    o.rail_position[k] = c;
+                }
+                Status::Ok
+            }
+            Err(st) => {
+                o.worst.fill(f64::NAN);
+                o.actuator.fill(f64::NAN);
+                o.rod_length.fill(f64::NAN);
+                o.rail_position.fill(f64::NAN);
+                st
+            }
+        }
+    })
+}
+
+/// Worst-case H4 bound of `N` poses (see [`h4_bound_into`]).
 pub fn h4_bound_batch(model: &H4Model, poses: &[f64], branch: &[f64; 4], tol: &H4Tolerances, threads: Threads) -> Result<H4Bound> {
     let n = rows_of("poses", poses, 4)?;
     tol.check()?;
-    let mut o = H4Bound { worst: vec![0.0; 4 * n], actuator: vec![0.0; 4 * n], rod_length: vec![0.0; 4 * n], rail_position: vec![0.0; 4 * n], status: vec![0; n] };
-    run_rows(
-        n,
-        threads,
-        vec![
-            Out { data: &mut o.worst, width: 4 },
-            Out { data: &mut o.actuator, width: 4 },
-            Out { data: &mut o.rod_length, width: 4 },
-            Out { data: &mut o.rail_position, width: 4 },
-        ],
-        &mut o.status,
-        || (),
-        |_, chunk| {
-            for r in 0..chunk.len {
-                let g = chunk.start + r;
-                let mut pose = [0.0; 4];
-                pose.copy_from_slice(&poses[4 * g..4 * g + 4]);
-                let ik = h4_ik(model, &pose, branch);
-                let res = if ik.status != Status::Ok {
-                    Err(ik.status)
-                } else {
-                    h4_error_maps(model, &pose, &ik.q).ok_or(Status::Singular)
-                };
-                match res {
-                    Ok((inv, jq, ab)) => {
-                        for k in 0..4 {
-                            let (mut a, mut b, mut c) = (0.0, 0.0, 0.0);
-                            for i in 0..4 {
-                                let w = inv[(k, i)].abs();
-                                a += w * jq[i].abs() * tol.dq[i];
-                                b += w * model.rod_lengths[i] * tol.dm[i];
-                                c += w * (0..3).map(|j| ab[i][j].abs() * tol.dp[3 * i + j]).sum::<f64>();
-                            }
-                            chunk.outs[0][4 * r + k] = a + b + c;
-                            chunk.outs[1][4 * r + k] = a;
-                            chunk.outs[2][4 * r + k] = b;
-                            chunk.outs[3][4 * r + k] = c;
-                        }
-                        chunk.status[r] = Status::Ok.code();
-                    }
-                    Err(st) => {
-                        for o in chunk.outs.iter_mut() {
-                            o[4 * r..4 * r + 4].iter_mut().for_each(|v| *v = f64::NAN);
-                        }
-                        chunk.status[r] = st.code();
-                    }
-                }
-            }
-        },
-    )?;
-    Ok(o)
+    let mut b = H4Bound::alloc(n)?;
+    let (v, st) = b.view();
+    h4_bound_into(&threads.into(), model, poses, branch, tol, v, st)?;
+    Ok(b)
 }
 
 /// H4 FK by Newton on the closure equations (chapter Eq. 14) for perturbed geometry:
@@ -710,6 +703,90 @@ pub fn h4_fk_newton(
 /// Monte Carlo accuracy of an H4 at one pose: actuator readings `q_i + δq_i`, rod lengths
 /// `M_i + δM_i`, rail origins `P_i + δP_i`; samples are `[δx, δy, δz, δθ]`.
 #[allow(clippy::too_many_arguments)]
+pub fn h4_monte_carlo_exec(
+    model: &H4Model,
+    pose: &[f64; 4],
+    branch: &[f64; 4],
+    n: usize,
+    sig: &H4Tolerances,
+    seed: u64,
+    dist: Distribution,
+    method: McMethod,
+    return_draws: bool,
+    exec: &Exec<'_>,
+) -> Result<McBatch> {
+    sig.check()?;
+    check_finite("pose", pose)?;
+    let ik = h4_ik(model, pose, branch);
+    if ik.status != Status::Ok {
+        return Err(Error::Unreachable { chain: ik.chain, reason: "the nominal pose cannot be reached".into() });
+    }
+    let (inv, jq, ab) = h4_error_maps(model, pose, &ik.q)
+        .ok_or_else(|| Error::Singular { what: "J_x (Eq. 34) at the nominal pose".into(), rcond: 0.0 })?;
+    let w = 20;
+    let mut out = McBatch::alloc(n, 4, if return_draws { w } else { 0 })?;
+    let (v, st) = out.view();
+    batch::run(exec, &Index(n), v, st, || [0.0f64; 20], |e, g, mut o| {
+        let mut rng = SampleRng::new(seed, g as u64);
+        for i in 0..4 {
+            e[i] = dist.draw(&mut rng, sig.dq[i]);
+        }
+        for i in 0..4 {
+            e[4 + i] = dist.draw(&mut rng, sig.dm[i]);
+        }
+        for j in 0..12 {
+            e[8 + j] = dist.draw(&mut rng, sig.dp[j]);
+        }
+        let (x, st) = match method {
+            McMethod::Linear => {
+                let mut rhs = Vector4::zeros();
+                for i in 0..4 {
+                    let dp = Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
+                    rhs[i] = jq[i] * e[i] + model.rod_lengths[i] * e[4 + i] + ab[i].dot(&dp);
+                }
+                let d = inv * rhs;
+                ([d[0], d[1], d[2], d[3]], Status::Ok)
+            }
+            McMethod::Fk => {
+                let mut origins = model.rail_origins;
+                let mut rods = model.rod_lengths;
+                let mut q = ik.q;
+                for i in 0..4 {
+                    origins[i] += Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
+                    rods[i] += e[4 + i];
+                    q[i] += e[i];
+                }
+                let (xs, st) = h4_fk_newton(model, &origins, &rods, &q, pose, 50);
+                ([xs[0] - pose[0], xs[1] - pose[1], xs[2] - pose[2], xs[3] - pose[3]], st)
+            }
+        };
+        o.samples.copy_from_slice(&x);
+        if return_draws {
+            o.draws.copy_from_slice(&e[..]);
+        }
+        st
+    })?;
+    Ok(out)
+}
+
+/// [`cable_monte_carlo_exec`] on `threads` (no cancellation).
+#[allow(clippy::too_many_arguments)]
+pub fn cable_monte_carlo(
+    model: &CableModel,
+    pose: &[f64; 6],
+    n: usize,
+    sig: &CableSigmas,
+    seed: u64,
+    dist: Distribution,
+    method: McMethod,
+    return_draws: bool,
+    threads: Threads,
+) -> Result<McBatch> {
+    cable_monte_carlo_exec(model, pose, n, sig, seed, dist, method, return_draws, &threads.into())
+}
+
+/// [`h4_monte_carlo_exec`] on `threads` (no cancellation).
+#[allow(clippy::too_many_arguments)]
 pub fn h4_monte_carlo(
     model: &H4Model,
     pose: &[f64; 4],
@@ -722,66 +799,7 @@ pub fn h4_monte_carlo(
     return_draws: bool,
     threads: Threads,
 ) -> Result<McBatch> {
-    sig.check()?;
-    check_finite("pose", pose)?;
-    let ik = h4_ik(model, pose, branch);
-    if ik.status != Status::Ok {
-        return Err(Error::Unreachable { chain: ik.chain, reason: "the nominal pose cannot be reached".into() });
-    }
-    let (inv, jq, ab) = h4_error_maps(model, pose, &ik.q)
-        .ok_or_else(|| Error::Singular { what: "J_x (Eq. 34) at the nominal pose".into(), rcond: 0.0 })?;
-    let w = 20;
-    let mut out = McBatch { samples: vec![0.0; 4 * n], status: vec![0; n], draws: vec![0.0; if return_draws { w * n } else { 0 }] };
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut out.samples, width: 4 }, Out { data: &mut out.draws, width: if return_draws { w } else { 0 } }],
-        &mut out.status,
-        || [0.0f64; 20],
-        |e, chunk| {
-            for r in 0..chunk.len {
-                let mut rng = SampleRng::new(seed, (chunk.start + r) as u64);
-                for i in 0..4 {
-                    e[i] = dist.draw(&mut rng, sig.dq[i]);
-                }
-                for i in 0..4 {
-                    e[4 + i] = dist.draw(&mut rng, sig.dm[i]);
-                }
-                for j in 0..12 {
-                    e[8 + j] = dist.draw(&mut rng, sig.dp[j]);
-                }
-                let (x, st) = match method {
-                    McMethod::Linear => {
-                        let mut rhs = Vector4::zeros();
-                        for i in 0..4 {
-                            let dp = Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
-                            rhs[i] = jq[i] * e[i] + model.rod_lengths[i] * e[4 + i] + ab[i].dot(&dp);
-                        }
-                        let d = inv * rhs;
-                        ([d[0], d[1], d[2], d[3]], Status::Ok)
-                    }
-                    McMethod::Fk => {
-                        let mut origins = model.rail_origins;
-                        let mut rods = model.rod_lengths;
-                        let mut q = ik.q;
-                        for i in 0..4 {
-                            origins[i] += Vector3::new(e[8 + 3 * i], e[9 + 3 * i], e[10 + 3 * i]);
-                            rods[i] += e[4 + i];
-                            q[i] += e[i];
-                        }
-                        let (xs, st) = h4_fk_newton(model, &origins, &rods, &q, pose, 50);
-                        ([xs[0] - pose[0], xs[1] - pose[1], xs[2] - pose[2], xs[3] - pose[3]], st)
-                    }
-                };
-                chunk.outs[0][4 * r..4 * r + 4].copy_from_slice(&x);
-                if return_draws {
-                    chunk.outs[1][w * r..w * r + w].copy_from_slice(&e[..]);
-                }
-                chunk.status[r] = st.code();
-            }
-        },
-    )?;
-    Ok(out)
+    h4_monte_carlo_exec(model, pose, branch, n, sig, seed, dist, method, return_draws, &threads.into())
 }
 
 #[cfg(test)]

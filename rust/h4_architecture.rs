@@ -11,7 +11,7 @@
 //! Only the articulated nacelle of Eq. (12) is modelled here (the rigid nacelle of Fig. 7
 //! lives in the reference only).
 
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::error::{check_finite, Error, Result};
 use crate::h4::kinematics::{ball_joint, inverse_kinematics};
 use crate::h4::H4Model;
@@ -239,22 +239,15 @@ pub fn conditions(model: &H4Model, pose: &[f64; 4], q: &[f64; 4], out: &mut [f64
     put(scs);
 }
 
-fn pose_at(poses: &[f64], r: usize) -> [f64; 4] {
-    let mut p = [0.0; 4];
-    p.copy_from_slice(&poses[4 * r..4 * r + 4]);
-    p
-}
-
-/// Actuator positions of row `r`: the given `q` rows, or the IK on `branch`.
+/// Actuator positions of a row: the given `q` row, or the IK on `branch`.
 /// Returns `(q, status)` with status OK, UNREACHABLE or INVALID_INPUT.
-fn q_of(model: &H4Model, pose: &[f64; 4], q: Option<&[f64]>, r: usize, branch: &[f64; 4]) -> ([f64; 4], Status) {
+fn q_of(model: &H4Model, pose: &[f64; 4], q: Option<&[f64; 4]>, branch: &[f64; 4]) -> ([f64; 4], Status) {
     if pose.iter().any(|v| !v.is_finite()) {
         return ([f64::NAN; 4], Status::InvalidInput);
     }
     match q {
         Some(qs) => {
-            let mut qq = [0.0; 4];
-            qq.copy_from_slice(&qs[4 * r..4 * r + 4]);
+            let qq = *qs;
             if qq.iter().any(|v| v.is_nan()) {
                 (qq, Status::Unreachable)
             } else if qq.iter().any(|v| !v.is_finite()) {
@@ -280,10 +273,63 @@ fn check_q(poses_n: usize, q: Option<&[f64]>) -> Result<()> {
     Ok(())
 }
 
+crate::row_outputs! {
+    /// Output of [`conditions_into`].
+    pub struct ConditionsOut / ConditionsBatch () {
+        /// (N, COND_W) values (layout in `parakin.h4_architecture`; NaN where not OK).
+        values: f64 = [COND_W],
+    }
+}
+
+crate::row_outputs! {
+    /// Output of [`check_limits_into`].
+    pub struct LimitsOut / LimitsBatch () {
+        /// (N, LIM_W) values (layout in `parakin.h4_architecture`).
+        values: f64 = [LIM_W],
+    }
+}
+
+crate::row_outputs! {
+    /// Output of [`workspace_flags_into`].
+    pub struct FlagsOut / FlagsBatch () {
+        /// (N,) failure bit masks.
+        flags: u32 = [],
+    }
+}
+
+/// The `q` rows, if given, as an input (checked against the pose count).
+fn q_input(n: usize, q: Option<&[f64]>) -> Result<Option<Fixed<'_, 4>>> {
+    check_q(n, q)?;
+    q.map(|qs| Fixed::<4>::new("q", qs)).transpose()
+}
+
+/// Architecture conditions of `(N, 4)` poses into caller buffers. Actuator positions from
+/// `q` (`(N, 4)`, e.g. forward-kinematics assembly modes) or the IK on `branch`.
+/// Unreachable / non-finite rows are NaN with status UNREACHABLE / INVALID_INPUT.
+pub fn conditions_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    poses: &[f64],
+    q: Option<&[f64]>,
+    branch: &[f64; 4],
+    out: ConditionsOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let n = rows_of("poses", poses, 4)?;
+    let input = (Fixed::<4>::new("poses", poses)?, q_input(n, q)?);
+    batch::run(exec, &input, out, status, || (), |_, (pose, qr), mut o| {
+        let (qq, st) = q_of(model, pose, qr, branch);
+        if st == Status::Ok {
+            conditions(model, pose, &qq, &mut o.values);
+        } else {
+            o.values.fill(f64::NAN);
+        }
+        st
+    })
+}
+
 /// Architecture conditions of `N` poses (row-major `(N, 4)`): `((N, COND_W) values,
-/// (N,) status)`. Actuator positions from `q` (`(N, 4)`, e.g. forward-kinematics
-/// assembly modes) or the IK on `branch`. Unreachable / non-finite rows are NaN with
-/// status UNREACHABLE / INVALID_INPUT.
+/// (N,) status)`; see [`conditions_into`].
 pub fn conditions_batch(
     model: &H4Model,
     poses: &[f64],
@@ -292,24 +338,10 @@ pub fn conditions_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    check_q(n, q)?;
-    let mut out = vec![f64::NAN; n * COND_W];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: COND_W }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let g = chunk.start + r;
-            let pose = pose_at(poses, g);
-            let (qq, st) = q_of(model, &pose, q, g, branch);
-            let dst = &mut chunk.outs[0][COND_W * r..COND_W * (r + 1)];
-            if st == Status::Ok {
-                conditions(model, &pose, &qq, dst);
-            } else {
-                dst.fill(f64::NAN);
-            }
-            chunk.status[r] = st.code();
-        }
-    })?;
-    Ok((out, status))
+    let mut b = ConditionsBatch::alloc(n)?;
+    let (v, st) = b.view();
+    conditions_into(&threads.into(), model, poses, q, branch, v, st)?;
+    Ok((b.values, b.status))
 }
 
 // ----------------------------------------------------------------------------------------
@@ -596,10 +628,42 @@ pub const FAIL_NACELLE_SELF: u32 = 128;
 /// Eq. (5)/(57) fails: `|sc_sine| ≤ tol` or a pair/translation condition fails.
 pub const FAIL_CONDITIONS: u32 = 256;
 
-/// Physical limits of `N` poses: `((N, LIM_W) values, (N,) status)`. Status OK = every
-/// enabled limit respected, OUT_OF_BOUNDS = some limit violated (values still filled),
+/// Physical limits of `(N, 4)` poses into caller buffers. Status OK = every enabled
+/// limit respected, OUT_OF_BOUNDS = some limit violated (values still filled),
 /// UNREACHABLE (NaN values) / INVALID_INPUT. Actuator positions from `q` (e.g. a
 /// forward-kinematics assembly mode) or the IK on `branch`.
+#[allow(clippy::too_many_arguments)]
+pub fn check_limits_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    lim: &H4Limits,
+    poses: &[f64],
+    q: Option<&[f64]>,
+    branch: &[f64; 4],
+    out: LimitsOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let n = rows_of("poses", poses, 4)?;
+    let input = (Fixed::<4>::new("poses", poses)?, q_input(n, q)?);
+    batch::run(exec, &input, out, status, || (), |_, (pose, qr), mut o| {
+        let (qq, st) = q_of(model, pose, qr, branch);
+        if st == Status::Ok {
+            let fail = check_limits(model, lim, pose, &qq, &mut o.values);
+            if fail == 0 {
+                Status::Ok
+            } else {
+                Status::OutOfBounds
+            }
+        } else {
+            o.values.fill(f64::NAN);
+            o.values[L_Q..L_Q + 4].copy_from_slice(&qq);
+            st
+        }
+    })
+}
+
+/// Physical limits of `N` poses: `((N, LIM_W) values, (N,) status)`; see
+/// [`check_limits_into`].
 pub fn check_limits_batch(
     model: &H4Model,
     lim: &H4Limits,
@@ -609,32 +673,53 @@ pub fn check_limits_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    check_q(n, q)?;
-    let mut out = vec![f64::NAN; n * LIM_W];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: LIM_W }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let g = chunk.start + r;
-            let pose = pose_at(poses, g);
-            let (qq, st) = q_of(model, &pose, q, g, branch);
-            let dst = &mut chunk.outs[0][LIM_W * r..LIM_W * (r + 1)];
-            if st == Status::Ok {
-                let fail = check_limits(model, lim, &pose, &qq, dst);
-                chunk.status[r] = if fail == 0 { Status::Ok.code() } else { Status::OutOfBounds.code() };
-            } else {
-                dst.fill(f64::NAN);
-                dst[L_Q..L_Q + 4].copy_from_slice(&qq);
-                chunk.status[r] = st.code();
-            }
-        }
-    })?;
-    Ok((out, status))
+    let mut b = LimitsBatch::alloc(n)?;
+    let (v, st) = b.view();
+    check_limits_into(&threads.into(), model, lim, poses, q, branch, v, st)?;
+    Ok((b.values, b.status))
 }
 
-/// Failure bit masks of `N` poses for workspace scans (cheap output: one value per pose).
-/// Bit [`FAIL_UNREACHABLE`] for unreachable / non-finite rows, the limit bits of
+/// Failure bit masks of `(N, 4)` poses for workspace scans into caller buffers (one u32
+/// per pose; status OK where the mask is 0, else OUT_OF_BOUNDS). Bit
+/// [`FAIL_UNREACHABLE`] for unreachable / non-finite rows, the limit bits of
 /// [`check_limits`], and with `condition_tol = Some(tol)` also [`FAIL_CONDITIONS`] where
 /// Eq. (5) fails (`|sc_sine| ≤ tol`, or `sin_w12`, `sin_w34`, `eq6_sine_*` ≤ tol).
+#[allow(clippy::too_many_arguments)]
+pub fn workspace_flags_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    lim: &H4Limits,
+    poses: &[f64],
+    branch: &[f64; 4],
+    condition_tol: Option<f64>,
+    out: FlagsOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || ([0.0f64; LIM_W], [0.0f64; COND_W]), |(buf, cbuf), pose, mut o| {
+        let (qq, st) = q_of(model, pose, None, branch);
+        let mut f = 0u32;
+        if st != Status::Ok {
+            f = FAIL_UNREACHABLE;
+        } else {
+            f |= check_limits(model, lim, pose, &qq, buf);
+            if let Some(tol) = condition_tol {
+                conditions(model, pose, &qq, cbuf);
+                if !conditions_ok(cbuf, tol) {
+                    f |= FAIL_CONDITIONS;
+                }
+            }
+        }
+        o.flags[0] = f;
+        if f == 0 {
+            Status::Ok
+        } else {
+            Status::OutOfBounds
+        }
+    })
+}
+
+/// Failure bit masks of `N` poses for workspace scans (see [`workspace_flags_into`]).
 pub fn workspace_flags_batch(
     model: &H4Model,
     lim: &H4Limits,
@@ -644,32 +729,37 @@ pub fn workspace_flags_batch(
     threads: Threads,
 ) -> Result<Vec<u32>> {
     let n = rows_of("poses", poses, 4)?;
-    let mut flags = vec![0.0f64; n];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut flags, width: 1 }], &mut status, || (), |_, chunk| {
-        let mut buf = [0.0f64; LIM_W];
-        let mut cbuf = [0.0f64; COND_W];
-        for r in 0..chunk.len {
-            let g = chunk.start + r;
-            let pose = pose_at(poses, g);
-            let (qq, st) = q_of(model, &pose, None, g, branch);
-            let mut f = 0u32;
-            if st != Status::Ok {
-                f = FAIL_UNREACHABLE;
-            } else {
-                f |= check_limits(model, lim, &pose, &qq, &mut buf);
-                if let Some(tol) = condition_tol {
-                    conditions(model, &pose, &qq, &mut cbuf);
-                    if !conditions_ok(&cbuf, tol) {
-                        f |= FAIL_CONDITIONS;
-                    }
-                }
-            }
-            chunk.outs[0][r] = f as f64;
-            chunk.status[r] = if f == 0 { 0 } else { Status::OutOfBounds.code() };
+    let mut b = FlagsBatch::alloc(n)?;
+    let (v, st) = b.view();
+    workspace_flags_into(&threads.into(), model, lim, poses, branch, condition_tol, v, st)?;
+    Ok(b.flags)
+}
+
+crate::row_outputs! {
+    /// Output of [`segment_distance_into`].
+    pub struct SegmentOut / SegmentBatch () {
+        /// (N,) closed-form segment–segment distances.
+        distance: f64 = [],
+    }
+}
+
+/// Distances between segments `[p1, q1]` and `[p2, q2]`, rows of `(N, 3)` endpoint
+/// arrays, into caller buffers.
+pub fn segment_distance_into(exec: &Exec<'_>, p1: &[f64], q1: &[f64], p2: &[f64], q2: &[f64], out: SegmentOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let n = rows_of("p1", p1, 3)?;
+    let rows = |name, a| -> Result<Fixed<'_, 3>> {
+        let f = Fixed::<3>::new(name, a)?;
+        if f.as_rows().len() != n {
+            return Err(Error::shape(name, format!("({n}, 3) like p1"), &[a.len() / 3, 3]));
         }
-    })?;
-    Ok(flags.iter().map(|&x| x as u32).collect())
+        Ok(f)
+    };
+    let input = (rows("p1", p1)?, rows("q1", q1)?, rows("p2", p2)?, rows("q2", q2)?);
+    let v = |a: &[f64; 3]| Vector3::new(a[0], a[1], a[2]);
+    batch::run(exec, &input, out, status, || (), |_, (a, b, c, d), mut o| {
+        o.distance[0] = segment_distance(&v(a), &v(b), &v(c), &v(d)).0;
+        Status::Ok
+    })
 }
 
 /// Offsets into the [`COND_W`] layout.

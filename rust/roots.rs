@@ -24,7 +24,7 @@
 //!
 //! Output order: ascending real part, then imaginary part.
 
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Flat, Threads};
 use crate::error::{Error, Result};
 use crate::status::Status;
 use nalgebra::Complex;
@@ -456,59 +456,63 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
     (z, flags)
 }
 
-/// Batched roots of `N` polynomials of `n_coef` coefficients each (row-major).
-/// Outputs, each with `n_coef − 1` slots per row (NaN-padded when leading zeros lower the
-/// degree): real parts, imaginary parts, flags (as f64), and per row the effective degree
-/// and a status ([`Status::InvalidInput`] for non-finite rows).
-pub struct RootsBatch {
-    pub re: Vec<f64>,
-    pub im: Vec<f64>,
-    pub flags: Vec<f64>,
-    pub degree: Vec<f64>,
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Outputs of [`roots_into`], `w = n_coef − 1` slots per row, NaN-padded (flags 0)
+    /// when leading zeros lower the degree.
+    pub struct RootsOut / RootsBatch (w: usize) {
+        /// (N, w) real parts.
+        re: f64 = [w],
+        /// (N, w) imaginary parts.
+        im: f64 = [w],
+        /// (N, w) root flags ([`FLAG_OK`], [`FLAG_CLOSE_PAIR`], [`FLAG_NOT_CONVERGED`]).
+        flags: u8 = [w],
+        /// (N,) effective degree (0 for rows with status INVALID_INPUT).
+        degree: u32 = [],
+    }
 }
 
-/// See [`RootsBatch`].
-pub fn roots_batch(coeffs: &[f64], n_coef: usize, threads: Threads) -> Result<RootsBatch> {
+fn check_coef(n_coef: usize) -> Result<()> {
     if n_coef < 1 || n_coef > MAX_DEGREE + 1 {
         return Err(Error::Invalid(format!("roots: {} coefficients per row; expected 1..={}", n_coef, MAX_DEGREE + 1)));
     }
-    let n = rows_of("coeffs", coeffs, n_coef)?;
-    let w = n_coef - 1;
-    let mut re = vec![f64::NAN; n * w];
-    let mut im = vec![f64::NAN; n * w];
-    let mut fl = vec![0.0; n * w];
-    let mut deg = vec![0.0; n];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut re, width: w }, Out { data: &mut im, width: w }, Out { data: &mut fl, width: w }, Out { data: &mut deg, width: 1 }],
-        &mut status,
-        || (),
-        |_, ch| {
-            for r in 0..ch.len {
-                let g = ch.start + r;
-                let row = &coeffs[g * n_coef..(g + 1) * n_coef];
-                match roots(row) {
-                    Ok(rt) => {
-                        for (k, (zz, f)) in rt.z.iter().zip(&rt.flags).enumerate().take(w) {
-                            ch.outs[0][r * w + k] = zz.re;
-                            ch.outs[1][r * w + k] = zz.im;
-                            ch.outs[2][r * w + k] = *f as f64;
-                        }
-                        ch.outs[3][r] = rt.z.len() as f64;
-                        ch.status[r] = Status::Ok.code();
-                    }
-                    Err(_) => {
-                        ch.outs[3][r] = f64::NAN;
-                        ch.status[r] = Status::InvalidInput.code();
-                    }
+    Ok(())
+}
+
+/// Batched roots of `N` polynomials of `n_coef` coefficients each (row-major) into
+/// caller buffers; status [`Status::InvalidInput`] for non-finite rows.
+pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<'_>, status: &mut [u8]) -> Result<Done> {
+    check_coef(n_coef)?;
+    let input = Flat::new("coeffs", coeffs, n_coef)?;
+    batch::run(exec, &input, out, status, || (), |_, row, mut o| {
+        o.re.fill(f64::NAN);
+        o.im.fill(f64::NAN);
+        o.flags.fill(FLAG_OK);
+        match roots(row) {
+            Ok(rt) => {
+                for (k, (zz, f)) in rt.z.iter().zip(&rt.flags).enumerate().take(o.re.len()) {
+                    o.re[k] = zz.re;
+                    o.im[k] = zz.im;
+                    o.flags[k] = *f;
                 }
+                o.degree[0] = rt.z.len() as u32;
+                Status::Ok
             }
-        },
-    )?;
-    Ok(RootsBatch { re, im, flags: fl, degree: deg, status })
+            Err(_) => {
+                o.degree[0] = 0;
+                Status::InvalidInput
+            }
+        }
+    })
+}
+
+/// See [`RootsOut`].
+pub fn roots_batch(coeffs: &[f64], n_coef: usize, threads: Threads) -> Result<RootsBatch> {
+    check_coef(n_coef)?;
+    let n = rows_of("coeffs", coeffs, n_coef)?;
+    let mut b = RootsBatch::alloc(n, n_coef - 1)?;
+    let (v, st) = b.view();
+    roots_into(&threads.into(), coeffs, n_coef, v, st)?;
+    Ok(b)
 }
 
 #[cfg(test)]
@@ -590,6 +594,6 @@ mod tests {
         assert_eq!(bits(&a.re), bits(&b.re));
         assert_eq!(bits(&a.im), bits(&b.im));
         assert_eq!(a.status, b.status);
-        assert!(a.degree.iter().all(|&d| d == 16.0));
+        assert!(a.degree.iter().all(|&d| d == 16));
     }
 }

@@ -2,7 +2,7 @@
 //! (Su et al. 2001, Eqs. 9-12; conventions in [`crate::conventions`]).
 
 use super::model::CableModel;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::geometry::rotation_zyx;
 use crate::status::Status;
 use crate::Result;
@@ -84,100 +84,107 @@ pub fn jacobian_into(data: &CableData, out: &mut [f64]) {
     }
 }
 
+#[cfg(test)]
 fn pose_at(poses: &[f64], r: usize) -> [f64; 6] {
     let mut p = [0.0; 6];
     p.copy_from_slice(&poses[6 * r..6 * r + 6]);
     p
 }
 
-/// Output of [`ik_batch`]: row-major arrays.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CableIkBatch {
-    /// (N, m) straight lengths.
-    pub lengths: Vec<f64>,
-    /// (N, m, 3) unit vectors.
-    pub units: Vec<f64>,
-    /// (N, m, 3) cable vectors.
-    pub vectors: Vec<f64>,
-    /// (N,) status codes.
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Outputs of [`ik_into`]: straight-line IK per pose.
+    pub struct IkOut / CableIkBatch (m: usize) {
+        /// (N, m) straight lengths.
+        lengths: f64 = [m],
+        /// (N, m, 3) unit vectors.
+        units: f64 = [m, 3],
+        /// (N, m, 3) cable vectors.
+        vectors: f64 = [m, 3],
+    }
+}
+
+crate::row_outputs! {
+    /// Outputs of [`jacobian_into`]: the m × 6 Jacobian per pose.
+    pub struct JacOut / JacBatch (m: usize) {
+        /// (N, m, 6) Jacobians, row i = `[u_iᵀ, ((R b_i) × u_i)ᵀ]`.
+        jacobian: f64 = [m, 6],
+    }
+}
+
+crate::row_outputs! {
+    /// Outputs of [`lengths_into`].
+    pub struct LengthsOut / LengthsBatch (m: usize) {
+        /// (N, m) straight lengths.
+        lengths: f64 = [m],
+    }
+}
+
+crate::row_outputs! {
+    /// Outputs of [`ik_jacobian_into`].
+    pub struct IkJacOut / IkJacBatch (m: usize) {
+        /// (N, m) straight lengths.
+        lengths: f64 = [m],
+        /// (N, m, 6) Jacobians.
+        jacobian: f64 = [m, 6],
+    }
+}
+
+/// Inverse kinematics of `(N, 6)` poses into caller buffers (see [`IkOut`]).
+pub fn ik_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: IkOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+        let st = inverse_kinematics(model, data, pose);
+        o.lengths.copy_from_slice(&data.lengths);
+        for (i, (u, l)) in o.units.chunks_exact_mut(3).zip(o.vectors.chunks_exact_mut(3)).enumerate() {
+            u.copy_from_slice(data.u[i].as_slice());
+            l.copy_from_slice(data.l[i].as_slice());
+        }
+        st
+    })
 }
 
 /// Inverse kinematics of `N` poses given as a row-major `(N, 6)` slice.
 pub fn ik_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<CableIkBatch> {
     let n = rows_of("poses", poses, 6)?;
-    let m = model.n_cables();
-    let mut out = CableIkBatch {
-        lengths: vec![0.0; n * m],
-        units: vec![0.0; n * m * 3],
-        vectors: vec![0.0; n * m * 3],
-        status: vec![0; n],
-    };
-    run_rows(
-        n,
-        threads,
-        vec![
-            Out { data: &mut out.lengths, width: m },
-            Out { data: &mut out.units, width: 3 * m },
-            Out { data: &mut out.vectors, width: 3 * m },
-        ],
-        &mut out.status,
-        || CableData::new(model),
-        |data, chunk| {
-            for r in 0..chunk.len {
-                let st = inverse_kinematics(model, data, &pose_at(poses, chunk.start + r));
-                chunk.status[r] = st.code();
-                for i in 0..m {
-                    chunk.outs[0][r * m + i] = data.lengths[i];
-                    for k in 0..3 {
-                        chunk.outs[1][(r * m + i) * 3 + k] = data.u[i][k];
-                        chunk.outs[2][(r * m + i) * 3 + k] = data.l[i][k];
-                    }
-                }
-            }
-        },
-    )?;
-    Ok(out)
+    let mut b = CableIkBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    ik_into(&threads.into(), model, poses, v, st)?;
+    Ok(b)
+}
+
+/// Jacobians of `(N, 6)` poses into caller buffers (see [`JacOut`]).
+pub fn jacobian_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: JacOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+        let st = inverse_kinematics(model, data, pose);
+        jacobian_into(data, &mut o.jacobian);
+        st
+    })
 }
 
 /// Jacobians of `N` poses: returns `((N, m, 6) row-major, (N,) status)`.
 pub fn jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 6)?;
-    let m = model.n_cables();
-    let mut jac = vec![0.0; n * m * 6];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut jac, width: 6 * m }],
-        &mut status,
-        || CableData::new(model),
-        |data, chunk| {
-            for r in 0..chunk.len {
-                let st = inverse_kinematics(model, data, &pose_at(poses, chunk.start + r));
-                chunk.status[r] = st.code();
-                jacobian_into(data, &mut chunk.outs[0][r * 6 * m..(r + 1) * 6 * m]);
-            }
-        },
-    )?;
-    Ok((jac, status))
+    let mut b = JacBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    jacobian_batch_into(&threads.into(), model, poses, v, st)?;
+    Ok((b.jacobian, b.status))
+}
+
+/// Straight lengths of `(N, 6)` poses into caller buffers (see [`LengthsOut`]).
+pub fn lengths_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: LengthsOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, pose, mut o| lengths_into(model, pose, &mut o.lengths))
 }
 
 /// Straight lengths only, `(N, m)` row-major, and status: the cheapest IK (no unit or
 /// cable vectors are stored).
 pub fn lengths_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 6)?;
-    let m = model.n_cables();
-    let mut out = vec![0.0; n * m];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: m }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let pose = pose_at(poses, chunk.start + r);
-            let dst = &mut chunk.outs[0][r * m..(r + 1) * m];
-            chunk.status[r] = lengths_into(model, &pose, dst).code();
-        }
-    })?;
-    Ok((out, status))
+    let mut b = LengthsBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    lengths_batch_into(&threads.into(), model, poses, v, st)?;
+    Ok((b.lengths, b.status))
 }
 
 /// Lengths of one pose into `out` (m values), without scratch.
@@ -200,29 +207,24 @@ pub fn lengths_into(model: &CableModel, pose: &[f64; 6], out: &mut [f64]) -> Sta
     status
 }
 
+/// Lengths and Jacobians of `(N, 6)` poses in one pass into caller buffers.
+pub fn ik_jacobian_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: IkJacOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+        let st = inverse_kinematics(model, data, pose);
+        o.lengths.copy_from_slice(&data.lengths);
+        jacobian_into(data, &mut o.jacobian);
+        st
+    })
+}
+
 /// Lengths `(N, m)` and Jacobians `(N, m, 6)` in one pass (one IK per pose).
 pub fn ik_jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 6)?;
-    let m = model.n_cables();
-    let mut lengths = vec![0.0; n * m];
-    let mut jac = vec![0.0; n * m * 6];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut lengths, width: m }, Out { data: &mut jac, width: 6 * m }],
-        &mut status,
-        || CableData::new(model),
-        |data, chunk| {
-            for r in 0..chunk.len {
-                let st = inverse_kinematics(model, data, &pose_at(poses, chunk.start + r));
-                chunk.status[r] = st.code();
-                chunk.outs[0][r * m..(r + 1) * m].copy_from_slice(&data.lengths);
-                jacobian_into(data, &mut chunk.outs[1][r * 6 * m..(r + 1) * 6 * m]);
-            }
-        },
-    )?;
-    Ok((lengths, jac, status))
+    let mut b = IkJacBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    ik_jacobian_into(&threads.into(), model, poses, v, st)?;
+    Ok((b.lengths, b.jacobian, b.status))
 }
 
 #[cfg(test)]

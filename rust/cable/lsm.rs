@@ -12,7 +12,7 @@
 
 use super::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use super::model::CableModel;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::{Error, Result};
 use nalgebra::Matrix6;
@@ -28,38 +28,52 @@ pub fn det_j2_of(data: &CableData) -> (f64, f64, f64) {
     (prod * det, det, prod)
 }
 
-/// `det J2` (Eq. 39, = `l_1⋯l_6 · det J`), `det J` and `l_1⋯l_6` of `N` poses (row-major
-/// `(N, 6)`) → `((N, 3) row-major [det_j2, det_j, prod_l], (N,) status)`. Only for
-/// six-cable robots (the LSM is a 6-6 construction): other models are an
-/// [`Error::Invalid`]. Status: IK status (INVALID_INPUT for non-finite rows, SINGULAR for
-/// a zero-length cable); NaN outputs where not OK.
-pub fn det_j2_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+crate::row_outputs! {
+    /// Outputs of [`det_j2_into`].
+    pub struct DetJ2Out / DetJ2Batch () {
+        /// (N, 3) `[det_j2, det_j, prod_l]` (NaN where the status is not OK).
+        values: f64 = [3],
+    }
+}
+
+fn check_six(model: &CableModel) -> Result<()> {
     if model.n_cables() != 6 {
         return Err(Error::Invalid(format!(
             "det_j2: the local structurization method (Su et al. Eqs. 15-39) needs exactly 6 cables, the model has {}",
             model.n_cables()
         )));
     }
-    let n = rows_of("poses", poses, 6)?;
-    let mut out = vec![0.0; n * 3];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: 3 }], &mut status, || CableData::new(model), |data, chunk| {
-        for r in 0..chunk.len {
-            let g = chunk.start + r;
-            let mut p = [0.0; 6];
-            p.copy_from_slice(&poses[6 * g..6 * g + 6]);
-            let st = inverse_kinematics(model, data, &p);
-            let dst = &mut chunk.outs[0][3 * r..3 * r + 3];
-            if st == Status::Ok {
-                let (a, b, c) = det_j2_of(data);
-                dst.copy_from_slice(&[a, b, c]);
-            } else {
-                dst.iter_mut().for_each(|v| *v = f64::NAN);
-            }
-            chunk.status[r] = st.code();
+    Ok(())
+}
+
+/// `det J2` of `(N, 6)` poses into caller buffers (see [`det_j2_batch`]).
+pub fn det_j2_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: DetJ2Out<'_>, status: &mut [u8]) -> Result<Done> {
+    check_six(model)?;
+    let input = Fixed::<6>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || CableData::new(model), |data, p, mut o| {
+        let st = inverse_kinematics(model, data, p);
+        if st == Status::Ok {
+            let (a, b, c) = det_j2_of(data);
+            o.values.copy_from_slice(&[a, b, c]);
+        } else {
+            o.values.fill(f64::NAN);
         }
-    })?;
-    Ok((out, status))
+        st
+    })
+}
+
+/// `det J2` (Eq. 39, = `l_1⋯l_6 · det J`), `det J` and `l_1⋯l_6` of `N` poses (row-major
+/// `(N, 6)`) → `((N, 3) row-major [det_j2, det_j, prod_l], (N,) status)`. Only for
+/// six-cable robots (the LSM is a 6-6 construction): other models are an
+/// [`Error::Invalid`]. Status: IK status (INVALID_INPUT for non-finite rows, SINGULAR for
+/// a zero-length cable); NaN outputs where not OK.
+pub fn det_j2_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+    check_six(model)?;
+    let n = rows_of("poses", poses, 6)?;
+    let mut b = DetJ2Batch::alloc(n)?;
+    let (v, st) = b.view();
+    det_j2_into(&threads.into(), model, poses, v, st)?;
+    Ok((b.values, b.status))
 }
 
 #[cfg(test)]

@@ -1,6 +1,7 @@
 //! Cable-driven parallel robots (Su et al. 2001 and beyond).
 
 pub mod catenary;
+pub mod catenary_batch;
 pub mod kinematics;
 pub mod statics;
 pub mod model;

@@ -29,7 +29,7 @@ use super::catenary::{
 };
 use super::kinematics::{inverse_kinematics, CableData};
 use super::model::CableModel;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::{Error, Result};
 use nalgebra::{Matrix6, Vector3, Vector6};
@@ -833,29 +833,87 @@ pub fn statics(model: &CableModel, pose: &[f64; 6], opt: &StaticsOptions) -> Res
     }
 }
 
-/// Output of [`statics_batch`]: row-major arrays.
-#[derive(Debug, Clone, PartialEq)]
-pub struct StaticsBatch {
-    /// (N, 6) each.
-    pub big_h: Vec<f64>,
-    pub v: Vec<f64>,
-    pub v_base: Vec<f64>,
-    pub t_platform: Vec<f64>,
-    pub t_base: Vec<f64>,
-    pub lengths: Vec<f64>,
-    pub unstretched: Vec<f64>,
-    pub straight: Vec<f64>,
-    pub delta: Vec<f64>,
-    pub sag: Vec<f64>,
-    /// (N, 6) per-cable status codes.
-    pub cable_status: Vec<u8>,
-    /// (N, 6) per-cable state codes ([`CableState::code`]).
-    pub cable_state: Vec<u8>,
-    /// (N,) per pose.
-    pub status: Vec<u8>,
-    pub converged: Vec<bool>,
-    pub iterations: Vec<u32>,
-    pub residual: Vec<f64>,
+crate::row_outputs! {
+    /// Outputs of [`statics_into`] (per pose; the Python names are the dict keys).
+    pub struct StaticsOut / StaticsBatch () {
+        /// (N, 6) horizontal tensions H [N].
+        big_h as "H": f64 = [6],
+        /// (N, 6) vertical force on the platform V [N].
+        v as "V": f64 = [6],
+        /// (N, 6) vertical force on the base anchor [N].
+        v_base as "V_base": f64 = [6],
+        /// (N, 6) tension at the platform end [N].
+        t_platform as "T_platform": f64 = [6],
+        /// (N, 6) tension at the base end [N].
+        t_base as "T_base": f64 = [6],
+        /// (N, 6) stretched arc lengths [m].
+        lengths: f64 = [6],
+        /// (N, 6) unstretched lengths [m].
+        unstretched: f64 = [6],
+        /// (N, 6) chords [m].
+        straight: f64 = [6],
+        /// (N, 6) lengths − straight [m].
+        delta: f64 = [6],
+        /// (N, 6) sag below the chord [m].
+        sag: f64 = [6],
+        /// (N, 6) per-cable status codes.
+        cable_status: u8 = [6],
+        /// (N, 6) per-cable state codes ([`CableState::code`]).
+        cable_state: u8 = [6],
+        /// (N,) converged.
+        converged: bool = [],
+        /// (N,) iterations.
+        iterations: u32 = [],
+        /// (N,) residual.
+        residual: f64 = [],
+    }
+}
+
+/// Statics of `(N, 6)` poses into caller buffers (see [`StaticsOut`]; the warm start
+/// restarts at every chunk of [`crate::batch::CHUNK`] poses, so results do not depend
+/// on the threads).
+pub fn statics_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], opt: &StaticsOptions, out: StaticsOut<'_>, status: &mut [u8]) -> Result<Done> {
+    check_model(model, opt)?;
+    let input = Fixed::<6>::new("poses", poses)?;
+    const W: usize = 6;
+    batch::run_reset(
+        exec,
+        &input,
+        out,
+        status,
+        || (CableData::new(model), Vec::<f64>::with_capacity(18)),
+        |(_, warm)| warm.clear(),
+        |(data, warm), pose, mut o| {
+            let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
+            let res = solve_pose(model, data, pose, opt, w);
+            warm.clear();
+            if opt.warm_start && res.converged {
+                warm.extend_from_slice(&res.big_h);
+                if opt.kind == CableKind::Elastic {
+                    warm.extend_from_slice(&res.v);
+                    warm.extend_from_slice(&res.unstretched);
+                }
+            }
+            o.big_h.copy_from_slice(&res.big_h[..W]);
+            o.v.copy_from_slice(&res.v[..W]);
+            o.v_base.copy_from_slice(&res.v_base[..W]);
+            o.t_platform.copy_from_slice(&res.t_platform[..W]);
+            o.t_base.copy_from_slice(&res.t_base[..W]);
+            o.lengths.copy_from_slice(&res.lengths[..W]);
+            o.unstretched.copy_from_slice(&res.unstretched[..W]);
+            o.straight.copy_from_slice(&res.straight[..W]);
+            o.delta.copy_from_slice(&res.delta[..W]);
+            o.sag.copy_from_slice(&res.sag[..W]);
+            o.cable_status.copy_from_slice(&res.cable_status[..W]);
+            for (d, s) in o.cable_state.iter_mut().zip(&res.state) {
+                *d = s.code();
+            }
+            o.converged[0] = res.converged;
+            o.iterations[0] = res.iterations.min(u32::MAX as usize) as u32;
+            o.residual[0] = res.residual;
+            res.status
+        },
+    )
 }
 
 /// Statics of `N` poses (row-major `(N, 6)`), batched on rayon (see the module doc for the
@@ -863,98 +921,10 @@ pub struct StaticsBatch {
 pub fn statics_batch(model: &CableModel, poses: &[f64], opt: &StaticsOptions, threads: Threads) -> Result<StaticsBatch> {
     check_model(model, opt)?;
     let n = rows_of("poses", poses, 6)?;
-    const W: usize = 6;
-    let mut bufs: Vec<Vec<f64>> = (0..12).map(|_| vec![0.0; n * W]).collect();
-    let mut per_pose: Vec<Vec<f64>> = (0..3).map(|_| vec![0.0; n]).collect();
-    let mut status = vec![0u8; n];
-    {
-        let mut outs: Vec<Out<'_>> = bufs.iter_mut().map(|b| Out { data: &mut b[..], width: W }).collect();
-        outs.extend(per_pose.iter_mut().map(|b| Out { data: &mut b[..], width: 1 }));
-        run_rows(
-            n,
-            threads,
-            outs,
-            &mut status,
-            || (CableData::new(model), Vec::<f64>::with_capacity(18)),
-            |(data, warm), chunk| {
-                warm.clear();
-                for r in 0..chunk.len {
-                    let row = chunk.start + r;
-                    let mut pose = [0.0; 6];
-                    pose.copy_from_slice(&poses[6 * row..6 * row + 6]);
-                    let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
-                    let res = solve_pose(model, data, &pose, opt, w);
-                    warm.clear();
-                    if opt.warm_start && res.converged {
-                        warm.extend_from_slice(&res.big_h);
-                        if opt.kind == CableKind::Elastic {
-                            warm.extend_from_slice(&res.v);
-                            warm.extend_from_slice(&res.unstretched);
-                        }
-                    }
-                    let fields: [&Vec<f64>; 10] = [
-                        &res.big_h,
-                        &res.v,
-                        &res.v_base,
-                        &res.t_platform,
-                        &res.t_base,
-                        &res.lengths,
-                        &res.unstretched,
-                        &res.straight,
-                        &res.delta,
-                        &res.sag,
-                    ];
-                    for (k, f) in fields.iter().enumerate() {
-                        chunk.outs[k][r * W..(r + 1) * W].copy_from_slice(&f[..W]);
-                    }
-                    for i in 0..W {
-                        chunk.outs[10][r * W + i] = res.cable_status[i] as f64;
-                        chunk.outs[11][r * W + i] = res.state[i].code() as f64;
-                    }
-                    chunk.outs[12][r] = if res.converged { 1.0 } else { 0.0 };
-                    chunk.outs[13][r] = res.iterations as f64;
-                    chunk.outs[14][r] = res.residual;
-                    chunk.status[r] = res.status.code();
-                }
-            },
-        )?;
-    }
-    let mut it = bufs.into_iter();
-    let mut next = || it.next().unwrap_or_default();
-    let big_h = next();
-    let v = next();
-    let v_base = next();
-    let t_platform = next();
-    let t_base = next();
-    let lengths = next();
-    let unstretched = next();
-    let straight = next();
-    let delta = next();
-    let sag = next();
-    let cs = next();
-    let cst = next();
-    let mut pp = per_pose.into_iter();
-    let conv = pp.next().unwrap_or_default();
-    let iters = pp.next().unwrap_or_default();
-    let residual = pp.next().unwrap_or_default();
-    Ok(StaticsBatch {
-        big_h,
-        v,
-        v_base,
-        t_platform,
-        t_base,
-        lengths,
-        unstretched,
-        straight,
-        delta,
-        sag,
-        cable_status: cs.iter().map(|&x| x as u8).collect(),
-        cable_state: cst.iter().map(|&x| x as u8).collect(),
-        status,
-        converged: conv.iter().map(|&x| x != 0.0).collect(),
-        iterations: iters.iter().map(|&x| x as u32).collect(),
-        residual,
-    })
+    let mut b = StaticsBatch::alloc(n)?;
+    let (v, st) = b.view();
+    statics_into(&threads.into(), model, poses, opt, v, st)?;
+    Ok(b)
 }
 
 /// World-frame points along each cable at one solved pose: `(6, n, 3)` row-major, from

@@ -9,7 +9,7 @@
 
 pub mod lsq;
 
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Flat, Threads};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
@@ -28,13 +28,15 @@ pub const RANK_RTOL: f64 = 1e-10;
 // batched NNLS / BVLS over many small problems
 // ---------------------------------------------------------------------------------------
 
-/// Output of [`nnls_batch`] / [`bvls_batch`]: `x` (N, n), `rnorm` (N), `status` (N):
-/// OK, NOT_CONVERGED (cap hit, feasible iterate returned) or INVALID_INPUT (non-finite).
-#[derive(Debug, Clone, PartialEq)]
-pub struct LsqBatch {
-    pub x: Vec<f64>,
-    pub rnorm: Vec<f64>,
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Outputs of [`nnls_into`] / [`bvls_into`]: status OK, NOT_CONVERGED (cap hit,
+    /// feasible iterate returned) or INVALID_INPUT (non-finite).
+    pub struct LsqOut / LsqBatch (n: usize) {
+        /// (N, n) solutions.
+        x: f64 = [n],
+        /// (N,) residual norms.
+        rnorm: f64 = [],
+    }
 }
 
 fn check_batch(a: &[f64], b: &[f64], m: usize, n: usize) -> Result<usize> {
@@ -42,46 +44,95 @@ fn check_batch(a: &[f64], b: &[f64], m: usize, n: usize) -> Result<usize> {
         return Err(Error::Invalid(format!("nnls: need m, n >= 1, got ({m}, {n})")));
     }
     let nb = rows_of("b", b, m)?;
-    if a.len() != nb * m * n {
+    if Some(a.len()) != nb.checked_mul(m).and_then(|v| v.checked_mul(n)) {
         return Err(Error::shape("A", format!("({nb}, {m}, {n})"), &[a.len()]));
     }
     Ok(nb)
 }
 
+fn lsq_status(s: LsqStatus) -> Status {
+    if s == LsqStatus::Converged {
+        Status::Ok
+    } else {
+        Status::NotConverged
+    }
+}
+
+/// Row-major `m × n` → column-major into `acol`.
+fn to_columns(ar: &[f64], m: usize, n: usize, acol: &mut [f64]) {
+    for i in 0..m {
+        for j in 0..n {
+            acol[j * m + i] = ar[i * n + j];
+        }
+    }
+}
+
+/// NNLS of `N` problems into caller buffers: `a` row-major `(N, m, n)`, `b` `(N, m)`.
+#[allow(clippy::too_many_arguments)]
+pub fn nnls_into(exec: &Exec<'_>, a: &[f64], b: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, out: LsqOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let nb = check_batch(a, b, m, n)?;
+    let input = (Flat::with_rows("A", a, nb, m * n)?, Flat::with_rows("b", b, nb, m)?);
+    batch::run(exec, &input, out, status, || (LsqWork::default(), vec![0.0; m * n]), |(ws, acol), (ar, br), mut o| {
+        if ar.iter().chain(br).any(|v| !v.is_finite()) {
+            o.x.fill(f64::NAN);
+            o.rnorm[0] = f64::NAN;
+            return Status::InvalidInput;
+        }
+        to_columns(ar, m, n, acol);
+        let info = nnls(acol, m, n, br, &mut o.x, maxiter, tol, ws);
+        o.rnorm[0] = info.rnorm;
+        lsq_status(info.status)
+    })
+}
+
 /// NNLS for `N` problems: `a` row-major `(N, m, n)`, `b` `(N, m)`.
 pub fn nnls_batch(a: &[f64], b: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, threads: Threads) -> Result<LsqBatch> {
     let nb = check_batch(a, b, m, n)?;
-    let mut out = LsqBatch { x: vec![0.0; nb * n], rnorm: vec![0.0; nb], status: vec![0; nb] };
-    run_rows(
-        nb,
-        threads,
-        vec![Out { data: &mut out.x, width: n }, Out { data: &mut out.rnorm, width: 1 }],
-        &mut out.status,
-        || (LsqWork::default(), vec![0.0; m * n]),
-        |(ws, acol), c| {
-            for r in 0..c.len {
-                let g = c.start + r;
-                let ar = &a[g * m * n..(g + 1) * m * n];
-                let br = &b[g * m..(g + 1) * m];
-                let xr = &mut c.outs[0][r * n..(r + 1) * n];
-                if ar.iter().chain(br).any(|v| !v.is_finite()) {
-                    xr.iter_mut().for_each(|v| *v = f64::NAN);
-                    c.outs[1][r] = f64::NAN;
-                    c.status[r] = Status::InvalidInput.code();
-                    continue;
-                }
-                for i in 0..m {
-                    for j in 0..n {
-                        acol[j * m + i] = ar[i * n + j];
-                    }
-                }
-                let info = nnls(acol, m, n, br, xr, maxiter, tol, ws);
-                c.outs[1][r] = info.rnorm;
-                c.status[r] = if info.status == LsqStatus::Converged { Status::Ok } else { Status::NotConverged }.code();
-            }
-        },
-    )?;
+    let mut out = LsqBatch::alloc(nb, n)?;
+    let (v, st) = out.view();
+    nnls_into(&threads.into(), a, b, m, n, maxiter, tol, v, st)?;
     Ok(out)
+}
+
+/// BVLS of `N` problems into caller buffers: `a` `(N, m, n)`, `b` `(N, m)`, bounds
+/// `(N, n)`. A row with `lo > hi` or NaN bounds gets INVALID_INPUT.
+#[allow(clippy::too_many_arguments)]
+pub fn bvls_into(
+    exec: &Exec<'_>,
+    a: &[f64],
+    b: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    m: usize,
+    n: usize,
+    maxiter: Option<usize>,
+    tol: Option<f64>,
+    out: LsqOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let nb = check_batch(a, b, m, n)?;
+    if Some(lo.len()) != nb.checked_mul(n) || Some(hi.len()) != nb.checked_mul(n) {
+        return Err(Error::shape("lo/hi", format!("({nb}, {n})"), &[lo.len(), hi.len()]));
+    }
+    let input = (
+        Flat::with_rows("A", a, nb, m * n)?,
+        Flat::with_rows("b", b, nb, m)?,
+        Flat::with_rows("lo", lo, nb, n)?,
+        Flat::with_rows("hi", hi, nb, n)?,
+    );
+    batch::run(exec, &input, out, status, || (LsqWork::default(), vec![0.0; m * n]), |(ws, acol), (ar, br, l, h), mut o| {
+        let bad_bounds =
+            l.iter().zip(h).any(|(a, b)| a.is_nan() || b.is_nan() || a > b || *a == f64::INFINITY || *b == f64::NEG_INFINITY);
+        if bad_bounds || ar.iter().chain(br).any(|v| !v.is_finite()) {
+            o.x.fill(f64::NAN);
+            o.rnorm[0] = f64::NAN;
+            return Status::InvalidInput;
+        }
+        to_columns(ar, m, n, acol);
+        let info = bvls(acol, m, n, br, l, h, &mut o.x, maxiter, tol, ws);
+        o.rnorm[0] = info.rnorm;
+        lsq_status(info.status)
+    })
 }
 
 /// BVLS for `N` problems: `a` `(N, m, n)`, `b` `(N, m)`, bounds `(N, n)`. A row with
@@ -89,41 +140,9 @@ pub fn nnls_batch(a: &[f64], b: &[f64], m: usize, n: usize, maxiter: Option<usiz
 #[allow(clippy::too_many_arguments)]
 pub fn bvls_batch(a: &[f64], b: &[f64], lo: &[f64], hi: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, threads: Threads) -> Result<LsqBatch> {
     let nb = check_batch(a, b, m, n)?;
-    if lo.len() != nb * n || hi.len() != nb * n {
-        return Err(Error::shape("lo/hi", format!("({nb}, {n})"), &[lo.len(), hi.len()]));
-    }
-    let mut out = LsqBatch { x: vec![0.0; nb * n], rnorm: vec![0.0; nb], status: vec![0; nb] };
-    run_rows(
-        nb,
-        threads,
-        vec![Out { data: &mut out.x, width: n }, Out { data: &mut out.rnorm, width: 1 }],
-        &mut out.status,
-        || (LsqWork::default(), vec![0.0; m * n]),
-        |(ws, acol), c| {
-            for r in 0..c.len {
-                let g = c.start + r;
-                let ar = &a[g * m * n..(g + 1) * m * n];
-                let br = &b[g * m..(g + 1) * m];
-                let (l, h) = (&lo[g * n..(g + 1) * n], &hi[g * n..(g + 1) * n]);
-                let xr = &mut c.outs[0][r * n..(r + 1) * n];
-                let bad_bounds = l.iter().zip(h).any(|(a, b)| a.is_nan() || b.is_nan() || a > b || *a == f64::INFINITY || *b == f64::NEG_INFINITY);
-                if bad_bounds || ar.iter().chain(br).any(|v| !v.is_finite()) {
-                    xr.iter_mut().for_each(|v| *v = f64::NAN);
-                    c.outs[1][r] = f64::NAN;
-                    c.status[r] = Status::InvalidInput.code();
-                    continue;
-                }
-                for i in 0..m {
-                    for j in 0..n {
-                        acol[j * m + i] = ar[i * n + j];
-                    }
-                }
-                let info = bvls(acol, m, n, br, l, h, xr, maxiter, tol, ws);
-                c.outs[1][r] = info.rnorm;
-                c.status[r] = if info.status == LsqStatus::Converged { Status::Ok } else { Status::NotConverged }.code();
-            }
-        },
-    )?;
+    let mut out = LsqBatch::alloc(nb, n)?;
+    let (v, st) = out.view();
+    bvls_into(&threads.into(), a, b, lo, hi, m, n, maxiter, tol, v, st)?;
     Ok(out)
 }
 
@@ -323,22 +342,40 @@ pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[
     out
 }
 
-/// Batched output of [`feasibility_batch`] (row-major).
-#[derive(Debug, Clone, PartialEq)]
-pub struct FeasibilityBatch {
-    /// (N, m) tensions, N.
-    pub tensions: Vec<f64>,
-    /// (N, m) unconstrained solution.
-    pub unconstrained: Vec<f64>,
-    /// (N, 6) per pose: residual, residual_tol, cond, margin, verdict, method (as f64),
-    /// then feasible and exact as 0/1.
-    pub scalars: Vec<f64>,
-    /// (N,) status: OK (feasible or marginal), INFEASIBLE, SINGULAR (verdict from the
-    /// residual only, or a zero-length cable), INVALID_INPUT (non-finite pose / wrench).
-    pub status: Vec<u8>,
+crate::row_outputs! {
+    /// Outputs of [`feasibility_into`] (per pose). Status: OK (feasible or marginal),
+    /// INFEASIBLE, SINGULAR (verdict from the residual only, or a zero-length cable),
+    /// INVALID_INPUT (non-finite pose / wrench); rows without a verdict have NaN values,
+    /// `verdict` = `method` = [`NO_VERDICT`] and `feasible` = `exact` = false.
+    pub struct FeasibilityOut / FeasibilityBatch (m: usize) {
+        /// (N, m) tensions [N].
+        tensions: f64 = [m],
+        /// (N, m) unconstrained solution [N].
+        unconstrained: f64 = [m],
+        /// (N,) ‖Jᵀ f − w‖.
+        residual: f64 = [],
+        /// (N,) residual tolerance.
+        residual_tol: f64 = [],
+        /// (N,) cond₂(J).
+        cond: f64 = [],
+        /// (N,) m = 6 tension margin (NaN otherwise).
+        margin: f64 = [],
+        /// (N,) [`Verdict`] code.
+        verdict: u8 = [],
+        /// (N,) [`Method`] code.
+        method: u8 = [],
+        /// (N,) feasible.
+        feasible: bool = [],
+        /// (N,) the verdict is certain at double precision.
+        exact: bool = [],
+    }
 }
 
-/// Width of [`FeasibilityBatch::scalars`].
+/// `verdict` / `method` code of rows that got none (invalid input, zero-length cable).
+pub const NO_VERDICT: u8 = 255;
+
+/// Columns of the legacy `(N, 8)` f64 "scalars" layout of the `_core` binding:
+/// residual, residual_tol, cond, margin, verdict, method, feasible, exact.
 pub const FEAS_SCALARS: usize = 8;
 
 /// Applied wrench of the platform weight at its COM: `F = (0, 0, −m g)`, `M = (R c) × F`.
@@ -349,82 +386,75 @@ pub fn gravity_wrench(model: &CableModel, rot: &nalgebra::Matrix3<f64>) -> [f64;
     [0.0, 0.0, fz, mo.x, mo.y, mo.z]
 }
 
-/// Force feasibility of `N` poses. `wrenches`: `None` = platform weight at the COM, or a
-/// row-major `(N, 6)` slice. `lo`/`hi`: `(m,)` tension bounds (finite `lo ≥ …`, `hi` may
-/// be +∞; validated by the caller).
-pub fn feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option<&[f64]>, lo: &[f64], hi: &[f64], opt: FeasibilityOptions, threads: Threads) -> Result<FeasibilityBatch> {
+/// Force feasibility of `(N, 6)` poses into caller buffers. `wrenches`: `None` = platform
+/// weight at the COM, or a row-major `(N, 6)` slice. `lo`/`hi`: `(m,)` tension bounds
+/// (finite `lo`, `hi` may be +∞).
+#[allow(clippy::too_many_arguments)]
+pub fn feasibility_into(
+    exec: &Exec<'_>,
+    model: &CableModel,
+    poses: &[f64],
+    wrenches: Option<&[f64]>,
+    lo: &[f64],
+    hi: &[f64],
+    opt: FeasibilityOptions,
+    out: FeasibilityOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
     let n = rows_of("poses", poses, 6)?;
     let m = model.n_cables();
     if let Some(w) = wrenches {
-        if w.len() != n * 6 {
+        if Some(w.len()) != n.checked_mul(6) {
             return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
         }
     }
     check_bounds(lo, hi, m, true)?;
-    let mut out = FeasibilityBatch {
-        tensions: vec![0.0; n * m],
-        unconstrained: vec![0.0; n * m],
-        scalars: vec![0.0; n * FEAS_SCALARS],
-        status: vec![0; n],
-    };
-    run_rows(
-        n,
-        threads,
-        vec![
-            Out { data: &mut out.tensions, width: m },
-            Out { data: &mut out.unconstrained, width: m },
-            Out { data: &mut out.scalars, width: FEAS_SCALARS },
-        ],
-        &mut out.status,
-        || (CableData::new(model), FeasWork::default(), vec![0.0; m * 6]),
-        |(data, ws, jac), c| {
-            for r in 0..c.len {
-                let g = c.start + r;
-                let mut pose = [0.0; 6];
-                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
-                let st = inverse_kinematics(model, data, &pose);
-                let w: [f64; 6] = match wrenches {
-                    Some(ws_) => {
-                        let mut a = [0.0; 6];
-                        a.copy_from_slice(&ws_[6 * g..6 * g + 6]);
-                        a
-                    }
-                    None => gravity_wrench(model, &data.rot),
-                };
-                let bad = st != Status::Ok || w.iter().any(|v| !v.is_finite());
-                if bad {
-                    c.outs[0][r * m..(r + 1) * m].iter_mut().for_each(|v| *v = f64::NAN);
-                    c.outs[1][r * m..(r + 1) * m].iter_mut().for_each(|v| *v = f64::NAN);
-                    let s = &mut c.outs[2][r * FEAS_SCALARS..(r + 1) * FEAS_SCALARS];
-                    s.iter_mut().for_each(|v| *v = f64::NAN);
-                    s[6] = 0.0;
-                    s[7] = 0.0;
-                    c.status[r] = if st == Status::Ok { Status::InvalidInput } else { st }.code();
-                    continue;
-                }
-                jacobian_into(data, jac);
-                let res = force_feasibility(jac, m, &w, lo, hi, opt, ws);
-                c.outs[0][r * m..(r + 1) * m].copy_from_slice(&res.tensions);
-                c.outs[1][r * m..(r + 1) * m].copy_from_slice(&res.unconstrained);
-                let s = &mut c.outs[2][r * FEAS_SCALARS..(r + 1) * FEAS_SCALARS];
-                s[0] = res.residual;
-                s[1] = res.residual_tol;
-                s[2] = res.cond;
-                s[3] = res.margin;
-                s[4] = res.verdict as u8 as f64;
-                s[5] = res.method as u8 as f64;
-                s[6] = res.feasible as u8 as f64;
-                s[7] = res.exact as u8 as f64;
-                c.status[r] = match res.verdict {
-                    Verdict::Feasible | Verdict::Marginal => Status::Ok,
-                    Verdict::Infeasible => Status::Infeasible,
-                    Verdict::Singular => Status::Singular,
-                }
-                .code();
+    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
+    batch::run(exec, &input, out, status, || (CableData::new(model), FeasWork::default(), vec![0.0; m * 6]), |(data, ws, jac), (pose, wr), mut o| {
+        let st = inverse_kinematics(model, data, pose);
+        let w: [f64; 6] = match wr {
+            Some(w) => *w,
+            None => gravity_wrench(model, &data.rot),
+        };
+        if st != Status::Ok || w.iter().any(|v| !v.is_finite()) {
+            o.tensions.fill(f64::NAN);
+            o.unconstrained.fill(f64::NAN);
+            for c in [&mut o.residual, &mut o.residual_tol, &mut o.cond, &mut o.margin] {
+                c[0] = f64::NAN;
             }
-        },
-    )?;
-    Ok(out)
+            o.verdict[0] = NO_VERDICT;
+            o.method[0] = NO_VERDICT;
+            o.feasible[0] = false;
+            o.exact[0] = false;
+            return if st == Status::Ok { Status::InvalidInput } else { st };
+        }
+        jacobian_into(data, jac);
+        let res = force_feasibility(jac, m, &w, lo, hi, opt, ws);
+        o.tensions.copy_from_slice(&res.tensions);
+        o.unconstrained.copy_from_slice(&res.unconstrained);
+        o.residual[0] = res.residual;
+        o.residual_tol[0] = res.residual_tol;
+        o.cond[0] = res.cond;
+        o.margin[0] = res.margin;
+        o.verdict[0] = res.verdict as u8;
+        o.method[0] = res.method as u8;
+        o.feasible[0] = res.feasible;
+        o.exact[0] = res.exact;
+        match res.verdict {
+            Verdict::Feasible | Verdict::Marginal => Status::Ok,
+            Verdict::Infeasible => Status::Infeasible,
+            Verdict::Singular => Status::Singular,
+        }
+    })
+}
+
+/// Force feasibility of `N` poses (see [`feasibility_into`]).
+pub fn feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option<&[f64]>, lo: &[f64], hi: &[f64], opt: FeasibilityOptions, threads: Threads) -> Result<FeasibilityBatch> {
+    let n = rows_of("poses", poses, 6)?;
+    let mut b = FeasibilityBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    feasibility_into(&threads.into(), model, poses, wrenches, lo, hi, opt, v, st)?;
+    Ok(b)
 }
 
 fn check_bounds(lo: &[f64], hi: &[f64], m: usize, allow_inf_hi: bool) -> Result<()> {
@@ -579,14 +609,33 @@ pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f6
     s
 }
 
-/// Capacity margin of `N` poses for wrench boxes `w_lo`, `w_hi` `(N, 6)` and finite
-/// bounds `(m,)`. Status: OK (s ≥ 0), INFEASIBLE (s < 0), SINGULAR (zero-length cable),
-/// INVALID_INPUT (non-finite pose/box or box lo > hi). Output `s` (N,).
+crate::row_outputs! {
+    /// Output of [`capacity_margin_into`].
+    pub struct CapacityOut / CapacityBatch () {
+        /// (N,) capacity margin s.
+        margin: f64 = [],
+    }
+}
+
+/// Capacity margin of `(N, 6)` poses for wrench boxes `w_lo`, `w_hi` `(N, 6)` and finite
+/// bounds `(m,)`, into caller buffers. Status: OK (s ≥ 0), INFEASIBLE (s < 0), SINGULAR
+/// (zero-length cable), INVALID_INPUT (non-finite pose/box or box lo > hi).
 #[allow(clippy::too_many_arguments)]
-pub fn capacity_margin_batch(model: &CableModel, poses: &[f64], w_lo: &[f64], w_hi: &[f64], lo: &[f64], hi: &[f64], weights: &[f64; 6], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+pub fn capacity_margin_into(
+    exec: &Exec<'_>,
+    model: &CableModel,
+    poses: &[f64],
+    w_lo: &[f64],
+    w_hi: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    weights: &[f64; 6],
+    out: CapacityOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
     let n = rows_of("poses", poses, 6)?;
     let m = model.n_cables();
-    if w_lo.len() != n * 6 || w_hi.len() != n * 6 {
+    if Some(w_lo.len()) != n.checked_mul(6) || w_lo.len() != w_hi.len() {
         return Err(Error::shape("w_lo/w_hi", format!("({n}, 6)"), &[w_lo.len(), w_hi.len()]));
     }
     check_bounds(lo, hi, m, false)?;
@@ -594,37 +643,32 @@ pub fn capacity_margin_batch(model: &CableModel, poses: &[f64], w_lo: &[f64], w_
         return Err(Error::Invalid("weights must be finite".into()));
     }
     let combos = combos5(m);
-    let mut s = vec![0.0; n];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut s, width: 1 }],
-        &mut status,
-        || (CableData::new(model), vec![0.0; m * 6], Vec::with_capacity(m)),
-        |(data, jac, arows), c| {
-            for r in 0..c.len {
-                let g = c.start + r;
-                let mut pose = [0.0; 6];
-                pose.copy_from_slice(&poses[6 * g..6 * g + 6]);
-                let mut bl = [0.0; 6];
-                let mut bh = [0.0; 6];
-                bl.copy_from_slice(&w_lo[6 * g..6 * g + 6]);
-                bh.copy_from_slice(&w_hi[6 * g..6 * g + 6]);
-                let st = inverse_kinematics(model, data, &pose);
-                if st != Status::Ok || bl.iter().chain(&bh).any(|v| !v.is_finite()) || (0..6).any(|k| bl[k] > bh[k]) {
-                    c.outs[0][r] = f64::NAN;
-                    c.status[r] = if st == Status::Ok { Status::InvalidInput } else { st }.code();
-                    continue;
-                }
-                jacobian_into(data, jac);
-                let v = capacity_margin(jac, m, lo, hi, &bl, &bh, weights, &combos, arows);
-                c.outs[0][r] = v;
-                c.status[r] = if v >= 0.0 { Status::Ok } else { Status::Infeasible }.code();
-            }
-        },
-    )?;
-    Ok((s, status))
+    let input = (Fixed::<6>::new("poses", poses)?, Fixed::<6>::new("w_lo", w_lo)?, Fixed::<6>::new("w_hi", w_hi)?);
+    batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m * 6], Vec::with_capacity(m)), |(data, jac, arows), (pose, bl, bh), mut o| {
+        let st = inverse_kinematics(model, data, pose);
+        if st != Status::Ok || bl.iter().chain(bh).any(|v| !v.is_finite()) || (0..6).any(|k| bl[k] > bh[k]) {
+            o.margin[0] = f64::NAN;
+            return if st == Status::Ok { Status::InvalidInput } else { st };
+        }
+        jacobian_into(data, jac);
+        let v = capacity_margin(jac, m, lo, hi, bl, bh, weights, &combos, arows);
+        o.margin[0] = v;
+        if v >= 0.0 {
+            Status::Ok
+        } else {
+            Status::Infeasible
+        }
+    })
+}
+
+/// Capacity margin of `N` poses (see [`capacity_margin_into`]) → `((N,) s, (N,) status)`.
+#[allow(clippy::too_many_arguments)]
+pub fn capacity_margin_batch(model: &CableModel, poses: &[f64], w_lo: &[f64], w_hi: &[f64], lo: &[f64], hi: &[f64], weights: &[f64; 6], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+    let n = rows_of("poses", poses, 6)?;
+    let mut b = CapacityBatch::alloc(n)?;
+    let (v, st) = b.view();
+    capacity_margin_into(&threads.into(), model, poses, w_lo, w_hi, lo, hi, weights, v, st)?;
+    Ok((b.margin, b.status))
 }
 
 #[cfg(test)]
@@ -642,7 +686,7 @@ mod tests {
             assert!((f - expect).abs() < 1e-8 * expect, "{f} vs {expect}");
         }
         assert_eq!(b.status[0], 0);
-        assert_eq!(b.scalars[7], 1.0); // exact
+        assert!(b.exact[0]);
     }
 
     #[test]

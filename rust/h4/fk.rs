@@ -13,7 +13,7 @@
 
 use super::kinematics::{ball_joint, ball_joint_dtheta};
 use super::model::H4Model;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::error::{Error, Result};
 use crate::roots::{roots, FLAG_CLOSE_PAIR};
 use crate::status::Status;
@@ -463,103 +463,116 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
     FkSolution { modes: found, roots: rt.z, theta0, status }
 }
 
-/// Batched forward kinematics of `(N, 4)` actuator vectors.
-pub struct FkBatch {
-    /// `(N, MAX_MODES, 4)` poses, NaN-padded.
-    pub poses: Vec<f64>,
-    /// `(N, MAX_MODES, 4)` residuals, NaN-padded.
-    pub residuals: Vec<f64>,
-    /// `(N, MAX_MODES, 4)` branches, NaN-padded.
-    pub branches: Vec<f64>,
-    /// `(N, MAX_MODES)` near-singularity flags (1.0/0.0, NaN-padded).
-    pub near_singular: Vec<f64>,
-    /// `(N,)` number of real modes per row.
-    pub count: Vec<f64>,
-    /// `(N, 2 MAX_DEG)` roots as (re, im) pairs, NaN-padded; `MAX_DEG` = 16.
-    pub roots: Vec<f64>,
-    /// `(N,)` θ0 used.
-    pub theta0: Vec<f64>,
-    /// `(N,)` status.
-    pub status: Vec<u8>,
-}
-
-/// Root slots per row of [`FkBatch::roots`].
+/// Root slots per row of [`FkOut::roots`].
 pub const MAX_ROOTS: usize = 16;
 
-/// See [`FkBatch`]; rows are independent (identical for any thread count).
+crate::row_outputs! {
+    /// Batched forward kinematics of `(N, 4)` actuator vectors (modes NaN-padded).
+    pub struct FkOut / FkBatch () {
+        /// `(N, MAX_MODES, 4)` poses, NaN-padded.
+        poses: f64 = [MAX_MODES, 4],
+        /// `(N, MAX_MODES, 4)` residuals, NaN-padded.
+        residuals: f64 = [MAX_MODES, 4],
+        /// `(N, MAX_MODES, 4)` branches, NaN-padded.
+        branches: f64 = [MAX_MODES, 4],
+        /// `(N, MAX_MODES)` near-singularity flags (false-padded).
+        near_singular: bool = [MAX_MODES],
+        /// `(N,)` number of real modes per row.
+        count: u32 = [],
+        /// `(N, MAX_ROOTS, 2)` roots as (re, im) pairs, NaN-padded.
+        roots: f64 = [MAX_ROOTS, 2],
+        /// `(N,)` θ0 used.
+        theta0: f64 = [],
+    }
+}
+
+/// Forward kinematics of `(N, 4)` actuator vectors into caller buffers (see [`FkOut`]);
+/// rows are independent (identical for any thread count).
+pub fn fk_into(exec: &Exec<'_>, model: &H4Model, q: &[f64], out: FkOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<4>::new("q", q)?;
+    batch::run(exec, &input, out, status, || (), |_, qq, mut o| {
+        let sol = forward_kinematics(model, qq);
+        o.poses.fill(f64::NAN);
+        o.residuals.fill(f64::NAN);
+        o.branches.fill(f64::NAN);
+        o.near_singular.fill(false);
+        o.roots.fill(f64::NAN);
+        for (m, md) in sol.modes.iter().enumerate().take(MAX_MODES) {
+            o.poses[4 * m..4 * m + 4].copy_from_slice(&md.pose);
+            o.residuals[4 * m..4 * m + 4].copy_from_slice(&md.residuals);
+            o.branches[4 * m..4 * m + 4].copy_from_slice(&md.branches);
+            o.near_singular[m] = md.near_singular;
+        }
+        o.count[0] = sol.modes.len().min(MAX_MODES) as u32;
+        for (k, z) in sol.roots.iter().enumerate().take(MAX_ROOTS) {
+            o.roots[2 * k] = z.re;
+            o.roots[2 * k + 1] = z.im;
+        }
+        o.theta0[0] = sol.theta0;
+        sol.status
+    })
+}
+
+/// See [`FkOut`]; rows are independent (identical for any thread count).
 pub fn fk_batch(model: &H4Model, q: &[f64], threads: Threads) -> Result<FkBatch> {
     let n = rows_of("q", q, 4)?;
-    let w = MAX_MODES;
-    let mut poses = vec![f64::NAN; n * w * 4];
-    let mut residuals = vec![f64::NAN; n * w * 4];
-    let mut branches = vec![f64::NAN; n * w * 4];
-    let mut near = vec![f64::NAN; n * w];
-    let mut count = vec![0.0; n];
-    let mut rts = vec![f64::NAN; n * 2 * MAX_ROOTS];
-    let mut th0 = vec![0.0; n];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![
-            Out { data: &mut poses, width: w * 4 },
-            Out { data: &mut residuals, width: w * 4 },
-            Out { data: &mut branches, width: w * 4 },
-            Out { data: &mut near, width: w },
-            Out { data: &mut count, width: 1 },
-            Out { data: &mut rts, width: 2 * MAX_ROOTS },
-            Out { data: &mut th0, width: 1 },
-        ],
-        &mut status,
-        || (),
-        |_, ch| {
-            for r in 0..ch.len {
-                let g = ch.start + r;
-                let qq = [q[4 * g], q[4 * g + 1], q[4 * g + 2], q[4 * g + 3]];
-                let sol = forward_kinematics(model, &qq);
-                for (m, md) in sol.modes.iter().enumerate().take(w) {
-                    let o = (r * w + m) * 4;
-                    ch.outs[0][o..o + 4].copy_from_slice(&md.pose);
-                    ch.outs[1][o..o + 4].copy_from_slice(&md.residuals);
-                    ch.outs[2][o..o + 4].copy_from_slice(&md.branches);
-                    ch.outs[3][r * w + m] = if md.near_singular { 1.0 } else { 0.0 };
-                }
-                ch.outs[4][r] = sol.modes.len().min(w) as f64;
-                for (k, z) in sol.roots.iter().enumerate().take(MAX_ROOTS) {
-                    ch.outs[5][r * 2 * MAX_ROOTS + 2 * k] = z.re;
-                    ch.outs[5][r * 2 * MAX_ROOTS + 2 * k + 1] = z.im;
-                }
-                ch.outs[6][r] = sol.theta0;
-                ch.status[r] = sol.status.code();
+    let mut b = FkBatch::alloc(n)?;
+    let (v, st) = b.view();
+    fk_into(&threads.into(), model, q, v, st)?;
+    Ok(b)
+}
+
+crate::row_outputs! {
+    /// Output of [`fk_polynomial_into`].
+    pub struct FkPolyOut / FkPolyBatch (ncoef: usize) {
+        /// (N, ncoef) coefficients, highest power first (NaN where not OK).
+        coeffs: f64 = [ncoef],
+        /// (N,) θ0 used.
+        theta0: f64 = [],
+    }
+}
+
+/// Coefficients per row of the direct polynomial of `model`.
+pub fn fk_polynomial_width(model: &H4Model) -> Result<usize> {
+    Ok(fk_polynomial(model, &[0.0; 4], 0.0)?.len())
+}
+
+/// Direct polynomials of `(N, 4)` actuator vectors at a fixed θ0 (`None`: the rotation
+/// guard per row) into caller buffers (width [`fk_polynomial_width`]). Status
+/// INVALID_INPUT for non-finite rows, SINGULAR where the elimination fails.
+pub fn fk_polynomial_into(exec: &Exec<'_>, model: &H4Model, q: &[f64], theta0: Option<f64>, out: FkPolyOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<4>::new("q", q)?;
+    batch::run(exec, &input, out, status, || (), |_, qq, mut o| {
+        o.coeffs.fill(f64::NAN);
+        o.theta0[0] = f64::NAN;
+        if qq.iter().any(|v| !v.is_finite()) {
+            return Status::InvalidInput;
+        }
+        let r = match theta0 {
+            Some(t) => fk_polynomial(model, qq, t).map(|c| (t, c)),
+            None => choose_theta0(model, qq),
+        };
+        match r {
+            Ok((t0, c)) => {
+                let m = c.len().min(o.coeffs.len());
+                o.coeffs[..m].copy_from_slice(&c[..m]);
+                o.theta0[0] = t0;
+                Status::Ok
             }
-        },
-    )?;
-    Ok(FkBatch { poses, residuals, branches, near_singular: near, count, roots: rts, theta0: th0, status })
+            Err(_) => Status::Singular,
+        }
+    })
 }
 
 /// Direct polynomials of `(N, 4)` actuator vectors at a fixed θ0 (`None`: the rotation
 /// guard per row). Returns `(coefficients (N, ncoef), θ0 (N,), status (N,), ncoef)`.
 pub fn fk_polynomial_batch(model: &H4Model, q: &[f64], theta0: Option<f64>) -> Result<(Vec<f64>, Vec<f64>, Vec<u8>, usize)> {
     let n = rows_of("q", q, 4)?;
-    let ncoef = fk_polynomial(model, &[0.0; 4], 0.0)?.len();
-    let mut out = vec![f64::NAN; n * ncoef];
-    let mut t0s = vec![f64::NAN; n];
-    let mut st = vec![0u8; n];
-    for r in 0..n {
-        let qq = [q[4 * r], q[4 * r + 1], q[4 * r + 2], q[4 * r + 3]];
-        if qq.iter().any(|v| !v.is_finite()) {
-            st[r] = Status::InvalidInput.code();
-            continue;
-        }
-        let (t0, c) = match theta0 {
-            Some(t) => (t, fk_polynomial(model, &qq, t)?),
-            None => choose_theta0(model, &qq)?,
-        };
-        let m = c.len().min(ncoef);
-        out[r * ncoef..r * ncoef + m].copy_from_slice(&c[..m]);
-        t0s[r] = t0;
-    }
-    Ok((out, t0s, st, ncoef))
+    let ncoef = fk_polynomial_width(model)?;
+    let mut b = FkPolyBatch::alloc(n, ncoef)?;
+    let (v, st) = b.view();
+    fk_polynomial_into(&Exec::serial(), model, q, theta0, v, st)?;
+    Ok((b.coeffs, b.theta0, b.status, ncoef))
 }
 
 // ---------------------------------------------------------------------------------------
@@ -820,7 +833,7 @@ mod tests {
         let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
         assert_eq!(bits(&a.poses), bits(&b.poses));
         assert_eq!(a.status, b.status);
-        assert!(a.count.iter().all(|&c| c >= 1.0));
+        assert!(a.count.iter().all(|&c| c >= 1));
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! Conventions: [`crate::conventions`].
 
 use super::model::H4Model;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::Result;
 use nalgebra::{Matrix4, Vector3};
@@ -142,25 +142,39 @@ pub fn jacobian(model: &H4Model, pose: &[f64; 4], q: &[f64; 4]) -> (Matrix4<f64>
     }
 }
 
-fn pose_at(poses: &[f64], r: usize) -> [f64; 4] {
-    let mut p = [0.0; 4];
-    p.copy_from_slice(&poses[4 * r..4 * r + 4]);
-    p
+crate::row_outputs! {
+    /// Output of [`ik_into`].
+    pub struct IkOut / IkBatch () {
+        /// (N, 4) actuator positions (NaN for chains that cannot reach).
+        q: f64 = [4],
+    }
+}
+
+crate::row_outputs! {
+    /// Output of [`jacobian_batch_into`].
+    pub struct JacOut / JacBatch () {
+        /// (N, 4, 4) matrices (NaN where not OK).
+        jacobian: f64 = [4, 4],
+    }
+}
+
+/// Inverse kinematics of `(N, 4)` poses into caller buffers.
+pub fn ik_into(exec: &Exec<'_>, model: &H4Model, poses: &[f64], branch: &[f64; 4], out: IkOut<'_>, status: &mut [u8]) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+        let ik = inverse_kinematics(model, pose, branch);
+        o.q.copy_from_slice(&ik.q);
+        ik.status
+    })
 }
 
 /// Inverse kinematics of `N` poses (row-major `(N, 4)`): `((N, 4) q, (N,) status)`.
 pub fn ik_batch(model: &H4Model, poses: &[f64], branch: &[f64; 4], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    let mut q = vec![0.0; n * 4];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut q, width: 4 }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let ik = inverse_kinematics(model, &pose_at(poses, chunk.start + r), branch);
-            chunk.outs[0][4 * r..4 * r + 4].copy_from_slice(&ik.q);
-            chunk.status[r] = ik.status.code();
-        }
-    })?;
-    Ok((q, status))
+    let mut b = IkBatch::alloc(n)?;
+    let (v, st) = b.view();
+    ik_into(&threads.into(), model, poses, branch, v, st)?;
+    Ok((b.q, b.status))
 }
 
 /// Which matrix [`jacobian_batch`] returns.
@@ -174,6 +188,38 @@ pub enum H4Jac {
     Jx,
 }
 
+/// Jacobians of `(N, 4)` poses into caller buffers; the actuator positions come from
+/// the inverse kinematics on `branch`.
+pub fn jacobian_batch_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    poses: &[f64],
+    branch: &[f64; 4],
+    which: H4Jac,
+    out: JacOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+        let ik = inverse_kinematics(model, pose, branch);
+        let (m, st) = if ik.status != Status::Ok {
+            (Matrix4::repeat(f64::NAN), ik.status)
+        } else {
+            match which {
+                H4Jac::Inverse => inverse_jacobian(model, pose, &ik.q),
+                H4Jac::Forward => jacobian(model, pose, &ik.q),
+                H4Jac::Jx => (jacobians(model, pose, &ik.q).1, Status::Ok),
+            }
+        };
+        for i in 0..4 {
+            for k in 0..4 {
+                o.jacobian[4 * i + k] = m[(i, k)];
+            }
+        }
+        st
+    })
+}
+
 /// Jacobians of `N` poses: `((N, 4, 4) row-major, (N,) status)`. The actuator positions
 /// come from the inverse kinematics on `branch`.
 pub fn jacobian_batch(
@@ -184,31 +230,10 @@ pub fn jacobian_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    let mut out = vec![0.0; n * 16];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: 16 }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let pose = pose_at(poses, chunk.start + r);
-            let ik = inverse_kinematics(model, &pose, branch);
-            let (m, st) = if ik.status != Status::Ok {
-                (Matrix4::repeat(f64::NAN), ik.status)
-            } else {
-                match which {
-                    H4Jac::Inverse => inverse_jacobian(model, &pose, &ik.q),
-                    H4Jac::Forward => jacobian(model, &pose, &ik.q),
-                    H4Jac::Jx => (jacobians(model, &pose, &ik.q).1, Status::Ok),
-                }
-            };
-            let dst = &mut chunk.outs[0][16 * r..16 * r + 16];
-            for i in 0..4 {
-                for k in 0..4 {
-                    dst[4 * i + k] = m[(i, k)];
-                }
-            }
-            chunk.status[r] = st.code();
-        }
-    })?;
-    Ok((out, status))
+    let mut b = JacBatch::alloc(n)?;
+    let (v, st) = b.view();
+    jacobian_batch_into(&threads.into(), model, poses, branch, which, v, st)?;
+    Ok((b.jacobian, b.status))
 }
 
 #[cfg(test)]

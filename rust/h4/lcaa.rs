@@ -20,7 +20,7 @@
 
 use super::lines::{governing_lines_of, line_geometry};
 use super::model::H4Model;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::Result;
 use nalgebra::{Matrix3, SymmetricEigen, Vector3, Vector6};
@@ -207,6 +207,55 @@ pub fn lcaa_lines_impl(lines: &[Vector6<f64>], fast: bool) -> Option<Lcaa> {
 /// sigma, eigenvalues (3), degenerate (0/1)`.
 pub const LCAA_WIDTH: usize = 19;
 
+crate::row_outputs! {
+    /// Output of [`lcaa_into`].
+    pub struct LcaaOut / LcaaBatch () {
+        /// (N, LCAA_WIDTH) `complex (6), axis (6), pitch, eigenvalue, sigma,
+        /// eigenvalues (3), degenerate (0/1)`; NaN where not OK.
+        values: f64 = [LCAA_WIDTH],
+    }
+}
+
+/// LCAA of the governing lines at `(N, 4)` poses into caller buffers (see [`lcaa_batch`]).
+pub fn lcaa_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    out: LcaaOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, p, mut o| {
+        let dst = &mut o.values;
+        let res = match line_geometry(model, u, p, branch) {
+            Ok(g) => {
+                let js = governing_lines_of(&g);
+                let cols = super::lines::columns(&js);
+                lcaa_lines(&cols).ok_or(Status::Singular)
+            }
+            Err(st) => Err(st),
+        };
+        match res {
+            Ok(l) => {
+                dst[0..6].copy_from_slice(&l.complex);
+                dst[6..12].copy_from_slice(&l.axis);
+                dst[12] = l.pitch;
+                dst[13] = l.eigenvalue;
+                dst[14] = l.sigma;
+                dst[15..18].copy_from_slice(&l.eigenvalues);
+                dst[18] = if l.degenerate { 1.0 } else { 0.0 };
+                Status::Ok
+            }
+            Err(st) => {
+                dst.fill(f64::NAN);
+                st
+            }
+        }
+    })
+}
+
 /// LCAA of the six governing lines `J_S` (Eq. 51, moments about B) at `N` poses
 /// (row-major `(N, 4)`) → `((N, LCAA_WIDTH), (N,) status)`. Status as
 /// [`line_geometry`]; NaN outputs where not OK.
@@ -218,41 +267,10 @@ pub fn lcaa_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    let w = LCAA_WIDTH;
-    let mut out = vec![0.0; n * w];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: w }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let dst = &mut chunk.outs[0][w * r..w * r + w];
-            let mut p = [0.0; 4];
-            p.copy_from_slice(&poses[4 * (chunk.start + r)..4 * (chunk.start + r) + 4]);
-            let res = match line_geometry(model, u, &p, branch) {
-                Ok(g) => {
-                    let js = governing_lines_of(&g);
-                    let cols = super::lines::columns(&js);
-                    lcaa_lines(&cols).ok_or(Status::Singular)
-                }
-                Err(st) => Err(st),
-            };
-            match res {
-                Ok(l) => {
-                    dst[0..6].copy_from_slice(&l.complex);
-                    dst[6..12].copy_from_slice(&l.axis);
-                    dst[12] = l.pitch;
-                    dst[13] = l.eigenvalue;
-                    dst[14] = l.sigma;
-                    dst[15..18].copy_from_slice(&l.eigenvalues);
-                    dst[18] = if l.degenerate { 1.0 } else { 0.0 };
-                    chunk.status[r] = Status::Ok.code();
-                }
-                Err(st) => {
-                    dst.iter_mut().for_each(|v| *v = f64::NAN);
-                    chunk.status[r] = st.code();
-                }
-            }
-        }
-    })?;
-    Ok((out, status))
+    let mut b = LcaaBatch::alloc(n)?;
+    let (v, st) = b.view();
+    lcaa_into(&threads.into(), model, u, poses, branch, v, st)?;
+    Ok((b.values, b.status))
 }
 
 #[cfg(test)]

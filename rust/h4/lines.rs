@@ -23,7 +23,7 @@
 
 use super::kinematics::{ball_joint, inverse_kinematics};
 use super::model::H4Model;
-use crate::batch::{rows_of, run_rows, Out, Threads};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::Result;
 use nalgebra::{Matrix6, Matrix6x4, Vector3, Vector6};
@@ -315,10 +315,48 @@ pub fn singularities_of(
     }
 }
 
-fn pose_at(poses: &[f64], r: usize) -> [f64; 4] {
-    let mut p = [0.0; 4];
-    p.copy_from_slice(&poses[4 * r..4 * r + 4]);
-    p
+crate::row_outputs! {
+    /// Output of [`governing_lines_into`].
+    pub struct LinesOut / LinesBatch () {
+        /// (N, 6, 6) `J_S` row-major (NaN where not OK).
+        lines: f64 = [6, 6],
+    }
+}
+
+crate::row_outputs! {
+    /// Output of [`singularities_into`].
+    pub struct SingOut / SingBatch () {
+        /// (N, SING_WIDTH) measures (order in [`SING_WIDTH`]; NaN where not OK).
+        values: f64 = [SING_WIDTH],
+    }
+}
+
+/// `J_S` of `(N, 4)` poses into caller buffers (see [`governing_lines_batch`]).
+pub fn governing_lines_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    out: LinesOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, p, mut o| match line_geometry(model, u, p, branch) {
+        Ok(g) => {
+            let js = governing_lines_of(&g);
+            for i in 0..6 {
+                for k in 0..6 {
+                    o.lines[6 * i + k] = js[(i, k)];
+                }
+            }
+            Status::Ok
+        }
+        Err(st) => {
+            o.lines.fill(f64::NAN);
+            st
+        }
+    })
 }
 
 /// `J_S` of `N` poses (row-major `(N, 4)`) → `((N, 6, 6) row-major, (N,) status)`; NaN
@@ -331,29 +369,10 @@ pub fn governing_lines_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    let mut out = vec![0.0; n * 36];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: 36 }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let dst = &mut chunk.outs[0][36 * r..36 * r + 36];
-            match line_geometry(model, u, &pose_at(poses, chunk.start + r), branch) {
-                Ok(g) => {
-                    let js = governing_lines_of(&g);
-                    for i in 0..6 {
-                        for k in 0..6 {
-                            dst[6 * i + k] = js[(i, k)];
-                        }
-                    }
-                    chunk.status[r] = Status::Ok.code();
-                }
-                Err(st) => {
-                    dst.iter_mut().for_each(|v| *v = f64::NAN);
-                    chunk.status[r] = st.code();
-                }
-            }
-        }
-    })?;
-    Ok((out, status))
+    let mut b = LinesBatch::alloc(n)?;
+    let (v, st) = b.view();
+    governing_lines_into(&threads.into(), model, u, poses, branch, v, st)?;
+    Ok((b.lines, b.status))
 }
 
 /// Number of values per pose written by [`singularities_batch`], in this order:
@@ -361,9 +380,53 @@ pub fn governing_lines_batch(
 /// sv×4 (of `J_S[:, :4]`, descending), rank, condition code, klein_max, sv4/sv1`.
 pub const SING_WIDTH: usize = 20;
 
+/// Singularity measures of `(N, 4)` poses into caller buffers (see
+/// [`singularities_batch`]).
+#[allow(clippy::too_many_arguments)]
+pub fn singularities_into(
+    exec: &Exec<'_>,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    rank_rtol: f64,
+    meet_atol: f64,
+    classify: bool,
+    out: SingOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let input = Fixed::<4>::new("poses", poses)?;
+    batch::run(exec, &input, out, status, || (), |_, p, mut o| match line_geometry(model, u, p, branch) {
+        Ok(g) => {
+            let s = singularities_of(model, &g, rank_rtol, meet_atol, classify);
+            let vals = &mut o.values;
+            vals[0] = s.det;
+            vals[1] = s.constraint;
+            vals[2] = s.constraint_raw;
+            vals[3] = s.c_norms[0];
+            vals[4] = s.c_norms[1];
+            vals[5] = s.parallel;
+            vals[6] = s.architecture[0];
+            vals[7] = s.architecture[1];
+            vals[8..12].copy_from_slice(&s.serial);
+            vals[12..16].copy_from_slice(&s.arch.singular_values);
+            vals[16] = if classify { s.arch.rank as f64 } else { f64::NAN };
+            vals[17] = if classify { s.arch.condition as u8 as f64 } else { f64::NAN };
+            vals[18] = s.klein_max;
+            vals[19] = s.arch.singular_values[3] / s.arch.singular_values[0];
+            Status::Ok
+        }
+        Err(st) => {
+            o.values.fill(f64::NAN);
+            st
+        }
+    })
+}
+
 /// Singularity measures of `N` poses → `((N, SING_WIDTH) row-major, (N,) status)`, NaN
 /// where the status is not OK. The condition code is [`LineCondition`] as f64; with
 /// `classify = false` the SVD columns (sv, rank, code, ratio) are NaN.
+#[allow(clippy::too_many_arguments)]
 pub fn singularities_batch(
     model: &H4Model,
     u: &[Vector3<f64>; 4],
@@ -375,41 +438,10 @@ pub fn singularities_batch(
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
     let n = rows_of("poses", poses, 4)?;
-    let w = SING_WIDTH;
-    let mut out = vec![0.0; n * w];
-    let mut status = vec![0u8; n];
-    run_rows(n, threads, vec![Out { data: &mut out, width: w }], &mut status, || (), |_, chunk| {
-        for r in 0..chunk.len {
-            let dst = &mut chunk.outs[0][w * r..w * r + w];
-            match line_geometry(model, u, &pose_at(poses, chunk.start + r), branch) {
-                Ok(g) => {
-                    let s = singularities_of(model, &g, rank_rtol, meet_atol, classify);
-                    let mut vals = [0.0; SING_WIDTH];
-                    vals[0] = s.det;
-                    vals[1] = s.constraint;
-                    vals[2] = s.constraint_raw;
-                    vals[3] = s.c_norms[0];
-                    vals[4] = s.c_norms[1];
-                    vals[5] = s.parallel;
-                    vals[6] = s.architecture[0];
-                    vals[7] = s.architecture[1];
-                    vals[8..12].copy_from_slice(&s.serial);
-                    vals[12..16].copy_from_slice(&s.arch.singular_values);
-                    vals[16] = if classify { s.arch.rank as f64 } else { f64::NAN };
-                    vals[17] = if classify { s.arch.condition as u8 as f64 } else { f64::NAN };
-                    vals[18] = s.klein_max;
-                    vals[19] = s.arch.singular_values[3] / s.arch.singular_values[0];
-                    dst.copy_from_slice(&vals);
-                    chunk.status[r] = Status::Ok.code();
-                }
-                Err(st) => {
-                    dst.iter_mut().for_each(|v| *v = f64::NAN);
-                    chunk.status[r] = st.code();
-                }
-            }
-        }
-    })?;
-    Ok((out, status))
+    let mut b = SingBatch::alloc(n)?;
+    let (v, st) = b.view();
+    singularities_into(&threads.into(), model, u, poses, branch, rank_rtol, meet_atol, classify, v, st)?;
+    Ok((b.values, b.status))
 }
 
 /// Lines as columns → [`Vector6`] list (helper for the LCAA).

@@ -3,13 +3,30 @@
 
 use super::cable::PyCableModel;
 use super::h4::PyH4Model;
+use super::run::{run_detached, Batch, ThreadsArg};
 use super::util::{array, rows};
 use crate::accuracy::{self, CableTolerances, Distribution, H4Tolerances, McMethod};
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
-type Arr<'py> = Bound<'py, PyAny>;
+/// Memory check of a Monte Carlo output before the Rust side allocates it.
+fn batch_check(n: usize, fields: Vec<crate::batch::Field>) -> Result<(), Error> {
+    crate::batch::check_memory(&format!("{n} Monte Carlo samples"), crate::batch::layout_bytes(&fields, n))
+}
+
+/// `(samples (n, k), status (n,), draws (n, w))` of a Monte Carlo run; after an interrupt
+/// the caught exception is raised with this tuple as `partial`.
+fn mc_result<'py>(py: Python<'py>, o: accuracy::McBatch, caught: Option<PyErr>, kw: &[usize; 2]) -> PyResult<Bound<'py, PyTuple>> {
+    let n = o.status.len();
+    let evaluated = o.status.iter().filter(|&&s| s != crate::status::NOT_EVALUATED).count();
+    let t = PyTuple::new(py, [array(py, o.samples, &[n, kw[0]])?, array(py, o.status, &[n])?, array(py, o.draws, &[n, kw[1]])?])?;
+    match caught {
+        None => Ok(t),
+        Some(e) => Err(super::run::with_partial(py, e, t.into_any(), evaluated)),
+    }
+}
 
 fn flat1(name: &str, a: &PyReadonlyArray1<'_, f64>, k: usize) -> Result<Vec<f64>, Error> {
     let s = super::util::vector(name, a, k)?;
@@ -43,7 +60,7 @@ fn parse_method(d: &str) -> Result<McMethod, Error> {
 /// (m,), ``dp_platform`` (3m,), ``dp_base`` (3m,) → ``(worst, from_lengths, from_anchors)``
 /// each (N, 6) and ``status`` (N,).
 #[pyfunction]
-#[pyo3(signature = (model, poses, dl, dp_platform, dp_base, threads=0))]
+#[pyo3(signature = (model, poses, dl, dp_platform, dp_base, threads=ThreadsArg::ALL))]
 fn cable_accuracy_bound<'py>(
     py: Python<'py>,
     model: &PyCableModel,
@@ -51,27 +68,29 @@ fn cable_accuracy_bound<'py>(
     dl: PyReadonlyArray1<'py, f64>,
     dp_platform: PyReadonlyArray1<'py, f64>,
     dp_base: PyReadonlyArray1<'py, f64>,
-    threads: usize,
-) -> PyResult<(Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
     let mc = m.n_cables();
     let tol = CableTolerances {
         dl: flat1("dl", &dl, mc)?,
         dp_platform: flat1("dp_platform", &dp_platform, 3 * mc)?,
         dp_base: flat1("dp_base", &dp_base, 3 * mc)?,
     };
-    let t = super::util::threads(threads);
-    let o = py.detach(|| accuracy::cable_bound_batch(&m, flat, &tol, t))?;
-    Ok((array(py, o.worst, &[n, 6])?, array(py, o.from_lengths, &[n, 6])?, array(py, o.from_anchors, &[n, 6])?, array(py, o.status, &[n])?))
+    let mut b = Batch::new(py, p.len() / 6, accuracy::CableBoundOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        accuracy::cable_bound_into(exec, m, p, &tol, v, st)
+    })?;
+    b.tuple(py)
 }
+
 
 /// Monte Carlo accuracy of a cable robot at one pose (6,): ``n`` samples with standard
 /// deviations ``sigma_l`` (m,), ``sigma_platform`` (3m,), ``sigma_base`` (3m,) →
 /// ``(samples (n, 6) [δp, φ], status (n,), draws (n, 7m) or (n, 0))``.
 #[pyfunction]
-#[pyo3(signature = (model, pose, n, sigma_l, sigma_platform, sigma_base, seed=0, distribution="normal", method="linear", return_draws=false, threads=0))]
+#[pyo3(signature = (model, pose, n, sigma_l, sigma_platform, sigma_base, seed=0, distribution="normal", method="linear", return_draws=false, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn cable_monte_carlo<'py>(
     py: Python<'py>,
@@ -85,9 +104,9 @@ fn cable_monte_carlo<'py>(
     distribution: &str,
     method: &str,
     return_draws: bool,
-    threads: usize,
-) -> PyResult<(Arr<'py>, Arr<'py>, Arr<'py>)> {
-    let m = model.inner.clone();
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let m = &*model.inner;
     let mc = m.n_cables();
     let p: [f64; 6] = fixed("pose", &pose)?;
     let sig = CableTolerances {
@@ -97,37 +116,40 @@ fn cable_monte_carlo<'py>(
     };
     let d = parse_dist(distribution)?;
     let me = parse_method(method)?;
-    let t = super::util::threads(threads);
-    let o = py.detach(|| accuracy::cable_monte_carlo(&m, &p, n, &sig, seed, d, me, return_draws, t))?;
     let w = if return_draws { 7 * mc } else { 0 };
-    Ok((array(py, o.samples, &[n, 6])?, array(py, o.status, &[n])?, array(py, o.draws, &[n, w])?))
+    batch_check(n, accuracy::McOut::layout(6, w))?;
+    let (r, caught) = run_detached(py, threads.0, |exec| accuracy::cable_monte_carlo_exec(m, &p, n, &sig, seed, d, me, return_draws, exec));
+    mc_result(py, r?, caught, &[6, w])
 }
 
 /// Straight-line FK by Newton: lengths (N, m), start poses (N, 6) or (1, 6) →
 /// ``(poses (N, 6), max |residual| (N,), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, lengths, pose0, max_iter=50, threads=0))]
+#[pyo3(signature = (model, lengths, pose0, max_iter=50, threads=ThreadsArg::ALL))]
 fn accuracy_cable_fk<'py>(
     py: Python<'py>,
     model: &PyCableModel,
     lengths: PyReadonlyArray2<'py, f64>,
     pose0: PyReadonlyArray2<'py, f64>,
     max_iter: usize,
-    threads: usize,
-) -> PyResult<(Arr<'py>, Arr<'py>, Arr<'py>)> {
-    let m = model.inner.clone();
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let m = &*model.inner;
     let n = lengths.shape()[0];
     let l = rows("lengths", &lengths, m.n_cables())?;
     let p0 = rows("pose0", &pose0, 6)?;
-    let t = super::util::threads(threads);
-    let (poses, res, st) = py.detach(|| accuracy::cable_fk_batch(&m, l, p0, max_iter.min(1000), t))?;
-    Ok((array(py, poses, &[n, 6])?, array(py, res, &[n])?, array(py, st, &[n])?))
+    let mut b = Batch::new(py, n, accuracy::CableFkOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        accuracy::cable_fk_into(exec, m, l, p0, max_iter.min(1000), v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// H4 worst-case bound of an ``(N, 4)`` pose array → ``(worst, actuator, rod_length,
 /// rail_position)`` each (N, 4) and ``status`` (N,). ``dP`` is (12,) chain-major.
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, dq, dm, dp, threads=0))]
+#[pyo3(signature = (model, poses, branch, dq, dm, dp, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn h4_accuracy_bound<'py>(
     py: Python<'py>,
@@ -137,28 +159,24 @@ fn h4_accuracy_bound<'py>(
     dq: PyReadonlyArray1<'py, f64>,
     dm: PyReadonlyArray1<'py, f64>,
     dp: PyReadonlyArray1<'py, f64>,
-    threads: usize,
-) -> PyResult<(Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>, Arr<'py>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let p = rows("poses", &poses, 4)?;
     let br: [f64; 4] = fixed("branch", &branch)?;
     let tol = H4Tolerances { dq: fixed("dq", &dq)?, dm: fixed("dM", &dm)?, dp: fixed("dP", &dp)? };
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let o = py.detach(|| accuracy::h4_bound_batch(&m, flat, &br, &tol, t))?;
-    Ok((
-        array(py, o.worst, &[n, 4])?,
-        array(py, o.actuator, &[n, 4])?,
-        array(py, o.rod_length, &[n, 4])?,
-        array(py, o.rail_position, &[n, 4])?,
-        array(py, o.status, &[n])?,
-    ))
+    let m = &*model.inner;
+    let mut b = Batch::new(py, p.len() / 4, accuracy::H4BoundOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        accuracy::h4_bound_into(exec, m, p, &br, &tol, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Monte Carlo accuracy of an H4 at one pose (4,) → ``(samples (n, 4), status (n,),
 /// draws (n, 20) [δq, δM, δP] or (n, 0))``.
 #[pyfunction]
-#[pyo3(signature = (model, pose, branch, n, sigma_q, sigma_m, sigma_p, seed=0, distribution="normal", method="fk", return_draws=false, threads=0))]
+#[pyo3(signature = (model, pose, branch, n, sigma_q, sigma_m, sigma_p, seed=0, distribution="normal", method="fk", return_draws=false, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn h4_monte_carlo<'py>(
     py: Python<'py>,
@@ -173,18 +191,18 @@ fn h4_monte_carlo<'py>(
     distribution: &str,
     method: &str,
     return_draws: bool,
-    threads: usize,
-) -> PyResult<(Arr<'py>, Arr<'py>, Arr<'py>)> {
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
     let p: [f64; 4] = fixed("pose", &pose)?;
     let br: [f64; 4] = fixed("branch", &branch)?;
     let sig = H4Tolerances { dq: fixed("sigma_q", &sigma_q)?, dm: fixed("sigma_M", &sigma_m)?, dp: fixed("sigma_P", &sigma_p)? };
     let d = parse_dist(distribution)?;
     let me = parse_method(method)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let o = py.detach(|| accuracy::h4_monte_carlo(&m, &p, &br, n, &sig, seed, d, me, return_draws, t))?;
+    let m = &*model.inner;
     let w = if return_draws { 20 } else { 0 };
-    Ok((array(py, o.samples, &[n, 4])?, array(py, o.status, &[n])?, array(py, o.draws, &[n, w])?))
+    batch_check(n, accuracy::McOut::layout(4, w))?;
+    let (r, caught) = run_detached(py, threads.0, |exec| accuracy::h4_monte_carlo_exec(m, &p, &br, n, &sig, seed, d, me, return_draws, exec));
+    mc_result(py, r?, caught, &[4, w])
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -2,11 +2,13 @@
 //! (`crate::h4_architecture`).
 
 use super::h4::PyH4Model;
-use super::util::{array, rows, vector};
-use crate::h4_architecture::{self as arch, H4Limits, LimitChecks, COND_W, LIM_W};
+use super::run::{Batch, ThreadsArg};
+use super::util::{rows, vector};
+use crate::h4_architecture::{self as arch, H4Limits, LimitChecks};
 use nalgebra::Vector3;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use std::sync::Arc;
 
 fn four3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> Result<[Vector3<f64>; 4], crate::Error> {
@@ -83,29 +85,28 @@ fn opt_q<'a>(q: &'a Option<PyReadonlyArray2<'_, f64>>) -> Result<Option<&'a [f64
 /// Architecture conditions (Eqs. 2-6, 57) of ``(N, 4)`` poses → ``(values (N, 43),
 /// status (N,))``; layout in ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK.
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, q=None, threads=0))]
+#[pyo3(signature = (model, poses, branch, q=None, threads=ThreadsArg::ALL))]
 fn h4_conditions<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     q: Option<PyReadonlyArray2<'py, f64>>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let qs = opt_q(&q)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| arch::conditions_batch(&m, flat, qs, &br, t))?;
-    Ok((array(py, v, &[n, COND_W])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br, qs) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, opt_q(&q)?);
+    let mut b = Batch::new(py, p.len() / 4, arch::ConditionsOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        arch::conditions_into(exec, m, p, qs, &br, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Physical limits of ``(N, 4)`` poses → ``(values (N, 45), status (N,))``; layout in
 /// ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK (assembly modes).
 #[pyfunction]
-#[pyo3(signature = (model, limits, poses, branch, q=None, threads=0))]
+#[pyo3(signature = (model, limits, poses, branch, q=None, threads=ThreadsArg::ALL))]
 fn h4_check_limits<'py>(
     py: Python<'py>,
     model: &PyH4Model,
@@ -113,24 +114,23 @@ fn h4_check_limits<'py>(
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     q: Option<PyReadonlyArray2<'py, f64>>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let qs = opt_q(&q)?;
-    let m = model.inner.clone();
-    let l = limits.inner.clone();
-    let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| arch::check_limits_batch(&m, &l, flat, qs, &br, t))?;
-    Ok((array(py, v, &[n, LIM_W])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, l) = (&*model.inner, &*limits.inner);
+    let (p, br, qs) = (rows("poses", &poses, 4)?, four("branch", &branch)?, opt_q(&q)?);
+    let mut b = Batch::new(py, p.len() / 4, arch::LimitsOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        arch::check_limits_into(exec, m, l, p, qs, &br, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Failure bit masks (uint32, (N,)) of ``(N, 4)`` poses for workspace scans: bit 0
 /// unreachable, 1 stroke, 2 cone, 3 rod-rod, 4 parallelogram, 5 rod-rail, 6 rod-nacelle,
 /// 7 nacelle self, 8 Eq. (5) conditions (only with ``condition_tol``).
 #[pyfunction]
-#[pyo3(signature = (model, limits, poses, branch, condition_tol=None, threads=0))]
+#[pyo3(signature = (model, limits, poses, branch, condition_tol=None, threads=ThreadsArg::ALL))]
 fn h4_workspace_flags<'py>(
     py: Python<'py>,
     model: &PyH4Model,
@@ -138,42 +138,36 @@ fn h4_workspace_flags<'py>(
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     condition_tol: Option<f64>,
-    threads: usize,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let m = model.inner.clone();
-    let l = limits.inner.clone();
-    let t = super::util::threads(threads);
-    let f = py.detach(|| arch::workspace_flags_batch(&m, &l, flat, &br, condition_tol, t))?;
-    array(py, f, &[n])
+    let (m, l) = (&*model.inner, &*limits.inner);
+    let (p, br) = (rows("poses", &poses, 4)?, four("branch", &branch)?);
+    let mut b = Batch::new(py, p.len() / 4, arch::FlagsOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        arch::workspace_flags_into(exec, m, l, p, &br, condition_tol, v, st)
+    })?;
+    b.finish(py, |b| b.get("flags"))
 }
 
 /// Closed-form segment–segment distances of ``(N, 3)`` endpoint arrays → ``(N,)``.
 #[pyfunction]
+#[pyo3(signature = (p1, q1, p2, q2, threads=ThreadsArg::ALL))]
 fn segment_distance<'py>(
     py: Python<'py>,
     p1: PyReadonlyArray2<'py, f64>,
     q1: PyReadonlyArray2<'py, f64>,
     p2: PyReadonlyArray2<'py, f64>,
     q2: PyReadonlyArray2<'py, f64>,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let n = p1.shape()[0];
-    let a = rows("p1", &p1, 3)?;
-    let b = rows("q1", &q1, 3)?;
-    let c = rows("p2", &p2, 3)?;
-    let d = rows("q2", &q2, 3)?;
-    for (name, s) in [("q1", b), ("p2", c), ("q2", d)] {
-        if s.len() != a.len() {
-            return Err(crate::Error::shape(name, format!("({n}, 3) like p1"), &[s.len() / 3, 3]).into());
-        }
-    }
-    let out = py.detach(|| {
-        let v = |s: &[f64], r: usize| Vector3::new(s[3 * r], s[3 * r + 1], s[3 * r + 2]);
-        (0..n).map(|r| arch::segment_distance(&v(a, r), &v(b, r), &v(c, r), &v(d, r)).0).collect::<Vec<f64>>()
-    });
-    array(py, out, &[n])
+    let (a, b_, c, d) = (rows("p1", &p1, 3)?, rows("q1", &q1, 3)?, rows("p2", &p2, 3)?, rows("q2", &q2, 3)?);
+    let mut b = Batch::new(py, a.len() / 3, arch::SegmentOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        arch::segment_distance_into(exec, a, b_, c, d, v, st)
+    })?;
+    b.finish(py, |b| b.get("distance"))
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

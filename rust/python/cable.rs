@@ -1,10 +1,12 @@
 //! Bindings for cable robots.
 
+use super::run::{Batch, ThreadsArg};
 use super::util::{array, rows};
 use crate::cable::kinematics;
 use crate::cable::{CableModel, CableParams};
-use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use std::sync::Arc;
 
 /// Validated cable-robot parameters (immutable). Build it through
@@ -110,77 +112,54 @@ impl PyCableModel {
 /// Straight-line IK of an ``(N, 6)`` pose array →
 /// ``(lengths (N, m), units (N, m, 3), vectors (N, m, 3), status (N,) uint8)``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, threads=0))]
-fn cable_ik<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let out = py.detach(|| kinematics::ik_batch(&m, flat, t))?;
-    let mc = m.n_cables();
-    Ok((
-        array(py, out.lengths, &[n, mc])?,
-        array(py, out.units, &[n, mc, 3])?,
-        array(py, out.vectors, &[n, mc, 3])?,
-        array(py, out.status, &[n])?,
-    ))
+#[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
+fn cable_ik<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
+    let mut b = Batch::new(py, p.len() / 6, kinematics::IkOut::layout(m.n_cables()))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::ik_into(exec, m, p, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Jacobians of an ``(N, 6)`` pose array → ``(J (N, m, 6), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, threads=0))]
-fn cable_jacobian<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (jac, st) = py.detach(|| kinematics::jacobian_batch(&m, flat, t))?;
-    Ok((array(py, jac, &[n, m.n_cables(), 6])?, array(py, st, &[n])?))
+#[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
+fn cable_jacobian<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
+    let mut b = Batch::new(py, p.len() / 6, kinematics::JacOut::layout(m.n_cables()))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::jacobian_batch_into(exec, m, p, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Straight lengths only → ``(lengths (N, m), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, threads=0))]
-fn cable_lengths<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (l, st) = py.detach(|| kinematics::lengths_batch(&m, flat, t))?;
-    Ok((array(py, l, &[n, m.n_cables()])?, array(py, st, &[n])?))
+#[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
+fn cable_lengths<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
+    let mut b = Batch::new(py, p.len() / 6, kinematics::LengthsOut::layout(m.n_cables()))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::lengths_batch_into(exec, m, p, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Lengths and Jacobians in one pass → ``(lengths (N, m), J (N, m, 6), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, threads=0))]
-fn cable_ik_jacobian<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (l, j, st) = py.detach(|| kinematics::ik_jacobian_batch(&m, flat, t))?;
-    let mc = m.n_cables();
-    Ok((array(py, l, &[n, mc])?, array(py, j, &[n, mc, 6])?, array(py, st, &[n])?))
+#[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
+fn cable_ik_jacobian<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
+    let mut b = Batch::new(py, p.len() / 6, kinematics::IkJacOut::layout(m.n_cables()))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::ik_jacobian_into(exec, m, p, v, st)
+    })?;
+    b.tuple(py)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,9 +1,11 @@
 //! The one place where [`crate::Error`] becomes a Python exception.
 //!
 //! Classes live in `parakin.errors`; structured fields become exception attributes.
+//! [`Error::Memory`] (an output larger than the memory available, checked before
+//! allocating) is Python's own `MemoryError`, with the size in the message.
 
 use crate::Error;
-use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -44,6 +46,7 @@ fn build(py: Python<'_>, err: &Error) -> PyResult<PyErr> {
             "ConvergenceError"
         }
         Error::Invalid(_) => "InputError",
+        Error::Memory { .. } => return Ok(PyMemoryError::new_err(msg)),
     };
     let module = py.import("parakin.errors")?;
     let cls = module.getattr(class)?;

@@ -1,86 +1,71 @@
 //! Bindings for the polynomial root finder and the H4 forward kinematics.
 
 use super::h4::PyH4Model;
+use super::run::{Batch, ThreadsArg};
 use super::util::{array, rows, vector};
-use crate::h4::fk::{self, TrackOptions, MAX_MODES, MAX_ROOTS};
+use crate::h4::fk::{self, TrackOptions};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 /// Roots of ``(N, n+1)`` real polynomials (highest power first) →
-/// ``(re (N, n), im (N, n), flags (N, n) u8, degree (N,), status (N,))``; NaN-padded
-/// where leading zeros lower the degree.
+/// ``(re (N, n), im (N, n), flags (N, n) u8, degree (N,) u32, status (N,))``; NaN-padded
+/// where leading zeros lower the degree (degree 0 for non-finite rows).
 #[pyfunction]
-#[pyo3(signature = (coeffs, threads=0))]
-fn poly_roots<'py>(
-    py: Python<'py>,
-    coeffs: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let shape = coeffs.shape().to_vec();
-    let (n, k) = (shape[0], shape[1]);
-    let flat = rows("coeffs", &coeffs, k)?;
-    let t = super::util::threads(threads);
-    let r = py.detach(|| crate::roots::roots_batch(flat, k, t))?;
-    let w = k.saturating_sub(1);
-    let flags: Vec<u8> = r.flags.iter().map(|&f| f as u8).collect();
-    Ok((
-        array(py, r.re, &[n, w])?,
-        array(py, r.im, &[n, w])?,
-        array(py, flags, &[n, w])?,
-        array(py, r.degree, &[n])?,
-        array(py, r.status, &[n])?,
-    ))
+#[pyo3(signature = (coeffs, threads=ThreadsArg::ALL))]
+fn poly_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let k = coeffs.shape()[1];
+    let c = rows("coeffs", &coeffs, k)?;
+    let n = coeffs.shape()[0];
+    if k == 0 || k > crate::roots::MAX_DEGREE + 1 {
+        return Err(crate::Error::Invalid(format!("roots: {} coefficients per row; expected 1..={}", k, crate::roots::MAX_DEGREE + 1)).into());
+    }
+    let mut b = Batch::new(py, n, crate::roots::RootsOut::layout(k - 1))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        crate::roots::roots_into(exec, c, k, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// H4 FK of ``(N, 4)`` actuator vectors → ``(poses (N, M, 4), residuals (N, M, 4),
-/// branches (N, M, 4), near_singular (N, M), count (N,), roots (N, R, 2), theta0 (N,),
-/// status (N,))`` with M = MAX_MODES, R = MAX_ROOTS, NaN padding.
+/// branches (N, M, 4), near_singular (N, M) bool, count (N,) u32, roots (N, R, 2),
+/// theta0 (N,), status (N,))`` with M = MAX_MODES, R = MAX_ROOTS, NaN padding.
 #[pyfunction]
-#[pyo3(signature = (model, q, threads=0))]
-#[allow(clippy::type_complexity)]
-fn h4_fk<'py>(
-    py: Python<'py>,
-    model: &PyH4Model,
-    q: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<Vec<Bound<'py, PyAny>>> {
-    let n = q.shape()[0];
-    let flat = rows("q", &q, 4)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let b = py.detach(|| fk::fk_batch(&m, flat, t))?;
-    Ok(vec![
-        array(py, b.poses, &[n, MAX_MODES, 4])?,
-        array(py, b.residuals, &[n, MAX_MODES, 4])?,
-        array(py, b.branches, &[n, MAX_MODES, 4])?,
-        array(py, b.near_singular, &[n, MAX_MODES])?,
-        array(py, b.count, &[n])?,
-        array(py, b.roots, &[n, MAX_ROOTS, 2])?,
-        array(py, b.theta0, &[n])?,
-        array(py, b.status, &[n])?,
-    ])
+#[pyo3(signature = (model, q, threads=ThreadsArg::ALL))]
+fn h4_fk<'py>(py: Python<'py>, model: &PyH4Model, q: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, qs) = (&*model.inner, rows("q", &q, 4)?);
+    let mut b = Batch::new(py, qs.len() / 4, fk::FkOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        fk::fk_into(exec, m, qs, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Direct FK polynomial (highest power first) of ``(N, 4)`` actuator vectors at ``theta0``
 /// (``None``: the rotation guard) → ``(coeffs (N, ncoef), theta0 (N,), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, q, theta0=None))]
+#[pyo3(signature = (model, q, theta0=None, threads=ThreadsArg::ALL))]
 fn h4_fk_polynomial<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     q: PyReadonlyArray2<'py, f64>,
     theta0: Option<f64>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = q.shape()[0];
-    let flat = rows("q", &q, 4)?;
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, qs) = (&*model.inner, rows("q", &q, 4)?);
     if let Some(t) = theta0 {
         if !t.is_finite() {
             return Err(crate::Error::NonFinite { name: "theta0".into(), index: 0 }.into());
         }
     }
-    let m = model.inner.clone();
-    let (c, t0, st, k) = py.detach(|| fk::fk_polynomial_batch(&m, flat, theta0))?;
-    Ok((array(py, c, &[n, k])?, array(py, t0, &[n])?, array(py, st, &[n])?))
+    let mut b = Batch::new(py, qs.len() / 4, fk::FkPolyOut::layout(fk::fk_polynomial_width(m)?))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        fk::fk_polynomial_into(exec, m, qs, theta0, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// FK tracking along ``q_traj (N, 4)`` from ``pose0 (4,)`` → ``(poses (N, 4), iterations

@@ -1,11 +1,13 @@
 //! Bindings for cable forces: batched NNLS/BVLS, force feasibility, capacity margin.
 
 use super::cable::PyCableModel;
-use super::util::{array, rows};
+use super::run::{Batch, ThreadsArg};
+use super::util::rows;
 use crate::forces;
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyTuple};
 
 fn flat3<'a>(name: &str, a: &'a PyReadonlyArray3<'_, f64>) -> Result<&'a [f64], Error> {
     a.as_slice().map_err(|_| Error::Invalid(format!("{name}: array must be C-contiguous")))
@@ -17,15 +19,15 @@ fn slice1<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f64>, k: usize) -> Result<
 
 /// Batched NNLS: ``A (N, m, n)``, ``b (N, m)`` → ``(x (N, n), rnorm (N,), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (a, b, maxiter=None, tol=None, threads=0))]
+#[pyo3(signature = (a, b, maxiter=None, tol=None, threads=ThreadsArg::ALL))]
 fn nnls_batch<'py>(
     py: Python<'py>,
     a: PyReadonlyArray3<'py, f64>,
     b: PyReadonlyArray2<'py, f64>,
     maxiter: Option<usize>,
     tol: Option<f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
     let sh = a.shape().to_vec();
     let (nb, m, n) = (sh[0], sh[1], sh[2]);
     let af = flat3("A", &a)?;
@@ -33,14 +35,17 @@ fn nnls_batch<'py>(
     if b.shape()[0] != nb {
         return Err(Error::shape("b", format!("({nb}, {m})"), b.shape()).into());
     }
-    let t = super::util::threads(threads);
-    let out = py.detach(|| forces::nnls_batch(af, bf, m, n, maxiter, tol, t))?;
-    Ok((array(py, out.x, &[nb, n])?, array(py, out.rnorm, &[nb])?, array(py, out.status, &[nb])?))
+    let mut out = Batch::new(py, nb, forces::LsqOut::layout(n))?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        forces::nnls_into(exec, af, bf, m, n, maxiter, tol, v, st)
+    })?;
+    out.tuple(py)
 }
 
 /// Batched BVLS: ``A (N, m, n)``, ``b (N, m)``, ``lo, hi (N, n)`` → ``(x, rnorm, status)``.
 #[pyfunction]
-#[pyo3(signature = (a, b, lo, hi, maxiter=None, tol=None, threads=0))]
+#[pyo3(signature = (a, b, lo, hi, maxiter=None, tol=None, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn bvls_batch<'py>(
     py: Python<'py>,
@@ -50,24 +55,83 @@ fn bvls_batch<'py>(
     hi: PyReadonlyArray2<'py, f64>,
     maxiter: Option<usize>,
     tol: Option<f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
     let sh = a.shape().to_vec();
     let (nb, m, n) = (sh[0], sh[1], sh[2]);
     let af = flat3("A", &a)?;
     let bf = rows("b", &b, m)?;
     let lf = rows("lo", &lo, n)?;
     let hf = rows("hi", &hi, n)?;
-    let t = super::util::threads(threads);
-    let out = py.detach(|| forces::bvls_batch(af, bf, lf, hf, m, n, maxiter, tol, t))?;
-    Ok((array(py, out.x, &[nb, n])?, array(py, out.rnorm, &[nb])?, array(py, out.status, &[nb])?))
+    let mut out = Batch::new(py, nb, forces::LsqOut::layout(n))?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        forces::bvls_into(exec, af, bf, lf, hf, m, n, maxiter, tol, v, st)
+    })?;
+    out.tuple(py)
 }
 
-/// Force feasibility of ``(N, 6)`` poses → ``(tensions (N, m), unconstrained (N, m),
-/// scalars (N, 8), status (N,))``; scalars = residual, residual_tol, cond, margin,
-/// verdict, method, feasible, exact. ``wrench``: ``None`` (weight at the COM) or (N, 6).
+/// Shared argument handling of the two feasibility bindings; runs the kernel.
+#[allow(clippy::too_many_arguments)]
+fn feasibility<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: &PyReadonlyArray2<'py, f64>,
+    wrench: &Option<PyReadonlyArray2<'py, f64>>,
+    f_min: &PyReadonlyArray1<'py, f64>,
+    f_max: &PyReadonlyArray1<'py, f64>,
+    rtol: f64,
+    cond_max: f64,
+    threads: ThreadsArg,
+) -> PyResult<Batch<'py>> {
+    let mdl = &*model.inner;
+    let mc = mdl.n_cables();
+    let p = rows("poses", poses, 6)?;
+    let wf = match wrench {
+        Some(w) => Some(rows("wrench", w, 6)?),
+        None => None,
+    };
+    let lo = slice1("f_min", f_min, mc)?;
+    let hi = slice1("f_max", f_max, mc)?;
+    if !(rtol.is_finite() && rtol > 0.0) || cond_max.is_nan() {
+        return Err(Error::Invalid(format!("rtol must be finite and > 0 (got {rtol}), cond_max not NaN")).into());
+    }
+    let opt = forces::FeasibilityOptions { rtol, cond_max };
+    let mut out = Batch::new(py, p.len() / 6, forces::FeasibilityOut::layout(mc))?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        forces::feasibility_into(exec, mdl, p, wf, lo, hi, opt, v, st)
+    })?;
+    Ok(out)
+}
+
+/// Force feasibility of ``(N, 6)`` poses → dict of typed arrays: ``tensions``,
+/// ``unconstrained`` (N, m); ``residual``, ``residual_tol``, ``cond``, ``margin`` (N,);
+/// ``verdict``, ``method`` (N,) uint8 (255 = none); ``feasible``, ``exact`` (N,) bool;
+/// ``status`` (N,). ``wrench``: ``None`` (weight at the COM) or (N, 6).
 #[pyfunction]
-#[pyo3(signature = (model, poses, wrench, f_min, f_max, rtol=forces::RTOL_RESIDUAL, cond_max=forces::COND_MAX, threads=0))]
+#[pyo3(signature = (model, poses, wrench, f_min, f_max, rtol=forces::RTOL_RESIDUAL, cond_max=forces::COND_MAX, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_feasibility<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    wrench: Option<PyReadonlyArray2<'py, f64>>,
+    f_min: PyReadonlyArray1<'py, f64>,
+    f_max: PyReadonlyArray1<'py, f64>,
+    rtol: f64,
+    cond_max: f64,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    feasibility(py, model, &poses, &wrench, &f_min, &f_max, rtol, cond_max, threads)?.dict(py)
+}
+
+/// Legacy layout of :func:`cable_feasibility` → ``(tensions (N, m), unconstrained (N, m),
+/// scalars (N, 8), status (N,))``; scalars = residual, residual_tol, cond, margin,
+/// verdict, method, feasible, exact as float64 (verdict/method NaN where none).
+/// Superseded by the typed dict of ``cable_feasibility``.
+#[pyfunction]
+#[pyo3(signature = (model, poses, wrench, f_min, f_max, rtol=forces::RTOL_RESIDUAL, cond_max=forces::COND_MAX, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn cable_force_feasibility<'py>(
     py: Python<'py>,
@@ -78,35 +142,34 @@ fn cable_force_feasibility<'py>(
     f_max: PyReadonlyArray1<'py, f64>,
     rtol: f64,
     cond_max: f64,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let mdl = model.inner.clone();
-    let mc = mdl.n_cables();
-    let flat = rows("poses", &poses, 6)?;
-    let wf = match &wrench {
-        Some(w) => Some(rows("wrench", w, 6)?),
-        None => None,
-    };
-    let lo = slice1("f_min", &f_min, mc)?;
-    let hi = slice1("f_max", &f_max, mc)?;
-    if !(rtol.is_finite() && rtol > 0.0) || cond_max.is_nan() {
-        return Err(Error::Invalid(format!("rtol must be finite and > 0 (got {rtol}), cond_max not NaN")).into());
-    }
-    let opt = forces::FeasibilityOptions { rtol, cond_max };
-    let t = super::util::threads(threads);
-    let out = py.detach(|| forces::feasibility_batch(&mdl, flat, wf, lo, hi, opt, t))?;
-    Ok((
-        array(py, out.tensions, &[n, mc])?,
-        array(py, out.unconstrained, &[n, mc])?,
-        array(py, out.scalars, &[n, forces::FEAS_SCALARS])?,
-        array(py, out.status, &[n])?,
-    ))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let out = feasibility(py, model, &poses, &wrench, &f_min, &f_max, rtol, cond_max, threads)?;
+    out.finish(py, |b| {
+        let np = py.import("numpy")?;
+        let f64_ = np.getattr("float64")?;
+        let mut cols = Vec::with_capacity(forces::FEAS_SCALARS);
+        for name in ["residual", "residual_tol", "cond", "margin"] {
+            cols.push(b.get(name)?);
+        }
+        for name in ["verdict", "method"] {
+            let a = b.get(name)?.call_method1("astype", (&f64_,))?;
+            // code 255 (no verdict) → NaN, as before
+            let none = a.call_method1("__eq__", (f64::from(forces::NO_VERDICT),))?;
+            np.getattr("putmask")?.call1((&a, none, f64::NAN))?;
+            cols.push(a);
+        }
+        for name in ["feasible", "exact"] {
+            cols.push(b.get(name)?.call_method1("astype", (&f64_,))?);
+        }
+        let scalars = np.getattr("column_stack")?.call1((cols,))?;
+        PyTuple::new(py, [b.get("tensions")?, b.get("unconstrained")?, scalars, b.status()])
+    })
 }
 
 /// Capacity margin of ``(N, 6)`` poses for wrench boxes ``(N, 6)`` → ``(s (N,), status)``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, w_lo, w_hi, f_min, f_max, weights, threads=0))]
+#[pyo3(signature = (model, poses, w_lo, w_hi, f_min, f_max, weights, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn cable_capacity_margin<'py>(
     py: Python<'py>,
@@ -117,12 +180,11 @@ fn cable_capacity_margin<'py>(
     f_min: PyReadonlyArray1<'py, f64>,
     f_max: PyReadonlyArray1<'py, f64>,
     weights: PyReadonlyArray1<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let mdl = model.inner.clone();
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let mdl = &*model.inner;
     let mc = mdl.n_cables();
-    let flat = rows("poses", &poses, 6)?;
+    let p = rows("poses", &poses, 6)?;
     let bl = rows("w_lo", &w_lo, 6)?;
     let bh = rows("w_hi", &w_hi, 6)?;
     let lo = slice1("f_min", &f_min, mc)?;
@@ -130,14 +192,18 @@ fn cable_capacity_margin<'py>(
     let ws = slice1("weights", &weights, 6)?;
     let mut wa = [0.0; 6];
     wa.copy_from_slice(ws);
-    let t = super::util::threads(threads);
-    let (s, st) = py.detach(|| forces::capacity_margin_batch(&mdl, flat, bl, bh, lo, hi, &wa, t))?;
-    Ok((array(py, s, &[n])?, array(py, st, &[n])?))
+    let mut out = Batch::new(py, p.len() / 6, forces::CapacityOut::layout())?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        forces::capacity_margin_into(exec, mdl, p, bl, bh, lo, hi, &wa, v, st)
+    })?;
+    out.tuple(py)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nnls_batch, m)?)?;
     m.add_function(wrap_pyfunction!(bvls_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_feasibility, m)?)?;
     m.add_function(wrap_pyfunction!(cable_force_feasibility, m)?)?;
     m.add_function(wrap_pyfunction!(cable_capacity_margin, m)?)?;
     Ok(())

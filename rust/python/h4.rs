@@ -1,10 +1,12 @@
 //! Bindings for H4 robots.
 
+use super::run::{Batch, ThreadsArg};
 use super::util::{array, rows, vector};
 use crate::h4::kinematics::{self, H4Jac};
 use crate::h4::{H4Model, H4Params};
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 use std::sync::Arc;
 
 /// Validated H4 parameters (immutable). Build it through ``parakin.H4``.
@@ -110,57 +112,57 @@ impl PyH4Model {
     }
 }
 
+/// ``which`` of [`h4_jacobian`].
+pub(crate) fn parse_which(which: &str) -> Result<H4Jac, crate::Error> {
+    match which {
+        "inverse" => Ok(H4Jac::Inverse),
+        "forward" => Ok(H4Jac::Forward),
+        "jx" => Ok(H4Jac::Jx),
+        other => Err(crate::Error::Invalid(format!("which must be 'inverse', 'forward' or 'jx', got {other:?}"))),
+    }
+}
+
 /// H4 IK of an ``(N, 4)`` pose array with per-chain ``branch`` (4,) →
 /// ``(q (N, 4), status (N,))``; unreachable chains are NaN.
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, threads=0))]
+#[pyo3(signature = (model, poses, branch, threads=ThreadsArg::ALL))]
 fn h4_ik<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (q, st) = py.detach(|| kinematics::ik_batch(&m, flat, &br, t))?;
-    Ok((array(py, q, &[n, 4])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?);
+    let mut b = Batch::new(py, p.len() / 4, kinematics::IkOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::ik_into(exec, m, p, &br, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// H4 Jacobians of an ``(N, 4)`` pose array → ``(M (N, 4, 4), status (N,))`` where
 /// ``which`` is ``"inverse"`` (J⁻¹ = J_q⁻¹ J_x, Eq. 35), ``"forward"`` (J = J_x⁻¹ J_q,
 /// Eq. 36) or ``"jx"`` (J_x of Eq. 34).
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, which, threads=0))]
+#[pyo3(signature = (model, poses, branch, which, threads=ThreadsArg::ALL))]
 fn h4_jacobian<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     which: &str,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let w = match which {
-        "inverse" => H4Jac::Inverse,
-        "forward" => H4Jac::Forward,
-        "jx" => H4Jac::Jx,
-        other => {
-            return Err(crate::Error::Invalid(format!(
-                "which must be 'inverse', 'forward' or 'jx', got {other:?}"
-            ))
-            .into())
-        }
-    };
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (j, st) = py.detach(|| kinematics::jacobian_batch(&m, flat, &br, w, t))?;
-    Ok((array(py, j, &[n, 4, 4])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?);
+    let w = parse_which(which)?;
+    let mut b = Batch::new(py, p.len() / 4, kinematics::JacOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        kinematics::jacobian_batch_into(exec, m, p, &br, w, v, st)
+    })?;
+    b.tuple(py)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

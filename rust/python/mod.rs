@@ -3,7 +3,9 @@
 //! Rules: the thin Python wrappers in `python/parakin/` validate dtype, shape and
 //! finiteness and make arrays contiguous; these functions re-check shapes (never panic)
 //! and do all numeric work with the GIL released (`py.detach`), touching only plain Rust
-//! data inside the detached section.
+//! data inside the detached section. Every batched function goes through the one
+//! helper of [`run`] (threads validated, outputs allocated from the result's field list,
+//! the row driver writing straight into the numpy arrays, Ctrl-C honoured).
 
 mod cable;
 mod error;
@@ -31,6 +33,7 @@ mod accuracy;
 
 // --- area: architecture ---
 mod architecture;
+pub(crate) mod run;
 pub(crate) mod util;
 
 use pyo3::prelude::*;

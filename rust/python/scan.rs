@@ -7,16 +7,17 @@
 
 use super::cable::PyCableModel;
 use super::h4::PyH4Model;
+use super::run::{run_detached, with_partial, Batch, ThreadsArg};
 use super::util::array;
-use crate::batch::Threads;
+use crate::batch::Done;
 use crate::scan::cable::CableMetrics;
 use crate::scan::h4::H4Metrics;
 use crate::scan::reduce::ReduceOut;
-use crate::scan::{scan_full, scan_reduce, AxesGrid, Poses};
+use crate::scan::{scan_full_into, scan_reduce_exec, AxesGrid, Poses, ScanOut};
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PyTuple};
 use std::sync::Arc;
 
 enum Model {
@@ -92,10 +93,14 @@ fn branch_of(b: Option<PyReadonlyArray1<'_, f64>>) -> Result<[f64; 4], Error> {
     }
 }
 
+fn span(start: usize, stop: usize) -> Result<usize, Error> {
+    stop.checked_sub(start).ok_or_else(|| Error::Invalid(format!("range {start}..{stop} is reversed")))
+}
+
 /// Evaluate metric columns ``names`` on poses ``start..stop`` →
 /// ``(values (n, len(names)), status (n,) uint8)``.
 #[pyfunction]
-#[pyo3(signature = (model, names, start, stop, poses=None, base=None, coords=Vec::new(), axes=Vec::new(), branch=None, threads=0))]
+#[pyo3(signature = (model, names, start, stop, poses=None, base=None, coords=Vec::new(), axes=Vec::new(), branch=None, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn scan_chunk<'py>(
     py: Python<'py>,
@@ -108,8 +113,8 @@ fn scan_chunk<'py>(
     coords: Vec<usize>,
     axes: Vec<PyReadonlyArray1<'py, f64>>,
     branch: Option<PyReadonlyArray1<'py, f64>>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
     let model = model_of(model)?;
     let k = match model {
         Model::Cable(_) => 6,
@@ -117,64 +122,20 @@ fn scan_chunk<'py>(
     };
     let src = source(k, poses, base, coords, axes)?;
     let br = branch_of(branch)?;
-    let t = Threads::from_count(threads);
-    let w = names.len();
-    let (vals, st) = py.detach(|| -> Result<(Vec<f64>, Vec<u8>), Error> {
+    let n = span(start, stop)?;
+    let mut b = Batch::new(py, n, ScanOut::layout(names.len()))?;
+    b.run(py, threads, |o, exec| {
         let ps = match &src {
             Source::Explicit(v) => Poses::Explicit(v),
             Source::Grid(g) => Poses::Grid(g),
         };
-        with_kernel!(model, &names, br, |kern| scan_full(&kern, ps, start, stop, t))
+        let (v, st) = o.parts()?;
+        with_kernel!(model, &names, br, |kern| scan_full_into(exec, &kern, ps, start, stop, v, st))
     })?;
-    let n = st.len();
-    Ok((array(py, vals, &[n, w])?, array(py, st, &[n])?))
+    b.tuple(py)
 }
 
-/// Reduce metric columns ``names`` over poses ``start..stop`` without storing them →
-/// dict with ``min, argmin, max, argmax, sum, count`` (each (len(names),)), ``hist``
-/// (list of count arrays or None), ``status_counts`` (8,), ``n``.
-#[pyfunction]
-#[pyo3(signature = (model, names, start, stop, poses=None, base=None, coords=Vec::new(), axes=Vec::new(), branch=None, bins=Vec::new(), threads=0))]
-#[allow(clippy::too_many_arguments)]
-fn scan_chunk_reduce<'py>(
-    py: Python<'py>,
-    model: &Bound<'py, PyAny>,
-    names: Vec<String>,
-    start: usize,
-    stop: usize,
-    poses: Option<PyReadonlyArray2<'py, f64>>,
-    base: Option<PyReadonlyArray1<'py, f64>>,
-    coords: Vec<usize>,
-    axes: Vec<PyReadonlyArray1<'py, f64>>,
-    branch: Option<PyReadonlyArray1<'py, f64>>,
-    bins: Vec<Option<PyReadonlyArray1<'py, f64>>>,
-    threads: usize,
-) -> PyResult<Bound<'py, PyDict>> {
-    let model = model_of(model)?;
-    let k = match model {
-        Model::Cable(_) => 6,
-        Model::H4(_) => 4,
-    };
-    let src = source(k, poses, base, coords, axes)?;
-    let br = branch_of(branch)?;
-    let t = Threads::from_count(threads);
-    let mut edges: Vec<Option<Vec<f64>>> = Vec::with_capacity(bins.len());
-    for (j, b) in bins.iter().enumerate() {
-        edges.push(match b {
-            None => None,
-            Some(a) => Some(a.as_slice().map_err(|_| Error::Invalid(format!("bins {j}: not contiguous")))?.to_vec()),
-        });
-    }
-    if edges.is_empty() {
-        edges = vec![None; names.len()];
-    }
-    let out: ReduceOut = py.detach(|| -> Result<ReduceOut, Error> {
-        let ps = match &src {
-            Source::Explicit(v) => Poses::Explicit(v),
-            Source::Grid(g) => Poses::Grid(g),
-        };
-        with_kernel!(model, &names, br, |kern| scan_reduce(&kern, ps, start, stop, t, &edges))
-    })?;
+fn reduce_dict<'py>(py: Python<'py>, out: &ReduceOut) -> PyResult<Bound<'py, PyDict>> {
     let w = out.cols.len();
     let d = PyDict::new(py);
     d.set_item("min", array(py, out.cols.iter().map(|a| a.min).collect::<Vec<_>>(), &[w])?)?;
@@ -196,6 +157,63 @@ fn scan_chunk_reduce<'py>(
     d.set_item("status_counts", array(py, out.status_counts.to_vec(), &[8])?)?;
     d.set_item("n", out.n)?;
     Ok(d)
+}
+
+/// Reduce metric columns ``names`` over poses ``start..stop`` without storing them →
+/// dict with ``min, argmin, max, argmax, sum, count`` (each (len(names),)), ``hist``
+/// (list of count arrays or None), ``status_counts`` (8,), ``n``. Memory does not grow
+/// with the range; after Ctrl-C the exception carries the reduction of the first
+/// ``n`` poses as ``partial``.
+#[pyfunction]
+#[pyo3(signature = (model, names, start, stop, poses=None, base=None, coords=Vec::new(), axes=Vec::new(), branch=None, bins=Vec::new(), threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn scan_chunk_reduce<'py>(
+    py: Python<'py>,
+    model: &Bound<'py, PyAny>,
+    names: Vec<String>,
+    start: usize,
+    stop: usize,
+    poses: Option<PyReadonlyArray2<'py, f64>>,
+    base: Option<PyReadonlyArray1<'py, f64>>,
+    coords: Vec<usize>,
+    axes: Vec<PyReadonlyArray1<'py, f64>>,
+    branch: Option<PyReadonlyArray1<'py, f64>>,
+    bins: Vec<Option<PyReadonlyArray1<'py, f64>>>,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    let model = model_of(model)?;
+    let k = match model {
+        Model::Cable(_) => 6,
+        Model::H4(_) => 4,
+    };
+    let src = source(k, poses, base, coords, axes)?;
+    let br = branch_of(branch)?;
+    let mut edges: Vec<Option<Vec<f64>>> = Vec::with_capacity(bins.len());
+    for (j, b) in bins.iter().enumerate() {
+        edges.push(match b {
+            None => None,
+            Some(a) => Some(a.as_slice().map_err(|_| Error::Invalid(format!("bins {j}: not contiguous")))?.to_vec()),
+        });
+    }
+    if edges.is_empty() {
+        edges = vec![None; names.len()];
+    }
+    let (r, caught) = run_detached(py, threads.0, |exec| -> Result<(ReduceOut, Done), Error> {
+        let ps = match &src {
+            Source::Explicit(v) => Poses::Explicit(v),
+            Source::Grid(g) => Poses::Grid(g),
+        };
+        with_kernel!(model, &names, br, |kern| scan_reduce_exec(exec, &kern, ps, start, stop, &edges))
+    });
+    let (out, done) = r?;
+    let d = reduce_dict(py, &out)?;
+    match caught {
+        None if !done.interrupted => Ok(d),
+        c => {
+            let e = c.unwrap_or_else(|| pyo3::exceptions::PyKeyboardInterrupt::new_err("interrupted"));
+            Err(with_partial(py, e, d.into_any(), done.evaluated))
+        }
+    }
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

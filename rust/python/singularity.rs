@@ -3,12 +3,14 @@
 
 use super::cable::PyCableModel;
 use super::h4::PyH4Model;
-use super::util::{array, rows, vector};
+use super::run::{Batch, ThreadsArg};
+use super::util::{rows, vector};
 use crate::cable::lsm;
 use crate::h4::{lcaa, lines};
 use nalgebra::Vector3;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 fn four(name: &str, a: &PyReadonlyArray1<'_, f64>) -> Result<[f64; 4], crate::Error> {
     let s = vector(name, a, 4)?;
@@ -34,30 +36,29 @@ fn rod_dirs(u: &PyReadonlyArray2<'_, f64>) -> Result<[Vector3<f64>; 4], crate::E
 
 /// Governing lines J_S (Eq. 51) of ``(N, 4)`` poses → ``(J (N, 6, 6), status (N,))``.
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, u, threads=0))]
+#[pyo3(signature = (model, poses, branch, u, threads=ThreadsArg::ALL))]
 fn h4_governing_lines<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     u: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let uu = rod_dirs(&u)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (j, st) = py.detach(|| lines::governing_lines_batch(&m, &uu, flat, &br, t))?;
-    Ok((array(py, j, &[n, 6, 6])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br, uu) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, rod_dirs(&u)?);
+    let mut b = Batch::new(py, p.len() / 4, lines::LinesOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        lines::governing_lines_into(exec, m, &uu, p, &br, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// Singularity measures of ``(N, 4)`` poses → ``(values (N, 20), status (N,))``; column
 /// order documented in ``rust/h4/lines.rs`` (``SING_WIDTH``); ``classify=False`` skips
 /// the SVD/Grassmann columns (NaN).
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, u, rank_rtol=lines::RANK_RTOL, meet_atol=lines::MEET_ATOL, classify=true, threads=0))]
+#[pyo3(signature = (model, poses, branch, u, rank_rtol=lines::RANK_RTOL, meet_atol=lines::MEET_ATOL, classify=true, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn h4_singularities<'py>(
     py: Python<'py>,
@@ -68,60 +69,54 @@ fn h4_singularities<'py>(
     rank_rtol: f64,
     meet_atol: f64,
     classify: bool,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let uu = rod_dirs(&u)?;
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br, uu) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, rod_dirs(&u)?);
     if !(rank_rtol.is_finite() && rank_rtol >= 0.0 && meet_atol.is_finite() && meet_atol >= 0.0) {
         return Err(crate::Error::Invalid("rank_rtol and meet_atol must be finite and >= 0".into()).into());
     }
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| lines::singularities_batch(&m, &uu, flat, &br, rank_rtol, meet_atol, classify, t))?;
-    Ok((array(py, v, &[n, lines::SING_WIDTH])?, array(py, st, &[n])?))
+    let mut b = Batch::new(py, p.len() / 4, lines::SingOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        lines::singularities_into(exec, m, &uu, p, &br, rank_rtol, meet_atol, classify, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// LCAA (Eqs. 58-60) of the governing lines at ``(N, 4)`` poses → ``(values (N, 19),
 /// status (N,))``: complex (6), axis (6), pitch, eigenvalue, sigma, eigenvalues (3),
 /// degenerate.
 #[pyfunction]
-#[pyo3(signature = (model, poses, branch, u, threads=0))]
+#[pyo3(signature = (model, poses, branch, u, threads=ThreadsArg::ALL))]
 fn h4_lcaa<'py>(
     py: Python<'py>,
     model: &PyH4Model,
     poses: PyReadonlyArray2<'py, f64>,
     branch: PyReadonlyArray1<'py, f64>,
     u: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 4)?;
-    let br = four("branch", &branch)?;
-    let uu = rod_dirs(&u)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| lcaa::lcaa_batch(&m, &uu, flat, &br, t))?;
-    Ok((array(py, v, &[n, lcaa::LCAA_WIDTH])?, array(py, st, &[n])?))
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p, br, uu) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, rod_dirs(&u)?);
+    let mut b = Batch::new(py, p.len() / 4, lcaa::LcaaOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        lcaa::lcaa_into(exec, m, &uu, p, &br, v, st)
+    })?;
+    b.tuple(py)
 }
 
 /// det J2 of the LSM (Su Eq. 39 = l_1⋯l_6 det J) of ``(N, 6)`` poses →
 /// ``(values (N, 3) [det_j2, det_j, prod_l], status (N,))``. Six-cable robots only.
 #[pyfunction]
-#[pyo3(signature = (model, poses, threads=0))]
-fn cable_det_j2<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    threads: usize,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let (v, st) = py.detach(|| lsm::det_j2_batch(&m, flat, t))?;
-    Ok((array(py, v, &[n, 3])?, array(py, st, &[n])?))
+#[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
+fn cable_det_j2<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
+    let mut b = Batch::new(py, p.len() / 6, lsm::DetJ2Out::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        lsm::det_j2_into(exec, m, p, v, st)
+    })?;
+    b.tuple(py)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -1,13 +1,15 @@
 //! Bindings for sagging-cable statics (single-cable models and platform equilibrium).
 
 use super::cable::PyCableModel;
+use super::run::{Batch, ThreadsArg};
 use super::util::{array, rows};
 use crate::cable::catenary;
+use crate::cable::catenary_batch as cb;
 use crate::cable::statics::{self, CableKind, Method, StaticsOptions};
 use crate::Error;
-use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyTuple};
 
 fn options(model: &str, method: &str, tol: f64, max_iter: usize, warm_start: bool) -> Result<StaticsOptions, Error> {
     let kind = match model {
@@ -34,7 +36,7 @@ fn options(model: &str, method: &str, tol: f64, max_iter: usize, warm_start: boo
 /// (0 ok, 1 drooping, 2 slack, 3 too_short, 4 taut, 5 vertical), ``status`` (N,) uint8,
 /// ``converged`` (N,) bool, ``iterations`` (N,) uint32, ``residual`` (N,).
 #[pyfunction]
-#[pyo3(signature = (model, poses, kind="catenary", method="newton", tol=1e-12, max_iter=100, warm_start=false, threads=0))]
+#[pyo3(signature = (model, poses, kind="catenary", method="newton", tol=1e-12, max_iter=100, warm_start=false, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn catenary_statics<'py>(
     py: Python<'py>,
@@ -45,33 +47,17 @@ fn catenary_statics<'py>(
     tol: f64,
     max_iter: usize,
     warm_start: bool,
-    threads: usize,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let n = poses.shape()[0];
-    let flat = rows("poses", &poses, 6)?;
+    let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
     let opt = options(kind, method, tol, max_iter, warm_start)?;
-    let m = model.inner.clone();
-    let t = super::util::threads(threads);
-    let out = py.detach(|| statics::statics_batch(&m, flat, &opt, t))?;
-    let d = PyDict::new(py);
-    let sh = [n, 6];
-    d.set_item("H", array(py, out.big_h, &sh)?)?;
-    d.set_item("V", array(py, out.v, &sh)?)?;
-    d.set_item("V_base", array(py, out.v_base, &sh)?)?;
-    d.set_item("T_platform", array(py, out.t_platform, &sh)?)?;
-    d.set_item("T_base", array(py, out.t_base, &sh)?)?;
-    d.set_item("lengths", array(py, out.lengths, &sh)?)?;
-    d.set_item("unstretched", array(py, out.unstretched, &sh)?)?;
-    d.set_item("straight", array(py, out.straight, &sh)?)?;
-    d.set_item("delta", array(py, out.delta, &sh)?)?;
-    d.set_item("sag", array(py, out.sag, &sh)?)?;
-    d.set_item("cable_status", array(py, out.cable_status, &sh)?)?;
-    d.set_item("cable_state", array(py, out.cable_state, &sh)?)?;
-    d.set_item("status", array(py, out.status, &[n])?)?;
-    d.set_item("converged", array(py, out.converged, &[n])?)?;
-    d.set_item("iterations", array(py, out.iterations, &[n])?)?;
-    d.set_item("residual", array(py, out.residual, &[n])?)?;
-    Ok(d)
+    statics::check_model(m, &opt)?;
+    let mut b = Batch::new(py, p.len() / 6, statics::StaticsOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        statics::statics_into(exec, m, p, &opt, v, st)
+    })?;
+    b.dict(py)
 }
 
 /// World-frame points along the six cables at one pose: ``(6, n, 3)`` (base anchor
@@ -113,82 +99,55 @@ fn slice1<'a>(name: &str, a: &'a PyReadonlyArray1<'_, f64>) -> Result<&'a [f64],
     a.as_slice().map_err(|_| Error::Invalid(format!("{name}: array must be contiguous")))
 }
 
-const CAT_FIELDS: [&str; 21] = [
-    "k", "c1", "c2", "u", "m", "length", "chord", "slope_base", "slope_platform", "V", "V_base", "T_platform",
-    "T_base", "sag", "x_sag", "x_low", "z_low", "x_centroid", "platform_share", "H", "dV_dH",
-];
-
-fn cat_dict<'py>(py: Python<'py>, cabs: Vec<catenary::Catenary>, dvdh: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
-    let n = cabs.len();
-    let mut cols: Vec<Vec<f64>> = (0..CAT_FIELDS.len()).map(|_| Vec::with_capacity(n)).collect();
-    let mut state = Vec::with_capacity(n);
-    for (c, d) in cabs.iter().zip(&dvdh) {
-        let vals = [
-            c.k, c.c1, c.c2, c.u, c.m, c.length, c.chord, c.slope_base, c.slope_platform, c.v, c.v_base, c.t_platform,
-            c.t_base, c.sag, c.x_sag, c.x_low, c.z_low, c.x_centroid, c.platform_share, c.big_h, *d,
-        ];
-        for (col, v) in cols.iter_mut().zip(vals) {
-            col.push(v);
-        }
-        state.push(c.state.code());
-    }
-    let d = PyDict::new(py);
-    for (name, col) in CAT_FIELDS.iter().zip(cols) {
-        d.set_item(*name, array(py, col, &[n])?)?;
-    }
-    d.set_item("state", array(py, state, &[n])?)?;
-    Ok(d)
-}
-
 /// Inextensible catenaries from H (Su Eqs. 5-7), element-wise over 1-D arrays
 /// ``s, h, H, q`` of equal length → dict of (n,) arrays (fields of ``Catenary`` plus
 /// ``dV_dH`` and ``state`` codes).
 #[pyfunction]
+#[pyo3(signature = (s, h, big_h, q, threads=ThreadsArg::ALL))]
 fn catenary_from_h<'py>(
     py: Python<'py>,
     s: PyReadonlyArray1<'py, f64>,
     h: PyReadonlyArray1<'py, f64>,
     big_h: PyReadonlyArray1<'py, f64>,
     q: PyReadonlyArray1<'py, f64>,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, h, hh, q) = (slice1("s", &s)?, slice1("h", &h)?, slice1("H", &big_h)?, slice1("q", &q)?);
-    same_len(&["s", "h", "H", "q"], &[s, h, hh, q])?;
-    let (cabs, dv) = py.detach(|| {
-        let cabs: Vec<_> = (0..s.len()).map(|i| catenary::catenary_from_h(s[i], h[i], hh[i], q[i])).collect();
-        let dv: Vec<_> = (0..s.len())
-            .map(|i| if hh[i] > 0.0 && s[i] > 0.0 { catenary::catenary_dv_dh(s[i], h[i], hh[i], q[i]) } else { f64::NAN })
-            .collect();
-        (cabs, dv)
-    });
-    cat_dict(py, cabs, dv)
+    let n = same_len(&["s", "h", "H", "q"], &[s, h, hh, q])?;
+    let mut b = Batch::new(py, n, cb::CatenaryOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        cb::catenary_from_h_into(exec, s, h, hh, q, v, st)
+    })?;
+    b.dict_without_status(py)
 }
 
 /// Inverse problem element-wise: catenaries of length ``L`` over spans (s, h) → dict as
 /// :func:`catenary_from_h`.
 #[pyfunction]
+#[pyo3(signature = (s, h, length, q, threads=ThreadsArg::ALL))]
 fn catenary_from_length<'py>(
     py: Python<'py>,
     s: PyReadonlyArray1<'py, f64>,
     h: PyReadonlyArray1<'py, f64>,
     length: PyReadonlyArray1<'py, f64>,
     q: PyReadonlyArray1<'py, f64>,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (s, h, l, q) = (slice1("s", &s)?, slice1("h", &h)?, slice1("L", &length)?, slice1("q", &q)?);
-    same_len(&["s", "h", "L", "q"], &[s, h, l, q])?;
-    let (cabs, dv) = py.detach(|| {
-        let cabs: Vec<_> = (0..s.len()).map(|i| catenary::catenary_from_length(s[i], h[i], l[i], q[i])).collect();
-        let dv: Vec<_> = cabs
-            .iter()
-            .map(|c| if c.big_h > 0.0 && c.big_h.is_finite() && c.s > 0.0 { catenary::catenary_dv_dh(c.s, c.h, c.big_h, c.q) } else { f64::NAN })
-            .collect();
-        (cabs, dv)
-    });
-    cat_dict(py, cabs, dv)
+    let n = same_len(&["s", "h", "L", "q"], &[s, h, l, q])?;
+    let mut b = Batch::new(py, n, cb::CatenaryOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        cb::catenary_from_length_into(exec, s, h, l, q, v, st)
+    })?;
+    b.dict_without_status(py)
 }
 
 /// Elastic catenary (Irvine) element-wise: ``(s, h, jacobian (n, 2, 3), stretched)`` for
 /// 1-D arrays ``H, V, L0, q, EA`` (EA = inf: inextensible).
 #[pyfunction]
+#[pyo3(signature = (big_h, v, l0, q, ea, threads=ThreadsArg::ALL))]
 fn elastic_catenary<'py>(
     py: Python<'py>,
     big_h: PyReadonlyArray1<'py, f64>,
@@ -196,26 +155,17 @@ fn elastic_catenary<'py>(
     l0: PyReadonlyArray1<'py, f64>,
     q: PyReadonlyArray1<'py, f64>,
     ea: PyReadonlyArray1<'py, f64>,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
     let (hh, vv, ll, q, ea) = (slice1("H", &big_h)?, slice1("V", &v)?, slice1("L0", &l0)?, slice1("q", &q)?, slice1("EA", &ea)?);
     let n = same_len(&["H", "V", "L0", "q", "EA"], &[hh, vv, ll, q, ea])?;
-    let (s, h, j, st) = py.detach(|| {
-        let mut s = Vec::with_capacity(n);
-        let mut h = Vec::with_capacity(n);
-        let mut j = Vec::with_capacity(6 * n);
-        let mut st = Vec::with_capacity(n);
-        for i in 0..n {
-            let (a, b) = catenary::elastic_endpoint(hh[i], vv[i], ll[i], q[i], ea[i]);
-            s.push(a);
-            h.push(b);
-            let jj = catenary::elastic_jacobian(hh[i], vv[i], ll[i], q[i], ea[i]);
-            j.extend_from_slice(&jj[0]);
-            j.extend_from_slice(&jj[1]);
-            st.push(catenary::elastic_stretched_length(hh[i], vv[i], ll[i], q[i], ea[i]));
-        }
-        (s, h, j, st)
-    });
-    Ok((array(py, s, &[n])?, array(py, h, &[n])?, array(py, j, &[n, 2, 3])?, array(py, st, &[n])?))
+    let mut b = Batch::new(py, n, cb::ElasticOut::layout())?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        cb::elastic_catenary_into(exec, hh, vv, ll, q, ea, v, st)
+    })?;
+    // (s, h, jacobian, stretched): the status (always OK) is not part of this API
+    b.finish(py, |b| PyTuple::new(py, [b.get("s")?, b.get("h")?, b.get("jacobian")?, b.get("stretched")?]))
 }
 
 /// Inverse elastic catenary of one cable: ``(H, V, converged, iterations, residual)``.

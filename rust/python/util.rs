@@ -1,6 +1,5 @@
 //! Array plumbing shared by the bindings.
 
-use crate::batch::Threads;
 use crate::Error;
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -29,7 +28,3 @@ pub fn array<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usi
     Ok(a.reshape(shape.to_vec())?.into_any())
 }
 
-/// Thread-count argument: 0 = all cores.
-pub fn threads(n: usize) -> Threads {
-    Threads::from_count(n)
-}

@@ -16,11 +16,12 @@
 //!   the lazy Cartesian product of 1-D axes over a subset of the pose coordinates, the
 //!   other coordinates fixed at a base pose, flattened in C order (last axis fastest).
 //! - [`scan_full`] evaluates a range of grid indices into `(n, width)` values + statuses
-//!   (through [`crate::batch::run_rows`]); [`scan_reduce`] evaluates a range into
+//!   (through [`crate::batch::run`]); [`scan_reduce`] evaluates a range into
 //!   per-column [`reduce::Acc`] accumulators (min/argmin, max/argmax, sum/count for the
 //!   mean, optional histogram) and per-status counts, without storing the values.
 //!   Work is split into fixed sub-chunks of [`SUBCHUNK`] poses whose partial results are
-//!   merged in index order, so every result is bitwise identical for any thread count
+//!   merged in index order as they come ([`crate::batch::fold`]: memory bounded, not
+//!   growing with the range), so every result is bitwise identical for any thread count
 //!   (and for any split of the index range into calls, as long as the calls are merged in
 //!   order with [`reduce::Acc::merge`]).
 
@@ -28,13 +29,10 @@ pub mod cable;
 pub mod h4;
 pub mod reduce;
 
-use crate::batch::{run_rows, Out, Threads};
+use crate::batch::{self, Done, Exec, Index, Threads};
 use crate::error::{Error, Result};
 use crate::status::Status;
-use rayon::prelude::*;
 use reduce::{Acc, ReduceOut};
-use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
 
 /// Poses per work item of [`scan_reduce`] (fixed: results never depend on the threads).
 pub const SUBCHUNK: usize = 2048;
@@ -154,16 +152,34 @@ impl Poses<'_> {
     }
 }
 
-fn pool(n: usize) -> Option<Arc<rayon::ThreadPool>> {
-    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<rayon::ThreadPool>>>> = OnceLock::new();
-    let pools = POOLS.get_or_init(|| Mutex::new(HashMap::new()));
-    let mut guard = pools.lock().ok()?;
-    if let Some(p) = guard.get(&n) {
-        return Some(p.clone());
+crate::row_outputs! {
+    /// Output of [`scan_full_into`].
+    pub struct ScanOut / ScanBatch (width: usize) {
+        /// (n, width) metric values.
+        values: f64 = [width],
     }
-    let p = Arc::new(rayon::ThreadPoolBuilder::new().num_threads(n).build().ok()?);
-    guard.insert(n, p.clone());
-    Some(p)
+}
+
+/// Evaluate poses `start..stop` of `poses` into caller buffers (`stop − start` rows).
+pub fn scan_full_into<M: PoseMetric>(
+    exec: &Exec<'_>,
+    metric: &M,
+    poses: Poses<'_>,
+    start: usize,
+    stop: usize,
+    out: ScanOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let k = metric.pose_width();
+    poses.check(k, start, stop)?;
+    let w = metric.width();
+    if out.values.width() != w {
+        return Err(Error::Invalid(format!("internal: scan output of width {} for {} metric columns", out.values.width(), w)));
+    }
+    batch::run(exec, &Index(stop - start), out, status, || (metric.scratch(), vec![0.0; k]), |(s, pose), i, mut o| {
+        poses.pose_into(start + i, k, pose);
+        metric.eval(s, pose, &mut o.values)
+    })
 }
 
 /// Evaluate poses `start..stop` of `poses`: returns `((stop − start) × width` row-major
@@ -175,27 +191,11 @@ pub fn scan_full<M: PoseMetric>(
     stop: usize,
     threads: Threads,
 ) -> Result<(Vec<f64>, Vec<u8>)> {
-    let k = metric.pose_width();
-    poses.check(k, start, stop)?;
-    let n = stop - start;
-    let w = metric.width();
-    let mut values = vec![0.0; n * w];
-    let mut status = vec![0u8; n];
-    run_rows(
-        n,
-        threads,
-        vec![Out { data: &mut values, width: w }],
-        &mut status,
-        || (metric.scratch(), vec![0.0; k]),
-        |(s, pose), chunk| {
-            for r in 0..chunk.len {
-                poses.pose_into(start + chunk.start + r, k, pose);
-                let st = metric.eval(s, pose, &mut chunk.outs[0][r * w..(r + 1) * w]);
-                chunk.status[r] = st.code();
-            }
-        },
-    )?;
-    Ok((values, status))
+    poses.check(metric.pose_width(), start, stop)?;
+    let mut b = ScanBatch::alloc(stop - start, metric.width())?;
+    let (v, st) = b.view();
+    scan_full_into(&threads.into(), metric, poses, start, stop, v, st)?;
+    Ok((b.values, b.status))
 }
 
 /// Evaluate poses `start..stop` and reduce them column by column (no full output).
@@ -210,6 +210,20 @@ pub fn scan_reduce<M: PoseMetric>(
     threads: Threads,
     bins: &[Option<Vec<f64>>],
 ) -> Result<ReduceOut> {
+    scan_reduce_exec(&threads.into(), metric, poses, start, stop, bins).map(|(r, _)| r)
+}
+
+/// [`scan_reduce`] with cancellation: memory stays bounded whatever the range (partial
+/// results of [`SUBCHUNK`] poses are merged in order as they come); on cancellation the
+/// reduction covers exactly the first [`Done::evaluated`] poses of the range.
+pub fn scan_reduce_exec<M: PoseMetric>(
+    exec: &Exec<'_>,
+    metric: &M,
+    poses: Poses<'_>,
+    start: usize,
+    stop: usize,
+    bins: &[Option<Vec<f64>>],
+) -> Result<(ReduceOut, Done)> {
     let k = metric.pose_width();
     poses.check(k, start, stop)?;
     let w = metric.width();
@@ -225,35 +239,24 @@ pub fn scan_reduce<M: PoseMetric>(
             }
         }
     }
-    let n = stop - start;
-    let n_sub = n.div_ceil(SUBCHUNK);
-    let work = |ci: usize| -> ReduceOut {
-        let mut out = ReduceOut::new(bins);
-        let mut s = metric.scratch();
-        let mut pose = vec![0.0; k];
-        let mut vals = vec![0.0; w];
-        let lo = start + ci * SUBCHUNK;
-        let hi = (lo + SUBCHUNK).min(stop);
-        for i in lo..hi {
-            poses.pose_into(i, k, &mut pose);
-            let st = metric.eval(&mut s, &pose, &mut vals);
-            out.push(i as u64, &vals, st.code());
-        }
-        out
-    };
-    let parts: Vec<ReduceOut> = match threads {
-        Threads::Exactly(1) => (0..n_sub).map(work).collect(),
-        Threads::Exactly(t) => match pool(t) {
-            Some(p) => p.install(|| (0..n_sub).into_par_iter().map(work).collect()),
-            None => (0..n_sub).map(work).collect(),
-        },
-        Threads::All => (0..n_sub).into_par_iter().map(work).collect(),
-    };
     let mut total = ReduceOut::new(bins);
-    for p in &parts {
-        total.merge(p);
-    }
-    Ok(total)
+    let done = batch::fold(
+        exec,
+        stop - start,
+        SUBCHUNK,
+        || (metric.scratch(), vec![0.0; k], vec![0.0; w]),
+        |(s, pose, vals), r| {
+            let mut out = ReduceOut::new(bins);
+            for i in (start + r.start)..(start + r.end) {
+                poses.pose_into(i, k, pose);
+                let st = metric.eval(s, pose, vals);
+                out.push(i as u64, vals, st.code());
+            }
+            out
+        },
+        |part| total.merge(&part),
+    );
+    Ok((total, done))
 }
 
 /// Convenience: the accumulator of one column.
