@@ -24,6 +24,7 @@ pub mod conventions;
 pub mod error;
 pub mod geometry;
 pub mod h4;
+pub mod small;
 pub mod status;
 
 // --- area: fk ---

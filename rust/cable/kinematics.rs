@@ -1,6 +1,7 @@
 //! Straight-line inverse kinematics and Jacobian of a cable robot
 //! (Su et al. 2001, Eqs. 9-12; conventions in [`crate::conventions`]).
 
+use super::fixed;
 use super::model::CableModel;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::geometry::rotation_zyx;
@@ -132,15 +133,23 @@ crate::row_outputs! {
 /// Inverse kinematics of `(N, 6)` poses into caller buffers (see [`IkOut`]).
 pub fn ik_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: IkOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
-        let st = inverse_kinematics(model, data, pose);
-        o.lengths.copy_from_slice(&data.lengths);
-        for (i, (u, l)) in o.units.chunks_exact_mut(3).zip(o.vectors.chunks_exact_mut(3)).enumerate() {
-            u.copy_from_slice(data.u[i].as_slice());
-            l.copy_from_slice(data.l[i].as_slice());
-        }
-        st
-    })
+    crate::with_anchors!(
+        model,
+        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+            let k = fixed::ik(&g, pose);
+            fixed::ik_into(&k, &mut o.lengths, &mut o.units, &mut o.vectors);
+            k.status
+        }),
+        batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+            let st = inverse_kinematics(model, data, pose);
+            o.lengths.copy_from_slice(&data.lengths);
+            for (i, (u, l)) in o.units.chunks_exact_mut(3).zip(o.vectors.chunks_exact_mut(3)).enumerate() {
+                u.copy_from_slice(data.u[i].as_slice());
+                l.copy_from_slice(data.l[i].as_slice());
+            }
+            st
+        })
+    )
 }
 
 /// Inverse kinematics of `N` poses given as a row-major `(N, 6)` slice.
@@ -155,11 +164,19 @@ pub fn ik_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<C
 /// Jacobians of `(N, 6)` poses into caller buffers (see [`JacOut`]).
 pub fn jacobian_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: JacOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
-        let st = inverse_kinematics(model, data, pose);
-        jacobian_into(data, &mut o.jacobian);
-        st
-    })
+    crate::with_anchors!(
+        model,
+        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+            let k = fixed::ik(&g, pose);
+            fixed::jacobian_into(&k, &mut o.jacobian);
+            k.status
+        }),
+        batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+            let st = inverse_kinematics(model, data, pose);
+            jacobian_into(data, &mut o.jacobian);
+            st
+        })
+    )
 }
 
 /// Jacobians of `N` poses: returns `((N, m, 6) row-major, (N,) status)`.
@@ -174,7 +191,11 @@ pub fn jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Re
 /// Straight lengths of `(N, 6)` poses into caller buffers (see [`LengthsOut`]).
 pub fn lengths_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: LengthsOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || (), |_, pose, mut o| lengths_into(model, pose, &mut o.lengths))
+    crate::with_anchors!(
+        model,
+        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| fixed::lengths(&g, pose, &mut o.lengths)),
+        batch::run(exec, &input, out, status, || (), |_, pose, mut o| lengths_into(model, pose, &mut o.lengths))
+    )
 }
 
 /// Straight lengths only, `(N, m)` row-major, and status: the cheapest IK (no unit or
@@ -210,12 +231,21 @@ pub fn lengths_into(model: &CableModel, pose: &[f64; 6], out: &mut [f64]) -> Sta
 /// Lengths and Jacobians of `(N, 6)` poses in one pass into caller buffers.
 pub fn ik_jacobian_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: IkJacOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
-        let st = inverse_kinematics(model, data, pose);
-        o.lengths.copy_from_slice(&data.lengths);
-        jacobian_into(data, &mut o.jacobian);
-        st
-    })
+    crate::with_anchors!(
+        model,
+        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
+            let k = fixed::ik(&g, pose);
+            o.lengths.copy_from_slice(&k.len);
+            fixed::jacobian_into(&k, &mut o.jacobian);
+            k.status
+        }),
+        batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
+            let st = inverse_kinematics(model, data, pose);
+            o.lengths.copy_from_slice(&data.lengths);
+            jacobian_into(data, &mut o.jacobian);
+            st
+        })
+    )
 }
 
 /// Lengths `(N, m)` and Jacobians `(N, m, 6)` in one pass (one IK per pose).

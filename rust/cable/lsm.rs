@@ -10,20 +10,20 @@
 //! the 6 × 6 standard Jacobian), never through the q_j of Eqs. (36)-(37), which divide by
 //! quantities that vanish at regular poses.
 
-use super::kinematics::{inverse_kinematics, jacobian_into, CableData};
+use super::fixed::{self, Anchors};
+use super::kinematics::{jacobian_into, CableData};
 use super::model::CableModel;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
 use crate::{Error, Result};
-use nalgebra::Matrix6;
 
 /// `(det J2, det J, l_1⋯l_6)` of one pose whose IK is in `data` (lengths in model units,
 /// det J in length³, det J2 in length⁹).
 pub fn det_j2_of(data: &CableData) -> (f64, f64, f64) {
     let mut buf = [0.0; 36];
     jacobian_into(data, &mut buf);
-    let j = Matrix6::from_row_slice(&buf);
-    let det = j.lu().determinant();
+    let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|k| buf[6 * i + k]));
+    let det = crate::small::det6(rows);
     let prod: f64 = data.lengths.iter().take(6).product();
     (prod * det, det, prod)
 }
@@ -50,15 +50,17 @@ fn check_six(model: &CableModel) -> Result<()> {
 pub fn det_j2_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: DetJ2Out<'_>, status: &mut [u8]) -> Result<Done> {
     check_six(model)?;
     let input = Fixed::<6>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || CableData::new(model), |data, p, mut o| {
-        let st = inverse_kinematics(model, data, p);
-        if st == Status::Ok {
-            let (a, b, c) = det_j2_of(data);
-            o.values.copy_from_slice(&[a, b, c]);
+    let g = Anchors::<6>::of(model).ok_or_else(|| Error::Invalid("det_j2: needs 6 cables".into()))?;
+    // fused IK + J + det (J never stored)
+    batch::run(exec, &input, out, status, || (), |_, p, mut o| {
+        let k = fixed::ik(&g, p);
+        if k.status == Status::Ok {
+            let (det, prod) = fixed::det_and_prod(&k);
+            o.values.copy_from_slice(&[prod * det, det, prod]);
         } else {
             o.values.fill(f64::NAN);
         }
-        st
+        k.status
     })
 }
 

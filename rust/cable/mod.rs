@@ -2,6 +2,7 @@
 
 pub mod catenary;
 pub mod catenary_batch;
+pub mod fixed;
 pub mod kinematics;
 pub mod statics;
 pub mod model;

@@ -8,6 +8,7 @@
 //! mixed units, det J2 in m⁹; lengths in m.
 
 use super::PoseMetric;
+use crate::cable::fixed::{self, Anchors};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
@@ -66,6 +67,8 @@ pub struct CableMetrics<'a> {
     cols: Vec<CableCol>,
     need_det: bool,
     need_svd: bool,
+    a6: Option<Anchors<6>>,
+    a8: Option<Anchors<8>>,
 }
 
 impl<'a> CableMetrics<'a> {
@@ -79,12 +82,68 @@ impl<'a> CableMetrics<'a> {
             )));
         }
         let need_svd = cols.iter().any(|c| matches!(c, CableCol::SigmaMin | CableCol::SigmaMax | CableCol::Cond));
-        Ok(CableMetrics { model, cols, need_det, need_svd })
+        Ok(CableMetrics { model, cols, need_det, need_svd, a6: Anchors::of(model), a8: Anchors::of(model) })
     }
     /// Kernel from column names.
     pub fn from_names(model: &'a CableModel, names: &[String]) -> Result<Self> {
         let cols = names.iter().map(|n| CableCol::parse(n)).collect::<Result<Vec<_>>>()?;
         Self::new(model, cols)
+    }
+}
+
+impl CableMetrics<'_> {
+    /// The stack path for 6 and 8 cables: fused IK + J (+ det, + singular values), J
+    /// never stored, the same values as the general path.
+    #[inline(always)]
+    fn eval_fixed<const M: usize>(&self, g: &Anchors<M>, p: &[f64; 6], out: &mut [f64]) -> Status {
+        let k = fixed::ik(g, p);
+        if k.status != Status::Ok {
+            for (o, c) in out.iter_mut().zip(&self.cols) {
+                *o = if *c == CableCol::Reachable { 0.0 } else { f64::NAN };
+            }
+            return k.status;
+        }
+        let rows: [[f64; 6]; M] = std::array::from_fn(|i| fixed::jacobian_row(&k, i));
+        let det = if self.need_det && M == 6 {
+            let sq: [[f64; 6]; 6] = std::array::from_fn(|i| rows[i]);
+            crate::small::det6(sq)
+        } else {
+            f64::NAN
+        };
+        let (smin, smax) = if self.need_svd {
+            let mut cols: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| rows[i][j]));
+            let sv: [f64; 6] = match jacobi_singular_values(&mut cols) {
+                Some(v) => v,
+                None => {
+                    // rare (40 sweeps without convergence): the general SVD
+                    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+                    let v = DMatrix::from_row_slice(M, 6, &flat).singular_values();
+                    std::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
+                }
+            };
+            (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
+        } else {
+            (f64::NAN, f64::NAN)
+        };
+        for (o, c) in out.iter_mut().zip(&self.cols) {
+            *o = match c {
+                CableCol::Det => det,
+                CableCol::SigmaMin => smin,
+                CableCol::SigmaMax => smax,
+                CableCol::Cond => {
+                    if smin > 0.0 {
+                        smax / smin
+                    } else {
+                        f64::INFINITY
+                    }
+                }
+                CableCol::DetJ2 => k.len.iter().product::<f64>() * det,
+                CableCol::Reachable => 1.0,
+                CableCol::MinLength => k.len.iter().copied().fold(f64::INFINITY, f64::min),
+                CableCol::MaxLength => k.len.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            };
+        }
+        Status::Ok
     }
 }
 
@@ -108,6 +167,12 @@ impl PoseMetric for CableMetrics<'_> {
     fn eval(&self, s: &mut CableScratch, pose: &[f64], out: &mut [f64]) -> Status {
         let mut p = [0.0; 6];
         p.copy_from_slice(&pose[..6]);
+        if let Some(g) = &self.a6 {
+            return self.eval_fixed(g, &p, out);
+        }
+        if let Some(g) = &self.a8 {
+            return self.eval_fixed(g, &p, out);
+        }
         let st = inverse_kinematics(self.model, &mut s.data, &p);
         if st != Status::Ok {
             for (o, c) in out.iter_mut().zip(&self.cols) {
@@ -117,7 +182,12 @@ impl PoseMetric for CableMetrics<'_> {
         }
         jacobian_into(&s.data, &mut s.jac);
         let m = self.model.n_cables();
-        let det = if self.need_det { Matrix6::from_row_slice(&s.jac).determinant() } else { f64::NAN };
+        let det = if self.need_det {
+            let rows: [[f64; 6]; 6] = std::array::from_fn(|i| std::array::from_fn(|k| s.jac[6 * i + k]));
+            crate::small::det6(rows)
+        } else {
+            f64::NAN
+        };
         let (smin, smax) = if self.need_svd {
             let sv = if m == 6 {
                 match jacobi_singular_values6(&s.jac) {
@@ -161,7 +231,7 @@ impl PoseMetric for CableMetrics<'_> {
 /// faster than a general SVD for this size. `None` if it has not converged in 40 sweeps
 /// (the caller then falls back to nalgebra's SVD) or the input is not finite.
 pub fn jacobi_singular_values6(a: &[f64]) -> Option<[f64; 6]> {
-    if a.len() != 36 || a.iter().any(|v| !v.is_finite()) {
+    if a.len() != 36 {
         return None;
     }
     let mut c = [[0.0f64; 6]; 6]; // c[j] = column j
@@ -170,17 +240,36 @@ pub fn jacobi_singular_values6(a: &[f64]) -> Option<[f64; 6]> {
             c[j][i] = a[6 * i + j];
         }
     }
+    jacobi_singular_values(&mut c)
+}
+
+/// Singular values of the `M × 6` matrix whose columns are `c` (M ≥ 6), by one-sided
+/// Jacobi rotations (Hestenes): the columns are rotated pairwise until orthogonal (to
+/// `4e-15 · 6` relative), their norms are then the singular values. Column norms are
+/// updated by the exact rotation identities within a sweep and recomputed from the
+/// columns at the end. `None` for non-finite input or no convergence in 40 sweeps.
+#[inline]
+pub fn jacobi_singular_values<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
+    if !c.iter().flatten().all(|v| v.is_finite()) {
+        return None;
+    }
+    let dot = |x: &[f64; M], y: &[f64; M]| -> f64 {
+        let mut s = 0.0;
+        for k in 0..M {
+            s += x[k] * y[k];
+        }
+        s
+    };
     let mut nrm = [0.0f64; 6];
     for j in 0..6 {
-        nrm[j] = c[j].iter().map(|v| v * v).sum();
+        nrm[j] = dot(&c[j], &c[j]);
     }
     const TOL: f64 = 4e-15 * 6.0;
     for _sweep in 0..40 {
         let mut rotated = false;
         for p in 0..5 {
             for q in (p + 1)..6 {
-                let (cp, cq) = (c[p], c[q]);
-                let g: f64 = (0..6).map(|k| cp[k] * cq[k]).sum();
+                let g = dot(&c[p], &c[q]);
                 let (al, be) = (nrm[p], nrm[q]);
                 if g == 0.0 || g.abs() <= TOL * (al * be).sqrt() {
                     continue;
@@ -190,20 +279,26 @@ pub fn jacobi_singular_values6(a: &[f64]) -> Option<[f64; 6]> {
                 let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
                 let cs = 1.0 / (1.0 + t * t).sqrt();
                 let sn = cs * t;
-                for k in 0..6 {
+                let (cp, cq) = (c[p], c[q]);
+                for k in 0..M {
                     c[p][k] = cs * cp[k] - sn * cq[k];
                     c[q][k] = sn * cp[k] + cs * cq[k];
                 }
-                nrm[p] = c[p].iter().map(|v| v * v).sum();
-                nrm[q] = c[q].iter().map(|v| v * v).sum();
+                // the rotation zeroes g: α' = α − t g, β' = β + t g
+                nrm[p] = (al - t * g).max(0.0);
+                nrm[q] = (be + t * g).max(0.0);
             }
         }
         if !rotated {
             let mut sv = [0.0; 6];
             for j in 0..6 {
-                sv[j] = nrm[j].sqrt();
+                sv[j] = dot(&c[j], &c[j]).sqrt();
             }
             return Some(sv);
+        }
+        // refresh the norms once per sweep (no drift from the updates)
+        for j in 0..6 {
+            nrm[j] = dot(&c[j], &c[j]);
         }
     }
     None
