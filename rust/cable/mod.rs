@@ -1,6 +1,8 @@
 //! Cable-driven parallel robots (Su et al. 2001 and beyond).
 
 pub mod catenary;
+pub mod catenary_batch;
+pub mod fixed;
 pub mod kinematics;
 pub mod statics;
 pub mod model;
