@@ -2,7 +2,7 @@
 //! Monte Carlo estimates, for cable robots and H4 robots (chapter §3, Eqs. 13-14, 34).
 //!
 //! Derivations: `docs/derivations/accuracy_control.md` §2; the pure-numpy oracle is
-//! `parakin.reference.accuracy`.
+//! `tests/reference/accuracy.py`.
 //!
 //! **Cable robot, linear error model** (Eqs. 49-51, reconstructed). Commanded lengths are
 //! the straight-line IK of the nominal geometry at the nominal pose. Real cable i is longer

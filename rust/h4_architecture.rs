@@ -4,7 +4,7 @@
 //!
 //! Conventions: [`crate::conventions`] / `CONVENTIONS.md` (pose `[x, y, z, θ]`, Eq. 12
 //! ball joints, `A_i = P_i + q_i z_i`). The formulas follow the pure-numpy reference
-//! `parakin.reference.h4_architecture` exactly (same exclusion rules, same margin
+//! `tests/reference/h4_architecture.py` exactly (same exclusion rules, same margin
 //! definitions, same tolerances); the derivations are in
 //! `docs/derivations/h4_architecture.md`.
 //!

@@ -11,7 +11,7 @@
 //! Everything is evaluated in cancellation-free forms (the paper's `k ch(x/k + c2) + c1`
 //! cancels catastrophically for taut cables; Irvine's `(H/q)[asinh b − asinh a]` for light
 //! cables), so `q = 0` is exact and the taut limit is accurate. The pure-numpy oracle is
-//! `parakin.reference.catenary`.
+//! `tests/reference/catenary.py`.
 
 use crate::status::Status;
 

@@ -5,7 +5,7 @@
 //! `[u_iᵀ, ((R b_i) × u_i)ᵀ]`), tensions `f ≥ 0` pull the platform along `−u_i`, and the
 //! applied external wrench `w = [F; M]` (about p; gravity = `(0, 0, −m g)` at the COM)
 //! balances as `Jᵀ f = w`. The algorithms and tolerances follow
-//! `parakin.reference.forces` (see `docs/derivations/forces.md`).
+//! `tests/reference/forces.py` (see `docs/derivations/forces.md`).
 
 pub mod lsq;
 pub mod tension;

@@ -1,6 +1,6 @@
 //! H4 forward kinematics (chapter §3.2, Eqs. 12-32): every real assembly mode, and
 //! real-time tracking. Derivation and pitfalls: `docs/derivations/h4_fk.md`; the Python
-//! oracle is `parakin.reference.h4_fk` (same construction, same tolerances).
+//! oracle is `tests/reference/h4_fk.py` (same construction, same tolerances).
 //!
 //! Closure equations, Eq. (14): `Φ_i = |B_i − A_i|² − M_i² = 0` with `B_i` of Eq. (12) and
 //! `A_i = P_i + q_i z_i`. Written as `X·X + 2 X·g_i(θ) + K_i(θ) = 0` (X = (x, y, z)), the

@@ -224,7 +224,7 @@ fn broadcast_f64<'py>(py: Python<'py>, names: &[&str], args: &[&Bound<'py, PyAny
 /// residual [m]). ``tol`` is the relative end-point tolerance, ``max_iter`` the
 /// evaluation cap per cable.
 #[pyfunction]
-#[pyo3(signature = (s, h, l0, q, ea, tol=catenary::ELASTIC_TOL, max_iter=catenary::ELASTIC_MAX_ITER, threads=0))]
+#[pyo3(signature = (s, h, l0, q, ea, tol=catenary::ELASTIC_TOL, max_iter=catenary::ELASTIC_MAX_ITER, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments, clippy::type_complexity)]
 fn elastic_catenary_solve<'py>(
     py: Python<'py>,
@@ -235,7 +235,7 @@ fn elastic_catenary_solve<'py>(
     ea: &Bound<'py, PyAny>,
     tol: f64,
     max_iter: usize,
-    threads: usize,
+    threads: ThreadsArg,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
     if !(tol > 0.0 && tol < 1.0) {
         return Err(Error::Invalid(format!("elastic_catenary_solve: tol must be in (0, 1), got {tol}")).into());
@@ -252,7 +252,7 @@ fn elastic_catenary_solve<'py>(
         .iter()
         .map(|a| a.as_slice().map_err(|_| Error::Invalid("elastic_catenary_solve: internal: array not contiguous".into())))
         .collect::<Result<_, Error>>()?;
-    let t = super::util::threads(threads);
+    let t = threads.0;
     let out = py.detach(|| catenary::elastic_catenary_batch(sl[0], sl[1], sl[2], sl[3], sl[4], tol, max_iter, t))?;
     // 0-d inputs give 0-d outputs
     let shaped = |a: Bound<'py, PyAny>| -> PyResult<Bound<'py, PyAny>> {

@@ -7,6 +7,7 @@ use crate::forces::tension::{self, TdMethod, TdOptions, TdOutcome, TensionBatch}
 use crate::forces::RTOL_RESIDUAL;
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
+use super::run::ThreadsArg;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -41,7 +42,7 @@ fn to_dict<'py>(py: Python<'py>, out: TensionBatch, n: usize, m: usize) -> PyRes
 /// ``outcome (N,) u8``, ``method (N,) u8`` (the method used), ``dropped (N,) u32``,
 /// ``status (N,) u8`` (see :func:`tension_code_names`).
 #[pyfunction]
-#[pyo3(signature = (jac, w, f_min, f_max, method="auto", fallback=Some("qp"), rtol=RTOL_RESIDUAL, threads=0))]
+#[pyo3(signature = (jac, w, f_min, f_max, method="auto", fallback=Some("qp"), rtol=RTOL_RESIDUAL, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn tension_distribution_batch<'py>(
     py: Python<'py>,
@@ -52,7 +53,7 @@ fn tension_distribution_batch<'py>(
     method: &str,
     fallback: Option<&str>,
     rtol: f64,
-    threads: usize,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let sh = jac.shape().to_vec();
     let (n, m) = (sh[0], sh[1]);
@@ -67,7 +68,7 @@ fn tension_distribution_batch<'py>(
     let lo = vector("f_min", &f_min, m)?;
     let hi = vector("f_max", &f_max, m)?;
     let opt = options(method, fallback, rtol)?;
-    let t = super::util::threads(threads);
+    let t = threads.0;
     let out = py.detach(|| tension::tension_batch(jf, wf, m, lo, hi, opt, t))?;
     to_dict(py, out, n, m)
 }
@@ -77,7 +78,7 @@ fn tension_distribution_batch<'py>(
 /// Same options and dict as :func:`tension_distribution_batch`; ``status`` SINGULAR marks a
 /// zero-length cable.
 #[pyfunction]
-#[pyo3(signature = (model, poses, wrench, f_min, f_max, method="auto", fallback=Some("qp"), rtol=RTOL_RESIDUAL, threads=0))]
+#[pyo3(signature = (model, poses, wrench, f_min, f_max, method="auto", fallback=Some("qp"), rtol=RTOL_RESIDUAL, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
 fn cable_tension_distribution<'py>(
     py: Python<'py>,
@@ -89,7 +90,7 @@ fn cable_tension_distribution<'py>(
     method: &str,
     fallback: Option<&str>,
     rtol: f64,
-    threads: usize,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyDict>> {
     let n = poses.shape()[0];
     let mdl = model.inner.clone();
@@ -102,7 +103,7 @@ fn cable_tension_distribution<'py>(
     let lo = vector("f_min", &f_min, m)?;
     let hi = vector("f_max", &f_max, m)?;
     let opt = options(method, fallback, rtol)?;
-    let t = super::util::threads(threads);
+    let t = threads.0;
     let out = py.detach(|| tension::tension_batch_poses(&mdl, flat, wf, lo, hi, opt, t))?;
     to_dict(py, out, n, m)
 }
