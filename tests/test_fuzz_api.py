@@ -37,6 +37,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import faulthandler
+import functools
 import io
 import math
 import os
@@ -45,6 +46,7 @@ import re
 import resource
 import signal
 import sys
+import threading
 import time
 from decimal import Decimal
 from fractions import Fraction
@@ -67,7 +69,7 @@ DATA = EXAMPLES_DATA  # the robot files bundled with the package
 THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get("PARAKIN_THOROUGH") == "1"
 #: Examples per entry point: the profile's count in CI; the thorough run scales it up to
 #: reach >= 1e5 calls in total.
-N_EXAMPLES = 1500 if THOROUGH else settings().max_examples
+N_EXAMPLES = 2000 if THOROUGH else settings().max_examples
 #: Seconds one call may take before it counts as a hang.
 CALL_BUDGET = 10.0
 #: Seconds a hostile robot file may take to be rejected.
@@ -129,6 +131,10 @@ KNOWN: list[Known] = [
           "(cr.catenary_statics([0, 0, -1e6, 0, 0, 0]))"),
     Known("accuracy-overflow", r"accuracy_bound", r"non-finite",
           "rust/accuracy.rs: a worst-case bound that overflows (tolerance 1e308) comes back as inf with status OK"),
+    Known("capacity-margin-weights", r"capacity_margin", r"margin",
+          "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
+          "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
+          "moment axes at a rotated pose make it loop forever"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -143,7 +149,7 @@ def _short(x, n=300):
     try:
         if isinstance(x, np.ndarray):
             s = f"ndarray(shape={x.shape}, dtype={x.dtype}, c={x.flags.c_contiguous}, w={x.flags.writeable}, " \
-                f"data={np.array2string(x.ravel()[:12], threshold=12)})"
+                f"data={np.array2string(x.ravel()[:n // 20], threshold=n // 20)})"
         else:
             s = repr(x)
     except Exception as exc:  # a hostile object's repr may itself fail
@@ -170,6 +176,29 @@ def _violation(what, message, args=(), kw=None):
     raise ContractViolation(f"{what}: {message}\n  {detail}")
 
 
+_INFLIGHT = [None]  # (start time, budget) of the call in progress
+_CALLING = [None]  # (what, args, kw) of the call in progress (formatted only by the watchdog)
+
+
+def _watchdog():
+    """Last resort for a native call that never returns (no Python code runs in it, so
+    SIGALRM cannot interrupt it): dump every thread's stack and end the process instead of
+    blocking CI forever."""
+    while True:
+        time.sleep(1.0)
+        cur = _INFLIGHT[0]
+        if cur is not None and time.monotonic() - cur[0] > 6 * cur[1]:
+            what, args, kw = _CALLING[0] or ("?", (), {})
+            detail = "\n  ".join([f"arg{i} = {_short(a, 2000)}" for i, a in enumerate(args)] +
+                                 [f"{k} = {_short(v, 2000)}" for k, v in kw.items()])
+            sys.stderr.write(f"\nfuzz watchdog: {what} has not returned for {6 * cur[1]:.0f} s\n  {detail}\n")
+            faulthandler.dump_traceback(all_threads=True)
+            os._exit(70)
+
+
+threading.Thread(target=_watchdog, name="fuzz-watchdog", daemon=True).start()
+
+
 @contextlib.contextmanager
 def _alarm(seconds):
     def handler(signum, frame):
@@ -177,15 +206,13 @@ def _alarm(seconds):
 
     old = signal.signal(signal.SIGALRM, handler)
     signal.setitimer(signal.ITIMER_REAL, seconds)
-    # last resort for a native call that never returns (no Python code runs in it):
-    # dump every thread's stack and end the process instead of blocking CI forever
-    faulthandler.dump_traceback_later(6 * seconds, exit=True)
+    _INFLIGHT[0] = (time.monotonic(), seconds)
     try:
         yield
     finally:
+        _INFLIGHT[0] = None
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
-        faulthandler.cancel_dump_traceback_later()
 
 
 def call(what, fn, *args, allow=(), check=None, budget=CALL_BUDGET, **kw):
@@ -195,6 +222,7 @@ def call(what, fn, *args, allow=(), check=None, budget=CALL_BUDGET, **kw):
     normal return (raise :class:`ContractViolation` through :func:`_violation`). Returns
     ``("ok", out)``, ``("error", exc)`` or ``("known", exc)``."""
     STATS.calls += 1
+    _CALLING[0] = (what, args, kw)
     t0 = time.monotonic()
     try:
         with _alarm(budget):
@@ -346,22 +374,38 @@ THREADS_HOSTILE = [-1, -2**40, 2**40, 2**64, MAX_THREADS + 1, 1.5, math.nan, mat
                    np.float64(math.nan), 1j, Decimal("2"), Fraction(5, 2), _Weird()]
 
 
+@functools.lru_cache(maxsize=None)
+def _ints(lo, hi):
+    """Cached integer strategies (building a strategy per draw costs more than the call)."""
+    return st.integers(lo, hi)
+
+
 class D:
     """Convenience wrapper around hypothesis' ``data`` (every draw is hypothesis-seeded:
     the numpy generator's seed is drawn too, so runs are reproducible)."""
 
+    #: The first draws of an example go through hypothesis (the top-level decisions, which
+    #: it then explores and shrinks); later ones through the seeded numpy generator, since a
+    #: hypothesis draw costs ~0.5 ms, far more than most calls under test.
+    HYPOTHESIS_DRAWS = 10
+
     def __init__(self, data):
         self.data = data
-        self.rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1), label="seed"))
-
-    def choice(self, seq, label=None):
-        return self.data.draw(st.sampled_from(list(seq)), label=label)
-
-    def flag(self, p=0.5):
-        return self.data.draw(st.integers(0, 999)) < int(1000 * p)
+        self.n = 0
+        self.rng = np.random.default_rng(data.draw(_ints(0, 2**32 - 1)))
 
     def int(self, lo, hi):
-        return self.data.draw(st.integers(lo, hi))
+        self.n += 1
+        if self.n <= self.HYPOTHESIS_DRAWS:
+            return self.data.draw(_ints(lo, hi))
+        return int(self.rng.integers(lo, hi, endpoint=True))
+
+    def choice(self, seq, label=None):
+        seq = seq if isinstance(seq, (list, tuple)) else list(seq)
+        return seq[self.int(0, len(seq) - 1)]
+
+    def flag(self, p=0.5):
+        return self.int(0, 999) < int(1000 * p)
 
     def opt(self, valid, hostile=HOSTILE_SCALARS, p=0.2, label=None):
         """A valid option value (one of ``valid``) most of the time, a hostile one with
@@ -816,6 +860,17 @@ def _box(d):
     return hostile(d, lo), hostile(d, hi)
 
 
+def _weights(d):
+    """Wrench weights. Huge weights (>= 1e100) are left to test_known_capacity_margin_huge_weights_hang:
+    the Rust kernel can loop forever on them, which no in-process guard can interrupt."""
+    if d.flag(0.6):
+        return None
+    w = np.ones(6) * d.choice([1.0, 1e-3, 1e3, 0.0])
+    if d.flag(0.4):
+        w[d.int(0, 5)] = d.choice([math.nan, math.inf, -math.inf, -1.0, 0.0, 5e-324, 1e-300, -0.0])
+    return mutate(d, w, 0.2)
+
+
 @entry("CableRobot.capacity_margin")
 def _(d):
     r = d.choice([IPA, IPA, FAST_EA, FAST])
@@ -824,7 +879,7 @@ def _(d):
     rs = d.choice([False, True])
     single = is_single(P, 6)
     call("CableRobot.capacity_margin", r.capacity_margin, P, lo, hi, bounds_arg(d, r),
-         weights=d.choice([None, None, hostile(d, np.ones(6))]), threads=d.threads(), return_status=rs,
+         weights=_weights(d), threads=d.threads(), return_status=rs,
          check=lambda o: _maybe_status(o, ["margin"], single, rs))
 
 
@@ -834,7 +889,7 @@ def _(d):
     P = poses(d, r, batch=True)
     lo, hi = _box(d)
     call("CableRobot.wrench_feasible_workspace", r.wrench_feasible_workspace, P, lo, hi, bounds_arg(d, r),
-         weights=d.choice([None, hostile(d, np.ones(6))]), threads=d.threads(),
+         weights=_weights(d), threads=d.threads(),
          check=lambda o: check_status_array(o.status))
 
 
@@ -1602,7 +1657,8 @@ def _(d):
     k = d.choice([6, 4])
     home = FAST.home if k == 6 else H4C.home
     p0 = hostile(d, home, p_mutate=0.15)
-    p1 = hostile(d, home + d.rng.standard_normal(k) * d.choice([0.0, 1.0, 1e6]), p_mutate=0.15)
+    # moves of 1e9 give more samples than allowed at any dt drawn here: rejected before any work
+    p1 = hostile(d, home + d.rng.standard_normal(k) * d.choice([0.0, 1.0, 10.0, 1e9]), p_mutate=0.15)
     kw = dict(vmax=d.opt([1.0, 0.1], HOSTILE_SCALARS, 0.25), amax=d.opt([1.0, 10.0], HOSTILE_SCALARS, 0.25),
               dt=d.opt([0.1, 0.5], HOSTILE_SCALARS + [1e-9, 1e-300], 0.3),
               jmax=d.opt([None, 5.0], HOSTILE_SCALARS, 0.2))
@@ -1644,7 +1700,7 @@ def _(d):
 def _cable_vals(d, center):
     v = center * d.choice([1.0, 0.0, -1.0, 1e-9, 1e9]) + (d.rng.standard_normal(d.choice([(), (3,), (2, 2)]))
                                                            * center * 0.1 if d.flag(0.3) else 0.0)
-    return hostile(d, np.asarray(v, dtype=float), p_mutate=0.15)
+    return hostile(d, np.asarray(v, dtype=float), p_mutate=0.15, huge=False)  # a huge array broadcasts: valid work
 
 
 def _check_cable_dict(o):
@@ -2285,6 +2341,7 @@ def test_regression_find_singularity_options():
                      (dict(method="de", seed=-1), "seed")):
         _raises(E.InputError, pk.find_singularity, FAST, lo, hi, _names=name, **kw)
     _raises(E.InputError, pk.find_singularity, "robot", lo, hi, _names="robot")
+    _raises(E.InputError, pk.find_singularity, FAST, lo, hi, ["det"], _names="metric")  # was "unhashable type"
     r = pk.find_singularity(H4C, H4C.home - [1, 1, 0, 0.1], H4C.home + [1, 1, 0, 0.1], n_grid=16, maxiter=20)
     assert r.value == abs(r.metric_value) and np.all(np.abs(r.pose - H4C.home) <= [1, 1, 0, 0.1])
 
@@ -2363,6 +2420,46 @@ def test_known_catenary_cable_ok_state_is_finite():
     except E.ParakinError:
         return
     assert r["state"] != "ok" or all(np.isfinite(r[k]) for k in ("k", "c1", "c2", "length", "V")), r
+
+
+@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: uniform weights 1e100 give margin = +inf with "
+                                       "status OK")
+def test_known_capacity_margin_is_equivariant_under_uniform_weights():
+    P = np.r_[FAST_EA.home[:3], 0.78, 0.13, 0.26]
+    c = np.array([0, 0, -FAST_EA.weight, 0, 0, 0.0])
+    w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
+    s1, st1 = FAST_EA.capacity_margin(P, c - w, c + w, return_status=True)
+    # weights W = k I scale the wrench zonotope and the box alike: the margin scales by k
+    for k in (1e100, 1e-100):
+        sk, stk = FAST_EA.capacity_margin(P, c - w, c + w, weights=np.full(6, k), return_status=True)
+        assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
+
+
+HANG_CASE = """
+import numpy as np, parakin as pk
+f = pk.CableRobot.fast_2001()
+r = pk.CableRobot(f.base, f.platform, 20000.0, f_max=5e6, home=[0, 0, -150, 0, 0, 0])
+c = np.array([0, 0, -r.weight, 0, 0, 0.0]); w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
+try:
+    r.capacity_margin([0, 0, -150, 0.78, 0.13, 0.26], c - w, c + w, weights=[1, 1, 1, 1e308, 1e308, 1], threads=1)
+except pk.errors.ParakinError:
+    pass
+print("returned")
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: weights (1, 1, 1, 1e308, 1e308, 1) at a rotated "
+                                       "pose: the Rust kernel never returns (run in a subprocess, 5 s timeout)")
+def test_known_capacity_margin_huge_weights_hang():
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(pk.__file__).parents[1]),
+                                                       os.environ.get("PYTHONPATH", "")]))
+    try:
+        out = subprocess.run([sys.executable, "-c", HANG_CASE], capture_output=True, text=True, timeout=5, env=env)
+    except subprocess.TimeoutExpired:
+        pytest.fail("capacity_margin did not return within 5 s")
+    assert out.returncode == 0 and "returned" in out.stdout, out.stderr[-2000:]
 
 
 def test_known_table_matches_the_xfails():
@@ -2498,12 +2595,23 @@ def _hostile_files(tmp):
     return out
 
 
-HOSTILE_FILE_NAMES = sorted(_hostile_files(Path(__import__("tempfile").mkdtemp(prefix="parakin-names-"))))
+HOSTILE_FILE_NAMES = [
+    "big_10MB", "caspr_billion_laughs", "caspr_bodies_truncated", "caspr_deep", "caspr_external_entity",
+    "caspr_missing_bodies", "caspr_nan_location", "caspr_not_xml", "caspr_one_cable", "caspr_parameter_entity",
+    "caspr_truncated", "caspr_unknown_encoding", "caspr_utf16_declared", "datetime_value", "dir_named_robot.toml",
+    "duplicate_key", "empty", "f_max_bool", "f_min_gt_f_max", "h4_limits_bad", "h4_limits_unknown", "home_short",
+    "int_400_digits", "int_in_array_400_digits", "invalid_utf8", "kind_h4_with_cable_keys", "kind_unknown",
+    "mass_inf", "mass_nan", "mass_string", "missing_base", "missing_kind", "missing_mass", "name_not_string",
+    "base_bools", "base_deep", "base_ragged", "base_string", "base_table", "nested_1000", "nested_tables_1000",
+    "nul_bytes", "truncated", "unknown_key", "unsupported_suffix", "utf8_in_key", "version_2", "wirex_billion_laughs",
+    "wirex_nan", "wirex_truncated"]
 
 
 @pytest.fixture(scope="module")
 def hostile_files(tmp_path_factory):
-    return _hostile_files(tmp_path_factory.mktemp("hostile"))
+    files = _hostile_files(tmp_path_factory.mktemp("hostile"))
+    assert sorted(files) == sorted(HOSTILE_FILE_NAMES)
+    return files
 
 
 def _rejects(path, budget=FILE_BUDGET):
@@ -2571,3 +2679,23 @@ def test_load_robot_non_path_argument_is_an_input_error(bad):
     STATS.calls += 1
     with pytest.raises(E.InputError):
         pk.load_robot(bad)
+
+
+# ---------------------------------------------------------------------------------------
+# the campaign's totals (keep this test last in the module)
+# ---------------------------------------------------------------------------------------
+
+def test_zz_campaign_summary(capsys):
+    """Print the number of hostile calls and contract failures of this session (the
+    thorough run's figure for the issue's closing note); no failure went unreported."""
+    s = STATS
+    lines = [f"fuzz campaign: {s.calls} hostile calls ({s.returned} returned, {s.raised} raised typed errors), "
+             f"{s.failures} contract failures, {s.known} hits of {len(KNOWN_SEEN)} known defects "
+             f"{dict(sorted(KNOWN_SEEN.items()))}; slowest call {s.slowest:.2f} s ({s.slowest_what}); "
+             f"profile {'thorough' if THOROUGH else 'ci'}, {N_EXAMPLES} examples per entry point"]
+    with capsys.disabled():
+        print("\n" + "\n".join(lines))
+    out = os.environ.get("PARAKIN_FUZZ_REPORT")
+    if out:
+        Path(out).write_text(lines[0] + "\n")
+    assert s.failures == 0, lines[0]
