@@ -113,15 +113,6 @@ class Known:
 #: Known defects outside this branch's reach (Rust, or Python being rewritten on another
 #: branch). Each has a strict-xfail regression test in this module.
 KNOWN: list[Known] = [
-    Known("bvls-panic", r"^bvls$", r"PanicException: range end index",
-          "issue 12 item 1: rust/forces/lsq.rs:75 slices past the end when more than m+1 variables are free "
-          "(both bounds infinite): pk.bvls([[1, 1, 1]], [1], -inf, inf)"),
-    Known("lsq-scale", r"^(nnls|bvls)$", r"contract: (rnorm \[|x non-finite|x outside its bounds)",
-          "issue 12 item 7: rust/forces/lsq.rs is not scale-invariant: nnls(A*1e200, b*1e200) gives rnorm = inf, "
-          "bvls with bounds of 1e308 returns x = -inf"),
-    Known("det-j2-nan", r"det_j2", r"non-finite",
-          "issue 12 item 8: rust det J2 kernel returns NaN with status OK (pose [0, 0, 0, 0, 5e-324, 0], or "
-          "|p| = 1e6 where l1...l6 overflows against det J -> 0)"),
     Known("roots-scale", r"^roots", r"roots: non-finite|finite roots != degree",
           "issue 12 item 6: rust/roots.rs does not scale badly scaled polynomials: roots overflow to inf or come "
           "back as NaN on an OK row"),
@@ -2360,15 +2351,11 @@ def _no_panic(fn, *args, **kw):
         pytest.fail(f"{type(exc).__name__}: {exc}")
 
 
-@pytest.mark.xfail(strict=True, reason="bvls-panic: rust/forces/lsq.rs:75 panics (PanicException) with > m+1 "
-                                       "free variables")
 def test_known_bvls_free_variables_do_not_panic():
     x, rnorm = _no_panic(pk.bvls, [[1.0, 1.0, 1.0]], [1.0], -np.inf, np.inf)
     assert abs(sum(x) - 1.0) < 1e-12 and rnorm < 1e-12  # any x with x1 + x2 + x3 = 1 is optimal
 
 
-@pytest.mark.xfail(strict=True, reason="lsq-scale: nnls(A*1e200, b*1e200) returns x = 0, rnorm = inf "
-                                       "(rust/forces/lsq.rs not scale-invariant)")
 def test_known_nnls_is_scale_invariant():
     A = np.array([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]])
     b = np.array([1.0, 2.0, 3.0])
@@ -2378,7 +2365,6 @@ def test_known_nnls_is_scale_invariant():
     assert np.isfinite(rnorm)
 
 
-@pytest.mark.xfail(strict=True, reason="det-j2-nan: the det J2 kernel returns NaN with status OK")
 def test_known_det_j2_nan_comes_with_a_status():
     v, st = FAST.det_j2(np.array([[0, 0, 0, 0, 5e-324, 0], [1e6, 0, 0, 0, 0, 0]]), return_status=True)
     assert not np.any(np.isnan(v) & (st == pk.Status.OK)), (v, st)
