@@ -1668,6 +1668,13 @@ def _(d):
     kw = dict(seed=d.opt([0, 1, 2**64 - 1]), dt=d.opt([None, 0.1, 0.05], HOSTILE_SCALARS + [1e-9], 0.2),
               initial_pose=d.choice([None, None, hostile(d, r.home)]), feedforward=d.choice([False, True]),
               match_delay=d.choice([False, True]))
+    m = r.n_cables if r.kind == "cable" else 4
+    if d.flag(0.3):
+        kw["gains"] = _gains(d, m)
+    if d.flag(0.3):
+        kw["winch"] = _winch(d)
+    if d.flag(0.3):
+        kw["laser"] = _laser(d)
     if r.kind == "h4":
         kw["branch"] = _branch(d)
     elif d.flag(0.2):
@@ -1722,6 +1729,127 @@ def _(d):
 def _(d):
     call("statics.elastic_catenary", pk.statics.elastic_catenary, _cable_vals(d, 1e5), _cable_vals(d, 3e4),
          _cable_vals(d, 150.0), _cable_vals(d, 61.6), d.choice([None, _cable_vals(d, 1e9)]))
+
+
+@entry("statics.elastic_catenary_solve")
+def _(d):
+    def chk(o):
+        f = _fields(o)
+        st_ = np.asarray(o.status)
+        conv = np.asarray(o.converged, bool)
+        for k in ("H", "V", "residual"):
+            a = np.asarray(f[k], dtype=float)
+            bad = ~np.isfinite(a) & (conv | (st_ == 0))
+            assert not bad.any(), f"{k}: non-finite value {a[bad].ravel()[:3]} on a converged / OK element"
+        assert set(np.unique(st_).tolist()) <= STATUS_CODES, f"status {np.unique(st_)}"
+
+    kw = {}
+    if d.flag(0.3):
+        kw["tol"] = d.opt([1e-12, 1e-6])
+    if d.flag(0.3):
+        kw["max_iter"] = d.opt([200, 1, 5])
+    call("statics.elastic_catenary_solve", pk.statics.elastic_catenary_solve, _cable_vals(d, 100.0),
+         _cable_vals(d, -50.0), _cable_vals(d, 112.0), _cable_vals(d, 61.6),
+         d.choice([None, _cable_vals(d, 1e9), math.inf]), threads=d.threads(), check=chk, **kw)
+
+
+# --- control --------------------------------------------------------------------------------------
+
+def _winch(d):
+    if d.flag(0.5):
+        return d.choice([None, pk.control.FAST_WINCH, pk.WinchModel()])
+    kw = {}
+    for k, valid in (("kind", ["velocity", "position"]), ("tau", [0.2, 0.0, 1e-3]), ("gain", [1.0, 10.0]),
+                     ("rate_limit", [math.inf, 0.5]), ("accel_limit", [math.inf, 0.5]), ("u_limit", [math.inf, 1.0])):
+        if d.flag(0.4):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS if k != "kind" else HOSTILE_STRINGS, 0.4)
+    st_, w = call("WinchModel()", pk.WinchModel, **kw)
+    return w if st_ == "ok" else d.choice([None, "x", 1.0])
+
+
+def _laser(d):
+    if d.flag(0.5):
+        return d.choice([None, pk.control.FAST_LASER, pk.LaserModel()])
+    kw = {k: d.opt(valid, HOSTILE_SCALARS, 0.4) for k, valid in (("sigma_position", [0.0, 0.002]),
+                                                                 ("sigma_angle", [0.0, 1e-4]),
+                                                                 ("delay", [0.0, 0.1]), ("rate_filter", [0.0, 0.2]))
+          if d.flag(0.4)}
+    st_, las = call("LaserModel()", pk.LaserModel, **kw)
+    return las if st_ == "ok" else d.choice([None, "x"])
+
+
+def _gains(d, m):
+    if d.flag(0.4):
+        return None
+    kw = {k: d.opt(valid, HOSTILE_SCALARS + [np.ones(m), np.ones(m + 1)], 0.3)
+          for k, valid in (("kp", [1.0, 5.0, np.full(m, 2.0)]), ("ki", [0.0, 0.5]), ("kd", [0.0, 0.1]))}
+    st_, g = call("PIDGains()", pk.PIDGains, **kw)
+    return g if st_ == "ok" else d.choice([None, "x"])
+
+
+@entry("tune_pid", 0.5)
+def _(d):
+    kw = dict(method=d.text(["zn", "grid"]), rule=d.text(["no_overshoot", "classic", "P", "PI"]),
+              dt=d.opt([0.01, 0.05, 0.1]))
+    if d.flag(0.5):
+        kw["delay"] = d.opt([None, 0.1, 0.0, 0.05])
+    if d.flag(0.3):
+        kw["laser"] = _laser(d)
+    if d.flag(0.2):
+        kw["t_end"] = d.opt([None, 5.0, 1.0])
+    if d.flag(0.2):
+        kw["grid"] = d.choice([None, {"kp": [1.0, 2.0], "ki": [0.0], "kd": [0.0]}, {"kp": []}, {"x": 1}, "x",
+                               {"kp": [math.nan], "ki": [0.0], "kd": [0.0]}])
+    if d.flag(0.1):
+        kw["reference"] = d.choice([lambda t: np.zeros_like(t), lambda t: 1.0, lambda t: np.full(3, np.nan)])
+    call("tune_pid", pk.tune_pid, _winch(d), **kw)
+
+
+@entry("simulate_winch_loop", 0.5)
+def _(d):
+    n, m = d.choice([2, 3, 20]), d.choice([1, 2, 6])
+    t = np.arange(float(n)) * d.choice([0.01, 0.1])
+    ld = np.ones((n, m)) * 100.0 + np.linspace(0, 0.1, n)[:, None]
+    kw = {}
+    for k, valid in (("sigma_length", [0.0, 0.001]), ("delay", [0.0, 0.05]), ("rate_filter", [0.0, 0.2]),
+                     ("seed", [0, 1]), ("feedforward", [False, True]), ("match_delay", [False, True])):
+        if d.flag(0.3):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS, 0.4)
+    if d.flag(0.2):
+        kw["lengths_initial"] = hostile(d, np.full(m, 100.0))
+    if d.flag(0.2):
+        kw["rates_desired"] = hostile(d, np.zeros((n, m)))
+    if d.flag(0.1):
+        kw["noise"] = hostile(d, np.zeros((n, m)))
+    call("simulate_winch_loop", pk.control.simulate_winch_loop, hostile(d, t, p_mutate=0.15),
+         hostile(d, ld[:, 0] if m == 1 and d.flag() else ld, p_mutate=0.15), _gains(d, m), _winch(d), **kw)
+
+
+@entry("cable.tension.distribute", 0.5)
+def _(d):
+    n, m = d.choice([0, 1, 3]), d.choice([6, 8])
+    r = IPA if m == 8 else FAST_EA
+    P = np.tile(r.home, (max(n, 1), 1))[:n] if n else np.zeros((0, 6))
+    J = r.jacobian(P) if n else np.zeros((0, m, 6))
+    w = np.tile([0, 0, -r.weight, 0, 0, 0.0], (n, 1))
+    call("cable.tension.distribute", pk.cable.tension.distribute, hostile(d, J), hostile(d, w),
+         hostile(d, np.asarray(d.choice([0.0, 1.0, np.zeros(m)])), p_mutate=0.2),
+         hostile(d, np.asarray(d.choice([200.0, 5e6, np.full(m, 1e4)])), p_mutate=0.2),
+         method=d.text(["auto", "closed-form", "improved", "qp", "lp-sum", "lp-max"]),
+         fallback=d.text(["qp", "lp-sum", "lp-max", None]), rtol=d.opt([1e-9, 1e-3]), threads=d.threads())
+
+
+@entry("examples")
+def _(d):
+    if d.flag(0.3):
+        call("examples", pk.examples)
+        return
+    names = list(pk.examples())
+    name = d.opt(names, ["caspr:", "caspr:nope", "wirex:../../etc/passwd", "caspr:../caspr/IPAnema_2", ":",
+                         "wirex:", "CASPR:IPAnema_2", "caspr:IPAnema_2/../IPAnema_2"], 0.4)
+    st_, r = call("load_robot(example)", pk.load_robot, name, allow=(FileNotFoundError,))
+    if st_ == "ok":
+        call("load_robot(example).ik_full", r.ik_full, r.home, check=checker(single=True, allow=("chain",)))
 
 
 # --- geometry, configuration ---------------------------------------------------------------------
@@ -2665,6 +2793,56 @@ def test_load_robot_non_path_argument_is_an_input_error(bad):
     STATS.calls += 1
     with pytest.raises(E.InputError):
         pk.load_robot(bad)
+
+
+def test_regression_control_models_and_options_are_validated():
+    """WinchModel('x' fields) raised "'>' not supported between str and int" (TypeError),
+    an array field numpy's truth-value ValueError; tune_pid(winch='x') AttributeError,
+    dt / delay / grid values went through float(); simulate_winch_loop's delay, noise and
+    rates raised TypeError/ValueError; a reference of the wrong length a reshape error."""
+    for kw, name in ((dict(tau="x"), "tau"), (dict(gain=np.array([1.0, 2.0])), "gain"), (dict(gain=0.0), "gain"),
+                     (dict(kind=["velocity"]), "kind"), (dict(rate_limit=math.nan), "rate_limit"),
+                     (dict(u_limit=-1.0), "u_limit")):
+        _raises(E.InputError, pk.WinchModel, _names=name, **kw)
+    assert pk.WinchModel(rate_limit=math.inf).rate_limit == math.inf  # unlimited stays allowed
+    for kw, name in ((dict(delay=-1.0), "delay"), (dict(sigma_angle="x"), "sigma_angle"),
+                     (dict(rate_filter=math.inf), "rate_filter")):
+        _raises(E.InputError, pk.LaserModel, _names=name, **kw)
+    _raises(E.InputError, pk.tune_pid, "x", delay=0.1, _names="winch")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, dt={1, 2}, _names="dt")
+    _raises(E.InputError, pk.tune_pid, None, delay="x", _names="delay")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method=["zn"], _names="method")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", reference=lambda t: np.zeros(3),
+            _names="reference")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", t_end=1e9, dt=1e-3, _names="samples")
+    t = np.arange(10) * 0.1
+    ld = np.full(10, 100.0)
+    g = pk.PIDGains(1.0)
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, delay=_Weird(), _names="delay")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, sigma_length=[1.0], _names="sigma_length")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, seed=-1, _names="seed")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, noise="1.0x", _names="noise")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, rates_desired=np.zeros(3))
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ["1.0x"] * 10, g, _names="lengths_desired")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, pk.PIDGains(kp="x"))
+    # a valid loop still tracks a constant reference exactly
+    r = pk.control.simulate_winch_loop(t, ld, g)
+    np.testing.assert_allclose(r.lengths_actual, 100.0)
+
+
+def test_regression_tension_distribute_arguments():
+    """``distribute(..., threads=None)`` raised "int() argument must be ... not NoneType",
+    a list method pyo3's TypeError, bounds of the wrong shape numpy's broadcast error."""
+    J = IPA.jacobian(IPA.home[None])
+    w = np.array([[0, 0, -IPA.weight, 0, 0, 0.0]])
+    dist = pk.cable.tension.distribute
+    assert dist(J, w, 0.0, 200.0, threads=None).status[0] == "optimal"
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, method=["qp"], _names="method")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, fallback="exact", _names="fallback")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, rtol="x", _names="rtol")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, threads=math.nan, _names="threads")
+    _raises(E.ShapeError, dist, J, w, np.zeros(3), 200.0, _names="f_min")
+    _raises(E.InputError, dist, "J", w, 0.0, 200.0, _names="J")
 
 
 # ---------------------------------------------------------------------------------------

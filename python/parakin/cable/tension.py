@@ -16,11 +16,14 @@ from dataclasses import dataclass
 import numpy as np
 
 import parakin._core as _core
+import parakin._validate as V
 from ..errors import ShapeError
 
 _NAMES = _core.tension_code_names()
 _OUTCOME = np.array(_NAMES["outcome"])
 _METHOD = np.array(_NAMES["method"])
+_METHODS = ("auto", "closed-form", "improved", "qp", "lp-sum", "lp-max")
+_FALLBACKS = ("qp", "lp-sum", "lp-max")
 
 __all__ = ["Distribution", "distribute"]
 
@@ -46,15 +49,19 @@ def distribute(J, w, f_min, f_max, *, method="auto", fallback="qp", rtol=1e-9, t
     """Tension distribution of Jacobians ``J`` (N, m, 6) and applied wrenches ``w`` (N, 6)
     with bounds ``f_min``, ``f_max`` (scalars or (m,)). Bad bounds or options raise
     :class:`~parakin.errors.InputError`."""
-    J = np.ascontiguousarray(J, dtype=float)
-    w = np.ascontiguousarray(w, dtype=float)
+    J = np.ascontiguousarray(V.as_float_array(J, "J"))
+    w = np.ascontiguousarray(V.as_float_array(w, "w"))
     if J.ndim != 3 or J.shape[2] != 6 or w.shape != (J.shape[0], 6):
         raise ShapeError(f"distribute: need J (N, m, 6) and w (N, 6), got {J.shape} and {w.shape}",
                          name="J", expected="(N, m, 6), (N, 6)", got=(J.shape, w.shape))
     m = J.shape[1]
-    lo = np.ascontiguousarray(np.broadcast_to(np.asarray(f_min, dtype=float), (m,)))
-    hi = np.ascontiguousarray(np.broadcast_to(np.asarray(f_max, dtype=float), (m,)))
-    d = _core.tension_distribution_batch(J, w, lo, hi, method, fallback, float(rtol), int(threads))
+    lo = V.fixed(f_min, (m,), "f_min", finite=False)
+    hi = V.fixed(f_max, (m,), "f_max", finite=False)
+    V.choice(method, "method", _METHODS)
+    if fallback is not None:
+        V.choice(fallback, "fallback", _FALLBACKS)
+    d = _core.tension_distribution_batch(J, w, lo, hi, method, fallback, V.real(rtol, "rtol", 0.0, open_lo=True),
+                                         V.threads(threads))
     status = _OUTCOME[d["outcome"]]
     return Distribution(d["tensions"], np.isin(status, ("optimal", "feasible")), status,
                         np.where(np.isin(status, ("optimal", "infeasible")), "exact", "heuristic"),

@@ -15,6 +15,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import _core
+from .. import _validate as V
+from .profiles import sample_count
 from ..errors import InputError
 
 __all__ = [
@@ -51,10 +53,11 @@ class WinchModel:
     u_limit: float = math.inf
 
     def __post_init__(self):
-        if self.kind not in ("velocity", "position"):
-            raise InputError("kind must be 'velocity' or 'position'")
-        if not (self.tau >= 0 and self.gain > 0):
-            raise InputError("tau >= 0 and gain > 0 required")
+        V.choice(self.kind, "kind", ("velocity", "position"))
+        self.tau = V.real(self.tau, "tau", 0.0)
+        self.gain = V.real(self.gain, "gain", 0.0, open_lo=True)
+        for k in ("rate_limit", "accel_limit", "u_limit"):
+            setattr(self, k, V.real(getattr(self, k), k, 0.0, open_lo=True, finite=False))
 
     def step(self, l, v, u, dt, l0):
         """One sample: state ``(l, v)`` under the held input ``u`` → ``(l, v, rate_flag,
@@ -93,6 +96,10 @@ class LaserModel:
     sigma_angle: float = 0.0
     delay: float = 0.0
     rate_filter: float = 0.0
+
+    def __post_init__(self):
+        for k in ("sigma_position", "sigma_angle", "delay", "rate_filter"):
+            setattr(self, k, V.real(getattr(self, k), k, 0.0))
 
 
 @dataclass
@@ -153,24 +160,50 @@ FAST_WINCH = WinchModel(kind="velocity", tau=0.2, gain=1.0, rate_limit=0.5, acce
 FAST_LASER = LaserModel(sigma_position=0.002, sigma_angle=1e-4, delay=0.1, rate_filter=0.2)
 
 
+_WINCH_FIELDS = ("kind", "tau", "gain", "rate_limit", "accel_limit", "u_limit")
+
+
+def _as_winch(winch) -> WinchModel:
+    """``winch`` as a validated :class:`WinchModel` (None: the default; any object with the
+    WinchModel attributes is accepted and checked like one)."""
+    if winch is None:
+        return WinchModel()
+    if isinstance(winch, WinchModel):
+        return WinchModel(*(getattr(winch, k) for k in _WINCH_FIELDS))  # re-validated (fields are mutable)
+    try:
+        fields = [getattr(winch, k) for k in _WINCH_FIELDS]
+    except AttributeError:
+        raise InputError(f"winch must be a WinchModel ({', '.join(_WINCH_FIELDS)}), got {type(winch).__name__}",
+                         name="winch") from None
+    return WinchModel(*fields)
+
+
+def _as_laser(laser) -> LaserModel:
+    """``laser`` as a validated :class:`LaserModel` (None: the ideal one)."""
+    if laser is None:
+        return LaserModel()
+    keys = ("sigma_position", "sigma_angle", "delay", "rate_filter")
+    try:
+        return LaserModel(*(getattr(laser, k) for k in keys))
+    except AttributeError:
+        raise InputError(f"laser must be a LaserModel ({', '.join(keys)}), got {type(laser).__name__}",
+                         name="laser") from None
+
+
 def _winch_kwargs(winch) -> dict:
     """The winch fields as keyword arguments of the Rust loops (any object with the
     :class:`WinchModel` attributes is accepted)."""
-    try:
-        kw = dict(winch_kind=str(winch.kind), tau=float(winch.tau), gain=float(winch.gain),
-                  rate_limit=float(winch.rate_limit), accel_limit=float(winch.accel_limit),
-                  u_limit=float(winch.u_limit))
-    except (AttributeError, TypeError, ValueError):
-        raise InputError("winch must be a WinchModel (kind, tau, gain, rate_limit, accel_limit, u_limit)") from None
-    return kw
+    w = _as_winch(winch)
+    return dict(winch_kind=w.kind, tau=w.tau, gain=w.gain, rate_limit=w.rate_limit, accel_limit=w.accel_limit,
+                u_limit=w.u_limit)
 
 
 def _gain_arrays(gains, m):
     """``(kp, ki, kd)`` as finite float arrays of shape (m,)."""
     try:
-        out = [np.ascontiguousarray(np.broadcast_to(np.asarray(getattr(gains, k), dtype=float), (m,)))
+        out = [np.ascontiguousarray(np.broadcast_to(V.as_float_array(getattr(gains, k), k), (m,)))
                for k in ("kp", "ki", "kd")]
-    except (AttributeError, TypeError, ValueError):
+    except (AttributeError, TypeError, ValueError):  # InputError is a ValueError
         raise InputError(f"gains must be a PIDGains with scalars or ({m},) arrays") from None
     if not all(np.all(np.isfinite(g)) for g in out):
         raise InputError("gains must be finite")
@@ -197,7 +230,8 @@ def ultimate_point(winch, delay):
     ``atan(ωτ) + ωL = π/2``, ``K_u = ω √(1 + ω²τ²) / K``; ``"position"``:
     ``G = K e^{−sL} / (τ s + 1)``, ``atan(ωτ) + ωL = π``, ``K_u = √(1 + ω²τ²) / K``.
     Returns ``(K_u, T_u = 2π/ω)``; ``(inf, nan)`` when L = 0 (the phase never reaches −π)."""
-    L, tau, K = float(delay), float(winch.tau), float(winch.gain)
+    winch = _as_winch(winch)
+    L, tau, K = V.real(delay, "delay", 0.0), winch.tau, winch.gain
     target = math.pi / 2 if winch.kind == "velocity" else math.pi
     if L <= 0:
         return math.inf, math.nan
@@ -214,7 +248,7 @@ def _events(flags):
 
 def _winch_loop_arrays(dt, ld, rd, l_init, kp, ki, kd, winch, delay, rate_filter=0.0, feedforward=False,
                        match_delay=False, noise=None, seed=0, sigma=0.0):
-    nd = int(round(float(delay) / dt))
+    nd = int(round(V.real(delay, "delay", 0.0) / dt))
     return _core.simulate_winch_loop(
         float(dt), np.ascontiguousarray(ld, dtype=float), np.ascontiguousarray(rd, dtype=float),
         np.ascontiguousarray(l_init, dtype=float), kp, ki, kd, delay=nd, rate_filter=float(rate_filter),
@@ -235,30 +269,42 @@ def simulate_winch_loop(t, lengths_desired, gains, winch=None, lengths_initial=N
     ``sigma_length`` [m] drawn from ``seed`` (counter-based, per sample), or ``noise``
     (N, m) given as is; ``match_delay`` compares with the reference delayed by the same
     number of samples."""
-    t = np.asarray(t, dtype=float)
+    t = V.as_float_array(t, "t")
     if t.ndim != 1 or t.size < 2 or not np.all(np.isfinite(t)):
         raise InputError("t: need a finite 1-D array of at least 2 times")
     dt = float(t[1] - t[0])
     if not dt > 0 or not np.allclose(np.diff(t), dt, rtol=1e-9, atol=0.0):
         raise InputError("t must be uniformly increasing")
-    ld = np.asarray(lengths_desired, dtype=float)
+    ld = V.as_float_array(lengths_desired, "lengths_desired")
     squeeze = ld.ndim == 1
     try:
         ld = ld.reshape(len(t), -1)
     except ValueError:
         raise InputError(f"lengths_desired: expected {len(t)} rows, got shape {np.shape(lengths_desired)}") from None
     m = ld.shape[1]
-    winch = winch or WinchModel()
-    if rates_desired is None:
-        rd = np.gradient(ld, t, axis=0)
-    else:
-        rd = np.asarray(rates_desired, dtype=float).reshape(ld.shape)
-    l_init = ld[0] if lengths_initial is None else np.broadcast_to(np.asarray(lengths_initial, dtype=float), (m,))
-    if not (float(delay) >= 0 and float(sigma_length) >= 0 and float(rate_filter) >= 0):
-        raise InputError("delay, sigma_length and rate_filter must be >= 0")
+    if not np.all(np.isfinite(ld)):
+        raise InputError("lengths_desired: non-finite values", name="lengths_desired")
+    winch = _as_winch(winch)
+    try:
+        rd = np.gradient(ld, t, axis=0) if rates_desired is None else \
+            V.as_float_array(rates_desired, "rates_desired").reshape(ld.shape)
+        l_init = ld[0] if lengths_initial is None else \
+            np.broadcast_to(V.as_float_array(lengths_initial, "lengths_initial"), (m,))
+        if noise is not None:
+            noise = V.as_float_array(noise, "noise").reshape(ld.shape)
+    except ValueError as exc:  # a shape that does not fit (InputError is a ValueError too)
+        if isinstance(exc, InputError):
+            raise
+        raise InputError(f"rates_desired / lengths_initial / noise: shapes do not fit {ld.shape} ({exc})") from None
+    if not (np.all(np.isfinite(rd)) and np.all(np.isfinite(l_init)) and (noise is None or np.all(np.isfinite(noise)))):
+        raise InputError("rates_desired, lengths_initial and noise must be finite")
+    delay = V.real(delay, "delay", 0.0)
+    sigma_length = V.real(sigma_length, "sigma_length", 0.0)
+    rate_filter = V.real(rate_filter, "rate_filter", 0.0)
+    seed = V.integer(seed, "seed", 0, 2**64 - 1)
+    feedforward = V.flag(feedforward, "feedforward")
+    match_delay = V.flag(match_delay, "match_delay")
     kp, ki, kd = _gain_arrays(gains, m)
-    if noise is not None:
-        noise = np.asarray(noise, dtype=float).reshape(ld.shape)
     o = _winch_loop_arrays(dt, ld, rd, l_init, kp, ki, kd, winch, delay, rate_filter, feedforward, match_delay,
                            noise, seed, sigma_length)
     sat = {"command": o["saturated_command"], "rate": o["saturated_rate"], "accel": o["saturated_accel"]}
@@ -295,16 +341,13 @@ def tune_pid(winch=None, delay=None, dt=0.01, method="zn", rule="no_overshoot", 
     give a grid.
     """
     if delay is None:
-        delay = 0.0 if laser is None else laser.delay
-    if rule not in ZN_RULES:
-        raise InputError(f"rule must be one of {sorted(ZN_RULES)}, got {rule!r}")
-    dt = float(dt)
-    if not dt > 0 or not math.isfinite(dt):
-        raise InputError("dt must be > 0")
-    delay = float(delay)
-    if not delay >= 0:
-        raise InputError("delay must be >= 0")
-    winch = winch or WinchModel()
+        delay = 0.0 if laser is None else _as_laser(laser).delay
+    if not isinstance(rule, str) or rule not in ZN_RULES:
+        raise InputError(f"rule must be one of {sorted(ZN_RULES)}, got {rule!r}", name="rule")
+    V.choice(method, "method", ("zn", "grid"))
+    dt = V.real(dt, "dt", 0.0, open_lo=True)
+    delay = V.real(delay, "delay", 0.0)
+    winch = _as_winch(winch)
     L = delay + dt / 2.0
     ku, tu = ultimate_point(winch, L)
     if method == "zn":
@@ -319,16 +362,24 @@ def tune_pid(winch=None, delay=None, dt=0.01, method="zn", rule="no_overshoot", 
         g0 = _zn(ku, tu, rule)
         grid = {"kp": g0.kp * np.array([0.25, 0.5, 1.0, 1.5]), "ki": g0.ki * np.array([0.0, 0.5, 1.0, 2.0]),
                 "kd": g0.kd * np.array([0.0, 0.5, 1.0])}
-    t_end = t_end or max(10.0, 20 * (tu if math.isfinite(tu) else 1.0))
-    t = np.arange(0.0, t_end + dt / 2, dt)
+    t_end = max(10.0, 20 * (tu if math.isfinite(tu) else 1.0)) if t_end is None else \
+        V.real(t_end, "t_end", 0.0, open_lo=True)
+    t = np.arange(sample_count(t_end, dt) + 1) * dt
     if reference is None:
         half = t_end / 2
         reference = lambda s: 0.01 * (s >= 1.0) + 0.01 * np.maximum(s - half, 0.0)  # noqa: E731
-    ref = np.asarray(reference(t), dtype=float).reshape(len(t))
     try:
-        kps, kis, kds = (np.asarray(grid[k], dtype=float).ravel() for k in ("kp", "ki", "kd"))
+        ref = V.as_float_array(reference(t), "reference(t)").reshape(len(t))
+    except ValueError as exc:
+        raise InputError(f"reference(t) must give one finite value per time sample ({exc})", name="reference") from None
+    if not np.all(np.isfinite(ref)):
+        raise InputError("reference(t) must give finite values", name="reference")
+    try:
+        kps, kis, kds = (V.as_float_array(grid[k], k).ravel() for k in ("kp", "ki", "kd"))
     except (KeyError, TypeError, ValueError):
         raise InputError("grid must be a dict of arrays 'kp', 'ki', 'kd'") from None
+    if not all(np.all(np.isfinite(a)) for a in (kps, kis, kds)):
+        raise InputError("grid: gains must be finite", name="grid")
     KP, KI, KD = (a.ravel() for a in np.meshgrid(kps, kis, kds, indexing="ij"))
     G = KP.size
     if G == 0:

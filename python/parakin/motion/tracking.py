@@ -50,7 +50,8 @@ from .. import _validate as V
 from ..cable.accuracy import sag_length_offset
 from ..errors import InputError
 from ..status import Status
-from .control import LaserModel, WinchModel, _events, _gain_arrays, _winch_kwargs, tune_pid
+from ..h4.kinematics import branch_signs
+from .control import LaserModel, WinchModel, _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, tune_pid
 from .trajectories import Trajectory
 
 __all__ = ["TrackingResult", "simulate_tracking"]
@@ -167,8 +168,8 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     identical for identical ``seed``.
     """
     tr = _uniform(trajectory, dt)
-    winch = winch or WinchModel()
-    laser = laser or LaserModel()
+    winch = _as_winch(winch)
+    laser = _as_laser(laser)
     wkw = _winch_kwargs(winch)
     sig_p, sig_a, delay, rate_filter = _laser_fields(laser)
     seed = _seed(seed)
@@ -197,8 +198,8 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     p_init = pd[0].copy() if initial_pose is None else V.fixed(initial_pose, (k,), "initial_pose")
     nz = None if noise is None else V.fixed(noise, (N, k), "noise")
     kp, ki, kd = _gain_arrays(gains, m)
-    common = dict(delay=int(round(delay / step)), rate_filter=rate_filter, feedforward=bool(feedforward),
-                  match_delay=bool(match_delay), noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
+    common = dict(delay=int(round(delay / step)), rate_filter=rate_filter,
+                  feedforward=V.flag(feedforward, "feedforward"), match_delay=V.flag(match_delay, "match_delay"), noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
     if kind == "cable":
         if true_robot.n_cables != m:
             raise InputError(f"true_robot has {true_robot.n_cables} cables, robot {m}")
@@ -212,12 +213,7 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
 
 
 def _branch(branch) -> np.ndarray:
-    b = np.asarray(branch, dtype=float)
-    if b.ndim == 0:
-        b = np.full(4, float(b))
-    if b.shape != (4,) or not np.all(np.isin(b, (-1.0, 1.0))):
-        raise InputError(f"branch must be +1, -1 or four of them, got {branch!r}")
-    return np.ascontiguousarray(b)
+    return np.ascontiguousarray(branch_signs(branch), dtype=float)
 
 
 def _sag(sag_offset, true_robot, tr, N, m):
