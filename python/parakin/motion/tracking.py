@@ -199,7 +199,8 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     nz = None if noise is None else V.fixed(noise, (N, k), "noise")
     kp, ki, kd = _gain_arrays(gains, m)
     common = dict(delay=int(round(delay / step)), rate_filter=rate_filter,
-                  feedforward=V.flag(feedforward, "feedforward"), match_delay=V.flag(match_delay, "match_delay"), noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
+                  feedforward=V.flag(feedforward, "feedforward"), match_delay=V.flag(match_delay, "match_delay"),
+                  noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
     if kind == "cable":
         if true_robot.n_cables != m:
             raise InputError(f"true_robot has {true_robot.n_cables} cables, robot {m}")
