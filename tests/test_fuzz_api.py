@@ -37,6 +37,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import faulthandler
+import functools
 import io
 import math
 import os
@@ -45,6 +46,7 @@ import re
 import resource
 import signal
 import sys
+import threading
 import time
 from decimal import Decimal
 from fractions import Fraction
@@ -67,7 +69,7 @@ DATA = EXAMPLES_DATA  # the robot files bundled with the package
 THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get("PARAKIN_THOROUGH") == "1"
 #: Examples per entry point: the profile's count in CI; the thorough run scales it up to
 #: reach >= 1e5 calls in total.
-N_EXAMPLES = 1500 if THOROUGH else settings().max_examples
+N_EXAMPLES = 2000 if THOROUGH else settings().max_examples
 #: Seconds one call may take before it counts as a hang.
 CALL_BUDGET = 10.0
 #: Seconds a hostile robot file may take to be rejected.
@@ -120,6 +122,10 @@ KNOWN: list[Known] = [
           "(cr.catenary_statics([0, 0, -1e6, 0, 0, 0]))"),
     Known("accuracy-overflow", r"accuracy_bound", r"non-finite",
           "rust/accuracy.rs: a worst-case bound that overflows (tolerance 1e308) comes back as inf with status OK"),
+    Known("capacity-margin-weights", r"capacity_margin", r"margin",
+          "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
+          "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
+          "moment axes at a rotated pose make it loop forever"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -134,7 +140,7 @@ def _short(x, n=300):
     try:
         if isinstance(x, np.ndarray):
             s = f"ndarray(shape={x.shape}, dtype={x.dtype}, c={x.flags.c_contiguous}, w={x.flags.writeable}, " \
-                f"data={np.array2string(x.ravel()[:12], threshold=12)})"
+                f"data={np.array2string(x.ravel()[:n // 20], threshold=n // 20)})"
         else:
             s = repr(x)
     except Exception as exc:  # a hostile object's repr may itself fail
@@ -161,6 +167,29 @@ def _violation(what, message, args=(), kw=None):
     raise ContractViolation(f"{what}: {message}\n  {detail}")
 
 
+_INFLIGHT = [None]  # (start time, budget) of the call in progress
+_CALLING = [None]  # (what, args, kw) of the call in progress (formatted only by the watchdog)
+
+
+def _watchdog():
+    """Last resort for a native call that never returns (no Python code runs in it, so
+    SIGALRM cannot interrupt it): dump every thread's stack and end the process instead of
+    blocking CI forever."""
+    while True:
+        time.sleep(1.0)
+        cur = _INFLIGHT[0]
+        if cur is not None and time.monotonic() - cur[0] > 6 * cur[1]:
+            what, args, kw = _CALLING[0] or ("?", (), {})
+            detail = "\n  ".join([f"arg{i} = {_short(a, 2000)}" for i, a in enumerate(args)] +
+                                 [f"{k} = {_short(v, 2000)}" for k, v in kw.items()])
+            sys.stderr.write(f"\nfuzz watchdog: {what} has not returned for {6 * cur[1]:.0f} s\n  {detail}\n")
+            faulthandler.dump_traceback(all_threads=True)
+            os._exit(70)
+
+
+threading.Thread(target=_watchdog, name="fuzz-watchdog", daemon=True).start()
+
+
 @contextlib.contextmanager
 def _alarm(seconds):
     def handler(signum, frame):
@@ -168,15 +197,13 @@ def _alarm(seconds):
 
     old = signal.signal(signal.SIGALRM, handler)
     signal.setitimer(signal.ITIMER_REAL, seconds)
-    # last resort for a native call that never returns (no Python code runs in it):
-    # dump every thread's stack and end the process instead of blocking CI forever
-    faulthandler.dump_traceback_later(6 * seconds, exit=True)
+    _INFLIGHT[0] = (time.monotonic(), seconds)
     try:
         yield
     finally:
+        _INFLIGHT[0] = None
         signal.setitimer(signal.ITIMER_REAL, 0)
         signal.signal(signal.SIGALRM, old)
-        faulthandler.cancel_dump_traceback_later()
 
 
 def call(what, fn, *args, allow=(), check=None, budget=CALL_BUDGET, **kw):
@@ -186,6 +213,7 @@ def call(what, fn, *args, allow=(), check=None, budget=CALL_BUDGET, **kw):
     normal return (raise :class:`ContractViolation` through :func:`_violation`). Returns
     ``("ok", out)``, ``("error", exc)`` or ``("known", exc)``."""
     STATS.calls += 1
+    _CALLING[0] = (what, args, kw)
     t0 = time.monotonic()
     try:
         with _alarm(budget):
@@ -337,22 +365,38 @@ THREADS_HOSTILE = [-1, -2**40, 2**40, 2**64, MAX_THREADS + 1, 1.5, math.nan, mat
                    np.float64(math.nan), 1j, Decimal("2"), Fraction(5, 2), _Weird()]
 
 
+@functools.lru_cache(maxsize=None)
+def _ints(lo, hi):
+    """Cached integer strategies (building a strategy per draw costs more than the call)."""
+    return st.integers(lo, hi)
+
+
 class D:
     """Convenience wrapper around hypothesis' ``data`` (every draw is hypothesis-seeded:
     the numpy generator's seed is drawn too, so runs are reproducible)."""
 
+    #: The first draws of an example go through hypothesis (the top-level decisions, which
+    #: it then explores and shrinks); later ones through the seeded numpy generator, since a
+    #: hypothesis draw costs ~0.5 ms, far more than most calls under test.
+    HYPOTHESIS_DRAWS = 10
+
     def __init__(self, data):
         self.data = data
-        self.rng = np.random.default_rng(data.draw(st.integers(0, 2**32 - 1), label="seed"))
-
-    def choice(self, seq, label=None):
-        return self.data.draw(st.sampled_from(list(seq)), label=label)
-
-    def flag(self, p=0.5):
-        return self.data.draw(st.integers(0, 999)) < int(1000 * p)
+        self.n = 0
+        self.rng = np.random.default_rng(data.draw(_ints(0, 2**32 - 1)))
 
     def int(self, lo, hi):
-        return self.data.draw(st.integers(lo, hi))
+        self.n += 1
+        if self.n <= self.HYPOTHESIS_DRAWS:
+            return self.data.draw(_ints(lo, hi))
+        return int(self.rng.integers(lo, hi, endpoint=True))
+
+    def choice(self, seq, label=None):
+        seq = seq if isinstance(seq, (list, tuple)) else list(seq)
+        return seq[self.int(0, len(seq) - 1)]
+
+    def flag(self, p=0.5):
+        return self.int(0, 999) < int(1000 * p)
 
     def opt(self, valid, hostile=HOSTILE_SCALARS, p=0.2, label=None):
         """A valid option value (one of ``valid``) most of the time, a hostile one with
@@ -807,6 +851,17 @@ def _box(d):
     return hostile(d, lo), hostile(d, hi)
 
 
+def _weights(d):
+    """Wrench weights. Huge weights (>= 1e100) are left to test_known_capacity_margin_huge_weights_hang:
+    the Rust kernel can loop forever on them, which no in-process guard can interrupt."""
+    if d.flag(0.6):
+        return None
+    w = np.ones(6) * d.choice([1.0, 1e-3, 1e3, 0.0])
+    if d.flag(0.4):
+        w[d.int(0, 5)] = d.choice([math.nan, math.inf, -math.inf, -1.0, 0.0, 5e-324, 1e-300, -0.0])
+    return mutate(d, w, 0.2)
+
+
 @entry("CableRobot.capacity_margin")
 def _(d):
     r = d.choice([IPA, IPA, FAST_EA, FAST])
@@ -815,7 +870,7 @@ def _(d):
     rs = d.choice([False, True])
     single = is_single(P, 6)
     call("CableRobot.capacity_margin", r.capacity_margin, P, lo, hi, bounds_arg(d, r),
-         weights=d.choice([None, None, hostile(d, np.ones(6))]), threads=d.threads(), return_status=rs,
+         weights=_weights(d), threads=d.threads(), return_status=rs,
          check=lambda o: _maybe_status(o, ["margin"], single, rs))
 
 
@@ -825,7 +880,7 @@ def _(d):
     P = poses(d, r, batch=True)
     lo, hi = _box(d)
     call("CableRobot.wrench_feasible_workspace", r.wrench_feasible_workspace, P, lo, hi, bounds_arg(d, r),
-         weights=d.choice([None, hostile(d, np.ones(6))]), threads=d.threads(),
+         weights=_weights(d), threads=d.threads(),
          check=lambda o: check_status_array(o.status))
 
 
@@ -1593,7 +1648,8 @@ def _(d):
     k = d.choice([6, 4])
     home = FAST.home if k == 6 else H4C.home
     p0 = hostile(d, home, p_mutate=0.15)
-    p1 = hostile(d, home + d.rng.standard_normal(k) * d.choice([0.0, 1.0, 1e6]), p_mutate=0.15)
+    # moves of 1e9 give more samples than allowed at any dt drawn here: rejected before any work
+    p1 = hostile(d, home + d.rng.standard_normal(k) * d.choice([0.0, 1.0, 10.0, 1e9]), p_mutate=0.15)
     kw = dict(vmax=d.opt([1.0, 0.1], HOSTILE_SCALARS, 0.25), amax=d.opt([1.0, 10.0], HOSTILE_SCALARS, 0.25),
               dt=d.opt([0.1, 0.5], HOSTILE_SCALARS + [1e-9, 1e-300], 0.3),
               jmax=d.opt([None, 5.0], HOSTILE_SCALARS, 0.2))
@@ -1612,6 +1668,13 @@ def _(d):
     kw = dict(seed=d.opt([0, 1, 2**64 - 1]), dt=d.opt([None, 0.1, 0.05], HOSTILE_SCALARS + [1e-9], 0.2),
               initial_pose=d.choice([None, None, hostile(d, r.home)]), feedforward=d.choice([False, True]),
               match_delay=d.choice([False, True]))
+    m = r.n_cables if r.kind == "cable" else 4
+    if d.flag(0.3):
+        kw["gains"] = _gains(d, m)
+    if d.flag(0.3):
+        kw["winch"] = _winch(d)
+    if d.flag(0.3):
+        kw["laser"] = _laser(d)
     if r.kind == "h4":
         kw["branch"] = _branch(d)
     elif d.flag(0.2):
@@ -1635,7 +1698,7 @@ def _(d):
 def _cable_vals(d, center):
     v = center * d.choice([1.0, 0.0, -1.0, 1e-9, 1e9]) + (d.rng.standard_normal(d.choice([(), (3,), (2, 2)]))
                                                            * center * 0.1 if d.flag(0.3) else 0.0)
-    return hostile(d, np.asarray(v, dtype=float), p_mutate=0.15)
+    return hostile(d, np.asarray(v, dtype=float), p_mutate=0.15, huge=False)  # a huge array broadcasts: valid work
 
 
 def _check_cable_dict(o):
@@ -1666,6 +1729,127 @@ def _(d):
 def _(d):
     call("statics.elastic_catenary", pk.statics.elastic_catenary, _cable_vals(d, 1e5), _cable_vals(d, 3e4),
          _cable_vals(d, 150.0), _cable_vals(d, 61.6), d.choice([None, _cable_vals(d, 1e9)]))
+
+
+@entry("statics.elastic_catenary_solve")
+def _(d):
+    def chk(o):
+        f = _fields(o)
+        st_ = np.asarray(o.status)
+        conv = np.asarray(o.converged, bool)
+        for k in ("H", "V", "residual"):
+            a = np.asarray(f[k], dtype=float)
+            bad = ~np.isfinite(a) & (conv | (st_ == 0))
+            assert not bad.any(), f"{k}: non-finite value {a[bad].ravel()[:3]} on a converged / OK element"
+        assert set(np.unique(st_).tolist()) <= STATUS_CODES, f"status {np.unique(st_)}"
+
+    kw = {}
+    if d.flag(0.3):
+        kw["tol"] = d.opt([1e-12, 1e-6])
+    if d.flag(0.3):
+        kw["max_iter"] = d.opt([200, 1, 5])
+    call("statics.elastic_catenary_solve", pk.statics.elastic_catenary_solve, _cable_vals(d, 100.0),
+         _cable_vals(d, -50.0), _cable_vals(d, 112.0), _cable_vals(d, 61.6),
+         d.choice([None, _cable_vals(d, 1e9), math.inf]), threads=d.threads(), check=chk, **kw)
+
+
+# --- control --------------------------------------------------------------------------------------
+
+def _winch(d):
+    if d.flag(0.5):
+        return d.choice([None, pk.control.FAST_WINCH, pk.WinchModel()])
+    kw = {}
+    for k, valid in (("kind", ["velocity", "position"]), ("tau", [0.2, 0.0, 1e-3]), ("gain", [1.0, 10.0]),
+                     ("rate_limit", [math.inf, 0.5]), ("accel_limit", [math.inf, 0.5]), ("u_limit", [math.inf, 1.0])):
+        if d.flag(0.4):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS if k != "kind" else HOSTILE_STRINGS, 0.4)
+    st_, w = call("WinchModel()", pk.WinchModel, **kw)
+    return w if st_ == "ok" else d.choice([None, "x", 1.0])
+
+
+def _laser(d):
+    if d.flag(0.5):
+        return d.choice([None, pk.control.FAST_LASER, pk.LaserModel()])
+    kw = {k: d.opt(valid, HOSTILE_SCALARS, 0.4) for k, valid in (("sigma_position", [0.0, 0.002]),
+                                                                 ("sigma_angle", [0.0, 1e-4]),
+                                                                 ("delay", [0.0, 0.1]), ("rate_filter", [0.0, 0.2]))
+          if d.flag(0.4)}
+    st_, las = call("LaserModel()", pk.LaserModel, **kw)
+    return las if st_ == "ok" else d.choice([None, "x"])
+
+
+def _gains(d, m):
+    if d.flag(0.4):
+        return None
+    kw = {k: d.opt(valid, HOSTILE_SCALARS + [np.ones(m), np.ones(m + 1)], 0.3)
+          for k, valid in (("kp", [1.0, 5.0, np.full(m, 2.0)]), ("ki", [0.0, 0.5]), ("kd", [0.0, 0.1]))}
+    st_, g = call("PIDGains()", pk.PIDGains, **kw)
+    return g if st_ == "ok" else d.choice([None, "x"])
+
+
+@entry("tune_pid", 0.5)
+def _(d):
+    kw = dict(method=d.text(["zn", "grid"]), rule=d.text(["no_overshoot", "classic", "P", "PI"]),
+              dt=d.opt([0.01, 0.05, 0.1]))
+    if d.flag(0.5):
+        kw["delay"] = d.opt([None, 0.1, 0.0, 0.05])
+    if d.flag(0.3):
+        kw["laser"] = _laser(d)
+    if d.flag(0.2):
+        kw["t_end"] = d.opt([None, 5.0, 1.0])
+    if d.flag(0.2):
+        kw["grid"] = d.choice([None, {"kp": [1.0, 2.0], "ki": [0.0], "kd": [0.0]}, {"kp": []}, {"x": 1}, "x",
+                               {"kp": [math.nan], "ki": [0.0], "kd": [0.0]}])
+    if d.flag(0.1):
+        kw["reference"] = d.choice([lambda t: np.zeros_like(t), lambda t: 1.0, lambda t: np.full(3, np.nan)])
+    call("tune_pid", pk.tune_pid, _winch(d), **kw)
+
+
+@entry("simulate_winch_loop", 0.5)
+def _(d):
+    n, m = d.choice([2, 3, 20]), d.choice([1, 2, 6])
+    t = np.arange(float(n)) * d.choice([0.01, 0.1])
+    ld = np.ones((n, m)) * 100.0 + np.linspace(0, 0.1, n)[:, None]
+    kw = {}
+    for k, valid in (("sigma_length", [0.0, 0.001]), ("delay", [0.0, 0.05]), ("rate_filter", [0.0, 0.2]),
+                     ("seed", [0, 1]), ("feedforward", [False, True]), ("match_delay", [False, True])):
+        if d.flag(0.3):
+            kw[k] = d.opt(valid, HOSTILE_SCALARS, 0.4)
+    if d.flag(0.2):
+        kw["lengths_initial"] = hostile(d, np.full(m, 100.0))
+    if d.flag(0.2):
+        kw["rates_desired"] = hostile(d, np.zeros((n, m)))
+    if d.flag(0.1):
+        kw["noise"] = hostile(d, np.zeros((n, m)))
+    call("simulate_winch_loop", pk.control.simulate_winch_loop, hostile(d, t, p_mutate=0.15),
+         hostile(d, ld[:, 0] if m == 1 and d.flag() else ld, p_mutate=0.15), _gains(d, m), _winch(d), **kw)
+
+
+@entry("cable.tension.distribute", 0.5)
+def _(d):
+    n, m = d.choice([0, 1, 3]), d.choice([6, 8])
+    r = IPA if m == 8 else FAST_EA
+    P = np.tile(r.home, (max(n, 1), 1))[:n] if n else np.zeros((0, 6))
+    J = r.jacobian(P) if n else np.zeros((0, m, 6))
+    w = np.tile([0, 0, -r.weight, 0, 0, 0.0], (n, 1))
+    call("cable.tension.distribute", pk.cable.tension.distribute, hostile(d, J), hostile(d, w),
+         hostile(d, np.asarray(d.choice([0.0, 1.0, np.zeros(m)])), p_mutate=0.2),
+         hostile(d, np.asarray(d.choice([200.0, 5e6, np.full(m, 1e4)])), p_mutate=0.2),
+         method=d.text(["auto", "closed-form", "improved", "qp", "lp-sum", "lp-max"]),
+         fallback=d.text(["qp", "lp-sum", "lp-max", None]), rtol=d.opt([1e-9, 1e-3]), threads=d.threads())
+
+
+@entry("examples")
+def _(d):
+    if d.flag(0.3):
+        call("examples", pk.examples)
+        return
+    names = list(pk.examples())
+    name = d.opt(names, ["caspr:", "caspr:nope", "wirex:../../etc/passwd", "caspr:../caspr/IPAnema_2", ":",
+                         "wirex:", "CASPR:IPAnema_2", "caspr:IPAnema_2/../IPAnema_2"], 0.4)
+    st_, r = call("load_robot(example)", pk.load_robot, name, allow=(FileNotFoundError,))
+    if st_ == "ok":
+        call("load_robot(example).ik_full", r.ik_full, r.home, check=checker(single=True, allow=("chain",)))
 
 
 # --- geometry, configuration ---------------------------------------------------------------------
@@ -2276,6 +2460,7 @@ def test_regression_find_singularity_options():
                      (dict(method="de", seed=-1), "seed")):
         _raises(E.InputError, pk.find_singularity, FAST, lo, hi, _names=name, **kw)
     _raises(E.InputError, pk.find_singularity, "robot", lo, hi, _names="robot")
+    _raises(E.InputError, pk.find_singularity, FAST, lo, hi, ["det"], _names="metric")  # was "unhashable type"
     r = pk.find_singularity(H4C, H4C.home - [1, 1, 0, 0.1], H4C.home + [1, 1, 0, 0.1], n_grid=16, maxiter=20)
     assert r.value == abs(r.metric_value) and np.all(np.abs(r.pose - H4C.home) <= [1, 1, 0, 0.1])
 
@@ -2349,6 +2534,46 @@ def test_known_catenary_cable_ok_state_is_finite():
     except E.ParakinError:
         return
     assert r["state"] != "ok" or all(np.isfinite(r[k]) for k in ("k", "c1", "c2", "length", "V")), r
+
+
+@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: uniform weights 1e100 give margin = +inf with "
+                                       "status OK")
+def test_known_capacity_margin_is_equivariant_under_uniform_weights():
+    P = np.r_[FAST_EA.home[:3], 0.78, 0.13, 0.26]
+    c = np.array([0, 0, -FAST_EA.weight, 0, 0, 0.0])
+    w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
+    s1, st1 = FAST_EA.capacity_margin(P, c - w, c + w, return_status=True)
+    # weights W = k I scale the wrench zonotope and the box alike: the margin scales by k
+    for k in (1e100, 1e-100):
+        sk, stk = FAST_EA.capacity_margin(P, c - w, c + w, weights=np.full(6, k), return_status=True)
+        assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
+
+
+HANG_CASE = """
+import numpy as np, parakin as pk
+f = pk.CableRobot.fast_2001()
+r = pk.CableRobot(f.base, f.platform, 20000.0, f_max=5e6, home=[0, 0, -150, 0, 0, 0])
+c = np.array([0, 0, -r.weight, 0, 0, 0.0]); w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
+try:
+    r.capacity_margin([0, 0, -150, 0.78, 0.13, 0.26], c - w, c + w, weights=[1, 1, 1, 1e308, 1e308, 1], threads=1)
+except pk.errors.ParakinError:
+    pass
+print("returned")
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: weights (1, 1, 1, 1e308, 1e308, 1) at a rotated "
+                                       "pose: the Rust kernel never returns (run in a subprocess, 5 s timeout)")
+def test_known_capacity_margin_huge_weights_hang():
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(pk.__file__).parents[1]),
+                                                       os.environ.get("PYTHONPATH", "")]))
+    try:
+        out = subprocess.run([sys.executable, "-c", HANG_CASE], capture_output=True, text=True, timeout=5, env=env)
+    except subprocess.TimeoutExpired:
+        pytest.fail("capacity_margin did not return within 5 s")
+    assert out.returncode == 0 and "returned" in out.stdout, out.stderr[-2000:]
 
 
 def test_known_table_matches_the_xfails():
@@ -2484,12 +2709,23 @@ def _hostile_files(tmp):
     return out
 
 
-HOSTILE_FILE_NAMES = sorted(_hostile_files(Path(__import__("tempfile").mkdtemp(prefix="parakin-names-"))))
+HOSTILE_FILE_NAMES = [
+    "big_10MB", "caspr_billion_laughs", "caspr_bodies_truncated", "caspr_deep", "caspr_external_entity",
+    "caspr_missing_bodies", "caspr_nan_location", "caspr_not_xml", "caspr_one_cable", "caspr_parameter_entity",
+    "caspr_truncated", "caspr_unknown_encoding", "caspr_utf16_declared", "datetime_value", "dir_named_robot.toml",
+    "duplicate_key", "empty", "f_max_bool", "f_min_gt_f_max", "h4_limits_bad", "h4_limits_unknown", "home_short",
+    "int_400_digits", "int_in_array_400_digits", "invalid_utf8", "kind_h4_with_cable_keys", "kind_unknown",
+    "mass_inf", "mass_nan", "mass_string", "missing_base", "missing_kind", "missing_mass", "name_not_string",
+    "base_bools", "base_deep", "base_ragged", "base_string", "base_table", "nested_1000", "nested_tables_1000",
+    "nul_bytes", "truncated", "unknown_key", "unsupported_suffix", "utf8_in_key", "version_2", "wirex_billion_laughs",
+    "wirex_nan", "wirex_truncated"]
 
 
 @pytest.fixture(scope="module")
 def hostile_files(tmp_path_factory):
-    return _hostile_files(tmp_path_factory.mktemp("hostile"))
+    files = _hostile_files(tmp_path_factory.mktemp("hostile"))
+    assert sorted(files) == sorted(HOSTILE_FILE_NAMES)
+    return files
 
 
 def _rejects(path, budget=FILE_BUDGET):
@@ -2557,3 +2793,73 @@ def test_load_robot_non_path_argument_is_an_input_error(bad):
     STATS.calls += 1
     with pytest.raises(E.InputError):
         pk.load_robot(bad)
+
+
+def test_regression_control_models_and_options_are_validated():
+    """WinchModel('x' fields) raised "'>' not supported between str and int" (TypeError),
+    an array field numpy's truth-value ValueError; tune_pid(winch='x') AttributeError,
+    dt / delay / grid values went through float(); simulate_winch_loop's delay, noise and
+    rates raised TypeError/ValueError; a reference of the wrong length a reshape error."""
+    for kw, name in ((dict(tau="x"), "tau"), (dict(gain=np.array([1.0, 2.0])), "gain"), (dict(gain=0.0), "gain"),
+                     (dict(kind=["velocity"]), "kind"), (dict(rate_limit=math.nan), "rate_limit"),
+                     (dict(u_limit=-1.0), "u_limit")):
+        _raises(E.InputError, pk.WinchModel, _names=name, **kw)
+    assert pk.WinchModel(rate_limit=math.inf).rate_limit == math.inf  # unlimited stays allowed
+    for kw, name in ((dict(delay=-1.0), "delay"), (dict(sigma_angle="x"), "sigma_angle"),
+                     (dict(rate_filter=math.inf), "rate_filter")):
+        _raises(E.InputError, pk.LaserModel, _names=name, **kw)
+    _raises(E.InputError, pk.tune_pid, "x", delay=0.1, _names="winch")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, dt={1, 2}, _names="dt")
+    _raises(E.InputError, pk.tune_pid, None, delay="x", _names="delay")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method=["zn"], _names="method")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", reference=lambda t: np.zeros(3),
+            _names="reference")
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", t_end=1e9, dt=1e-3, _names="samples")
+    t = np.arange(10) * 0.1
+    ld = np.full(10, 100.0)
+    g = pk.PIDGains(1.0)
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, delay=_Weird(), _names="delay")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, sigma_length=[1.0], _names="sigma_length")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, seed=-1, _names="seed")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, noise="1.0x", _names="noise")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, g, rates_desired=np.zeros(3))
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ["1.0x"] * 10, g, _names="lengths_desired")
+    _raises(E.InputError, pk.control.simulate_winch_loop, t, ld, pk.PIDGains(kp="x"))
+    # a valid loop still tracks a constant reference exactly
+    r = pk.control.simulate_winch_loop(t, ld, g)
+    np.testing.assert_allclose(r.lengths_actual, 100.0)
+
+
+def test_regression_tension_distribute_arguments():
+    """``distribute(..., threads=None)`` raised "int() argument must be ... not NoneType",
+    a list method pyo3's TypeError, bounds of the wrong shape numpy's broadcast error."""
+    J = IPA.jacobian(IPA.home[None])
+    w = np.array([[0, 0, -IPA.weight, 0, 0, 0.0]])
+    dist = pk.cable.tension.distribute
+    assert dist(J, w, 0.0, 200.0, threads=None).status[0] == "optimal"
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, method=["qp"], _names="method")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, fallback="exact", _names="fallback")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, rtol="x", _names="rtol")
+    _raises(E.InputError, dist, J, w, 0.0, 200.0, threads=math.nan, _names="threads")
+    _raises(E.ShapeError, dist, J, w, np.zeros(3), 200.0, _names="f_min")
+    _raises(E.InputError, dist, "J", w, 0.0, 200.0, _names="J")
+
+
+# ---------------------------------------------------------------------------------------
+# the campaign's totals (keep this test last in the module)
+# ---------------------------------------------------------------------------------------
+
+def test_zz_campaign_summary(capsys):
+    """Print the number of hostile calls and contract failures of this session (the
+    thorough run's figure for the issue's closing note); no failure went unreported."""
+    s = STATS
+    lines = [f"fuzz campaign: {s.calls} hostile calls ({s.returned} returned, {s.raised} raised typed errors), "
+             f"{s.failures} contract failures, {s.known} hits of {len(KNOWN_SEEN)} known defects "
+             f"{dict(sorted(KNOWN_SEEN.items()))}; slowest call {s.slowest:.2f} s ({s.slowest_what}); "
+             f"profile {'thorough' if THOROUGH else 'ci'}, {N_EXAMPLES} examples per entry point"]
+    with capsys.disabled():
+        print("\n" + "\n".join(lines))
+    out = os.environ.get("PARAKIN_FUZZ_REPORT")
+    if out:
+        Path(out).write_text(lines[0] + "\n")
+    assert s.failures == 0, lines[0]
