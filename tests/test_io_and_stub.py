@@ -1,8 +1,4 @@
-"""Robot files (parakin TOML round trip, malformed files) and the _core stub."""
-
-import ast
-import inspect
-from pathlib import Path
+"""Robot files (parakin TOML round trip, malformed files). The _core stub: tests/test_stub.py."""
 
 import numpy as np
 import pytest
@@ -68,28 +64,3 @@ def test_unsupported_extension(tmp_path):
     p.write_text("x: 1")
     with pytest.raises(E.RobotFileError):
         pk.load_robot(p)
-
-
-def _stub_names():
-    stub = Path(pk.__file__).with_name("_core.pyi")
-    tree = ast.parse(stub.read_text())
-    funcs, classes = set(), {}
-    for node in tree.body:
-        if isinstance(node, ast.FunctionDef):
-            funcs.add(node.name)
-        elif isinstance(node, ast.ClassDef):
-            classes[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef)} - {"__init__"}
-    return funcs, classes
-
-
-def test_core_stub_matches_extension():
-    funcs, classes = _stub_names()
-    core = pk._core
-    public = {n for n in dir(core) if not n.startswith("_")}
-    ext_classes = {n for n in public if inspect.isclass(getattr(core, n))}
-    ext_funcs = public - ext_classes
-    assert ext_funcs == funcs
-    assert ext_classes == set(classes)
-    for cls, members in classes.items():
-        ext_members = {n for n in dir(getattr(core, cls)) if not n.startswith("_")}
-        assert ext_members == members, cls
