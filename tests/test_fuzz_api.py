@@ -72,8 +72,10 @@ THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get(
 N_EXAMPLES = 2000 if THOROUGH else settings().max_examples
 #: Seconds one call may take before it counts as a hang.
 CALL_BUDGET = 10.0
-#: Seconds a hostile robot file may take to be rejected.
-FILE_BUDGET = 2.0
+#: Seconds a hostile robot file may take to be rejected (the slowest takes ~0.7 s on an idle
+#: 2-core machine; the budget leaves room for a loaded CI machine and still catches a hang or
+#: an unbounded read).
+FILE_BUDGET = 6.0
 
 # ---------------------------------------------------------------------------------------
 # the contract
