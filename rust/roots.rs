@@ -4,23 +4,37 @@
 //! stripped (the degree drops, as in numpy); trailing zeros give exact zero roots.
 //!
 //! Algorithm (chosen on evidence, see `docs/benchmarks.md` and `tests/test_roots.py`):
-//! 1. coefficients normalised by their largest modulus (exact scaling does not move roots);
-//! 2. Bini's initial approximations from the upper convex hull of `(i, log|a_i|)` (circles
-//!    whose radii follow the Newton polygon, so wide-range roots start at the right
-//!    magnitude);
-//! 3. Aberth–Ehrlich simultaneous iteration (Gauss–Seidel updates), `p/p'` evaluated on the
-//!    reversed polynomial for `|z| > 1` (no overflow for roots up to ~1e150); a root stops
-//!    when `|p(z)|` is below the running rounding-error bound of Horner's rule (backward
-//!    stable, like an eigenvalue method), at most [`MAX_ITER`] sweeps;
-//! 4. conjugate pairing; roots without a conjugate partner are real: imaginary part set to
-//!    0 and polished by Newton with compensated Horner evaluation (double-double accurate
-//!    residuals, so real roots are usually better than numpy's);
-//! 5. close pairs: a conjugate pair with a small imaginary part is tested at the critical
-//!    point `x*` of `p` (Newton on `p'`): `p(x*)·p''(x*) < 0` ⇒ two real roots
-//!    `x* ± √(−2p/p'')` (polished); `> 0` ⇒ a genuine complex pair; `|p(x*)|` below the
-//!    compensated error bound ⇒ indistinguishable in double precision from a close real
-//!    pair: both roots get [`FLAG_CLOSE_PAIR`]. A close real pair is therefore never
-//!    silently returned as a complex pair.
+//! 1. scaling by powers of two (exact: the scaled polynomial has exactly the given roots,
+//!    times 2^−e): the leading coefficient to [0.5, 2) and the variable by the Fujiwara
+//!    radius `ρ ≈ max_k |a_k/a_0|^(1/k)`, so every root of the scaled polynomial has
+//!    modulus ≤ 2 and its coefficients are ≤ ~1 (badly scaled inputs such as
+//!    `[1, 1e100, 1e200]` become `[1, 1, 1]`);
+//! 2. Bini's initial approximations from the upper convex hull of `(i, log|a_i|)`;
+//! 3. Aberth–Ehrlich simultaneous iteration (Gauss–Seidel updates), `p/p'` on the reversed
+//!    polynomial for `|z| > 1`; a root stops when `|p(z)|` is below the running
+//!    rounding-error bound of Horner's rule, at most [`MAX_ITER`] sweeps;
+//! 4. classification: conjugate pairing, real roots polished by Newton with compensated
+//!    Horner; a close pair near the real axis is decided at the critical point `x*` of p
+//!    (`p(x*)·p''(x*) < 0` ⇒ two real roots `x* ± √(−2p/p'')`, else a complex pair);
+//! 5. **certification** (Braess–Hadeler / Carstensen inclusion): with the Weierstrass
+//!    corrections `W_i = p(z_i)/(a_0 ∏_{j≠i}(z_i − z_j))` evaluated by compensated
+//!    (double-double accurate) Horner, its error bound added, every zero lies in the union
+//!    of the disks `D(z_i, n|W_i|)` and each connected component of k disks holds exactly k
+//!    zeros. An isolated disk with a real centre therefore holds exactly one real zero; an
+//!    isolated disk clear of the real axis one non-real zero; two overlapping disks with
+//!    real centres hold two real zeros when p changes sign twice across them (checked
+//!    with compensated evaluation and its error bound).
+//! 6. roots that are not certified, or whose disk is wider than [`CERT_RTOL`]·|z|, get
+//!    Aberth sweeps with compensated evaluation of p and p' (as if in twice the working
+//!    precision, so close real pairs down to ~1e-12 apart separate) and step 4-5 again, up
+//!    to [`REFINE_ROUNDS`] rounds.
+//!
+//! Guarantee: a root with flag [`FLAG_OK`] is certified — its real/complex nature is
+//! proved (so the number of real roots among the unflagged ones is exact) and it lies
+//! within `CERT_RTOL · |z|` of a zero of the exact polynomial with the given double
+//! coefficients. Otherwise the flag is [`FLAG_CLOSE_PAIR`] (in a cluster that double-double
+//! evaluation could not resolve: a close pair, a multiple root, or a near-real complex
+//! pair) or [`FLAG_NOT_CONVERGED`] (isolated, but the accuracy was not certified).
 //!
 //! Output order: ascending real part, then imaginary part.
 
@@ -31,9 +45,58 @@ use nalgebra::Complex;
 
 type C = Complex<f64>;
 
-#[inline]
+/// |z| without underflow or overflow of the squares (the scaled polynomial's values span
+/// the whole exponent range).
+#[inline(always)]
 fn md(z: C) -> f64 {
-    z.norm_sqr().sqrt()
+    let d = z.re * z.re + z.im * z.im;
+    if d > 1e-290 && d < 1e290 {
+        d.sqrt()
+    } else {
+        z.re.hypot(z.im)
+    }
+}
+
+/// a/b without intermediate over/underflow: `a b̄/|b|²` when |b|² is in range, else
+/// Smith's algorithm.
+#[inline(always)]
+fn cdiv(a: C, b: C) -> C {
+    let d = b.re * b.re + b.im * b.im;
+    if d > 1e-290 && d < 1e290 {
+        // a · (1/b): never forms a·b̄, which underflows when a and b are both tiny
+        let inv = 1.0 / d;
+        let (ir, ii) = (b.re * inv, -b.im * inv);
+        C::new(a.re * ir - a.im * ii, a.re * ii + a.im * ir)
+    } else {
+        cdiv_smith(a, b)
+    }
+}
+
+#[inline(never)]
+fn cdiv_smith(a: C, b: C) -> C {
+    if b.re.abs() >= b.im.abs() {
+        if b.re == 0.0 {
+            return C::new(a.re / b.re, a.im / b.re);
+        }
+        let r = b.im / b.re;
+        let d = b.re + b.im * r;
+        C::new((a.re + a.im * r) / d, (a.im - a.re * r) / d)
+    } else {
+        let r = b.re / b.im;
+        let d = b.re * r + b.im;
+        C::new((a.re * r + a.im) / d, (a.im * r - a.re) / d)
+    }
+}
+
+#[inline(always)]
+fn cinv(b: C) -> C {
+    let d = b.re * b.re + b.im * b.im;
+    if d > 1e-290 && d < 1e290 {
+        let inv = 1.0 / d;
+        C::new(b.re * inv, -b.im * inv)
+    } else {
+        cdiv_smith(C::new(1.0, 0.0), b)
+    }
 }
 
 /// Largest supported degree.
@@ -45,8 +108,13 @@ pub const FLAG_OK: u8 = 0;
 /// One root of a conjugate pair that double precision cannot tell from a pair of close
 /// real roots (or a double real root).
 pub const FLAG_CLOSE_PAIR: u8 = 1;
-/// The Aberth iteration did not reach its stopping criterion for this root.
+/// The root could not be certified to [`CERT_RTOL`] (isolated, but not accurate enough,
+/// or the scaled polynomial was not exact).
 pub const FLAG_NOT_CONVERGED: u8 = 2;
+/// Relative accuracy certified for every root with [`FLAG_OK`].
+pub const CERT_RTOL: f64 = 1e-12;
+/// Rounds of compensated refinement for roots that are not certified at once.
+pub const REFINE_ROUNDS: usize = 4;
 
 const EPS: f64 = f64::EPSILON;
 
@@ -140,13 +208,13 @@ fn newton_ratio(c: &[f64], rev: &[f64], z: C) -> (C, bool) {
     if z.norm_sqr() <= 1.0 {
         let (p, d, abs) = horner_c(c, z);
         let small = md(p) <= tol * abs;
-        (p / d, small)
+        (cdiv(p, d), small)
     } else {
-        let y = z.inv();
+        let y = cinv(z);
         let (r, dr, abs) = horner_c(rev, y);
         let small = md(r) <= tol * abs;
         // p/p' = z r / (n r − y r')
-        (z * r / (r * n - y * dr), small)
+        (cdiv(z * r, r * n - y * dr), small)
     }
 }
 
@@ -205,20 +273,23 @@ fn polish_real(c: &[f64], rev: &[f64], x: f64) -> f64 {
     }
     let (poly, inv) = if x.abs() > 1.0 { (rev, true) } else { (c, false) };
     let mut t = if inv { 1.0 / x } else { x };
-    let mut best = comp_horner(poly, t).0.abs();
+    let (mut v, mut bound) = comp_horner(poly, t);
     for _ in 0..6 {
-        let (v, _) = comp_horner(poly, t);
+        if v.abs() <= bound {
+            break; // at the rounding level of the compensated evaluation
+        }
         let (_, d, _) = horner3(poly, t);
         if d == 0.0 || !d.is_finite() {
             break;
         }
         let dt = v / d;
         let tn = t - dt;
-        let vn = comp_horner(poly, tn).0.abs();
-        if !(vn <= best) {
+        let (vn, bn) = comp_horner(poly, tn);
+        if !(vn.abs() <= v.abs()) {
             break;
         }
-        best = vn;
+        v = vn;
+        bound = bn;
         t = tn;
         if dt.abs() <= EPS * t.abs() {
             break;
@@ -264,6 +335,394 @@ fn resolve_cluster(c: &[f64], x0: f64, half: f64) -> (C, C, u8) {
     }
 }
 
+/// `x · 2^e`, exact whenever the result is a normal number.
+fn mul_pow2(x: f64, e: i32) -> f64 {
+    let mut x = x;
+    let mut e = e;
+    while e != 0 && x != 0.0 && x.is_finite() {
+        let step = e.clamp(-1000, 1000);
+        x *= f64::from_bits(((step + 1023) as u64) << 52);
+        e -= step;
+    }
+    x
+}
+
+/// Exact power-of-two scaling (see the module doc): returns the coefficients of
+/// `2^−e0 p(2^e_ρ w)`, `e_ρ`, and whether the scaling was exact (no coefficient fell into
+/// the subnormal range).
+fn scale_coeffs(c: &[f64]) -> (Vec<f64>, i32, bool) {
+    let n = c.len() - 1;
+    let l0 = c[0].abs().log2();
+    // Fujiwara exponent, and the exponents that keep every scaled coefficient
+    // 2^(L_k − k e) (L_k = log2|a_k/a_0|) inside the normal range
+    let mut lr = f64::NEG_INFINITY;
+    let (mut e_lo, mut e_hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for (k, &ck) in c.iter().enumerate().skip(1) {
+        if ck != 0.0 {
+            let lk = ck.abs().log2() - l0;
+            let kf = k as f64;
+            lr = lr.max(lk / kf);
+            e_lo = e_lo.max(((lk - 1015.0) / kf).ceil());
+            e_hi = e_hi.min(((lk + 1015.0) / kf).floor());
+        }
+    }
+    let mut e = if lr.is_finite() { lr.round() } else { 0.0 };
+    if e_lo <= e_hi {
+        // badly spread roots: stay as close to the Fujiwara radius as exactness allows
+        e = e.clamp(e_lo, e_hi);
+    }
+    let e_rho = e.clamp(-1100.0, 1100.0) as i32;
+    let e0 = l0.round() as i32;
+    let mut out = Vec::with_capacity(n + 1);
+    let mut exact = true;
+    for (k, &ck) in c.iter().enumerate() {
+        let v = mul_pow2(mul_pow2(ck, -e0), -e_rho * k as i32);
+        if ck != 0.0 && !(v.abs() >= f64::MIN_POSITIVE && v.is_finite()) {
+            exact = false;
+        }
+        out.push(v);
+    }
+    (out, e_rho, exact)
+}
+
+#[inline]
+fn two_prod_c(a: C, b: C) -> (C, C) {
+    let (h1, e1) = two_prod(a.re, b.re);
+    let (h2, e2) = two_prod(a.im, b.im);
+    let (h3, e3) = two_prod(a.re, b.im);
+    let (h4, e4) = two_prod(a.im, b.re);
+    let (s1, f1) = two_sum(h1, -h2);
+    let (s2, f2) = two_sum(h3, h4);
+    (C::new(s1, s2), C::new((e1 - e2) + f1, (e3 + e4) + f2))
+}
+
+#[inline]
+fn two_sum_c(a: C, b: C) -> (C, C) {
+    let (r, er) = two_sum(a.re, b.re);
+    let (i, ei) = two_sum(a.im, b.im);
+    (C::new(r, i), C::new(er, ei))
+}
+
+/// Compensated Horner at a complex `z` for `p` and `p'` (as if in twice the working
+/// precision): `(p, p', bound on the error of p)`.
+fn comp_horner_c(c: &[f64], z: C) -> (C, C, f64) {
+    let n = (c.len() - 1) as f64;
+    let zero = C::new(0.0, 0.0);
+    let mut s = C::new(c[0], 0.0);
+    let mut es = zero;
+    let mut d = zero;
+    let mut ed = zero;
+    let az = md(z);
+    let mut abs = c[0].abs();
+    for &ci in &c[1..] {
+        let (pd, epd) = two_prod_c(d, z);
+        let (dn, esd) = two_sum_c(pd, s);
+        ed = ed * z + (epd + esd) + es;
+        d = dn;
+        let (ps, eps) = two_prod_c(s, z);
+        let (sr, esr) = two_sum(ps.re, ci);
+        es = es * z + eps + C::new(esr, 0.0);
+        s = C::new(sr, ps.im);
+        abs = abs * az + ci.abs();
+    }
+    let p = s + es;
+    let dp = d + ed;
+    (p, dp, 2.0 * EPS * md(p) + 128.0 * n * n * EPS * EPS * abs * (1.0 + 4.0 * n * EPS))
+}
+
+/// Plain Horner at a complex z with a running error bound (Higham-style): `(p, bound)`,
+/// |computed − exact| ≤ bound.
+#[inline]
+fn horner_c_bound(c: &[f64], z: C) -> (C, f64) {
+    let az = md(z);
+    let mut s = C::new(c[0], 0.0);
+    let mut mu = 0.0f64;
+    for &ci in &c[1..] {
+        let t = md(s) * az;
+        s = s * z + ci;
+        mu = mu * az + 2.83 * t + md(s);
+    }
+    (s, 1.01 * EPS * mu)
+}
+
+/// Plain Horner at a real x with a running error bound: `(p, bound)`.
+#[inline]
+fn horner_r_bound(c: &[f64], x: f64) -> (f64, f64) {
+    let ax = x.abs();
+    let mut s = c[0];
+    let mut mu = 0.0f64;
+    for &ci in &c[1..] {
+        let t = s.abs() * ax;
+        s = s * x + ci;
+        mu = mu * ax + t + s.abs();
+    }
+    (s, 1.01 * EPS * mu)
+}
+
+/// Inclusion radius of root `i`: `n (|p(z_i)| + bound)/|a_0 ∏_{j≠i}(z_i − z_j)|`, with p
+/// evaluated plainly or (`comp`) by compensated Horner; the product is kept in range by
+/// exponent tracking. Slightly inflated for the rounding of the radius itself.
+fn inclusion_radius(c: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
+    let n = z.len();
+    let zi = z[i];
+    let big = md(zi) > 1.0;
+    // |p(z_i)| (+ its bound); for |z_i| > 1 through the reversed polynomial r(y) = yⁿ p(1/y):
+    // |p(z)| = |z|ⁿ |r(y)|, y = fl(1/z) evaluated with the extra term 2ε|y||r'(y)| for the
+    // rounding of y, and the |z|ⁿ folded into the product below
+    let (pv, bnd) = if !big {
+        match (zi.im == 0.0, comp) {
+            (true, false) => {
+                let (v, b) = horner_r_bound(c, zi.re);
+                (v.abs(), b)
+            }
+            (true, true) => {
+                let (v, b) = comp_horner(c, zi.re);
+                (v.abs(), b)
+            }
+            (false, false) => {
+                let (p, b) = horner_c_bound(c, zi);
+                (md(p), b)
+            }
+            (false, true) => {
+                let (p, _, b) = comp_horner_c(c, zi);
+                (md(p), b)
+            }
+        }
+    } else {
+        let rev: Vec<f64> = c.iter().rev().copied().collect();
+        let y = cinv(zi);
+        let (r, b) = if comp {
+            let (r, _, b) = comp_horner_c(&rev, y);
+            (md(r), b)
+        } else {
+            let (r, b) = horner_c_bound(&rev, y);
+            (md(r), b)
+        };
+        let (_, dr, _) = horner_c(&rev, y);
+        (r, b + 4.0 * EPS * md(y) * md(dr))
+    };
+    let num = pv + bnd;
+    if num == 0.0 {
+        return 0.0;
+    }
+    // ∏|z_i − z_j|² (or ∏|1 − z_j/z_i|² for |z_i| > 1) with exponent tracking
+    let mut prod = 1.0f64;
+    let mut ex = 0i32;
+    for j in 0..n {
+        if j != i {
+            let d = if big { C::new(1.0, 0.0) - cdiv(z[j], zi) } else { zi - z[j] };
+            let mut q = d.re * d.re + d.im * d.im;
+            if !(q > 1e-250 && q < 1e250) {
+                let m = d.re.abs().max(d.im.abs());
+                if m == 0.0 || !m.is_finite() {
+                    return f64::INFINITY;
+                }
+                let e = m.log2().round() as i32;
+                let (a, b) = (mul_pow2(d.re, -e), mul_pow2(d.im, -e));
+                q = a * a + b * b;
+                ex += 2 * e;
+            }
+            prod *= q;
+            if !(prod > 1e-100 && prod < 1e100) {
+                let e = prod.log2().round() as i32;
+                prod = mul_pow2(prod, -e);
+                ex += e;
+            }
+        }
+    }
+    let (half, odd) = (ex.div_euclid(2), ex.rem_euclid(2));
+    let pr = (mul_pow2(prod, odd)).sqrt() * c[0].abs();
+    let mut r = mul_pow2(n as f64 * num / pr, -half) * (1.0 + 1e-9);
+    if big {
+        // |z|ⁿ/∏|z_i − z_j| = |z_i| / ∏|1 − z_j/z_i|
+        r *= md(zi);
+    }
+    if r.is_nan() {
+        f64::INFINITY
+    } else {
+        r
+    }
+}
+
+/// Certify the classified roots `z` (see the module doc); returns per-root flags.
+fn certify(c: &[f64], z: &[C]) -> Vec<u8> {
+    let n = z.len().min(MAX_DEGREE);
+    let mut r = [f64::INFINITY; MAX_DEGREE];
+    for i in 0..n {
+        if z[i].im < 0.0 {
+            // conjugate partner (classification makes pairs exact conjugates): same radius
+            if let Some(j) = (0..n).find(|&j| z[j].im > 0.0 && z[j] == z[i].conj()) {
+                if j < i {
+                    r[i] = r[j];
+                    continue;
+                }
+            }
+        }
+        // plain evaluation with a running bound first, compensated where that is not enough
+        let mut ri = inclusion_radius(c, &z[..n], i, false);
+        if !(ri <= CERT_RTOL * md(z[i])) {
+            ri = ri.min(inclusion_radius(c, &z[..n], i, true));
+        }
+        r[i] = ri;
+        if z[i].im > 0.0 {
+            if let Some(j) = (0..n).find(|&j| z[j] == z[i].conj()) {
+                if j > i {
+                    r[j] = ri;
+                }
+            }
+        }
+    }
+    // connected components of overlapping disks (union-find)
+    let mut comp = [0usize; MAX_DEGREE];
+    for (i, v) in comp.iter_mut().enumerate().take(n) {
+        *v = i;
+    }
+    fn find(comp: &mut [usize], mut i: usize) -> usize {
+        while comp[i] != i {
+            comp[i] = comp[comp[i]];
+            i = comp[i];
+        }
+        i
+    }
+    let mut any_overlap = false;
+    for i in 0..n {
+        for j in (i + 1)..n {
+            if !(md(z[i] - z[j]) > r[i] + r[j]) {
+                let (a, b) = (find(&mut comp, i), find(&mut comp, j));
+                comp[a] = b;
+                any_overlap = true;
+            }
+        }
+    }
+    let mut root = [0usize; MAX_DEGREE];
+    let mut size = [0usize; MAX_DEGREE];
+    for i in 0..n {
+        root[i] = if any_overlap { find(&mut comp, i) } else { i };
+        size[root[i]] += 1;
+    }
+    let mut flags = vec![FLAG_CLOSE_PAIR; z.len()];
+    for i in 0..n {
+        let accurate = |k: usize| r[k] <= CERT_RTOL * md(z[k]);
+        let sz = size[root[i]];
+        if sz == 1 {
+            let ok_kind = z[i].im == 0.0 || z[i].im.abs() > r[i];
+            flags[i] = if !ok_kind {
+                FLAG_CLOSE_PAIR
+            } else if accurate(i) {
+                FLAG_OK
+            } else {
+                FLAG_NOT_CONVERGED
+            };
+        } else if sz == 2 {
+            let Some(o) = (0..n).find(|&j| j != i && root[j] == root[i]) else { continue };
+            if !(z[i].im == 0.0 && z[o].im == 0.0) {
+                continue;
+            }
+            // two real centres x1 < x2 in one component: two real zeros iff p changes sign
+            // at l < x1 < m < x2 < r inside the component, l ≥ x1 − r1, r ≤ x2 + r2
+            let (i1, i2) = if z[i].re <= z[o].re { (i, o) } else { (o, i) };
+            let (x1, x2) = (z[i1].re, z[i2].re);
+            let gap = x2 - x1;
+            let l = x1 - (0.5 * gap).min(r[i1]);
+            let rr = x2 + (0.5 * gap).min(r[i2]);
+            let m = 0.5 * (x1 + x2);
+            let sgn = |x: f64| {
+                if x.abs() <= 1.0 {
+                    let (v, b) = comp_horner(c, x);
+                    return if v.abs() > b { v.signum() } else { 0.0 };
+                }
+                // p(x) = xⁿ r(1/x); 1/x is rounded, so the sign is that of p at a point
+                // within 2 ulp of x: accepted only if that cannot leave the intervals
+                let rev: Vec<f64> = c.iter().rev().copied().collect();
+                let (v, b) = comp_horner(&rev, 1.0 / x);
+                let xs = if (c.len() - 1) % 2 == 1 { x.signum() } else { 1.0 };
+                if v.abs() > b {
+                    v.signum() * xs
+                } else {
+                    0.0
+                }
+            };
+            let (sl, sm, sr) = (sgn(l), sgn(m), sgn(rr));
+            let room = 8.0 * EPS * x1.abs().max(x2.abs());
+            let two_real = gap > 0.0
+                && x1 - l > room
+                && m - x1 > room
+                && x2 - m > room
+                && rr - x2 > room
+                && sl != 0.0
+                && sm != 0.0
+                && sr != 0.0
+                && sl != sm
+                && sm != sr;
+            // each zero lies in (l, m) or (m, rr): the error bound is that half-width
+            let half = (m - l).max(rr - m);
+            flags[i] = if !two_real {
+                FLAG_CLOSE_PAIR
+            } else if half <= CERT_RTOL * md(z[i]) {
+                FLAG_OK
+            } else {
+                FLAG_NOT_CONVERGED
+            };
+        }
+    }
+    flags
+}
+
+/// Aberth sweeps with compensated evaluation on the roots marked `active` (the others
+/// stay as they are but enter the Aberth sums).
+fn refine(c: &[f64], z: &mut [C], active: &[bool], sweeps: usize) {
+    let n = z.len();
+    let one = C::new(1.0, 0.0);
+    for _ in 0..sweeps {
+        let mut moved = false;
+        for i in 0..n {
+            if !active[i] || md(z[i]) > 256.0 {
+                continue; // direct evaluation only (|z| ≤ 2 after Fujiwara scaling)
+            }
+            let (p, dp, bnd) = comp_horner_c(c, z[i]);
+            if md(p) <= bnd {
+                continue;
+            }
+            let ratio = cdiv(p, dp);
+            if !(ratio.re.is_finite() && ratio.im.is_finite()) {
+                continue;
+            }
+            let mut s = C::new(0.0, 0.0);
+            for j in 0..n {
+                if j != i {
+                    s += cinv(z[i] - z[j]);
+                }
+            }
+            let w = cdiv(ratio, one - ratio * s);
+            if w.re.is_finite() && w.im.is_finite() {
+                z[i] -= w;
+                moved |= md(w) > 2.0 * EPS * md(z[i]);
+            }
+        }
+        if !moved {
+            break;
+        }
+    }
+}
+
+/// Roots and flags of a scaled polynomial (degree ≥ 2): Aberth, classification,
+/// certification, and compensated refinement of what is not certified.
+fn solve_scaled(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
+    let (mut zr, _done) = aberth_raw(c, rev);
+    let mut z = classify(c, rev, &zr);
+    let mut flags = certify(c, &z);
+    for _ in 0..REFINE_ROUNDS {
+        if flags.iter().all(|&f| f == FLAG_OK) {
+            break;
+        }
+        let active: Vec<bool> = flags.iter().map(|&f| f != FLAG_OK).collect();
+        refine(c, &mut zr, &active, 8);
+        z = classify(c, rev, &zr);
+        flags = certify(c, &z);
+    }
+    (z, flags)
+}
+
 /// All roots of one real polynomial (highest power first). Errors: non-finite
 /// coefficients, degree > [`MAX_DEGREE`].
 pub fn roots(coeffs: &[f64]) -> Result<Roots> {
@@ -284,17 +743,18 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     }
     let mut z: Vec<C> = Vec::with_capacity(n + zeros);
     let mut flags: Vec<u8> = Vec::with_capacity(n + zeros);
-    if n >= 1 {
-        let scale = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let cn: Vec<f64> = c.iter().map(|v| v / scale).collect();
+    if n == 1 {
+        z.push(C::new(-c[1] / c[0], 0.0));
+        flags.push(FLAG_OK);
+    } else if n >= 2 {
+        let (cn, e_rho, exact) = scale_coeffs(c);
         let rev: Vec<f64> = cn.iter().rev().copied().collect();
-        if n == 1 {
-            z.push(C::new(-cn[1] / cn[0], 0.0));
-            flags.push(FLAG_OK);
-        } else {
-            let (zz, ff) = aberth(&cn, &rev);
-            z.extend(zz);
-            flags.extend(ff);
+        let (zz, ff) = solve_scaled(&cn, &rev);
+        for (w, f) in zz.iter().zip(ff) {
+            let back = C::new(mul_pow2(w.re, e_rho), mul_pow2(w.im, e_rho));
+            let ok = back.re.is_finite() && back.im.is_finite() && exact;
+            z.push(back);
+            flags.push(if ok { f } else { f.max(FLAG_NOT_CONVERGED) });
         }
     }
     for _ in 0..zeros {
@@ -311,7 +771,9 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     Ok(Roots { z: idx.iter().map(|&i| z[i]).collect(), flags: idx.iter().map(|&i| flags[i]).collect() })
 }
 
-fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
+/// Aberth–Ehrlich iteration from Bini's starting points: raw iterates and which roots met
+/// the stopping rule.
+fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
     let n = c.len() - 1;
     let mut z = vec![C::new(0.0, 0.0); n];
     initial_points(c, &mut z);
@@ -335,10 +797,10 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             let mut s = C::new(0.0, 0.0);
             for j in 0..n {
                 if j != i {
-                    s += (z[i] - z[j]).inv();
+                    s += cinv(z[i] - z[j]);
                 }
             }
-            let w = ratio / (C::new(1.0, 0.0) - ratio * s);
+            let w = cdiv(ratio, C::new(1.0, 0.0) - ratio * s);
             if w.re.is_finite() && w.im.is_finite() {
                 z[i] -= w;
                 let wn = md(w);
@@ -351,7 +813,14 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             }
         }
     }
-    let mut flags: Vec<u8> = done.iter().map(|&d| if d { FLAG_OK } else { FLAG_NOT_CONVERGED }).collect();
+    (z, done)
+}
+
+/// Classification of raw iterates (indices kept): close pairs near the real axis decided at
+/// the critical point, conjugate pairing, real roots snapped to the axis and polished.
+fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> Vec<C> {
+    let n = raw.len();
+    let mut z = raw.to_vec();
     // close clusters of two roots near the real axis: decide real pair / complex pair /
     // undecidable at the critical point (compensated evaluation)
     let mut handled = vec![false; n];
@@ -372,7 +841,9 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         if handled[j] {
             continue;
         }
-        let scale = 1.0 + 0.5 * (z[i].re + z[j].re).abs();
+        // relative to the cluster's modulus (the scaled polynomial has roots of all
+        // magnitudes below 2: absolute thresholds would merge every small root)
+        let scale = 0.5 * (md(z[i]) + md(z[j]));
         let near_axis = z[i].im.abs() <= 1e-3 * scale && z[j].im.abs() <= 1e-3 * scale;
         if !near_axis || dij > 1e-3 * scale {
             continue;
@@ -387,30 +858,53 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             continue;
         }
         let inv = (0.5 * (z[i].re + z[j].re)).abs() > 1.0;
-        let (poly, zi, zj) = if inv { (rev, z[i].inv(), z[j].inv()) } else { (c, z[i], z[j]) };
+        let (poly, zi, zj) = if inv { (rev, cinv(z[i]), cinv(z[j])) } else { (c, z[i], z[j]) };
         let x0 = 0.5 * (zi.re + zj.re);
         let half = 0.5 * md(zi - zj) + 0.5 * (zi.im.abs() + zj.im.abs());
-        let (a, b, flag) = resolve_cluster(poly, x0, half.max(1e-300));
-        let back = |w: C| if inv { w.inv() } else { w };
+        let (a, b, _flag) = resolve_cluster(poly, x0, half.max(1e-300));
+        let back = |w: C| if inv { cinv(w) } else { w };
         let (mut a, mut b) = (back(a), back(b));
         if a.im == 0.0 && b.im == 0.0 {
             a = C::new(polish_real(c, rev, a.re), 0.0);
             b = C::new(polish_real(c, rev, b.re), 0.0);
         } else {
-            // complex pair: a couple of Newton steps, then exact conjugates
-            for _ in 0..3 {
-                let (r, _) = newton_ratio(c, rev, a);
-                if r.re.is_finite() && r.im.is_finite() {
-                    a -= r;
+            // complex pair: the better of the model pair and the (symmetrised) iterates,
+            // then Newton with compensated evaluation (plain Horner is noise here), exact
+            // conjugates
+            a = C::new(a.re, a.im.abs());
+            let it = C::new(0.5 * (raw[i].re + raw[j].re), 0.5 * (raw[i].im.abs() + raw[j].im.abs()));
+            let pa = md(comp_horner_c(c, a).0);
+            let pi = md(comp_horner_c(c, it).0);
+            let mut best = pa;
+            if it.im > 0.0 && (pi < pa || !pa.is_finite()) {
+                a = it;
+                best = pi;
+            }
+            for _ in 0..6 {
+                if md(a) > 256.0 {
+                    break;
                 }
+                let (p, dp, bnd) = comp_horner_c(c, a);
+                if md(p) <= bnd {
+                    break;
+                }
+                let r = cdiv(p, dp);
+                if !(r.re.is_finite() && r.im.is_finite()) {
+                    break;
+                }
+                let an = a - r;
+                let pn = md(comp_horner_c(c, an).0);
+                if !(pn < best) {
+                    break;
+                }
+                best = pn;
+                a = an;
             }
             a = C::new(a.re, a.im.abs());
             b = a.conj();
         }
         z[i] = a;
         z[j] = b;
-        flags[i] = flags[i].max(flag);
-        flags[j] = flags[j].max(flag);
         handled[i] = true;
         handled[j] = true;
     }
@@ -453,7 +947,7 @@ fn aberth(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
             Some(_) => {}
         }
     }
-    (z, flags)
+    z
 }
 
 crate::row_outputs! {
@@ -577,6 +1071,95 @@ mod tests {
             for (z, f) in r.z.iter().zip(&r.flags) {
                 assert!(z.im == 0.0 || *f == FLAG_CLOSE_PAIR, "gap {gap}: {z} flag {f}");
             }
+        }
+    }
+
+    #[test]
+    fn badly_scaled_polynomials() {
+        // −5e99 ± 8.66e99 i (a real pair before the Fujiwara scaling)
+        let r = roots(&[1.0, 1e100, 1e200]).unwrap();
+        for z in &r.z {
+            assert!((z.re + 5e99).abs() < 1e-14 * 5e99 && (z.im.abs() - 0.75f64.sqrt() * 1e100).abs() < 1e-14 * 1e100, "{z}");
+        }
+        assert_eq!(r.flags, vec![FLAG_OK; 2]);
+        // np.poly([1e-5, 1e-50]): the tiny root survives
+        let r = roots(&[1.0, -(1e-5 + 1e-50), 1e-5 * 1e-50]).unwrap();
+        assert!((r.z[0].re - 1e-50).abs() < 1e-14 * 1e-50 && (r.z[1].re - 1e-5).abs() < 1e-14 * 1e-5, "{:?}", r.z);
+        assert_eq!(r.flags, vec![FLAG_OK; 2]);
+        // roots over 210 decades (coefficients as numpy.poly rounds them)
+        let c = [1.0e+000, -1.0e+090, -2.0e+130, 1.4e+131, -1.4e+121, -4.2e+061, 4.2e-059];
+        let r = roots(&c).unwrap();
+        let want = [-2e40, -3e-60, 1e-120, 1e-10, 7.0, 1e90];
+        for (z, w) in r.z.iter().zip(want) {
+            assert!(z.im == 0.0 && ((z.re - w) / w).abs() < 1e-9, "{z} vs {w}");
+        }
+        assert!(r.flags.iter().all(|&f| f == FLAG_OK));
+        // exact power-of-two rescaling of the variable moves nothing
+        let base = poly_from_roots(&[0.5, -1.25, 3.0, 2.0]);
+        let r0 = roots(&base).unwrap();
+        for k in [-200i32, -60, 60, 200] {
+            let sc: Vec<f64> = base.iter().enumerate().map(|(j, v)| mul_pow2(*v, k * j as i32)).collect();
+            let r = roots(&sc).unwrap();
+            for (a, b) in r.z.iter().zip(&r0.z) {
+                assert_eq!(mul_pow2(b.re, k), a.re);
+            }
+        }
+    }
+
+    #[test]
+    fn certified_or_flagged() {
+        // (x − 1)³ exactly: a triple root cannot be certified
+        let r = roots(&[1.0, -3.0, 3.0, -1.0]).unwrap();
+        assert!(r.flags.iter().all(|&f| f != FLAG_OK), "{:?}", r.flags);
+        // (x − 1)² + 2^-52 (exact): the pair 1 ± 2^-26 i is proved complex
+        let r = roots(&[1.0, -2.0, 1.0 + f64::EPSILON]).unwrap();
+        assert_eq!(r.flags, vec![FLAG_OK; 2]);
+        assert!(r.z.iter().all(|z| (z.im.abs() - 2f64.powi(-26)).abs() < 1e-10 * 2f64.powi(-26)));
+        // (x − 1)(x − 1 − 2^-40) (exact): two real roots 2^-40 apart, proved real
+        let d = 2f64.powi(-40);
+        let r = roots(&[1.0, -(2.0 + d), 1.0 + d]).unwrap();
+        assert_eq!(r.flags, vec![FLAG_OK; 2]);
+        assert!(r.z[0] == C::new(1.0, 0.0) && r.z[1] == C::new(1.0 + d, 0.0), "{:?}", r.z);
+    }
+
+    proptest::proptest! {
+        #![proptest_config(crate::testutil::proptest_config(256))]
+        /// Separated known roots: every unflagged root is close to a known one, its
+        /// real/complex nature right, and flags are rare.
+        #[test]
+        fn separated_roots_are_found_and_certified(nr in 0usize..7, nc in 0usize..4, vals in proptest::collection::vec(0.0..1.0f64, 20), lsc in -60i32..60) {
+            let mut known: Vec<C> = Vec::new();
+            for k in 0..nr {
+                known.push(C::new(-3.0 + 6.0 * (k as f64 + 0.2 + 0.6 * vals[k]) / nr as f64, 0.0));
+            }
+            for k in 0..nc {
+                let z = C::new(-2.0 + 4.0 * vals[7 + k], 0.3 + 1.5 * vals[11 + k]);
+                known.push(z);
+                known.push(z.conj());
+            }
+            proptest::prop_assume!(known.len() >= 2);
+            // expand with complex arithmetic (real coefficients), scaled by 2^lsc
+            let mut c = vec![C::new(1.0, 0.0)];
+            for r in &known {
+                let mut n = vec![C::new(0.0, 0.0); c.len() + 1];
+                for (i, &v) in c.iter().enumerate() {
+                    n[i] += v;
+                    n[i + 1] -= r * v;
+                }
+                c = n;
+            }
+            let coeffs: Vec<f64> = c.iter().enumerate().map(|(j, v)| mul_pow2(v.re, lsc * j as i32)).collect();
+            let r = roots(&coeffs).unwrap();
+            proptest::prop_assert_eq!(r.z.len(), known.len());
+            for (z, f) in r.z.iter().zip(&r.flags) {
+                let zz = C::new(mul_pow2(z.re, -lsc), mul_pow2(z.im, -lsc));
+                let best = known.iter().min_by(|a, b| md(*a - zz).partial_cmp(&md(*b - zz)).unwrap()).unwrap();
+                proptest::prop_assert!(md(best - zz) < 1e-6, "{} vs {}", zz, best);
+                if *f == FLAG_OK {
+                    proptest::prop_assert_eq!(zz.im == 0.0, best.im == 0.0);
+                }
+            }
+            proptest::prop_assert!(r.flags.iter().all(|&f| f == FLAG_OK), "{:?} {:?}", r.z, r.flags);
         }
     }
 
