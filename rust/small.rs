@@ -85,6 +85,27 @@ mod tests {
     use nalgebra::Matrix6;
 
     #[test]
+    fn regression_subnormal_entries_give_a_finite_determinant() {
+        // the FAST Jacobian at [0,0,0,0,5e-324,0]: a zero column and subnormal entries
+        // (nalgebra's LU multiplies by the reciprocal of a subnormal pivot: NaN)
+        let mut a = [[0.0; 6]; 6];
+        for (i, row) in a.iter_mut().enumerate() {
+            row[i] = 1.0;
+            row[2] = 0.0;
+            row[4] = 5e-324 * (i as f64 + 1.0);
+        }
+        assert_eq!(det6(a), 0.0);
+        assert_eq!(det(a), 0.0);
+        let mut b = [[0.0; 4]; 4];
+        for (i, row) in b.iter_mut().enumerate() {
+            row[i] = 1.0;
+        }
+        b[3][3] = 5e-324;
+        b[0][3] = 1e-310;
+        assert_eq!(det(b), 5e-324);
+    }
+
+    #[test]
     fn det_matches_nalgebra_lu_and_known_values() {
         // known: det of a permuted diagonal
         let mut a = [[0.0; 6]; 6];

@@ -56,7 +56,16 @@ pub fn det_j2_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: DetJ
         let k = fixed::ik(&g, p);
         if k.status == Status::Ok {
             let (det, prod) = fixed::det_and_prod(&k);
-            o.values.copy_from_slice(&[prod * det, det, prod]);
+            let v = [prod * det, det, prod];
+            o.values.copy_from_slice(&v);
+            // a value that is not finite never carries OK: NaN (singular arithmetic) or an
+            // overflow of l_1⋯l_6 · det J (astronomical lengths)
+            if v.iter().any(|x| x.is_nan()) {
+                return Status::Singular;
+            }
+            if v.iter().any(|x| x.is_infinite()) {
+                return Status::OutOfBounds;
+            }
         } else {
             o.values.fill(f64::NAN);
         }
@@ -98,5 +107,20 @@ mod tests {
         let (o, s) = det_j2_batch(&m, &bad, Threads::Exactly(1)).unwrap();
         assert_eq!(s[0], Status::InvalidInput.code());
         assert!(o[0].is_nan());
+    }
+
+    #[test]
+    fn regression_subnormal_angle_gives_a_finite_determinant() {
+        // cr.det_j2([0,0,0,0,5e-324,0]) returned NaN with status OK: all cables horizontal
+        // (a zero column of J) and subnormal entries
+        let m = CableModel::fast_2001();
+        let (o, s) = det_j2_batch(&m, &[0.0, 0.0, 0.0, 0.0, 5e-324, 0.0], Threads::Exactly(1)).unwrap();
+        assert_eq!(s[0], Status::Ok.code());
+        assert_eq!(o[0], 0.0); // exactly singular: det J = 0
+        // whatever the pose, a non-finite value never carries OK
+        for x in [1e40, 1e50, 1e53, 1e100] {
+            let (o, s) = det_j2_batch(&m, &[x, 0.0, 0.0, 0.0, 0.0, 0.0], Threads::Exactly(1)).unwrap();
+            assert!(o.iter().all(|v| v.is_finite()) || s[0] != Status::Ok.code(), "{x}: {o:?} {s:?}");
+        }
     }
 }

@@ -224,12 +224,33 @@ pub fn equilibrium_residual(g: &Geometry, big_h: &[f64], v: &[f64]) -> Vector6<f
     r
 }
 
+/// Max-norm; NaN if any entry is NaN (`f64::max` would silently drop a NaN met earlier).
 fn inf_norm(r: &Vector6<f64>) -> f64 {
-    r.iter().fold(0.0f64, |a, &b| if b.is_nan() { f64::NAN } else { a.max(b.abs()) })
+    r.iter().fold(0.0f64, |a, &b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b.abs()) })
 }
 
+/// Max-norm of a slice; NaN if any entry is NaN.
 fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |a, &b| a.max(b.abs()))
+    v.iter().fold(0.0f64, |a, &b| if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b.abs()) })
+}
+
+/// `max` that propagates NaN.
+#[inline]
+fn nmax(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+/// True when every per-cable output of a solution is finite (a solution with an infinite
+/// force or length is never converged).
+fn all_finite(out: &PoseStatics) -> bool {
+    [&out.big_h, &out.v, &out.v_base, &out.t_platform, &out.t_base, &out.lengths, &out.unstretched]
+        .iter()
+        .all(|v| v.iter().all(|x| x.is_finite()))
+        && out.residual.is_finite()
 }
 
 /// The straight massless solution `Jᵀ f = w`; `None` if Jᵀ is singular.
@@ -396,6 +417,7 @@ fn finish_inext(model: &CableModel, g: &Geometry, q: &[f64], big_h: &[f64; 6], c
     }
     out.residual = if all_pos { inf_norm(&equilibrium_residual(g, big_h, &out.v)) } else { f64::INFINITY };
     out.converged = converged && all_pos && out.residual <= 1e-8 * g.scale;
+    out.converged &= all_finite(&out);
     out.iterations = iterations;
     out.status = pose_status(&out);
     out
@@ -475,7 +497,7 @@ fn elastic_resid(g: &Geometry, q: &[f64], ea: &[f64], big_h: &[f64; 6], v: &[f64
 }
 
 fn enorm(r: &(Vector6<f64>, [f64; 6], [f64; 6])) -> f64 {
-    inf_norm(&r.0).max(max_abs(&r.1)).max(max_abs(&r.2))
+    nmax(nmax(inf_norm(&r.0), max_abs(&r.1)), max_abs(&r.2))
         + if r.0.iter().chain(r.1.iter()).chain(r.2.iter()).any(|x| !x.is_finite()) { f64::INFINITY } else { 0.0 }
 }
 
@@ -578,7 +600,7 @@ fn newton_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], 
             break;
         }
     }
-    let residual = (inf_norm(&r.0) * g.scale).max(max_abs(&r.1)).max(max_abs(&r.2));
+    let residual = nmax(nmax(inf_norm(&r.0) * g.scale, max_abs(&r.1)), max_abs(&r.2));
     let conv = converged && big_h.iter().all(|x| *x > 0.0) && enorm(&r) <= 1e-8;
     Elastic { big_h, v, l0, converged: conv, iterations: it, residual }
 }
@@ -652,7 +674,7 @@ fn paper_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], [
         }
     }
     let r = elastic_resid(g, q, ea, &big_h, &v, &l0);
-    let residual = (inf_norm(&r.0) * g.scale).max(max_abs(&r.1)).max(max_abs(&r.2));
+    let residual = nmax(nmax(inf_norm(&r.0) * g.scale, max_abs(&r.1)), max_abs(&r.2));
     let conv = converged && big_h.iter().all(|x| *x > 0.0) && enorm(&r) <= 1e-8;
     Elastic { big_h, v, l0, converged: conv, iterations: it, residual }
 }
@@ -678,6 +700,7 @@ fn finish_elastic(model: &CableModel, g: &Geometry, q: &[f64], ea: &[f64], e: &E
     out.converged = e.converged;
     out.iterations = e.iterations;
     out.residual = e.residual;
+    out.converged &= all_finite(&out);
     out.status = pose_status(&out);
     out
 }
@@ -1053,6 +1076,24 @@ mod tests {
         }
         let s = statics(&CableModel::fast_2001(), &home(), &StaticsOptions { kind: CableKind::Straight, ..Default::default() }).unwrap();
         assert!(s.residual < 1e-6 && s.delta.iter().all(|d| *d == 0.0));
+    }
+
+    #[test]
+    fn regression_non_finite_solution_is_never_converged() {
+        // catenary_statics([0,0,-1e6,0,0,0]) reported converged=True with V = −inf, T = inf:
+        // the cable weight overflows the catenary (sinh of ~900), and the max-norm of the
+        // residual dropped the NaN of ∞ − ∞
+        let model = CableModel::fast_2001();
+        let b = statics_batch(&model, &[0.0, 0.0, -1e6, 0.0, 0.0, 0.0], &StaticsOptions::default(), Threads::Exactly(1)).unwrap();
+        let finite = b.big_h.iter().chain(&b.v).chain(&b.lengths).chain(&b.t_platform).all(|x| x.is_finite());
+        assert!(finite || (!b.converged[0] && b.status[0] != Status::Ok.code()), "{b:?}");
+        if !finite {
+            assert_eq!(b.status[0], Status::NotConverged.code());
+        }
+        assert!(matches!(statics(&model, &[0.0, 0.0, -1e6, 0.0, 0.0, 0.0], &StaticsOptions::default()), Err(Error::Convergence { .. })) || finite);
+        let v = Vector6::new(1.0, f64::NAN, f64::INFINITY, 0.0, 0.0, 1e-14);
+        assert!(inf_norm(&v).is_nan());
+        assert!(max_abs(&[0.0, f64::NAN, 1.0]).is_nan());
     }
 
     #[test]

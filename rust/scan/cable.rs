@@ -143,6 +143,19 @@ impl CableMetrics<'_> {
                 CableCol::MaxLength => k.len.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             };
         }
+        value_status(&self.cols, out)
+    }
+}
+
+/// Status of a computed row: NaN never carries OK (SINGULAR); an overflowed determinant
+/// (astronomical lengths) neither (OUT_OF_BOUNDS). cond = ∞ at an exactly singular pose
+/// is a value, not a failure.
+fn value_status(cols: &[CableCol], out: &[f64]) -> Status {
+    if out.iter().any(|v| v.is_nan()) {
+        Status::Singular
+    } else if cols.iter().zip(out).any(|(c, v)| matches!(c, CableCol::Det | CableCol::DetJ2) && v.is_infinite()) {
+        Status::OutOfBounds
+    } else {
         Status::Ok
     }
 }
@@ -222,7 +235,7 @@ impl PoseMetric for CableMetrics<'_> {
                 CableCol::MaxLength => lengths.iter().copied().fold(f64::NEG_INFINITY, f64::max),
             };
         }
-        Status::Ok
+        value_status(&self.cols, out)
     }
 }
 

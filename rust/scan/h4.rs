@@ -89,7 +89,7 @@ impl PoseMetric for H4Metrics<'_> {
             return ik.status;
         }
         let (jq, jx) = jacobians(self.model, &p, &ik.q);
-        let det_jx = jx.determinant();
+        let det_jx = crate::small::det::<4>(std::array::from_fn(|i| std::array::from_fn(|k| jx[(i, k)])));
         // serial singularity: a rod perpendicular to its rail (J_q singular)
         let serial = (0..4).any(|i| !(jq[i].abs() > JQ_RTOL * self.model.rod_lengths[i]));
         let status = if serial { Status::Singular } else { Status::Ok };
@@ -123,6 +123,10 @@ impl PoseMetric for H4Metrics<'_> {
                     }
                 }
             };
+        }
+        // NaN never carries OK
+        if status == Status::Ok && out.iter().any(|v| v.is_nan()) {
+            return Status::Singular;
         }
         status
     }
