@@ -115,13 +115,6 @@ class Known:
 #: Known defects outside this branch's reach (Rust, or Python being rewritten on another
 #: branch). Each has a strict-xfail regression test in this module.
 KNOWN: list[Known] = [
-    Known("roots-scale", r"^roots", r"roots: non-finite|finite roots != degree",
-          "issue 12 item 6: rust/roots.rs does not scale badly scaled polynomials: roots overflow to inf or come "
-          "back as NaN on an OK row"),
-    Known("catenary-converged-inf", r"catenary_statics|approximation_error",
-          r"reported converged|in a normal single-pose answer",
-          "issue 12 item 9: rust/cable/statics.rs reports converged=True with V = -inf, T = inf "
-          "(cr.catenary_statics([0, 0, -1e6, 0, 0, 0]))"),
     Known("accuracy-overflow", r"accuracy_bound", r"non-finite",
           "rust/accuracy.rs: a worst-case bound that overflows (tolerance 1e308) comes back as inf with status OK"),
     Known("capacity-margin-weights", r"capacity_margin", r"margin",
@@ -2500,8 +2493,6 @@ def test_known_det_j2_nan_comes_with_a_status():
     assert not np.any(np.isnan(v) & (st == pk.Status.OK)), (v, st)
 
 
-@pytest.mark.xfail(strict=True, reason="roots-scale: pk.roots([1, 1e100, 1e200]) returns two real roots "
-                                       "(rust/roots.rs does not scale the polynomial)")
 def test_known_roots_of_a_badly_scaled_quadratic():
     r = pk.roots_full([1.0, 1e100, 1e200])
     # exact roots: 1e100 (-1 ± i sqrt(3)) / 2, a complex pair
@@ -2510,8 +2501,6 @@ def test_known_roots_of_a_badly_scaled_quadratic():
     assert ok or np.all(r.flags != 0), r
 
 
-@pytest.mark.xfail(strict=True, reason="catenary-converged-inf: catenary_statics reports converged=True with "
-                                       "V = -inf")
 def test_known_catenary_statics_converged_is_finite():
     try:
         st = FAST.catenary_statics([0, 0, -1e6, 0, 0, 0])
