@@ -627,7 +627,11 @@ fn cable_vl(g: &Geometry, i: usize, q: f64, ea: f64, big_h: f64, v: &mut f64, l0
             return true;
         }
     }
-    true
+    // the 2 × 2 Newton did not settle to its step test: accept only a small end-point
+    // residual (else the caller stops the fixed point and reports non-convergence)
+    let (sp, hp) = elastic_endpoint(big_h, *v, *l0, q, ea);
+    let r = (sp - g.s[i]).hypot(hp - g.h[i]);
+    r <= 1e-10 * (g.s[i] + g.h[i].abs() + l0.abs())
 }
 
 fn paper_elastic(g: &Geometry, q: &[f64], ea: &[f64], x0: ([f64; 6], [f64; 6], [f64; 6]), tol: f64, max_iter: usize) -> Elastic {
