@@ -20,9 +20,10 @@ pub fn thorough() -> bool {
 /// seed and `10 × cases` cases. Failure persistence files are not written: regressions are
 /// kept as named unit tests instead.
 pub fn proptest_config(cases: u32) -> Config {
-    if thorough() {
-        Config { cases: cases.saturating_mul(10), rng_seed: RngSeed::Random, failure_persistence: None, ..Config::default() }
-    } else {
-        Config { cases, rng_seed: RngSeed::Fixed(CI_SEED), failure_persistence: None, ..Config::default() }
-    }
+    let base = Config::default();
+    let (cases, rng_seed) = if thorough() { (cases.saturating_mul(10), RngSeed::Random) } else { (cases, RngSeed::Fixed(CI_SEED)) };
+    // rejections (prop_assume!) scale with the number of cases: the default cap of 1024
+    // aborted the 10× thorough runs of properties that reject most unreachable poses
+    let max_global_rejects = base.max_global_rejects.max(cases.saturating_mul(8));
+    Config { cases, rng_seed, max_global_rejects, failure_persistence: None, ..base }
 }
