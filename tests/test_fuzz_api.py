@@ -2845,6 +2845,65 @@ def test_regression_tension_distribute_arguments():
     _raises(E.InputError, dist, "J", w, 0.0, 200.0, _names="J")
 
 
+def test_regression_scan_refuses_an_output_it_cannot_hold():
+    """A full-output scan of 2**46 poses raised numpy's MemoryError ("Unable to allocate
+    512 TiB") instead of a typed error naming the size; now it is refused before any
+    allocation (reduced metrics need no per-pose memory and stay allowed)."""
+    ax = np.linspace(-1.0, 1.0, 2**16)
+    g = pk.grid(FAST, x=ax, y=ax, z=FAST.home[2] + np.linspace(-1, 1, 2**14))
+    t0 = time.monotonic()
+    _raises(E.InputError, pk.scan, FAST, g, ["det"], progress=False, _names="GiB")
+    assert time.monotonic() - t0 < 1.0
+
+
+def _scan_peak(n, chunk):
+    import tracemalloc
+
+    g = pk.grid(FAST, x=np.linspace(-10, 10, n))
+    tracemalloc.start()
+    try:
+        r = pk.scan(FAST, g, ["det", "cond"], reduce="summary", chunk_size=chunk, progress=lambda done, tot: None,
+                    threads=1)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert r.complete and r["det"].count == n
+    return peak
+
+
+def test_regression_reduced_scan_memory_does_not_grow_with_the_pose_count():
+    """A reduced scan kept one accumulator per chunk and the list of every chunk's bounds
+    (and summed them for each progress call): memory and time grew with N / chunk_size.
+    Now the accumulators are merged as the chunks arrive."""
+    small, large = _scan_peak(500, 1), _scan_peak(4000, 1)
+    assert large < 1.5 * small + 200_000, (small, large)  # 8x the chunks, not 8x the memory
+
+
+def test_regression_reduced_scan_is_unchanged_by_streaming_merges():
+    """The streamed merge gives the same reductions as the full output (index order)."""
+    P = np.tile(FAST.home, (300, 1)) + np.random.default_rng(5).standard_normal((300, 6)) * [20, 20, 20, .2, .2, .2]
+    full = pk.scan(FAST, P, ["det"], chunk_size=7, progress=False)
+    red = pk.scan(FAST, P, ["det"], reduce="summary", chunk_size=7, progress=False)
+    v = full["det"]
+    assert red["det"].min == np.nanmin(v) and red["det"].argmin == int(np.nanargmin(v))
+    assert red["det"].max == np.nanmax(v) and red["det"].count == int(np.sum(~np.isnan(v)))
+
+
+def test_regression_dask_scan_with_more_chunks_than_in_flight():
+    """Dask scans submitted every chunk at once (one future per chunk, memory growing with
+    N); now at most a window is in flight, and out-of-order results still merge in index
+    order: bitwise identical to the local scan."""
+    distributed = pytest.importorskip("distributed")
+    P = np.tile(FAST.home, (400, 1)) + np.random.default_rng(3).standard_normal((400, 6)) * [20, 20, 20, .2, .2, .2]
+    local = pk.scan(FAST, P, ["det", "cond"], reduce={"det": "summary"}, chunk_size=7, progress=False)
+    with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
+        remote = pk.scan(FAST, P, ["det", "cond"], reduce={"det": "summary"}, chunk_size=7, progress=False,
+                         client=client)  # 58 chunks, a window of 16
+    assert remote.complete and remote["cond"].tobytes() == local["cond"].tobytes()
+    a, b = remote["det"], local["det"]
+    assert (a.min, a.argmin, a.max, a.argmax, a.mean, a.count) == (b.min, b.argmin, b.max, b.argmax, b.mean, b.count)
+
+
 # ---------------------------------------------------------------------------------------
 # the campaign's totals (keep this test last in the module)
 # ---------------------------------------------------------------------------------------

@@ -66,6 +66,7 @@ of threads, or Dask).
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 
@@ -343,13 +344,24 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
     shape = g.shape if g is not None else (N,)
     full = [n for n in names if n not in red]
     keep_status = not rust_only
+    _check_memory(N, len(full), keep_status)
     values = {n: np.full(N, np.nan) for n in full}
     status = np.full(N, NOT_EVALUATED, np.uint8) if keep_status else None
     evaluated = np.zeros(N, bool) if keep_status else None
-    bounds = [(s, min(s + chunk_size, N)) for s in range(0, N, chunk_size)]
-    accs: dict[int, dict] = {}
+    n_chunks = -(-N // chunk_size)
+
+    def bound(i):
+        return i * chunk_size, min((i + 1) * chunk_size, N)
+
+    # reductions are merged chunk by chunk in index order as the chunks arrive (bitwise
+    # identical for a given chunk_size, whatever the order of completion); only chunks
+    # that arrived ahead of a missing one wait, so memory does not grow with N
+    totals = {n: {"min": math.inf, "argmin": -1, "max": -math.inf, "argmax": -1, "sum": 0.0, "count": 0,
+                  "hist": None} for n in red}
+    pending: dict[int, dict] = {}
+    merged = [0]  # chunks merged so far (a prefix 0..merged-1)
     counts = np.zeros(8, np.int64)
-    done_chunks = []
+    done = [0, 0]  # chunks stored, poses stored
     bar = None
     cb = progress if callable(progress) else None
     if progress is True:
@@ -361,41 +373,51 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
             bar = None
 
     def store(i, out):
-        s, e = bounds[i]
+        s, e = bound(i)
         for n in full:
             values[n][s:e] = out["values"][n]
         if keep_status:
             status[s:e] = out["status"]
             evaluated[s:e] = True
-        accs[i] = out["acc"]
+        pending[i] = out["acc"]
+        while merged[0] in pending:
+            acc = pending.pop(merged[0])
+            for n in red:
+                _merge(totals[n], acc[n])
+            merged[0] += 1
         counts[:] += out["status_counts"]
-        done_chunks.append(i)
+        done[0] += 1
+        done[1] += e - s
         if bar is not None:
             bar.update(e - s)
         if cb is not None:
-            cb(sum(bounds[j][1] - bounds[j][0] for j in done_chunks), N)
+            cb(done[1], N)
 
     complete = True
     try:
         if client is None:
-            for i, (s, e) in enumerate(bounds):
+            for i in range(n_chunks):
+                s, e = bound(i)
                 store(i, _eval_chunk(robot, plan, s, e, threads, None if P is None else P[s:e]))
         else:
-            complete = _run_dask(client, robot, plan, bounds, P, threads, store)
+            complete = _run_dask(client, robot, plan, n_chunks, bound, P, threads, store)
     except KeyboardInterrupt:
         complete = False
     finally:
         if bar is not None:
             bar.close()
-    if len(done_chunks) < len(bounds):
+    if done[0] < n_chunks:
         complete = False
-    n_eval = int(sum(bounds[i][1] - bounds[i][0] for i in done_chunks))
+    # chunks that finished after a missing one (interrupted Dask runs) are merged last,
+    # still in index order
+    for i in sorted(pending):
+        for n in red:
+            _merge(totals[n], pending[i][n])
+    n_eval = int(done[1])
     posefn = (g.pose if g is not None else (lambda i: P[int(i)].copy()))
     summaries = {}
     for n in red:
-        tot = {"min": math.inf, "argmin": -1, "max": -math.inf, "argmax": -1, "sum": 0.0, "count": 0, "hist": None}
-        for i in sorted(accs):
-            _merge(tot, accs[i][n])
+        tot = totals[n]
         hist = tot["hist"]
         if red[n] is not None and hist is None:
             hist = np.zeros(red[n].size - 1, np.int64)
@@ -411,25 +433,61 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
                       robot_name=getattr(robot, "name", ""), chunk_size=chunk_size, _grid=g)
 
 
-def _run_dask(client, robot, plan, bounds, P, threads, store):
-    """Ship the chunks to the workers of ``client``; store results as they complete."""
+def _run_dask(client, robot, plan, n_chunks, bound, P, threads, store, window=None):
+    """Ship the chunks to the workers of ``client``, at most ``window`` in flight (default
+    4 per worker thread, at least 16), and store results as they complete."""
     try:
         from distributed import as_completed
     except ImportError as exc:  # pragma: no cover
         raise ImportError("scan(client=...) needs dask.distributed (pip install 'dask[distributed]')") from exc
     robot_f = client.scatter(robot, broadcast=True, hash=False)
     plan_f = client.scatter(plan, broadcast=True, hash=False)
+    if window is None:
+        try:
+            window = max(16, 4 * sum(client.nthreads().values()))
+        except Exception:  # noqa: BLE001 (an unusual client)
+            window = 16
     futures = {}
-    for i, (s, e) in enumerate(bounds):
+
+    def submit(i):
+        s, e = bound(i)
         f = client.submit(_eval_chunk, robot_f, plan_f, s, e, threads, None if P is None else P[s:e], pure=False)
         futures[f] = i
+        return f
+
+    nxt = min(window, n_chunks)
+    ac = as_completed([submit(i) for i in range(nxt)])
     try:
-        for fut in as_completed(list(futures)):
-            store(futures[fut], fut.result())
+        for fut in ac:
+            i = futures.pop(fut)
+            store(i, fut.result())
+            if nxt < n_chunks:
+                ac.add(submit(nxt))
+                nxt += 1
     except KeyboardInterrupt:
         client.cancel(list(futures))
         return False
     return True
+
+
+#: Largest full (per-pose) scan output held in memory: half the physical memory (or
+#: 16 GiB where it is unknown). Reduced metrics (``reduce=``) need no per-pose memory.
+def _memory_cap() -> int:
+    try:
+        return int(os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") // 2)
+    except (ValueError, OSError, AttributeError):  # pragma: no cover
+        return 16 << 30
+
+
+def _check_memory(n_poses: int, n_full: int, keep_status: bool) -> None:
+    """Refuse, before allocating, a per-pose output larger than :func:`_memory_cap`."""
+    need = n_poses * (8 * n_full + (2 if keep_status else 0))
+    cap = _memory_cap()
+    if need > cap:
+        raise InputError(f"scan: the per-pose output of {n_poses} poses ({n_full} full metric(s)"
+                         f"{' + status' if keep_status else ''}) needs {need / 2**30:.3g} GiB, more than the "
+                         f"{cap / 2**30:.3g} GiB allowed: reduce the metrics (reduce={{...}}) or scan a smaller grid",
+                         name="grid")
 
 
 __all__ = ["scan"]
