@@ -2904,6 +2904,20 @@ def test_regression_dask_scan_with_more_chunks_than_in_flight():
     assert (a.min, a.argmin, a.max, a.argmax, a.mean, a.count) == (b.min, b.argmin, b.max, b.argmax, b.mean, b.count)
 
 
+def test_regression_ragged_times_and_singular_characteristic_length():
+    """``Trajectory([[1, 2], [3]], ...)`` and ``point_to_point([[1, 2], [3]], ...)`` raised
+    numpy's "inhomogeneous shape" ValueError (``np.shape`` of a ragged list);
+    ``optimal_characteristic_length`` at a singular pose returned κ = inf."""
+    _raises(E.InputError, pk.Trajectory, [[1.0, 2.0], [3.0]], np.zeros((2, 6)), _names="times")
+    _raises(E.InputError, pk.Trajectory, [0.0, math.nan], np.zeros((2, 6)), _names="times")
+    _raises(E.InputError, pk.point_to_point, [[1.0, 2.0], [3.0]], np.zeros(6), 1.0, 1.0, 0.1, _names="pose0")
+    P, br = np.array([0.0, 0.0, -1e-300, 0.0]), [1, 1, -1, -1]  # symmetric layout, mixed branches: det J⁻¹ = 0
+    assert np.linalg.det(H4S.inverse_jacobian(P, br)) == 0.0
+    _raises(E.SingularityError, H4S.optimal_characteristic_length, P, branch=br)
+    L, kappa = H4C.optimal_characteristic_length(H4C.home)
+    assert kappa <= H4C.condition_number(H4C.home, L) + 1e-12 and kappa <= H4C.condition_number(H4C.home, 1.0)
+
+
 # ---------------------------------------------------------------------------------------
 # the campaign's totals (keep this test last in the module)
 # ---------------------------------------------------------------------------------------

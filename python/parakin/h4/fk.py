@@ -478,7 +478,11 @@ def optimal_characteristic_length(robot, pose, bounds=(1e-2, 1e3), branch=1):
             d = a + g * (b - a)
             fd = f(d)
     lg = 0.5 * (a + b)
-    return float(math.exp(lg)), f(lg)
+    kappa = f(lg)
+    if not math.isfinite(kappa):
+        raise SingularityError(f"J⁻¹ is singular at pose {P[0].tolist()}: no finite condition number at any length",
+                               what="J⁻¹", rcond=0.0)
+    return float(math.exp(lg)), kappa
 
 
 def is_isotropic(robot, pose, length=None, tol=1e-9, branch=1):

@@ -35,9 +35,11 @@ class Trajectory:
     """
 
     def __init__(self, times, poses, twists=None):
-        t = V.fixed(times, np.shape(times), "times")
+        t = V.as_float_array(times, "times")
         if t.ndim != 1 or t.size < 2:
             raise InputError("times: need a 1-D array of at least 2 times", name="times")
+        if not np.all(np.isfinite(t)):
+            raise InputError("times: non-finite values", name="times")
         if np.any(np.diff(t) <= 0):
             raise InputError("times must be strictly increasing", name="times")
         P = V.as_float_array(poses, "poses")
@@ -119,7 +121,8 @@ def point_to_point(pose0, pose1, vmax, amax, dt, jmax=None) -> Trajectory:
     ``dt`` s, final time included. Returns a :class:`Trajectory` whose ``twists`` are
     ``[ṗ, ω]`` (k = 6) and which carries ``pose_rates``, ``pose_accels`` and ``duration``.
     """
-    q0 = V.fixed(pose0, np.shape(pose0), "pose0")
+    q0 = V.as_float_array(pose0, "pose0")
+    q0 = V.fixed(q0, q0.shape, "pose0")
     q1 = V.fixed(pose1, q0.shape, "pose1")
     if q0.ndim != 1:
         raise InputError("pose0/pose1 must be 1-D poses", name="pose0")
