@@ -126,6 +126,13 @@ KNOWN: list[Known] = [
           "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
           "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
           "moment axes at a rotated pose make it loop forever"),
+    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: x non-finite",
+          "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
+          "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
+    Known("force-feasibility-inf", r"force_feasibility",
+          r"(margin|residual|residual_tol): non-finite output on row|(margin|residual|residual_tol) = inf in a normal",
+          "rust force feasibility: margin / residual = inf with status OK, e.g. pose [1e6, 0, 0, 0, -5e-324, 0] "
+          "(all cables in the anchor plane, cond J = 1.6e54) with cond_max = 1e300 is 'feasible' with margin inf"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -2547,6 +2554,23 @@ def test_known_capacity_margin_is_equivariant_under_uniform_weights():
     for k in (1e100, 1e-100):
         sk, stk = FAST_EA.capacity_margin(P, c - w, c + w, weights=np.full(6, k), return_status=True)
         assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
+
+
+@pytest.mark.xfail(strict=True, reason="lsq-overflow: nnls([[1e-200]], [1e200]) returns x = inf")
+def test_known_lsq_solution_beyond_the_float_range():
+    try:
+        x, rnorm = pk.nnls([[1e-200]], [1e200])  # the exact solution x = 1e400 is not a double
+    except E.ParakinError:
+        return
+    assert np.all(np.isfinite(x)), (x, rnorm)
+
+
+@pytest.mark.xfail(strict=True, reason="force-feasibility-inf: a singular pose (cond 1.6e54) with cond_max = 1e300 is "
+                                       "'feasible' with margin = inf, status OK")
+def test_known_force_feasibility_margin_is_finite_when_ok():
+    r = FAST.force_feasibility(np.array([[1e6, 0, 0, 0, -5e-324, 0]]), bounds=(1.0, 1e308), rtol=1e-15,
+                               cond_max=1e300)
+    assert not (r.status[0] == pk.Status.OK and not np.isfinite(r.margin[0])), (r.status, r.margin, r.verdict)
 
 
 HANG_CASE = """
