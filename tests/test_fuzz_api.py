@@ -26,10 +26,17 @@ listed in :data:`KNOWN` (matched by entry and message, counted, not failed) and 
 has a strict ``xfail`` regression test below, so that the fix makes it XPASS and the
 entry is removed.
 
-Sizes: the default (CI) hypothesis profile runs a few dozen examples per entry point
-(derandomized, well under a minute on two cores); ``HYPOTHESIS_PROFILE=thorough`` (or
-``PARAKIN_THOROUGH=1``) runs enough for >= 1e5 hostile calls and prints the totals in the
-last test of this module.
+Generation: each example's first draws (robot, batch or single, which mutation ...) are
+hypothesis choices, the rest come from a numpy generator seeded by hypothesis, so every
+run is reproducible (derandomized in CI) at a fraction of the cost of a hypothesis draw
+per value. Inputs on which a known Rust defect hangs (huge capacity-margin weights) are
+left to their subprocess xfail: no in-process guard can interrupt native code, so a
+watchdog thread ends the process (naming the call) if a call never returns.
+
+Sizes: the default (CI) hypothesis profile runs 60 examples per entry point (about half
+a minute of CPU); ``HYPOTHESIS_PROFILE=thorough`` (or ``PARAKIN_THOROUGH=1``) runs 2000
+per entry point with random seeds, over 1e5 hostile calls, and the last test of this
+module prints the totals (``PARAKIN_FUZZ_REPORT=path`` also writes them to a file).
 """
 
 from __future__ import annotations
@@ -1535,7 +1542,6 @@ def _metric_fn(d):
 
 
 def _grid_or_poses(d, r):
-    k = 6 if r.kind == "cable" else 4
     names = COORDS[r.kind]
     if d.flag(0.4):
         return poses(d, r, batch=True)

@@ -51,7 +51,7 @@ from ..cable.accuracy import sag_length_offset
 from ..errors import InputError
 from ..status import Status
 from ..h4.kinematics import branch_signs
-from .control import LaserModel, WinchModel, _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, tune_pid
+from .control import _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, tune_pid
 from .trajectories import Trajectory
 
 __all__ = ["TrackingResult", "simulate_tracking"]
