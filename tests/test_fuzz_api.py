@@ -77,6 +77,8 @@ THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get(
 #: Examples per entry point: the profile's count in CI; the thorough run scales it up to
 #: reach >= 1e5 calls in total.
 N_EXAMPLES = 2000 if THOROUGH else settings().max_examples
+#: The thorough run draws fresh seeds (whichever of the two variables asked for it).
+RANDOM_SEEDS = {"derandomize": False} if THOROUGH else {}
 #: Seconds one call may take before it counts as a hang.
 CALL_BUDGET = 10.0
 #: Seconds a hostile robot file may take to be rejected.
@@ -2074,7 +2076,7 @@ def _bounded_memory():
 def _make_test(name, fn, factor):
     n = max(5, int(round(N_EXAMPLES * factor)))
 
-    @settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck), **RANDOM_SEEDS)
     @given(data=st.data())
     def test(data):
         fn(D(data))
@@ -2447,7 +2449,8 @@ def _threads_cases():
 THREADS_CASES = _threads_cases()
 
 
-@settings(max_examples=max(20, N_EXAMPLES // 2), deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=max(20, N_EXAMPLES // 2), deadline=None, suppress_health_check=list(HealthCheck),
+          **RANDOM_SEEDS)
 @given(data=st.data())
 def test_threads_bitwise_identical(data):
     """Valid random inputs: every batched entry point gives bitwise identical results with
