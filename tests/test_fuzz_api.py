@@ -142,6 +142,9 @@ KNOWN: list[Known] = [
           r"(margin|residual|residual_tol): non-finite output on row|(margin|residual|residual_tol) = inf in a normal",
           "rust force feasibility: margin / residual = inf with status OK, e.g. pose [1e6, 0, 0, 0, -5e-324, 0] "
           "(all cables in the anchor plane, cond J = 1.6e54) with cond_max = 1e300 is 'feasible' with margin inf"),
+    Known("fk-track-overflow", r"^H4\.fk_track$", r"poses: non-finite value",
+          "rust/h4/fk.rs (h4_fk_track): a start angle near the float limit (pose0 theta = 1.8e308) overflows the "
+          "continuous-angle bookkeeping: the tracked poses hold inf/NaN and no error is raised"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -2580,6 +2583,17 @@ def test_known_force_feasibility_margin_is_finite_when_ok():
     r = FAST.force_feasibility(np.array([[1e6, 0, 0, 0, -5e-324, 0]]), bounds=(1.0, 1e308), rtol=1e-15,
                                cond_max=1e300)
     assert not (r.status[0] == pk.Status.OK and not np.isfinite(r.margin[0])), (r.status, r.margin, r.verdict)
+
+
+@pytest.mark.xfail(strict=True, reason="fk-track-overflow: fk_track from theta0 = 1.8e308 returns inf/NaN poses "
+                                       "without an error")
+def test_known_fk_track_start_angle_overflow():
+    q = np.tile(H4C.ik(H4C.home), (5, 1))
+    try:
+        tr = H4C.fk_track(q, [0.0, -1.0, -5e-324, 1.79769313e308])
+    except E.ParakinError:
+        return
+    assert np.isfinite(tr.poses).all(), tr.poses[0]
 
 
 HANG_CASE = """
