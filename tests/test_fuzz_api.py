@@ -1491,7 +1491,8 @@ def _check_lsq(o, lo=0.0, hi=math.inf):
     assert np.isfinite(x).all(), f"x non-finite: {x.ravel()[:6]}"
     assert np.isfinite(rn).all() and (rn >= 0).all(), f"rnorm {rn.ravel()[:6]}"
     with np.errstate(invalid="ignore"):
-        assert np.all(x >= np.asarray(lo) - 0.0) and np.all(x <= np.asarray(hi)), "x outside its bounds"
+        lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)  # accepted, so convertible
+        assert np.all(x >= lo) and np.all(x <= hi), "x outside its bounds"
 
 
 def _solver_opts(d):
@@ -2258,7 +2259,7 @@ def test_regression_trajectory_sample_counts_are_bounded():
     _raises(E.InputError, tr.resample, [0.1], _names="dt")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1e6, 1e-9, 1.0, 0.1, _names="samples")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, 1e-300, _names="samples")
-    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="vmax")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, "x", _names="dt")
     assert len(pk.point_to_point(FAST.home, FAST.home + 1.0, 1.0, 1.0, 2**64).times) == 2  # dt > duration
     _raises(E.InputError, pk.fast_2001_motion, 200.0, 1e-12, _names="samples")
@@ -2963,6 +2964,24 @@ def test_regression_ragged_times_and_singular_characteristic_length():
     _raises(E.SingularityError, H4S.optimal_characteristic_length, P, branch=br)
     L, kappa = H4C.optimal_characteristic_length(H4C.home)
     assert kappa <= H4C.condition_number(H4C.home, L) + 1e-12 and kappa <= H4C.condition_number(H4C.home, 1.0)
+
+
+def test_regression_accuracy_dp_and_extreme_profile_limits():
+    """``accuracy_bound(pose, dl, dp={...}, dp_platform=..., dp_base=...)`` raised
+    float()'s TypeError (``dp`` was only converted for the result); a large amax / jmax
+    raised OverflowError (34, 'Numerical result out of range') in the double-S profile
+    ((amax/jmax)**2): now the root is computed without overflow, and limits whose profile
+    underflows (it would not cover the distance) raise InputError."""
+    _raises(E.InputError, FAST.accuracy_bound, FAST.home, 0.1, {"x": 1}, dp_platform=0.01, dp_base=0.01,
+            _names="dp")
+    assert float(FAST.accuracy_bound(FAST.home).dp) == 0.01  # the tolerance as given
+    _raises(E.InputError, pk.point_to_point, np.zeros(4), np.ones(4), 1e-200, 1e200, 0.1, 1e-300, _names="vmax")
+    # jerk-limited, amax never reached: v = (sqrt(jmax)/2)^(2/3) and T = 4 sqrt(v/jmax) (Biagiotti §3.4)
+    tr = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 1e200, 0.5, 1e-10)
+    v = (np.sqrt(1e-10) / 2) ** (2 / 3)
+    assert tr.duration == pytest.approx(4 * np.sqrt(v / 1e-10), rel=1e-9)
+    tr = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 2.0, 0.01, 10.0)  # double-S, reachable limits
+    assert np.all(np.abs(tr.pose_rates) <= 1.0 + 1e-9) and tr.poses[-1] == pytest.approx(np.ones(4))
 
 
 # ---------------------------------------------------------------------------------------

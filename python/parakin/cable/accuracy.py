@@ -92,6 +92,7 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     P, single = V.poses(pose, 6)
     m = robot.n_cables
     dlv = _nonneg(dl, (m,), "dl")
+    _anchor_tol(dp, m, "dp")  # validated even when both ends override it
     dpp = _anchor_tol(dp if dp_platform is None else dp_platform, m, "dp_platform")
     dpb = _anchor_tol(dp if dp_base is None else dp_base, m, "dp_base")
     w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, V.threads(threads))
@@ -100,8 +101,8 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
         if s != Status.OK:
             raise SingularityError(f"the Jacobian J_l (Su Eq. 50) is singular at pose {P[0].tolist()}",
                                    what="J_l", rcond=0.0)
-        return AccuracyBound(w[0], fl[0], fa[0], s, dlv, np.asarray(dp, dtype=float))
-    return AccuracyBound(w, fl, fa, st, dlv, np.asarray(dp, dtype=float))
+        return AccuracyBound(w[0], fl[0], fa[0], s, dlv, V.as_float_array(dp, "dp"))
+    return AccuracyBound(w, fl, fa, st, dlv, V.as_float_array(dp, "dp"))
 
 
 def cable_accuracy_along(robot, trajectory, dl=0.10, dp=0.01, *, threads=None, **kw):

@@ -93,8 +93,11 @@ def double_s(vmax, amax, jmax):
     v = vmax
     cruise = v * ramp(v) <= 1.0
     if not cruise:
-        # acceleration limit reached: v^2 / amax + v amax / jmax - 1 = 0
-        v = 0.5 * amax * (-amax / jmax + np.sqrt((amax / jmax) ** 2 + 4.0 / amax))
+        # acceleration limit reached: v^2 / amax + v amax / jmax - 1 = 0, i.e. with r = amax/jmax
+        # v = amax (-r + sqrt(r^2 + 4/amax)) / 2 = 2 / (r + sqrt(r^2 + 4/amax)) (no cancellation,
+        # no overflow of r^2)
+        r = amax / jmax
+        v = 2.0 / (r + float(np.hypot(r, 2.0 / np.sqrt(amax))))
         if v * jmax < amax * amax:  # acceleration limit not reached after all
             v = (np.sqrt(jmax) / 2.0) ** (2.0 / 3.0)
     a = peak_acc(v)
@@ -119,6 +122,16 @@ def sample_count(duration, dt) -> int:
         raise InputError(f"a duration of {duration:g} s sampled every {dt:g} s gives {n:.3g} samples, more than "
                          f"{MAX_SAMPLES}: use a larger dt", name="dt")
     return int(np.floor(n))
+
+
+def _distance(prof) -> float:
+    """Distance a normalised profile covers (1 when its limits are representable):
+    constant-jerk pieces integrated in closed form."""
+    s = v = 0.0
+    for d, j, a in zip(prof.durations, prof.jerks, prof.accel0):
+        s += v * d + a * d * d / 2.0 + j * d**3 / 6.0
+        v += a * d + j * d * d / 2.0
+    return float(s)
 
 
 def _omega_from_euler_rates(angles, rates):
@@ -178,10 +191,18 @@ def point_to_point(q0, q1, vmax, amax, dt, jmax=None) -> PointToPoint:
         if bad:
             raise InputError(f"{', '.join(bad)}: the limits relative to the distance {float(np.max(span)):g} are not "
                              "representable (a zero or infinite normalised limit)", name=bad[0])
-        if jmax is None:
-            prof = trapezoid(scaled["vmax"], scaled["amax"])
-        else:
-            prof = double_s(scaled["vmax"], scaled["amax"], scaled["jmax"])
+        try:
+            with np.errstate(all="ignore"):
+                if jmax is None:
+                    prof = trapezoid(scaled["vmax"], scaled["amax"])
+                else:
+                    prof = double_s(scaled["vmax"], scaled["amax"], scaled["jmax"])
+        except (OverflowError, ZeroDivisionError):
+            prof = None
+        if prof is None or not np.all(np.isfinite(prof.durations)) or not np.all(np.isfinite(prof.accel0)) \
+                or not abs(_distance(prof) - 1.0) <= 1e-6:
+            raise InputError(f"vmax, amax{', jmax' if jmax is not None else ''}: the limits relative to the distance "
+                             f"{float(np.max(span)):g} give no representable profile", name="vmax")
     T = prof.total_time
     n = sample_count(T, dt)
     times = dt * np.arange(n + 1)
