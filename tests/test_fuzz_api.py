@@ -135,7 +135,7 @@ KNOWN: list[Known] = [
           "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
           "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
           "moment axes at a rotated pose make it loop forever"),
-    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: x non-finite",
+    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: (x non-finite|rnorm \[[^\]]*inf)",
           "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
           "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
     Known("force-feasibility-inf", r"force_feasibility",
@@ -1152,8 +1152,15 @@ def _(d):
     q = None
     if d.flag(0.3):
         q = hostile(d, np.zeros(4) if is_single(P, 4) else np.zeros((n_rows(P) or 1, 4)))
+    def chk(o):
+        # documented: a check switched off has margin +inf (and only +inf)
+        f = _fields(o)
+        margins = tuple(k for k in f if k.endswith(("_margin", "_min")))
+        check_result({k: (np.where(np.isposinf(v), 0.0, v) if k in margins else v) for k, v in f.items()},
+                     single=is_single(P, 4), allow=("failed",))
+
     call("H4.check_limits", r.check_limits, P, _h4_limits(d), q=q, branch=_branch(d), threads=d.threads(),
-         check=checker(single=is_single(P, 4), allow=("failed",)))
+         check=chk)
 
 
 def _qvec(d, r, batch=None):
@@ -2367,6 +2374,8 @@ def _same_bits(a, b, path="out"):
         else:
             assert a.tobytes() == b.tobytes(), f"{path} differs between threads=1 and threads=2"
     elif isinstance(a, float):
+        if path.endswith(".elapsed"):  # wall time, not a result
+            return
         assert np.float64(a).tobytes() == np.float64(b).tobytes(), path
     else:
         assert a == b, path
@@ -2982,6 +2991,26 @@ def test_regression_accuracy_dp_and_extreme_profile_limits():
     assert tr.duration == pytest.approx(4 * np.sqrt(v / 1e-10), rel=1e-9)
     tr = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 2.0, 0.01, 10.0)  # double-S, reachable limits
     assert np.all(np.abs(tr.pose_rates) <= 1.0 + 1e-9) and tr.poses[-1] == pytest.approx(np.ones(4))
+
+
+def test_regression_control_delays_and_extreme_winches():
+    """A laser delay of 1e308 s raised OverflowError (int(inf) in simulate_tracking, "int
+    too big to convert" in simulate_winch_loop); tune_pid on a winch with tau = 1e308
+    raised OverflowError (34) from sqrt(1 + (ω τ)²)."""
+    t = np.arange(10) * 0.1
+    r = pk.control.simulate_winch_loop(t, np.full(10, 100.0), pk.PIDGains(1.0), delay=1e308)
+    # a delay longer than the run: the loop only ever sees the initial length, which is the
+    # reference: nothing moves
+    np.testing.assert_allclose(r.lengths_actual, 100.0)
+    tr = pk.Trajectory(t, np.tile(H4C.home, (10, 1)))
+    out = pk.simulate_tracking(H4C, tr, pk.PIDGains(1.0), laser=pk.LaserModel(delay=1e308))
+    assert np.isfinite(out.pose_actual).all()
+    _raises(E.InputError, pk.tune_pid, pk.WinchModel(tau=1e308, gain=5e-324), delay=0.1, _names="winch")
+    ku, tu = pk.control.ultimate_point(pk.WinchModel(tau=1e300), 0.1)
+    assert np.isfinite(ku) and np.isfinite(tu)
+    # the velocity drive with tau = 0: atan(0) + ω L = π/2, K_u = ω / K
+    ku, tu = pk.control.ultimate_point(pk.WinchModel(tau=0.0), 0.1)
+    assert ku == pytest.approx(np.pi / 2 / 0.1) and tu == pytest.approx(2 * np.pi / (np.pi / 2 / 0.1))
 
 
 # ---------------------------------------------------------------------------------------

@@ -236,8 +236,21 @@ def ultimate_point(winch, delay):
     if L <= 0:
         return math.inf, math.nan
     w = _bisect(lambda w: math.atan(w * tau) + w * L - target, 0.0, target / L)
-    ku = w * math.sqrt(1 + (w * tau) ** 2) / K if winch.kind == "velocity" else math.sqrt(1 + (w * tau) ** 2) / K
-    return float(ku), float(2 * math.pi / w)
+    mag = math.hypot(1.0, w * tau)  # √(1 + ω²τ²) without overflow
+    with np.errstate(over="ignore"):
+        ku = float(np.float64(w) * mag / K) if winch.kind == "velocity" else float(np.float64(mag) / K)
+    tu = 2 * math.pi / w if w > 0 else math.inf
+    if not (math.isfinite(ku) and math.isfinite(tu)):
+        raise InputError(f"the ultimate point of this winch (tau = {tau:g} s, gain = {K:g}) with a delay of {L:g} s "
+                         "is not representable", name="winch")
+    return float(ku), float(tu)
+
+
+def delay_samples(delay, dt, n) -> int:
+    """A measurement delay [s] as a whole number of samples of ``dt``, at most the ``n``
+    samples of the run (a longer delay sees only the initial value: the same run)."""
+    d = V.real(delay, "delay", 0.0) / dt
+    return int(round(min(d, n)))
 
 
 def _events(flags):
@@ -248,7 +261,7 @@ def _events(flags):
 
 def _winch_loop_arrays(dt, ld, rd, l_init, kp, ki, kd, winch, delay, rate_filter=0.0, feedforward=False,
                        match_delay=False, noise=None, seed=0, sigma=0.0):
-    nd = int(round(V.real(delay, "delay", 0.0) / dt))
+    nd = delay_samples(delay, dt, ld.shape[0])
     return _core.simulate_winch_loop(
         float(dt), np.ascontiguousarray(ld, dtype=float), np.ascontiguousarray(rd, dtype=float),
         np.ascontiguousarray(l_init, dtype=float), kp, ki, kd, delay=nd, rate_filter=float(rate_filter),

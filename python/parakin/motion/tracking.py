@@ -51,7 +51,7 @@ from ..cable.accuracy import sag_length_offset
 from ..errors import InputError
 from ..status import Status
 from ..h4.kinematics import branch_signs
-from .control import _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, tune_pid
+from .control import _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, delay_samples, tune_pid
 from .trajectories import Trajectory
 
 __all__ = ["TrackingResult", "simulate_tracking"]
@@ -198,7 +198,7 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     p_init = pd[0].copy() if initial_pose is None else V.fixed(initial_pose, (k,), "initial_pose")
     nz = None if noise is None else V.fixed(noise, (N, k), "noise")
     kp, ki, kd = _gain_arrays(gains, m)
-    common = dict(delay=int(round(delay / step)), rate_filter=rate_filter,
+    common = dict(delay=delay_samples(delay, step, N), rate_filter=rate_filter,
                   feedforward=V.flag(feedforward, "feedforward"), match_delay=V.flag(match_delay, "match_delay"),
                   noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
     if kind == "cable":
