@@ -561,7 +561,10 @@ def mutate(d, a, p=0.3, huge=True):
     if m == "masked":
         return np.ma.masked_array(a, mask=np.zeros(a.shape, bool) | (a.size > 0))
     if m == "matrix":
-        return np.asmatrix(np.atleast_2d(a))
+        try:
+            return np.asmatrix(np.atleast_2d(a))
+        except ValueError:  # numpy.matrix holds 2-D data only
+            return a.tolist()
     return tuple(a.ravel().tolist())
 
 
@@ -3011,6 +3014,20 @@ def test_regression_control_delays_and_extreme_winches():
     # the velocity drive with tau = 0: atan(0) + ω L = π/2, K_u = ω / K
     ku, tu = pk.control.ultimate_point(pk.WinchModel(tau=0.0), 0.1)
     assert ku == pytest.approx(np.pi / 2 / 0.1) and tu == pytest.approx(2 * np.pi / (np.pi / 2 / 0.1))
+
+
+def test_regression_tracking_seed_and_norm_order_types():
+    """``simulate_tracking(..., seed=inf)`` raised OverflowError from int(inf);
+    ``condition_number(pose, ord=Decimal(2))`` passed validation and then failed in numpy
+    ("Invalid norm order for matrices")."""
+    tr = pk.Trajectory([0.0, 0.1], np.tile(FAST.home, (2, 1)))
+    for bad in (math.inf, math.nan, -1, 2**64, 1.5, "x"):
+        _raises(E.InputError, pk.simulate_tracking, FAST, tr, seed=bad, _names="seed")
+    k2 = H4C.condition_number(H4C.home)
+    for o in (Decimal("2"), Fraction(2), np.float32(2.0), 2.0):
+        assert H4C.condition_number(H4C.home, None, o) == k2
+    J = H4C.inverse_jacobian(H4C.home)
+    assert H4C.condition_number(H4C.home, None, Decimal("Infinity")) == pytest.approx(np.linalg.cond(J, np.inf))
 
 
 # ---------------------------------------------------------------------------------------

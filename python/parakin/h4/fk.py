@@ -387,18 +387,23 @@ _ORDS = (None, 1, -1, 2, -2, math.inf, -math.inf, "fro")
 
 
 def _check_ord(ord):
-    """``ord`` of :func:`numpy.linalg.cond`: None, ±1, ±2, ±inf or "fro"."""
+    """``ord`` of :func:`numpy.linalg.cond` (None, ±1, ±2, ±inf or "fro") as the plain
+    Python value numpy accepts (``Decimal(2)`` or ``np.float32(2)`` become ``2``)."""
     if isinstance(ord, str):
-        ok = ord == "fro"
+        ok, val = ord == "fro", ord
     elif ord is None or isinstance(ord, (bool, np.bool_)):
-        ok = ord is None
+        ok, val = ord is None, None
     else:
         try:
-            ok = float(ord) in (1.0, -1.0, 2.0, -2.0, math.inf, -math.inf)
+            val = float(ord)
+            ok = val in (1.0, -1.0, 2.0, -2.0, math.inf, -math.inf)
         except (TypeError, ValueError, OverflowError):
             ok = False
+        if ok and math.isfinite(val):
+            val = int(val)
     if not ok:
         raise InputError(f"ord must be one of {_ORDS} (numpy.linalg.cond), got {ord!r}", name="ord")
+    return val
 
 
 def _cond(J, ord):
@@ -417,7 +422,7 @@ def condition_number(robot, pose, length=None, ord=2, branch=1):
     unreachable), (N,) for a batch with NaN where unreachable / singular (inf at an exact
     parallel singularity)."""
     P, single = V.poses(pose, 4)
-    _check_ord(ord)
+    ord = _check_ord(ord)
     L = None if length is None else _length(length)
     J, _ = robot.inverse_jacobian(P, branch)
     if single:

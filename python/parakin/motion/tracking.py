@@ -139,13 +139,7 @@ def _laser_fields(laser):
 
 
 def _seed(seed) -> int:
-    try:
-        s = int(seed)
-    except (TypeError, ValueError):
-        raise InputError(f"seed must be a non-negative integer, got {seed!r}") from None
-    if s < 0 or s >= 2**64 or s != seed:
-        raise InputError(f"seed must be a non-negative integer below 2**64, got {seed!r}")
-    return s
+    return V.integer(seed, "seed", 0, 2**64 - 1)
 
 
 def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, seed=0, *, dt=None, sag_offset=None,
