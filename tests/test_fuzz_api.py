@@ -145,6 +145,9 @@ KNOWN: list[Known] = [
     Known("fk-track-overflow", r"^H4\.fk_track$", r"poses: non-finite value",
           "rust/h4/fk.rs (h4_fk_track): a start angle near the float limit (pose0 theta = 1.8e308) overflows the "
           "continuous-angle bookkeeping: the tracked poses hold inf/NaN and no error is raised"),
+    Known("elastic-solve-panic", r"^statics\.elastic_catenary_solve$", r"PanicException: min > max",
+          "rust/cable/catenary.rs (elastic_catenary_solve): f64::clamp(min = MIN_POSITIVE, max = 0) panics for a "
+          "denormal span: elastic_catenary_solve(5e-324, -59.7, 1e16, 61.6, 1e18)"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -2609,6 +2612,13 @@ def test_known_fk_track_start_angle_overflow():
     assert np.isfinite(tr.poses).all(), tr.poses[0]
 
 
+@pytest.mark.xfail(strict=True, reason="elastic-solve-panic: elastic_catenary_solve panics (PanicException) for a "
+                                       "denormal span")
+def test_known_elastic_catenary_solve_denormal_span():
+    r = _no_panic(pk.statics.elastic_catenary_solve, 5e-324, -59.7, 1e16, 61.6, 1e18)
+    assert int(r.status) in STATUS_CODES
+
+
 HANG_CASE = """
 import numpy as np, parakin as pk
 f = pk.CableRobot.fast_2001()
@@ -3028,6 +3038,16 @@ def test_regression_tracking_seed_and_norm_order_types():
         assert H4C.condition_number(H4C.home, None, o) == k2
     J = H4C.inverse_jacobian(H4C.home)
     assert H4C.condition_number(H4C.home, None, Decimal("Infinity")) == pytest.approx(np.linalg.cond(J, np.inf))
+
+
+def test_regression_workspace_voxel_overflow_and_short_tuning_run():
+    """``h4.workspace(xs=[1e308, 20], ...)`` returned NaN volumes (an overflowing voxel
+    times zero counts); ``tune_pid(method='grid', t_end=1e-300)`` raised IndexError (a
+    run of one sample)."""
+    _raises(E.InputError, H4C.workspace, [1e308, 20.0], [0.0, 20.0], [-42.0], [0.0], _names="voxel")
+    ws = H4C.workspace([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-42.0], [0.0])
+    assert ws.voxel_volume == 1.0 and np.isfinite(ws.volume).all()
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", dt=0.01, t_end=1e-300, _names="t_end")
 
 
 # ---------------------------------------------------------------------------------------

@@ -613,6 +613,9 @@ def workspace(h4, xs, ys, zs, thetas, limits=None, *, require_conditions=False, 
     shape = (ts.size, xs.size, ys.size, zs.size)
     reach = ok.reshape(shape)
     vox = _spacing(xs) * _spacing(ys) * _spacing(zs)
+    if not math.isfinite(vox):
+        raise InputError(f"workspace: the voxel volume {_spacing(xs):g} x {_spacing(ys):g} x {_spacing(zs):g} "
+                         "overflows (grid spacings too large)", name="xs")
     vol = reach.reshape(ts.size, -1).sum(axis=1) * vox
     return H4Workspace(xs, ys, zs, ts, reach, vox, vol, float(np.any(reach, axis=0).sum() * vox),
                        float(np.all(reach, axis=0).sum() * vox), failures, bool(require_conditions))

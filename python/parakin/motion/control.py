@@ -378,6 +378,8 @@ def tune_pid(winch=None, delay=None, dt=0.01, method="zn", rule="no_overshoot", 
     t_end = max(10.0, 20 * (tu if math.isfinite(tu) else 1.0)) if t_end is None else \
         V.real(t_end, "t_end", 0.0, open_lo=True)
     t = np.arange(sample_count(t_end, dt) + 1) * dt
+    if t.size < 2:
+        raise InputError(f"t_end = {t_end:g} s must cover at least one step dt = {dt:g} s", name="t_end")
     if reference is None:
         half = t_end / 2
         reference = lambda s: 0.01 * (s >= 1.0) + 0.01 * np.maximum(s - half, 0.0)  # noqa: E731
