@@ -26,10 +26,17 @@ listed in :data:`KNOWN` (matched by entry and message, counted, not failed) and 
 has a strict ``xfail`` regression test below, so that the fix makes it XPASS and the
 entry is removed.
 
-Sizes: the default (CI) hypothesis profile runs a few dozen examples per entry point
-(derandomized, well under a minute on two cores); ``HYPOTHESIS_PROFILE=thorough`` (or
-``PARAKIN_THOROUGH=1``) runs enough for >= 1e5 hostile calls and prints the totals in the
-last test of this module.
+Generation: each example's first draws (robot, batch or single, which mutation ...) are
+hypothesis choices, the rest come from a numpy generator seeded by hypothesis, so every
+run is reproducible (derandomized in CI) at a fraction of the cost of a hypothesis draw
+per value. Inputs on which a known Rust defect hangs (huge capacity-margin weights) are
+left to their subprocess xfail: no in-process guard can interrupt native code, so a
+watchdog thread ends the process (naming the call) if a call never returns.
+
+Sizes: the default (CI) hypothesis profile runs 60 examples per entry point (about half
+a minute of CPU); ``HYPOTHESIS_PROFILE=thorough`` (or ``PARAKIN_THOROUGH=1``) runs 2000
+per entry point with random seeds, over 1e5 hostile calls, and the last test of this
+module prints the totals (``PARAKIN_FUZZ_REPORT=path`` also writes them to a file).
 """
 
 from __future__ import annotations
@@ -70,6 +77,8 @@ THOROUGH = os.environ.get("HYPOTHESIS_PROFILE") == "thorough" or os.environ.get(
 #: Examples per entry point: the profile's count in CI; the thorough run scales it up to
 #: reach >= 1e5 calls in total.
 N_EXAMPLES = 2000 if THOROUGH else settings().max_examples
+#: The thorough run draws fresh seeds (whichever of the two variables asked for it).
+RANDOM_SEEDS = {"derandomize": False} if THOROUGH else {}
 #: Seconds one call may take before it counts as a hang.
 CALL_BUDGET = 10.0
 #: Seconds a hostile robot file may take to be rejected (the slowest takes ~0.7 s on an idle
@@ -121,6 +130,19 @@ KNOWN: list[Known] = [
           "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
           "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
           "moment axes at a rotated pose make it loop forever"),
+    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: (x non-finite|rnorm \[[^\]]*inf)",
+          "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
+          "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
+    Known("force-feasibility-inf", r"force_feasibility",
+          r"(margin|residual|residual_tol): non-finite output on row|(margin|residual|residual_tol) = inf in a normal",
+          "rust force feasibility: margin / residual = inf with status OK, e.g. pose [1e6, 0, 0, 0, -5e-324, 0] "
+          "(all cables in the anchor plane, cond J = 1.6e54) with cond_max = 1e300 is 'feasible' with margin inf"),
+    Known("fk-track-overflow", r"^H4\.fk_track$", r"poses: non-finite value",
+          "rust/h4/fk.rs (h4_fk_track): a start angle near the float limit (pose0 theta = 1.8e308) overflows the "
+          "continuous-angle bookkeeping: the tracked poses hold inf/NaN and no error is raised"),
+    Known("elastic-solve-panic", r"^statics\.elastic_catenary_solve$", r"PanicException: min > max",
+          "rust/cable/catenary.rs (elastic_catenary_solve): f64::clamp(min = MIN_POSITIVE, max = 0) panics for a "
+          "denormal span: elastic_catenary_solve(5e-324, -59.7, 1e16, 61.6, 1e18)"),
     Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
           "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
           "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
@@ -537,7 +559,10 @@ def mutate(d, a, p=0.3, huge=True):
     if m == "masked":
         return np.ma.masked_array(a, mask=np.zeros(a.shape, bool) | (a.size > 0))
     if m == "matrix":
-        return np.asmatrix(np.atleast_2d(a))
+        try:
+            return np.asmatrix(np.atleast_2d(a))
+        except ValueError:  # numpy.matrix holds 2-D data only
+            return a.tolist()
     return tuple(a.ravel().tolist())
 
 
@@ -1128,8 +1153,15 @@ def _(d):
     q = None
     if d.flag(0.3):
         q = hostile(d, np.zeros(4) if is_single(P, 4) else np.zeros((n_rows(P) or 1, 4)))
+    def chk(o):
+        # documented: a check switched off has margin +inf (and only +inf)
+        f = _fields(o)
+        margins = tuple(k for k in f if k.endswith(("_margin", "_min")))
+        check_result({k: (np.where(np.isposinf(v), 0.0, v) if k in margins else v) for k, v in f.items()},
+                     single=is_single(P, 4), allow=("failed",))
+
     call("H4.check_limits", r.check_limits, P, _h4_limits(d), q=q, branch=_branch(d), threads=d.threads(),
-         check=checker(single=is_single(P, 4), allow=("failed",)))
+         check=chk)
 
 
 def _qvec(d, r, batch=None):
@@ -1467,7 +1499,8 @@ def _check_lsq(o, lo=0.0, hi=math.inf):
     assert np.isfinite(x).all(), f"x non-finite: {x.ravel()[:6]}"
     assert np.isfinite(rn).all() and (rn >= 0).all(), f"rnorm {rn.ravel()[:6]}"
     with np.errstate(invalid="ignore"):
-        assert np.all(x >= np.asarray(lo) - 0.0) and np.all(x <= np.asarray(hi)), "x outside its bounds"
+        lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)  # accepted, so convertible
+        assert np.all(x >= lo) and np.all(x <= hi), "x outside its bounds"
 
 
 def _solver_opts(d):
@@ -1523,7 +1556,6 @@ def _metric_fn(d):
 
 
 def _grid_or_poses(d, r):
-    k = 6 if r.kind == "cable" else 4
     names = COORDS[r.kind]
     if d.flag(0.4):
         return poses(d, r, batch=True)
@@ -2056,7 +2088,7 @@ def _bounded_memory():
 def _make_test(name, fn, factor):
     n = max(5, int(round(N_EXAMPLES * factor)))
 
-    @settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck))
+    @settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck), **RANDOM_SEEDS)
     @given(data=st.data())
     def test(data):
         fn(D(data))
@@ -2235,7 +2267,7 @@ def test_regression_trajectory_sample_counts_are_bounded():
     _raises(E.InputError, tr.resample, [0.1], _names="dt")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1e6, 1e-9, 1.0, 0.1, _names="samples")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, 1e-300, _names="samples")
-    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="samples")
+    _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 5e-324, 1.0, 0.1, _names="vmax")
     _raises(E.InputError, pk.point_to_point, FAST.home, FAST.home + 1.0, 1.0, 1.0, "x", _names="dt")
     assert len(pk.point_to_point(FAST.home, FAST.home + 1.0, 1.0, 1.0, 2**64).times) == 2  # dt > duration
     _raises(E.InputError, pk.fast_2001_motion, 200.0, 1e-12, _names="samples")
@@ -2343,6 +2375,8 @@ def _same_bits(a, b, path="out"):
         else:
             assert a.tobytes() == b.tobytes(), f"{path} differs between threads=1 and threads=2"
     elif isinstance(a, float):
+        if path.endswith(".elapsed"):  # wall time, not a result
+            return
         assert np.float64(a).tobytes() == np.float64(b).tobytes(), path
     else:
         assert a == b, path
@@ -2429,7 +2463,8 @@ def _threads_cases():
 THREADS_CASES = _threads_cases()
 
 
-@settings(max_examples=max(20, N_EXAMPLES // 2), deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=max(20, N_EXAMPLES // 2), deadline=None, suppress_health_check=list(HealthCheck),
+          **RANDOM_SEEDS)
 @given(data=st.data())
 def test_threads_bitwise_identical(data):
     """Valid random inputs: every batched entry point gives bitwise identical results with
@@ -2538,6 +2573,41 @@ def test_known_capacity_margin_is_equivariant_under_uniform_weights():
     for k in (1e100, 1e-100):
         sk, stk = FAST_EA.capacity_margin(P, c - w, c + w, weights=np.full(6, k), return_status=True)
         assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
+
+
+@pytest.mark.xfail(strict=True, reason="lsq-overflow: nnls([[1e-200]], [1e200]) returns x = inf")
+def test_known_lsq_solution_beyond_the_float_range():
+    try:
+        x, rnorm = pk.nnls([[1e-200]], [1e200])  # the exact solution x = 1e400 is not a double
+    except E.ParakinError:
+        return
+    assert np.all(np.isfinite(x)), (x, rnorm)
+
+
+@pytest.mark.xfail(strict=True, reason="force-feasibility-inf: a singular pose (cond 1.6e54) with cond_max = 1e300 is "
+                                       "'feasible' with margin = inf, status OK")
+def test_known_force_feasibility_margin_is_finite_when_ok():
+    r = FAST.force_feasibility(np.array([[1e6, 0, 0, 0, -5e-324, 0]]), bounds=(1.0, 1e308), rtol=1e-15,
+                               cond_max=1e300)
+    assert not (r.status[0] == pk.Status.OK and not np.isfinite(r.margin[0])), (r.status, r.margin, r.verdict)
+
+
+@pytest.mark.xfail(strict=True, reason="fk-track-overflow: fk_track from theta0 = 1.8e308 returns inf/NaN poses "
+                                       "without an error")
+def test_known_fk_track_start_angle_overflow():
+    q = np.tile(H4C.ik(H4C.home), (5, 1))
+    try:
+        tr = H4C.fk_track(q, [0.0, -1.0, -5e-324, 1.79769313e308])
+    except E.ParakinError:
+        return
+    assert np.isfinite(tr.poses).all(), tr.poses[0]
+
+
+@pytest.mark.xfail(strict=True, reason="elastic-solve-panic: elastic_catenary_solve panics (PanicException) for a "
+                                       "denormal span")
+def test_known_elastic_catenary_solve_denormal_span():
+    r = _no_panic(pk.statics.elastic_catenary_solve, 5e-324, -59.7, 1e16, 61.6, 1e18)
+    assert int(r.status) in STATUS_CODES
 
 
 HANG_CASE = """
@@ -2834,6 +2904,141 @@ def test_regression_tension_distribute_arguments():
     _raises(E.InputError, dist, J, w, 0.0, 200.0, threads=math.nan, _names="threads")
     _raises(E.ShapeError, dist, J, w, np.zeros(3), 200.0, _names="f_min")
     _raises(E.InputError, dist, "J", w, 0.0, 200.0, _names="J")
+
+
+def test_regression_scan_refuses_an_output_it_cannot_hold():
+    """A full-output scan of 2**46 poses raised numpy's MemoryError ("Unable to allocate
+    512 TiB") instead of a typed error naming the size; now it is refused before any
+    allocation (reduced metrics need no per-pose memory and stay allowed)."""
+    ax = np.linspace(-1.0, 1.0, 2**16)
+    g = pk.grid(FAST, x=ax, y=ax, z=FAST.home[2] + np.linspace(-1, 1, 2**14))
+    t0 = time.monotonic()
+    _raises(E.InputError, pk.scan, FAST, g, ["det"], progress=False, _names="GiB")
+    assert time.monotonic() - t0 < 1.0
+
+
+def _scan_peak(n, chunk):
+    import tracemalloc
+
+    g = pk.grid(FAST, x=np.linspace(-10, 10, n))
+    tracemalloc.start()
+    try:
+        r = pk.scan(FAST, g, ["det", "cond"], reduce="summary", chunk_size=chunk, progress=lambda done, tot: None,
+                    threads=1)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert r.complete and r["det"].count == n
+    return peak
+
+
+def test_regression_reduced_scan_memory_does_not_grow_with_the_pose_count():
+    """A reduced scan kept one accumulator per chunk and the list of every chunk's bounds
+    (and summed them for each progress call): memory and time grew with N / chunk_size.
+    Now the accumulators are merged as the chunks arrive."""
+    small, large = _scan_peak(500, 1), _scan_peak(4000, 1)
+    assert large < 1.5 * small + 200_000, (small, large)  # 8x the chunks, not 8x the memory
+
+
+def test_regression_reduced_scan_is_unchanged_by_streaming_merges():
+    """The streamed merge gives the same reductions as the full output (index order)."""
+    P = np.tile(FAST.home, (300, 1)) + np.random.default_rng(5).standard_normal((300, 6)) * [20, 20, 20, .2, .2, .2]
+    full = pk.scan(FAST, P, ["det"], chunk_size=7, progress=False)
+    red = pk.scan(FAST, P, ["det"], reduce="summary", chunk_size=7, progress=False)
+    v = full["det"]
+    assert red["det"].min == np.nanmin(v) and red["det"].argmin == int(np.nanargmin(v))
+    assert red["det"].max == np.nanmax(v) and red["det"].count == int(np.sum(~np.isnan(v)))
+
+
+def test_regression_dask_scan_with_more_chunks_than_in_flight():
+    """Dask scans submitted every chunk at once (one future per chunk, memory growing with
+    N); now at most a window is in flight, and out-of-order results still merge in index
+    order: bitwise identical to the local scan."""
+    distributed = pytest.importorskip("distributed")
+    P = np.tile(FAST.home, (400, 1)) + np.random.default_rng(3).standard_normal((400, 6)) * [20, 20, 20, .2, .2, .2]
+    local = pk.scan(FAST, P, ["det", "cond"], reduce={"det": "summary"}, chunk_size=7, progress=False)
+    with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
+        remote = pk.scan(FAST, P, ["det", "cond"], reduce={"det": "summary"}, chunk_size=7, progress=False,
+                         client=client)  # 58 chunks, a window of 16
+    assert remote.complete and remote["cond"].tobytes() == local["cond"].tobytes()
+    a, b = remote["det"], local["det"]
+    assert (a.min, a.argmin, a.max, a.argmax, a.mean, a.count) == (b.min, b.argmin, b.max, b.argmax, b.mean, b.count)
+
+
+def test_regression_ragged_times_and_singular_characteristic_length():
+    """``Trajectory([[1, 2], [3]], ...)`` and ``point_to_point([[1, 2], [3]], ...)`` raised
+    numpy's "inhomogeneous shape" ValueError (``np.shape`` of a ragged list);
+    ``optimal_characteristic_length`` at a singular pose returned κ = inf."""
+    _raises(E.InputError, pk.Trajectory, [[1.0, 2.0], [3.0]], np.zeros((2, 6)), _names="times")
+    _raises(E.InputError, pk.Trajectory, [0.0, math.nan], np.zeros((2, 6)), _names="times")
+    _raises(E.InputError, pk.point_to_point, [[1.0, 2.0], [3.0]], np.zeros(6), 1.0, 1.0, 0.1, _names="pose0")
+    P, br = np.array([0.0, 0.0, -1e-300, 0.0]), [1, 1, -1, -1]  # symmetric layout, mixed branches: det J⁻¹ = 0
+    assert np.linalg.det(H4S.inverse_jacobian(P, br)) == 0.0
+    _raises(E.SingularityError, H4S.optimal_characteristic_length, P, branch=br)
+    L, kappa = H4C.optimal_characteristic_length(H4C.home)
+    assert kappa <= H4C.condition_number(H4C.home, L) + 1e-12 and kappa <= H4C.condition_number(H4C.home, 1.0)
+
+
+def test_regression_accuracy_dp_and_extreme_profile_limits():
+    """``accuracy_bound(pose, dl, dp={...}, dp_platform=..., dp_base=...)`` raised
+    float()'s TypeError (``dp`` was only converted for the result); a large amax / jmax
+    raised OverflowError (34, 'Numerical result out of range') in the double-S profile
+    ((amax/jmax)**2): now the root is computed without overflow, and limits whose profile
+    underflows (it would not cover the distance) raise InputError."""
+    _raises(E.InputError, FAST.accuracy_bound, FAST.home, 0.1, {"x": 1}, dp_platform=0.01, dp_base=0.01,
+            _names="dp")
+    assert float(FAST.accuracy_bound(FAST.home).dp) == 0.01  # the tolerance as given
+    _raises(E.InputError, pk.point_to_point, np.zeros(4), np.ones(4), 1e-200, 1e200, 0.1, 1e-300, _names="vmax")
+    # jerk-limited, amax never reached: v = (sqrt(jmax)/2)^(2/3) and T = 4 sqrt(v/jmax) (Biagiotti §3.4)
+    tr = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 1e200, 0.5, 1e-10)
+    v = (np.sqrt(1e-10) / 2) ** (2 / 3)
+    assert tr.duration == pytest.approx(4 * np.sqrt(v / 1e-10), rel=1e-9)
+    tr = pk.point_to_point(np.zeros(4), np.ones(4), 1.0, 2.0, 0.01, 10.0)  # double-S, reachable limits
+    assert np.all(np.abs(tr.pose_rates) <= 1.0 + 1e-9) and tr.poses[-1] == pytest.approx(np.ones(4))
+
+
+def test_regression_control_delays_and_extreme_winches():
+    """A laser delay of 1e308 s raised OverflowError (int(inf) in simulate_tracking, "int
+    too big to convert" in simulate_winch_loop); tune_pid on a winch with tau = 1e308
+    raised OverflowError (34) from sqrt(1 + (ω τ)²)."""
+    t = np.arange(10) * 0.1
+    r = pk.control.simulate_winch_loop(t, np.full(10, 100.0), pk.PIDGains(1.0), delay=1e308)
+    # a delay longer than the run: the loop only ever sees the initial length, which is the
+    # reference: nothing moves
+    np.testing.assert_allclose(r.lengths_actual, 100.0)
+    tr = pk.Trajectory(t, np.tile(H4C.home, (10, 1)))
+    out = pk.simulate_tracking(H4C, tr, pk.PIDGains(1.0), laser=pk.LaserModel(delay=1e308))
+    assert np.isfinite(out.pose_actual).all()
+    _raises(E.InputError, pk.tune_pid, pk.WinchModel(tau=1e308, gain=5e-324), delay=0.1, _names="winch")
+    ku, tu = pk.control.ultimate_point(pk.WinchModel(tau=1e300), 0.1)
+    assert np.isfinite(ku) and np.isfinite(tu)
+    # the velocity drive with tau = 0: atan(0) + ω L = π/2, K_u = ω / K
+    ku, tu = pk.control.ultimate_point(pk.WinchModel(tau=0.0), 0.1)
+    assert ku == pytest.approx(np.pi / 2 / 0.1) and tu == pytest.approx(2 * np.pi / (np.pi / 2 / 0.1))
+
+
+def test_regression_tracking_seed_and_norm_order_types():
+    """``simulate_tracking(..., seed=inf)`` raised OverflowError from int(inf);
+    ``condition_number(pose, ord=Decimal(2))`` passed validation and then failed in numpy
+    ("Invalid norm order for matrices")."""
+    tr = pk.Trajectory([0.0, 0.1], np.tile(FAST.home, (2, 1)))
+    for bad in (math.inf, math.nan, -1, 2**64, 1.5, "x"):
+        _raises(E.InputError, pk.simulate_tracking, FAST, tr, seed=bad, _names="seed")
+    k2 = H4C.condition_number(H4C.home)
+    for o in (Decimal("2"), Fraction(2), np.float32(2.0), 2.0):
+        assert H4C.condition_number(H4C.home, None, o) == k2
+    J = H4C.inverse_jacobian(H4C.home)
+    assert H4C.condition_number(H4C.home, None, Decimal("Infinity")) == pytest.approx(np.linalg.cond(J, np.inf))
+
+
+def test_regression_workspace_voxel_overflow_and_short_tuning_run():
+    """``h4.workspace(xs=[1e308, 20], ...)`` returned NaN volumes (an overflowing voxel
+    times zero counts); ``tune_pid(method='grid', t_end=1e-300)`` raised IndexError (a
+    run of one sample)."""
+    _raises(E.InputError, H4C.workspace, [1e308, 20.0], [0.0, 20.0], [-42.0], [0.0], _names="voxel")
+    ws = H4C.workspace([-1.0, 0.0, 1.0], [-1.0, 0.0, 1.0], [-42.0], [0.0])
+    assert ws.voxel_volume == 1.0 and np.isfinite(ws.volume).all()
+    _raises(E.InputError, pk.tune_pid, None, delay=0.1, method="grid", dt=0.01, t_end=1e-300, _names="t_end")
 
 
 # ---------------------------------------------------------------------------------------
