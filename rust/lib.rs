@@ -5,7 +5,8 @@
 //! Layout (model / data / algorithm, as in Pinocchio):
 //! - immutable robot parameters ([`cable::CableModel`], [`h4::H4Model`]), validated on
 //!   construction;
-//! - per-thread scratch (`*Data` structs) created by [`batch::run_rows`];
+//! - per-thread scratch (`*Data` structs) created once per worker by the row driver
+//!   [`batch::run`] (see `docs/row_driver.md`);
 //! - free functions such as [`cable::kinematics::inverse_kinematics`] for one pose and
 //!   `*_batch` functions for many poses (row-major `(N, k)` slices), which run on rayon and
 //!   give results identical to the serial path (rows are independent and computed by the

@@ -198,3 +198,66 @@ def test_batched_lengths_match_numpy(fast):
     L, st = _core.cable_lengths(fast, P, threads=2)
     np.testing.assert_allclose(L, numpy_lengths(fast, P), rtol=1e-13)
     assert (st == 0).all()
+
+
+# --------------------------------------------------------------------------- scalar fast path
+
+def test_single_pose_entry_points_equal_the_batch(fast):
+    P = fast_poses(20, seed=7)
+    L, U, Vv, st = _core.cable_ik(fast, P)
+    LJ, J, _ = _core.cable_ik_jacobian(fast, P)
+    D, _ = _core.cable_det_j2(fast, P)
+    for r in range(len(P)):
+        l, u, v, s = _core.cable_ik_one(fast, P[r])
+        assert s == st[r] and np.array_equal(l, L[r]) and np.array_equal(u, U[r]) and np.array_equal(v, Vv[r])
+        assert np.array_equal(_core.cable_lengths_one(fast, list(P[r]))[0], L[r])  # a plain list works too
+        j, s2 = _core.cable_jacobian_one(fast, P[r])
+        assert s2 == st[r] and np.array_equal(j, J[r])
+        l2, j2, _ = _core.cable_ik_jacobian_one(fast, P[r])
+        assert np.array_equal(l2, LJ[r]) and np.array_equal(j2, J[r])
+        assert np.array_equal(np.array(_core.cable_det_j2_one(fast, P[r])[:3]), D[r])
+    np.testing.assert_allclose(_core.cable_lengths_one(fast, P[0])[0], numpy_lengths(fast, P[:1])[0], rtol=1e-13)
+
+
+def test_single_pose_validation_is_done_in_rust(fast):
+    from parakin.errors import NonFiniteError, ShapeError
+
+    with pytest.raises(NonFiniteError) as e:
+        _core.cable_ik_one(fast, [0.0, 0.0, np.nan, 0.0, 0.0, 0.0])
+    assert e.value.name == "pose" and e.value.index == 2
+    with pytest.raises(ShapeError):
+        _core.cable_ik_one(fast, np.zeros(5))
+    with pytest.raises(InputError):
+        _core.cable_ik_one(fast, "abcdef")
+    h4 = _core.H4Model.chapter_example()
+    with pytest.raises(NonFiniteError):
+        _core.h4_ik_one(h4, [0.0, 0.0, -42.0, np.inf], np.ones(4))
+    with pytest.raises(NonFiniteError):
+        _core.poly_roots_one([1.0, np.nan])
+
+
+def test_single_h4_and_roots_entry_points_equal_the_batch():
+    h4 = _core.H4Model.chapter_example()
+    P = np.array([[0.0, 0.0, -42.0, 0.0], [5.0, -5.0, -30.0, np.pi / 6], [3.0, 2.0, -38.0, -0.4]])
+    Q, st = _core.h4_ik(h4, P, np.ones(4))
+    # chapter Eq. (33): q = [13.021, -7.488, 9.679, 15.770] at (5, -5, -30, pi/6)
+    np.testing.assert_allclose(Q[1], [13.021, -7.488, 9.679, 15.770], atol=2e-3)
+    JI, _ = _core.h4_jacobian(h4, P, np.ones(4), "inverse")
+    fk = _core.h4_fk(h4, Q)
+    for r in range(len(P)):
+        q, s = _core.h4_ik_one(h4, P[r], np.ones(4))
+        assert s == st[r] and np.array_equal(q, Q[r])
+        assert np.array_equal(_core.h4_jacobian_one(h4, P[r], np.ones(4), "inverse")[0], JI[r])
+        poses, res, br, near, k, roots, th0, s = _core.h4_fk_one(h4, Q[r])
+        assert k == fk[4][r] and s == fk[7][r] and th0 == fk[6][r]
+        assert np.array_equal(poses, fk[0][r, :k]) and np.array_equal(near, fk[3][r, :k])
+        assert np.array_equal(br, fk[2][r, :k].astype(np.int64))
+        assert np.array_equal(roots, (fk[5][r, :, 0] + 1j * fk[5][r, :, 1])[: len(roots)])
+        # the commanded pose is one of the assembly modes
+        assert np.min(np.abs(poses - P[r]).max(axis=1)) < 1e-8
+    c = np.poly([3.0, -1.0, 0.5, 2.0 + 1.0j, 2.0 - 1.0j]).real
+    z, fl, deg, s = _core.poly_roots_one(c)
+    assert deg == 5 and s == 0 and fl.dtype == np.uint8
+    np.testing.assert_allclose(np.sort_complex(z), np.sort_complex(np.roots(c)), atol=1e-12)
+    re, im, flb, degb, _ = _core.poly_roots(c.reshape(1, -1))
+    assert np.array_equal(z, re[0] + 1j * im[0]) and np.array_equal(fl, flb[0]) and degb[0] == deg

@@ -59,6 +59,9 @@ impl Threads {
 
     /// Workers to run for `items` work items: at most the pool size, at least 1.
     pub fn workers(self, items: usize) -> usize {
+        if items <= 1 || self == Threads::Exactly(1) {
+            return 1; // serial: the pool is not even started
+        }
         let pool = rayon::current_num_threads().max(1);
         let want = match self {
             Threads::All => pool,

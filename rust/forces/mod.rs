@@ -15,7 +15,7 @@ use crate::cable::CableModel;
 use crate::error::{Error, Result};
 use crate::status::Status;
 use lsq::{bvls, nnls, LsqStatus, LsqWork, EPS};
-use nalgebra::{DMatrix, DVector, Matrix5, Matrix6, Vector3, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 /// Default relative tolerance of the equilibrium residual.
 pub const RTOL_RESIDUAL: f64 = 1e-9;
@@ -508,6 +508,58 @@ pub fn combos5(m: usize) -> Vec<[usize; 5]> {
     }
 }
 
+/// Unit normal `e` of the hyperplane spanned by five vectors of R⁶ and their 5-volume
+/// (`Π |r_kk|` of a Householder QR, = the norm of the vector of signed 5 × 5 minors, the
+/// generalized cross product): `e` is the last column of Q. A zero-volume set gives a
+/// volume of 0 (the normal is then meaningless). The sign of `e` is arbitrary.
+#[inline]
+pub fn facet_normal(mut cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
+    let mut vs = [[0.0f64; 6]; 5];
+    let mut betas = [0.0f64; 5];
+    let mut vol = 1.0f64;
+    for k in 0..5 {
+        let mut nx2 = 0.0;
+        for i in k..6 {
+            nx2 += cols[k][i] * cols[k][i];
+        }
+        let nx = nx2.sqrt();
+        if !(nx > 0.0) {
+            return ([f64::NAN; 6], 0.0);
+        }
+        let alpha = if cols[k][k] > 0.0 { -nx } else { nx };
+        vol *= nx;
+        let mut v = [0.0f64; 6];
+        for i in k..6 {
+            v[i] = cols[k][i];
+        }
+        v[k] -= alpha;
+        let vv: f64 = (k..6).map(|i| v[i] * v[i]).sum();
+        let beta = if vv > 0.0 { 2.0 / vv } else { 0.0 };
+        for c in (k + 1)..5 {
+            let mut d = 0.0;
+            for i in k..6 {
+                d += v[i] * cols[c][i];
+            }
+            let f = beta * d;
+            for i in k..6 {
+                cols[c][i] -= f * v[i];
+            }
+        }
+        vs[k] = v;
+        betas[k] = beta;
+    }
+    // e = H_0 H_1 … H_4 e_6
+    let mut e = [0.0f64, 0.0, 0.0, 0.0, 0.0, 1.0];
+    for k in (0..5).rev() {
+        let d: f64 = (k..6).map(|i| vs[k][i] * e[i]).sum();
+        let f = betas[k] * d;
+        for i in k..6 {
+            e[i] -= f * vs[k][i];
+        }
+    }
+    (e, vol)
+}
+
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
 /// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
 /// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
@@ -541,30 +593,13 @@ pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f6
     let mut s = f64::INFINITY;
     let mut full_rank = false;
     for comb in combos {
-        // 6 × 5 matrix M with columns a_j (j in comb); e_k = (−1)^k det(M without row k)
-        let mut e = [0.0f64; 6];
-        for (k, ek) in e.iter_mut().enumerate() {
-            let mut minor = Matrix5::<f64>::zeros();
-            for (col, &j) in comb.iter().enumerate() {
-                let mut rr = 0;
-                for row in 0..6 {
-                    if row == k {
-                        continue;
-                    }
-                    minor[(rr, col)] = arows[j][row];
-                    rr += 1;
-                }
-            }
-            let d = minor.determinant();
-            *ek = if k % 2 == 0 { d } else { -d };
-        }
-        let en = e.iter().map(|v| v * v).sum::<f64>().sqrt();
+        // unit normal e of the 5 generators a_j (j in comb) and their 5-volume en (= the
+        // norm of the vector of signed 5 × 5 minors), from one Householder QR
+        let cols: [[f64; 6]; 5] = std::array::from_fn(|c| arows[comb[c]]);
+        let (e, en) = facet_normal(cols);
         let gn: f64 = comb.iter().map(|&j| norms[j]).product();
         if !(en > RANK_RTOL * gn) {
             continue;
-        }
-        for v in e.iter_mut() {
-            *v /= en;
         }
         let mut h = 0.0;
         for i in 0..m {
@@ -687,6 +722,45 @@ mod tests {
         }
         assert_eq!(b.status[0], 0);
         assert!(b.exact[0]);
+    }
+
+    #[test]
+    fn facet_normal_is_the_normalised_vector_of_minors() {
+        use nalgebra::Matrix5;
+        // independent definition: e_k = (−1)^k det(M without row k), volume = |e|
+        let mut s = 3u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+        };
+        for _ in 0..50 {
+            let cols: [[f64; 6]; 5] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+            let (e, vol) = facet_normal(cols);
+            let mut m = [0.0f64; 6];
+            for (k, mk) in m.iter_mut().enumerate() {
+                let mut minor = Matrix5::<f64>::zeros();
+                for (c, col) in cols.iter().enumerate() {
+                    let mut rr = 0;
+                    for row in 0..6 {
+                        if row != k {
+                            minor[(rr, c)] = col[row];
+                            rr += 1;
+                        }
+                    }
+                }
+                *mk = if k % 2 == 0 { minor.determinant() } else { -minor.determinant() };
+            }
+            let n = m.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!((vol - n).abs() <= 1e-13 * n, "{vol} vs {n}");
+            let dot: f64 = (0..6).map(|k| e[k] * m[k] / n).sum();
+            assert!((dot.abs() - 1.0).abs() < 1e-12, "{dot}");
+            for col in &cols {
+                assert!((0..6).map(|k| e[k] * col[k]).sum::<f64>().abs() < 1e-14);
+            }
+        }
+        let mut dep: [[f64; 6]; 5] = [[1.0, 2.0, 0.0, 0.0, 0.0, 0.0]; 5];
+        dep[1] = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
+        assert!(facet_normal(dep).1 <= 1e-14);
     }
 
     #[test]

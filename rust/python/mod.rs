@@ -33,6 +33,7 @@ mod accuracy;
 
 // --- area: architecture ---
 mod architecture;
+mod one;
 pub(crate) mod run;
 pub(crate) mod util;
 
@@ -43,6 +44,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     cable::register(m)?;
+    one::register(m)?;
     h4::register(m)?;
 
     // --- area: fk ---

@@ -92,7 +92,7 @@ impl Bufs {
 
 /// A zeroed C-contiguous numpy array and its data pointer; allocation failure is a
 /// `MemoryError`, never an abort.
-fn zeros<'py>(py: Python<'py>, dtype: Dtype, shape: &[usize]) -> PyResult<(Bound<'py, PyAny>, *mut u8)> {
+pub(crate) fn zeros<'py>(py: Python<'py>, dtype: Dtype, shape: &[usize]) -> PyResult<(Bound<'py, PyAny>, *mut u8)> {
     let descr = match dtype {
         Dtype::F64 => numpy::dtype::<f64>(py),
         Dtype::U8 => numpy::dtype::<u8>(py),

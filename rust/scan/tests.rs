@@ -208,3 +208,50 @@ fn jacobi_singular_values_agree_with_nalgebra_and_stay_accurate_near_singularity
     assert!(super::cable::jacobi_singular_values6(&[f64::NAN; 36]).is_none());
     assert!(super::cable::jacobi_singular_values6(&[1.0; 35]).is_none());
 }
+
+#[test]
+fn preconditioned_jacobi_matches_nalgebra_on_random_graded_and_tall_matrices() {
+    use nalgebra::DMatrix;
+    let mut s = 21u64;
+    let mut r = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    };
+    fn check<const M: usize>(a: &[[f64; 6]; M]) {
+        let cols: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
+        let mut got = super::cable::jacobi_singular_values(&mut cols.clone()).unwrap().to_vec();
+        let flat: Vec<f64> = a.iter().flatten().copied().collect();
+        let mut want = DMatrix::from_row_slice(M, 6, &flat).singular_values().as_slice().to_vec();
+        got.sort_by(|x, y| x.total_cmp(y));
+        want.sort_by(|x, y| x.total_cmp(y));
+        for (x, y) in got.iter().zip(&want) {
+            assert!((x - y).abs() <= 1e-13 * want[5], "{got:?} vs {want:?}");
+        }
+    }
+    for t in 0..300 {
+        let mut a6: [[f64; 6]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+        if t % 3 == 1 {
+            // graded columns
+            for row in a6.iter_mut() {
+                for (j, v) in row.iter_mut().enumerate() {
+                    *v *= 10f64.powi(-(2 * j as i32));
+                }
+            }
+        }
+        if t % 3 == 2 {
+            // nearly rank deficient: last column ≈ combination of the first two
+            for row in a6.iter_mut() {
+                row[5] = row[0] - 2.0 * row[1] + 1e-9 * row[5];
+            }
+        }
+        check(&a6);
+        let a8: [[f64; 6]; 8] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+        check(&a8);
+    }
+    // a zero column: one zero singular value
+    let mut z: [[f64; 6]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+    for row in z.iter_mut() {
+        row[3] = 0.0;
+    }
+    check(&z);
+}
