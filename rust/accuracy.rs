@@ -128,19 +128,25 @@ fn jl_inverse(data: &CableData, m: usize, jac: &mut [f64], out: &mut [f64]) -> S
         return Status::Singular;
     }
     // reciprocal condition estimate with the entrywise 1-norm (a proxy of ‖J‖‖J⁻¹‖)
-    let inv = if m == 6 {
+    if m == 6 {
         let j6 = Matrix6::from_row_slice(jac);
-        match j6.try_inverse() {
+        return match j6.try_inverse() {
             Some(i) => {
                 let rc = 1.0 / (j6.lp_norm(1).max(1e-300) * i.lp_norm(1));
                 if !(rc > RCOND_MIN) || i.iter().any(|v| !v.is_finite()) {
                     return Status::Singular;
                 }
-                DMatrix::from_iterator(6, 6, i.iter().copied())
+                for k in 0..6 {
+                    for c in 0..6 {
+                        out[k * 6 + c] = i[(k, c)];
+                    }
+                }
+                Status::Ok
             }
-            None => return Status::Singular,
-        }
-    } else {
+            None => Status::Singular,
+        };
+    }
+    let inv = {
         let j = DMatrix::from_row_slice(m, 6, jac);
         let jtj = j.transpose() * &j;
         match jtj.clone().try_inverse() {
@@ -203,12 +209,13 @@ struct CableScratch {
     data: CableData,
     jac: Vec<f64>,
     jinv: Vec<f64>,
+    anchor: Vec<f64>,
 }
 
 impl CableScratch {
     fn new(model: &CableModel) -> Self {
         let m = model.n_cables();
-        CableScratch { data: CableData::new(model), jac: vec![0.0; 6 * m], jinv: vec![0.0; 6 * m] }
+        CableScratch { data: CableData::new(model), jac: vec![0.0; 6 * m], jinv: vec![0.0; 6 * m], anchor: Vec::with_capacity(m) }
     }
 }
 
@@ -230,19 +237,25 @@ fn cable_bound_one(
     if st != Status::Ok {
         return st;
     }
-    // per-cable anchor weight: Σ_c |(Rᵀu_i)_c| dpp_ic + Σ_c |u_ic| dpb_ic  (|D| row sums)
+    // per-cable anchor weight: Σ_c |(Rᵀu_i)_c| dpp_ic + Σ_c |u_ic| dpb_ic  (|D| row sums),
+    // the same for every output component k: computed once per cable
+    let rt = s.data.rot.transpose();
+    s.anchor.clear();
+    for i in 0..m {
+        let u = s.data.u[i];
+        let ur = rt * u;
+        let mut anchor = 0.0;
+        for c in 0..3 {
+            anchor += ur[c].abs() * tol.dp_platform[3 * i + c] + u[c].abs() * tol.dp_base[3 * i + c];
+        }
+        s.anchor.push(anchor);
+    }
     for k in 0..6 {
         let (mut a, mut b) = (0.0, 0.0);
         for i in 0..m {
             let w = s.jinv[k * m + i].abs();
             a += w * tol.dl[i];
-            let u = s.data.u[i];
-            let ur = s.data.rot.transpose() * u;
-            let mut anchor = 0.0;
-            for c in 0..3 {
-                anchor += ur[c].abs() * tol.dp_platform[3 * i + c] + u[c].abs() * tol.dp_base[3 * i + c];
-            }
-            b += w * anchor;
+            b += w * s.anchor[i];
         }
         from_l[k] = a;
         from_p[k] = b;

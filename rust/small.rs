@@ -79,10 +79,93 @@ pub fn det6(mut a: [[f64; 6]; 6]) -> f64 {
     det
 }
 
+/// Singular values of the `R × C` matrix (R ≥ C) whose columns are `cols`, by one-sided
+/// (Hestenes) Jacobi rotations, in column order (not sorted). High relative accuracy; for
+/// small matrices much cheaper than a general SVD. `None` for non-finite input or no
+/// convergence in 40 sweeps.
+#[inline]
+pub fn jacobi_singular_values<const R: usize, const C: usize>(mut cols: [[f64; R]; C]) -> Option<[f64; C]> {
+    if !cols.iter().flatten().all(|v| v.is_finite()) {
+        return None;
+    }
+    let dot = |x: &[f64; R], y: &[f64; R]| -> f64 {
+        let mut s = 0.0;
+        for k in 0..R {
+            s += x[k] * y[k];
+        }
+        s
+    };
+    let tol = 4e-15 * C as f64;
+    let mut nrm = [0.0f64; C];
+    for _sweep in 0..40 {
+        for j in 0..C {
+            nrm[j] = dot(&cols[j], &cols[j]);
+        }
+        let mut rotated = false;
+        for p in 0..C {
+            for q in (p + 1)..C {
+                let g = dot(&cols[p], &cols[q]);
+                let (al, be) = (nrm[p], nrm[q]);
+                if g == 0.0 || g.abs() <= tol * (al * be).sqrt() {
+                    continue;
+                }
+                rotated = true;
+                let zeta = (be - al) / (2.0 * g);
+                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+                let cs = 1.0 / (1.0 + t * t).sqrt();
+                let sn = cs * t;
+                let (cp, cq) = (cols[p], cols[q]);
+                for k in 0..R {
+                    cols[p][k] = cs * cp[k] - sn * cq[k];
+                    cols[q][k] = sn * cp[k] + cs * cq[k];
+                }
+                nrm[p] = (al - t * g).max(0.0);
+                nrm[q] = (be + t * g).max(0.0);
+            }
+        }
+        if !rotated {
+            let mut sv = [0.0; C];
+            for j in 0..C {
+                sv[j] = dot(&cols[j], &cols[j]).sqrt();
+            }
+            return Some(sv);
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use nalgebra::Matrix6;
+
+    #[test]
+    fn jacobi_singular_values_match_nalgebra() {
+        use nalgebra::Matrix4;
+        let mut s = 5u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+        };
+        for t in 0..300 {
+            let mut a: [[f64; 4]; 4] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+            if t % 2 == 1 {
+                for row in a.iter_mut() {
+                    row[3] = row[0] + 1e-10 * row[3]; // nearly rank deficient
+                }
+            }
+            let cols: [[f64; 4]; 4] = std::array::from_fn(|j| std::array::from_fn(|i| a[i][j]));
+            let mut got = jacobi_singular_values(cols).unwrap().to_vec();
+            let flat: Vec<f64> = a.iter().flatten().copied().collect();
+            let mut want = Matrix4::from_row_slice(&flat).singular_values().as_slice().to_vec();
+            got.sort_by(|x, y| x.total_cmp(y));
+            want.sort_by(|x, y| x.total_cmp(y));
+            for (x, y) in got.iter().zip(&want) {
+                assert!((x - y).abs() <= 1e-14 * want[3], "{got:?} {want:?}");
+            }
+        }
+        assert!(jacobi_singular_values([[f64::NAN; 4]; 4]).is_none());
+    }
 
     #[test]
     fn det_matches_nalgebra_lu_and_known_values() {

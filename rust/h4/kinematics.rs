@@ -103,12 +103,20 @@ pub fn inverse_jacobian(model: &H4Model, pose: &[f64; 4], q: &[f64; 4]) -> (Matr
     (out, Status::Ok)
 }
 
-/// Reciprocal 2-norm condition number σ_min/σ_max of a 4×4 matrix (0 if not finite).
+/// Reciprocal 2-norm condition number σ_min/σ_max of a 4×4 matrix (0 if not finite);
+/// singular values by one-sided Jacobi on the stack (nalgebra's SVD if that fails).
 pub fn rcond4(m: &Matrix4<f64>) -> f64 {
     if m.iter().any(|v| !v.is_finite()) {
         return 0.0;
     }
-    let sv = m.singular_values();
+    let cols: [[f64; 4]; 4] = std::array::from_fn(|j| std::array::from_fn(|i| m[(i, j)]));
+    let sv = match crate::small::jacobi_singular_values(cols) {
+        Some(v) => v,
+        None => {
+            let s = m.singular_values();
+            [s[0], s[1], s[2], s[3]]
+        }
+    };
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
     for s in sv.iter() {
         lo = lo.min(*s);
