@@ -35,6 +35,7 @@ mod control;
 
 // --- area: architecture ---
 mod architecture;
+mod one;
 pub(crate) mod run;
 pub(crate) mod util;
 
@@ -45,6 +46,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     cable::register(m)?;
+    one::register(m)?;
     h4::register(m)?;
 
     // --- area: fk ---
