@@ -406,7 +406,8 @@ impl SagOffset for SagTable<'_> {
     }
     fn offset(&mut self, k: usize, _pose: &[f64; 6], out: &mut [f64]) -> Result<()> {
         let m = out.len();
-        out.copy_from_slice(&self.0[k * m..(k + 1) * m]);
+        let row = self.0.get(k * m..(k + 1) * m).ok_or_else(|| Error::Invalid(format!("sag table has no row {k} of {m} values")))?;
+        out.copy_from_slice(row);
         Ok(())
     }
 }

@@ -38,6 +38,8 @@ use nalgebra::Matrix6;
 
 /// 1-norm condition estimate of `R` under which the triangular solve is used directly.
 const COND_DIRECT: f64 = 1e12;
+/// Largest number of cables accepted (the scratch of the QP/LP grows as m²).
+pub const MAX_CABLES: usize = 64;
 /// Relative tolerance of the LDP verdict (as the reference `ldp`).
 const LDP_TOL: f64 = 1e-10;
 
@@ -177,8 +179,8 @@ impl TdInputs {
     /// Check bounds (finite `lo ≤ hi`; `hi` may be +∞ only for the LP methods), the
     /// fallback and `rtol`.
     pub fn new(m: usize, lo: &[f64], hi: &[f64], opt: TdOptions) -> Result<Self> {
-        if m < 6 {
-            return Err(Error::Invalid(format!("tension_distribution needs m >= 6 cables, got {m}")));
+        if !(6..=MAX_CABLES).contains(&m) {
+            return Err(Error::Invalid(format!("tension_distribution needs 6 <= m <= {MAX_CABLES} cables, got {m}")));
         }
         if lo.len() != m || hi.len() != m {
             return Err(Error::shape("bounds", format!("({m},)"), &[lo.len(), hi.len()]));
@@ -794,8 +796,6 @@ pub struct TensionWork {
 impl TensionWork {
     /// Scratch for m cables.
     pub fn new(m: usize) -> Self {
-        let mut lp = Simplex::default();
-        lp.reset(6 + m, 2 * m + 1); // largest LP (lp-max): reserve once
         TensionWork {
             m,
             qr: Qr6::new(m),
@@ -810,7 +810,8 @@ impl TensionWork {
             fv: vec![0.0; m + 1],
             rv: vec![0.0; m + 1],
             lsq: LsqWork::default(),
-            lp,
+            // sized by the first LP row, then reused
+            lp: Simplex::default(),
         }
     }
 }
@@ -1635,6 +1636,7 @@ mod tests {
         assert_eq!(bad.status[0], Status::InvalidInput.code());
         assert!(tension_batch(&[0.0; 48], &[0.0; 6], 8, &lo, &[f64::INFINITY; 8], TdOptions::default(), Threads::Exactly(1)).is_err());
         assert!(TdInputs::new(8, &lo, &[f64::INFINITY; 8], TdOptions { method: TdMethod::LpSum, ..Default::default() }).is_ok());
+        assert!(TdInputs::new(65, &[0.0; 65], &[1.0; 65], TdOptions::default()).is_err());
     }
 
     impl TdOutcome {
