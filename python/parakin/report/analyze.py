@@ -1,7 +1,8 @@
 """``parakin analyze ROBOT --out DIR`` and ``parakin reproduce --out DIR``.
 
 A design report is the explicit list of sections for the robot's kind
-(:data:`parakin.report.sections.SECTIONS`); each section is a function
+(:data:`parakin.report.sections.SECTIONS`, minus the
+sections a paper preset leaves out: :func:`~parakin.report.sections.sections_for`); each section is a function
 ``(robot, ctx) -> Section`` that writes its figures into the output folder and returns
 Markdown. The report is written as ``report.md`` and as a self-contained ``report.html``.
 """
@@ -14,7 +15,7 @@ from pathlib import Path
 from ..papers import collect
 from . import render
 from .render import Context, Section, md_table, short, write_report
-from .sections import SECTIONS
+from .sections import sections_for
 
 
 def analyze(robot, out, *, progress: bool = True, quick: bool = False) -> Path:
@@ -24,7 +25,7 @@ def analyze(robot, out, *, progress: bool = True, quick: bool = False) -> Path:
     ctx = Context(out=out, progress=progress, quick=quick)
     t0 = time.perf_counter()
     sections = []
-    todo = SECTIONS[robot.kind]
+    todo = sections_for(robot)
     for title, fn in render.progress(todo, ctx, "report sections", total=len(todo)):
         ts = time.perf_counter()
         try:

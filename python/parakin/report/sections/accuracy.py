@@ -76,20 +76,27 @@ def _cable(robot, ctx):
     # Monte Carlo
     n = 4000 if ctx.quick else 20000
     mc_lin = robot.monte_carlo_accuracy(robot.home, n=n, method="linear", requirement_rms=0.010, seed=1)
-    mc_fk = robot.monte_carlo_accuracy(robot.home, n=n // 4, method="fk", requirement_rms=0.010, seed=1)
+    redundant = robot.n_cables > 6
+    # m > 6: independent length errors admit no pose with every cable at its length (the
+    # exact FK has no solution), so only the linear (least-squares) propagation applies
+    mcs = (mc_lin,) if redundant else (
+        mc_lin, robot.monte_carlo_accuracy(robot.home, n=n // 4, method="fk", requirement_rms=0.010, seed=1))
     _close(plot_monte_carlo(mc_lin, ctx.figure_path("accuracy_monte_carlo.png")))
     figs.append("accuracy_monte_carlo.png")
     rows = [(f"{m.method}, n = {len(m.samples)}", f"{1e3 * m.rms_position:.1f} mm",
              f"{1e3 * m.percentiles['position'][95.0]:.1f} mm",
              ", ".join(f"{1e3 * x:.1f}" for x in m.rms[:3]) + " mm",
              "yes" if m.meets_requirement else "no", f"{m.sigma_scale_for_requirement:.3f}")
-            for m in (mc_lin, mc_fk)]
+            for m in mcs]
     md.append("**Monte Carlo** at home: independent Gaussian errors, σ_l = 10/3 cm on each cable length, σ_p = 1/3 cm "
               "on each anchor coordinate (Su's tolerances read as 3σ), sampled in Rust from a seed:\n\n" +
               md_table(["method", "RMS position", "95 % of ‖δp‖", "RMS x, y, z", "meets 10 mm RMS",
                         "σ scale to meet it"], rows) +
               f"\n\nAnalytic linear RMS position {1e3 * np.sqrt(np.sum(mc_lin.linear_rms[:3] ** 2)):.1f} mm. "
-              "This is the open-loop (length-controlled) accuracy; the laser feedback below removes most of it.")
+              "This is the open-loop (length-controlled) accuracy; the laser feedback below removes most of it." +
+              (f"\n\nExact-FK Monte Carlo not run: with m = {robot.n_cables} > 6 cables, independently perturbed "
+               "lengths admit no pose with every cable at its length (the linear row is the least-squares pose "
+               "error)." if redundant else ""))
     # sag effect
     if robot.n_cables == 6 and np.any(robot.cable_mass > 0):
         sp = np.vstack([robot.home, fast_2001_motion(200.0, 200.0).poses[-1]]) if fast else robot.home[None]
@@ -105,6 +112,9 @@ def _cable(robot, ctx):
                        "(Eq. 13) is not what the stated cable weight gives with this layout." if fast else ""))
         except Exception as exc:  # the sag model may fail on odd robots: say so
             md.append(f"Sag effect not computed: `{type(exc).__name__}: {exc}`")
+    elif np.any(robot.cable_mass > 0):
+        md.append(f"Sag effect on the pose not analysed: the catenary statics needs exactly 6 cables "
+                  f"(this robot has {robot.n_cables}).")
     # tracking
     if fast:
         t_end = 20.0 if ctx.quick else 60.0
@@ -120,14 +130,24 @@ def _cable(robot, ctx):
     _close(plot_tracking(res, ctx.figure_path("tracking_error.png")))
     figs.append("tracking_error.png")
     ev = {k: int(v.sum()) for k, v in res.saturation_events.items()}
+    if redundant:
+        # the simulation's tensions are the minimum-norm solution (negative entries = "slack");
+        # a redundant robot holds the cabin whenever a distribution within the bounds exists
+        ok = np.all(np.isfinite(res.pose_actual), axis=1)
+        tdist = robot.tension_distribution(res.pose_actual[ok], method="auto" if np.all(np.isfinite(robot.f_max))
+                                           else "lp-sum")
+        slack_txt = (f"samples without a tension distribution within the bounds (see Force feasibility) "
+                     f"{int(np.sum(~np.asarray(tdist.success)) + np.sum(~ok))}")
+    else:
+        slack_txt = f"slack samples {int(res.slack.any(axis=1).sum())}"
     md.append(f"**Tracking simulation** (Eq. 46, one PID per winch, gains Ziegler-Nichols \"no overshoot\" K_P = "
               f"{tun.gains.kp:.3g}, K_I = {tun.gains.ki:.3g}, K_D = {tun.gains.kd:.3g}; illustrative winch τ = "
               f"{winch.tau} s, ≤ {winch.rate_limit} m/s, ≤ {winch.accel_limit} m/s²; laser delay {laser.delay} s, "
               f"noise {1e3 * laser.sigma_position:g} mm / {1e3 * laser.sigma_angle:g} mrad; quasi-static cabin, "
               f"straight cables; {tr.duration:g} s at {1 / (tr.times[1] - tr.times[0]):g} Hz): RMS position error "
               f"**{1e3 * res.rms_position_error:.2f} mm** (max {1e3 * res.max_position_error:.2f} mm), RMS "
-              f"orientation error {1e3 * res.rms_orientation_error:.3f} mrad, saturation episodes {ev}, slack "
-              f"samples {int(res.slack.any(axis=1).sum())}. With a delayed laser the cabin runs ahead of the "
+              f"orientation error {1e3 * res.rms_orientation_error:.3f} mrad, saturation episodes {ev}, "
+              f"{slack_txt}. With a delayed laser the cabin runs ahead of the "
               "reference by ≈ twist × delay (Eq. 46 compares the delayed measurement with the current reference).")
     if fast and robot.n_cables == 6:
         ts = np.array([0.0, 100.0, 200.0])

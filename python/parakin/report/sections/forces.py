@@ -7,13 +7,18 @@ import numpy as np
 from ...motion.fast2001 import fast_2001_trajectory
 from ..presets import is_fast_2001
 from ..render import Section, md_table, pyplot
+from .wrench import tension_distribution_section
 
 
 def force_feasibility(robot, ctx):
-    """Tensions at home, feasibility along the FAST trajectory (or around home), Su §3.2."""
+    """Tensions at home, feasibility along the FAST trajectory (or around home), Su §3.2.
+    Redundant robots (m > 6): the tension distribution within the bounds instead of the
+    least-squares tensions (:func:`.wrench.tension_distribution_section`)."""
 
-    plt = pyplot()
     m = robot.n_cables
+    if m > 6:
+        return tension_distribution_section(robot, ctx)
+    plt = pyplot()
     home = robot.home
     r0 = robot.force_feasibility(home)
     lines = [f"Statics `Jᵀ f = w` (Su et al. Eq. 45) with the platform weight at its centre of mass "
