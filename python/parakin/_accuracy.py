@@ -9,10 +9,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 import parakin._validate as V
+from ._display import result_display
 from .errors import InputError, SingularityError
 from .status import Status
 
 
+@result_display
 @dataclass(frozen=True)
 class AccuracyAlong:
     """Bound along a trajectory or over a grid: ``worst`` (N, k) per pose, ``emax`` (k,)
@@ -33,6 +35,7 @@ class AccuracyAlong:
         return None if self.times is None else self.times[self.argmax]
 
 
+@result_display
 @dataclass(frozen=True)
 class MonteCarloAccuracy:
     """Monte Carlo accuracy at one pose.

@@ -15,6 +15,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from ._display import result_display
 from .errors import ConvergenceError, InputError, NonFiniteError, ShapeError
 from .status import Status
 
@@ -24,6 +25,7 @@ FLAG_CLOSE_PAIR = 1
 FLAG_NOT_CONVERGED = 2
 
 
+@result_display
 @dataclass(frozen=True)
 class RootsResult:
     """``roots`` complex (..., n) (NaN-padded where leading zeros lower the degree;

@@ -31,6 +31,7 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
+from .._display import result_display
 from ..errors import InputError, SingularityError
 from ..geometry import pose_error, rotation_zyx
 from ..status import Status
@@ -41,6 +42,7 @@ SU2001_EMAX_PRINTED = np.array([5.94, 12.79, 42.33, 0.1164, 0.0674, 0.0047])
 SU2001_EMAX_SI = SU2001_EMAX_PRINTED * np.array([0.01, 0.01, 0.01, 1.0, 1.0, 1.0])
 
 
+@result_display
 @dataclass(frozen=True)
 class AccuracyBound:
     """Worst-case pose error bound (Su Eqs. 49-51).
@@ -58,6 +60,7 @@ class AccuracyBound:
     dp: np.ndarray
 
 
+@result_display
 @dataclass(frozen=True)
 class SagEffect:
     """Effect of using straight cables where the cables sag (Su Eq. 13).

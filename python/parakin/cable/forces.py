@@ -19,6 +19,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import ConvergenceError, InputError, NonFiniteError, ShapeError, SingularityError
 from ..geometry import rotation_zyx
 from ..status import Status
@@ -51,6 +52,7 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 
 
+@result_display
 @dataclass(frozen=True)
 class ForceFeasibility:
     """Result of :meth:`CableRobot.force_feasibility` (batched: leading axis N).
@@ -166,6 +168,7 @@ def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDU
                             sc[:, 2], sc[:, 3], unc)
 
 
+@result_display
 @dataclass(frozen=True)
 class FeasibilityAlong:
     """Result of :meth:`CableRobot.feasibility_along`.
@@ -242,6 +245,7 @@ def feasibility_along(robot, poses, times=None, wrench=None, bounds=None, *, thr
 # ---------------------------------------------------------------------------------------
 
 
+@result_display
 @dataclass(frozen=True)
 class TensionDistribution:
     """Result of :meth:`CableRobot.tension_distribution` (batched: leading axis N).
@@ -366,6 +370,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     return (s, st) if return_status else s
 
 
+@result_display
 @dataclass(frozen=True)
 class WrenchFeasibleWorkspace:
     """Poses whose capacity margin is ≥ 0: ``inside`` (N,) bool, ``margin`` (N,),

@@ -6,7 +6,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._display import result_display
 
+
+@result_display
 @dataclass(frozen=True)
 class CableIK:
     """Straight-line inverse kinematics (Su et al. Eqs. 9-12).

@@ -24,10 +24,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._display import result_display
 from ..errors import InputError, ShapeError
 from ..geometry import rotation_zyx
 
 
+@result_display
 @dataclass
 class LSMSystem:
     """``J1 l̇ = J2 [ṗ; ω]`` after the elimination (Eqs. 31-35).

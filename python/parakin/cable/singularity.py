@@ -14,11 +14,13 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import InputError, SingularityError
 from ..status import Status
 from .lsm import lsm_system
 
 
+@result_display
 @dataclass(frozen=True)
 class LSMJacobian:
     """The local structurization method (Su et al. Eqs. 15-37), reconstructed signs.

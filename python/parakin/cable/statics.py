@@ -33,6 +33,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import ConvergenceError, InputError, SingularityError
 from .._results import build
 from ..status import Status
@@ -44,6 +45,7 @@ _MODELS = ("catenary", "elastic", "straight")
 _METHODS = ("newton", "paper")
 
 
+@result_display
 @dataclass(frozen=True)
 class CatenaryStatics:
     """Platform statics with sagging cables at one pose (arrays ``(m,)``) or a batch
@@ -103,6 +105,7 @@ class CatenaryStatics:
         return np.asarray(self.status) == Status.OK
 
 
+@result_display
 @dataclass(frozen=True)
 class ApproximationError:
     """Eq. (13): ``|S_i − S_li|``, catenary arc length minus straight length [m].
@@ -265,6 +268,7 @@ def elastic_catenary(H, V_, L0, q, EA=None):
     return s.reshape(shape), h.reshape(shape), j.reshape(shape + (2, 3)), st.reshape(shape)
 
 
+@result_display
 @dataclass(frozen=True)
 class ElasticCatenarySolution:
     """One elastic (Irvine) catenary from its end point (arrays broadcast like the inputs;

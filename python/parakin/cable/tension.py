@@ -17,6 +17,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import ShapeError
 
 _NAMES = _core.tension_code_names()
@@ -28,6 +29,7 @@ _FALLBACKS = ("qp", "lp-sum", "lp-max")
 __all__ = ["Distribution", "distribute"]
 
 
+@result_display
 @dataclass(frozen=True)
 class Distribution:
     """Result of :func:`distribute`, arrays over the batch: ``tensions`` (N, m) (NaN where

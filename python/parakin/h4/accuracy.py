@@ -17,11 +17,13 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
+from .._display import result_display
 from ..errors import InputError, SingularityError, UnreachablePoseError
 from ..status import Status
 from .kinematics import branch_signs as _branch
 
 
+@result_display
 @dataclass(frozen=True)
 class H4AccuracyBound:
     """Worst-case H4 pose error ``[x, y, z, θ]`` (robot units, rad): ``worst`` = sum of

@@ -30,6 +30,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import InputError, ModelError
 from ..status import Status
 from .fk_chapter import CHAPTER_POSE_33, chapter_second_solution
@@ -56,6 +57,7 @@ FAIL_BITS = {"reachable": 1, "stroke_ok": 2, "cone_ok": 4, "rod_rod_ok": 8, "par
 JOINT_DOF = {"P": 1, "R": 1, "H": 1, "C": 2, "U": 2, "S": 3}
 
 
+@result_display
 @dataclass(frozen=True)
 class Mobility:
     """Terms of Eq. (1): ``mobility = dof_sum − 6·loops − idle`` with
@@ -138,6 +140,7 @@ def mobility(chains=("P-U-U",) * 4, nacelle="articulated") -> Mobility:
 _COND_BOOLS = ("pair12_ok", "pair34_ok", "translation_ok_12", "translation_ok_34", "rotation_ok")
 
 
+@result_display
 @dataclass(frozen=True)
 class H4Conditions:
     """The chapter's architecture conditions at one pose (scalars) or N poses (leading N).
@@ -419,6 +422,7 @@ _LIMIT_BOOLS = ("reachable", "stroke_ok", "cone_ok", "rod_rod_ok", "parallelogra
                 "rod_nacelle_ok", "nacelle_self_ok", "rotation_ok")
 
 
+@result_display
 @dataclass(frozen=True)
 class H4LimitsCheck:
     """Per-limit margins (≥ 0 means respected), minimum distances and booleans, for one
@@ -533,6 +537,7 @@ def check_limits(h4, pose, limits=None, *, q=None, branch=1, threads=None) -> H4
 # --------------------------------------------------------------------------------------
 
 
+@result_display(grid={"theta": "thetas", "x": "xs", "y": "ys", "z": "zs"})
 @dataclass(frozen=True)
 class H4Workspace:
     """Workspace on a grid (chapter §5). ``reachable`` (nθ, nx, ny, nz) bool: IK real and
@@ -626,6 +631,7 @@ def workspace(h4, xs, ys, zs, thetas, limits=None, *, require_conditions=False, 
 # --------------------------------------------------------------------------------------
 
 
+@result_display
 @dataclass(frozen=True)
 class SecondSolutionCheck:
     """The chapter's two real assembly modes for q = IK(5, −5, −30, π/6) (Eq. 33):

@@ -23,6 +23,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import ConvergenceError, InputError, NonFiniteError, ShapeError, SingularityError, UnreachablePoseError
 from ..status import Status
 from . import fk_chapter as _chapter
@@ -39,6 +40,7 @@ _REASONS = {
 }
 
 
+@result_display
 @dataclass(frozen=True)
 class H4FK:
     """All real assembly modes for joint coordinates ``q``.
@@ -80,6 +82,7 @@ class H4FK:
         return t0 + 2.0 * np.arctan(self.roots)
 
 
+@result_display
 @dataclass(frozen=True)
 class H4Track:
     """Tracked forward kinematics along a trajectory.

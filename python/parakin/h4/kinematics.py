@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._display import result_display
 from ..errors import InputError
 
 #: E-sign patterns of Eq. (12) for the chapter's design.
@@ -43,6 +44,7 @@ def ball_joints(h: float, d: float, e1, e2, P: np.ndarray) -> np.ndarray:
                      np.broadcast_to(P[:, 2:3], (P.shape[0], 4))], axis=-1)
 
 
+@result_display
 @dataclass(frozen=True)
 class H4IK:
     """H4 inverse kinematics (chapter Eq. 11).

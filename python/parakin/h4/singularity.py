@@ -28,6 +28,7 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import InputError, NonFiniteError, SingularityError, UnreachablePoseError
 from ..status import Status
 from .kinematics import branch_signs as _branch
@@ -48,6 +49,7 @@ TYPES = {"3c": "Type I", "3b": "Type II", "3a": "regulus (3a)", "3d": "coplanar 
 # --------------------------------------------------------------------------------------
 # results
 # --------------------------------------------------------------------------------------
+@result_display
 @dataclass(frozen=True)
 class H4LCAA:
     """Closest linear complex of the six governing lines (Eqs. 58-60).
@@ -71,6 +73,7 @@ class H4LCAA:
     status: np.ndarray | int
 
 
+@result_display
 @dataclass(frozen=True)
 class H4Singularities:
     """Singularity measures of the H4 at a pose (chapter section 4; derivation note 4.2-4.3).
@@ -111,6 +114,7 @@ class H4Singularities:
     status: np.ndarray | int
 
 
+@result_display
 @dataclass(frozen=True)
 class Projection:
     """Result of :meth:`parakin.H4.project_to_singularity`: the projected ``pose`` (4,),
@@ -124,6 +128,7 @@ class Projection:
     moved: float
 
 
+@result_display(grid={"x": lambda r: r.x[:, 0], "y": lambda r: r.y[0, :]})
 @dataclass(frozen=True)
 class LCAAMap:
     """sigma and pitch of the closest linear complex over an (x, y) grid at fixed

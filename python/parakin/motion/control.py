@@ -16,6 +16,7 @@ import numpy as np
 
 from .. import _core
 from .. import _validate as V
+from .._display import result_display
 from .profiles import sample_count
 from ..errors import InputError
 
@@ -111,6 +112,7 @@ class PIDGains:
     kd: float | np.ndarray = 0.0
 
 
+@result_display
 @dataclass
 class Tuning:
     """Result of :func:`tune_pid`: ``gains``, ``method`` ("zn-<rule>" or "grid"),
@@ -127,6 +129,7 @@ class Tuning:
     table: np.ndarray | None = None
 
 
+@result_display
 @dataclass
 class WinchLoopResult:
     """Output of :func:`simulate_winch_loop` (time along axis 0; ``(N,)`` arrays when a

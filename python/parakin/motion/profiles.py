@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PPoly
 
+from .._display import result_display
 from ..errors import InputError, ShapeError
 from ..geometry import matrix_to_rotvec, rotation_zyx
 from .fast2001 import FAST_RATE, FAST_VELOCITY
@@ -146,6 +147,7 @@ def _omega_from_euler_rates(angles, rates):
     return rates[..., :1] * ez + rates[..., 1:2] * ey + rates[..., 2:3] * R[..., :, 0]
 
 
+@result_display
 @dataclass
 class PointToPoint:
     """Result of :func:`point_to_point`: ``times`` (N,), ``poses``, ``pose_rates``,

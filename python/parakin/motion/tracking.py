@@ -47,6 +47,7 @@ import numpy as np
 
 from .. import _core
 from .. import _validate as V
+from .._display import result_display
 from ..cable.accuracy import sag_length_offset
 from ..errors import InputError
 from ..status import Status
@@ -57,6 +58,7 @@ from .trajectories import Trajectory
 __all__ = ["TrackingResult", "simulate_tracking"]
 
 
+@result_display
 @dataclass
 class TrackingResult:
     """Output of :func:`simulate_tracking` (time along axis 0).

@@ -9,9 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .._display import result_display
 from .grid import COORDS, DEFAULT_CHUNK, Grid
 
 
+@result_display
 @dataclass
 class Summary:
     """Reduction of one metric over the evaluated poses (NaN skipped). ``argmin`` /
@@ -33,6 +35,7 @@ class Summary:
     bins: np.ndarray | None = None
 
 
+@result_display
 @dataclass
 class ScanResult:
     """Result of :func:`scan`. ``res[name]``: the full metric array shaped like the grid

@@ -10,12 +10,14 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
 from ..errors import InputError
 from ..h4.kinematics import branch_signs as _branch
 from .grid import COORDS, grid
 from .metrics import metrics_for
 
 
+@result_display
 @dataclass
 class SingularitySearch:
     """Result of :func:`find_singularity`: ``pose`` (k,), ``value`` = ``|metric|`` there,
