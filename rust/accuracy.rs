@@ -257,6 +257,11 @@ fn cable_bound_one(
             a += w * tol.dl[i];
             b += w * s.anchor[i];
         }
+        // the bound is linear in the tolerances: a sum beyond the float range has no
+        // finite answer, and is reported, never returned as inf with status OK
+        if !(a + b).is_finite() {
+            return Status::OutOfBounds;
+        }
         from_l[k] = a;
         from_p[k] = b;
     }
@@ -265,7 +270,8 @@ fn cable_bound_one(
 
 /// Worst-case accuracy bound of `(N, 6)` poses into caller buffers, Su et al. Eqs.
 /// (49)-(51). Rows that are non-finite get [`Status::InvalidInput`], singular Jacobians
-/// [`Status::Singular`]; their outputs are NaN.
+/// [`Status::Singular`], a bound beyond the float range (absurd tolerances)
+/// [`Status::OutOfBounds`]; their outputs are NaN.
 pub fn cable_bound_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], tol: &CableTolerances, out: CableBoundOut<'_>, status: &mut [u8]) -> Result<Done> {
     tol.check(model.n_cables())?;
     let input = Fixed::<6>::new("poses", poses)?;
@@ -618,7 +624,8 @@ crate::row_outputs! {
 /// Worst-case H4 pose error `[x, y, z, θ]` over error signs for |δq_i| ≤ dq_i, |δM_i| ≤ dM_i,
 /// |δP_ic| ≤ dP_ic: row sums of |J_x⁻¹| weighted by `|J_q,i| dq_i`, `M_i dM_i` and
 /// `Σ_c |A_iB_i,c| dP_ic`. Unreachable poses → [`Status::Unreachable`], singular `J_x`
-/// → [`Status::Singular`] (NaN outputs).
+/// → [`Status::Singular`], a bound beyond the float range → [`Status::OutOfBounds`]
+/// (NaN outputs).
 pub fn h4_bound_into(exec: &Exec<'_>, model: &H4Model, poses: &[f64], branch: &[f64; 4], tol: &H4Tolerances, out: H4BoundOut<'_>, status: &mut [u8]) -> Result<Done> {
     tol.check()?;
     let input = Fixed::<4>::new("poses", poses)?;
@@ -638,6 +645,15 @@ pub fn h4_bound_into(exec: &Exec<'_>, model: &H4Model, poses: &[f64], branch: &[
                         a += w * jq[i].abs() * tol.dq[i];
                         b += w * model.rod_lengths[i] * tol.dm[i];
                         c += w * (0..3).map(|j| ab[i][j].abs() * tol.dp[3 * i + j]).sum::<f64>();
+                    }
+                    if !(a + b + c).is_finite() {
+                        // linear in the tolerances: beyond the float range there is no
+                        // finite bound (reported, never inf with status OK)
+                        o.worst.fill(f64::NAN);
+                        o.actuator.fill(f64::NAN);
+                        o.rod_length.fill(f64::NAN);
+                        o.rail_position.fill(f64::NAN);
+                        return Status::OutOfBounds;
                     }
                     o.worst[k] = a + b + c;
                     o.actuator[k] = a;
@@ -891,6 +907,28 @@ mod tests {
         let a = h4_monte_carlo(&h4, &[5.0, -5.0, -30.0, 0.5], &[1.0; 4], 700, &hs, 1, Distribution::Uniform, McMethod::Fk, false, Threads::Exactly(1)).unwrap();
         let b = h4_monte_carlo(&h4, &[5.0, -5.0, -30.0, 0.5], &[1.0; 4], 700, &hs, 1, Distribution::Uniform, McMethod::Fk, false, Threads::Exactly(2)).unwrap();
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_bound_beyond_the_float_range_is_a_status() {
+        // Eq. (49) is linear in the tolerances: 1e300 gives 1e301 times the bound of 0.1
+        // (finite), 1e308 overflows the sum and is OUT_OF_BOUNDS with NaN, never inf + OK
+        let model = CableModel::fast_2001();
+        let home = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
+        let b1 = cable_bound_batch(&model, &home, &fast_tol(0.1, 0.1), Threads::Exactly(1)).unwrap();
+        let big = cable_bound_batch(&model, &home, &fast_tol(0.1, 1e300), Threads::Exactly(1)).unwrap();
+        assert_eq!(big.status, vec![0]);
+        for k in 0..6 {
+            assert!(big.worst[k].is_finite() && (big.from_anchors[k] / b1.from_anchors[k] - 1e301).abs() < 1e289);
+        }
+        let over = cable_bound_batch(&model, &home, &fast_tol(0.1, 1e308), Threads::Exactly(1)).unwrap();
+        assert_eq!(over.status, vec![Status::OutOfBounds.code()]);
+        assert!(over.worst.iter().all(|v| v.is_nan()));
+        let h4 = H4Model::chapter_example();
+        let tol = H4Tolerances { dq: [1e308; 4], dm: [1e308; 4], dp: [1e308; 12] };
+        let b = h4_bound_batch(&h4, &[0.0, 0.0, -42.0, 0.0], &[1.0; 4], &tol, Threads::Exactly(1)).unwrap();
+        assert_eq!(b.status, vec![Status::OutOfBounds.code()]);
+        assert!(b.worst.iter().all(|v| v.is_nan()));
     }
 
     #[test]

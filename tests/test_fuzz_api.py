@@ -29,9 +29,9 @@ entry is removed.
 Generation: each example's first draws (robot, batch or single, which mutation ...) are
 hypothesis choices, the rest come from a numpy generator seeded by hypothesis, so every
 run is reproducible (derandomized in CI) at a fraction of the cost of a hypothesis draw
-per value. Inputs on which a known Rust defect hangs (huge capacity-margin weights) are
-left to their subprocess xfail: no in-process guard can interrupt native code, so a
-watchdog thread ends the process (naming the call) if a call never returns.
+per value. No in-process guard can interrupt native code, so a watchdog thread ends the
+process (naming the call) if a call never returns; inputs that once hung the Rust kernel
+(capacity-margin weights spanning 1e308) also have a regression test in a subprocess.
 
 Sizes: the default (CI) hypothesis profile runs 60 examples per entry point (about half
 a minute of CPU); ``HYPOTHESIS_PROFILE=thorough`` (or ``PARAKIN_THOROUGH=1``) runs 2000
@@ -124,28 +124,9 @@ class Known:
 #: Known defects outside this branch's reach (Rust, or Python being rewritten on another
 #: branch). Each has a strict-xfail regression test in this module.
 KNOWN: list[Known] = [
-    Known("accuracy-overflow", r"accuracy_bound", r"non-finite",
-          "rust/accuracy.rs: a worst-case bound that overflows (tolerance 1e308) comes back as inf with status OK"),
-    Known("capacity-margin-weights", r"capacity_margin", r"margin",
-          "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
-          "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
-          "moment axes at a rotated pose make it loop forever"),
     Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: (x non-finite|rnorm \[[^\]]*inf)",
           "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
           "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
-    Known("force-feasibility-inf", r"force_feasibility",
-          r"(margin|residual|residual_tol): non-finite output on row|(margin|residual|residual_tol) = inf in a normal",
-          "rust force feasibility: margin / residual = inf with status OK, e.g. pose [1e6, 0, 0, 0, -5e-324, 0] "
-          "(all cables in the anchor plane, cond J = 1.6e54) with cond_max = 1e300 is 'feasible' with margin inf"),
-    Known("fk-track-overflow", r"^H4\.fk_track$", r"poses: non-finite value",
-          "rust/h4/fk.rs (h4_fk_track): a start angle near the float limit (pose0 theta = 1.8e308) overflows the "
-          "continuous-angle bookkeeping: the tracked poses hold inf/NaN and no error is raised"),
-    Known("elastic-solve-panic", r"^statics\.elastic_catenary_solve$", r"PanicException: min > max",
-          "rust/cable/catenary.rs (elastic_catenary_solve): f64::clamp(min = MIN_POSITIVE, max = 0) panics for a "
-          "denormal span: elastic_catenary_solve(5e-324, -59.7, 1e16, 61.6, 1e18)"),
-    Known("catenary-closed-form-inf", r"^statics\.catenary_cable$", r"where state == 'ok'",
-          "rust/cable/catenary.rs (catenary_from_h): infinite k/c1/length with state 'ok' for a negative or "
-          "denormal weight per length q (catenary_cable(100, -5e10, 1, 1e-300): c1 = -inf)"),
 ]
 
 
@@ -872,13 +853,13 @@ def _box(d):
 
 
 def _weights(d):
-    """Wrench weights. Huge weights (>= 1e100) are left to test_known_capacity_margin_huge_weights_hang:
-    the Rust kernel can loop forever on them, which no in-process guard can interrupt."""
+    """Wrench weights, from uniformly tiny or huge (1e±100, 1e308: the margin scales with
+    them) to a metric spanning 1e308 (refused; it once hung the Rust kernel)."""
     if d.flag(0.6):
         return None
-    w = np.ones(6) * d.choice([1.0, 1e-3, 1e3, 0.0])
+    w = np.ones(6) * d.choice([1.0, 1e-3, 1e3, 0.0, 1e100, 1e-100, 1e308])
     if d.flag(0.4):
-        w[d.int(0, 5)] = d.choice([math.nan, math.inf, -math.inf, -1.0, 0.0, 5e-324, 1e-300, -0.0])
+        w[d.int(0, 5)] = d.choice([math.nan, math.inf, -math.inf, -1.0, 0.0, 5e-324, 1e-300, -0.0, 1e308])
     return mutate(d, w, 0.2)
 
 
@@ -2544,27 +2525,37 @@ def test_known_catenary_statics_converged_is_finite():
     assert np.all(np.isfinite(st.V)) and np.all(np.isfinite(st.T_platform)), (st.converged, st.V)
 
 
-@pytest.mark.xfail(strict=True, reason="accuracy-overflow: an overflowing worst-case bound is inf with status OK")
-def test_known_accuracy_bound_overflow_is_reported():
-    try:
-        b = FAST.accuracy_bound(FAST.home, 0.1, 1e308)
-    except E.ParakinError:
-        return
-    assert np.all(np.isfinite(b.worst)), b.worst
+def test_regression_accuracy_bound_overflow_is_reported():
+    """The worst-case bound of tolerance 1e308 overflowed to inf with status OK: it is
+    OUT_OF_BOUNDS per row (NaN), and one pose raises an InputError."""
+    with pytest.raises(E.InputError, match="floating-point range"):
+        FAST.accuracy_bound(FAST.home, 0.1, 1e308)
+    b = FAST.accuracy_bound(np.tile(FAST.home, (2, 1)), 0.1, [1e308] * 6)
+    assert np.all(b.status == pk.Status.OUT_OF_BOUNDS) and np.all(np.isnan(b.worst)), (b.status, b.worst)
+    # the bound is linear in the tolerances: 1e300 is finite, 1e301 times that of 0.1
+    b1, bk = FAST.accuracy_bound(FAST.home, 0.1, 0.1), FAST.accuracy_bound(FAST.home, 0.1, 1e300)
+    np.testing.assert_allclose(bk.from_anchors, 1e301 * b1.from_anchors, rtol=1e-12)
+    with pytest.raises(E.InputError, match="floating-point range"):
+        H4C.accuracy_bound(H4C.home, 1e308, 1e308, 1e308)
 
 
-@pytest.mark.xfail(strict=True, reason="catenary-closed-form-inf: catenary_cable gives c1 = -inf with state 'ok'")
-def test_known_catenary_cable_ok_state_is_finite():
-    try:
-        r = pk.statics.catenary_cable(100.0, -5e10, 1.0, 1e-300)
-    except E.ParakinError:
-        return
-    assert r["state"] != "ok" or all(np.isfinite(r[k]) for k in ("k", "c1", "c2", "length", "V")), r
+def test_regression_catenary_cable_ok_state_is_finite():
+    """c1 = -inf (k = 1e300) with state 'ok' for a tiny q; q = 0 gave k = inf, c1 = NaN
+    with 'ok'. A straight (or straight to rounding) cable is 'taut' (length = chord);
+    a buoyant cable (q < 0) has finite Eq. 5-6 parameters with k < 0."""
+    r = pk.statics.catenary_cable(100.0, -5e10, 1.0, 1e-300)
+    assert r["state"] == "taut" and r["length"] == pytest.approx(math.hypot(100.0, 5e10), rel=1e-15), r
+    r0 = pk.statics.catenary_cable(300.0, -200.0, 1e4, 0.0)
+    assert r0["state"] == "taut" and r0["V"] == pytest.approx(1e4 * 200 / 300, rel=1e-15)
+    rb = pk.statics.catenary_cable(100.0, -50.0, 1e5, -61.6)
+    assert rb["state"] == "ok" and rb["k"] < 0
+    x = np.linspace(0.0, 100.0, 5)  # Eq. 5 through both anchors
+    z = rb["k"] * np.cosh(x / rb["k"] + rb["c2"]) + rb["c1"]
+    assert abs(z[0]) < 1e-6 and abs(z[-1] + 50.0) < 1e-6, z
 
 
-@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: uniform weights 1e100 give margin = +inf with "
-                                       "status OK")
-def test_known_capacity_margin_is_equivariant_under_uniform_weights():
+def test_regression_capacity_margin_is_equivariant_under_uniform_weights():
+    """Uniform weights 1e100 gave margin +inf with status OK (the facet volumes overflowed)."""
     P = np.r_[FAST_EA.home[:3], 0.78, 0.13, 0.26]
     c = np.array([0, 0, -FAST_EA.weight, 0, 0, 0.0])
     w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
@@ -2584,28 +2575,31 @@ def test_known_lsq_solution_beyond_the_float_range():
     assert np.all(np.isfinite(x)), (x, rnorm)
 
 
-@pytest.mark.xfail(strict=True, reason="force-feasibility-inf: a singular pose (cond 1.6e54) with cond_max = 1e300 is "
-                                       "'feasible' with margin = inf, status OK")
-def test_known_force_feasibility_margin_is_finite_when_ok():
+def test_regression_force_feasibility_margin_is_finite_when_ok():
+    """A singular pose (cond 1.6e54) with cond_max = 1e300 was 'feasible' with margin inf
+    and status OK: the direct solve overflowed to NaN tensions, which min() skipped."""
     r = FAST.force_feasibility(np.array([[1e6, 0, 0, 0, -5e-324, 0]]), bounds=(1.0, 1e308), rtol=1e-15,
                                cond_max=1e300)
     assert not (r.status[0] == pk.Status.OK and not np.isfinite(r.margin[0])), (r.status, r.margin, r.verdict)
 
 
-@pytest.mark.xfail(strict=True, reason="fk-track-overflow: fk_track from theta0 = 1.8e308 returns inf/NaN poses "
-                                       "without an error")
-def test_known_fk_track_start_angle_overflow():
+def test_regression_fk_track_start_angle_overflow():
+    """fk_track from theta0 = 1.8e308 returned inf/NaN poses: the start angle counts
+    modulo 2 pi (the reported angle keeps its turns)."""
     q = np.tile(H4C.ik(H4C.home), (5, 1))
-    try:
-        tr = H4C.fk_track(q, [0.0, -1.0, -5e-324, 1.79769313e308])
-    except E.ParakinError:
-        return
+    th = 1.79769313e308
+    tr = H4C.fk_track(q, [0.0, -1.0, -5e-324, th])
     assert np.isfinite(tr.poses).all(), tr.poses[0]
+    # the same track as from the start angle reduced mod 2 pi (numpy's remainder)
+    red = H4C.fk_track(q, [0.0, -1.0, -5e-324, np.remainder(th + np.pi, 2 * np.pi) - np.pi])
+    np.testing.assert_array_equal(tr.poses[:, :3], red.poses[:, :3])
+    # three turns away: the same poses, three turns away
+    tr3 = H4C.fk_track(q, np.r_[H4C.home[:3], H4C.home[3] + 6 * np.pi])
+    np.testing.assert_allclose(tr3.poses[:, 3], H4C.home[3] + 6 * np.pi, atol=1e-9)
 
 
-@pytest.mark.xfail(strict=True, reason="elastic-solve-panic: elastic_catenary_solve panics (PanicException) for a "
-                                       "denormal span")
-def test_known_elastic_catenary_solve_denormal_span():
+def test_regression_elastic_catenary_solve_denormal_span():
+    """A denormal span panicked (f64::clamp with min > max)."""
     r = _no_panic(pk.statics.elastic_catenary_solve, 5e-324, -59.7, 1e16, 61.6, 1e18)
     assert int(r.status) in STATUS_CODES
 
@@ -2617,15 +2611,17 @@ r = pk.CableRobot(f.base, f.platform, 20000.0, f_max=5e6, home=[0, 0, -150, 0, 0
 c = np.array([0, 0, -r.weight, 0, 0, 0.0]); w = np.array([0.05, 0.05, 0.05, 0.005, 0.005, 0.005])
 try:
     r.capacity_margin([0, 0, -150, 0.78, 0.13, 0.26], c - w, c + w, weights=[1, 1, 1, 1e308, 1e308, 1], threads=1)
-except pk.errors.ParakinError:
-    pass
+except pk.errors.InputError as exc:
+    assert "weights" in str(exc), exc
+    print("refused")
 print("returned")
 """
 
 
-@pytest.mark.xfail(strict=True, reason="capacity-margin-weights: weights (1, 1, 1, 1e308, 1e308, 1) at a rotated "
-                                       "pose: the Rust kernel never returns (run in a subprocess, 5 s timeout)")
-def test_known_capacity_margin_huge_weights_hang():
+def test_regression_capacity_margin_huge_weights_hang():
+    """Weights (1, 1, 1, 1e308, 1e308, 1) at a rotated pose: the Rust kernel never returned
+    (an unbounded SVD); now an InputError (a metric spanning more than 1e10). Run in a
+    subprocess with a timeout so that a regression cannot block the suite."""
     import subprocess
 
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(pk.__file__).parents[1]),
@@ -2634,7 +2630,7 @@ def test_known_capacity_margin_huge_weights_hang():
         out = subprocess.run([sys.executable, "-c", HANG_CASE], capture_output=True, text=True, timeout=5, env=env)
     except subprocess.TimeoutExpired:
         pytest.fail("capacity_margin did not return within 5 s")
-    assert out.returncode == 0 and "returned" in out.stdout, out.stderr[-2000:]
+    assert out.returncode == 0 and "refused" in out.stdout and "returned" in out.stdout, out.stderr[-2000:]
 
 
 def test_known_table_matches_the_xfails():

@@ -30,7 +30,9 @@ pub enum CableState {
     Slack,
     /// Inverse problem: inextensible cable shorter than its chord.
     TooShort,
-    /// Inverse problem: length equal to the chord (H = ∞).
+    /// Inverse problem: length equal to the chord (H = ∞). Forward problem: a straight
+    /// cable (q = 0, or so light that k = H/q overflows): length = chord, no finite
+    /// catenary parameters.
     Taut,
     /// s = 0: vertical cable (H = 0).
     Vertical,
@@ -319,8 +321,11 @@ impl Catenary {
 /// (Su et al. Eqs. 5-7 in closed form; `docs/derivations/catenary.md` §3):
 /// `u = q s/(2H)`, `ψ = sh(u)/u`, `sh m = h/(s ψ)`, `S = √(h² + (s ψ)²)` (Eq. 7),
 /// `V = −(H h/s) u coth u − q S/2`, `V_base = (H h/s) u coth u − q S/2`.
-/// `q = 0` gives the straight massless cable exactly. H ≤ 0 → `Slack` (NaN results);
-/// s ≤ 0 → `Vertical` (NaN: use [`catenary_from_length`]).
+/// `q = 0` gives the straight massless cable exactly, with state `Taut` (k = ∞, no
+/// finite Eq. 5-6 parameters or lowest point), as does a cable so light that those
+/// parameters overflow; `q < 0` (buoyant) gives k < 0. H ≤ 0 → `Slack` (NaN results), as
+/// do forces or lengths beyond the float range and a NaN q; s ≤ 0 → `Vertical` (NaN: use
+/// [`catenary_from_length`]). `Ok` and `Drooping` results are finite.
 pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     if !(big_h > 0.0) {
         return Catenary::nan(s, h, big_h, q, CableState::Slack);
@@ -337,7 +342,9 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     let hv = big_h * h / s * phi;
     let v = -hv - q * len / 2.0;
     let vb = hv - q * len / 2.0;
-    let (k, c2, c1) = if q > 0.0 {
+    // Eq. 5-6 parameters; z = k ch(x/k + c2) + c1 holds for either sign of q (q < 0, a
+    // buoyant cable, gives k < 0); q = 0 (straight) has none: k = ±∞, c1 = c2 = NaN
+    let (k, c2, c1) = if q != 0.0 {
         let k = big_h / q;
         let c2 = m - u;
         (k, c2, -k * c2.cosh())
@@ -381,7 +388,7 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
         state: if v <= 0.0 || v.is_nan() { CableState::Drooping } else { CableState::Ok },
     };
     c.sag = h / s * x_sag - c.z(x_sag);
-    c.x_low = if u > 0.0 {
+    c.x_low = if u != 0.0 {
         s / 2.0 - s / (2.0 * u) * m
     } else if m == 0.0 {
         f64::NAN
@@ -390,6 +397,20 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     };
     c.z_low = if c.x_low.is_finite() { c.z(c.x_low) } else { f64::NEG_INFINITY };
     c.platform_share = q * len * c.x_centroid / s;
+    // a straight cable (q = 0), or one so nearly straight that the vertex and the Eq. 5-6
+    // parameters lie beyond the float range (tiny q: k = H/q, c1 = −k ch c2 overflow), is
+    // taut: its length is the chord (to rounding) and it has no finite catenary
+    // parameters, which OK / DROOPING promise
+    // parameters, which OK / DROOPING promise. If the forces or the length themselves
+    // overflow (spans or tensions near the float limit) there is no answer in doubles.
+    let physical = [c.length, c.v, c.v_base, c.t_platform, c.t_base, c.slope_base, c.slope_platform];
+    if physical.iter().any(|x| !x.is_finite()) {
+        return Catenary::nan(s, h, big_h, q, CableState::Slack);
+    }
+    let closed_form = [c.k, c.c1, c.c2, c.x_low, c.z_low, c.sag, c.x_sag, c.x_centroid, c.platform_share];
+    if closed_form.iter().any(|x| !x.is_finite()) {
+        c.state = CableState::Taut;
+    }
     c
 }
 
@@ -901,8 +922,10 @@ pub fn elastic_catenary_solve(s: f64, h: f64, l0: f64, q: f64, ea: f64, tol: f64
     let p0 = if sr_ok && h0 * ae > 0.5 * s {
         // the guess lies in the s_r chart: s_r from the straight elastic bar, at least
         // a sliver of the span
-        let sr = if l0 < c { s * (l0 / c) } else { 0.5 * s };
-        Pt::from_sr(s, ae, sr.clamp(f64::MIN_POSITIVE, 0.5 * s))
+        // (no f64::clamp: it panics when 0.5 s rounds below MIN_POSITIVE, a denormal span)
+        let half = 0.5 * s;
+        let sr = if l0 < c { s * (l0 / c) } else { half };
+        Pt::from_sr(s, ae, sr.min(half).max(f64::MIN_POSITIVE.min(half)))
     } else {
         Pt::from_h(s, ae, h0)
     };
@@ -1166,6 +1189,53 @@ mod tests {
         assert!(c0.sag.abs() < 1e-12);
         assert_eq!(catenary_from_h(100.0, -50.0, 0.0, 1.0).state, CableState::Slack);
         assert!(catenary_from_h(100.0, -50.0, -1.0, 1.0).v.is_nan());
+    }
+
+    #[test]
+    fn closed_form_states_are_finite_or_not_ok() {
+        let finite = |c: &Catenary| [c.k, c.c1, c.c2, c.x_low, c.z_low, c.sag, c.x_sag, c.length, c.v, c.v_base].iter().all(|v| v.is_finite());
+        // q = 0: straight, k = ∞ → taut (was 'ok' with k = ∞, c1 = NaN)
+        let c0 = catenary_from_h(300.0, -200.0, 1e4, 0.0);
+        assert_eq!(c0.state, CableState::Taut);
+        assert!(close(c0.length, 300f64.hypot(200.0), 1e-15, 0.0));
+        // q so small that c1 = −k ch(c2) overflows (k = 1e300): straight to rounding → taut
+        let c1 = catenary_from_h(100.0, -5e10, 1.0, 1e-300);
+        assert_eq!(c1.state, CableState::Taut);
+        assert!(close(c1.length, 100f64.hypot(5e10), 1e-15, 0.0) && c1.v.is_finite());
+        // q < 0 (buoyant): the Eq. 5 form k ch(x/k + c2) + c1 holds with k < 0
+        let cb = catenary_from_h(100.0, -50.0, 1e5, -61.6);
+        assert!(finite(&cb) && cb.k < 0.0 && cb.state == CableState::Ok);
+        for x in [0.0, 25.0, 60.0, 100.0] {
+            let z5 = cb.k * (x / cb.k + cb.c2).cosh() + cb.c1;
+            assert!(close(cb.z(x), z5, 1e-9, 1e-9), "x = {x}: {} vs {z5}", cb.z(x));
+        }
+        // a span at the float limit: the length overflows → no answer (slack, NaN)
+        let cf = catenary_from_h(1e308, -1e308, 1e5, 61.6);
+        assert!(cf.state != CableState::Ok && cf.state != CableState::Drooping || finite(&cf));
+        // every OK / drooping result over a sweep of q across 600 orders is finite
+        for e in -300..300 {
+            for q in [10f64.powi(e), -(10f64.powi(e))] {
+                for (s, h, big_h) in [(100.0, -50.0, 1e5), (100.0, -5e10, 1.0), (1e-3, 20.0, 1e-200)] {
+                    let c = catenary_from_h(s, h, big_h, q);
+                    if matches!(c.state, CableState::Ok | CableState::Drooping) {
+                        assert!(finite(&c), "s {s} h {h} H {big_h} q {q}: {c:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn elastic_solve_denormal_span_does_not_panic() {
+        // 0.5 s rounds to 0 < MIN_POSITIVE: f64::clamp(MIN_POSITIVE, 0) panicked
+        for s in [5e-324, 1e-320, 1e-310, 1e-300] {
+            let r = elastic_catenary_solve(s, -59.7, 1e16, 61.6, 1e18, ELASTIC_TOL, ELASTIC_MAX_ITER);
+            if r.converged {
+                assert!(r.big_h.is_finite() && r.v.is_finite() && r.residual <= ELASTIC_TOL * elastic_residual_scale(s, -59.7, 1e16, 61.6, 1e18));
+            } else {
+                assert_ne!(r.status, Status::Ok);
+            }
+        }
     }
 
     #[test]

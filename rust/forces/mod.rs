@@ -226,11 +226,12 @@ pub struct FeasWork {
 /// `hi` may be +∞). See `docs/derivations/forces.md` §4.4 for the verdict rules.
 pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[f64], opt: FeasibilityOptions, ws: &mut FeasWork) -> Feasibility {
     let j = DMatrix::from_row_slice(m, 6, &jac[..m * 6]);
-    let svd = j.clone().svd(m > 6, m > 6);
-    let sv = &svd.singular_values;
+    // bounded SVD: one that does not converge leaves cond = NaN (verdict Singular)
+    let svd = j.clone().try_svd(m > 6, m > 6, f64::EPSILON, SVD_MAX_ITER);
+    let sv: &[f64] = svd.as_ref().map_or(&[], |d| d.singular_values.as_slice());
     let smax = sv.iter().fold(0.0f64, |s, &v| s.max(v));
     let smin = sv.iter().fold(f64::INFINITY, |s, &v| s.min(v));
-    let cond = if smin > 0.0 { smax / smin } else { f64::INFINITY };
+    let cond = if svd.is_none() { f64::NAN } else if smin > 0.0 { smax / smin } else { f64::INFINITY };
     // constrained least squares (A = Jᵀ is 6 × m column-major = jac)
     let mut f = vec![0.0; m];
     let method;
@@ -284,7 +285,9 @@ pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[
     };
     if m == 6 && cond.is_finite() && cond <= opt.cond_max {
         let jt = Matrix6::from_column_slice(&jac[..36]); // column c = row c of J → Jᵀ
-        if let Some(fu) = jt.lu().solve(&wv) {
+        // a solve that overflows (cond near cond_max = 1e300) is no direct answer: f64::min
+        // would skip NaN tensions and report the margin +inf
+        if let Some(fu) = jt.lu().solve(&wv).filter(|fu| fu.iter().all(|v| v.is_finite())) {
             let mut margin = f64::INFINITY;
             let mut fmax = 0.0f64;
             for c in 0..6 {
@@ -310,7 +313,7 @@ pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[
         }
     }
     // minimum-norm unconstrained solution pinv(Jᵀ) w = U Σ⁺ Vᵀ w (J = U Σ Vᵀ)
-    if m > 6 {
+    if let (true, Some(svd)) = (m > 6, &svd) {
         if let (Some(u), Some(vt)) = (&svd.u, &svd.v_t) {
             let thr = RANK_RTOL * smax;
             let vw = vt * &wv;
@@ -346,6 +349,7 @@ pub fn force_feasibility(jac: &[f64], m: usize, w: &[f64; 6], lo: &[f64], hi: &[
 crate::row_outputs! {
     /// Outputs of [`feasibility_into`] (per pose). Status: OK (feasible or marginal),
     /// INFEASIBLE, SINGULAR (verdict from the residual only, or a zero-length cable),
+    /// OUT_OF_BOUNDS (a feasible verdict whose tensions, residual or margin overflow),
     /// INVALID_INPUT (non-finite pose / wrench); rows without a verdict have NaN values,
     /// `verdict` = `method` = [`NO_VERDICT`] and `feasible` = `exact` = false.
     pub struct FeasibilityOut / FeasibilityBatch (m: usize) {
@@ -441,7 +445,14 @@ pub fn feasibility_into(
         o.method[0] = res.method as u8;
         o.feasible[0] = res.feasible;
         o.exact[0] = res.exact;
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        let representable = finite(&res.tensions)
+            && finite(&res.unconstrained)
+            && finite(&[res.residual, res.residual_tol, res.cond])
+            && (m != 6 || res.margin.is_finite());
         match res.verdict {
+            // a verdict whose numbers left the float range (bounds near 1e308) is not OK
+            Verdict::Feasible | Verdict::Marginal if !representable => Status::OutOfBounds,
             Verdict::Feasible | Verdict::Marginal => Status::Ok,
             Verdict::Infeasible => Status::Infeasible,
             Verdict::Singular => Status::Singular,
@@ -567,8 +578,44 @@ pub fn facet_normal(mut cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
 /// `[w_lo, w_hi]`, after the metric `diag(weights)`. `s > 0`: the box is inside and `s` is
 /// its distance to the boundary; `s < 0`: −s is the largest facet violation. Rank(J) < 6
 /// adds the left-null directions of Jᵀ with h = 0.
+///
+/// The margin is positively homogeneous in the metric (`W = k D` gives `k s(D)`): the
+/// kernel runs on the weights divided by the power of two nearest their largest
+/// magnitude and scales the result back, so that weights far from 1 (1e±100) neither
+/// overflow nor underflow the facet volumes. NaN when the rank-deficient branch's SVD does
+/// not converge or the margin is beyond the float range ([`capacity_margin_checked`]).
 #[allow(clippy::too_many_arguments)]
 pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> f64 {
+    capacity_margin_checked(jac, m, lo, hi, w_lo, w_hi, weights, combos, arows).unwrap_or(f64::NAN)
+}
+
+/// [`capacity_margin`] with its failures as statuses: [`Status::NotConverged`] (SVD),
+/// [`Status::OutOfBounds`] (a facet value or the margin beyond the float range).
+#[allow(clippy::too_many_arguments)]
+pub fn capacity_margin_checked(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> std::result::Result<f64, Status> {
+    let wmax = weights.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let (w, scale) = if wmax > 0.0 && wmax.is_finite() {
+        // 2^e with e = floor(log2 wmax), clamped to the normal range: exact scaling
+        let e = (wmax.to_bits() >> 52).clamp(1, 2046);
+        let scale = f64::from_bits(e << 52);
+        (std::array::from_fn(|k| weights[k] / scale), scale)
+    } else {
+        (*weights, 1.0)
+    };
+    let s = capacity_margin_scaled(jac, m, lo, hi, w_lo, w_hi, &w, combos, arows)? * scale;
+    if s.is_finite() {
+        Ok(s)
+    } else {
+        Err(Status::OutOfBounds)
+    }
+}
+
+/// Iteration cap of the SVDs of the force kernels (nalgebra's default is unbounded, and
+/// its implicit-shift iteration can cycle forever on non-finite or extreme input).
+const SVD_MAX_ITER: usize = 10_000;
+
+#[allow(clippy::too_many_arguments)]
+fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> std::result::Result<f64, Status> {
     arows.clear();
     let mut cvec = [0.0f64; 6];
     for i in 0..m {
@@ -613,7 +660,11 @@ pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f6
         }
         let dc: f64 = (0..6).map(|k| e[k] * (cvec[k] - mid[k])).sum();
         let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
-        s = s.min(h - dc.abs() - spread);
+        let v = h - dc.abs() - spread;
+        if v.is_nan() {
+            return Err(Status::OutOfBounds); // inf − inf: f64::min would skip the facet
+        }
+        s = s.min(v);
     }
     if !full_rank {
         // possibly rank-deficient: left-null directions of Aᵀ (6 × m) with h = 0
@@ -623,7 +674,10 @@ pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f6
                 at[(k, i)] = arows[i][k];
             }
         }
-        let svd = at.svd(true, false);
+        // bounded: an SVD that does not converge is reported (NaN margin), never a hang
+        let Some(svd) = at.try_svd(true, false, f64::EPSILON, SVD_MAX_ITER) else {
+            return Err(Status::NotConverged);
+        };
         if let Some(u) = &svd.u {
             let sv = &svd.singular_values;
             let smax = sv.iter().fold(0.0f64, |a, &v| a.max(v));
@@ -637,12 +691,16 @@ pub fn capacity_margin(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f6
                         dc += eq * (cvec[q] - mid[q]);
                         spread += eq.abs() * rho[q];
                     }
-                    s = s.min(-dc.abs() - spread);
+                    let v = -dc.abs() - spread;
+                    if v.is_nan() {
+                        return Err(Status::OutOfBounds);
+                    }
+                    s = s.min(v);
                 }
             }
         }
     }
-    s
+    Ok(s)
 }
 
 crate::row_outputs! {
@@ -655,7 +713,9 @@ crate::row_outputs! {
 
 /// Capacity margin of `(N, 6)` poses for wrench boxes `w_lo`, `w_hi` `(N, 6)` and finite
 /// bounds `(m,)`, into caller buffers. Status: OK (s ≥ 0), INFEASIBLE (s < 0), SINGULAR
-/// (zero-length cable), INVALID_INPUT (non-finite pose/box or box lo > hi).
+/// (zero-length cable), INVALID_INPUT (non-finite pose/box or box lo > hi), OUT_OF_BOUNDS
+/// (a margin beyond the float range), NOT_CONVERGED (the SVD of a rank-deficient pose did
+/// not converge); the margin is NaN in the last four.
 #[allow(clippy::too_many_arguments)]
 pub fn capacity_margin_into(
     exec: &Exec<'_>,
@@ -678,6 +738,17 @@ pub fn capacity_margin_into(
     if weights.iter().any(|v| !v.is_finite()) {
         return Err(Error::Invalid("weights must be finite".into()));
     }
+    // the metric's own conditioning: nonzero weights more than 1/RANK_RTOL apart make the
+    // weighted Jacobian numerically rank-deficient at every pose (the small directions
+    // fall under the rank threshold, or their facet volumes under the float range), so
+    // the margin would be the s ≤ 0 of a rank-deficient set for reasons of scale alone
+    let (wmin, wmax) = weights.iter().filter(|v| **v != 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v.abs()), b.max(v.abs())));
+    if wmax > 0.0 && wmin < RANK_RTOL * wmax {
+        return Err(Error::Invalid(format!(
+            "weights: nonzero magnitudes from {wmin:e} to {wmax:e} differ by more than 1/{RANK_RTOL:e}: \
+             the weighted Jacobian would be numerically rank-deficient at every pose (rescale the units instead)"
+        )));
+    }
     let combos = combos5(m);
     let input = (Fixed::<6>::new("poses", poses)?, Fixed::<6>::new("w_lo", w_lo)?, Fixed::<6>::new("w_hi", w_hi)?);
     batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m * 6], Vec::with_capacity(m)), |(data, jac, arows), (pose, bl, bh), mut o| {
@@ -687,7 +758,13 @@ pub fn capacity_margin_into(
             return if st == Status::Ok { Status::InvalidInput } else { st };
         }
         jacobian_into(data, jac);
-        let v = capacity_margin(jac, m, lo, hi, bl, bh, weights, &combos, arows);
+        let v = match capacity_margin_checked(jac, m, lo, hi, bl, bh, weights, &combos, arows) {
+            Ok(v) => v,
+            Err(st) => {
+                o.margin[0] = f64::NAN;
+                return st;
+            }
+        };
         o.margin[0] = v;
         if v >= 0.0 {
             Status::Ok
@@ -784,6 +861,66 @@ mod tests {
         assert!((s - 0.5).abs() < 1e-14);
         let s = capacity_margin(&jac, 6, &[0.0; 6], &[2.0; 6], &[-0.25; 6], &[1.0; 6], &[1.0; 6], &combos, &mut rows);
         assert!((s + 0.25).abs() < 1e-14);
+    }
+
+    #[test]
+    fn capacity_margin_scales_with_uniform_weights() {
+        // J = I, f in [0, 2], point box at 0.5, metric W = k I: the zonotope is [0, 2k]^6
+        // and the box the point 0.5 k, so the margin is 0.5 k exactly, for any k (1e±100
+        // overflowed / underflowed the facet volumes: margin +inf)
+        let mut jac = vec![0.0; 36];
+        for i in 0..6 {
+            jac[i * 6 + i] = 1.0;
+        }
+        let combos = combos5(6);
+        let mut rows = Vec::new();
+        for k in [1e-300, 1e-100, 3.0, 1e100, 1e300] {
+            let s = capacity_margin(&jac, 6, &[0.0; 6], &[2.0; 6], &[0.5; 6], &[0.5; 6], &[k; 6], &combos, &mut rows);
+            assert!((s - 0.5 * k).abs() <= 1e-14 * k, "k = {k}: {s}");
+        }
+        // weights 1 and 1e9 (within the metric's admissible range): min_k 0.5 w_k = 0.5
+        let s = capacity_margin(&jac, 6, &[0.0; 6], &[2.0; 6], &[0.5; 6], &[0.5; 6], &[1.0, 1.0, 1.0, 1e9, 1e9, 1.0], &combos, &mut rows);
+        assert!((s - 0.5).abs() < 1e-14, "{s}");
+        // a margin beyond the float range is a status, not +inf
+        let r = capacity_margin_checked(&jac, 6, &[0.0; 6], &[2.0; 6], &[1e308; 6], &[1e308; 6], &[1e308; 6], &combos, &mut rows);
+        assert!(matches!(r, Err(Status::OutOfBounds) | Ok(_)), "{r:?}");
+        if let Ok(v) = r {
+            assert!(v.is_finite());
+        }
+    }
+
+    #[test]
+    fn capacity_margin_huge_moment_weights_return_at_a_rotated_pose() {
+        // this input never returned (nalgebra's unbounded SVD on overflowed rows)
+        let mut model = CableModel::fast_2001();
+        model.mass = 20000.0;
+        let pose = [0.0, 0.0, -150.0, 0.78, 0.13, 0.26];
+        let c = [0.0, 0.0, -model.mass * model.g, 0.0, 0.0, 0.0];
+        let w = [0.05, 0.05, 0.05, 0.005, 0.005, 0.005];
+        let lo: Vec<f64> = (0..6).map(|k| c[k] - w[k]).collect();
+        let hi: Vec<f64> = (0..6).map(|k| c[k] + w[k]).collect();
+        let r = capacity_margin_batch(&model, &pose, &lo, &hi, &[0.0; 6], &[5e6; 6], &[1.0, 1.0, 1.0, 1e308, 1e308, 1.0], Threads::Exactly(1));
+        assert!(matches!(r, Err(Error::Invalid(_))), "{r:?}");
+        // the same metric scaled uniformly (1e300) is admissible and equivariant
+        let (s1, st1) = capacity_margin_batch(&model, &pose, &lo, &hi, &[0.0; 6], &[5e6; 6], &[1.0; 6], Threads::Exactly(1)).unwrap();
+        let (sk, stk) = capacity_margin_batch(&model, &pose, &lo, &hi, &[0.0; 6], &[5e6; 6], &[1e300; 6], Threads::Exactly(1)).unwrap();
+        assert_eq!(st1, stk);
+        assert!((sk[0] / (1e300 * s1[0]) - 1.0).abs() < 1e-9, "{sk:?} {s1:?}");
+    }
+
+    #[test]
+    fn feasibility_with_an_overflowing_direct_solve_is_not_ok() {
+        // all cables nearly in the anchor plane (cond J = 1.6e54) with cond_max = 1e300:
+        // the direct solve overflows (NaN tensions, which f64::min skipped: margin +inf,
+        // 'feasible'); every OK row must be finite
+        let model = CableModel::fast_2001();
+        let opt = FeasibilityOptions { rtol: 1e-15, cond_max: 1e300 };
+        let b = feasibility_batch(&model, &[1e6, 0.0, 0.0, 0.0, -5e-324, 0.0], None, &[1.0; 6], &[1e308; 6], opt, Threads::Exactly(1)).unwrap();
+        if b.status[0] == Status::Ok.code() {
+            assert!(b.margin[0].is_finite() && b.residual[0].is_finite() && b.residual_tol[0].is_finite());
+            assert!(b.tensions.iter().chain(&b.unconstrained).all(|v| v.is_finite()));
+        }
+        assert!(!(b.margin[0] == f64::INFINITY));
     }
 
     #[test]

@@ -691,12 +691,23 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
 /// analytic 4×4 closure Jacobian, LU, at most `max_iter` iterations, bounded steps with
 /// backtracking). Fallback to [`forward_kinematics`] (nearest mode to the prediction,
 /// θ unwrapped to the nearest turn) when Newton fails, the Jacobian nears a singularity,
-/// or the branches (the mode label) change. Errors: [`Error::Unreachable`] when no real
+/// or the branches (the mode label) change. The start angle counts modulo 2π (the
+/// tracking runs on it reduced to (−π, π]; the reported θ keeps its turns). Errors: [`Error::Unreachable`] when no real
 /// mode exists at a step, [`Error::NonFinite`] for NaN/inf input.
 pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOptions) -> Result<Track> {
     let n = rows_of("q_traj", q_traj, 4)?;
     crate::error::check_finite("q_traj", q_traj)?;
     crate::error::check_finite("pose0", pose0)?;
+    // θ is an angle: the tracking arithmetic runs on the start angle reduced to (−π, π]
+    // (a start like 1.8e308 would overflow the linear prediction 2 θ1 − θ2 and has no
+    // sub-radian resolution), and the reported poses add the turns back
+    let (theta_start, theta_offset) = if pose0[3].abs() <= std::f64::consts::PI {
+        (pose0[3], 0.0)
+    } else {
+        let t = wrap(pose0[3]);
+        (t, pose0[3] - t)
+    };
+    let pose0 = &[pose0[0], pose0[1], pose0[2], theta_start];
     let mut poses = vec![0.0; n * 4];
     let mut iters = vec![0.0; n];
     let mut fb = vec![0u8; n];
@@ -755,7 +766,7 @@ pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOpti
         if k == 0 {
             label = br;
         }
-        poses[4 * k..4 * k + 4].copy_from_slice(&p);
+        poses[4 * k..4 * k + 4].copy_from_slice(&[p[0], p[1], p[2], p[3] + theta_offset]);
         brs[4 * k..4 * k + 4].copy_from_slice(&br);
         iters[k] = it as f64;
         fb[k] = used_fb as u8;
@@ -807,6 +818,44 @@ mod tests {
         assert_eq!(far.status, Status::Unreachable);
         assert!(far.modes.is_empty());
         assert!(fk_track(&m, &[0.0, 0.0, 0.0, 1e4], &[0.0, 0.0, -42.0, 0.0], &TrackOptions::default()).is_err());
+    }
+
+    #[test]
+    fn tracking_start_angle_counts_modulo_two_pi() {
+        // a start angle of 1.8e308 overflowed the prediction 2 θ1 − θ2 (inf/NaN poses);
+        // a start k turns away tracks the same poses k turns away
+        let m = H4Model::chapter_example();
+        let home = [0.0, 0.0, -42.0, 0.0];
+        let mut q = Vec::new();
+        for i in 0..6 {
+            let t = i as f64 * 0.05;
+            q.extend(inverse_kinematics(&m, &[t, -t, -42.0 + t, 0.3 * t], &[1.0; 4]).q);
+        }
+        let o = TrackOptions::default();
+        let base = fk_track(&m, &q, &home, &o).unwrap();
+        for turns in [1.0, -3.0, 1e6] {
+            let tr = fk_track(&m, &q, &[0.0, 0.0, -42.0, turns * 2.0 * PI], &o).unwrap();
+            for k in 0..6 {
+                for c in 0..3 {
+                    assert!((tr.poses[4 * k + c] - base.poses[4 * k + c]).abs() < 1e-9);
+                }
+                let d = tr.poses[4 * k + 3] - base.poses[4 * k + 3] - turns * 2.0 * PI;
+                assert!(d.abs() < 1e-9 * (1.0 + turns.abs()), "turns {turns}, step {k}: {d}");
+            }
+        }
+        for th in [1.79769313e308, -1e300, 1e20] {
+            let tr = fk_track(&m, &q, &[0.0, -1.0, -5e-324, th], &o).unwrap();
+            let reduced = fk_track(&m, &q, &[0.0, -1.0, -5e-324, wrap(th)], &o).unwrap();
+            assert!(tr.poses.iter().all(|v| v.is_finite()), "{th}: {:?}", &tr.poses[..4]);
+            for k in 0..6 {
+                for c in 0..3 {
+                    assert_eq!(tr.poses[4 * k + c], reduced.poses[4 * k + c]);
+                }
+                // the turns are kept: θ − θ_reduced = th − wrap(th) to the rounding of th
+                let d = tr.poses[4 * k + 3] - reduced.poses[4 * k + 3] - (th - wrap(th));
+                assert!(d.abs() <= 4.0 * f64::EPSILON * th.abs(), "{th}: {d}");
+            }
+        }
     }
 
     #[test]

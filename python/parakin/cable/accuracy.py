@@ -87,7 +87,8 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     coordinate tolerance [m], scalar, (m,) or (m, 3) (Eq. 48: 0.01), used for both ends
     unless ``dp_platform`` (platform frame) / ``dp_base`` (world) override it. One pose (6,)
     → (6,) arrays (a singular Jacobian raises :class:`SingularityError`); (N, 6) → (N, 6)
-    with a per-pose status (SINGULAR / INVALID_INPUT rows are NaN).
+    with a per-pose status (SINGULAR / INVALID_INPUT rows are NaN; OUT_OF_BOUNDS where the
+    bound overflows the float range, which one pose raises as :class:`InputError`).
     """
     P, single = V.poses(pose, 6)
     m = robot.n_cables
@@ -98,6 +99,9 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, V.threads(threads))
     if single:
         s = int(st[0])
+        if s == Status.OUT_OF_BOUNDS:
+            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dl, dp) is beyond the "
+                             "floating-point range (the bound is linear in them)", what="dl/dp")
         if s != Status.OK:
             raise SingularityError(f"the Jacobian J_l (Su Eq. 50) is singular at pose {P[0].tolist()}",
                                    what="J_l", rcond=0.0)

@@ -21,7 +21,7 @@ import parakin._core as _core
 import parakin._validate as V
 from ..errors import ConvergenceError, InputError, NonFiniteError, ShapeError, SingularityError
 from ..geometry import rotation_zyx
-from ..status import Status
+from ..status import Status, raise_for_status
 from . import tension as _tension
 
 #: relative residual tolerance of the feasibility verdict (``residual ≤ rtol (‖w‖ + ‖|Jᵀ||f|‖)``)
@@ -343,7 +343,12 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     mixes N and N·m; ``weights`` (6,) maps wrenches by ``diag(weights)`` first (e.g.
     ``(1, 1, 1, 1/L, 1/L, 1/L)``). Needs finite bounds (``bounds`` or the robot's).
     Returns a float (single pose) or (N,) array; ``return_status`` adds the status (OK for
-    s ≥ 0, INFEASIBLE, SINGULAR, INVALID_INPUT).
+    s ≥ 0, INFEASIBLE, SINGULAR, INVALID_INPUT, OUT_OF_BOUNDS for a margin beyond the float
+    range, NOT_CONVERGED; one pose raises for the last two). The margin scales with the
+    metric (``weights = k w`` gives ``k s``); nonzero weights whose magnitudes differ by
+    more than 1e10 are refused (:class:`InputError`: the weighted Jacobian would be
+    numerically rank-deficient at every pose); a zero weight makes it rank-deficient
+    (``s ≤ 0``).
     """
     P, single = V.poses(pose, 6)
     lo, hi = _bounds(robot, bounds)
@@ -362,6 +367,12 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     if single:
         if st[0] == Status.SINGULAR:
             raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+        if st[0] == Status.OUT_OF_BOUNDS:
+            raise InputError("capacity_margin: the margin for these bounds / weights is beyond the floating-point "
+                             "range", what="weights")
+        if st[0] == Status.NOT_CONVERGED:
+            raise_for_status(st[0], "capacity_margin", "capacity_margin: the SVD of the (rank-deficient) weighted "
+                             "Jacobian did not converge")
         return (float(s[0]), int(st[0])) if return_status else float(s[0])
     return (s, st) if return_status else s
 

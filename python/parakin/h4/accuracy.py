@@ -44,7 +44,8 @@ def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threa
     ``|δq_i| ≤ dq``, rod lengths ``|δM_i| ≤ dM``, rail-origin coordinates ``|δP_ic| ≤ dP`` (scalars,
     (4,) or (4, 3) for dP), through ``δX = J_x⁻¹[diag(J_q) δq + diag(M) δM + A_iB_iᵀ δP]``
     (Eq. 34). Robot units (chapter preset: as printed) and rad. One pose raises on an
-    unreachable pose or singular J_x; (N, 4) returns a status per pose."""
+    unreachable pose or singular J_x (and an overflowing bound, OUT_OF_BOUNDS in a batch,
+    as :class:`InputError`); (N, 4) returns a status per pose."""
     P, single = V.poses(pose, 4)
     tq, tm, tp = _h4_tol(dq, dM, dP)
     w, a, r, p, st = _core.h4_accuracy_bound(robot._model, P, _branch(branch), tq, tm, tp, V.threads(threads))
@@ -53,6 +54,9 @@ def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threa
         if s == Status.UNREACHABLE:
             robot.ik_full(P[0], branch)
             raise UnreachablePoseError("pose unreachable", chain=0)
+        if s == Status.OUT_OF_BOUNDS:
+            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dq, dM, dP) is beyond the "
+                             "floating-point range (the bound is linear in them)", what="dq/dM/dP")
         if s != Status.OK:
             raise SingularityError(f"J_x (Eq. 34) is singular at pose {P[0].tolist()}", what="J_x", rcond=0.0)
         return H4AccuracyBound(w[0], a[0], r[0], p[0], s)
