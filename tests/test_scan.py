@@ -174,6 +174,33 @@ def test_keyboard_interrupt_returns_a_flagged_partial_result():
     assert red.status_counts.sum() == 300
 
 
+def test_ctrl_c_inside_a_reduced_chunk_keeps_its_finished_prefix():
+    """Ctrl-C inside one big chunk threw the chunk's finished work away (n_evaluated 0
+    after seconds of work): the kernel's partial reduction of the chunk is kept."""
+    import _thread
+    import threading
+
+    h4 = pk.H4.chapter_example()
+    g = pk.grid(h4, x=np.linspace(-8, 8, 400), y=np.linspace(-8, 8, 400), theta=np.linspace(-0.5, 0.5, 400))
+    # the setup of a scan takes milliseconds; the first chunk (1.7e7 poses) takes seconds
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        res = pk.scan(h4, g, ["det_inv"], reduce="summary", chunk_size=2**24, progress=False, threads=2)
+    finally:
+        timer.join()
+    k = res.n_evaluated
+    assert not res.complete and 0 < k < 2**24, k  # inside the first chunk
+    assert res.status_counts.sum() == k
+    # the kept reduction is that of the first k poses (numpy on their full output)
+    P = g.poses(0, k)
+    ref = pk.scan(h4, P, ["det_inv"], progress=False)
+    v = ref["det_inv"]
+    ok = ~np.isnan(v)
+    assert ok.any()
+    assert res["det_inv"].count == ok.sum() and res["det_inv"].min == v[ok].min() and res["det_inv"].max == v[ok].max()
+
+
 def test_xarray_and_save_round_trip(tmp_path):
     g = pk.grid(CR, x=np.linspace(-5, 5, 4), gamma=np.linspace(-0.1, 0.1, 3))
     res = pk.scan(CR, g, metrics=["det", "sigma_min"], reduce={"sigma_min": ("hist", [0, 0.5, 1, 2])}, progress=False)

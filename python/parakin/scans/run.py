@@ -52,8 +52,8 @@ Ctrl-C (``KeyboardInterrupt``) between chunks — or raised by a ``progress`` ca
 stops the scan cleanly: :func:`scan` returns the partial result with ``complete=False``;
 entries not evaluated are NaN with status :data:`NOT_EVALUATED` (255, a fill value, not a
 :class:`parakin.Status` code) and ``evaluated`` False; reductions cover the evaluated
-poses only (``n_evaluated``). A chunk in progress in Rust finishes first (chunks take
-milliseconds).
+poses only (``n_evaluated``). A chunk in progress in Rust stops within ~50 ms; with
+every metric reduced (``reduce=``) its finished prefix is kept in the reductions.
 
 Determinism
 -----------
@@ -115,6 +115,18 @@ def _acc_from_values(v, offset, bins):
     return d
 
 
+def _reduce_acc(plan: _Plan, r: dict, start: int, lo: int) -> dict:
+    """A chunk result from the dict of ``scan_chunk_reduce`` (rows from ``lo``)."""
+    acc = {}
+    for name in plan.names:
+        c = plan.metric_cols[name][1]
+        imin, imax = int(r["argmin"][c]), int(r["argmax"][c])
+        acc[name] = {"min": float(r["min"][c]), "argmin": imin + (start - lo) if imin >= 0 else -1,
+                     "max": float(r["max"][c]), "argmax": imax + (start - lo) if imax >= 0 else -1,
+                     "sum": float(r["sum"][c]), "count": int(r["count"][c]), "hist": r["hist"][c]}
+    return {"values": {}, "status": None, "acc": acc, "status_counts": np.asarray(r["status_counts"], np.int64)}
+
+
 def _eval_chunk(robot, plan: _Plan, start: int, stop: int, threads: int, poses=None):
     """Evaluate one chunk. ``poses``: the chunk's rows of an explicit pose array (None for
     grids). Returns ``{"values": {name: (n,)}, "status": (n,), "acc": {name: dict},
@@ -126,15 +138,16 @@ def _eval_chunk(robot, plan: _Plan, start: int, stop: int, threads: int, poses=N
     extra = {} if plan.branch is None else {"branch": plan.branch}
     if plan.rust_reduce_only:
         bins = [plan.reduce.get(_rust_owner(plan, c)) for c in plan.rust_names]
-        r = _core.scan_chunk_reduce(model, plan.rust_names, lo, hi, bins=bins, threads=threads, **kw, **extra)
-        acc = {}
-        for name in plan.names:
-            c = plan.metric_cols[name][1]
-            imin, imax = int(r["argmin"][c]), int(r["argmax"][c])
-            acc[name] = {"min": float(r["min"][c]), "argmin": imin + (start - lo) if imin >= 0 else -1,
-                         "max": float(r["max"][c]), "argmax": imax + (start - lo) if imax >= 0 else -1,
-                         "sum": float(r["sum"][c]), "count": int(r["count"][c]), "hist": r["hist"][c]}
-        return {"values": {}, "status": None, "acc": acc, "status_counts": np.asarray(r["status_counts"], np.int64)}
+        try:
+            r = _core.scan_chunk_reduce(model, plan.rust_names, lo, hi, bins=bins, threads=threads, **kw, **extra)
+        except KeyboardInterrupt as exc:
+            # the kernel's partial reduction covers the chunk's first rows_evaluated poses:
+            # keep it (attached for scan() to merge) instead of dropping the finished work
+            part, k = getattr(exc, "partial", None), getattr(exc, "rows_evaluated", 0)
+            if isinstance(part, dict) and k:
+                exc.chunk_result = (_reduce_acc(plan, part, start, lo), int(k))
+            raise
+        return _reduce_acc(plan, r, start, lo)
     if plan.rust_names:
         vals, status = _core.scan_chunk(model, plan.rust_names, lo, hi, threads=threads, **kw, **extra)
     else:
@@ -372,8 +385,10 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
         except ImportError:  # pragma: no cover
             bar = None
 
-    def store(i, out):
+    def store(i, out, rows=None):
         s, e = bound(i)
+        if rows is not None:  # the evaluated prefix of an interrupted chunk
+            e = s + rows
         for n in full:
             values[n][s:e] = out["values"][n]
         if keep_status:
@@ -398,7 +413,13 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
         if client is None:
             for i in range(n_chunks):
                 s, e = bound(i)
-                store(i, _eval_chunk(robot, plan, s, e, threads, None if P is None else P[s:e]))
+                try:
+                    out = _eval_chunk(robot, plan, s, e, threads, None if P is None else P[s:e])
+                except KeyboardInterrupt as exc:
+                    if getattr(exc, "chunk_result", None) is not None:
+                        store(i, exc.chunk_result[0], exc.chunk_result[1])
+                    raise
+                store(i, out)
         else:
             complete = _run_dask(client, robot, plan, n_chunks, bound, P, threads, store)
     except KeyboardInterrupt:
