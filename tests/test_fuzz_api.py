@@ -2627,9 +2627,9 @@ def test_regression_capacity_margin_huge_weights_hang():
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(Path(pk.__file__).parents[1]),
                                                        os.environ.get("PYTHONPATH", "")]))
     try:
-        out = subprocess.run([sys.executable, "-c", HANG_CASE], capture_output=True, text=True, timeout=5, env=env)
+        out = subprocess.run([sys.executable, "-c", HANG_CASE], capture_output=True, text=True, timeout=60, env=env)
     except subprocess.TimeoutExpired:
-        pytest.fail("capacity_margin did not return within 5 s")
+        pytest.fail("capacity_margin did not return within 60 s (interpreter start-up included; the call takes milliseconds)")
     assert out.returncode == 0 and "refused" in out.stdout and "returned" in out.stdout, out.stderr[-2000:]
 
 
