@@ -3,6 +3,7 @@
 pub mod catenary;
 pub mod catenary_batch;
 pub mod fixed;
+pub mod fk;
 pub mod kinematics;
 pub mod statics;
 pub mod model;

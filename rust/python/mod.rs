@@ -12,6 +12,7 @@ mod error;
 mod h4;
 
 // --- area: fk ---
+mod cablefk;
 mod fk;
 
 // --- area: statics ---
@@ -50,6 +51,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     h4::register(m)?;
 
     // --- area: fk ---
+    cablefk::register(m)?;
     fk::register(m)?;
 
     // --- area: statics ---

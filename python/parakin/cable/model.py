@@ -17,6 +17,7 @@ from ..errors import ModelError
 from ..io import toml as _toml
 from ..status import Status, raise_for_status
 from . import accuracy as _acc
+from . import fk as _fk
 from . import forces as _forces
 from . import singularity as _sing
 from . import statics as _statics
@@ -240,6 +241,35 @@ class CableRobot:
         """World-frame points ``(m, n, 3)`` along each sagging cable at one pose (base
         anchor first). See :func:`parakin.cable.statics.cable_curves`."""
         return _statics.cable_curves(self, pose, n=n, model=model, method=method)
+
+    # --- forward kinematics, cable wrench, stiffness (parakin.cable.fk) ----------------
+    def fk(self, lengths, guess=None, model="straight", *, max_iter=100, tol=1e-12, residual_tol=1e-6,
+           threads=None):
+        """Forward kinematics: the pose for cable lengths ``(m,)`` or ``(N, m)`` → ``.pose``,
+        ``.converged``, ``.residual``, ``.status``, ``.iterations`` (``.H``, ``.V`` for the
+        sag models). ``model`` "straight" (straight lengths; least squares for m > 6) |
+        "catenary" | "elastic" (unstretched lengths, platform in equilibrium under its
+        weight). See :func:`parakin.cable.fk.fk`."""
+        return _fk.fk(self, lengths, guess, model, max_iter=max_iter, tol=tol, residual_tol=residual_tol,
+                      threads=threads)
+
+    def fk_track(self, lengths, pose0=None, model="straight", *, max_iter=100, tol=1e-12, residual_tol=1e-6,
+                 threads=None):
+        """Forward kinematics along a trajectory ``(N, m)`` (or ``(K, N, m)``), each step
+        warm-started from the previous one. See :func:`parakin.cable.fk.fk_track`."""
+        return _fk.fk_track(self, lengths, pose0, model, max_iter=max_iter, tol=tol, residual_tol=residual_tol,
+                            threads=threads)
+
+    def cable_wrench(self, pose, unstretched, model=None, *, full=False, threads=None):
+        """Net wrench ``[F; M about p]`` (6,) the cables exert on the platform at ``pose``
+        with unstretched lengths ``unstretched``. See :func:`parakin.cable.fk.cable_wrench`."""
+        return _fk.cable_wrench(self, pose, unstretched, model, full=full, threads=threads)
+
+    def stiffness(self, pose, model=None, *, unstretched=None, full=False, threads=None):
+        """Stiffness ``−∂(cable_wrench)/∂[x, y, z, α, β, γ]`` (6, 6) at fixed unstretched
+        lengths (default: those holding the platform at ``pose``). See
+        :func:`parakin.cable.fk.stiffness`."""
+        return _fk.stiffness(self, pose, model, unstretched=unstretched, full=full, threads=threads)
 
     # --- forces (parakin.cable.forces) ---------------------------------------------------
     def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, threads=None):

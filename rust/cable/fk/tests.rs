@@ -1,0 +1,327 @@
+use super::*;
+use crate::cable::kinematics::lengths_into;
+use crate::cable::statics::{statics, CableKind, StaticsOptions};
+use crate::cable::CableParams;
+use proptest::prelude::*;
+
+fn home() -> [f64; 6] {
+    [0.0, 0.0, -150.0, 0.0, 0.0, 0.0]
+}
+
+fn ik(model: &CableModel, pose: &[f64; 6]) -> Vec<f64> {
+    let mut l = vec![0.0; model.n_cables()];
+    assert_eq!(lengths_into(model, pose, &mut l), Status::Ok);
+    l
+}
+
+/// IPAnema 2 (CASPR) geometry, m = 8.
+fn ipanema() -> CableModel {
+    let base = vec![
+        [-4.0, 3.0, 5.0], [4.0, 3.0, 5.0], [4.0, -3.0, 5.0], [-4.0, -3.0, 5.0],
+        [-4.0, 3.0, 1.0], [4.0, 3.0, 1.0], [4.0, -3.0, 1.0], [-4.0, -3.0, 1.0],
+    ];
+    let platform = vec![
+        [-0.65, 0.125, 0.25], [0.65, 0.125, 0.25], [0.65, -0.125, 0.25], [-0.65, -0.125, 0.25],
+        [-0.75, 0.1, 0.75], [0.75, 0.1, 0.75], [0.75, -0.1, 0.75], [-0.75, -0.1, 0.75],
+    ];
+    CableModel::new(CableParams {
+        base,
+        platform,
+        mass: 10.0,
+        com: [0.0, 0.0, 0.5],
+        cable_mass: vec![0.0; 8],
+        ea: None,
+        f_min: vec![0.0; 8],
+        f_max: vec![f64::INFINITY; 8],
+        g: crate::cable::model::G0,
+    })
+    .unwrap()
+}
+
+fn fast_ea(ea: f64) -> CableModel {
+    let mut m = CableModel::fast_2001();
+    m.ea = Some(vec![ea; 6]);
+    m
+}
+
+fn close(a: &[f64; 6], b: &[f64; 6], tp: f64, ta: f64) -> bool {
+    (0..3).all(|k| (a[k] - b[k]).abs() <= tp) && (3..6).all(|k| (a[k] - b[k]).abs() <= ta)
+}
+
+proptest! {
+    #![proptest_config(crate::testutil::proptest_config(48))]
+    #[test]
+    fn straight_round_trip_fast(x in -20.0..20.0f64, y in -20.0..20.0f64, z in -175.0..-125.0f64,
+                                a in -0.15..0.15f64, b in -0.15..0.15f64, g in -0.15..0.15f64) {
+        let model = CableModel::fast_2001();
+        let pose = [x, y, z, a, b, g];
+        let l = ik(&model, &pose);
+        let sol = fk_straight(&model, &l, &home(), &FkOptions::default());
+        prop_assert_eq!(sol.status, Status::Ok);
+        prop_assert!(close(&sol.pose, &pose, 1e-7, 1e-9), "{:?} vs {:?}", sol.pose, pose);
+        prop_assert!(sol.residual <= 1e-9 * 300.0);
+    }
+
+    #[test]
+    fn straight_fk_far_guess_reproduces_lengths(x in -40.0..40.0f64, y in -40.0..40.0f64, z in -190.0..-110.0f64,
+                                               a in -0.3..0.3f64, b in -0.3..0.3f64, g in -0.3..0.3f64) {
+        // a 6-6 robot has several assembly modes: from a far guess Newton may reach
+        // another one, but an OK result always reproduces the lengths, and a guess next to
+        // the pose recovers it
+        let model = CableModel::fast_2001();
+        let pose = [x, y, z, a, b, g];
+        let l = ik(&model, &pose);
+        let sol = fk_straight(&model, &l, &home(), &FkOptions::default());
+        if sol.status == Status::Ok {
+            let back = ik(&model, &sol.pose);
+            for (u, v) in back.iter().zip(&l) {
+                prop_assert!((u - v).abs() <= 1e-8 * v);
+            }
+        }
+        let near = [x + 2.0, y - 2.0, z + 2.0, a + 0.05, b - 0.05, g + 0.05];
+        let s2 = fk_straight(&model, &l, &near, &FkOptions::default());
+        prop_assert_eq!(s2.status, Status::Ok);
+        prop_assert!(close(&s2.pose, &pose, 1e-7, 1e-9), "{:?} vs {:?}", s2.pose, pose);
+    }
+
+    #[test]
+    fn straight_round_trip_m8(x in -1.5..1.5f64, y in -1.0..1.0f64, z in 2.0..3.5f64,
+                              a in -0.3..0.3f64, b in -0.2..0.2f64, g in -0.2..0.2f64) {
+        let model = ipanema();
+        let pose = [x, y, z, a, b, g];
+        let l = ik(&model, &pose);
+        let sol = fk_straight(&model, &l, &[0.0, 0.0, 3.0, 0.0, 0.0, 0.0], &FkOptions::default());
+        prop_assert_eq!(sol.status, Status::Ok);
+        prop_assert!(close(&sol.pose, &pose, 1e-9, 1e-9), "{:?} vs {:?}", sol.pose, pose);
+    }
+}
+
+#[test]
+fn straight_known_solution_home() {
+    // law of cosines (40° between the anchors' azimuths): every cable has this length at home
+    let horiz2 = 250f64.powi(2) + 9.0 - 2.0 * 250.0 * 3.0 * 40f64.to_radians().cos();
+    let l = vec![(horiz2 + 150f64.powi(2)).sqrt(); 6];
+    let model = CableModel::fast_2001();
+    let sol = fk_straight(&model, &l, &[5.0, -3.0, -140.0, 0.1, -0.05, 0.05], &FkOptions::default());
+    assert_eq!(sol.status, Status::Ok);
+    assert!(close(&sol.pose, &home(), 1e-8, 1e-10), "{:?}", sol.pose);
+}
+
+#[test]
+fn least_squares_pose_is_stationary_m8() {
+    // inconsistent lengths (m = 8): the LM result minimises Σ r²: no coordinate step of
+    // ±1e-5 lowers it, and the residual is reported (nonzero)
+    let model = ipanema();
+    let pose = [0.3, -0.2, 3.0, 0.1, 0.05, -0.05];
+    let mut l = ik(&model, &pose);
+    for (i, v) in l.iter_mut().enumerate() {
+        *v += 1e-3 * ((i as f64) * 1.7).sin();
+    }
+    let opt = FkOptions { residual_tol: 1e-2, ..Default::default() };
+    let sol = fk_straight(&model, &l, &[0.0, 0.0, 3.0, 0.0, 0.0, 0.0], &opt);
+    assert_eq!(sol.status, Status::Ok);
+    assert!(sol.residual > 1e-5 && sol.residual < 2e-3);
+    let cost = |p: &[f64; 6]| -> f64 { ik(&model, p).iter().zip(&l).map(|(a, b)| (a - b).powi(2)).sum() };
+    let c0 = cost(&sol.pose);
+    for k in 0..6 {
+        for s in [-1.0, 1.0] {
+            let mut q = sol.pose;
+            q[k] += s * 1e-5;
+            assert!(cost(&q) >= c0, "coordinate {k}");
+        }
+    }
+    // with the default residual_tol (1e-6 · max L) these lengths are unreachable
+    let strict = fk_straight(&model, &l, &[0.0, 0.0, 3.0, 0.0, 0.0, 0.0], &FkOptions::default());
+    assert_eq!(strict.status, Status::Unreachable);
+    assert!(close(&strict.pose, &sol.pose, 1e-9, 1e-9));
+}
+
+#[test]
+fn straight_bad_input_is_a_status() {
+    let model = CableModel::fast_2001();
+    let mut l = ik(&model, &home());
+    let o = FkOptions::default();
+    l[2] = f64::NAN;
+    assert_eq!(fk_straight(&model, &l, &home(), &o).status, Status::InvalidInput);
+    l[2] = -1.0;
+    assert_eq!(fk_straight(&model, &l, &home(), &o).status, Status::InvalidInput);
+    assert_eq!(fk_straight(&model, &l[..5], &home(), &o).status, Status::InvalidInput);
+    // unreachable: six cables of 1 m cannot reach a platform 3 m from anchors 250 m away
+    let s = fk_straight(&model, &[1.0; 6], &home(), &o);
+    assert!(matches!(s.status, Status::Unreachable | Status::NotConverged), "{:?}", s.status);
+    assert!(!s.converged);
+    assert!(fk_batch(&model, &[1.0; 5], &home(), &o, Threads::All).is_err());
+}
+
+fn fd_stiffness(model: &CableModel, kind: FkModel, pose: &[f64; 6], l0: &[f64]) -> Matrix6<f64> {
+    let mut k = Matrix6::zeros();
+    for c in 0..6 {
+        let h = if c < 3 { 1e-4 } else { 1e-6 };
+        let mut pp = *pose;
+        let mut pm = *pose;
+        pp[c] += h;
+        pm[c] -= h;
+        let wp = cable_wrench(model, kind, &pp, l0).unwrap().0.w;
+        let wm = cable_wrench(model, kind, &pm, l0).unwrap().0.w;
+        for r in 0..6 {
+            k[(r, c)] = -(wp[r] - wm[r]) / (2.0 * h);
+        }
+    }
+    k
+}
+
+fn check_stiffness(model: &CableModel, kind: FkModel, pose: &[f64; 6], l0: &[f64], rtol: f64) {
+    let (_, k) = cable_wrench(model, kind, pose, l0).unwrap();
+    let fd = fd_stiffness(model, kind, pose, l0);
+    let s = fd.amax();
+    for r in 0..6 {
+        for c in 0..6 {
+            assert!((k[(r, c)] - fd[(r, c)]).abs() <= rtol * s, "{kind:?} K[{r},{c}] {} vs fd {}", k[(r, c)], fd[(r, c)]);
+        }
+    }
+}
+
+#[test]
+fn stiffness_matches_central_differences_every_model() {
+    let pose = [3.0, -2.0, -148.0, 0.05, -0.03, 0.04];
+    let cat = CableModel::fast_2001();
+    let st = statics(&cat, &pose, &StaticsOptions::default()).unwrap();
+    check_stiffness(&cat, FkModel::Catenary, &pose, &st.unstretched, 1e-6);
+    let el = fast_ea(2e8);
+    let st = statics(&el, &pose, &StaticsOptions { kind: CableKind::Elastic, ..Default::default() }).unwrap();
+    check_stiffness(&el, FkModel::Elastic, &pose, &st.unstretched, 1e-6);
+    let st = statics(&el, &pose, &StaticsOptions { kind: CableKind::Straight, ..Default::default() }).unwrap();
+    check_stiffness(&el, FkModel::Straight, &pose, &st.unstretched, 1e-6);
+}
+
+#[test]
+fn cable_force_derivative_is_symmetric() {
+    // each cable is conservative (f = −∇U of its end point): ∂f/∂P symmetric, so the
+    // translational block of ∂W/∂[p; φ] is symmetric
+    let model = fast_ea(5e8);
+    let pose = [2.0, 1.0, -152.0, 0.02, 0.01, -0.03];
+    let st = statics(&model, &pose, &StaticsOptions { kind: CableKind::Elastic, ..Default::default() }).unwrap();
+    for kind in [FkModel::Elastic, FkModel::Catenary, FkModel::Straight] {
+        let (cw, _) = cable_wrench(&model, kind, &pose, &st.unstretched).unwrap();
+        for r in 0..3 {
+            for c in 0..3 {
+                assert!((cw.dw[(r, c)] - cw.dw[(c, r)]).abs() <= 1e-9 * cw.dw.amax());
+            }
+        }
+    }
+}
+
+#[test]
+fn wrench_balances_weight_at_statics_solution() {
+    // the statics solution holds the weight: cable wrench = −(weight wrench)
+    let model = CableModel::fast_2001();
+    let pose = [5.0, 3.0, -145.0, 0.02, 0.03, -0.01];
+    let st = statics(&model, &pose, &StaticsOptions::default()).unwrap();
+    let (cw, _) = cable_wrench(&model, FkModel::Catenary, &pose, &st.unstretched).unwrap();
+    let w = 20_000.0 * 9.80665;
+    assert!((cw.w[2] - w).abs() <= 1e-6 * w && cw.w[0].abs() <= 1e-6 * w && cw.w[1].abs() <= 1e-6 * w);
+    for i in 0..6 {
+        assert!((cw.big_h[i] - st.big_h[i]).abs() <= 1e-6 * st.big_h[i]);
+    }
+}
+
+#[test]
+fn catenary_round_trip_fast() {
+    let model = CableModel::fast_2001();
+    let opt = FkOptions { model: FkModel::Catenary, ..Default::default() };
+    for pose in [home(), [10.0, -5.0, -140.0, 0.05, -0.04, 0.03], [-20.0, 15.0, -170.0, -0.1, 0.05, 0.08]] {
+        let st = statics(&model, &pose, &StaticsOptions::default()).unwrap();
+        let sol = fk_sag(&model, &st.unstretched, &home(), &opt, false);
+        assert_eq!(sol.status, Status::Ok, "{pose:?}: {sol:?}");
+        assert!(close(&sol.pose, &pose, 1e-6, 1e-8), "{:?} vs {:?}", sol.pose, pose);
+        for i in 0..6 {
+            assert!((sol.big_h[i] - st.big_h[i]).abs() <= 1e-6 * st.big_h[i]);
+        }
+        // the straight FK of the same lengths misses by the sag (decimetres)
+        let s = fk_straight(&model, &st.unstretched, &home(), &FkOptions::default());
+        assert!((s.pose[2] - pose[2]).abs() > 0.05, "{:?}", s.pose);
+    }
+}
+
+#[test]
+fn elastic_round_trip_fast() {
+    let model = fast_ea(1e8);
+    let opt = FkOptions { model: FkModel::Elastic, ..Default::default() };
+    let sopt = StaticsOptions { kind: CableKind::Elastic, ..Default::default() };
+    for pose in [home(), [8.0, 6.0, -155.0, 0.03, 0.02, -0.05]] {
+        let st = statics(&model, &pose, &sopt).unwrap();
+        let sol = fk_sag(&model, &st.unstretched, &home(), &opt, false);
+        assert_eq!(sol.status, Status::Ok, "{sol:?}");
+        assert!(close(&sol.pose, &pose, 1e-6, 1e-8), "{:?} vs {:?}", sol.pose, pose);
+    }
+}
+
+#[test]
+fn sag_bad_input_and_unreachable() {
+    let model = CableModel::fast_2001();
+    let opt = FkOptions { model: FkModel::Catenary, ..Default::default() };
+    let mut l = statics(&model, &home(), &StaticsOptions::default()).unwrap().unstretched;
+    l[0] = f64::NAN;
+    assert_eq!(fk_sag(&model, &l, &home(), &opt, false).status, Status::InvalidInput);
+    l[0] = 0.0;
+    assert_eq!(fk_sag(&model, &l, &home(), &opt, false).status, Status::InvalidInput);
+    let s = fk_sag(&model, &[1.0; 6], &home(), &opt, false);
+    assert!(!s.converged && s.status != Status::Ok, "{s:?}");
+    assert!(check_options(&model, &FkOptions { model: FkModel::Elastic, ..Default::default() }).is_err());
+    assert!(check_wrench_model(&model, FkModel::Straight).is_err());
+    assert!(cable_wrench(&model, FkModel::Catenary, &home(), &[1.0; 6]).is_err_and(|s| s == Status::Unreachable));
+}
+
+#[test]
+fn batches_bitwise_identical_across_threads_and_tracking() {
+    let model = CableModel::fast_2001();
+    let n = 40;
+    let poses: Vec<[f64; 6]> = (0..n)
+        .map(|k| {
+            let t = k as f64 * 5.0;
+            [0.01 * t, -0.01 * t, -150.0 - 0.005 * t, -0.00075 * t, -0.00075 * t, 0.00075 * t]
+        })
+        .collect();
+    let mut ls = Vec::new();
+    let mut l0 = Vec::new();
+    for p in &poses {
+        ls.extend(ik(&model, p));
+        l0.extend(statics(&model, p, &StaticsOptions::default()).unwrap().unstretched);
+    }
+    for (opt, lv) in [
+        (FkOptions::default(), &ls),
+        (FkOptions { model: FkModel::Catenary, ..Default::default() }, &l0),
+    ] {
+        let a = fk_batch(&model, lv, &home(), &opt, Threads::Exactly(1)).unwrap();
+        let b = fk_batch(&model, lv, &home(), &opt, Threads::Exactly(3)).unwrap();
+        assert_eq!(a, b);
+        let tr = fk_track_batch(&model, lv, n, &home(), &opt, Threads::Exactly(2)).unwrap();
+        assert_eq!(tr.status, vec![0]);
+        for k in 0..n {
+            let got: [f64; 6] = tr.pose[6 * k..6 * k + 6].try_into().unwrap();
+            assert!(close(&got, &poses[k], 1e-6, 1e-8), "step {k}: {got:?}");
+        }
+        let its_track: u32 = tr.iterations.iter().sum();
+        let its_cold: u32 = a.iterations.iter().sum();
+        assert!(its_track < its_cold, "tracking {its_track} cold {its_cold}");
+    }
+}
+
+#[test]
+fn euler_rate_matrix_matches_finite_differences() {
+    // [ω_k]× = (∂R/∂q_k) Rᵀ, by central differences of R(q)
+    let q = [0.3, -0.4, 0.7];
+    let e = euler_rate_matrix(q[0], q[1]);
+    let r0 = rotation_zyx(q[0], q[1], q[2]);
+    for k in 0..3 {
+        let mut qp = q;
+        let mut qm = q;
+        qp[k] += 1e-6;
+        qm[k] -= 1e-6;
+        let w = (rotation_zyx(qp[0], qp[1], qp[2]) - rotation_zyx(qm[0], qm[1], qm[2])) / 2e-6 * r0.transpose();
+        let om = [w[(2, 1)], w[(0, 2)], w[(1, 0)]];
+        for r in 0..3 {
+            assert!((om[r] - e[(r, k)]).abs() < 1e-8, "{k} {r}: {} vs {}", om[r], e[(r, k)]);
+        }
+    }
+}
