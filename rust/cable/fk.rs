@@ -735,20 +735,33 @@ pub fn fk_sag(model: &CableModel, l0: &[f64], guess: &[f64; 6], opt: &FkOptions,
         done = consider(sag_newton(model, kind, l0, p0, r0, opt), &mut iters);
     }
     if !done {
-        // straight start: FK of L0, then of the sag-corrected chords (k = 1, 2, 4 if a
-        // cable cannot reach its anchor from the start)
-        let (ps, rs, _, it_s, _) = fk_straight_pr(model, l0, p0, r0, opt);
-        iters += it_s;
+        // straight start: the straight FK of the sag-corrected chords, with the tensions
+        // estimated at the guess and once more at that pose (the straight FK of L0 itself
+        // can end on a singular fold: every cable is too long for a straight pose); if the
+        // tensions at the guess are singular, from the straight FK of L0. k = 2, 4 if a
+        // cable still cannot reach its anchor from the start.
+        let (mut ps, mut rs) = (p0, r0);
+        if chord_estimate(model, kind, l0, &ps, &rs, 1.0).is_none() {
+            let (pa, ra, _, it_s, _) = fk_straight_pr(model, l0, p0, r0, opt);
+            iters += it_s;
+            ps = pa;
+            rs = ra;
+        }
         let mut start = (ps, rs);
-        for k in [1.0, 2.0, 4.0] {
-            let Some(ch) = chord_estimate(model, kind, l0, &ps, &rs, k) else { break };
-            let (pc, rc, _, it_c, st_c) = fk_straight_pr(model, &ch, ps, rs, opt);
-            iters += it_c;
-            if !matches!(st_c, Status::Ok | Status::Unreachable | Status::NotConverged) || !pc.iter().all(|x| x.is_finite()) {
-                break;
+        'outer: for k in [1.0, 2.0, 4.0] {
+            let (mut pk, mut rk) = (ps, rs);
+            for _ in 0..2 {
+                let Some(ch) = chord_estimate(model, kind, l0, &pk, &rk, k) else { break 'outer };
+                let (pc, rc, _, it_c, st_c) = fk_straight_pr(model, &ch, pk, rk, opt);
+                iters += it_c;
+                if !matches!(st_c, Status::Ok | Status::Unreachable | Status::NotConverged) || !pc.iter().all(|x| x.is_finite()) {
+                    break 'outer;
+                }
+                pk = pc;
+                rk = rc;
             }
-            start = (pc, rc);
-            if wrench_at(model, kind, l0, &pc, &rc).is_ok() {
+            start = (pk, rk);
+            if wrench_at(model, kind, l0, &pk, &rk).is_ok() {
                 break;
             }
         }

@@ -294,7 +294,13 @@ fn batches_bitwise_identical_across_threads_and_tracking() {
     ] {
         let a = fk_batch(&model, lv, &home(), &opt, Threads::Exactly(1)).unwrap();
         let b = fk_batch(&model, lv, &home(), &opt, Threads::Exactly(3)).unwrap();
-        assert_eq!(a, b);
+        // bitwise (NaN fields of the straight model compare by their bits)
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+        assert_eq!(bits(&a.pose), bits(&b.pose));
+        assert_eq!(bits(&a.big_h), bits(&b.big_h));
+        assert_eq!(bits(&a.residual), bits(&b.residual));
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.iterations, b.iterations);
         let tr = fk_track_batch(&model, lv, n, &home(), &opt, Threads::Exactly(2)).unwrap();
         assert_eq!(tr.status, vec![0]);
         for k in 0..n {
