@@ -38,8 +38,20 @@ class RootsResult:
     status: np.ndarray | int
 
 
+#: Scalar fast path: input types handed straight to ``_core.poly_roots_one`` (validated
+#: there; anything it refuses goes down the batched path, which raises as it always has).
+_ONE = frozenset((np.ndarray, list, tuple))
+
+
 def roots_full(coeffs, *, threads=None) -> RootsResult:
     """Roots with per-root flags; see :func:`roots`."""
+    if threads is None and type(coeffs) in _ONE:  # scalar fast path
+        try:
+            z, fl, k, st = _core.poly_roots_one(coeffs)
+        except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+            pass
+        else:
+            return RootsResult(z, fl, k, st)
     c = V.as_float_array(coeffs, "coeffs")
     if c.ndim == 0:
         raise InputError("coeffs: expected a 1-D coefficient array (or (..., n+1) batch), got a scalar", name="coeffs")
@@ -73,6 +85,11 @@ def roots(coeffs, *, threads=None) -> np.ndarray:
     double precision cannot tell them from a complex pair — flagged in
     :func:`roots_full` (``flags == 1``). GIL released; batches run on all cores.
     """
+    if threads is None and type(coeffs) in _ONE:  # scalar fast path
+        try:
+            return _core.poly_roots_one(coeffs)[0]
+        except Exception:  # noqa: BLE001 (roots_full raises the documented error)
+            pass
     return roots_full(coeffs, threads=threads).roots
 
 

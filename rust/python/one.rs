@@ -15,39 +15,83 @@ use crate::cable::kinematics::{inverse_kinematics, jacobian_into, lengths_into, 
 use crate::h4::{fk, kinematics as hk};
 use crate::Error;
 use nalgebra::Matrix4;
-use numpy::{Complex64, PyArray1, PyArrayMethods, PyUntypedArrayMethods};
+use numpy::{Complex64, PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyFloat, PyInt, PyList, PyTuple};
 
-/// `K` finite values from an ndarray or a sequence.
+/// Read the values of `obj` into `out` (at most `out.len()` of them) and return how many
+/// there are. Accepted, strictly (so that nothing is read differently from the batched
+/// path's `numpy.asarray(x, float64)`): a 1-D float64 ndarray, or a list/tuple of Python
+/// floats/ints (numpy float64 scalars are floats). Any other ndarray (0-d, 2-D, another
+/// dtype) or element type → an error (the Python wrappers then take the batched path,
+/// which converts or refuses as documented). More values than `out` holds → a shape error
+/// (`expected` describes the accepted shape; built only on error).
+fn read_values(obj: &Bound<'_, PyAny>, name: &str, expected: &dyn Fn() -> String, out: &mut [f64]) -> PyResult<usize> {
+    let cap = out.len();
+    if let Ok(a) = obj.cast::<PyUntypedArray>() {
+        let shape = a.shape();
+        if shape.len() != 1 {
+            return Err(Error::shape(name, expected(), shape).into());
+        }
+        let Ok(a) = a.cast::<PyArray1<f64>>() else {
+            return Err(Error::Invalid(format!("{name}: expected a float64 array, got dtype {}", a.dtype())).into());
+        };
+        let n = shape[0];
+        if n > cap {
+            return Err(Error::shape(name, expected(), shape).into());
+        }
+        // Plain reads of n values while holding the GIL (the call never releases it, so no
+        // Python code can write the array meanwhile); no reference into the array is
+        // created, so no borrow bookkeeping is needed.
+        let stride = a.strides()[0];
+        let p = a.data() as *const u8;
+        for (k, o) in out[..n].iter_mut().enumerate() {
+            // SAFETY: element k of a (n,) float64 array lives at data + k·stride (bytes;
+            // any stride, possibly negative or unaligned: read_unaligned).
+            *o = unsafe { std::ptr::read_unaligned(p.offset(k as isize * stride) as *const f64) };
+        }
+        return Ok(n);
+    }
+    let item = |o: &mut f64, v: Bound<'_, PyAny>| -> PyResult<()> {
+        if let Ok(f) = v.cast::<PyFloat>() {
+            *o = f.value();
+        } else if v.is_instance_of::<PyInt>() {
+            *o = v.extract::<f64>().map_err(|_| Error::Invalid(format!("{name}: an integer beyond the float range")))?;
+        } else {
+            return Err(Error::Invalid(format!("{name}: expected numbers, got an element of type {}", v.get_type())).into());
+        }
+        Ok(())
+    };
+    if let Ok(l) = obj.cast::<PyList>() {
+        let n = l.len();
+        if n > cap {
+            return Err(Error::shape(name, expected(), &[n]).into());
+        }
+        for (k, o) in out[..n].iter_mut().enumerate() {
+            item(o, l.get_item(k)?)?;
+        }
+        return Ok(n);
+    }
+    if let Ok(t) = obj.cast::<PyTuple>() {
+        let n = t.len();
+        if n > cap {
+            return Err(Error::shape(name, expected(), &[n]).into());
+        }
+        for (k, o) in out[..n].iter_mut().enumerate() {
+            item(o, t.get_item(k)?)?;
+        }
+        return Ok(n);
+    }
+    Err(Error::Invalid(format!("{name}: expected a float64 array or a list/tuple of numbers, got {}", obj.get_type())).into())
+}
+
+/// `K` finite values from a 1-D float64 ndarray or a list/tuple of numbers.
 fn values<const K: usize>(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[f64; K]> {
     let mut out = [0.0; K];
-    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
-        if a.shape() != [K] {
-            return Err(Error::shape(name, format!("({K},)"), a.shape()).into());
-        }
-        if a.is_contiguous() {
-            // Plain reads of K values while holding the GIL (the call never releases it,
-            // so no Python code can write the array meanwhile); no reference into the
-            // array is created, so no borrow bookkeeping is needed.
-            let p = a.data() as *const f64;
-            for (k, o) in out.iter_mut().enumerate() {
-                // SAFETY: a contiguous (K,) float64 array holds K values at `p`.
-                *o = unsafe { std::ptr::read(p.add(k)) };
-            }
-        } else {
-            for (k, v) in a.readonly().as_array().iter().enumerate() {
-                out[k] = *v;
-            }
-        }
-    } else {
-        let v: Vec<f64> = obj
-            .extract()
-            .map_err(|_| Error::Invalid(format!("{name}: expected {K} numbers (a float array or a sequence)")))?;
-        if v.len() != K {
-            return Err(Error::shape(name, format!("({K},)"), &[v.len()]).into());
-        }
-        out.copy_from_slice(&v);
+    let expected = || format!("({K},)");
+    let n = read_values(obj, name, &expected, &mut out)?;
+    if n != K {
+        return Err(Error::shape(name, expected(), &[n]).into());
     }
     crate::error::check_finite(name, &out)?;
     Ok(out)
@@ -238,16 +282,15 @@ fn h4_fk_one<'py>(py: Python<'py>, model: &PyH4Model, q: &Bound<'py, PyAny>) -> 
 /// flags (k,) uint8, degree int, status int)``; k = the degree after leading zeros.
 #[pyfunction]
 fn poly_roots_one<'py>(py: Python<'py>, coeffs: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
-    let c: Vec<f64> = if let Ok(a) = coeffs.cast::<PyArray1<f64>>() {
-        a.readonly().as_array().to_vec()
-    } else {
-        coeffs.extract().map_err(|_| Error::Invalid("coeffs: expected a 1-D sequence of numbers".into()))?
-    };
-    if c.is_empty() || c.len() > crate::roots::MAX_DEGREE + 1 {
-        return Err(Error::Invalid(format!("roots: {} coefficients; expected 1..={}", c.len(), crate::roots::MAX_DEGREE + 1)).into());
+    const CAP: usize = crate::roots::MAX_DEGREE + 1;
+    let mut buf = [0.0; CAP];
+    let n = read_values(coeffs, "coeffs", &|| format!("(1..={CAP},)"), &mut buf)?;
+    let c = &buf[..n];
+    if c.is_empty() {
+        return Err(Error::Invalid(format!("roots: 0 coefficients; expected 1..={CAP}")).into());
     }
-    crate::error::check_finite("coeffs", &c)?;
-    let r = crate::roots::roots(&c)?;
+    crate::error::check_finite("coeffs", c)?;
+    let r = crate::roots::roots(c)?;
     let k = r.z.len();
     let items: [Bound<'py, PyAny>; 4] = [
         PyArray1::from_vec(py, r.z).into_any(),

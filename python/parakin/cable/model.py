@@ -24,6 +24,11 @@ from .kinematics import CableIK
 
 G0 = 9.80665
 
+#: Input types the scalar fast path hands straight to the ``_core.*_one`` entry points
+#: (validated there; anything they refuse — and every non-OK status — goes down the batched
+#: path, which raises exactly as it always has).
+_ONE = frozenset((np.ndarray, list, tuple))
+
 
 class CableRobot:
     """A cable robot with m ≥ 6 cables (immutable). All parameters in SI units.
@@ -162,6 +167,14 @@ class CableRobot:
         zero-length cable raises :class:`SingularityError`); ``(N, 6)`` → batched arrays
         and a ``(N,)`` uint8 status (non-finite rows: ``INVALID_INPUT`` and NaN).
         """
+        if threads is None and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, units, vectors, st = _core.cable_ik_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return CableIK(lengths, units, vectors, st)
         P, single = V.poses(pose, 6)
         lengths, units, vectors, status = _core.cable_ik(self._model, P, V.threads(threads))
         if single:
@@ -184,6 +197,14 @@ class CableRobot:
 
         A single pose with a zero-length cable raises :class:`SingularityError`; in a batch,
         non-finite rows give NaN (use :meth:`ik_full` for the status array)."""
+        if threads is None and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, st = _core.cable_lengths_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return lengths
         P, single = V.poses(pose, 6)
         lengths, status = _core.cable_lengths(self._model, P, V.threads(threads))
         if single:
@@ -195,6 +216,14 @@ class CableRobot:
     def ik_jacobian(self, pose, *, threads=None, return_status=False):
         """Lengths and Jacobian in one pass: ``(lengths (m,), J (m, 6))`` or batched
         ``((N, m), (N, m, 6))`` (plus the status array with ``return_status``)."""
+        if threads is None and return_status is False and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, jac, st = _core.cable_ik_jacobian_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return lengths, jac
         P, single = V.poses(pose, 6)
         return_status = V.flag(return_status, "return_status")
         lengths, jac, status = _core.cable_ik_jacobian(self._model, P, V.threads(threads))
@@ -209,6 +238,14 @@ class CableRobot:
         """Jacobian ``(m, 6)`` or ``(N, m, 6)``: row i = ``[u_iᵀ, ((R b_i) × u_i)ᵀ]``,
         ``l̇ = J [ṗ; ω]`` (ω in the world frame); ``Jᵀ`` is the structure matrix of
         ``Jᵀ f = w``. With ``return_status`` also the per-pose status."""
+        if threads is None and return_status is False and type(pose) in _ONE:  # scalar fast path
+            try:
+                jac, st = _core.cable_jacobian_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return jac
         P, single = V.poses(pose, 6)
         return_status = V.flag(return_status, "return_status")
         jac, status = _core.cable_jacobian(self._model, P, V.threads(threads))

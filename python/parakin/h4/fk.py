@@ -100,6 +100,24 @@ def _q(q, name="q"):
     return V.poses(q, 4, name)
 
 
+_ONE = frozenset((np.ndarray, list, tuple))
+_new = object.__new__
+
+
+def _fk_one(robot, q):
+    """Scalar fast path of :func:`fk`: one q (4,) straight to ``_core.h4_fk_one`` and an
+    :class:`H4FK` built without re-validating the typed arrays. ``None`` when the input is
+    refused (the batched path then raises exactly as it always has)."""
+    try:
+        poses, res, br, near, k, roots, th0, st = _core.h4_fk_one(robot._model, q)
+    except Exception:  # noqa: BLE001 (the batched path raises the documented error)
+        return None
+    out = _new(H4FK)
+    out.__dict__.update(poses=poses, residuals=res, branches=br, near_singular=near, count=k, roots=roots,
+                        theta0=th0, status=st, reason=_REASONS.get(st, ""))
+    return out
+
+
 def fk(robot, q, *, threads=None) -> H4FK:
     """Every real assembly mode for joint coordinates ``q`` (4,) or (N, 4) (chapter §3.2).
 
@@ -109,6 +127,8 @@ def fk(robot, q, *, threads=None) -> H4FK:
     an empty result with ``status`` UNREACHABLE and a ``reason`` (no exception, also in
     batches). A single non-finite q raises ``NonFiniteError``; in a batch it gets status
     INVALID_INPUT."""
+    if threads is None and type(q) in _ONE and (out := _fk_one(robot, q)) is not None:
+        return out
     Q, single = _q(q)
     poses, res, br, near, count, rts, th0, st = _core.h4_fk(robot._model, Q, V.threads(threads))
     roots = rts[..., 0] + 1j * rts[..., 1]

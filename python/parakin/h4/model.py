@@ -30,6 +30,20 @@ from .kinematics import E1_CHAPTER, E2_CHAPTER, ball_joints as _ball_joints, bra
 from .kinematics import H4IK
 
 
+#: Scalar fast path: input types handed straight to ``_core.h4_*_one`` (validated there;
+#: anything refused, and every non-OK status, goes down the batched path, which raises as
+#: it always has), and the branch arrays of ``branch=+1`` / ``branch=-1``.
+_ONE = frozenset((np.ndarray, list, tuple))
+_BRANCH_ONE = {1: np.ones(4), -1: -np.ones(4)}
+for _b in _BRANCH_ONE.values():
+    _b.flags.writeable = False
+
+
+def _branch_one(branch):
+    """The branch array of an ``int`` ±1 branch (the common case), else ``None``."""
+    return _BRANCH_ONE.get(branch) if type(branch) is int else None
+
+
 class H4:
     """An H4 robot (immutable).
 
@@ -149,6 +163,14 @@ class H4:
         """Inverse kinematics (Eq. 11) with status. Single pose: raises
         :class:`UnreachablePoseError` naming the chain; batch: status ``UNREACHABLE`` and NaN
         for that chain, ``INVALID_INPUT`` for non-finite rows."""
+        if threads is None and type(pose) in _ONE and (b := _branch_one(branch)) is not None:  # fast path
+            try:
+                q, st = _core.h4_ik_one(self._model, pose, b)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return H4IK(q, st, 0)
         P, single = V.poses(pose, 4)
         q, status = _core.h4_ik(self._model, P, _branch(branch), V.threads(threads))
         bad = np.isnan(q)
@@ -166,9 +188,25 @@ class H4:
     def ik(self, pose, branch=1, *, threads=None) -> np.ndarray:
         """Actuator positions ``q`` (4,) or (N, 4), Eq. (11). ``branch=+1`` is the
         chapter's (actuator above its ball joint)."""
+        if threads is None and type(pose) in _ONE and (b := _branch_one(branch)) is not None:  # fast path
+            try:
+                q, st = _core.h4_ik_one(self._model, pose, b)
+            except Exception:  # noqa: BLE001 (ik_full below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return q
         return self.ik_full(pose, branch, threads=threads).q
 
     def _jac(self, pose, branch, which, threads, what):
+        if threads is None and type(pose) in _ONE and (b := _branch_one(branch)) is not None:  # fast path
+            try:
+                J, st = _core.h4_jacobian_one(self._model, pose, b, which)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return J
         P, single = V.poses(pose, 4)
         J, status = _core.h4_jacobian(self._model, P, _branch(branch), which, V.threads(threads))
         if single:
@@ -217,6 +255,10 @@ class H4:
         limits (stroke, ball-joint cones, rod/parallelogram interference, rotation range):
         ``.limits`` holds the :class:`parakin.H4LimitsCheck` of the modes and ``.realizable``
         their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q)."""
+        if limits is None and realizable is False and threads is None and type(q) in _ONE:  # fast path
+            out = _fk._fk_one(self, q)
+            if out is not None:
+                return out
         realizable = V.flag(realizable, "realizable")
         res = _fk.fk(self, q, threads=threads)
         if limits is None and not realizable:
