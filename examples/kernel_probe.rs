@@ -128,6 +128,10 @@ fn case_h4_fk(m: &H4Model, q: &[f64]) {
     black_box(parakin::h4::fk::fk_batch(m, q, T1).ok());
 }
 #[inline(never)]
+fn case_h4_fk_track(m: &H4Model, q: &[f64], p0: &[f64; 4]) {
+    black_box(parakin::h4::fk::fk_track(m, q, p0, &Default::default()).ok());
+}
+#[inline(never)]
 fn case_h4_lcaa(m: &H4Model, p: &[f64]) {
     let u = m.u;
     black_box(parakin::h4::lcaa::lcaa_batch(m, &u, p, &[1.0; 4], T1).ok());
@@ -167,10 +171,18 @@ fn main() {
     // H4 actuator vectors from the IK of the probe poses
     let (hq, _) = parakin::h4::kinematics::ik_batch(&h4, &hp[..4000], &[1.0; 4], T1).expect("ik");
     let hq: Vec<f64> = hq.into_iter().map(|v| if v.is_finite() { v } else { 0.0 }).collect();
+    // the fk_track trajectory of the Python benchmark (5000 steps)
+    let track: Vec<[f64; 4]> = (0..5000)
+        .map(|k| {
+            let t = 3.0 * k as f64 / 4999.0;
+            [6.0 * t.sin(), 3.0 * (2.0 * t).sin(), -42.0 + 5.0 * t.sin(), 1.5 * t.sin()]
+        })
+        .collect();
+    let tq: Vec<f64> = track.iter().flat_map(|p| parakin::h4::kinematics::inverse_kinematics(&h4, p, &[1.0; 4]).q).collect();
     let all = [
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
         "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
-        "h4_ik", "h4_jacobian", "h4_fk", "h4_lcaa", "statics", "accuracy_bound", "single_ik",
+        "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik",
     ];
     let run = |c: &str| match c {
         "cable_ik" => case_cable_ik(&fast, &fp),
@@ -190,6 +202,7 @@ fn main() {
         "h4_ik" => case_h4_ik(&h4, &hp),
         "h4_jacobian" => case_h4_jacobian(&h4, &hp),
         "h4_fk" => case_h4_fk(&h4, &hq),
+        "h4_fk_track" => case_h4_fk_track(&h4, &tq, &track[0]),
         "h4_lcaa" => case_h4_lcaa(&h4, &hp),
         "statics" => case_statics(&fast, &fp[..6000]),
         "accuracy_bound" => case_accuracy_bound(&fast, &fp),

@@ -462,7 +462,7 @@ fn horner_r_bound(c: &[f64], x: f64) -> (f64, f64) {
 /// Inclusion radius of root `i`: `n (|p(z_i)| + bound)/|a_0 ∏_{j≠i}(z_i − z_j)|`, with p
 /// evaluated plainly or (`comp`) by compensated Horner; the product is kept in range by
 /// exponent tracking. Slightly inflated for the rounding of the radius itself.
-fn inclusion_radius(c: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
+fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
     let n = z.len();
     let zi = z[i];
     let big = md(zi) > 1.0;
@@ -489,16 +489,15 @@ fn inclusion_radius(c: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
             }
         }
     } else {
-        let rev: Vec<f64> = c.iter().rev().copied().collect();
         let y = cinv(zi);
         let (r, b) = if comp {
-            let (r, _, b) = comp_horner_c(&rev, y);
+            let (r, _, b) = comp_horner_c(rev, y);
             (md(r), b)
         } else {
-            let (r, b) = horner_c_bound(&rev, y);
+            let (r, b) = horner_c_bound(rev, y);
             (md(r), b)
         };
-        let (_, dr, _) = horner_c(&rev, y);
+        let (_, dr, _) = horner_c(rev, y);
         (r, b + 4.0 * EPS * md(y) * md(dr))
     };
     let num = pv + bnd;
@@ -508,9 +507,18 @@ fn inclusion_radius(c: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
     // ∏|z_i − z_j|² (or ∏|1 − z_j/z_i|² for |z_i| > 1) with exponent tracking
     let mut prod = 1.0f64;
     let mut ex = 0i32;
+    // z_j / z_i as z_j · (1/z_i): the very operations of `cdiv` when |z_i|² is in range
+    let dzi = zi.re * zi.re + zi.im * zi.im;
+    let inv_ok = dzi > 1e-290 && dzi < 1e290;
+    let izi = if inv_ok { cinv(zi) } else { C::new(0.0, 0.0) };
     for j in 0..n {
         if j != i {
-            let d = if big { C::new(1.0, 0.0) - cdiv(z[j], zi) } else { zi - z[j] };
+            let d = if big {
+                let q = if inv_ok { z[j] * izi } else { cdiv(z[j], zi) };
+                C::new(1.0, 0.0) - q
+            } else {
+                zi - z[j]
+            };
             let mut q = d.re * d.re + d.im * d.im;
             if !(q > 1e-250 && q < 1e250) {
                 let m = d.re.abs().max(d.im.abs());
@@ -545,7 +553,7 @@ fn inclusion_radius(c: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
 }
 
 /// Certify the classified roots `z` (see the module doc); returns per-root flags.
-fn certify(c: &[f64], z: &[C]) -> Vec<u8> {
+fn certify(c: &[f64], rev: &[f64], z: &[C]) -> Vec<u8> {
     let n = z.len().min(MAX_DEGREE);
     let mut r = [f64::INFINITY; MAX_DEGREE];
     for i in 0..n {
@@ -559,9 +567,9 @@ fn certify(c: &[f64], z: &[C]) -> Vec<u8> {
             }
         }
         // plain evaluation with a running bound first, compensated where that is not enough
-        let mut ri = inclusion_radius(c, &z[..n], i, false);
+        let mut ri = inclusion_radius(c, rev, &z[..n], i, false);
         if !(ri <= CERT_RTOL * md(z[i])) {
-            ri = ri.min(inclusion_radius(c, &z[..n], i, true));
+            ri = ri.min(inclusion_radius(c, rev, &z[..n], i, true));
         }
         r[i] = ri;
         if z[i].im > 0.0 {
@@ -633,8 +641,7 @@ fn certify(c: &[f64], z: &[C]) -> Vec<u8> {
                 }
                 // p(x) = xⁿ r(1/x); 1/x is rounded, so the sign is that of p at a point
                 // within 2 ulp of x: accepted only if that cannot leave the intervals
-                let rev: Vec<f64> = c.iter().rev().copied().collect();
-                let (v, b) = comp_horner(&rev, 1.0 / x);
+                let (v, b) = comp_horner(rev, 1.0 / x);
                 let xs = if (c.len() - 1) % 2 == 1 { x.signum() } else { 1.0 };
                 if v.abs() > b {
                     v.signum() * xs
@@ -710,7 +717,7 @@ fn refine(c: &[f64], z: &mut [C], active: &[bool], sweeps: usize) {
 fn solve_scaled(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
     let (mut zr, _done) = aberth_raw(c, rev);
     let mut z = classify(c, rev, &zr);
-    let mut flags = certify(c, &z);
+    let mut flags = certify(c, rev, &z);
     for _ in 0..REFINE_ROUNDS {
         if flags.iter().all(|&f| f == FLAG_OK) {
             break;
@@ -718,7 +725,7 @@ fn solve_scaled(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
         let active: Vec<bool> = flags.iter().map(|&f| f != FLAG_OK).collect();
         refine(c, &mut zr, &active, 8);
         z = classify(c, rev, &zr);
-        flags = certify(c, &z);
+        flags = certify(c, rev, &z);
     }
     (z, flags)
 }

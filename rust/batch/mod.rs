@@ -136,17 +136,28 @@ where
     FI: Fn() -> S + Sync,
     C: Fn(&mut S, usize, O, &mut [u8]) + Sync,
 {
+    drive_rows(exec, CHUNK, out, status, init, chunk)
+}
+
+/// [`drive`] with chunks of `rows` rows (≥ 1).
+fn drive_rows<O, S, FI, C>(exec: &Exec<'_>, rows: usize, out: O, status: &mut [u8], init: FI, chunk: C) -> Done
+where
+    O: RowSet,
+    FI: Fn() -> S + Sync,
+    C: Fn(&mut S, usize, O, &mut [u8]) + Sync,
+{
+    let rows = rows.max(1);
     let n = status.len();
     if n == 0 {
         return Done::complete(0);
     }
-    let workers = exec.threads.workers(n.div_ceil(CHUNK));
+    let workers = exec.threads.workers(n.div_ceil(rows));
     if workers <= 1 {
         let mut s = init();
         let mut rest = Rest { start: 0, out, status };
         let mut last = Instant::now();
         while !rest.status.is_empty() {
-            let len = CHUNK.min(rest.status.len());
+            let len = rows.min(rest.status.len());
             let (o1, o2) = rest.out.split_rows(len);
             let (s1, s2) = std::mem::take(&mut rest.status).split_at_mut(len);
             chunk(&mut s, rest.start, o1, s1);
@@ -172,7 +183,7 @@ where
             *g = Some(r);
             return None;
         }
-        let len = CHUNK.min(r.status.len());
+        let len = rows.min(r.status.len());
         let (o1, o2) = r.out.split_rows(len);
         let (s1, s2) = r.status.split_at_mut(len);
         *g = Some(Rest { start: r.start + len, out: o2, status: s2 });
@@ -214,6 +225,35 @@ where
     K: Fn(&mut S, I::Row, O) -> Status + Sync,
 {
     run_reset(exec, input, out, status, init, |_| {}, kernel)
+}
+
+/// [`run`] with chunks of `rows` rows instead of [`CHUNK`], for costly kernels whose rows
+/// are independent (a batch of a few hundred rows then still spreads over the threads;
+/// results never depend on the chunking).
+pub fn run_chunked<I, O, S, FI, K>(
+    exec: &Exec<'_>,
+    rows: usize,
+    input: &I,
+    out: O,
+    status: &mut [u8],
+    init: FI,
+    kernel: K,
+) -> Result<Done>
+where
+    I: RowInput,
+    O: RowSet,
+    FI: Fn() -> S + Sync,
+    K: Fn(&mut S, I::Row, O) -> Status + Sync,
+{
+    let n = status.len();
+    check_sizes(input, &out, n)?;
+    Ok(drive_rows(exec, rows, out, status, init, |s, start, mut o, st| {
+        for (r, code) in st.iter_mut().enumerate() {
+            let (row, rest) = o.split_rows(1);
+            o = rest;
+            *code = kernel(s, input.row(start + r), row).code();
+        }
+    }))
 }
 
 /// [`run`] with `reset(scratch)` called at the start of every chunk, for kernels whose

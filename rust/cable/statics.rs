@@ -903,45 +903,48 @@ pub fn statics_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], opt: &St
     check_model(model, opt)?;
     let input = Fixed::<6>::new("poses", poses)?;
     const W: usize = 6;
-    batch::run_reset(
-        exec,
-        &input,
-        out,
-        status,
-        || (CableData::new(model), Vec::<f64>::with_capacity(18)),
-        |(_, warm)| warm.clear(),
-        |(data, warm), pose, mut o| {
-            let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
-            let res = solve_pose(model, data, pose, opt, w);
-            warm.clear();
-            if opt.warm_start && res.converged {
-                warm.extend_from_slice(&res.big_h);
-                if opt.kind == CableKind::Elastic {
-                    warm.extend_from_slice(&res.v);
-                    warm.extend_from_slice(&res.unstretched);
-                }
+    let init = || (CableData::new(model), Vec::<f64>::with_capacity(18));
+    let kernel = |(data, warm): &mut (CableData, Vec<f64>), pose: &[f64; 6], mut o: StaticsOut<'_>| {
+        let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
+        let res = solve_pose(model, data, pose, opt, w);
+        warm.clear();
+        if opt.warm_start && res.converged {
+            warm.extend_from_slice(&res.big_h);
+            if opt.kind == CableKind::Elastic {
+                warm.extend_from_slice(&res.v);
+                warm.extend_from_slice(&res.unstretched);
             }
-            o.big_h.copy_from_slice(&res.big_h[..W]);
-            o.v.copy_from_slice(&res.v[..W]);
-            o.v_base.copy_from_slice(&res.v_base[..W]);
-            o.t_platform.copy_from_slice(&res.t_platform[..W]);
-            o.t_base.copy_from_slice(&res.t_base[..W]);
-            o.lengths.copy_from_slice(&res.lengths[..W]);
-            o.unstretched.copy_from_slice(&res.unstretched[..W]);
-            o.straight.copy_from_slice(&res.straight[..W]);
-            o.delta.copy_from_slice(&res.delta[..W]);
-            o.sag.copy_from_slice(&res.sag[..W]);
-            o.cable_status.copy_from_slice(&res.cable_status[..W]);
-            for (d, s) in o.cable_state.iter_mut().zip(&res.state) {
-                *d = s.code();
-            }
-            o.converged[0] = res.converged;
-            o.iterations[0] = res.iterations.min(u32::MAX as usize) as u32;
-            o.residual[0] = res.residual;
-            res.status
-        },
-    )
+        }
+        o.big_h.copy_from_slice(&res.big_h[..W]);
+        o.v.copy_from_slice(&res.v[..W]);
+        o.v_base.copy_from_slice(&res.v_base[..W]);
+        o.t_platform.copy_from_slice(&res.t_platform[..W]);
+        o.t_base.copy_from_slice(&res.t_base[..W]);
+        o.lengths.copy_from_slice(&res.lengths[..W]);
+        o.unstretched.copy_from_slice(&res.unstretched[..W]);
+        o.straight.copy_from_slice(&res.straight[..W]);
+        o.delta.copy_from_slice(&res.delta[..W]);
+        o.sag.copy_from_slice(&res.sag[..W]);
+        o.cable_status.copy_from_slice(&res.cable_status[..W]);
+        for (d, s) in o.cable_state.iter_mut().zip(&res.state) {
+            *d = s.code();
+        }
+        o.converged[0] = res.converged;
+        o.iterations[0] = res.iterations.min(u32::MAX as usize) as u32;
+        o.residual[0] = res.residual;
+        res.status
+    };
+    if opt.warm_start {
+        batch::run_reset(exec, &input, out, status, init, |(_, warm)| warm.clear(), kernel)
+    } else {
+        // cold starts: rows are independent, so short chunks spread a few hundred poses
+        // over the threads (results do not depend on the chunking)
+        batch::run_chunked(exec, COLD_CHUNK, &input, out, status, init, kernel)
+    }
 }
+
+/// Rows per work item of cold-start statics batches (a pose costs microseconds).
+const COLD_CHUNK: usize = 16;
 
 /// Statics of `N` poses (row-major `(N, 6)`), batched on rayon (see the module doc for the
 /// warm-start rule). Per-pose failures are status codes, never errors.

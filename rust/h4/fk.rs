@@ -11,7 +11,6 @@
 //! `F(θ0 + π)`) is guarded by rotating the half-angle variable (θ0 from
 //! [`THETA0_CANDIDATES`]).
 
-use super::kinematics::{ball_joint, ball_joint_dtheta};
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::error::{Error, Result};
@@ -84,14 +83,30 @@ impl Tp {
     }
     fn add(&self, o: &Tp) -> Tp {
         let k = self.k.max(o.k);
-        let (a, b) = (self.lift(k), o.lift(k));
         let mut c = [0.0; 2 * KMAX + 1];
+        if self.k == k && o.k == k {
+            // no lifting (the common case): no copies
+            for i in 0..=2 * k {
+                c[i] = self.c[i] + o.c[i];
+            }
+            return Tp { c, k };
+        }
+        let (a, b) = (self.lift(k), o.lift(k));
         for i in 0..=2 * k {
             c[i] = a.c[i] + b.c[i];
         }
         Tp { c, k }
     }
     fn sub(&self, o: &Tp) -> Tp {
+        if self.k == o.k {
+            // a + (−1·b) is a − b exactly
+            let k = self.k;
+            let mut c = [0.0; 2 * KMAX + 1];
+            for i in 0..=2 * k {
+                c[i] = self.c[i] - o.c[i];
+            }
+            return Tp { c, k };
+        }
         self.add(&o.scale(-1.0))
     }
     fn scale(&self, s: f64) -> Tp {
@@ -214,25 +229,56 @@ pub fn choose_theta0(model: &H4Model, q: &[f64; 4]) -> Result<(f64, Vec<f64>)> {
 /// Closure residuals Φ_i of Eq. (14).
 #[inline]
 pub fn closure_residuals(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Vector4<f64> {
+    let b = joints(model, pose);
     let mut f = Vector4::zeros();
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         f[i] = u.norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
     }
     f
+}
+
+/// The four ball joints `B_i` (the formula of [`ball_joint`](super::kinematics::ball_joint), bitwise) with one `sin_cos`.
+#[inline]
+fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
+    let (s, c) = pose[3].sin_cos();
+    std::array::from_fn(|i| {
+        Vector3::new(
+            pose[0] + model.h * model.e1[i] * c,
+            pose[1] + model.h * model.e1[i] * s + model.d * model.e2[i],
+            pose[2],
+        )
+    })
+}
+
+/// `B_i` and `∂B_i/∂θ` (the formulas of [`ball_joint`](super::kinematics::ball_joint) and [`ball_joint_dtheta`](super::kinematics::ball_joint_dtheta),
+/// bitwise) with one `sin_cos`.
+#[inline]
+fn joints_dtheta(model: &H4Model, pose: &[f64; 4]) -> ([Vector3<f64>; 4], [Vector3<f64>; 4]) {
+    let (s, c) = pose[3].sin_cos();
+    let b = std::array::from_fn(|i| {
+        Vector3::new(
+            pose[0] + model.h * model.e1[i] * c,
+            pose[1] + model.h * model.e1[i] * s + model.d * model.e2[i],
+            pose[2],
+        )
+    });
+    let db = std::array::from_fn(|i| Vector3::new(-model.h * model.e1[i] * s, model.h * model.e1[i] * c, 0.0));
+    (b, db)
 }
 
 /// Analytic Jacobian of Eq. (14) in (x, y, z, θ): row i = `2 u_i·[e_x, e_y, e_z, ∂B_i/∂θ]`
 /// (= 2 J_x of Eq. 34 on the closure manifold).
 #[inline]
 pub fn closure_jacobian(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Matrix4<f64> {
+    let (b, db) = joints_dtheta(model, pose);
     let mut j = Matrix4::zeros();
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         j[(i, 0)] = 2.0 * u.x;
         j[(i, 1)] = 2.0 * u.y;
         j[(i, 2)] = 2.0 * u.z;
-        j[(i, 3)] = 2.0 * u.dot(&ball_joint_dtheta(model, pose, i));
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
     }
     j
 }
@@ -246,8 +292,9 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
     let p0 = [0.0, 0.0, 0.0, theta];
     let mut g = [Vector3::zeros(); 4];
     let mut k = [0.0; 4];
+    let b = joints(model, &p0);
     for i in 0..4 {
-        g[i] = ball_joint(model, &p0, i) - a[i];
+        g[i] = b[i] - a[i];
         k[i] = g[i].norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
     }
     let mut r = Matrix3::zeros();
@@ -261,6 +308,19 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
     }
     if r.iter().any(|v| !v.is_finite()) || rhs.iter().any(|v| !v.is_finite()) {
         return;
+    }
+    // well conditioned (σ3/σ1 ≥ 1/(‖R‖_F ‖R⁻¹‖_F) clears the 1e-4 of the line–sphere
+    // branch with a factor 2 to spare): the SVD would push the solution only; take it
+    // from the inverse (Newton polishes every candidate)
+    if let Some(ri) = r.try_inverse() {
+        let lb = 1.0 / (r.norm() * ri.norm());
+        if lb.is_finite() && lb >= 2e-4 {
+            let x = ri * rhs;
+            if x.iter().all(|v| v.is_finite()) {
+                out.push(x);
+                return;
+            }
+        }
     }
     let svd = r.svd(true, true);
     let (u, vt) = match (svd.u, svd.v_t) {
@@ -378,10 +438,11 @@ pub struct FkSolution {
 
 /// Branch signs and residuals of a pose.
 fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let b = joints(model, pose);
     let mut res = [0.0; 4];
     let mut br = [0.0; 4];
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         res[i] = (u.norm() - model.rod_lengths[i]).abs();
         let s = -u.dot(&model.rail_dirs[i]);
         br[i] = if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { 0.0 };
@@ -389,13 +450,29 @@ fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 
     (res, br)
 }
 
-/// rcond of the closure Jacobian with its θ column divided by h (dimensionless).
-fn closure_rcond(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> f64 {
+/// Whether the closure Jacobian with its θ column divided by h (dimensionless) has
+/// rcond below `thr`.
+fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64) -> bool {
     let mut j = closure_jacobian(model, a, pose);
     for i in 0..4 {
         j[(i, 3)] /= model.h;
     }
-    super::kinematics::rcond4(&j)
+    rcond_below(&j, thr)
+}
+
+/// `rcond4(j) < thr`, decided without the singular values when the cheap lower bound
+/// `σ_min/σ_max ≥ 1/(‖J‖_F ‖J⁻¹‖_F)` already clears `thr` with a factor 2 to spare (the
+/// rounding of the bound is ~κ ε ≪ 1 there); otherwise by [`rcond4`](super::kinematics::rcond4).
+/// Same decision as `rcond4(j) < thr`.
+#[inline]
+fn rcond_below(j: &Matrix4<f64>, thr: f64) -> bool {
+    if let Some(inv) = j.try_inverse() {
+        let lb = 1.0 / (j.norm() * inv.norm());
+        if lb.is_finite() && lb >= 2.0 * thr && thr <= 1e-4 {
+            return false;
+        }
+    }
+    super::kinematics::rcond4(j) < thr
 }
 
 /// Forward kinematics: every real assembly mode (chapter §3.2).
@@ -450,7 +527,7 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
                 continue;
             }
             let (res, br) = mode_info(model, &a, &p);
-            let near = close || closure_rcond(model, &a, &p) < NEAR_SINGULAR_RCOND;
+            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
         }
     }
@@ -633,7 +710,7 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
             for i in 0..4 {
                 j[(i, 3)] /= model.h;
             }
-            if super::kinematics::rcond4(&j) < o.singular_rcond {
+            if rcond_below(&j, o.singular_rcond) {
                 return None;
             }
             return Some((p, it));
