@@ -21,9 +21,11 @@
 
 pub mod batch;
 pub mod cable;
+pub mod certify;
 pub mod conventions;
 pub mod error;
 pub mod geometry;
+pub mod interval;
 pub mod h4;
 pub mod small;
 pub mod status;

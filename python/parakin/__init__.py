@@ -27,6 +27,7 @@ from ._core import __version__
 from .cable import CableRobot
 from .cable import forces, statics
 from .cable.statics import ApproximationError, CatenaryStatics
+from .certify import CertifyResult, certify
 from .config import set_threads
 from .h4 import H4
 from .h4.architecture import H4Conditions, H4Limits, H4LimitsCheck, H4Workspace
@@ -46,3 +47,4 @@ __all__ = [
     "point_to_point", "preset", "register_metric", "roots", "roots_full", "scan", "set_threads",
     "simulate_tracking", "solvers", "statics", "tune_pid",
 ]
+__all__ += ["CertifyResult", "certify"]

@@ -8,6 +8,7 @@
 //! the row driver writing straight into the numpy arrays, Ctrl-C honoured).
 
 mod cable;
+mod certify;
 mod error;
 mod h4;
 
@@ -46,6 +47,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(status_codes, m)?)?;
     cable::register(m)?;
+    certify::register(m)?;
     one::register(m)?;
     h4::register(m)?;
 

@@ -16,6 +16,7 @@ values are 7.5 m/s² and 1.25 rad/s² (``docs/derivations/h4_fk.md`` §6-7).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -64,6 +65,13 @@ class H4FK:
     theta0: np.ndarray | float = 0.0
     status: np.ndarray | int = 0
     reason: list | str = ""
+    #: ``fk(q, certified=True)`` only: True when the number of real modes and each mode's
+    #: enclosure are proved (per row for a batch); None when not requested.
+    certified: np.ndarray | bool | None = None
+    #: ``fk(q, certified=True)`` only: (k, 4, 2) boxes [lo, hi] per mode, each proved to
+    #: hold exactly one solution of the closure equations (θ may be shifted by 2π into the
+    #: certified period); NaN where not proved. A list of such arrays for a batch.
+    enclosures: np.ndarray | list | None = field(default=None, repr=False)
 
     @property
     def n(self):
@@ -100,7 +108,7 @@ def _q(q, name="q"):
     return V.poses(q, 4, name)
 
 
-def fk(robot, q, *, threads=None) -> H4FK:
+def fk(robot, q, *, threads=None, certified=False) -> H4FK:
     """Every real assembly mode for joint coordinates ``q`` (4,) or (N, 4) (chapter §3.2).
 
     The minimal (degree-8) polynomial in T = tan((θ − θ0)/2), all its roots, SVD
@@ -108,8 +116,44 @@ def fk(robot, q, *, threads=None) -> H4FK:
     polishing on the four closure equations Eq. (14), de-duplication. Unreachable q gives
     an empty result with ``status`` UNREACHABLE and a ``reason`` (no exception, also in
     batches). A single non-finite q raises ``NonFiniteError``; in a batch it gets status
-    INVALID_INPUT."""
+    INVALID_INPUT.
+
+    ``certified=True``: verified branch and bound on the closure equations (Krawczyk,
+    ``rust/certify/h4.rs``, ``docs/derivations/intervals.md``) proves the number of real
+    modes and encloses each one; ``.certified`` and ``.enclosures`` report it."""
+    certified = V.flag(certified, "certified")
     Q, single = _q(q)
+    out = _fk_plain(robot, Q, single, threads)
+    if not certified:
+        return out
+    return _certify(robot, Q, single, out)
+
+
+def _certify(robot, Q, single, out):
+    flags, encs = [], []
+    for r in range(len(Q)):
+        if single:
+            modes = out.poses
+        else:
+            modes = out.poses[r, : int(out.count[r])]
+        if not np.all(np.isfinite(Q[r])):
+            flags.append(False)
+            encs.append(np.full((len(modes), 4, 2), np.nan))
+            continue
+        enc, mode_box, ok, _undecided, _n, _ta = _core.h4_fk_certify(robot._model, np.ascontiguousarray(Q[r]),
+                                                                    np.ascontiguousarray(modes, dtype=float))
+        e = np.full((len(modes), 4, 2), np.nan)
+        for i, b in enumerate(mode_box):
+            if b >= 0:
+                e[i] = enc[b]
+        flags.append(bool(ok))
+        encs.append(e)
+    if single:
+        return dataclasses.replace(out, certified=flags[0], enclosures=encs[0])
+    return dataclasses.replace(out, certified=np.array(flags), enclosures=encs)
+
+
+def _fk_plain(robot, Q, single, threads):
     poses, res, br, near, count, rts, th0, st = _core.h4_fk(robot._model, Q, V.threads(threads))
     roots = rts[..., 0] + 1j * rts[..., 1]
     reasons = [_REASONS.get(int(s), "") for s in st]

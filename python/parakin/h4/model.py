@@ -206,7 +206,7 @@ class H4:
         return jq, jx
 
     # --- forward kinematics, velocities, accelerations, dexterity (§3.2-3.6; parakin.h4.fk)
-    def fk(self, q, *, limits=None, realizable=False, threads=None):
+    def fk(self, q, *, limits=None, realizable=False, threads=None, certified=False):
         """All real assembly modes for joint coordinates ``q`` (4,) or (N, 4) →
         :class:`parakin.h4.fk.H4FK` (``.poses``, ``.residuals``, ``.branches``,
         ``.near_singular``, ``.roots``, ``.status``, ``.reason``). Unreachable q → empty
@@ -216,9 +216,11 @@ class H4:
         default limits) or ``realizable=True``, every mode is checked against the physical
         limits (stroke, ball-joint cones, rod/parallelogram interference, rotation range):
         ``.limits`` holds the :class:`parakin.H4LimitsCheck` of the modes and ``.realizable``
-        their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q)."""
+        their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q).
+        ``certified=True`` proves the number of real modes and encloses each one
+        (``.certified``, ``.enclosures``; see :func:`parakin.h4.fk.fk`)."""
         realizable = V.flag(realizable, "realizable")
-        res = _fk.fk(self, q, threads=threads)
+        res = _fk.fk(self, q, threads=threads, certified=certified)
         if limits is None and not realizable:
             return res
         lim = None if limits is True else limits

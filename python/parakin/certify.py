@@ -1,0 +1,302 @@
+"""Certified answers over a box of poses (issue 14): ``pk.certify(robot, lo, hi, ...)``.
+
+Branch-and-bound bisection over the box ``[lo, hi]``: every sub-box gets, per property, a
+verdict *proved* (holds at every pose of the sub-box, shown in outward-rounded interval
+arithmetic in the Rust core, ``rust/certify``), *violated* (a float witness pose inside
+the sub-box violates it) or *undecided* (split along its widest dimension, relative to
+the initial box, until ``min_width`` or the budget is reached). Volumes are summed per
+verdict: ``res.fraction["nonsingular"]["proved"] == 0.997`` reads "proved on 99.7 % of
+the volume". The work list is processed breadth first in a fixed order and every box is
+evaluated independently, so the verdicts do not depend on the thread count.
+
+A *violated* sub-box is one in which a violation was found (with its witness). Violated
+boxes are split further like undecided ones (``refine_violated=True``) so that the
+violated share shrinks towards the volume where the property fails, down to boxes of
+``min_width``; it still over-estimates that volume (the witness, not the share, is the
+proof). Ctrl-C (``KeyboardInterrupt``) stops the run
+and returns the partial result, its unfinished boxes undecided and ``interrupted=True``.
+
+Derivations: ``docs/derivations/intervals.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _core
+from . import _validate as V
+from .errors import InputError
+
+__all__ = ["CertifyResult", "certify", "PROPERTIES"]
+
+#: Properties of cable robots, in the order of the Rust code arrays.
+PROPERTIES = ("nonsingular", "lengths", "force_feasible")
+H4_PROPERTIES = ("nonsingular",)
+_NAMES = {0: "undecided", 1: "proved", 2: "violated"}
+UNDECIDED, PROVED, VIOLATED, SKIPPED = 0, 1, 2, 3
+
+
+@dataclass
+class CertifyResult:
+    """Outcome of :func:`certify`.
+
+    ``verdict[prop]`` is "violated" when some sub-box holds a witness, "proved" when every
+    sub-box is proved, else "undecided"; ``fraction[prop]`` maps each verdict to its share
+    of the box volume (shares sum to 1); ``witness[prop]`` a pose (6,) for "violated"
+    (else None). ``boxes`` holds the final sub-boxes: ``lo``, ``hi`` (n, k) and ``codes``
+    (n, len(properties)) with 0 undecided, 1 proved, 2 violated.
+    """
+
+    properties: tuple
+    verdict: dict
+    fraction: dict
+    witness: dict
+    boxes: dict
+    n_boxes: int
+    elapsed: float
+    budget: dict
+    notes: dict = field(default_factory=dict)
+    interrupted: bool = False
+
+    def summary(self) -> str:
+        lines = []
+        for p in self.properties:
+            f = self.fraction[p]
+            s = f"{p}: {self.verdict[p]} (proved {100 * f['proved']:.4g} %, violated {100 * f['violated']:.4g} %, undecided {100 * f['undecided']:.4g} %)"
+            if self.witness[p] is not None:
+                s += f", witness {np.array2string(self.witness[p], precision=6)}"
+            if p in self.notes:
+                s += f" [{self.notes[p]}]"
+            lines.append(s)
+        lines.append(f"{self.n_boxes} boxes in {self.elapsed:.3g} s" + (" (interrupted)" if self.interrupted else "")
+                     + (" (budget exhausted)" if self.budget.get("exhausted") else ""))
+        return "\n".join(lines)
+
+    __str__ = summary
+
+
+def _box(lo, hi, k):
+    lo = V.fixed(lo, (k,), "lo")
+    hi = V.fixed(hi, (k,), "hi")
+    if np.any(lo > hi):
+        i = int(np.argmax(lo > hi))
+        raise InputError(f"lo must not exceed hi (component {i}: {lo[i]} > {hi[i]})")
+    return lo, hi
+
+
+def certify(robot, lo, hi, properties=("nonsingular",), *, l_min=None, l_max=None, wrench=None,
+            f_min=None, f_max=None, min_width=None, max_boxes=100_000, time_budget=None,
+            batch=2048, threads=None, refine_violated=True) -> CertifyResult:
+    """Certify ``properties`` over the pose box ``[lo, hi]`` of ``robot``.
+
+    Parameters
+    ----------
+    robot : CableRobot (6-D box ``[x, y, z, α, β, γ]``) or H4 (4-D box ``[x, y, z, θ]``,
+        "nonsingular" only: det J⁻¹ ≠ 0 with the IK branch +1 of every chain).
+    properties : names among "nonsingular" (the Jacobian has full rank 6 at every pose),
+        "lengths" (every straight cable length in ``[l_min, l_max]``), "force_feasible"
+        (m = 6: the tensions ``f = J⁻ᵀ w`` lie in ``[f_min, f_max]``; m > 6: undecided).
+    l_min, l_max : length bounds [m]; default the robot's ``l_min`` / ``l_max`` if it has
+        them, else 0 and +inf.
+    wrench : (6,) external wrench ``[F; M about p]``; default the platform weight at its
+        centre of mass (rotating with the platform).
+    f_min, f_max : tension bounds, scalar or (m,); default the robot's.
+    min_width : scalar or (k,) smallest box width per dimension that is still split;
+        default 1/64 of the initial width.
+    max_boxes : budget of evaluated boxes; time_budget : seconds (None = no limit).
+    batch : boxes per call of the Rust kernel; threads : 1 = serial, else rayon.
+    refine_violated : keep splitting boxes holding a violation (False: stop at the first
+        violation of each box).
+    """
+    refine = V.flag(refine_violated, "refine_violated")
+    t0 = time.perf_counter()
+    kind = getattr(robot, "kind", None)
+    if isinstance(properties, str):
+        properties = (properties,)
+    props = tuple(properties)
+    max_boxes = V.integer(max_boxes, "max_boxes", 1, 10**9)
+    batch = V.integer(batch, "batch", 1, 10**6)
+    if time_budget is not None:
+        time_budget = V.real(time_budget, "time_budget", 0.0)
+    if kind == "cable":
+        k, allowed = 6, PROPERTIES
+    elif kind == "h4":
+        k, allowed = 4, H4_PROPERTIES
+    else:
+        raise InputError(f"certify needs a CableRobot or an H4, got {type(robot).__name__}")
+    for p in props:
+        if p not in allowed:
+            raise InputError(f"unknown property {p!r} for a {kind} robot; choose from {allowed}")
+    if len(set(props)) != len(props) or not props:
+        raise InputError(f"properties must be distinct names, at least one, got {props}")
+    lo, hi = _box(lo, hi, k)
+    width0 = hi - lo
+    ref = np.where(width0 > 0, width0, 1.0)
+    if min_width is None:
+        mw = width0 / 64.0
+    else:
+        mw = np.broadcast_to(np.asarray(V.as_float_array(min_width, "min_width"), dtype=float), (k,)).copy()
+        if not np.all(np.isfinite(mw)) or np.any(mw < 0):
+            raise InputError("min_width must be finite and ≥ 0")
+    notes = {}
+    budget = {"max_boxes": max_boxes, "time_budget": time_budget, "min_width": mw, "exhausted": False}
+
+    if kind == "h4":
+        branch = 1.0
+        parallel = V.threads(threads) != 1 if threads is not None else True
+
+        def evaluate(blo, bhi, todo):
+            c, w = _core.certify_h4_boxes(robot._model, np.ascontiguousarray(blo), np.ascontiguousarray(bhi), branch,
+                                          parallel=parallel)
+            return c[:, None], w[:, None, :], None
+
+        notes["nonsingular"] = ("det J⁻¹ ≠ 0 (J_q and J_x invertible) with the chapter's IK branch +1 for every "
+                                "chain; det J_S (constraint singularities) is not certified")
+        known0 = np.array([UNDECIDED], np.uint8)
+        lo_a, hi_a, codes_a, wit, n_eval, interrupted = _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes,
+                                                                 time_budget, batch, t0, budget, refine)
+        return _finish(props, lo_a, hi_a, codes_a, {"nonsingular": wit[0]}, width0, t0, budget, notes, n_eval, interrupted)
+
+    m = robot.n_cables
+    want = np.array([p in props for p in PROPERTIES])
+    kw = {}
+    if want[1]:
+        a = getattr(robot, "l_min", None) if l_min is None else l_min
+        b = getattr(robot, "l_max", None) if l_max is None else l_max
+        a = 0.0 if a is None else V.real(a, "l_min")
+        b = math.inf if b is None else V.real(b, "l_max", finite=False)
+        if not a <= b:
+            raise InputError(f"l_min must not exceed l_max ({a} > {b})")
+        kw["lengths"] = (float(a), float(b))
+    if want[2]:
+        fa = robot.f_min if f_min is None else f_min
+        fb = robot.f_max if f_max is None else f_max
+        fa = np.ascontiguousarray(np.broadcast_to(V.as_float_array(fa, "f_min"), (m,)), dtype=float)
+        fb = np.ascontiguousarray(np.broadcast_to(V.as_float_array(fb, "f_max"), (m,)), dtype=float)
+        if np.any(np.isnan(fa)) or np.any(np.isnan(fb)) or np.any(fa > fb):
+            raise InputError("f_min, f_max must be ordered, not NaN")
+        kw["f_min"], kw["f_max"] = fa, fb
+        if wrench is not None:
+            kw["wrench"] = np.ascontiguousarray(V.fixed(wrench, (6,), "wrench"))
+        if m > 6:
+            notes["force_feasible"] = ("m > 6 cables: certified force feasibility (a certified feasible tension "
+                                       "point over the box) is not implemented; undecided")
+    if want[0] and m > 6:
+        notes["nonsingular"] = "m > 6: proofs of full rank only; a violation is never reported (no sign test)"
+    parallel = V.threads(threads) != 1 if threads is not None else True
+
+    def evaluate(blo, bhi, todo):
+        return _core.certify_cable_boxes(robot._model, np.ascontiguousarray(blo), np.ascontiguousarray(bhi),
+                                         np.ascontiguousarray(todo), bool(want[0]), parallel=parallel, **kw)
+
+    known0 = np.where(want, UNDECIDED, SKIPPED).astype(np.uint8)
+    if want[2] and m > 6:
+        known0[2] = SKIPPED  # reported undecided, never evaluated
+    lo_a, hi_a, codes_a, wit, n_eval, interrupted = _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget,
+                                                             batch, t0, budget, refine)
+    idx = [PROPERTIES.index(p) for p in props]
+    codes_a = codes_a[:, idx]
+    return _finish(props, lo_a, hi_a, codes_a, {p: wit[PROPERTIES.index(p)] for p in props}, width0, t0, budget, notes,
+                   n_eval, interrupted)
+
+
+def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0, budget, refine=True):
+    """Breadth-first bisection work list. ``evaluate(lo, hi, todo)`` → ``(codes (n, P),
+    witness (n, P, k), split (n,) or None)`` for the boxes (split: the kernel's suggested
+    dimension, −1 / None = the widest relative to the initial box); ``known0`` (P,) the initial code per property
+    (UNDECIDED = to test, SKIPPED = not asked). Returns the final boxes, their codes
+    (SKIPPED mapped to UNDECIDED), the first witness per property, the number of
+    evaluated boxes and the interrupt flag."""
+    k = len(lo)
+    P = len(known0)
+    P_lo, P_hi, P_known = lo[None, :].copy(), hi[None, :].copy(), known0[None, :].copy()
+    F_lo, F_hi, F_codes = [], [], []
+    witness = [None] * P
+    n_eval = 0
+    interrupted = False
+    try:
+        while len(P_lo):
+            if n_eval >= max_boxes or (time_budget is not None and time.perf_counter() - t0 > time_budget):
+                budget["exhausted"] = True
+                break
+            take = min(batch, len(P_lo), max_boxes - n_eval)
+            blo, bhi, bknown = P_lo[:take], P_hi[:take], P_known[:take]
+            todo = (bknown == UNDECIDED).astype(np.uint8)
+            codes, wit, split = evaluate(blo, bhi, todo)
+            new = np.where(todo.astype(bool), codes, bknown).astype(np.uint8)
+            n_eval += take
+            P_lo, P_hi, P_known = P_lo[take:], P_hi[take:], P_known[take:]
+            for j in range(P):
+                if witness[j] is None:
+                    hit = np.nonzero(todo[:, j].astype(bool) & (codes[:, j] == VIOLATED))[0]
+                    if len(hit):
+                        witness[j] = np.array(wit[hit[0], j], dtype=float)
+            open_ = np.any((new == UNDECIDED) | (new == VIOLATED), axis=1) if refine else np.any(new == UNDECIDED, axis=1)
+            splittable = np.any((bhi - blo) > mw, axis=1)
+            fin = ~(open_ & splittable)
+            F_lo.append(blo[fin])
+            F_hi.append(bhi[fin])
+            F_codes.append(new[fin])
+            s = ~fin
+            if np.any(s):
+                slo, shi, sk = blo[s], bhi[s], new[s]
+                rel = np.where((shi - slo) > mw, (shi - slo) / ref, -1.0)
+                d = np.argmax(rel, axis=1)
+                r = np.arange(len(d))
+                if split is not None:
+                    sd = split[s]
+                    ok = (sd >= 0) & ((shi - slo)[r, np.clip(sd, 0, k - 1)] > mw[np.clip(sd, 0, k - 1)])
+                    d = np.where(ok, sd, d)
+                mid = 0.5 * slo[r, d] + 0.5 * shi[r, d]
+                a_hi = shi.copy()
+                a_hi[r, d] = mid
+                b_lo = slo.copy()
+                b_lo[r, d] = mid
+                # children in a fixed order: (left, right) of each parent
+                c_lo = np.stack([slo, b_lo], axis=1).reshape(-1, k)
+                c_hi = np.stack([a_hi, shi], axis=1).reshape(-1, k)
+                P_lo = np.concatenate([P_lo, c_lo])
+                P_hi = np.concatenate([P_hi, c_hi])
+                # violated properties are re-tested in the children (the violated share
+                # shrinks to the boxes that really hold a violation)
+                sk = np.where(sk == VIOLATED, UNDECIDED, sk).astype(np.uint8)
+                P_known = np.concatenate([P_known, np.repeat(sk, 2, axis=0)])
+    except KeyboardInterrupt:
+        interrupted = True
+    if len(P_lo):
+        # unfinished boxes: what was not decided is undecided (a parent's violation is
+        # not inherited: the witness may lie in the sibling)
+        P_known = np.where(P_known == VIOLATED, UNDECIDED, P_known).astype(np.uint8)
+        F_lo.append(P_lo)
+        F_hi.append(P_hi)
+        F_codes.append(P_known)
+    lo_a = np.concatenate(F_lo) if F_lo else np.zeros((0, k))
+    hi_a = np.concatenate(F_hi) if F_hi else np.zeros((0, k))
+    codes_a = np.concatenate(F_codes) if F_codes else np.zeros((0, P), np.uint8)
+    codes_a = np.where(codes_a == SKIPPED, UNDECIDED, codes_a).astype(np.uint8)
+    return lo_a, hi_a, codes_a, witness, n_eval, interrupted
+
+
+def _finish(props, lo, hi, codes, witness, width0, t0, budget, notes, n_eval, interrupted):
+    live = width0 > 0
+    if len(lo):
+        vol = np.prod(np.where(live, (hi - lo) / np.where(live, width0, 1.0), 1.0), axis=1)
+    else:
+        vol = np.zeros(0)
+    verdict, fraction = {}, {}
+    for j, p in enumerate(props):
+        share = {name: float(vol[codes[:, j] == c].sum()) for c, name in _NAMES.items()}
+        fraction[p] = share
+        if witness.get(p) is not None or np.any(codes[:, j] == VIOLATED):
+            verdict[p] = "violated"
+        elif len(codes) and np.all(codes[:, j] == PROVED):
+            verdict[p] = "proved"
+        else:
+            verdict[p] = "undecided"
+    return CertifyResult(properties=props, verdict=verdict, fraction=fraction, witness=witness,
+                         boxes={"lo": lo, "hi": hi, "codes": codes}, n_boxes=int(n_eval),
+                         elapsed=time.perf_counter() - t0, budget=budget, notes=notes, interrupted=interrupted)

@@ -1,0 +1,260 @@
+"""pk.certify and h4.fk(certified=True) (issue 14).
+
+Oracles: float evaluations by independent numpy code (tests/reference is not needed: the
+checks below are the definitions — det J from the CONVENTIONS.md Jacobian rows, lengths
+|p + R b − a|, tensions from numpy.linalg.solve), mpmath for the interval enclosures, and
+the closure equations of CONVENTIONS.md for the FK modes."""
+
+import math
+import signal
+import threading
+
+import numpy as np
+import pytest
+
+import parakin as pk
+from parakin import _core
+from parakin.certify import certify
+
+HOME = np.array([0.0, 0.0, -150.0, 0.0, 0.0, 0.0])
+HALF = np.array([0.5, 0.5, 0.5, 0.01, 0.01, 0.01])
+
+
+@pytest.fixture(scope="module")
+def fast():
+    return pk.CableRobot.fast_2001()
+
+
+def _rot(a, b, g):
+    ca, sa, cb, sb, cg, sg = math.cos(a), math.sin(a), math.cos(b), math.sin(b), math.cos(g), math.sin(g)
+    rz = np.array([[ca, -sa, 0], [sa, ca, 0], [0, 0, 1]])
+    ry = np.array([[cb, 0, sb], [0, 1, 0], [-sb, 0, cb]])
+    rx = np.array([[1, 0, 0], [0, cg, -sg], [0, sg, cg]])
+    return rz @ ry @ rx
+
+
+def _jac(robot, pose):
+    """Independent Jacobian (CONVENTIONS.md rows [u, (R b) × u]) and lengths."""
+    R = _rot(*pose[3:])
+    rb = robot.platform @ R.T
+    l = pose[:3] + rb - robot.base
+    n = np.linalg.norm(l, axis=1)
+    u = l / n[:, None]
+    return np.hstack([u, np.cross(rb, u)]), n
+
+
+def test_home_box_proved(fast):
+    r = certify(fast, HOME - HALF, HOME + HALF, ["nonsingular", "lengths", "force_feasible"], l_min=100.0, l_max=400.0)
+    for p in r.properties:
+        assert r.verdict[p] == "proved"
+        assert r.fraction[p]["proved"] == 1.0
+        assert r.witness[p] is None
+    # soundness at random points of the proved box (independent float oracle)
+    rng = np.random.default_rng(1)
+    s0 = None
+    for _ in range(200):
+        pose = HOME - HALF + 2 * HALF * rng.random(6)
+        J, n = _jac(fast, pose)
+        d = np.linalg.det(J)
+        s0 = np.sign(d) if s0 is None else s0
+        assert np.sign(d) == s0 and d != 0
+        assert np.all((n >= 100) & (n <= 400))
+        f = np.linalg.solve(J.T, [0, 0, -fast.mass * fast.g, 0, 0, 0])
+        assert np.all(f >= 0)
+
+
+def test_straddling_singularity_violated(fast):
+    # det J₂ (float) changes sign between α = 1.57 and 1.58 at the home position
+    lo = np.array([-0.01, -0.01, -150.01, 1.55, -0.001, -0.001])
+    hi = np.array([0.01, 0.01, -149.99, 1.60, 0.001, 0.001])
+    r = certify(fast, lo, hi, ["nonsingular"], max_boxes=200)
+    assert r.verdict["nonsingular"] == "violated"
+    w = r.witness["nonsingular"]
+    assert np.all((lo <= w) & (w <= hi))
+    J, _ = _jac(fast, w)
+    d_home = np.linalg.det(_jac(fast, HOME)[0])
+    assert abs(np.linalg.det(J)) < 1e-9 * abs(d_home)
+    # the sign changes along the box: a certified "proved" would be wrong
+    assert np.sign(np.linalg.det(_jac(fast, lo)[0])) != np.sign(np.linalg.det(_jac(fast, hi)[0]))
+
+
+def test_fraction_sums_to_one_and_shrinking_never_flips(fast):
+    lo = np.array([-0.01, -0.01, -150.01, 1.3, -0.001, -0.001])
+    hi = np.array([0.01, 0.01, -149.99, 1.65, 0.001, 0.001])
+    r = certify(fast, lo, hi, ["nonsingular", "lengths"], l_min=250, l_max=320, max_boxes=3000)
+    assert r.verdict["nonsingular"] == "violated" and r.fraction["nonsingular"]["proved"] > 0.5
+    for p in r.properties:
+        assert sum(r.fraction[p].values()) == pytest.approx(1.0, abs=1e-12)
+    codes = r.boxes["codes"]
+    assert len(codes) == len(r.boxes["lo"])
+    # a proved sub-box re-certified alone (and halves of it) stays proved
+    j = list(r.properties).index("nonsingular")
+    proved = np.nonzero(codes[:, j] == 1)[0]
+    assert len(proved) > 0
+    for b in proved[:5]:
+        blo, bhi = r.boxes["lo"][b], r.boxes["hi"][b]
+        c = 0.5 * (blo + bhi)
+        for sub in [(blo, bhi), (blo, c), (c, bhi)]:
+            assert certify(fast, *sub, ["nonsingular"]).verdict["nonsingular"] == "proved"
+    # the witness is inside the box and sits at a sign change of det J
+    w = r.witness["nonsingular"]
+    assert w is not None and np.all((lo <= w) & (w <= hi))
+
+
+def test_monotone_random_boxes(fast):
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        c = HOME + np.array([20, 20, 20, 1.6, 0.3, 0.3]) * (2 * rng.random(6) - 1)
+        h = np.array([1, 1, 1, 0.02, 0.02, 0.02]) * rng.random(6)
+        big = certify(fast, c - h, c + h, ["nonsingular"], max_boxes=50)
+        small = certify(fast, c - h / 4, c + h / 4, ["nonsingular"], max_boxes=50)
+        if big.verdict["nonsingular"] == "proved":
+            assert small.verdict["nonsingular"] == "proved"
+        if small.verdict["nonsingular"] == "violated":
+            assert big.verdict["nonsingular"] != "proved"
+
+
+def test_force_upward_wrench_violated(fast):
+    r = certify(fast, HOME - HALF, HOME + HALF, ["force_feasible"], wrench=[0, 0, 1e5, 0, 0, 0], max_boxes=200)
+    assert r.verdict["force_feasible"] == "violated"
+    J, _ = _jac(fast, r.witness["force_feasible"])
+    f = np.linalg.solve(J.T, [0, 0, 1e5, 0, 0, 0])
+    assert np.any(f < 0)
+
+
+def test_force_bounds_tight_is_not_proved(fast):
+    # tensions at home are 63108 N each (Su's weight split over six cables): an upper
+    # bound below that must be violated, one just above proved on a small box
+    r = certify(fast, HOME - HALF, HOME + HALF, ["force_feasible"], f_min=0, f_max=6.0e4, max_boxes=200)
+    assert r.verdict["force_feasible"] == "violated"
+    r = certify(fast, HOME - HALF / 10, HOME + HALF / 10, ["force_feasible"], f_min=6.2e4, f_max=6.4e4)
+    assert r.verdict["force_feasible"] == "proved"
+
+
+def test_serial_equals_parallel(fast):
+    lo = np.array([-0.5, -0.5, -150.5, 1.50, -0.01, -0.01])
+    hi = np.array([0.5, 0.5, -149.5, 1.65, 0.01, 0.01])
+    a = certify(fast, lo, hi, ["nonsingular"], max_boxes=500, threads=1)
+    b = certify(fast, lo, hi, ["nonsingular"], max_boxes=500)
+    assert np.array_equal(a.boxes["lo"], b.boxes["lo"]) and np.array_equal(a.boxes["codes"], b.boxes["codes"])
+    assert np.array_equal(a.witness["nonsingular"], b.witness["nonsingular"])
+
+
+def test_budget_and_bad_input(fast):
+    lo = np.array([-0.5, -0.5, -150.5, 1.50, -0.01, -0.01])
+    hi = np.array([0.5, 0.5, -149.5, 1.65, 0.01, 0.01])
+    r = certify(fast, lo, hi, ["nonsingular"], max_boxes=3)
+    assert r.n_boxes == 3 and r.budget["exhausted"]
+    assert sum(r.fraction["nonsingular"].values()) == pytest.approx(1.0)
+    with pytest.raises(pk.errors.InputError):
+        certify(fast, hi, lo)
+    with pytest.raises(pk.errors.InputError):
+        certify(fast, lo, hi, ["nosuch"])
+    with pytest.raises(pk.errors.InputError):
+        certify(fast, lo, [np.nan] * 6)
+    with pytest.raises(pk.errors.InputError):
+        certify(object(), lo, hi)
+
+
+def test_ctrl_c_returns_partial(fast):
+    lo = np.array([-5, -5, -155, -1.6, -0.3, -0.3])
+    hi = np.array([5, 5, -145, 1.6, 0.3, 0.3])
+    timer = threading.Timer(0.3, lambda: signal.raise_signal(signal.SIGINT))
+    timer.start()
+    try:
+        r = certify(fast, lo, hi, ["nonsingular"], max_boxes=10**8, batch=256)
+    finally:
+        timer.cancel()
+    assert r.interrupted
+    assert sum(r.fraction["nonsingular"].values()) == pytest.approx(1.0)
+
+
+def test_h4_nonsingular():
+    h4 = pk.H4.chapter_example()
+    c = np.array([0.0, 0.0, -42.0, 0.0])
+    h = np.array([1.0, 1.0, 1.0, 0.05])
+    r = certify(h4, c - h, c + h, ["nonsingular"])
+    assert r.verdict["nonsingular"] == "proved"
+    rng = np.random.default_rng(3)
+    for _ in range(100):
+        p = c - h + 2 * h * rng.random(4)
+        assert np.isfinite(np.linalg.det(h4.inverse_jacobian(p)))
+
+
+def test_h4_nonsingular_violated_at_sign_change():
+    h4 = pk.H4.chapter_example()
+    # scan θ at the origin for a sign change of det J⁻¹ (float, product code is fine for
+    # locating a box; the check of the witness below is the independent part)
+    th = np.linspace(-1.5, 1.5, 601)
+    P = np.tile([0.0, 0.0, -42.0, 0.0], (len(th), 1))
+    P[:, 3] = th
+    d = np.array([np.linalg.det(h4.inverse_jacobian(p)) for p in P])
+    k = np.nonzero(np.sign(d[1:]) != np.sign(d[:-1]))[0]
+    if len(k) == 0:
+        pytest.skip("no sign change of det J⁻¹ along θ at the origin")
+    lo = P[k[0]] - [0.01, 0.01, 0.01, 0]
+    hi = P[k[0] + 1] + [0.01, 0.01, 0.01, 0]
+    r = certify(h4, lo, hi, ["nonsingular"], max_boxes=500)
+    assert r.verdict["nonsingular"] == "violated"
+    w = r.witness["nonsingular"]
+    assert np.all((lo <= w) & (w <= hi))
+
+
+def _closure(h4, pose, q):
+    """CONVENTIONS.md closure |B_i − A_i| − M_i (independent float oracle)."""
+    x, y, z, t = pose
+    e1, e2 = h4.e1, h4.e2
+    B = np.stack([x + h4.h * e1 * math.cos(t), y + h4.h * e1 * math.sin(t) + h4.d * e2, np.full(4, z)], axis=1)
+    A = h4.rail_origins + np.asarray(q)[:, None] * h4.rail_dirs
+    return np.linalg.norm(B - A, axis=1) - h4.rod_lengths
+
+
+@pytest.mark.parametrize("q", [[0, 0, 0, 0], [13.021, -7.488, 9.679, 15.770], [5, -3, 2, 1]])
+def test_h4_fk_certified(q):
+    h4 = pk.H4.chapter_example()
+    f = h4.fk(q, certified=True)
+    assert f.certified is True
+    assert f.enclosures.shape == (f.count, 4, 2)
+    for pose, enc in zip(f.poses, f.enclosures):
+        assert np.all(enc[:, 1] - enc[:, 0] < 1e-8)
+        th = pose[3] + 2 * math.pi * np.round((0.5 * (enc[3, 0] + enc[3, 1]) - pose[3]) / (2 * math.pi))
+        p = np.array([*pose[:3], th])
+        assert np.all(np.abs(p - enc.mean(axis=1)) < 1e-8)
+        assert np.max(np.abs(_closure(h4, pose, q))) < 1e-8
+    # plain call unchanged
+    assert h4.fk(q).certified is None
+
+
+def test_h4_fk_certified_batch_and_unreachable():
+    h4 = pk.H4.chapter_example()
+    f = h4.fk([[0, 0, 0, 0], [1e4, 0, 0, 0]], certified=True)
+    assert f.certified.tolist() == [True, True]
+    assert f.count[1] == 0
+
+
+def test_interval_mpmath_enclosure(fast):
+    """The Rust box kinematics enclose mpmath lengths at points of a box (via a
+    degenerate box certify of the length bounds: l ∈ [l−1e-9, l+1e-9] must be proved)."""
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 40
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        pose = HOME + np.array([10, 10, 10, 0.3, 0.3, 0.3]) * (2 * rng.random(6) - 1)
+        a_, b_, g_ = (mpmath.mpf(v) for v in pose[3:])
+        R = mpmath.matrix(_rot_mp(mpmath, a_, b_, g_))
+        ls = []
+        for i in range(6):
+            b = mpmath.matrix([mpmath.mpf(v) for v in fast.platform[i]])
+            rb = R * b
+            l = [mpmath.mpf(pose[k]) + rb[k] - mpmath.mpf(fast.base[i][k]) for k in range(3)]
+            ls.append(mpmath.sqrt(sum(c * c for c in l)))
+        lmin, lmax = float(min(ls)), float(max(ls))
+        r = certify(fast, pose, pose, ["lengths"], l_min=lmin * (1 - 1e-12), l_max=lmax * (1 + 1e-12))
+        assert r.verdict["lengths"] == "proved"
+
+
+def _rot_mp(mp, a, b, g):
+    ca, sa, cb, sb, cg, sg = mp.cos(a), mp.sin(a), mp.cos(b), mp.sin(b), mp.cos(g), mp.sin(g)
+    return [[ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
+            [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
+            [-sb, cb * sg, cb * cg]]
