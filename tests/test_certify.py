@@ -258,3 +258,17 @@ def _rot_mp(mp, a, b, g):
     return [[ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
             [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
             [-sb, cb * sg, cb * cg]]
+
+
+def test_fast_tracking_box_proved(fast):
+    """Su et al.'s claim on the example trajectory (t ∈ [0, 200 s]): the bounding box of
+    the poses is proved singularity-free and force-feasible with the cabin weight."""
+    P = pk.fast_2001_trajectory(np.linspace(0, 200, 401))
+    r = certify(fast, P.min(0), P.max(0), ["nonsingular", "force_feasible"], max_boxes=20000)
+    assert r.verdict == {"nonsingular": "proved", "force_feasible": "proved"}
+    rng = np.random.default_rng(11)
+    for _ in range(100):
+        pose = P.min(0) + (P.max(0) - P.min(0)) * rng.random(6)
+        J, _ = _jac(fast, pose)
+        f = np.linalg.solve(J.T, [0, 0, -fast.mass * fast.g, 0, 0, 0])
+        assert np.all(f > 0)
