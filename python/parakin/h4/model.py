@@ -238,7 +238,8 @@ class H4:
                 keep = np.flatnonzero(ok)
                 out = dataclasses.replace(res, poses=res.poses[keep], residuals=res.residuals[keep],
                                           branches=res.branches[keep], near_singular=res.near_singular[keep],
-                                          count=int(keep.size))
+                                          count=int(keep.size),
+                                          enclosures=None if res.enclosures is None else res.enclosures[keep])
                 chk = self.check_limits(out.poses, lim, q=np.tile(qq, (keep.size, 1))) if keep.size else None
                 ok = ok[keep]
             object.__setattr__(out, "limits", chk)
