@@ -244,7 +244,7 @@ class H4:
         return jq, jx
 
     # --- forward kinematics, velocities, accelerations, dexterity (§3.2-3.6; parakin.h4.fk)
-    def fk(self, q, *, limits=None, realizable=False, threads=None):
+    def fk(self, q, *, limits=None, realizable=False, threads=None, certified=False):
         """All real assembly modes for joint coordinates ``q`` (4,) or (N, 4) →
         :class:`parakin.h4.fk.H4FK` (``.poses``, ``.residuals``, ``.branches``,
         ``.near_singular``, ``.roots``, ``.status``, ``.reason``). Unreachable q → empty
@@ -254,13 +254,15 @@ class H4:
         default limits) or ``realizable=True``, every mode is checked against the physical
         limits (stroke, ball-joint cones, rod/parallelogram interference, rotation range):
         ``.limits`` holds the :class:`parakin.H4LimitsCheck` of the modes and ``.realizable``
-        their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q)."""
-        if limits is None and realizable is False and threads is None and type(q) in _ONE:  # fast path
+        their ``ok`` flags; ``realizable=True`` keeps only the realizable modes (single q).
+        ``certified=True`` proves the number of real modes and encloses each one
+        (``.certified``, ``.enclosures``; see :func:`parakin.h4.fk.fk`)."""
+        if limits is None and realizable is False and threads is None and certified is False and type(q) in _ONE:  # fast path
             out = _fk._fk_one(self, q)
             if out is not None:
                 return out
         realizable = V.flag(realizable, "realizable")
-        res = _fk.fk(self, q, threads=threads)
+        res = _fk.fk(self, q, threads=threads, certified=certified)
         if limits is None and not realizable:
             return res
         lim = None if limits is True else limits
@@ -278,7 +280,8 @@ class H4:
                 keep = np.flatnonzero(ok)
                 out = dataclasses.replace(res, poses=res.poses[keep], residuals=res.residuals[keep],
                                           branches=res.branches[keep], near_singular=res.near_singular[keep],
-                                          count=int(keep.size))
+                                          count=int(keep.size),
+                                          enclosures=None if res.enclosures is None else res.enclosures[keep])
                 chk = self.check_limits(out.poses, lim, q=np.tile(qq, (keep.size, 1))) if keep.size else None
                 ok = ok[keep]
             object.__setattr__(out, "limits", chk)
