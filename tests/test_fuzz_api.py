@@ -130,9 +130,6 @@ KNOWN: list[Known] = [
           "rust capacity margin (hyperplane shifting) with uniformly tiny or huge weights ([1e-100]*6, "
           "[1e100]*6) returns margin = +inf with status OK (every wrench 'feasible'); weights of 1e308 on two "
           "moment axes at a rotated pose make it loop forever"),
-    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: (x non-finite|rnorm \[[^\]]*inf)",
-          "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
-          "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
     Known("force-feasibility-inf", r"force_feasibility",
           r"(margin|residual|residual_tol): non-finite output on row|(margin|residual|residual_tol) = inf in a normal",
           "rust force feasibility: margin / residual = inf with status OK, e.g. pose [1e6, 0, 0, 0, -5e-324, 0] "
@@ -2575,13 +2572,18 @@ def test_known_capacity_margin_is_equivariant_under_uniform_weights():
         assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
 
 
-@pytest.mark.xfail(strict=True, reason="lsq-overflow: nnls([[1e-200]], [1e200]) returns x = inf")
-def test_known_lsq_solution_beyond_the_float_range():
-    try:
-        x, rnorm = pk.nnls([[1e-200]], [1e200])  # the exact solution x = 1e400 is not a double
-    except E.ParakinError:
-        return
-    assert np.all(np.isfinite(x)), (x, rnorm)
+def test_regression_lsq_solution_beyond_the_float_range_is_an_error():
+    # min |1e-200 x - 1e200|: the exact solution x = 1e400 is not a double (was x = inf, OK)
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.nnls([[1e-200]], [1e200])
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.bvls([[1e-200]], [1e200], 0.0, np.inf)
+    # one such problem in a batch is reported too
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.nnls(np.array([[[1.0]], [[1e-200]]]), np.array([[2.0], [1e200]]))
+    # just inside the range the exact solution 1e300 comes back
+    x, rnorm = pk.nnls([[1e-200]], [1e100])
+    assert x[0] == pytest.approx(1e300, rel=1e-15) and rnorm == pytest.approx(0.0, abs=1e86)
 
 
 @pytest.mark.xfail(strict=True, reason="force-feasibility-inf: a singular pose (cond 1.6e54) with cond_max = 1e300 is "

@@ -105,6 +105,12 @@ def _finish(x, rnorm, status, batch, n, what):
     if np.any(bad):
         raise ConvergenceError(f"{what}: maximum number of iterations reached in {int(bad.sum())} problem(s)",
                                what=what, iterations=None, residual=float(np.nanmax(rnorm[bad])))
+    over = status == Status.OUT_OF_BOUNDS
+    if np.any(over):
+        k = int(np.flatnonzero(over)[0])
+        raise InputError(f"{what}: the least-squares solution of {int(over.sum())} problem(s) (the first: number {k} "
+                         "of the flattened batch) is beyond the float range (|x| > 1.8e308): rescale A or b",
+                         name="b", index=k)
     if batch == ():
         return x[0], float(rnorm[0])
     return x.reshape(batch + (n,)), rnorm.reshape(batch)
@@ -123,7 +129,9 @@ def nnls(A, b, *, maxiter=None, tol=None, threads=None):
     (scale-invariant; ``tol`` overrides it); cap ``maxiter`` inner passes (default ``3 n``,
     as scipy). Hitting the cap raises :class:`~parakin.errors.ConvergenceError` (a
     ``RuntimeError``, as scipy). ``x`` is unique only for full column rank; ``A x`` and
-    ``rnorm`` always are. Non-finite input raises :class:`~parakin.errors.NonFiniteError`.
+    ``rnorm`` always are. Non-finite input raises :class:`~parakin.errors.NonFiniteError`;
+    a solution beyond the float range (e.g. ``nnls([[1e-200]], [1e200])``, x = 1e400)
+    raises :class:`~parakin.errors.InputError`, never returns ``inf``.
     """
     A3, b2, batch, m, n = _ab(A, b)
     mi = None if maxiter is None else V.integer(maxiter, "maxiter", 1, 10**9)
@@ -136,7 +144,8 @@ def bvls(A, b, lo, hi, *, maxiter=None, tol=None, threads=None):
     """Bounded-variable least squares ``min ‖A x − b‖₂ s.t. lo ≤ x ≤ hi`` (Stark & Parker
     1995, in Rust). Bounds are scalars or ``(..., n)`` and may be ±inf (``lo = 0, hi = inf``
     is NNLS). Batching as :func:`nnls`; default cap ``10 n + 10`` inner passes. Returns
-    ``(x, rnorm)``. ``lo > hi`` or NaN bounds raise :class:`~parakin.errors.InputError`."""
+    ``(x, rnorm)``. ``lo > hi`` or NaN bounds raise :class:`~parakin.errors.InputError`, and
+    so does a solution beyond the float range (as :func:`nnls`)."""
     A3, b2, batch, m, n = _ab(A, b)
     lo = V.as_float_array(lo, "lo")
     hi = V.as_float_array(hi, "hi")

@@ -15,7 +15,7 @@ use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
 use crate::status::Status;
-use lsq::{bvls, nnls, LsqStatus, LsqWork, EPS};
+use lsq::{bvls, nnls, LsqInfo, LsqStatus, LsqWork, EPS};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 /// Default relative tolerance of the equilibrium residual.
@@ -31,7 +31,8 @@ pub const RANK_RTOL: f64 = 1e-10;
 
 crate::row_outputs! {
     /// Outputs of [`nnls_into`] / [`bvls_into`]: status OK, NOT_CONVERGED (cap hit,
-    /// feasible iterate returned) or INVALID_INPUT (non-finite).
+    /// feasible iterate returned), OUT_OF_BOUNDS (the solution is beyond the float range:
+    /// x holds ±inf) or INVALID_INPUT (non-finite).
     pub struct LsqOut / LsqBatch (n: usize) {
         /// (N, n) solutions.
         x: f64 = [n],
@@ -59,6 +60,17 @@ fn lsq_status(s: LsqStatus) -> Status {
     }
 }
 
+/// Row status of a batched NNLS / BVLS solve: a solution or residual beyond the float
+/// range (e.g. `min |1e-200 x − 1e200|`, whose exact solution 1e400 is not a double)
+/// is OUT_OF_BOUNDS, never OK with an infinite x.
+fn lsq_row_status(info: &LsqInfo, x: &[f64]) -> Status {
+    if !info.rnorm.is_finite() || x.iter().any(|v| !v.is_finite()) {
+        Status::OutOfBounds
+    } else {
+        lsq_status(info.status)
+    }
+}
+
 /// Row-major `m × n` → column-major into `acol`.
 fn to_columns(ar: &[f64], m: usize, n: usize, acol: &mut [f64]) {
     for i in 0..m {
@@ -82,7 +94,7 @@ pub fn nnls_into(exec: &Exec<'_>, a: &[f64], b: &[f64], m: usize, n: usize, maxi
         to_columns(ar, m, n, acol);
         let info = nnls(acol, m, n, br, &mut o.x, maxiter, tol, ws);
         o.rnorm[0] = info.rnorm;
-        lsq_status(info.status)
+        lsq_row_status(&info, &o.x)
     })
 }
 
@@ -132,7 +144,7 @@ pub fn bvls_into(
         to_columns(ar, m, n, acol);
         let info = bvls(acol, m, n, br, l, h, &mut o.x, maxiter, tol, ws);
         o.rnorm[0] = info.rnorm;
-        lsq_status(info.status)
+        lsq_row_status(&info, &o.x)
     })
 }
 
