@@ -115,7 +115,7 @@ impl PyCableModel {
 #[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
 fn cable_ik<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
     let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
-    let mut b = Batch::new(py, p.len() / 6, kinematics::IkOut::layout(m.n_cables()))?;
+    let mut b = Batch::new_written(py, p.len() / 6, kinematics::IkOut::layout(m.n_cables()))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         kinematics::ik_into(exec, m, p, v, st)
@@ -128,7 +128,7 @@ fn cable_ik<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<
 #[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
 fn cable_jacobian<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
     let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
-    let mut b = Batch::new(py, p.len() / 6, kinematics::JacOut::layout(m.n_cables()))?;
+    let mut b = Batch::new_written(py, p.len() / 6, kinematics::JacOut::layout(m.n_cables()))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         kinematics::jacobian_batch_into(exec, m, p, v, st)
@@ -141,7 +141,7 @@ fn cable_jacobian<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyA
 #[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
 fn cable_lengths<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
     let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
-    let mut b = Batch::new(py, p.len() / 6, kinematics::LengthsOut::layout(m.n_cables()))?;
+    let mut b = Batch::new_written(py, p.len() / 6, kinematics::LengthsOut::layout(m.n_cables()))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         kinematics::lengths_batch_into(exec, m, p, v, st)
@@ -154,7 +154,7 @@ fn cable_lengths<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyAr
 #[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
 fn cable_ik_jacobian<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
     let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
-    let mut b = Batch::new(py, p.len() / 6, kinematics::IkJacOut::layout(m.n_cables()))?;
+    let mut b = Batch::new_written(py, p.len() / 6, kinematics::IkJacOut::layout(m.n_cables()))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         kinematics::ik_jacobian_into(exec, m, p, v, st)

@@ -81,8 +81,9 @@ unsafe impl Send for Bufs {}
 impl Bufs {
     /// The typed view of the outputs and the status slice.
     pub fn parts<'a, V: RawView<'a>>(&'a mut self) -> crate::Result<(V, &'a mut [u8])> {
-        // SAFETY: see `Batch::new`: each pointer holds n × width zeroed elements of the
-        // field's dtype, alive and unaliased while `self` is borrowed.
+        // SAFETY: see `Batch::new`: each pointer holds n × width elements of the field's
+        // dtype (zeroed, or float64 of any bit pattern for `new_written`), alive and
+        // unaliased while `self` is borrowed.
         let view = unsafe { V::from_raw(self.n, &self.fields, &self.ptrs)? };
         let status: &'a mut [u8] =
             if self.n == 0 { &mut [] } else { unsafe { std::slice::from_raw_parts_mut(self.status, self.n) } };
@@ -93,6 +94,12 @@ impl Bufs {
 /// A zeroed C-contiguous numpy array and its data pointer; allocation failure is a
 /// `MemoryError`, never an abort.
 pub(crate) fn zeros<'py>(py: Python<'py>, dtype: Dtype, shape: &[usize]) -> PyResult<(Bound<'py, PyAny>, *mut u8)> {
+    alloc(py, dtype, shape, true)
+}
+
+/// A C-contiguous numpy array (zeroed or not) and its data pointer; allocation failure
+/// is a `MemoryError`, never an abort.
+fn alloc<'py>(py: Python<'py>, dtype: Dtype, shape: &[usize], zeroed: bool) -> PyResult<(Bound<'py, PyAny>, *mut u8)> {
     let descr = match dtype {
         Dtype::F64 => numpy::dtype::<f64>(py),
         Dtype::U8 => numpy::dtype::<u8>(py),
@@ -107,7 +114,11 @@ pub(crate) fn zeros<'py>(py: Python<'py>, dtype: Dtype, shape: &[usize]) -> PyRe
     // SAFETY: PyArray_Zeros steals the descriptor reference; a NULL result has set a
     // Python error (MemoryError), which `from_owned_ptr_or_err` returns.
     unsafe {
-        let ptr = PY_ARRAY_API.PyArray_Zeros(py, dims.len() as c_int, dims.as_mut_ptr(), descr.into_dtype_ptr(), 0);
+        let ptr = if zeroed {
+            PY_ARRAY_API.PyArray_Zeros(py, dims.len() as c_int, dims.as_mut_ptr(), descr.into_dtype_ptr(), 0)
+        } else {
+            PY_ARRAY_API.PyArray_Empty(py, dims.len() as c_int, dims.as_mut_ptr(), descr.into_dtype_ptr(), 0)
+        };
         let obj = Bound::from_owned_ptr_or_err(py, ptr)?;
         let data = (*(ptr as *mut npyffi::PyArrayObject)).data as *mut u8;
         Ok((obj, data))
@@ -127,6 +138,20 @@ impl<'py> Batch<'py> {
     /// Allocate the `(n, *shape)` arrays of `fields` and the `(n,)` uint8 status, after
     /// checking the memory they need.
     pub fn new(py: Python<'py>, n: usize, fields: Vec<Field>) -> PyResult<Self> {
+        Self::new_with(py, n, fields, true)
+    }
+
+    /// [`Batch::new`] without zeroing the field arrays (one pass less over the output
+    /// memory), for kernels that write every value of every row they are given (the
+    /// driver fills the rows of an interrupted call with NaN / 0 itself). The status
+    /// array is zeroed as always. Only for float64 fields (every bit pattern of the
+    /// fresh memory is a valid f64); other dtypes are zeroed.
+    pub fn new_written(py: Python<'py>, n: usize, fields: Vec<Field>) -> PyResult<Self> {
+        let all_f64 = fields.iter().all(|f| f.dtype == Dtype::F64);
+        Self::new_with(py, n, fields, !all_f64)
+    }
+
+    fn new_with(py: Python<'py>, n: usize, fields: Vec<Field>, zeroed: bool) -> PyResult<Self> {
         check_memory(&format!("the outputs of {n} rows"), layout_bytes(&fields, n))?;
         let mut arrays = Vec::with_capacity(fields.len());
         let mut ptrs = Vec::with_capacity(fields.len());
@@ -134,7 +159,7 @@ impl<'py> Batch<'py> {
             let mut shape = Vec::with_capacity(1 + f.shape.len());
             shape.push(n);
             shape.extend_from_slice(&f.shape);
-            let (a, p) = zeros(py, f.dtype, &shape)?;
+            let (a, p) = alloc(py, f.dtype, &shape, zeroed)?;
             arrays.push(a);
             ptrs.push(p);
         }

@@ -35,25 +35,24 @@ fn model_of(model: &Bound<'_, PyAny>) -> PyResult<Model> {
     Err(Error::Invalid("model must be a parakin._core.CableModel or H4Model".into()).into())
 }
 
-/// Plain-Rust copy of the pose source (so no Python object is touched while detached).
-enum Source {
-    Explicit(Vec<f64>),
+/// Plain-Rust pose source (no Python object is touched while detached): explicit poses
+/// are the borrowed rows of the (read-only borrowed) numpy array, as in the other batched
+/// bindings, not a copy.
+enum Source<'a> {
+    Explicit(&'a [f64]),
     Grid(AxesGrid),
 }
 
 #[allow(clippy::too_many_arguments)]
-fn source(
+fn source<'a>(
     k: usize,
-    poses: Option<PyReadonlyArray2<'_, f64>>,
+    poses: Option<&'a PyReadonlyArray2<'_, f64>>,
     base: Option<PyReadonlyArray1<'_, f64>>,
     coords: Vec<usize>,
     axes: Vec<PyReadonlyArray1<'_, f64>>,
-) -> Result<Source, Error> {
+) -> Result<Source<'a>, Error> {
     match (poses, base) {
-        (Some(p), None) => {
-            let s = super::util::rows("poses", &p, k)?;
-            Ok(Source::Explicit(s.to_vec()))
-        }
+        (Some(p), None) => Ok(Source::Explicit(super::util::rows("poses", p, k)?)),
         (None, Some(b)) => {
             let bs = super::util::vector("base", &b, k)?.to_vec();
             let mut ax = Vec::with_capacity(axes.len());
@@ -120,10 +119,10 @@ fn scan_chunk<'py>(
         Model::Cable(_) => 6,
         Model::H4(_) => 4,
     };
-    let src = source(k, poses, base, coords, axes)?;
+    let src = source(k, poses.as_ref(), base, coords, axes)?;
     let br = branch_of(branch)?;
     let n = span(start, stop)?;
-    let mut b = Batch::new(py, n, ScanOut::layout(names.len()))?;
+    let mut b = Batch::new_written(py, n, ScanOut::layout(names.len()))?;
     b.run(py, threads, |o, exec| {
         let ps = match &src {
             Source::Explicit(v) => Poses::Explicit(v),
@@ -186,7 +185,7 @@ fn scan_chunk_reduce<'py>(
         Model::Cable(_) => 6,
         Model::H4(_) => 4,
     };
-    let src = source(k, poses, base, coords, axes)?;
+    let src = source(k, poses.as_ref(), base, coords, axes)?;
     let br = branch_of(branch)?;
     let mut edges: Vec<Option<Vec<f64>>> = Vec::with_capacity(bins.len());
     for (j, b) in bins.iter().enumerate() {

@@ -322,12 +322,15 @@ class CableRobot:
 def _nan_rows(status, *arrays):
     """Batched outputs without their status: a row that is not OK and holds an infinity
     (a length that overflowed) becomes NaN, so that callers never see an infinite length."""
+    # only the rows that are not OK are inspected (no pass over the full outputs)
+    rows = np.flatnonzero(status != Status.OK)
     out = []
     for a in arrays:
-        bad = (status != Status.OK) & ~np.isfinite(a).all(axis=tuple(range(1, a.ndim)))
-        if bad.any():
-            a = a.copy()
-            a[bad] = np.nan
+        if rows.size:
+            bad = rows[~np.isfinite(a[rows]).all(axis=tuple(range(1, a.ndim)))]
+            if bad.size:
+                a = a.copy()
+                a[bad] = np.nan
         out.append(a)
     return out[0] if len(out) == 1 else tuple(out)
 

@@ -139,7 +139,7 @@ def _eval_chunk(robot, plan: _Plan, start: int, stop: int, threads: int, poses=N
         vals, status = _core.scan_chunk(model, plan.rust_names, lo, hi, threads=threads, **kw, **extra)
     else:
         vals, status = np.empty((n, 0)), np.zeros(n, np.uint8)
-    status = np.array(status, dtype=np.uint8)
+    status = np.asarray(status, dtype=np.uint8)  # a fresh array of the call: no copy
     P = None
     out = {}
     for name in plan.names:
@@ -345,9 +345,11 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
     full = [n for n in names if n not in red]
     keep_status = not rust_only
     _check_memory(N, len(full), keep_status)
-    values = {n: np.full(N, np.nan) for n in full}
-    status = np.full(N, NOT_EVALUATED, np.uint8) if keep_status else None
-    evaluated = np.zeros(N, bool) if keep_status else None
+    # per-pose outputs are allocated when the first chunk arrives: a chunk that is the
+    # whole scan is adopted as it is (no second pass over the output)
+    values = dict.fromkeys(full)
+    status = None
+    evaluated = None
     n_chunks = -(-N // chunk_size)
 
     def bound(i):
@@ -373,12 +375,29 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
             bar = None
 
     def store(i, out):
+        nonlocal status, evaluated
         s, e = bound(i)
+        whole = s == 0 and e == N
         for n in full:
-            values[n][s:e] = out["values"][n]
+            v = out["values"][n]
+            # only the Rust kernels' arrays are adopted (a Python metric may return a view
+            # of its input)
+            if (whole and values[n] is None and cols[n][0] == "rust" and v.dtype == np.float64 and v.shape == (N,)
+                    and v.flags.writeable):
+                values[n] = v
+                continue
+            if values[n] is None:
+                values[n] = np.full(N, np.nan)
+            values[n][s:e] = v
         if keep_status:
-            status[s:e] = out["status"]
-            evaluated[s:e] = True
+            st = out["status"]
+            if whole and status is None and st.dtype == np.uint8 and st.shape == (N,) and st.flags.writeable:
+                status, evaluated = st, np.ones(N, bool)
+            else:
+                if status is None:
+                    status, evaluated = np.full(N, NOT_EVALUATED, np.uint8), np.zeros(N, bool)
+                status[s:e] = st
+                evaluated[s:e] = True
         pending[i] = out["acc"]
         while merged[0] in pending:
             acc = pending.pop(merged[0])
@@ -424,7 +443,9 @@ def scan(robot, grid, metrics=("det",), reduce=None, *, chunk_size: int = DEFAUL
         mean = tot["sum"] / tot["count"] if tot["count"] else math.nan
         summaries[n] = _summary(tot["min"], tot["argmin"], tot["max"], tot["argmax"], mean, tot["count"],
                                 None if hist is None else np.asarray(hist, np.int64), red[n], shape, posefn)
-    vals = {n: v.reshape(shape) for n, v in values.items()}
+    if keep_status and status is None:  # nothing stored (interrupted before the first chunk)
+        status, evaluated = np.full(N, NOT_EVALUATED, np.uint8), np.zeros(N, bool)
+    vals = {n: (np.full(N, np.nan) if v is None else v).reshape(shape) for n, v in values.items()}
     return ScanResult(kind=robot.kind, metrics=names, shape=shape, values=vals, summaries=summaries,
                       status=None if status is None else status.reshape(shape), status_counts=counts,
                       evaluated=None if evaluated is None else evaluated.reshape(shape), complete=complete,
