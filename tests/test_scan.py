@@ -45,6 +45,50 @@ def test_cable_metrics_match_the_numpy_reference():
     assert res.shape == (300,) and res.complete and res.n_evaluated == 300
 
 
+def test_sigma_min_matches_numpy_svd_on_random_and_near_singular_poses():
+    # oracle: numpy's SVD of the reference Jacobian (shares no code with the Jacobi kernel)
+    P = _wide_poses(2000, seed=5)
+    J = ref.cable_jacobian(CR.base, CR.platform, P)
+    sv = np.linalg.svd(J, compute_uv=False)
+    res = pk.scan(CR, P, metrics=["det", "sigma_min", "sigma_max"], progress=False, threads=1)
+    # numpy's sigma_min carries ~eps*sigma_max absolute error: compare where that is below 1e-13 relative
+    good = sv[:, 0] / sv[:, -1] < 1e3
+    assert good.sum() > 1000
+    np.testing.assert_allclose(res["sigma_min"][good], sv[good, -1], rtol=1e-12)
+    np.testing.assert_allclose(res["sigma_max"], sv[:, 0], rtol=1e-12)
+    # near-singular poses: bisect det (numpy) along alpha in [1.2, 1.9] (det changes sign
+    # near the Fichter-type singularity at alpha = pi/2) from random positions
+    rng = np.random.default_rng(3)
+
+    def det(p):
+        return np.linalg.det(ref.cable_jacobian(CR.base, CR.platform, p[None])[0])
+
+    near = []
+    for _ in range(12):
+        base = np.r_[rng.uniform(-20, 20, 2), rng.uniform(-170, -130), 0.0, rng.uniform(-0.05, 0.05, 2)]
+        a, b = base.copy(), base.copy()
+        a[3], b[3] = 1.2, 1.9
+        da = det(a)
+        assert da * det(b) < 0
+        for _ in range(30):
+            m = 0.5 * (a + b)
+            dm = det(m)
+            if dm * da > 0:
+                a, da = m, dm
+            else:
+                b = m
+        near.append(0.5 * (a + b))
+    near = np.array(near)
+    Jn = ref.cable_jacobian(CR.base, CR.platform, near)
+    svn = np.linalg.svd(Jn, compute_uv=False)
+    rn = pk.scan(CR, near, metrics=["sigma_min"], progress=False, threads=2)
+    assert np.all(svn[:, -1] < 1e-6 * svn[:, 0])
+    # both sides are accurate to ~eps * sigma_max absolutely (the matrices differ by rounding)
+    np.testing.assert_allclose(rn["sigma_min"], svn[:, -1], rtol=0, atol=1e-13 * svn[:, 0].max())
+    np.testing.assert_array_equal(rn["sigma_min"], pk.scan(CR, near, metrics=["sigma_min"], progress=False,
+                                                           threads=1)["sigma_min"])
+
+
 def test_fast_trajectory_det_is_positive_with_the_documented_minimum():
     # docs/derivations/singularity.md §3: det J along t in [0, 200 s] is 31.18 ... 34.63 m³,
     # minimum at t = 200 s (Su et al. Fig. 6 / "det J2 > 0 along the trajectory").
