@@ -88,8 +88,23 @@ impl LsqWork {
     }
 }
 
-/// Euclidean norm without overflow or underflow (scaled by the largest modulus).
+/// Euclidean norm without overflow or underflow: the plain sum of squares when it lies
+/// in `(1e-290, 1e290)` (no term can have overflowed, and terms that underflowed are
+/// below ε² of the sum), else scaled by the largest modulus. The solvers work on
+/// problems scaled to unit column norms, so the division-free path is the common one.
+#[inline]
 pub fn scaled_norm(v: &[f64]) -> f64 {
+    let mut s = 0.0;
+    for &x in v {
+        s += x * x;
+    }
+    if s > 1e-290 && s < 1e290 {
+        return s.sqrt();
+    }
+    scaled_norm_slow(v)
+}
+
+fn scaled_norm_slow(v: &[f64]) -> f64 {
     let mx = v.iter().fold(0.0f64, |a, &x| a.max(x.abs()));
     if mx == 0.0 || !mx.is_finite() {
         return mx;
@@ -230,21 +245,22 @@ fn householder(q: &mut [f64], m: usize, k: usize, c: usize, rhs: &mut [f64]) -> 
 
 /// `r = b − A x`, `w = Aᵀ r` on the scaled problem.
 fn residual_dual(a: &[f64], m: usize, n: usize, b: &[f64], x: &[f64], r: &mut [f64], w: &mut [f64]) {
-    r[..m].copy_from_slice(&b[..m]);
-    for j in 0..n {
-        let xj = x[j];
+    let r = &mut r[..m];
+    r.copy_from_slice(&b[..m]);
+    // the same operations in the same order, on column slices (no per-element bounds checks)
+    for (col, &xj) in a[..m * n].chunks_exact(m).zip(&x[..n]) {
         if xj != 0.0 {
-            for i in 0..m {
-                r[i] -= a[j * m + i] * xj;
+            for (ri, &aij) in r.iter_mut().zip(col) {
+                *ri -= aij * xj;
             }
         }
     }
-    for j in 0..n {
+    for (col, wj) in a[..m * n].chunks_exact(m).zip(w[..n].iter_mut()) {
         let mut s = 0.0;
-        for i in 0..m {
-            s += a[j * m + i] * r[i];
+        for (&aij, &ri) in col.iter().zip(r.iter()) {
+            s += aij * ri;
         }
-        w[j] = s;
+        *wj = s;
     }
 }
 
@@ -306,16 +322,28 @@ fn scale_problem(a: &[f64], m: usize, n: usize, b: &[f64], ws: &mut LsqWork) -> 
         let col = &a[j * m..(j + 1) * m];
         let e = pow2_exponent(scaled_norm(col));
         ws.cs[j] = e as f64;
-        for i in 0..m {
-            ws.a[j * m + i] = mul_pow2(col[i], -e);
-        }
+        scale_pow2(col, -e, &mut ws.a[j * m..(j + 1) * m]);
         ws.cn[j] = scaled_norm(&ws.a[j * m..(j + 1) * m]);
     }
     let eb = pow2_exponent(scaled_norm(&b[..m]));
-    for i in 0..m {
-        ws.b[i] = mul_pow2(b[i], -eb);
-    }
+    scale_pow2(&b[..m], -eb, &mut ws.b[..m]);
     eb
+}
+
+/// `out_i = mul_pow2(v_i, e)`: one multiplication by the power of two when `|e| ≤ 1000`
+/// (what [`mul_pow2`] does then, bitwise), else element by element.
+#[inline]
+fn scale_pow2(v: &[f64], e: i32, out: &mut [f64]) {
+    if (-1000..=1000).contains(&e) {
+        let f = f64::from_bits(((e + 1023) as u64) << 52);
+        for (o, &x) in out.iter_mut().zip(v) {
+            *o = x * f;
+        }
+    } else {
+        for (o, &x) in out.iter_mut().zip(v) {
+            *o = mul_pow2(x, e);
+        }
+    }
 }
 
 /// `x_j = x̃_j 2^(e_b − e_j)`.
