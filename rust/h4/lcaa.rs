@@ -125,7 +125,10 @@ pub fn lcaa_lines_impl(lines: &[Vector6<f64>], fast: bool) -> Option<Lcaa> {
         m11 += lb * lb.transpose();
         m12 += lb * l.transpose();
     }
-    if m11.iter().chain(m12.iter()).chain(m22.iter()).any(|v| !v.is_finite()) {
+    // (three plain loops: the chained iterator did not inline and cost as much as the
+    // rest of the Gram sums)
+    let finite = |m: &Matrix3<f64>| m.as_slice().iter().all(|v| v.is_finite());
+    if !(finite(&m11) && finite(&m12) && finite(&m22)) {
         return None;
     }
     // M22⁺: adjugate inverse when well conditioned (det vs (trace/3)³), else eigen pinv
