@@ -124,9 +124,6 @@ class Known:
 #: Known defects outside this branch's reach (Rust, or Python being rewritten on another
 #: branch). Each has a strict-xfail regression test in this module.
 KNOWN: list[Known] = [
-    Known("lsq-overflow", r"^(nnls|bvls)$", r"contract: (x non-finite|rnorm \[[^\]]*inf)",
-          "rust/forces/lsq.rs: a least-squares solution beyond the float range comes back as x = inf (with a "
-          "finite rnorm) instead of an error: pk.nnls([[1e-200]], [1e200])"),
 ]
 
 
@@ -2566,13 +2563,18 @@ def test_regression_capacity_margin_is_equivariant_under_uniform_weights():
         assert stk == st1 and sk == pytest.approx(k * s1, rel=1e-9), (k, sk, stk, s1, st1)
 
 
-@pytest.mark.xfail(strict=True, reason="lsq-overflow: nnls([[1e-200]], [1e200]) returns x = inf")
-def test_known_lsq_solution_beyond_the_float_range():
-    try:
-        x, rnorm = pk.nnls([[1e-200]], [1e200])  # the exact solution x = 1e400 is not a double
-    except E.ParakinError:
-        return
-    assert np.all(np.isfinite(x)), (x, rnorm)
+def test_regression_lsq_solution_beyond_the_float_range_is_an_error():
+    # min |1e-200 x - 1e200|: the exact solution x = 1e400 is not a double (was x = inf, OK)
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.nnls([[1e-200]], [1e200])
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.bvls([[1e-200]], [1e200], 0.0, np.inf)
+    # one such problem in a batch is reported too
+    with pytest.raises(E.InputError, match="beyond the float range"):
+        pk.nnls(np.array([[[1.0]], [[1e-200]]]), np.array([[2.0], [1e200]]))
+    # just inside the range the exact solution 1e300 comes back
+    x, rnorm = pk.nnls([[1e-200]], [1e100])
+    assert x[0] == pytest.approx(1e300, rel=1e-15) and rnorm == pytest.approx(0.0, abs=1e86)
 
 
 def test_regression_force_feasibility_margin_is_finite_when_ok():
