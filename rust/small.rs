@@ -1,5 +1,10 @@
 //! Small fixed-size dense kernels (stack arrays, no heap, loops the compiler unrolls).
 
+/// Iteration cap for nalgebra's SVD (`svd()` / `singular_values()` iterate without a
+/// limit, and never return on non-finite entries): every SVD on a path user input reaches
+/// goes through `try_svd(.., f64::EPSILON, SVD_MAX_ITER)` and treats `None` as "no answer".
+pub const SVD_MAX_ITER: usize = 1000;
+
 /// Determinant of an `N × N` matrix (rows) by LU with partial pivoting — the same pivot
 /// choice and operation order as nalgebra's `lu().determinant()` (first largest |pivot|;
 /// an exactly zero pivot column gives 0).

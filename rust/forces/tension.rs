@@ -384,7 +384,10 @@ impl Qr6 {
             x[..k].iter_mut().for_each(|v| *v = f64::NAN);
             return 0;
         }
-        let svd = r.svd(true, true);
+        let Some(svd) = r.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER) else {
+            x[..k].iter_mut().for_each(|v| *v = f64::NAN);
+            return 0;
+        };
         let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
             x[..k].iter_mut().for_each(|v| *v = f64::NAN);
             return 0;
@@ -424,7 +427,9 @@ impl Qr6 {
         if r.iter().any(|v| !v.is_finite()) {
             return 0;
         }
-        let s = r.singular_values();
+        let Some(s) = r.try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER).map(|d| d.singular_values) else {
+            return 0;
+        };
         let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));
         let thr = smax * (self.k.max(6) as f64) * EPS;
         if smax == 0.0 {
@@ -1009,7 +1014,7 @@ fn qp(inp: &TdInputs, ws: &mut TensionWork, jac: &[f64], w: &[f64; 6]) -> (bool,
         if r.iter().any(|v| !v.is_finite()) {
             return (false, res);
         }
-        let svd = r.svd(true, false);
+        let Some(svd) = r.try_svd(true, false, f64::EPSILON, crate::small::SVD_MAX_ITER) else { return (false, res) };
         let Some(u) = svd.u else { return (false, res) };
         let s = svd.singular_values;
         let smax = s.iter().fold(0.0f64, |a, &b| a.max(b));

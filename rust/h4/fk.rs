@@ -322,7 +322,7 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
             }
         }
     }
-    let svd = r.svd(true, true);
+    let Some(svd) = r.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER) else { return };
     let (u, vt) = match (svd.u, svd.v_t) {
         (Some(u), Some(vt)) => (u, vt),
         _ => return,
@@ -367,7 +367,7 @@ fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
             }
         }
     }
-    let svd = j.svd(true, true);
+    let svd = j.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER)?;
     let smax = svd.singular_values.max();
     let eps = 4.0 * f64::EPSILON * smax;
     svd.solve(&(-f), eps).ok().filter(|x| x.iter().all(|v| v.is_finite()))

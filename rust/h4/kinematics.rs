@@ -113,8 +113,10 @@ pub fn rcond4(m: &Matrix4<f64>) -> f64 {
     let sv = match crate::small::jacobi_singular_values(cols) {
         Some(v) => v,
         None => {
-            let s = m.singular_values();
-            [s[0], s[1], s[2], s[3]]
+            match m.try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                Some(d) => [d.singular_values[0], d.singular_values[1], d.singular_values[2], d.singular_values[3]],
+                None => return 0.0,
+            }
         }
     };
     let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);

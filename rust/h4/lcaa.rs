@@ -49,7 +49,9 @@ pub struct Lcaa {
 }
 
 fn sym_eigen_sorted(m: Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
-    let e = SymmetricEigen::new(m);
+    let Some(e) = SymmetricEigen::try_new(m, f64::EPSILON, crate::small::SVD_MAX_ITER) else {
+        return ([f64::NAN; 3], Matrix3::from_element(f64::NAN));
+    };
     let mut idx = [0usize, 1, 2];
     idx.sort_by(|&a, &b| e.eigenvalues[a].partial_cmp(&e.eigenvalues[b]).unwrap_or(std::cmp::Ordering::Equal));
     let vals = [e.eigenvalues[idx[0]], e.eigenvalues[idx[1]], e.eigenvalues[idx[2]]];

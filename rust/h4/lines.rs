@@ -175,9 +175,12 @@ pub struct ArchitectureInfo {
 /// (two lines meet when their reciprocal product `l_a·l̄_b + l_b·l̄_a` is below it; parallel
 /// lines meet at infinity and count).
 pub fn classify_four_lines(lines: &Matrix6x4<f64>, rank_rtol: f64, meet_atol: f64) -> ArchitectureInfo {
-    let svd = lines.svd(false, false);
+    let svals = match lines.try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+        Some(d) => d.singular_values,
+        None => nalgebra::Vector4::repeat(f64::NAN),
+    };
     let mut sv = [0.0; 4];
-    for (k, s) in svd.singular_values.iter().enumerate().take(4) {
+    for (k, s) in svals.iter().enumerate().take(4) {
         sv[k] = *s;
     }
     sv.sort_by(|a, b| b.partial_cmp(a).unwrap_or(std::cmp::Ordering::Equal));
@@ -221,7 +224,10 @@ pub fn classify_four_lines(lines: &Matrix6x4<f64>, rank_rtol: f64, meet_atol: f6
                         rhs[3 * k + r] = m[r];
                     }
                 }
-                let x = a.svd(true, true).solve(&rhs, 1e-14);
+                let x = match a.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                    Some(d) => d.solve(&rhs, 1e-14),
+                    None => Err("SVD did not converge"),
+                };
                 let resid = match x {
                     Ok(x) => (a * x - rhs).norm(),
                     Err(_) => f64::INFINITY,

@@ -117,8 +117,10 @@ impl CableMetrics<'_> {
                 None => {
                     // rare (40 sweeps without convergence): the general SVD
                     let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-                    let v = DMatrix::from_row_slice(M, 6, &flat).singular_values();
-                    std::array::from_fn(|i| v.get(i).copied().unwrap_or(f64::NAN))
+                    match DMatrix::from_row_slice(M, 6, &flat).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                        Some(d) => std::array::from_fn(|i| d.singular_values.get(i).copied().unwrap_or(f64::NAN)),
+                        None => [f64::NAN; 6],
+                    }
                 }
             };
             (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
@@ -205,10 +207,16 @@ impl PoseMetric for CableMetrics<'_> {
             let sv = if m == 6 {
                 match jacobi_singular_values6(&s.jac) {
                     Some(v) => v.to_vec(),
-                    None => Matrix6::from_row_slice(&s.jac).singular_values().as_slice().to_vec(),
+                    None => match Matrix6::from_row_slice(&s.jac).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                        Some(d) => d.singular_values.as_slice().to_vec(),
+                        None => vec![f64::NAN; 6],
+                    },
                 }
             } else {
-                DMatrix::from_row_slice(m, 6, &s.jac).singular_values().as_slice().to_vec()
+                match DMatrix::from_row_slice(m, 6, &s.jac).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                    Some(d) => d.singular_values.as_slice().to_vec(),
+                    None => vec![f64::NAN; 6],
+                }
             };
             let lo = sv.iter().copied().fold(f64::INFINITY, f64::min);
             let hi = sv.iter().copied().fold(0.0f64, f64::max);

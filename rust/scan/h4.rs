@@ -101,7 +101,10 @@ impl PoseMetric for H4Metrics<'_> {
                     ji[(i, k)] = jx[(i, k)] / jq[i];
                 }
             }
-            let sv = ji.singular_values();
+            let sv = match ji.try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                Some(d) => d.singular_values,
+                None => nalgebra::Vector4::repeat(f64::NAN),
+            };
             (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
         } else {
             (f64::NAN, f64::NAN)
