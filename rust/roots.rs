@@ -996,7 +996,7 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
                     o.flags[k] = *f;
                 }
                 o.degree[0] = rt.z.len() as u32;
-                Status::Ok
+                roots_status(&rt)
             }
             Err(_) => {
                 o.degree[0] = 0;
@@ -1004,6 +1004,16 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
             }
         }
     })
+}
+
+/// Row status of a computed root set: [`Status::OutOfBounds`] when a root lies beyond the
+/// double range (e.g. `[5e-324, 1e308]`: the root 2e631 overflows to infinity), else OK.
+pub fn roots_status(r: &Roots) -> Status {
+    if r.z.iter().all(|w| w.re.is_finite() && w.im.is_finite()) {
+        Status::Ok
+    } else {
+        Status::OutOfBounds
+    }
 }
 
 /// See [`RootsOut`].

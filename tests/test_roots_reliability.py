@@ -188,3 +188,28 @@ def test_real_root_count_many_close_pairs_fast_check():
             bad += 1
     assert bad == 0, f"seed {seed}: {bad} silent wrong counts"
     assert flagged <= n // 10, f"seed {seed}: {flagged}/{n} flagged"
+
+
+# ---------------------------------------------------------------------------------------
+# regression cases of the thorough fuzz run: roots beyond the float range
+# ---------------------------------------------------------------------------------------
+
+def test_regression_a_root_beyond_the_float_range_is_an_error_not_inf():
+    import parakin.errors as E
+
+    # 2.2e-308 z^2 + 1e308 z + 5e-324: the large root -b/a = -4.5e615 is not a double
+    # (found by the thorough fuzz run: it came back as inf with status OK)
+    c = np.array([2.22507386e-308, 1e308, 4.94065646e-324])
+    for fn in (pk.roots, pk.roots_full):
+        with pytest.raises(E.InputError, match="beyond the float range"):
+            fn(c)
+        with pytest.raises(E.InputError, match="beyond the float range"):
+            fn(c, threads=1)  # the batched path of a single polynomial
+    # a linear row -5e-324 z + 1e308 (root 2e631) in a batch: status OUT_OF_BOUNDS, the
+    # other rows (a zero polynomial, 1e-16 z^0) unaffected
+    b = np.array([[-5e-324, 1e308], [0.0, 0.0], [0.0, 1e-16]])
+    r = pk.roots_full(b)
+    assert list(np.asarray(r.status)) == [pk.Status.OUT_OF_BOUNDS, pk.Status.OK, pk.Status.OK]
+    assert list(np.asarray(r.degree)) == [1, 0, 0]
+    # just inside the range the root comes back exactly
+    np.testing.assert_array_equal(pk.roots([1e-300, 1e7]), [-1e307])

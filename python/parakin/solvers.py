@@ -53,7 +53,8 @@ def roots_full(coeffs, *, threads=None) -> RootsResult:
         except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
             pass
         else:
-            return RootsResult(z, fl, k, st)
+            if st != Status.OUT_OF_BOUNDS:
+                return RootsResult(z, fl, k, st)
     c = V.as_float_array(coeffs, "coeffs")
     if c.ndim == 0:
         raise InputError("coeffs: expected a 1-D coefficient array (or (..., n+1) batch), got a scalar", name="coeffs")
@@ -70,6 +71,9 @@ def roots_full(coeffs, *, threads=None) -> RootsResult:
     z = re + 1j * im
     w = c.shape[-1] - 1
     if single:
+        if st[0] == Status.OUT_OF_BOUNDS:
+            raise InputError(f"coeffs: a root lies beyond the float range (|z| > 1.8e308; roots {z[0, : int(deg[0])]}): "
+                             "rescale the variable", name="coeffs")
         k = int(deg[0])
         return RootsResult(z[0, :k].copy(), fl[0, :k].copy(), k, int(st[0]))
     return RootsResult(z.reshape(lead + (w,)), fl.reshape(lead + (w,)), np.nan_to_num(deg, nan=0.0).reshape(lead).astype(int),
@@ -85,13 +89,19 @@ def roots(coeffs, *, threads=None) -> np.ndarray:
     Real roots have an imaginary part of exactly 0. Order: ascending real part, then
     imaginary part. Degree ≤ 32. Close real roots come back as two real roots, or — when
     double precision cannot tell them from a complex pair — flagged in
-    :func:`roots_full` (``flags == 1``). GIL released; batches run on all cores.
+    :func:`roots_full` (``flags == 1``). A root beyond the float range (``[5e-324, 1e308]``:
+    z = −2e631) raises :class:`~parakin.errors.InputError` for one polynomial and gives
+    the row status OUT_OF_BOUNDS in a batch, never ``inf`` with status OK. GIL released;
+    batches run on all cores.
     """
     if threads is None and type(coeffs) in _ONE:  # scalar fast path
         try:
-            return _core.poly_roots_one(coeffs)[0]
+            z, _fl, _k, st = _core.poly_roots_one(coeffs)
         except Exception:  # noqa: BLE001 (roots_full raises the documented error)
             pass
+        else:
+            if st != Status.OUT_OF_BOUNDS:
+                return z
     return roots_full(coeffs, threads=threads).roots
 
 

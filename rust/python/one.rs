@@ -291,12 +291,13 @@ fn poly_roots_one<'py>(py: Python<'py>, coeffs: &Bound<'py, PyAny>) -> PyResult<
     }
     crate::error::check_finite("coeffs", c)?;
     let r = crate::roots::roots(c)?;
+    let st = crate::roots::roots_status(&r);
     let k = r.z.len();
     let items: [Bound<'py, PyAny>; 4] = [
         PyArray1::from_vec(py, r.z).into_any(),
         PyArray1::from_vec(py, r.flags).into_any(),
         k.into_pyobject(py)?.into_any(),
-        crate::Status::Ok.code().into_pyobject(py)?.into_any(),
+        st.code().into_pyobject(py)?.into_any(),
     ];
     PyTuple::new(py, items)
 }
