@@ -274,19 +274,115 @@ fn check_q(poses_n: usize, q: Option<&[f64]>) -> Result<()> {
 }
 
 crate::row_outputs! {
-    /// Output of [`conditions_into`].
+    /// Output of [`conditions_into`] (the [`COND_W`] values by name; NaN where not OK).
     pub struct ConditionsOut / ConditionsBatch () {
-        /// (N, COND_W) values (layout in `parakin.h4_architecture`; NaN where not OK).
-        values: f64 = [COND_W],
+        /// (N, 4, 3) rod vectors B_i − A_i.
+        ab as "AB": f64 = [4, 3],
+        /// (N, 4, 3) `w_i = A_iB_i × u_i` (Eq. 4).
+        w: f64 = [4, 3],
+        /// (N, 3) `w1 × w2` (Eq. 2).
+        w12: f64 = [3],
+        /// (N, 3) `w3 × w4` (Eq. 3).
+        w34: f64 = [3],
+        /// (N,) `[(w1×w2)×(w3×w4)]·v` (Eq. 5).
+        eq5_value: f64 = [],
+        /// (N,) `(n12×n34)·v`.
+        eq5_normalized: f64 = [],
+        /// (N,) |ŵ1×ŵ2|.
+        sin_w12: f64 = [],
+        /// (N,) |ŵ3×ŵ4|.
+        sin_w34: f64 = [],
+        /// (N,) |n12×v| (Eq. 6).
+        eq6_sine_12: f64 = [],
+        /// (N,) |n34×v| (Eq. 6).
+        eq6_sine_34: f64 = [],
+        /// (N, 3) unit constraint-moment direction S_C1 (Eq. 51).
+        sc1 as "S_C1": f64 = [3],
+        /// (N, 3) S_C2.
+        sc2 as "S_C2": f64 = [3],
+        /// (N,) `(S_C1×S_C2)·v` (Eq. 57).
+        sc_sine: f64 = [],
     }
 }
 
+/// Scatter one row of [`conditions`] (`c`, width [`COND_W`]) into its named outputs.
+fn put_conditions(c: &[f64], o: &mut ConditionsOut<'_>) {
+    o.ab.copy_from_slice(&c[0..12]);
+    o.w.copy_from_slice(&c[12..24]);
+    o.w12.copy_from_slice(&c[24..27]);
+    o.w34.copy_from_slice(&c[27..30]);
+    o.eq5_value[0] = c[C_EQ5];
+    o.eq5_normalized[0] = c[C_EQ5N];
+    o.sin_w12[0] = c[C_S12];
+    o.sin_w34[0] = c[C_S34];
+    o.eq6_sine_12[0] = c[C_E12];
+    o.eq6_sine_34[0] = c[C_E34];
+    o.sc1.copy_from_slice(&c[36..39]);
+    o.sc2.copy_from_slice(&c[39..42]);
+    o.sc_sine[0] = c[C_SCS];
+}
+
 crate::row_outputs! {
-    /// Output of [`check_limits_into`].
+    /// Output of [`check_limits_into`] (the [`LIM_W`] values by name). Unreachable rows:
+    /// `q` as given (or NaN), NaN values, pairs 0, no crossing; disabled checks: +inf.
     pub struct LimitsOut / LimitsBatch () {
-        /// (N, LIM_W) values (layout in `parakin.h4_architecture`).
-        values: f64 = [LIM_W],
+        /// (N, 4) actuator positions.
+        q: f64 = [4],
+        /// (N, 4) min(q − q_min, q_max − q).
+        stroke_margin: f64 = [4],
+        /// (N, 4) cone angle at the carriage end [rad].
+        cone_a as "cone_A": f64 = [4],
+        /// (N, 4) cone angle at the nacelle end [rad].
+        cone_b as "cone_B": f64 = [4],
+        /// (N, 4) cone_max − max(cone_A, cone_B).
+        cone_margin: f64 = [4],
+        /// (N,) rod–rod minimum centre-line distance.
+        rod_rod_min: f64 = [],
+        /// (N, 2) the chains (1-based) of `rod_rod_min` (0 = none).
+        rod_rod_pair: i64 = [2],
+        /// (N,) parallelogram minimum distance (0 when crossing).
+        parallelogram_min: f64 = [],
+        /// (N, 2) the chains (1-based) of `parallelogram_min` (0 = none).
+        parallelogram_pair: i64 = [2],
+        /// (N, 4, 4) parallelograms i and j cross.
+        parallelogram_crossing: bool = [4, 4],
+        /// (N,) rod–rail minimum distance.
+        rod_rail_min: f64 = [],
+        /// (N,) rod–nacelle minimum distance.
+        rod_nacelle_min: f64 = [],
+        /// (N,) lateral bar 1 – lateral bar 2 distance.
+        nacelle_self_min: f64 = [],
     }
+}
+
+/// A chain number stored as f64 in the [`LIM_W`] layout → i64 (NaN → 0).
+fn chain_no(x: f64) -> i64 {
+    if x.is_finite() {
+        x as i64
+    } else {
+        0
+    }
+}
+
+/// Scatter one row of [`check_limits`] (`b`, width [`LIM_W`]) into its named outputs.
+fn put_limits(b: &[f64], o: &mut LimitsOut<'_>) {
+    o.q.copy_from_slice(&b[L_Q..L_Q + 4]);
+    o.stroke_margin.copy_from_slice(&b[L_STROKE..L_STROKE + 4]);
+    o.cone_a.copy_from_slice(&b[L_CONE_A..L_CONE_A + 4]);
+    o.cone_b.copy_from_slice(&b[L_CONE_B..L_CONE_B + 4]);
+    o.cone_margin.copy_from_slice(&b[L_CONE_M..L_CONE_M + 4]);
+    o.rod_rod_min[0] = b[L_RR];
+    o.rod_rod_pair[0] = chain_no(b[L_RR + 1]);
+    o.rod_rod_pair[1] = chain_no(b[L_RR + 2]);
+    o.parallelogram_min[0] = b[L_PG];
+    o.parallelogram_pair[0] = chain_no(b[L_PG + 1]);
+    o.parallelogram_pair[1] = chain_no(b[L_PG + 2]);
+    for (dst, src) in o.parallelogram_crossing.iter_mut().zip(&b[L_CROSS..L_CROSS + 16]) {
+        *dst = *src > 0.5;
+    }
+    o.rod_rail_min[0] = b[L_RL];
+    o.rod_nacelle_min[0] = b[L_RN];
+    o.nacelle_self_min[0] = b[L_NS];
 }
 
 crate::row_outputs! {
@@ -317,31 +413,31 @@ pub fn conditions_into(
 ) -> Result<Done> {
     let n = rows_of("poses", poses, 4)?;
     let input = (Fixed::<4>::new("poses", poses)?, q_input(n, q)?);
-    batch::run(exec, &input, out, status, || (), |_, (pose, qr), mut o| {
+    batch::run(exec, &input, out, status, || [0.0f64; COND_W], |buf, (pose, qr), mut o| {
         let (qq, st) = q_of(model, pose, qr, branch);
         if st == Status::Ok {
-            conditions(model, pose, &qq, &mut o.values);
+            conditions(model, pose, &qq, buf);
         } else {
-            o.values.fill(f64::NAN);
+            buf.fill(f64::NAN);
         }
+        put_conditions(buf, &mut o);
         st
     })
 }
 
-/// Architecture conditions of `N` poses (row-major `(N, 4)`): `((N, COND_W) values,
-/// (N,) status)`; see [`conditions_into`].
+/// Architecture conditions of `N` poses (row-major `(N, 4)`); see [`conditions_into`].
 pub fn conditions_batch(
     model: &H4Model,
     poses: &[f64],
     q: Option<&[f64]>,
     branch: &[f64; 4],
     threads: Threads,
-) -> Result<(Vec<f64>, Vec<u8>)> {
+) -> Result<ConditionsBatch> {
     let n = rows_of("poses", poses, 4)?;
     let mut b = ConditionsBatch::alloc(n)?;
     let (v, st) = b.view();
     conditions_into(&threads.into(), model, poses, q, branch, v, st)?;
-    Ok((b.values, b.status))
+    Ok(b)
 }
 
 // ----------------------------------------------------------------------------------------
@@ -645,25 +741,25 @@ pub fn check_limits_into(
 ) -> Result<Done> {
     let n = rows_of("poses", poses, 4)?;
     let input = (Fixed::<4>::new("poses", poses)?, q_input(n, q)?);
-    batch::run(exec, &input, out, status, || (), |_, (pose, qr), mut o| {
+    batch::run(exec, &input, out, status, || [0.0f64; LIM_W], |buf, (pose, qr), mut o| {
         let (qq, st) = q_of(model, pose, qr, branch);
-        if st == Status::Ok {
-            let fail = check_limits(model, lim, pose, &qq, &mut o.values);
-            if fail == 0 {
+        let st = if st == Status::Ok {
+            if check_limits(model, lim, pose, &qq, buf) == 0 {
                 Status::Ok
             } else {
                 Status::OutOfBounds
             }
         } else {
-            o.values.fill(f64::NAN);
-            o.values[L_Q..L_Q + 4].copy_from_slice(&qq);
+            buf.fill(f64::NAN);
+            buf[L_Q..L_Q + 4].copy_from_slice(&qq);
             st
-        }
+        };
+        put_limits(buf, &mut o);
+        st
     })
 }
 
-/// Physical limits of `N` poses: `((N, LIM_W) values, (N,) status)`; see
-/// [`check_limits_into`].
+/// Physical limits of `N` poses; see [`check_limits_into`].
 pub fn check_limits_batch(
     model: &H4Model,
     lim: &H4Limits,
@@ -671,12 +767,12 @@ pub fn check_limits_batch(
     q: Option<&[f64]>,
     branch: &[f64; 4],
     threads: Threads,
-) -> Result<(Vec<f64>, Vec<u8>)> {
+) -> Result<LimitsBatch> {
     let n = rows_of("poses", poses, 4)?;
     let mut b = LimitsBatch::alloc(n)?;
     let (v, st) = b.view();
     check_limits_into(&threads.into(), model, lim, poses, q, branch, v, st)?;
-    Ok((b.values, b.status))
+    Ok(b)
 }
 
 /// Failure bit masks of `(N, 4)` poses for workspace scans into caller buffers (one u32
@@ -918,11 +1014,17 @@ mod tests {
             let p: Vec<f64> = poses.chunks(4).flat_map(|r| [20.0 * r[0], 20.0 * r[1], -42.0 + 20.0 * r[2], 1.2 * r[3]]).collect();
             let a = check_limits_batch(&m, &lim, &p, None, &[1.0; 4], Threads::Exactly(1)).unwrap();
             let b = check_limits_batch(&m, &lim, &p, None, &[1.0; 4], Threads::Exactly(2)).unwrap();
-            prop_assert_eq!(&a.1, &b.1);
-            prop_assert_eq!(a.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), b.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(&a.status, &b.status);
+            for (x, y) in [(&a.q, &b.q), (&a.stroke_margin, &b.stroke_margin), (&a.cone_margin, &b.cone_margin), (&a.rod_rod_min, &b.rod_rod_min), (&a.parallelogram_min, &b.parallelogram_min), (&a.rod_rail_min, &b.rod_rail_min), (&a.rod_nacelle_min, &b.rod_nacelle_min), (&a.nacelle_self_min, &b.nacelle_self_min)] {
+                prop_assert_eq!(bits(x), bits(y));
+            }
+            prop_assert_eq!((&a.rod_rod_pair, &a.parallelogram_pair, &a.parallelogram_crossing), (&b.rod_rod_pair, &b.parallelogram_pair, &b.parallelogram_crossing));
             let c = conditions_batch(&m, &p, None, &[1.0; 4], Threads::Exactly(1)).unwrap();
             let d = conditions_batch(&m, &p, None, &[1.0; 4], Threads::Exactly(2)).unwrap();
-            prop_assert_eq!(c.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), d.0.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
+            for (x, y) in [(&c.ab, &d.ab), (&c.w, &d.w), (&c.eq5_value, &d.eq5_value), (&c.sc_sine, &d.sc_sine), (&c.sc1, &d.sc1)] {
+                prop_assert_eq!(bits(x), bits(y));
+            }
         }
     }
 
@@ -932,7 +1034,7 @@ mod tests {
         let lim = chapter_limits();
         assert!(check_limits_batch(&m, &lim, &[1.0; 7], None, &[1.0; 4], Threads::All).is_err());
         assert!(check_limits_batch(&m, &lim, &[0.0; 8], Some(&[0.0; 4]), &[1.0; 4], Threads::All).is_err());
-        let (_, st) = check_limits_batch(&m, &lim, &[f64::NAN, 0.0, -42.0, 0.0, 500.0, 0.0, -42.0, 0.0], None, &[1.0; 4], Threads::All).unwrap();
+        let st = check_limits_batch(&m, &lim, &[f64::NAN, 0.0, -42.0, 0.0, 500.0, 0.0, -42.0, 0.0], None, &[1.0; 4], Threads::All).unwrap().status;
         assert_eq!(st, vec![Status::InvalidInput.code(), Status::Unreachable.code()]);
         let mut bad = lim.clone();
         bad.q_min[0] = 50.0;

@@ -5,10 +5,10 @@ parakin API.
    numeric matches its computed value to the printed digits (half a unit of the last
    printed digit, or the entry's own ``tolerance``); every numeric "not-reproducible" entry
    really differs from the print by more than that.
-2. Cross-check against the numpy oracles: the oracle modules keep their own reproduction
-   lists, computed by the oracle code. Every product entry has an oracle entry with the
-   same ``item`` text (and the same published value, status, reason and tolerance), and
-   every numeric leaf of the product's computed value agrees with the oracle's to
+2. Cross-check against the numpy oracles: the oracle modules map each entry's ``item`` text
+   to their own computation of it (``VALUES``; the printed values and the reasons live only
+   here, in ``parakin.papers``). Every product entry has an oracle value, and every numeric
+   leaf of the product's computed value agrees with the oracle's to
    ``|product - oracle| <= ATOL + RTOL |oracle|`` (RTOL = 1e-6, ATOL = 1e-9); booleans,
    strings and None must be equal.
 3. The helpers the report needs agree with their oracle counterparts, and nothing under
@@ -38,20 +38,17 @@ def _oracle(name):
     return importlib.import_module(f"{_oracle_pkg.__name__}.{name}")
 
 
-def _oracle_entries():
-    out = []
+def _oracle_values():
+    out = {}
     for info in sorted(pkgutil.iter_modules(_oracle_pkg.__path__), key=lambda i: i.name):
-        mod = _oracle(info.name)
-        for e in getattr(mod, "REPRODUCTIONS", []):
-            e = dict(e)
-            e["module"] = info.name
-            e["computed_value"] = e["computed"]()
-            out.append(e)
+        for item, fn in getattr(_oracle(info.name), "VALUES", {}).items():
+            assert item not in out, f"two oracles compute {item!r}"
+            out[item] = fn()
     return out
 
 
 ENTRIES = papers.collect()
-ORACLE = {e["item"]: e for e in _oracle_entries()}
+ORACLE = _oracle_values()
 
 RTOL = 1e-6
 ATOL = 1e-9
@@ -127,6 +124,13 @@ def test_entries_are_well_formed():
     assert {e["source"] for e in ENTRIES if e["module"] == "h4_chapter"} == {"H4chapter"}
 
 
+def test_entry_lookup():
+    e = papers.entry(ENTRIES[0]["item"])
+    assert e["item"] == ENTRIES[0]["item"] and callable(e["computed"])
+    with pytest.raises(KeyError):
+        papers.entry("no such item")
+
+
 def test_collect_records_errors_instead_of_raising(monkeypatch):
     def boom():
         raise RuntimeError("no such thing")
@@ -158,20 +162,8 @@ def test_not_reproducible_entries_really_differ(e):
 
 
 # --------------------------------------------------------------------------------------
-# 2. cross-check with the oracles' own reproduction lists
+# 2. cross-check with the oracles' own computed values
 # --------------------------------------------------------------------------------------
-
-
-def _same_published(a, b):
-    if isinstance(a, dict) or isinstance(b, dict):
-        return isinstance(a, dict) and isinstance(b, dict) and a.keys() == b.keys() and all(
-            _same_published(a[k], b[k]) for k in a)
-    if isinstance(a, (str, bool)) or a is None or isinstance(b, (str, bool)) or b is None:
-        return type(a) is type(b) and a == b
-    try:
-        return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
-    except (TypeError, ValueError):  # ragged, e.g. a None among numbers
-        return list(a) == list(b)
 
 
 def _mismatches(p, o, path="value"):
@@ -208,22 +200,13 @@ def test_the_comparison_can_fail():
 
 
 def test_every_oracle_entry_is_carried_over():
-    assert ORACLE, "the oracle modules no longer hold reproduction entries"
+    assert ORACLE, "the oracle modules no longer compute the reproduction items"
     assert sorted(e["item"] for e in ENTRIES) == sorted(ORACLE)
 
 
 @pytest.mark.parametrize("e", ENTRIES, ids=_id)
-def test_entry_text_matches_the_oracle(e):
-    o = ORACLE[e["item"]]
-    for key in ("source", "status", "reason", "tolerance", "compare"):
-        assert e.get(key) == o.get(key), key
-    assert _same_published(e["published"], o["published"]), (e["published"], o["published"])
-
-
-@pytest.mark.parametrize("e", ENTRIES, ids=_id)
 def test_computed_value_matches_the_oracle(e):
-    o = ORACLE[e["item"]]
-    assert _mismatches(e["computed_value"], o["computed_value"]) == []
+    assert _mismatches(e["computed_value"], ORACLE[e["item"]]) == []
 
 
 # --------------------------------------------------------------------------------------

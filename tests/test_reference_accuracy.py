@@ -14,6 +14,7 @@ from scipy.optimize import least_squares
 from scipy.spatial.transform import Rotation
 from scipy.stats import halfnorm
 
+from parakin import papers
 from reference import accuracy as ac
 from reference import trajectory as tr
 from reference.kinematics import cable_ik, cable_jacobian, h4_ik, h4_inverse_jacobian
@@ -199,12 +200,11 @@ def test_euler_error_conversion():
     np.testing.assert_allclose(de[3:], R1.as_euler("ZYX") - POSE[3:], atol=1e-5)
 
 
-def test_reproductions_list():
-    for r in ac.REPRODUCTIONS:
-        assert set(r) >= {"source", "item", "published", "computed", "status", "reason"}
-        assert r["status"] in ("reproduced", "reproduced-under-convention", "not-reproducible")
-    h4 = [r for r in ac.REPRODUCTIONS if r["source"] == "H4chapter"][0]
-    np.testing.assert_allclose(h4["computed"](), h4["published"], atol=2e-3)
+def test_reproduction_values():
+    entries = [papers.entry(item) for item in ac.VALUES]
+    assert {e["source"] for e in entries} == {"Su2001", "H4chapter"}
+    (h4,) = [e for e in entries if e["source"] == "H4chapter"]
+    np.testing.assert_allclose(ac.VALUES[h4["item"]](), h4["published"], atol=2e-3)
 
 
 # --------------------------------------------------------------------------------------

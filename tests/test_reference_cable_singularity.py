@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from scipy import linalg as sla
 from scipy import optimize
 
+from parakin import papers
 from reference import cable_singularity as C
 from reference.kinematics import cable_ik, cable_jacobian, rotation_zyx
 
@@ -260,11 +261,10 @@ def test_workspace_minimum_against_brute_force():
 
 # ----------------------------------------------------------------------------- reproductions
 def test_reproductions_table():
-    allowed = {"reproduced", "reproduced-under-convention", "not-reproducible"}
-    keys = {"source", "item", "published", "computed", "status", "reason"}
-    for r in C.REPRODUCTIONS:
-        assert keys <= set(r) and r["source"] == "Su2001" and r["status"] in allowed
-        val = r["computed"]()
+    for item, fn in C.VALUES.items():
+        r = papers.entry(item)
+        assert r["source"] == "Su2001" and r["status"] in papers.STATUSES
+        val = fn()
         if "tolerance" in r and r["status"] != "not-reproducible":
             err = np.abs(np.asarray(val, float) - np.asarray(r["published"], float))
             assert np.all(err <= r["tolerance"]), r["item"]
@@ -272,7 +272,7 @@ def test_reproductions_table():
 
 def test_first_singular_time_if_minutes():
     """Independent check of the 't = 200 min' finding: det J changes sign near t = 730 s."""
-    t = C.REPRODUCTIONS[-1]["computed"]()
+    t = list(C.VALUES.values())[-1]()
     d = [np.linalg.det(cable_jacobian(BASE, PLAT, C.fast_trajectory(s))) for s in (t - 1.0, t + 1.0)]
     assert d[0] > 0 > d[1]
     assert 200.0 < t < 12000.0

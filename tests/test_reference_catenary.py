@@ -19,6 +19,7 @@ from hypothesis import Phase, given, settings, assume, strategies as st
 from scipy import integrate, optimize
 from scipy.spatial.transform import Rotation
 
+from parakin import papers
 from reference import catenary as cat
 from reference.kinematics import cable_jacobian, cable_vectors, rotation_zyx
 
@@ -597,12 +598,12 @@ def test_approximation_error_along_trajectory_against_paper_oracle():
 
 
 def test_reproductions_list_is_well_formed():
-    allowed = {"reproduced", "reproduced-under-convention", "not-reproducible"}
-    assert len(cat.REPRODUCTIONS) >= 4
-    for e in cat.REPRODUCTIONS:
-        assert set(e) == {"source", "item", "published", "computed", "status", "reason"}
-        assert e["source"] == "Su2001" and e["status"] in allowed and callable(e["computed"])
-    byitem = {e["item"]: e for e in cat.REPRODUCTIONS}
+    assert len(cat.VALUES) >= 4
+    byitem = {}
+    for item, fn in cat.VALUES.items():
+        e = papers.entry(item)
+        assert e["source"] == "Su2001" and e["status"] in papers.STATUSES and callable(fn)
+        byitem[item] = {"published": e["published"], "computed": fn}
     w = next(e for k, e in byitem.items() if k.startswith("Eq. (41)"))
     assert w["computed"]() == pytest.approx(w["published"], rel=1e-3)
     hpos = next(e for k, e in byitem.items() if "always positive" in k)

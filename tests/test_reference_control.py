@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from parakin import papers
 from reference import control as c
 from reference import trajectory as tr
 from reference.kinematics import cable_ik
@@ -241,7 +242,6 @@ def test_zn_rules_and_grid_tuning():
 
 
 def test_reproductions_list():
-    for r in c.REPRODUCTIONS:
-        assert set(r) >= {"source", "item", "published", "computed", "status", "reason"}
-        assert r["status"] in ("reproduced", "reproduced-under-convention", "not-reproducible")
-    assert c.REPRODUCTIONS[0]["computed"]() < 1e-9
+    for item in c.VALUES:
+        assert papers.entry(item)["status"] in papers.STATUSES
+    assert list(c.VALUES.values())[0]() < 1e-9

@@ -19,6 +19,7 @@ from scipy.optimize import brentq, linprog, lsq_linear
 from scipy.optimize import nnls as scipy_nnls
 from scipy.spatial import ConvexHull
 
+from parakin import papers
 from reference import forces as F
 from reference.kinematics import cable_jacobian, rotation_zyx
 
@@ -448,7 +449,7 @@ def test_fast_trajectory_feasible_on_default_range():
     # the weakest cable is cable 0 (base -10 deg), ~22.0 kN at t = 200 s
     assert np.argmin(f[-1]) == 0
     assert f[-1, 0] == pytest.approx(22043.29, rel=1e-5)
-    assert F.REPRODUCTIONS[2]["computed"]() == pytest.approx(f[:, 0].min(), rel=1e-9)
+    assert list(F.VALUES.values())[2]() == pytest.approx(f[:, 0].min(), rel=1e-9)
     # module's private trajectory = the conventions' T Rzyx T construction
     np.testing.assert_allclose(F._fast_pose(np.array(137.0)), fast_pose(137.0), atol=1e-14)
 
@@ -911,15 +912,15 @@ def test_capacity_margin_degenerate_and_batched():
 
 
 def test_reproductions_list_well_formed():
-    keys = {"source", "item", "published", "computed", "status", "reason"}
-    assert len(F.REPRODUCTIONS) >= 4
-    for r in F.REPRODUCTIONS:
-        assert set(r) == keys and r["source"] == "Su2001"
-        assert r["status"] in ("reproduced", "reproduced-under-convention", "not-reproducible")
-        val = r["computed"]()
+    assert len(F.VALUES) >= 4
+    for item, fn in F.VALUES.items():
+        r = papers.entry(item)
+        assert r["source"] == "Su2001" and r["status"] in papers.STATUSES
+        val = fn()
         if r["status"] != "not-reproducible":
             assert val is not None
     # Eq. (41): 20 t at g = 9.8 is 1.96e5 N; with g = 9.80665 the published value is
     # reproduced to the 3 digits printed
-    assert F.REPRODUCTIONS[0]["computed"]() == pytest.approx(F.REPRODUCTIONS[0]["published"], rel=1e-3)
-    assert F.REPRODUCTIONS[1]["computed"]() < 1e-12
+    first, second = list(F.VALUES)[:2]
+    assert F.VALUES[first]() == pytest.approx(papers.entry(first)["published"], rel=1e-3)
+    assert F.VALUES[second]() < 1e-12

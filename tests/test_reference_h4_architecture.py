@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings, strategies as st
 from scipy.optimize import least_squares
 
+from parakin import papers
 from reference import h4_architecture as H
 from reference.kinematics import h4_ball_joints, h4_ik
 
@@ -260,7 +261,7 @@ def test_rigid_asymmetric_beta_and_oracle():
     np.testing.assert_allclose(np.cross(np.cross(a, u1), np.cross(b, u1)), c.beta * u1, atol=1e-9)
     assert c.ok and H.instantaneous_mobility(r, r.home_pose)[0] == 4
     # the chapter's "beta != 0 as long as A1B1 != A2B2" is too weak: coplanar rods give 0
-    assert H.REPRODUCTIONS[-1]["computed"]() == 0.0
+    assert list(H.VALUES.values())[-1]() == 0.0
 
 
 def test_batched_conditions_equal_single():
@@ -598,16 +599,15 @@ def test_workspace_with_conditions_symmetric_excludes_axis():
 
 
 def test_reproductions_structure_and_values():
-    items = H.REPRODUCTIONS
-    assert len(items) >= 6
-    for r in items:
-        assert set(r) >= {"source", "item", "published", "computed", "status", "reason"}
-        assert r["source"] == "H4chapter"
-        assert r["status"] in ("reproduced", "reproduced-under-convention", "not-reproducible")
-        r["computed"]()  # callable without arguments
+    assert len(H.VALUES) >= 6
+    for item, fn in H.VALUES.items():
+        e = papers.entry(item)
+        assert e["source"] == "H4chapter" and e["status"] in papers.STATUSES
+        fn()  # callable without arguments
+
     def find(key):
-        (r,) = [r for r in items if key in r["item"]]
-        return r
+        (item,) = [k for k in H.VALUES if key in k]
+        return {"published": papers.entry(item)["published"], "computed": H.VALUES[item]}
 
     assert find("Eq. (1)")["computed"]() == {"mobility": 4, "dof_sum": 22, "loops": 3}
     r = find("rod-pair vectors")

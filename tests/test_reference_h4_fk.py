@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
+from parakin import papers
 from reference import h4_fk
 from reference.h4_fk import (
     CHAPTER_FK_POSE,
@@ -455,17 +456,15 @@ def test_closure_batch_shapes():
 
 
 def test_reproductions_list():
-    allowed = {"reproduced", "reproduced-under-convention", "not-reproducible"}
-    items = list(h4_fk.REPRODUCTIONS)
-    assert len(items) >= 10
-    for r in items:
-        assert set(r) >= {"source", "item", "published", "computed", "status", "reason"}
-        assert r["source"] == "H4chapter" and r["status"] in allowed and callable(r["computed"])
-    by = {r["item"]: r for r in items}
-    np.testing.assert_allclose(by["Sec. 3.2.2 real roots T"]["computed"](), [0.268, -2.882], atol=6e-4)
-    assert by["Sec. 3.2.1 degree of the FK polynomial"]["computed"]() == 8
-    assert by["Sec. 3.2.2 'only twelve solutions'"]["computed"]() == 12
-    np.testing.assert_allclose(by["Sec. 3.2.2 assembly modes (x, y, z, theta)"]["computed"](),
+    by = h4_fk.VALUES
+    assert len(by) >= 10
+    for item, fn in by.items():
+        r = papers.entry(item)
+        assert r["source"] == "H4chapter" and r["status"] in papers.STATUSES and callable(fn)
+    np.testing.assert_allclose(by["Sec. 3.2.2 real roots T"](), [0.268, -2.882], atol=6e-4)
+    assert by["Sec. 3.2.1 degree of the FK polynomial"]() == 8
+    assert by["Sec. 3.2.2 'only twelve solutions'"]() == 12
+    np.testing.assert_allclose(by["Sec. 3.2.2 assembly modes (x, y, z, theta)"](),
                                [[5, -5, -30, 0.524], [3, -7.95, -14.58, -2.47]], atol=5e-3)
 
 

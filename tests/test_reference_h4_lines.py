@@ -13,6 +13,7 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy import optimize
 
+from parakin import papers
 from reference import h4_lines as H
 from reference.kinematics import h4_ik, h4_inverse_jacobian, h4_jacobians
 
@@ -371,11 +372,10 @@ def test_lcaa_map_neighbourhood():
 
 # ----------------------------------------------------------------------------- reproductions
 def test_reproductions_table():
-    allowed = {"reproduced", "reproduced-under-convention", "not-reproducible"}
-    keys = {"source", "item", "published", "computed", "status", "reason"}
-    for r in H.REPRODUCTIONS:
-        assert keys <= set(r) and r["source"] == "H4chapter" and r["status"] in allowed
-        val = r["computed"]()
+    for item, fn in H.VALUES.items():
+        r = papers.entry(item)
+        assert r["source"] == "H4chapter" and r["status"] in papers.STATUSES
+        val = fn()
         if "tolerance" in r and r["status"] != "not-reproducible":
             err = np.abs(np.asarray(val, float) - np.asarray(r["published"], float))
             assert np.all(err <= r["tolerance"]), r["item"]

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from parakin import papers
 from reference import trajectory as tr
 
 T = np.diag([1.0, -1.0, -1.0])
@@ -227,11 +228,11 @@ def test_fast_geometry_layout():
 
 
 def test_reproductions_list():
-    for r in tr.REPRODUCTIONS:
-        assert set(r) >= {"source", "item", "published", "computed", "status", "reason"}
-        assert r["status"] in ("reproduced", "reproduced-under-convention", "not-reproducible")
-    np.testing.assert_allclose(tr.REPRODUCTIONS[0]["computed"](), tr.REPRODUCTIONS[0]["published"], rtol=1e-8)
-    np.testing.assert_allclose(tr.REPRODUCTIONS[1]["computed"](), tr.REPRODUCTIONS[1]["published"], rtol=1e-6)
-    disp, swept = tr.REPRODUCTIONS[2]["computed"]()
+    items = list(tr.VALUES)
+    e = [papers.entry(item) for item in items]
+    assert all(x["status"] in papers.STATUSES for x in e)
+    np.testing.assert_allclose(tr.VALUES[items[0]](), e[0]["published"], rtol=1e-8)
+    np.testing.assert_allclose(tr.VALUES[items[1]](), e[1]["published"], rtol=1e-6)
+    disp, swept = tr.VALUES[items[2]]()
     assert disp == pytest.approx(np.sqrt(120**2 + 120**2 + 60**2))
     assert swept > 9.0  # more than the 9 rad of each Euler angle: implausible

@@ -173,19 +173,18 @@ def test_typed_outputs(fast):
     assert d["cable_status"].dtype == np.uint8 and d["status"].dtype == np.uint8
 
 
-def test_typed_feasibility_matches_the_legacy_layout(fast):
+def test_typed_feasibility_dtypes_and_no_verdict_code(fast):
     P = np.vstack([fast_poses(50, seed=3), [[np.nan, 0, -150, 0, 0, 0]]])
     lo, hi = np.zeros(6), np.full(6, np.inf)
     d = _core.cable_feasibility(fast, P, None, lo, hi)
-    f, unc, sc, st = _core.cable_force_feasibility(fast, P, None, lo, hi)
-    np.testing.assert_array_equal(d["tensions"], f)
-    np.testing.assert_array_equal(d["status"], st)
-    for k, name in enumerate(["residual", "residual_tol", "cond", "margin"]):
-        np.testing.assert_array_equal(d[name], sc[:, k])
-    assert d["verdict"].dtype == np.uint8 and d["feasible"].dtype == np.bool_
-    assert d["verdict"][-1] == 255 and np.isnan(sc[-1, 4])
-    np.testing.assert_array_equal(d["verdict"][:-1], sc[:-1, 4])
-    np.testing.assert_array_equal(d["feasible"], sc[:, 6] == 1)
+    assert d["tensions"].shape == d["unconstrained"].shape == (51, 6)
+    for name in ["residual", "residual_tol", "cond", "margin"]:
+        assert d[name].dtype == np.float64 and d[name].shape == (51,)
+    assert d["verdict"].dtype == np.uint8 and d["method"].dtype == np.uint8
+    assert d["feasible"].dtype == np.bool_ and d["exact"].dtype == np.bool_
+    assert d["verdict"][-1] == 255 and d["method"][-1] == 255 and d["status"][-1] == 5
+    assert np.isnan(d["residual"][-1]) and not d["feasible"][-1]
+    assert (d["verdict"][:-1] < 4).all() and (d["method"][:-1] < 3).all()
     # home pose: equal tensions m g |l| / (6 · 150) (forces.md §5), an independent value
     l = np.sqrt(250**2 + 3**2 - 2 * 250 * 3 * np.cos(np.radians(40)) + 150**2)
     h = _core.cable_feasibility(fast, np.array([[0.0, 0, -150, 0, 0, 0]]), None, lo, hi)

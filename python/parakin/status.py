@@ -48,12 +48,13 @@ _RAISES = {
 }
 
 
-def raise_for_status(status, what: str, message: str | None = None, **details) -> None:
+def raise_for_status(status, what: str, message=None, **details) -> None:
     """The one place a status code becomes an exception (single-pose calls; batched calls
     return the status array instead). OK, SLACK, OUT_OF_BOUNDS and INFEASIBLE are answers,
     not failures, and return quietly; UNREACHABLE → :class:`UnreachablePoseError`, SINGULAR
     → :class:`SingularityError`, NOT_CONVERGED → :class:`ConvergenceError`, INVALID_INPUT →
-    :class:`NonFiniteError`, with ``message`` (default: ``"<what> <reason>"``) and
+    :class:`NonFiniteError`, with ``message`` (default: ``"<what> <reason>"``; a mapping
+    ``{Status: message}`` gives one message per code, the default for codes it lacks) and
     ``details`` as the exception's attributes (``what`` is always set)."""
     code = int(status)
     if code not in _RAISES:
@@ -61,6 +62,8 @@ def raise_for_status(status, what: str, message: str | None = None, **details) -
             raise ValueError(f"{what}: unknown status code {code}")
         return
     cls, reason = _RAISES[code]
+    if isinstance(message, dict):
+        message = message.get(Status(code))
     details.setdefault("what", what)
     if cls is SingularityError:
         details.setdefault("rcond", 0.0)

@@ -375,10 +375,6 @@ crate::row_outputs! {
 /// `verdict` / `method` code of rows that got none (invalid input, zero-length cable).
 pub const NO_VERDICT: u8 = 255;
 
-/// Columns of the legacy `(N, 8)` f64 "scalars" layout of the `_core` binding:
-/// residual, residual_tol, cond, margin, verdict, method, feasible, exact.
-pub const FEAS_SCALARS: usize = 8;
-
 /// Applied wrench of the platform weight at its COM: `F = (0, 0, −m g)`, `M = (R c) × F`.
 pub fn gravity_wrench(model: &CableModel, rot: &nalgebra::Matrix3<f64>) -> [f64; 6] {
     let fz = -model.mass * model.g;

@@ -203,16 +203,23 @@ pub fn lcaa_lines_impl(lines: &[Vector6<f64>], fast: bool) -> Option<Lcaa> {
     })
 }
 
-/// Values per pose written by [`lcaa_batch`]: `complex (6), axis (6), pitch, eigenvalue,
-/// sigma, eigenvalues (3), degenerate (0/1)`.
-pub const LCAA_WIDTH: usize = 19;
-
 crate::row_outputs! {
-    /// Output of [`lcaa_into`].
+    /// Output of [`lcaa_into`] (NaN / false where not OK).
     pub struct LcaaOut / LcaaBatch () {
-        /// (N, LCAA_WIDTH) `complex (6), axis (6), pitch, eigenvalue, sigma,
-        /// eigenvalues (3), degenerate (0/1)`; NaN where not OK.
-        values: f64 = [LCAA_WIDTH],
+        /// (N, 6) the linear complex.
+        complex: f64 = [6],
+        /// (N, 6) its axis (Plücker).
+        axis: f64 = [6],
+        /// (N,) pitch.
+        pitch: f64 = [],
+        /// (N,) eigenvalue.
+        eigenvalue: f64 = [],
+        /// (N,) σ.
+        sigma: f64 = [],
+        /// (N, 3) eigenvalues.
+        eigenvalues: f64 = [3],
+        /// (N,) degenerate complex.
+        degenerate: bool = [],
     }
 }
 
@@ -228,7 +235,6 @@ pub fn lcaa_into(
 ) -> Result<Done> {
     let input = Fixed::<4>::new("poses", poses)?;
     batch::run(exec, &input, out, status, || (), |_, p, mut o| {
-        let dst = &mut o.values;
         let res = match line_geometry(model, u, p, branch) {
             Ok(g) => {
                 let js = governing_lines_of(&g);
@@ -239,17 +245,20 @@ pub fn lcaa_into(
         };
         match res {
             Ok(l) => {
-                dst[0..6].copy_from_slice(&l.complex);
-                dst[6..12].copy_from_slice(&l.axis);
-                dst[12] = l.pitch;
-                dst[13] = l.eigenvalue;
-                dst[14] = l.sigma;
-                dst[15..18].copy_from_slice(&l.eigenvalues);
-                dst[18] = if l.degenerate { 1.0 } else { 0.0 };
+                o.complex.copy_from_slice(&l.complex);
+                o.axis.copy_from_slice(&l.axis);
+                o.pitch[0] = l.pitch;
+                o.eigenvalue[0] = l.eigenvalue;
+                o.sigma[0] = l.sigma;
+                o.eigenvalues.copy_from_slice(&l.eigenvalues);
+                o.degenerate[0] = l.degenerate;
                 Status::Ok
             }
             Err(st) => {
-                dst.fill(f64::NAN);
+                for c in [&mut o.complex, &mut o.axis, &mut o.pitch, &mut o.eigenvalue, &mut o.sigma, &mut o.eigenvalues] {
+                    c.fill(f64::NAN);
+                }
+                o.degenerate[0] = false;
                 st
             }
         }
@@ -257,7 +266,7 @@ pub fn lcaa_into(
 }
 
 /// LCAA of the six governing lines `J_S` (Eq. 51, moments about B) at `N` poses
-/// (row-major `(N, 4)`) → `((N, LCAA_WIDTH), (N,) status)`. Status as
+/// (row-major `(N, 4)`) → [`LcaaBatch`]. Status as
 /// [`line_geometry`]; NaN outputs where not OK.
 pub fn lcaa_batch(
     model: &H4Model,
@@ -265,12 +274,12 @@ pub fn lcaa_batch(
     poses: &[f64],
     branch: &[f64; 4],
     threads: Threads,
-) -> Result<(Vec<f64>, Vec<u8>)> {
+) -> Result<LcaaBatch> {
     let n = rows_of("poses", poses, 4)?;
     let mut b = LcaaBatch::alloc(n)?;
     let (v, st) = b.view();
     lcaa_into(&threads.into(), model, u, poses, branch, v, st)?;
-    Ok((b.values, b.status))
+    Ok(b)
 }
 
 #[cfg(test)]
@@ -349,15 +358,15 @@ mod tests {
         // projected Eq. (62) pose (derivation note §4.5): axis (0 0 1 −5.2937 −0.3331 0),
         // pitch −9.4047, σ = 0
         let m = H4Model::chapter_example();
-        let (out, st) =
+        let out =
             lcaa_batch(&m, &u_chapter(), &[-9.581202, -9.413010, 0.0, -1.507961], &[1.0; 4], Threads::Exactly(1))
                 .unwrap();
-        assert_eq!(st[0], 0);
-        assert!((out[12] + 9.4047).abs() < 2e-4, "{}", out[12]);
+        assert_eq!(out.status[0], 0);
+        assert!((out.pitch[0] + 9.4047).abs() < 2e-4, "{}", out.pitch[0]);
         let printed = [0.0, 0.0, 1.0, -5.2937, -0.3331, 0.0];
         for k in 0..6 {
-            assert!((out[6 + k] - printed[k]).abs() < 2e-4, "{k}: {}", out[6 + k]);
+            assert!((out.axis[k] - printed[k]).abs() < 2e-4, "{k}: {}", out.axis[k]);
         }
-        assert!(out[14] < 1e-4);
+        assert!(out.sigma[0] < 1e-4);
     }
 }

@@ -324,12 +324,39 @@ crate::row_outputs! {
 }
 
 crate::row_outputs! {
-    /// Output of [`singularities_into`].
+    /// Output of [`singularities_into`] (NaN / −1 / 255 where not OK; with
+    /// `classify = false` the SVD outputs `rod_singular_values`, `rank`, `condition`,
+    /// `rank_ratio` are NaN / −1 / 255).
     pub struct SingOut / SingBatch () {
-        /// (N, SING_WIDTH) measures (order in [`SING_WIDTH`]; NaN where not OK).
-        values: f64 = [SING_WIDTH],
+        /// (N,) `det J_S`.
+        det: f64 = [],
+        /// (N,) normalised constraint measure.
+        constraint: f64 = [],
+        /// (N,) raw constraint measure.
+        constraint_raw: f64 = [],
+        /// (N, 2) |c1|, |c2|.
+        c_norms: f64 = [2],
+        /// (N,) parallel-singularity measure.
+        parallel: f64 = [],
+        /// (N, 2) architecture measures.
+        architecture: f64 = [2],
+        /// (N, 4) serial measures (cos of the rod angles).
+        serial: f64 = [4],
+        /// (N, 4) singular values of `J_S[:, :4]`, descending.
+        rod_singular_values: f64 = [4],
+        /// (N,) rank of the four rod lines (−1 = not classified).
+        rank: i64 = [],
+        /// (N,) [`LineCondition`] code (255 = not classified).
+        condition: u8 = [],
+        /// (N,) largest Klein-form value.
+        klein_max: f64 = [],
+        /// (N,) sv4 / sv1.
+        rank_ratio: f64 = [],
     }
 }
+
+/// No condition code (unclassified or failed row) in [`SingOut::condition`].
+pub const NO_CONDITION: u8 = 255;
 
 /// `J_S` of `(N, 4)` poses into caller buffers (see [`governing_lines_batch`]).
 pub fn governing_lines_into(
@@ -375,11 +402,6 @@ pub fn governing_lines_batch(
     Ok((b.lines, b.status))
 }
 
-/// Number of values per pose written by [`singularities_batch`], in this order:
-/// `det, constraint, constraint_raw, |c1|, |c2|, parallel, arch1, arch2, serial×4,
-/// sv×4 (of `J_S[:, :4]`, descending), rank, condition code, klein_max, sv4/sv1`.
-pub const SING_WIDTH: usize = 20;
-
 /// Singularity measures of `(N, 4)` poses into caller buffers (see
 /// [`singularities_batch`]).
 #[allow(clippy::too_many_arguments)]
@@ -399,33 +421,33 @@ pub fn singularities_into(
     batch::run(exec, &input, out, status, || (), |_, p, mut o| match line_geometry(model, u, p, branch) {
         Ok(g) => {
             let s = singularities_of(model, &g, rank_rtol, meet_atol, classify);
-            let vals = &mut o.values;
-            vals[0] = s.det;
-            vals[1] = s.constraint;
-            vals[2] = s.constraint_raw;
-            vals[3] = s.c_norms[0];
-            vals[4] = s.c_norms[1];
-            vals[5] = s.parallel;
-            vals[6] = s.architecture[0];
-            vals[7] = s.architecture[1];
-            vals[8..12].copy_from_slice(&s.serial);
-            vals[12..16].copy_from_slice(&s.arch.singular_values);
-            vals[16] = if classify { s.arch.rank as f64 } else { f64::NAN };
-            vals[17] = if classify { s.arch.condition as u8 as f64 } else { f64::NAN };
-            vals[18] = s.klein_max;
-            vals[19] = s.arch.singular_values[3] / s.arch.singular_values[0];
+            o.det[0] = s.det;
+            o.constraint[0] = s.constraint;
+            o.constraint_raw[0] = s.constraint_raw;
+            o.c_norms.copy_from_slice(&s.c_norms);
+            o.parallel[0] = s.parallel;
+            o.architecture.copy_from_slice(&s.architecture);
+            o.serial.copy_from_slice(&s.serial);
+            o.klein_max[0] = s.klein_max;
+            o.rod_singular_values.copy_from_slice(&s.arch.singular_values);
+            o.rank_ratio[0] = s.arch.singular_values[3] / s.arch.singular_values[0];
+            o.rank[0] = if classify { s.arch.rank as i64 } else { -1 };
+            o.condition[0] = if classify { s.arch.condition as u8 } else { NO_CONDITION };
             Status::Ok
         }
         Err(st) => {
-            o.values.fill(f64::NAN);
+            for c in [&mut o.det, &mut o.constraint, &mut o.constraint_raw, &mut o.c_norms, &mut o.parallel, &mut o.architecture,
+                      &mut o.serial, &mut o.rod_singular_values, &mut o.klein_max, &mut o.rank_ratio] {
+                c.fill(f64::NAN);
+            }
+            o.rank[0] = -1;
+            o.condition[0] = NO_CONDITION;
             st
         }
     })
 }
 
-/// Singularity measures of `N` poses → `((N, SING_WIDTH) row-major, (N,) status)`, NaN
-/// where the status is not OK. The condition code is [`LineCondition`] as f64; with
-/// `classify = false` the SVD columns (sv, rank, code, ratio) are NaN.
+/// Singularity measures of `N` poses (see [`SingOut`] and [`singularities_into`]).
 #[allow(clippy::too_many_arguments)]
 pub fn singularities_batch(
     model: &H4Model,
@@ -436,12 +458,12 @@ pub fn singularities_batch(
     meet_atol: f64,
     classify: bool,
     threads: Threads,
-) -> Result<(Vec<f64>, Vec<u8>)> {
+) -> Result<SingBatch> {
     let n = rows_of("poses", poses, 4)?;
     let mut b = SingBatch::alloc(n)?;
     let (v, st) = b.view();
     singularities_into(&threads.into(), model, u, poses, branch, rank_rtol, meet_atol, classify, v, st)?;
-    Ok((b.values, b.status))
+    Ok(b)
 }
 
 /// Lines as columns → [`Vector6`] list (helper for the LCAA).
@@ -546,8 +568,11 @@ mod tests {
             .collect();
         let a = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, true, Threads::Exactly(1)).unwrap();
         let b = singularities_batch(&m, &u, &poses, &UP, RANK_RTOL, MEET_ATOL, true, Threads::Exactly(2)).unwrap();
-        assert_eq!(a.1, b.1);
+        assert_eq!(a.status, b.status);
         let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-        assert_eq!(bits(&a.0), bits(&b.0));
+        for (x, y) in [(&a.det, &b.det), (&a.constraint, &b.constraint), (&a.serial, &b.serial), (&a.rod_singular_values, &b.rod_singular_values), (&a.rank_ratio, &b.rank_ratio)] {
+            assert_eq!(bits(x), bits(y));
+        }
+        assert_eq!((&a.rank, &a.condition), (&b.rank, &b.condition));
     }
 }

@@ -8,7 +8,7 @@ use crate::h4_architecture::{self as arch, H4Limits, LimitChecks};
 use nalgebra::Vector3;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::PyDict;
 use std::sync::Arc;
 
 fn four3(name: &str, a: &PyReadonlyArray2<'_, f64>) -> Result<[Vector3<f64>; 4], crate::Error> {
@@ -82,8 +82,10 @@ fn opt_q<'a>(q: &'a Option<PyReadonlyArray2<'_, f64>>) -> Result<Option<&'a [f64
     }
 }
 
-/// Architecture conditions (Eqs. 2-6, 57) of ``(N, 4)`` poses → ``(values (N, 43),
-/// status (N,))``; layout in ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK.
+/// Architecture conditions (Eqs. 2-6, 57) of ``(N, 4)`` poses → dict of arrays: ``AB``,
+/// ``w`` (N, 4, 3); ``w12``, ``w34``, ``S_C1``, ``S_C2`` (N, 3); ``eq5_value``,
+/// ``eq5_normalized``, ``sin_w12``, ``sin_w34``, ``eq6_sine_12``, ``eq6_sine_34``,
+/// ``sc_sine``, ``status`` (N,). ``q`` (N, 4) overrides the IK.
 #[pyfunction]
 #[pyo3(signature = (model, poses, branch, q=None, threads=ThreadsArg::ALL))]
 fn h4_conditions<'py>(
@@ -93,18 +95,22 @@ fn h4_conditions<'py>(
     branch: PyReadonlyArray1<'py, f64>,
     q: Option<PyReadonlyArray2<'py, f64>>,
     threads: ThreadsArg,
-) -> PyResult<Bound<'py, PyTuple>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (m, p, br, qs) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, opt_q(&q)?);
     let mut b = Batch::new(py, p.len() / 4, arch::ConditionsOut::layout())?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         arch::conditions_into(exec, m, p, qs, &br, v, st)
     })?;
-    b.tuple(py)
+    b.dict(py)
 }
 
-/// Physical limits of ``(N, 4)`` poses → ``(values (N, 45), status (N,))``; layout in
-/// ``parakin.h4_architecture``. ``q`` (N, 4) overrides the IK (assembly modes).
+/// Physical limits of ``(N, 4)`` poses → dict of arrays: ``q``, ``stroke_margin``,
+/// ``cone_A``, ``cone_B``, ``cone_margin`` (N, 4); ``rod_rod_min``, ``parallelogram_min``,
+/// ``rod_rail_min``, ``rod_nacelle_min``, ``nacelle_self_min`` (N,); ``rod_rod_pair``,
+/// ``parallelogram_pair`` (N, 2) int64 (1-based chains, 0 = none);
+/// ``parallelogram_crossing`` (N, 4, 4) bool; ``status`` (N,) uint8. ``q`` (N, 4)
+/// overrides the IK (assembly modes).
 #[pyfunction]
 #[pyo3(signature = (model, limits, poses, branch, q=None, threads=ThreadsArg::ALL))]
 fn h4_check_limits<'py>(
@@ -115,7 +121,7 @@ fn h4_check_limits<'py>(
     branch: PyReadonlyArray1<'py, f64>,
     q: Option<PyReadonlyArray2<'py, f64>>,
     threads: ThreadsArg,
-) -> PyResult<Bound<'py, PyTuple>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (m, l) = (&*model.inner, &*limits.inner);
     let (p, br, qs) = (rows("poses", &poses, 4)?, four("branch", &branch)?, opt_q(&q)?);
     let mut b = Batch::new(py, p.len() / 4, arch::LimitsOut::layout())?;
@@ -123,7 +129,7 @@ fn h4_check_limits<'py>(
         let (v, st) = o.parts()?;
         arch::check_limits_into(exec, m, l, p, qs, &br, v, st)
     })?;
-    b.tuple(py)
+    b.dict(py)
 }
 
 /// Failure bit masks (uint32, (N,)) of ``(N, 4)`` poses for workspace scans: bit 0

@@ -126,47 +126,6 @@ fn cable_feasibility<'py>(
     feasibility(py, model, &poses, &wrench, &f_min, &f_max, rtol, cond_max, threads)?.dict(py)
 }
 
-/// Legacy layout of :func:`cable_feasibility` → ``(tensions (N, m), unconstrained (N, m),
-/// scalars (N, 8), status (N,))``; scalars = residual, residual_tol, cond, margin,
-/// verdict, method, feasible, exact as float64 (verdict/method NaN where none).
-/// Superseded by the typed dict of ``cable_feasibility``.
-#[pyfunction]
-#[pyo3(signature = (model, poses, wrench, f_min, f_max, rtol=forces::RTOL_RESIDUAL, cond_max=forces::COND_MAX, threads=ThreadsArg::ALL))]
-#[allow(clippy::too_many_arguments)]
-fn cable_force_feasibility<'py>(
-    py: Python<'py>,
-    model: &PyCableModel,
-    poses: PyReadonlyArray2<'py, f64>,
-    wrench: Option<PyReadonlyArray2<'py, f64>>,
-    f_min: PyReadonlyArray1<'py, f64>,
-    f_max: PyReadonlyArray1<'py, f64>,
-    rtol: f64,
-    cond_max: f64,
-    threads: ThreadsArg,
-) -> PyResult<Bound<'py, PyTuple>> {
-    let out = feasibility(py, model, &poses, &wrench, &f_min, &f_max, rtol, cond_max, threads)?;
-    out.finish(py, |b| {
-        let np = py.import("numpy")?;
-        let f64_ = np.getattr("float64")?;
-        let mut cols = Vec::with_capacity(forces::FEAS_SCALARS);
-        for name in ["residual", "residual_tol", "cond", "margin"] {
-            cols.push(b.get(name)?);
-        }
-        for name in ["verdict", "method"] {
-            let a = b.get(name)?.call_method1("astype", (&f64_,))?;
-            // code 255 (no verdict) → NaN, as before
-            let none = a.call_method1("__eq__", (f64::from(forces::NO_VERDICT),))?;
-            np.getattr("putmask")?.call1((&a, none, f64::NAN))?;
-            cols.push(a);
-        }
-        for name in ["feasible", "exact"] {
-            cols.push(b.get(name)?.call_method1("astype", (&f64_,))?);
-        }
-        let scalars = np.getattr("column_stack")?.call1((cols,))?;
-        PyTuple::new(py, [b.get("tensions")?, b.get("unconstrained")?, scalars, b.status()])
-    })
-}
-
 /// Capacity margin of ``(N, 6)`` poses for wrench boxes ``(N, 6)`` → ``(s (N,), status)``.
 #[pyfunction]
 #[pyo3(signature = (model, poses, w_lo, w_hi, f_min, f_max, weights, threads=ThreadsArg::ALL))]
@@ -204,7 +163,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(nnls_batch, m)?)?;
     m.add_function(wrap_pyfunction!(bvls_batch, m)?)?;
     m.add_function(wrap_pyfunction!(cable_feasibility, m)?)?;
-    m.add_function(wrap_pyfunction!(cable_force_feasibility, m)?)?;
     m.add_function(wrap_pyfunction!(cable_capacity_margin, m)?)?;
     Ok(())
 }

@@ -168,11 +168,6 @@ impl<'py> Batch<'py> {
         }
     }
 
-    /// The status array.
-    pub fn status(&self) -> Bound<'py, PyAny> {
-        self.status.clone()
-    }
-
     /// Build the return value with `build`; after an interrupt, raise instead with the
     /// value attached as `partial`.
     pub fn finish<R, B>(self, py: Python<'py>, build: B) -> PyResult<R>

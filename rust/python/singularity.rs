@@ -10,7 +10,7 @@ use crate::h4::{lcaa, lines};
 use nalgebra::Vector3;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
 
 fn four(name: &str, a: &PyReadonlyArray1<'_, f64>) -> Result<[f64; 4], crate::Error> {
     let s = vector(name, a, 4)?;
@@ -54,9 +54,11 @@ fn h4_governing_lines<'py>(
     b.tuple(py)
 }
 
-/// Singularity measures of ``(N, 4)`` poses → ``(values (N, 20), status (N,))``; column
-/// order documented in ``rust/h4/lines.rs`` (``SING_WIDTH``); ``classify=False`` skips
-/// the SVD/Grassmann columns (NaN).
+/// Singularity measures of ``(N, 4)`` poses → dict of arrays: ``det``, ``constraint``,
+/// ``constraint_raw``, ``parallel``, ``klein_max``, ``rank_ratio`` (N,); ``c_norms``,
+/// ``architecture`` (N, 2); ``serial``, ``rod_singular_values`` (N, 4); ``rank`` (N,)
+/// int64 (−1 = not classified); ``condition`` (N,) uint8 line-condition code (255 = none);
+/// ``status`` (N,). ``classify=False`` skips the SVD/Grassmann outputs.
 #[pyfunction]
 #[pyo3(signature = (model, poses, branch, u, rank_rtol=lines::RANK_RTOL, meet_atol=lines::MEET_ATOL, classify=true, threads=ThreadsArg::ALL))]
 #[allow(clippy::too_many_arguments)]
@@ -70,7 +72,7 @@ fn h4_singularities<'py>(
     meet_atol: f64,
     classify: bool,
     threads: ThreadsArg,
-) -> PyResult<Bound<'py, PyTuple>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (m, p, br, uu) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, rod_dirs(&u)?);
     if !(rank_rtol.is_finite() && rank_rtol >= 0.0 && meet_atol.is_finite() && meet_atol >= 0.0) {
         return Err(crate::Error::Invalid("rank_rtol and meet_atol must be finite and >= 0".into()).into());
@@ -80,12 +82,12 @@ fn h4_singularities<'py>(
         let (v, st) = o.parts()?;
         lines::singularities_into(exec, m, &uu, p, &br, rank_rtol, meet_atol, classify, v, st)
     })?;
-    b.tuple(py)
+    b.dict(py)
 }
 
-/// LCAA (Eqs. 58-60) of the governing lines at ``(N, 4)`` poses → ``(values (N, 19),
-/// status (N,))``: complex (6), axis (6), pitch, eigenvalue, sigma, eigenvalues (3),
-/// degenerate.
+/// LCAA (Eqs. 58-60) of the governing lines at ``(N, 4)`` poses → dict of arrays:
+/// ``complex``, ``axis`` (N, 6); ``pitch``, ``eigenvalue``, ``sigma`` (N,);
+/// ``eigenvalues`` (N, 3); ``degenerate`` (N,) bool; ``status`` (N,).
 #[pyfunction]
 #[pyo3(signature = (model, poses, branch, u, threads=ThreadsArg::ALL))]
 fn h4_lcaa<'py>(
@@ -95,14 +97,14 @@ fn h4_lcaa<'py>(
     branch: PyReadonlyArray1<'py, f64>,
     u: PyReadonlyArray2<'py, f64>,
     threads: ThreadsArg,
-) -> PyResult<Bound<'py, PyTuple>> {
+) -> PyResult<Bound<'py, PyDict>> {
     let (m, p, br, uu) = (&*model.inner, rows("poses", &poses, 4)?, four("branch", &branch)?, rod_dirs(&u)?);
     let mut b = Batch::new(py, p.len() / 4, lcaa::LcaaOut::layout())?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         lcaa::lcaa_into(exec, m, &uu, p, &br, v, st)
     })?;
-    b.tuple(py)
+    b.dict(py)
 }
 
 /// det J2 of the LSM (Su Eq. 39 = l_1⋯l_6 det J) of ``(N, 6)`` poses →

@@ -585,64 +585,11 @@ def _h4_fk_eq33():
 
 
 _EMAX_NAMES = ["x (cm)", "y (cm)", "z (cm)", "orientation 1 (rad)", "orientation 2 (rad)", "orientation 3 (rad)"]
-_LB_NOTE = {
-    0: "Below the geometry-free lower bound dl = 10 cm on any worst-case position component "
-    "(worst_case_lower_bounds): a printed 5.94 cm cannot be a worst-case bound with dl = 10 cm.",
-    5: "Below the lower bound dl / |b| = 0.1 / 3 = 0.033 rad that any orientation component "
-    "obeys for a 3 m cabin: impossible as a worst-case bound.",
-}
 
-REPRODUCTIONS = [
-    {
-        "source": "Su2001",
-        "item": f"Eq. (53) E_max {_EMAX_NAMES[k]}",
-        "published": float(SU2001_EMAX_PRINTED[k]),
-        "computed": _emax_component(k),
-        "status": "not-reproducible",
-        "reason": (
-            _LB_NOTE.get(k, "")
-            + " Computed: worst case over error signs of Eqs. (49)-(51) with dl = 10 cm, dp = 1 cm, "
-            "maximised along the Eq. (8) trajectory on [0, 200 s] with the CONVENTIONS layout "
-            "(Fig. 3 is missing and the 'six-dimensional tracking workspace' is not defined); "
-            "rotation-vector components about x, y, z. No reading tried (Euler angles, RSS, "
-            "literal signed sum, 200 min, parts only; su2001_emax_variants) matches the print."
-        ).strip(),
-    }
-    for k in range(6)
-] + [
-    {
-        "source": "Su2001",
-        "item": "Sec. 5: max position error component below the fine platform's 50 cm tolerance (cm)",
-        "published": "< 50",
-        "computed": _within_50cm,
-        "status": "reproduced",
-        "reason": "largest worst-case position component along [0, 200 s] is below 50 cm "
-        "(the Euclidean norm of the three component bounds is not: they are not attained together).",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (49)-(53) consistency: lower bound on worst-case x error (cm) vs printed 5.94",
-        "published": 5.94,
-        "computed": _lower_bound_component(0),
-        "status": "not-reproducible",
-        "reason": "any worst-case bound with dl = 10 cm has every position component >= 10 cm.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (49)-(53) consistency: lower bound on worst-case orientation error (rad) vs printed 0.0047",
-        "published": 0.0047,
-        "computed": _lower_bound_component(5),
-        "status": "not-reproducible",
-        "reason": "any worst-case bound with dl = 10 cm and a 3 m cabin has every orientation "
-        "component >= 0.033 rad.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Eq. (33) q = (13.021, -7.488, 9.679, 15.770) -> pose (5, -5, -30, 0.524) by Newton FK",
-        "published": [5.0, -5.0, -30.0, 0.524],
-        "computed": _h4_fk_eq33,
-        "status": "reproduced",
-        "reason": "Newton on the closure Eq. (14) from a nearby start; agreement to the 3 decimals "
-        "printed for q.",
-    },
-]
+VALUES = {
+    **{f"Eq. (53) E_max {_EMAX_NAMES[k]}": _emax_component(k) for k in range(6)},
+    "Sec. 5: max position error component below the fine platform's 50 cm tolerance (cm)": _within_50cm,
+    "Eq. (49)-(53) consistency: lower bound on worst-case x error (cm) vs printed 5.94": _lower_bound_component(0),
+    "Eq. (49)-(53) consistency: lower bound on worst-case orientation error (rad) vs printed 0.0047": _lower_bound_component(5),
+    "Eq. (33) q = (13.021, -7.488, 9.679, 15.770) -> pose (5, -5, -30, 0.524) by Newton FK": _h4_fk_eq33,
+}

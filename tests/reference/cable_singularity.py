@@ -47,10 +47,6 @@ FAST_HOME = np.array([0.0, 0.0, -150.0, 0.0, 0.0, 0.0])
 #: Eq. (8) in parakin's z-up frame: linear velocity (m/s) and the Euler-angle rate (rad/s).
 FAST_VELOCITY = np.array([0.01, -0.01, -0.005])
 FAST_RATE = 0.00075
-#: Eq. (40) as extracted: "det(J2)_min = 1.131 10 5" (the exponent's sign may be lost).
-SU2001_EQ40_PRINTED = 1.131e5
-#: Eq. (41): the weight printed in N.
-SU2001_EQ41_WEIGHT = 1.96e5
 
 
 # --------------------------------------------------------------------------------------
@@ -531,113 +527,19 @@ def _first_singular_time_200min():
     return optimize.brentq(f, t[i], t[i + 1])
 
 
-REPRODUCTIONS = [
-    {
-        "source": "Su2001",
-        "item": "Eq. (38): det(J1) = l1 l2 l3 l4 l5 l6 (ratio det J1 / prod l)",
-        "published": 1.0,
-        "computed": _eq38_ratio,
-        "tolerance": 1e-12,
-        "status": "reproduced",
-        "reason": "J1 is lower triangular (the text says 'upper block-triangular') with the lengths on the diagonal.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (39): det(J2) = det(J21) det(J22) = ten-term expansion (ratio)",
-        "published": 1.0,
-        "computed": _eq39_ratio,
-        "tolerance": 1e-9,
-        "status": "reproduced-under-convention",
-        "reason": "Lost minus signs restored as the Laplace signs (-1)^(1+j+k): the (4,6), (3,5), "
-                  "(2,6), (2,4) terms are negative; the expansion equals l1..l6 det J.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eqs. (36)-(37) with reconstructed signs: pdot block of rows 4-6 of J2 eliminated "
-                "(max |J2[3:, :3]| / max |J21|)",
-        "published": 0.0,
-        "computed": lambda: _lower_left("reconstructed"),
-        "tolerance": 1e-12,
-        "status": "reproduced-under-convention",
-        "reason": "k_j = -e_(j+2)/e_2, q_(j+4) = -(g_(j+3) + k_(j+1) g_2)/(g_3 + k_1 g_2) "
-                  "(minus signs lost in extraction).",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eqs. (36)-(37) with the signs as extracted (all +): max |J2[3:, :3]| / max |J21|",
-        "published": 0.0,
-        "computed": lambda: _lower_left("as-extracted"),
-        "status": "not-reproducible",
-        "reason": "Taken literally the q_j do not cancel the pdot terms, so J2 is not block triangular "
-                  "and Eq. (39)'s factorisation fails; the extraction dropped minus signs.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (30): J = J1 J2^-1 used as ldot = J Pdot (Eq. 14)",
-        "published": "J1 J2^-1",
-        "computed": _eq30_printed,
-        "status": "not-reproducible",
-        "reason": "J1 ldot = J2 Pdot, so ldot = J1^-1 J2 Pdot and Pdot = J2^-1 J1 ldot; J1 J2^-1 is "
-                  "neither (both relative differences are O(1)). Singularity conclusions are unaffected.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (30) read as J = J1^-1 J2: equals the standard Jacobian (relative difference)",
-        "published": 0.0,
-        "computed": _eq30_reconstructed,
-        "tolerance": 1e-12,
-        "status": "reproduced-under-convention",
-        "reason": "Rates Pdot = [pdot; omega] with omega in the world frame (Eq. 23 uses bdot = omega x b).",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (40): det(J2)_min along the example trajectory = 1.131 x 10^5 (exponent sign "
-                "possibly lost: 10^-5)",
-        "published": SU2001_EQ40_PRINTED,
-        "computed": _eq40_values,
-        "status": "not-reproducible",
-        "reason": "The layout (Fig. 3) is missing, units and normalisation of Eq. (39) are not stated "
-                  "and the exponent's sign is ambiguous in the extraction. With the preset layout "
-                  "det J2 (Eq. 39 with full cable vectors) is ~1.86e16 m^9 (1.86e34 cm^9) and "
-                  "det J ~ 31 m^3 along t in [0, 200 s]: no reading gives 1.131e+-5.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Section 3.1: det(J2) > 0 over the six-dimensional tracking workspace (min det J, m^3)",
-        "published": "> 0",
-        "computed": _tracking_box_min_det,
-        "status": "reproduced-under-convention",
-        "reason": "Preset layout; 'tracking workspace' taken as the bounding box of the t in "
-                  "[0, 200 s] trajectory (fast_workspace_box('tracking')); Sobol + L-BFGS-B search.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Section 3.2: no force singularity (Eq. 45 NNLS residual zero) along the trajectory",
-        "published": 0.0,
-        "computed": _force_trajectory_residual,
-        "tolerance": 1e-9,
-        "status": "reproduced-under-convention",
-        "reason": "Preset layout, weight at p, t in [0, 200 s]. Over the wider exploratory box "
-                  "(fast_workspace_box('wide')) about a third of the poses are force-singular.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (41): cabin weight 1.96e5 N",
-        "published": SU2001_EQ41_WEIGHT,
-        "computed": lambda: float(-fast_weight_wrench()[2]),
-        "tolerance": 1e3,
-        "status": "reproduced",
-        "reason": "20 t x 9.80665 = 1.9613e5 N (the paper used g = 9.8).",
-    },
-    {
-        "source": "Su2001",
-        "item": "Singularity-free example trajectory if 't = 200 min' (Fig. 4 caption) is taken "
-                "literally: first time det J = 0 (s)",
-        "published": "no singularity",
-        "computed": _first_singular_time_200min,
-        "status": "not-reproducible",
-        "reason": "With t in minutes the trajectory reaches a kinematic singularity at t ~ 730 s "
-                  "(and loses force feasibility at t ~ 275 s), contradicting section 3; this "
-                  "supports reading t in seconds (CONVENTIONS).",
-    },
-]
+VALUES = {
+    "Eq. (38): det(J1) = l1 l2 l3 l4 l5 l6 (ratio det J1 / prod l)": _eq38_ratio,
+    "Eq. (39): det(J2) = det(J21) det(J22) = ten-term expansion (ratio)": _eq39_ratio,
+    "Eqs. (36)-(37) with reconstructed signs: pdot block of rows 4-6 of J2 eliminated "
+                "(max |J2[3:, :3]| / max |J21|)": lambda: _lower_left("reconstructed"),
+    "Eqs. (36)-(37) with the signs as extracted (all +): max |J2[3:, :3]| / max |J21|": lambda: _lower_left("as-extracted"),
+    "Eq. (30): J = J1 J2^-1 used as ldot = J Pdot (Eq. 14)": _eq30_printed,
+    "Eq. (30) read as J = J1^-1 J2: equals the standard Jacobian (relative difference)": _eq30_reconstructed,
+    "Eq. (40): det(J2)_min along the example trajectory = 1.131 x 10^5 (exponent sign "
+                "possibly lost: 10^-5)": _eq40_values,
+    "Section 3.1: det(J2) > 0 over the six-dimensional tracking workspace (min det J, m^3)": _tracking_box_min_det,
+    "Section 3.2: no force singularity (Eq. 45 NNLS residual zero) along the trajectory": _force_trajectory_residual,
+    "Eq. (41): cabin weight 1.96e5 N": lambda: float(-fast_weight_wrench()[2]),
+    "Singularity-free example trajectory if 't = 200 min' (Fig. 4 caption) is taken "
+                "literally: first time det J = 0 (s)": _first_singular_time_200min,
+}

@@ -1214,35 +1214,13 @@ def _grid_H_positive():
     return fast_2001_approximation_error()["grid_all_H_positive"]
 
 
-REPRODUCTIONS = [
-    dict(source="Su2001", item="Eq. (41) cabin weight w = 20 t as a force (N)",
-         published=1.96e5, computed=lambda: 20_000.0 * G0, status="reproduced",
-         reason="20 000 kg x 9.80665 m/s^2 = 1.961e5 N, printed rounded to 1.96e5 N."),
-    dict(source="Su2001", item="Sec. 2 cable load q = 0.0628 kg/cm as a weight per length (N/m)",
-         published=0.0628, computed=lambda: fast_2001_geometry()[3],
-         status="reproduced-under-convention",
-         reason="0.0628 kg/cm = 6.28 kg/m is a mass per length; parakin uses its weight "
-                "6.28 x 9.80665 = 61.59 N/m."),
-    dict(source="Su2001", item="Sec. 2 horizontal forces always positive along the trajectory",
-         published=True, computed=_traj_H_positive, status="reproduced",
-         reason="All six H_i > 0 and V_i > 0 (no slack or drooping cable) for t in [0, 200] s "
-                "with the CONVENTIONS layout (H between 23.5 kN and 107 kN)."),
-    dict(source="Su2001", item="Sec. 2 horizontal forces positive over the workspace grid",
-         published=True, computed=_grid_H_positive, status="reproduced",
-         reason="H_i > 0 at all 2025 poses of fast_2001_workspace_grid(), but 80 of them have a "
-                "drooping cable (V_i <= 0: the cable reaches the cabin from below)."),
-    dict(source="Su2001", item="Eq. (13) max approximation error |S_i - S_li| along the "
-                               "trajectory (m)",
-         published=0.10, computed=_traj_max, status="not-reproducible",
-         reason="The catenary exceeds the chord by 0.44 m on every cable at home and by up to "
-                "3.64 m (cable 0, t = 200 s, H = 23.5 kN) along the trajectory, as "
-                "q^2 s^4/(24 H^2 S_l) predicts; 10 cm would need a 7.3x lighter cable or a "
-                "7.3x heavier cabin (0.42x / 2.4x at home); the layout is assumed (Fig. 3 "
-                "missing), but the home value does not depend on it much."),
-    dict(source="Su2001", item="Eq. (13) max approximation error over the workspace grid, "
-                               "taut poses (m)",
-         published=0.10, computed=_grid_max_taut, status="not-reproducible",
-         reason="Over fast_2001_workspace_grid() (x, y in +-10 m, z in [-155, -145] m, each "
-                "angle in {-0.15, 0, 0.15} rad) the difference is 0.11-11 m where all cables "
-                "are taut (0.17-1.47 m on a translation-only grid): far above 10 cm."),
-]
+VALUES = {
+    "Eq. (41) cabin weight w = 20 t as a force (N)": lambda: 20_000.0 * G0,
+    "Sec. 2 cable load q = 0.0628 kg/cm as a weight per length (N/m)": lambda: fast_2001_geometry()[3],
+    "Sec. 2 horizontal forces always positive along the trajectory": _traj_H_positive,
+    "Sec. 2 horizontal forces positive over the workspace grid": _grid_H_positive,
+    "Eq. (13) max approximation error |S_i - S_li| along the "
+                               "trajectory (m)": _traj_max,
+    "Eq. (13) max approximation error over the workspace grid, "
+                               "taut poses (m)": _grid_max_taut,
+}

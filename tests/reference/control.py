@@ -558,27 +558,9 @@ def _fast_rms_position_mm():
     return simulate_fast_2001(t_end=60.0).rms_position_error * 1000.0
 
 
-REPRODUCTIONS = [
-    {
-        "source": "Su2001",
-        "item": "Sec. 4 / Eq. (46): each winch controller is independent of the other five "
-        "(max deviation, m, between the cabin simulation and six SISO loops)",
-        "published": "independent per-winch PID loops",
-        "computed": _decoupling_check,
-        "status": "reproduced-under-convention",
-        "reason": "with a quasi-static cabin, exact geometry and a noise-free laser the measured "
-        "lengths IK(FK(l)) equal the actual ones, so the six loops decouple exactly; noise, "
-        "delay, geometry errors or sag couple them through the pose measurement.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Sec. 1: tracking requirement 'state error of less than 4 mm' vs the simulated "
-        "coarse-loop RMS position error (mm) on Eq. (8), illustrative winch/laser",
-        "published": "< 4 mm (with the Stewart fine-tuning platform)",
-        "computed": _fast_rms_position_mm,
-        "status": "not-reproducible",
-        "reason": "the paper gives no gains, winch, sensor data or control results; the 4 mm "
-        "requirement applies to the whole system with the fine platform, the coarse loop "
-        "need only stay within the fine platform's range. The value is a model output.",
-    },
-]
+VALUES = {
+    "Sec. 4 / Eq. (46): each winch controller is independent of the other five "
+        "(max deviation, m, between the cabin simulation and six SISO loops)": _decoupling_check,
+    "Sec. 1: tracking requirement 'state error of less than 4 mm' vs the simulated "
+        "coarse-loop RMS position error (mm) on Eq. (8), illustrative winch/laser": _fast_rms_position_mm,
+}

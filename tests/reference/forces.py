@@ -31,7 +31,8 @@ Public functions
 ``zonotope_facets``      available-wrench-set facets by hyperplane shifting
 ``capacity_margin``      signed clearance of a wrench box inside the available wrench set
 
-``REPRODUCTIONS`` lists the Su et al. (2001) statements checked here.
+``VALUES`` maps Su et al. (2001) statements (the ``item`` texts of
+``parakin.papers.su2001``) to callables computing them here.
 """
 
 from __future__ import annotations
@@ -69,7 +70,7 @@ __all__ = [
     "tension_distribution",
     "zonotope_facets",
     "capacity_margin",
-    "REPRODUCTIONS",
+    "VALUES",
 ]
 
 
@@ -962,7 +963,7 @@ def capacity_margin(J, f_min, f_max, w_box_lo, w_box_hi, *, weights=None,
 
 
 # ---------------------------------------------------------------------------------------
-# Su et al. (2001) FAST preset, private: only for REPRODUCTIONS. The public preset is
+# Su et al. (2001) FAST preset, private: only for VALUES. The public preset is
 # CableRobot.fast_2001() (CONVENTIONS.md); the tests rebuild it independently.
 # ---------------------------------------------------------------------------------------
 
@@ -1038,58 +1039,14 @@ def _eq45_physical_check():
     return float(np.max(np.abs(np.r_[Fc, Mc] + w)) / np.linalg.norm(w))
 
 
-REPRODUCTIONS = [
-    dict(
-        source="Su2001",
-        item="Eq. (41): external wrench of the 20 t cabin, F = [0, 0, 1.96e5, 0, 0, 0] N",
-        published=1.96e5,
-        computed=lambda: float(-gravity_wrench(_FAST_MASS)[2]),
-        status="reproduced-under-convention",
-        reason="20 t x 9.8 m/s^2 = 1.96e5 N; parakin uses g = 9.80665 (1.96133e5 N, "
-        "+0.07 %). The paper's frame has Z pointing down (weight +Z); in parakin's z-up "
-        "frame the applied wrench is w = (0, 0, -m g, 0, 0, 0).",
-    ),
-    dict(
-        source="Su2001",
-        item="Eq. (45): J^T f = F with f >= 0 (virtual work, Eqs. 42-44); computed: "
+VALUES = {
+    "Eq. (41): external wrench of the 20 t cabin, F = [0, 0, 1.96e5, 0, 0, 0] N": lambda: float(-gravity_wrench(_FAST_MASS)[2]),
+    "Eq. (45): J^T f = F with f >= 0 (virtual work, Eqs. 42-44); computed: "
         "relative mismatch between J^T f = w and the directly summed cable wrench "
-        "(-f_i u_i at p + R b_i) plus the weight, at t = 120 s",
-        published=0.0,
-        computed=_eq45_physical_check,
-        status="reproduced",
-        reason="With u_i from base to platform anchor and f_i >= 0 pulling along -u_i, "
-        "J^T f equals the applied external wrench (gravity itself, not minus it).",
-    ),
-    dict(
-        source="Su2001",
-        item="Sec. 3.2: no force singularity (NNLS residual zero, tensions positive) along "
-        "the example trajectory; computed: min tension (N) over t in [0, 200 s]",
-        published="no force singularity found",
-        computed=lambda: _fast_trajectory_summary()["min_tension_N"],
-        status="reproduced-under-convention",
-        reason="Fig. 3 (layout) is missing: the CONVENTIONS semi-regular layout and the "
-        "trajectory over t in [0, 200 s] are assumed. All 201 poses are feasible with "
-        "exact verdicts (m = 6, cond(J) < 7); the smallest tension is cable 0 at "
-        "t = 200 s, about 22.0 kN.",
-    ),
-    dict(
-        source="Su2001",
-        item="Sec. 3.2: the force singularity 'does not appear to happen' - where the "
-        "extended example trajectory loses feasibility (s)",
-        published="not stated",
-        computed=_fast_loss_time,
-        status="reproduced-under-convention",
-        reason="Extending the trajectory beyond the default 200 s, cable 0 (base -10 deg) "
-        "goes slack at t ~ 274.9 s (pose p0 + (2.75, -2.75, -1.37) m, angles ~ 0.206 rad); "
-        "consistent with the paper, whose claim covers its tracking workspace only.",
-    ),
-    dict(
-        source="Su2001",
-        item="Sec. 3.2: no force singularity 'in the whole six-dimensional workspace'",
-        published="no force singularity found",
-        computed=lambda: None,
-        status="not-reproducible",
-        reason="The paper does not define the six-dimensional tracking workspace (ranges "
-        "of position and orientation), so the claim cannot be checked.",
-    ),
-]
+        "(-f_i u_i at p + R b_i) plus the weight, at t = 120 s": _eq45_physical_check,
+    "Sec. 3.2: no force singularity (NNLS residual zero, tensions positive) along "
+        "the example trajectory; computed: min tension (N) over t in [0, 200 s]": lambda: _fast_trajectory_summary()["min_tension_N"],
+    "Sec. 3.2: the force singularity 'does not appear to happen' - where the "
+        "extended example trajectory loses feasibility (s)": _fast_loss_time,
+    "Sec. 3.2: no force singularity 'in the whole six-dimensional workspace'": lambda: None,
+}

@@ -25,7 +25,7 @@ What is here (each function cites the chapter equation it implements):
 * the second forward-kinematics solution and its interference (section 3.2.2, Fig. 11):
   :func:`second_solution_interference`
 * workspace by discretisation (section 5): :func:`workspace_grid`
-* :data:`REPRODUCTIONS`: chapter numbers checked here.
+* :data:`VALUES`: chapter items (``parakin.papers.h4_chapter``) computed here.
 
 All pose-dependent functions accept one pose ``(4,)`` or a batch ``(N, 4)`` (any leading
 shape ``(..., 4)``) and vectorise over the leading axes.
@@ -1122,7 +1122,6 @@ def workspace_grid(params, limits, xs, ys, zs, thetas, require_conditions=False,
 
 #: Constraint-singular pose of section 4.4, Eq. (63) (z free: "z is independent").
 CHAPTER_POSE_63 = np.array([-3.6683, 3.3709, -42.0, -2.3905])
-CHAPTER_SC1_63 = np.array([0.3599, -0.9330, 0.0])
 
 
 def _repro_mobility():
@@ -1167,40 +1166,13 @@ def _repro_beta():
     return float(np.cross(a1b1, a2b2) @ np.array([0.0, 0.0, 1.0]))
 
 
-REPRODUCTIONS = [
-    {"source": "H4chapter", "item": "Eq. (1): mobility of 4 P-U-U chains + 2 R joints (section 2.1.2)",
-     "published": {"mobility": 4, "dof_sum": 22, "loops": 3}, "computed": _repro_mobility, "status": "reproduced",
-     "reason": "Grubler-Kutzbach with L = J - N + 1 = 14 - 12 + 1 = 3 independent loops"},
-    {"source": "H4chapter", "item": "section 3.2.2: rod-pair vectors u_i = B_i1 B_i2",
-     "published": _CHAPTER_U.tolist(), "computed": _repro_u, "status": "reproduced", "compare": "direction",
-     "reason": "computed = unit directions; the printed u_i are parallel to unit(v x (B_i - P_i)) at the home "
-               "pose (short side horizontal, perpendicular to the rod's plan view); printed lengths sqrt2, sqrt2, 1, 1 "
-               "do not matter for Eqs. (2)-(6)"},
-    {"source": "H4chapter", "item": "section 3.2.2: second real FK solution (T = -2.882)",
-     "published": CHAPTER_SECOND_POSE_PRINTED.tolist(), "computed": _repro_second_pose, "status": "reproduced",
-     "reason": "Newton on Eq. (14) from the printed rounded pose converges to "
-               "(3.0033, -7.9510, -14.5791, -2.4737), tan(theta/2) = -2.8822"},
-    {"source": "H4chapter", "item": "Eq. (63)/(57): constraint singularity at x=-3.6683, y=3.3709, theta=-2.3905, "
-                                    "S_C1 = -S_C2 = (0.3599, -0.9330, 0)",
-     "published": {"S_C1": CHAPTER_SC1_63.tolist(), "S_C2": (-CHAPTER_SC1_63).tolist(), "sc_sine": 0.0},
-     "computed": _repro_63, "status": "reproduced",
-     "reason": "S_C1 = unit((S_n1 x S_n2) x v) with S_ni = unit(A_iB_i x u_i); Eq. (57) fails iff Eq. (5) "
-               "fails; |sc_sine| ~ 3e-6 at the 4-digit printed pose; independent of z (translation invariance)"},
-    {"source": "H4chapter", "item": "section 2.2: symmetric (90 deg) actuator arrangement has internal singularities",
-     "published": "internal singularities (qualitative)", "computed": _repro_symmetric,
-     "status": "reproduced-under-convention",
-     "reason": "symmetric layout built from the text (rails at (+-48, +-48), u_i by the section 3.2.2 rule): "
-               "Eq. (5) = 0 on the central axis x = y = 0 (all z, theta) and on theta = 0, y = 0; the rod model "
-               "has 5 instantaneous DOFs there"},
-    {"source": "H4chapter", "item": "section 3.2.2 / Fig. 11: second solution not realizable (parallelograms interfere)",
-     "published": "mutual interference of the parallelograms", "computed": _repro_interference,
-     "status": "reproduced-under-convention",
-     "reason": "with parakin's assumed parallelogram (rod-pair spacing 6 = d, rods 1 thick) the parallelograms of "
-               "chains 1 and 4 cross at the second pose and not at the first; for spacings below ~2.9 they do "
-               "not cross and the rods of chains 1 and 4 pass 0.1-2.5 apart, so the verdict depends on dimensions "
-               "the chapter does not give"},
-    {"source": "H4chapter", "item": "section 2.1.3: beta != 0 'as long as A1B1 != A2B2' (asymmetric design)",
-     "published": "beta != 0 whenever A1B1 != A2B2", "computed": _repro_beta, "status": "not-reproducible",
-     "reason": "(a x u) x (b x u) = ((a x b) . u) u, so beta = (A1B1 x A2B2) . u1, which vanishes whenever "
-               "A1B1, A2B2, u1 are coplanar; the computed counterexample has A1B1 != A2B2 and beta = 0"},
-]
+VALUES = {
+    "Eq. (1): mobility of 4 P-U-U chains + 2 R joints (section 2.1.2)": _repro_mobility,
+    "section 3.2.2: rod-pair vectors u_i = B_i1 B_i2": _repro_u,
+    "section 3.2.2: second real FK solution (T = -2.882)": _repro_second_pose,
+    "Eq. (63)/(57): constraint singularity at x=-3.6683, y=3.3709, theta=-2.3905, "
+                                    "S_C1 = -S_C2 = (0.3599, -0.9330, 0)": _repro_63,
+    "section 2.2: symmetric (90 deg) actuator arrangement has internal singularities": _repro_symmetric,
+    "section 3.2.2 / Fig. 11: second solution not realizable (parallelograms interfere)": _repro_interference,
+    "section 2.1.3: beta != 0 'as long as A1B1 != A2B2' (asymmetric design)": _repro_beta,
+}

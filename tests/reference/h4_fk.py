@@ -58,7 +58,7 @@ __all__ = [
     "branches",
     "H4FKResult",
     "fk",
-    "REPRODUCTIONS",
+    "VALUES",
 ]
 
 #: Degree in T of the minimal (direct) forward-kinematics polynomial (this file's finding).
@@ -614,59 +614,22 @@ def _direct_degree():
     return int(c.size - 1 - np.argmax(np.abs(c) > 0))
 
 
-_FK_REPRODUCTIONS = [
-    dict(
-        source="H4chapter",
-        item="Eq. (33) q1..q4 (IK of (5, -5, -30, pi/6))",
-        published=[13.021, -7.488, 9.679, 15.770],
-        computed=lambda: _example_q().tolist(),
-        status="reproduced",
-        reason="Eq. (11) with branch +1 on the section 3.2.2 geometry gives the printed values to 3 decimals.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.2.1 degree of the FK polynomial",
-        published=16,
-        computed=_direct_degree,
-        status="not-reproducible",
-        reason="The minimal polynomial has degree 8 (three linear closure differences, two with constant "
-        "coefficients, leave a trigonometric quartic); 16 is Choi et al.'s monomial bound, never attained.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.2.2 'only twelve solutions'",
-        published=12,
-        computed=_chapter_degree_reduced,
-        status="reproduced",
-        reason="Eq. (30) in lowest terms = lambda_0 factor (degree 4 in T, no real roots, spurious: the common "
-        "leading coefficient of the two z-quadratics) x the true degree-8 polynomial (sympy proof in the tests).",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.2.2 real roots T",
-        published=[0.268, -2.882],
-        computed=_example_real_roots,
-        status="reproduced",
-        reason="The two real roots of the degree-8 polynomial for q = IK(5, -5, -30, pi/6) are 0.26796 and -2.88228.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.2.2 assembly modes (x, y, z, theta)",
-        published=[[5, -5, -30, 0.524], [3, -7.95, -14.58, -2.47]],
-        computed=_example_modes,
-        status="reproduced",
-        reason="Back-substitution and Newton polishing give (5, -5, -30, 0.5236) and (2.998, -7.953, -14.578, -2.4737).",
-    ),
-]
+_FK_VALUES = {
+    "Eq. (33) q1..q4 (IK of (5, -5, -30, pi/6))": lambda: _example_q().tolist(),
+    "Sec. 3.2.1 degree of the FK polynomial": _direct_degree,
+    "Sec. 3.2.2 'only twelve solutions'": _chapter_degree_reduced,
+    "Sec. 3.2.2 real roots T": _example_real_roots,
+    "Sec. 3.2.2 assembly modes (x, y, z, theta)": _example_modes,
+}
 
 
 def __getattr__(name):
-    """``REPRODUCTIONS`` = the FK entries above + ``h4_motion.MOTION_REPRODUCTIONS``,
-    assembled on first access (h4_motion imports this module, so no import at load)."""
-    if name == "REPRODUCTIONS":
+    """``VALUES`` = the FK entries above + ``h4_motion.MOTION_VALUES``, assembled on first
+    access (h4_motion imports this module, so no import at load)."""
+    if name == "VALUES":
         from . import h4_motion
 
-        full = list(_FK_REPRODUCTIONS) + list(h4_motion.MOTION_REPRODUCTIONS)
-        globals()["REPRODUCTIONS"] = full
+        full = {**_FK_VALUES, **h4_motion.MOTION_VALUES}
+        globals()["VALUES"] = full
         return full
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -689,153 +689,23 @@ def _map_min_sigma_off_point():
             "distance_to_rank_deficient_pose": float(np.hypot(x - arch[0], yr - arch[1]))}
 
 
-REPRODUCTIONS = [
-    {
-        "source": "H4chapter",
-        "item": "Eq. (62): first four columns of J_S rank deficient at x=-9.5812, y=-9.4130, theta=-1.5080",
-        "published": 0.0,
-        "computed": _arch_rank_ratio_printed,
-        "tolerance": 1e-4,
-        "status": "reproduced",
-        "reason": "sigma_4/sigma_1 of J_S[:, :4] is ~1e-5 at the 4-decimal pose and ~1e-16 after "
-                  "projecting onto the set (moves < 4e-5, within the rounding).",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 architecture case: closest linear complex axis A",
-        "published": CHAPTER_ARCHITECTURE_AXIS,
-        "computed": lambda: _arch_lcaa().axis,
-        "tolerance": 1e-4,
-        "status": "reproduced",
-        "reason": "M = Omega J_S J_S^T Omega, moments about B, |c| = 1, at the projected pose; the "
-                  "-5.29363 vs printed -5.2937 (one unit in the last digit: the chapter's exact pose lies "
-                  "elsewhere on the singular curve inside the rounding box); at the rounded pose itself "
-                  "the axis reads -5.29399 and the pitch -9.40509.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 architecture case: pitch p = c.cbar/|c|^2",
-        "published": CHAPTER_ARCHITECTURE_PITCH,
-        "computed": lambda: float(_arch_lcaa().pitch),
-        "tolerance": 5e-5,
-        "status": "reproduced",
-        "reason": "pitch is independent of the moment reference point.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 architecture case: sigma = sqrt(lambda/(k-5)) = 0",
-        "published": 0.0,
-        "computed": lambda: float(_arch_lcaa().sigma),
-        "tolerance": 1e-6,
-        "status": "reproduced",
-        "reason": "k = 6 lines; exactly singular after projection.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Discussion: the architecture singularity satisfies Type I (condition 3c, A1A2 and "
-                "A3A4 intersection points superposed)",
-        "published": "3c",
-        "computed": _arch_type,
-        "status": "not-reproducible",
-        "reason": "With J_S as defined in Eq. (51), lines 1, 2 always meet at C1 and lines 3, 4 at "
-                  "C2, |C1C2| = 2h = 12, so the two intersection points can never coincide. The "
-                  "rank-deficient configuration is condition 3b (Type II): the pencils at C1 and C2 "
-                  "share the line C1C2 (their planes are distinct).",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Eq. (63): constraint singularity (S_C1 x S_C2).v = 0 at x=-3.6683, y=3.3709, theta=-2.3905",
-        "published": 0.0,
-        "computed": lambda: float(h4_constraint_residual(CHAPTER_CONSTRAINT_POSE)),
-        "tolerance": 1e-4,
-        "status": "reproduced",
-        "reason": "residual ~7e-6 at the rounded pose; 0 after projection (moves ~1e-5).",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4: S_C1 = [0.3599 -0.9330 0]",
-        "published": CHAPTER_CONSTRAINT_SC1,
-        "computed": _cons_sc1,
-        "tolerance": 1e-4,
-        "status": "reproduced",
-        "reason": "S_ni = unit(A_iB_i x u_i), S_C1 = unit((S_n1 x S_n2) x v) with A_iB_i from A_i to B_i.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4: S_C2 = -S_C1",
-        "published": -CHAPTER_CONSTRAINT_SC1,
-        "computed": _cons_sc2,
-        "tolerance": 1e-4,
-        "status": "reproduced",
-        "reason": "same cross-product order for chains 3-4.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 constraint case: closest linear complex axis A",
-        "published": CHAPTER_CONSTRAINT_AXIS,
-        "computed": lambda: _cons_lcaa().axis,
-        "tolerance": 5e-5,
-        "status": "reproduced",
-        "reason": "same matrix, frame (B) and normalisation as the architecture case.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 constraint case: pitch",
-        "published": CHAPTER_CONSTRAINT_PITCH,
-        "computed": lambda: float(_cons_lcaa().pitch),
-        "tolerance": 5e-5,
-        "status": "reproduced",
-        "reason": "All six axis coordinates and the pitch agree to the printed 4 decimals at the "
-                  "projected pose; at the rounded pose three axis coordinates are off by up to 2e-4.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 constraint case: axis direction perpendicular to S_C1 (a . S_C1 = 0)",
-        "published": 0.0,
-        "computed": lambda: float(_cons_lcaa().axis[:3] @ _cons_sc1()),
-        "tolerance": 1e-8,
-        "status": "reproduced",
-        "reason": "The closest complex's axis is perpendicular to the constraint direction, as the chapter states.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Eq. (60): 'M is the Gramian matrix of J_S' (read as J_S^T J_S): architecture pitch",
-        "published": CHAPTER_ARCHITECTURE_PITCH,
-        "computed": _wrong_gram_pitch,
-        "status": "not-reproducible",
-        "reason": "The Gram of the columns, J_S^T J_S, lives in force-coefficient space and does not "
-                  "give the printed numbers; Eq. (60) itself defines M = Omega J_S J_S^T Omega.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Frame of the LCAA axis: moments about the world origin (z = 0) instead of B",
-        "published": CHAPTER_ARCHITECTURE_AXIS,
-        "computed": _origin_frame_axis,
-        "status": "not-reproducible",
-        "reason": "With moments about O the axis moment becomes ~(-14.71, 9.25, 0); the printed "
-                  "axis is in the nacelle frame at B (any z: J_S about B does not depend on z).",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Figs. 21-22 window x in [-10.1,-9.1], y in [-9.9,-8.9], theta=-1.5080: fraction "
-                "of the window reachable (branch +1)",
-        "published": 1.0,
-        "computed": _map_reachable_fraction,
-        "status": "not-reproducible",
-        "reason": "Only ~40% of the window is reachable: chains 3/4 (rods nearly horizontal at the "
-                  "singular pose, cos theta_3 ~ 0.02) have a negative Eq. (11) discriminant there; "
-                  "the figures cannot show real sigma over the whole square.",
-    },
-    {
-        "source": "H4chapter",
-        "item": "Section 4.4 after Fig. 22: in the neighbourhood 'the manipulator is no longer in a "
-                "singular position' (sigma > 0 off the singular pose)",
-        "published": "sigma > 0",
-        "computed": _map_min_sigma_off_point,
-        "status": "not-reproducible",
-        "reason": "sigma vanishes on the whole det J_S = 0 curve (the Type-II / 4x4-Jacobian "
-                  "singularity locus) that crosses the window, not only at the rank-deficient "
-                  "point; e.g. on the line x = -9.2 the locus is crossed at y = -9.484, 0.39 from "
-                  "the Eq. (62) pose, with sigma ~ 1e-14 (computed: a dict with that point).",
-    },
-]
+VALUES = {
+    "Eq. (62): first four columns of J_S rank deficient at x=-9.5812, y=-9.4130, theta=-1.5080": _arch_rank_ratio_printed,
+    "Section 4.4 architecture case: closest linear complex axis A": lambda: _arch_lcaa().axis,
+    "Section 4.4 architecture case: pitch p = c.cbar/|c|^2": lambda: float(_arch_lcaa().pitch),
+    "Section 4.4 architecture case: sigma = sqrt(lambda/(k-5)) = 0": lambda: float(_arch_lcaa().sigma),
+    "Discussion: the architecture singularity satisfies Type I (condition 3c, A1A2 and "
+                "A3A4 intersection points superposed)": _arch_type,
+    "Eq. (63): constraint singularity (S_C1 x S_C2).v = 0 at x=-3.6683, y=3.3709, theta=-2.3905": lambda: float(h4_constraint_residual(CHAPTER_CONSTRAINT_POSE)),
+    "Section 4.4: S_C1 = [0.3599 -0.9330 0]": _cons_sc1,
+    "Section 4.4: S_C2 = -S_C1": _cons_sc2,
+    "Section 4.4 constraint case: closest linear complex axis A": lambda: _cons_lcaa().axis,
+    "Section 4.4 constraint case: pitch": lambda: float(_cons_lcaa().pitch),
+    "Section 4.4 constraint case: axis direction perpendicular to S_C1 (a . S_C1 = 0)": lambda: float(_cons_lcaa().axis[:3] @ _cons_sc1()),
+    "Eq. (60): 'M is the Gramian matrix of J_S' (read as J_S^T J_S): architecture pitch": _wrong_gram_pitch,
+    "Frame of the LCAA axis: moments about the world origin (z = 0) instead of B": _origin_frame_axis,
+    "Figs. 21-22 window x in [-10.1,-9.1], y in [-9.9,-8.9], theta=-1.5080: fraction "
+                "of the window reachable (branch +1)": _map_reachable_fraction,
+    "Section 4.4 after Fig. 22: in the neighbourhood 'the manipulator is no longer in a "
+                "singular position' (sigma > 0 off the singular pose)": _map_min_sigma_off_point,
+}

@@ -7,7 +7,7 @@ v = +z; rates ``xdot = [xdot, ydot, zdot, thetadot]``; ``qdot = J^-1 xdot`` with
 ``J^-1 = J_q^-1 J_x`` (Eq. 35) whose 4th column is the velocity of B_i under a unit
 counter-clockwise theta rate (finite differences of the IK agree). The chapter prints that
 column as ``(A_iB_i x BC_k).v`` which has the opposite sign (a clockwise theta); its
-section 3.4 example is reproduced only with that sign (see ``MOTION_REPRODUCTIONS``).
+section 3.4 example is reproduced only with that sign (see ``MOTION_VALUES``).
 
 Notation used below: ``u_i = B_i - A_i`` (the chapter's vector A_iB_i), ``z_i`` the rail
 direction, ``D_i = [e_x, e_y, e_z, dB_i/dtheta]`` (3 x 4) so that ``Bdot_i = D_i xdot``.
@@ -46,7 +46,7 @@ __all__ = [
     "optimal_characteristic_length",
     "is_isotropic",
     "minimum_condition_number",
-    "MOTION_REPRODUCTIONS",
+    "MOTION_VALUES",
 ]
 
 #: The chapter's "origin pose" (Fig. 11): q = 0.
@@ -294,7 +294,7 @@ def minimum_condition_number(h, d, P, Z, M, n_starts=6, seed=0, box=((-30, 30), 
 
 
 # ----------------------------------------------------------------------------------------
-# reproduction entries (collected into h4_fk.REPRODUCTIONS)
+# reproduction values (collected into h4_fk.VALUES)
 # ----------------------------------------------------------------------------------------
 
 _QDOT_EXAMPLE = np.array([1.0, -1.0, 1.0, 1.0])  # 4th rate missing in the chapter: it is 1
@@ -309,79 +309,15 @@ def _acc_summary(xdd):
     return [float(np.linalg.norm(xdd[:3])), float(abs(xdd[3]))]
 
 
-MOTION_REPRODUCTIONS = [
-    dict(
-        source="H4chapter",
-        item="Sec. 3.4 J^-1 at the origin pose",
-        published=[[-1, -1, 1, -6], [-1, 1, 1, 6], [0, 1, 1, -6], [1, 0, 1, 0]],
-        computed=lambda: inverse_jacobian(*_g(), ORIGIN_POSE).round(12).tolist(),
-        status="reproduced-under-convention",
-        reason="Columns 1-3 agree; the 4th is (+6, -6, +6, 0) for the counter-clockwise theta of Eq. (12) "
-        "(finite differences of the IK), the chapter's (A_iB_i x BC_k).v has the cross product reversed.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.4 example: missing 4th joint rate",
-        published=[1, -1, 1, None],
-        computed=lambda: joint_velocity(*_g(), ORIGIN_POSE, [0.5, -0.25, 0.5, 0.125]).round(12).tolist(),
-        status="reproduced-under-convention",
-        reason="qdot = J^-1 xdot of the printed twist is (1, -1, 1, 1) with the chapter's clockwise theta "
-        "(thetadot = -0.125), i.e. thetadot = +0.125 counter-clockwise: the missing rate is 1.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.4 example twist for qdot = (1, -1, 1, 1)",
-        published=[0.5, -0.25, 0.5, -0.125],
-        computed=lambda: twist(*_g(), ORIGIN_POSE, _QDOT_EXAMPLE).round(12).tolist(),
-        status="reproduced-under-convention",
-        reason="Solving J^-1 xdot = qdot gives (0.5, -0.25, 0.5, +0.125); the sign of thetadot flips because the "
-        "chapter's J^-1 uses a clockwise theta.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Eq. (37) quasi-Newton twist (J_0 from the pose (2, -1, -42, 0.1))",
-        published=[0.5, -0.25, 0.5, -0.125],
-        computed=lambda: twist_quasi_newton(
+MOTION_VALUES = {
+    "Sec. 3.4 J^-1 at the origin pose": lambda: inverse_jacobian(*_g(), ORIGIN_POSE).round(12).tolist(),
+    "Sec. 3.4 example: missing 4th joint rate": lambda: joint_velocity(*_g(), ORIGIN_POSE, [0.5, -0.25, 0.5, 0.125]).round(12).tolist(),
+    "Sec. 3.4 example twist for qdot = (1, -1, 1, 1)": lambda: twist(*_g(), ORIGIN_POSE, _QDOT_EXAMPLE).round(12).tolist(),
+    "Eq. (37) quasi-Newton twist (J_0 from the pose (2, -1, -42, 0.1))": lambda: twist_quasi_newton(
             *_g(), ORIGIN_POSE, _QDOT_EXAMPLE, J0=jacobian(*_g(), [2.0, -1.0, -42.0, 0.1])
         )[0].round(10).tolist(),
-        status="reproduced-under-convention",
-        reason="The iteration of Eq. (37) with an approximate J_0 converges to the same twist as the direct "
-        "solve (thetadot sign as in the previous entry).",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.5 example (q'' = (10, -10, 10, 10) at rest, origin pose): |a|, |theta''|",
-        published=[23, 2.5],
-        computed=lambda: _acc_summary(forward_acceleration(*_g(), ORIGIN_POSE, np.zeros(4), _QDDOT_EXAMPLE)),
-        status="not-reproducible",
-        reason="The correct relation (q'' = J^-1 x'' at rest) gives x'' = (5, -2.5, 5, 1.25): 7.5 and 1.25; the "
-        "published 23 and 2.5 come from the erroneous Eqs. (39)-(41) (see next entry).",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.5 example evaluated with the printed Eqs. (39)-(41)",
-        published=[23, 2.5],
-        computed=lambda: _acc_summary(forward_acceleration_chapter(*_g(), ORIGIN_POSE, _QDDOT_EXAMPLE)),
-        status="reproduced-under-convention",
-        reason="With the chapter's own J_a of Eq. (41) x'' = (5, -10, 20, 2.5): 22.9 m/s^2 and 2.5 rad/s^2, so the "
-        "published numbers follow from its misprinted Eq. (39), not from the kinematics.",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.6.2 condition number at the origin pose",
-        published=8.56,
-        computed=lambda: float(condition_number(*_g(), ORIGIN_POSE)),
-        status="reproduced",
-        reason="2-norm condition number of the raw J^-1 of Eq. (35) (4th column in the chapter's length units) "
-        "is 8.559; other norms give 12.06 (Frobenius), 23.25 (1), 11.25 (inf).",
-    ),
-    dict(
-        source="H4chapter",
-        item="Sec. 3.6.2 no isotropic pose (min condition number)",
-        published="no isotropic pose (kappa > 1)",
-        computed=lambda: minimum_condition_number(*_g())[0],
-        status="reproduced",
-        reason="A multi-start search over (x, y, theta) and the characteristic length finds min kappa = 1.649 > 1 "
-        "(numerical search, not a proof).",
-    ),
-]
+    "Sec. 3.5 example (q'' = (10, -10, 10, 10) at rest, origin pose): |a|, |theta''|": lambda: _acc_summary(forward_acceleration(*_g(), ORIGIN_POSE, np.zeros(4), _QDDOT_EXAMPLE)),
+    "Sec. 3.5 example evaluated with the printed Eqs. (39)-(41)": lambda: _acc_summary(forward_acceleration_chapter(*_g(), ORIGIN_POSE, _QDDOT_EXAMPLE)),
+    "Sec. 3.6.2 condition number at the origin pose": lambda: float(condition_number(*_g(), ORIGIN_POSE)),
+    "Sec. 3.6.2 no isotropic pose (min condition number)": lambda: minimum_condition_number(*_g())[0],
+}

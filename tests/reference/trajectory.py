@@ -423,35 +423,9 @@ def _motion_at_200min():
     return [float(disp), float(swept)]
 
 
-REPRODUCTIONS = [
-    {
-        "source": "Su2001",
-        "item": "Eq. (8) linear velocity V [cm/s] (paper's z-down frame)",
-        "published": [1.0, 1.0, 0.5],
-        "computed": _eq8_linear_in_paper_frame_cm,
-        "status": "reproduced-under-convention",
-        "reason": "central differences of fast_2001_trajectory mapped back by T = diag(1,-1,-1); "
-        "the convention is that Eq. (8) is given in the paper's z-down frame.",
-    },
-    {
-        "source": "Su2001",
-        "item": "Eq. (8) angular velocity Omega [rad/s] at t = 0 (paper's frame)",
-        "published": [0.00075, 0.00075, 0.00075],
-        "computed": _eq8_angular_in_paper_frame_t0,
-        "status": "reproduced-under-convention",
-        "reason": "Omega is implemented as constant ZYX Euler-angle rates; the angular velocity "
-        "equals the printed vector only at t = 0 (about 15 % off at t = 200 s).",
-    },
-    {
-        "source": "Su2001",
-        "item": "Fig. 4: cable appearance 'at time t = 200 min' "
-        "([cabin displacement m, rotation swept rad] at that time)",
-        "published": "t = 200 min",
-        "computed": _motion_at_200min,
-        "status": "not-reproducible",
-        "reason": "at 200 min the Eq. (8) motion has moved the cabin by 180 m and turned each "
-        "Euler angle by 9 rad, sweeping about 14 rad of rotation (integral of |omega|); "
-        "implausible for a feed cabin whose cables must not wrap, so 200 s is analysed by "
-        "default (200 s moves the cabin 3 m and sweeps about 0.25 rad).",
-    },
-]
+VALUES = {
+    "Eq. (8) linear velocity V [cm/s] (paper's z-down frame)": _eq8_linear_in_paper_frame_cm,
+    "Eq. (8) angular velocity Omega [rad/s] at t = 0 (paper's frame)": _eq8_angular_in_paper_frame_t0,
+    "Fig. 4: cable appearance 'at time t = 200 min' "
+        "([cabin displacement m, rotation swept rad] at that time)": _motion_at_200min,
+}

@@ -31,9 +31,9 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
-from ..errors import InputError, SingularityError
+from ..errors import InputError
 from ..geometry import pose_error, rotation_zyx
-from ..status import Status
+from ..status import Status, raise_for_status
 
 #: Su et al. Eq. (53) as printed: [x, y, z (cm), three orientation errors (rad)].
 SU2001_EMAX_PRINTED = np.array([5.94, 12.79, 42.33, 0.1164, 0.0674, 0.0047])
@@ -98,9 +98,8 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, V.threads(threads))
     if single:
         s = int(st[0])
-        if s != Status.OK:
-            raise SingularityError(f"the Jacobian J_l (Su Eq. 50) is singular at pose {P[0].tolist()}",
-                                   what="J_l", rcond=0.0)
+        raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
+                                                     f"{P[0].tolist()}"})
         return AccuracyBound(w[0], fl[0], fa[0], s, dlv, V.as_float_array(dp, "dp"))
     return AccuracyBound(w, fl, fa, st, dlv, V.as_float_array(dp, "dp"))
 

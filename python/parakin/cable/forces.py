@@ -19,9 +19,10 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import ConvergenceError, InputError, NonFiniteError, ShapeError, SingularityError
+from ..errors import InputError, NonFiniteError, ShapeError
 from ..geometry import rotation_zyx
-from ..status import Status
+from .._results import build
+from ..status import Status, raise_for_status
 from . import tension as _tension
 
 #: relative residual tolerance of the feasibility verdict (``residual ≤ rtol (‖w‖ + ‖|Jᵀ||f|‖)``)
@@ -29,8 +30,16 @@ RTOL_RESIDUAL = 1e-9
 #: condition number of J above which an m = 6 direct solve is called near-singular
 COND_MAX = 1e10
 
+_ZERO_LENGTH = "a cable has zero length at this pose"
 _VERDICTS = np.array(["feasible", "infeasible", "marginal", "singular"])
 _METHODS = np.array(["direct", "nnls", "bvls"])
+
+
+def _names(codes, names, none):
+    """Code array (uint8; codes past ``names`` = none) → array of names."""
+    table = np.full(256, none, dtype=object)
+    table[:len(names)] = names
+    return table[codes].astype(str)
 
 __all__ = [
     "ForceFeasibility",
@@ -149,21 +158,12 @@ def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDU
     w = _wrench(wrench, P.shape[0], single)
     rtol = V.real(rtol, "rtol", 0.0, open_lo=True)
     cond_max = V.real(cond_max, "cond_max", 1.0, finite=False)
-    f, unc, sc, st = _core.cable_force_feasibility(robot._model, P, w, lo, hi, rtol, cond_max,
-                                                    V.threads(threads))
-    vi = np.nan_to_num(sc[:, 4], nan=3).astype(int)
-    mi = np.nan_to_num(sc[:, 5], nan=0).astype(int)
-    verdict = np.where(np.isnan(sc[:, 4]), "invalid", _VERDICTS[vi])
-    method = np.where(np.isnan(sc[:, 5]), "none", _METHODS[mi])
-    if single:
-        s = int(st[0])
-        if s == Status.SINGULAR and np.isnan(sc[0, 0]):
-            raise SingularityError("a cable has zero length at this pose: its direction is undefined",
-                                   what="cable direction", rcond=0.0)
-        return ForceFeasibility(f[0], float(sc[0, 0]), float(sc[0, 1]), bool(sc[0, 6]), bool(sc[0, 7]),
-                                str(verdict[0]), s, str(method[0]), float(sc[0, 2]), float(sc[0, 3]), unc[0])
-    return ForceFeasibility(f, sc[:, 0], sc[:, 1], sc[:, 6] == 1, sc[:, 7] == 1, verdict, st, method,
-                            sc[:, 2], sc[:, 3], unc)
+    d = _core.cable_feasibility(robot._model, P, w, lo, hi, rtol, cond_max, V.threads(threads))
+    if single and d["status"][0] == Status.SINGULAR and np.isnan(d["residual"][0]):
+        raise_for_status(Status.SINGULAR, "cable direction", _ZERO_LENGTH + ": its direction is undefined")
+    d["verdict"] = _names(d["verdict"], _VERDICTS, "invalid")
+    d["method"] = _names(d["method"], _METHODS, "none")
+    return build(ForceFeasibility, d, single)
 
 
 @dataclass(frozen=True)
@@ -301,7 +301,7 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
                label=np.full(N, "exact", dtype=object), method=np.full(N, _TD_METHODS[method], dtype=object),
                dropped=np.zeros(N, int), residual=np.full(N, np.nan))
     if single and not ok[0]:
-        raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+        raise_for_status(Status.SINGULAR, "cable direction", _ZERO_LENGTH)
     if np.any(ok):
         r = _tension.distribute(J[ok], w[ok], lo, hi, method=_TD_METHODS[method], fallback=fb,
                                 threads=V.threads(threads))
@@ -360,8 +360,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     return_status = V.flag(return_status, "return_status")
     s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
-        if st[0] == Status.SINGULAR:
-            raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+        raise_for_status(st[0], "cable direction", {Status.SINGULAR: _ZERO_LENGTH})
         return (float(s[0]), int(st[0])) if return_status else float(s[0])
     return (s, st) if return_status else s
 

@@ -14,8 +14,8 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import InputError, SingularityError
-from ..status import Status
+from ..errors import InputError
+from ..status import Status, raise_for_status
 from .lsm import lsm_system
 
 
@@ -56,8 +56,7 @@ def cable_det_j2(robot, pose, *, threads=None, return_status=False):
     return_status = V.flag(return_status, "return_status")
     out, st = _core.cable_det_j2(robot._model, P, V.threads(threads))
     if single:
-        if st[0] == Status.SINGULAR:
-            raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+        raise_for_status(st[0], "cable direction", {Status.SINGULAR: "a cable has zero length at this pose"})
         return (float(out[0, 0]), int(st[0])) if return_status else float(out[0, 0])
     return (out[:, 0], st) if return_status else out[:, 0]
 
@@ -69,14 +68,15 @@ def cable_lsm_jacobian(robot, pose, frame="rpy") -> LSMJacobian:
     P, single = V.poses(pose, 6, allow_nonfinite_rows=False)
     lengths = robot.ik(P)
     if np.any(lengths == 0):
-        raise SingularityError("a cable has zero length at this pose", what="cable direction", rcond=0.0)
+        raise_for_status(Status.SINGULAR, "cable direction", "a cable has zero length at this pose")
     with np.errstate(divide="ignore", invalid="ignore"):
         s = lsm_system(robot.base, robot.platform, P, frame=frame)
         bad = ~np.isfinite(s.J1).all(axis=(1, 2)) | ~np.isfinite(s.J2).all(axis=(1, 2))
         if np.any(bad):
-            raise SingularityError(
+            raise_for_status(
+                Status.SINGULAR, "LSM elimination",
                 "LSM undefined at this pose: e_2 = l_2 . n_1 or g_3 + k_1 g_2 vanishes (Eqs. 36-37 divide by them; "
-                "the standard Jacobian is still defined -- use cr.jacobian)", what="LSM elimination", rcond=0.0)
+                "the standard Jacobian is still defined -- use cr.jacobian)")
         jac = np.linalg.solve(s.J1, s.J2)
         fwd = np.full_like(jac, np.nan)
         printed = np.full_like(jac, np.nan)

@@ -33,9 +33,9 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import ConvergenceError, InputError, SingularityError
+from ..errors import InputError
 from .._results import build
-from ..status import Status
+from ..status import Status, raise_for_status
 
 #: ``cable_state`` names, indexed by the native state code.
 CABLE_STATES = np.array(["ok", "drooping", "slack", "too_short", "taut", "vertical"])
@@ -166,18 +166,18 @@ def catenary_statics(robot, pose, model=None, method="newton", *, warm_start=Fal
     data = dict(d, cable_state=CABLE_STATES[d["cable_state"]])
     res = build(CatenaryStatics, data, single, model=kind, method=method)
     if single:
-        if res.status == Status.SINGULAR:
-            raise SingularityError("degenerate cable geometry at this pose (a vertical or zero-length "
-                                   "cable, or a singular structure matrix)", what="cable geometry",
-                                   rcond=0.0)
+        raise_for_status(res.status, "cable geometry", {
+            Status.SINGULAR: "degenerate cable geometry at this pose (a vertical or zero-length cable, or a "
+                             "singular structure matrix)"})
         if not res.converged:
             bad = [i for i, s in enumerate(res.cable_state) if s != "ok"]
             why = (f"; cables {bad} are {[str(res.cable_state[i]) for i in bad]} in the last iterate"
                    if bad else "")
-            raise ConvergenceError(
+            raise_for_status(
+                Status.NOT_CONVERGED, "catenary statics",
                 f"catenary statics ({kind}, {method}) did not converge after {res.iterations} "
                 f"iterations (residual {res.residual:.3e}){why}",
-                what="catenary statics", iterations=res.iterations, residual=res.residual, result=res)
+                iterations=res.iterations, residual=res.residual, result=res)
     return res
 
 

@@ -17,8 +17,8 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
-from ..errors import InputError, SingularityError, UnreachablePoseError
-from ..status import Status
+from ..errors import InputError
+from ..status import Status, raise_for_status
 from .kinematics import branch_signs as _branch
 
 
@@ -51,10 +51,9 @@ def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threa
     if single:
         s = int(st[0])
         if s == Status.UNREACHABLE:
-            robot.ik_full(P[0], branch)
-            raise UnreachablePoseError("pose unreachable", chain=0)
-        if s != Status.OK:
-            raise SingularityError(f"J_x (Eq. 34) is singular at pose {P[0].tolist()}", what="J_x", rcond=0.0)
+            robot.ik_full(P[0], branch)  # raises with the chain named
+        raise_for_status(s, "J_x", {Status.SINGULAR: f"J_x (Eq. 34) is singular at pose {P[0].tolist()}",
+                                    Status.UNREACHABLE: f"pose {P[0].tolist()} is unreachable"})
         return H4AccuracyBound(w[0], a[0], r[0], p[0], s)
     return H4AccuracyBound(w, a, r, p, st)
 

@@ -30,19 +30,12 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._results import build
 from ..errors import InputError, ModelError
 from ..status import Status
 from .fk_chapter import CHAPTER_POSE_33, chapter_second_solution
 from .kinematics import branch_signs as _branch
 
-# column layout of _core.h4_conditions (rust/h4_architecture.rs, COND_W = 43)
-_C_AB, _C_W, _C_W12, _C_W34 = slice(0, 12), slice(12, 24), slice(24, 27), slice(27, 30)
-_C_EQ5, _C_EQ5N, _C_S12, _C_S34, _C_E12, _C_E34 = 30, 31, 32, 33, 34, 35
-_C_SC1, _C_SC2, _C_SCS = slice(36, 39), slice(39, 42), 42
-# column layout of _core.h4_check_limits (LIM_W = 45)
-_L_Q, _L_STROKE, _L_CA, _L_CB, _L_CM = slice(0, 4), slice(4, 8), slice(8, 12), slice(12, 16), slice(16, 20)
-_L_RR, _L_RRP, _L_PG, _L_PGP, _L_CROSS = 20, slice(21, 23), 23, slice(24, 26), slice(26, 42)
-_L_RL, _L_RN, _L_NS = 42, 43, 44
 # failure bits of _core.h4_workspace_flags
 FAIL_BITS = {"reachable": 1, "stroke_ok": 2, "cone_ok": 4, "rod_rod_ok": 8, "parallelogram_ok": 16,
              "rod_rail_ok": 32, "rod_nacelle_ok": 64, "nacelle_self_ok": 128, "conditions_ok": 256}
@@ -209,27 +202,17 @@ def architecture_conditions(h4, pose, *, tol=1e-6, q=None, branch=1, threads=Non
     a diagnostic); check ``.reachable``."""
     P, single, Q = _poses_and_q(pose, q)
     tol = V.real(tol, "tol", 0.0)
-    vals, status = _core.h4_conditions(h4._model, P, _branch(branch), Q, V.threads(threads))
-    reach = status == Status.OK
+    d = _core.h4_conditions(h4._model, P, _branch(branch), Q, V.threads(threads))
+    reach = d["status"] == Status.OK
     with np.errstate(invalid="ignore"):
-        s12, s34 = vals[:, _C_S12], vals[:, _C_S34]
-        e12, e34 = vals[:, _C_E12], vals[:, _C_E34]
-        scs = vals[:, _C_SCS]
-        p12 = reach & (s12 > tol)
-        p34 = reach & (s34 > tol)
-        t12 = p12 & (e12 > tol)
-        t34 = p34 & (e34 > tol)
-        rot = t12 & t34 & (np.abs(scs) > tol)
-    n = P.shape[0]
-    out = dict(AB=vals[:, _C_AB].reshape(n, 4, 3), w=vals[:, _C_W].reshape(n, 4, 3), w12=vals[:, _C_W12],
-               w34=vals[:, _C_W34], eq5_value=vals[:, _C_EQ5], eq5_normalized=vals[:, _C_EQ5N], sin_w12=s12,
-               sin_w34=s34, eq6_sine_12=e12, eq6_sine_34=e34, S_C1=vals[:, _C_SC1], S_C2=vals[:, _C_SC2],
-               sc_sine=scs, pair12_ok=p12, pair34_ok=p34, translation_ok_12=t12, translation_ok_34=t34,
-               rotation_ok=rot, ok=rot.copy(), reachable=reach, status=status)
-    if single:
-        out = {k: (v[0] if v.ndim > 1 else (v[0].item() if v.dtype.kind in "fb" else int(v[0])))
-               for k, v in out.items()}
-    return H4Conditions(**out, tol=tol)
+        p12 = reach & (d["sin_w12"] > tol)
+        p34 = reach & (d["sin_w34"] > tol)
+        t12 = p12 & (d["eq6_sine_12"] > tol)
+        t34 = p34 & (d["eq6_sine_34"] > tol)
+        rot = t12 & t34 & (np.abs(d["sc_sine"]) > tol)
+    d.update(pair12_ok=p12, pair34_ok=p34, translation_ok_12=t12, translation_ok_34=t34, rotation_ok=rot,
+             ok=rot.copy(), reachable=reach)
+    return build(H4Conditions, d, single, tol=tol)
 
 
 _CONDITION_TEXT = {
@@ -492,40 +475,30 @@ def check_limits(h4, pose, limits=None, *, q=None, branch=1, threads=None) -> H4
     violates a limit or is unreachable: look at the booleans / ``status``."""
     P, single, Q = _poses_and_q(pose, q)
     lim, core = _core_limits(h4, limits, branch)
-    vals, status = _core.h4_check_limits(h4._model, core, P, _branch(branch), Q, V.threads(threads))
+    d = _core.h4_check_limits(h4._model, core, P, _branch(branch), Q, V.threads(threads))
     n = P.shape[0]
+    status = d["status"].copy()
     reach = (status == Status.OK) | (status == Status.OUT_OF_BOUNDS)
     with np.errstate(invalid="ignore"):
-        sm, cm = vals[:, _L_STROKE], vals[:, _L_CM]
-        rr, pg, rl, rn, ns = vals[:, _L_RR], vals[:, _L_PG], vals[:, _L_RL], vals[:, _L_RN], vals[:, _L_NS]
-        cross = vals[:, _L_CROSS].reshape(n, 4, 4) > 0.5
-        rr_m = rr - lim.rod_diameter
-        rl_m = rl - 0.5 * (lim.rod_diameter + lim.rail_diameter)
-        rn_m = rn - 0.5 * (lim.rod_diameter + lim.nacelle_diameter)
-        ns_m = ns - lim.nacelle_diameter
+        rr_m = d["rod_rod_min"] - lim.rod_diameter
+        rl_m = d["rod_rail_min"] - 0.5 * (lim.rod_diameter + lim.rail_diameter)
+        rn_m = d["rod_nacelle_min"] - 0.5 * (lim.rod_diameter + lim.nacelle_diameter)
+        ns_m = d["nacelle_self_min"] - lim.nacelle_diameter
         th = P[:, 3]
         rot_m = np.minimum(th - lim.theta_min, lim.theta_max - th) if lim.check_rotation else np.full(n, np.inf)
-        out = dict(
-            q=vals[:, _L_Q], reachable=reach, stroke_margin=sm, stroke_ok=reach & np.all(sm >= 0, axis=1),
-            cone_A=vals[:, _L_CA], cone_B=vals[:, _L_CB], cone_margin=cm, cone_ok=reach & np.all(cm >= 0, axis=1),
-            rod_rod_min=rr, rod_rod_pair=np.nan_to_num(vals[:, _L_RRP]).astype(int), rod_rod_margin=rr_m,
-            rod_rod_ok=reach & (rr_m >= 0), parallelogram_min=pg,
-            parallelogram_pair=np.nan_to_num(vals[:, _L_PGP]).astype(int), parallelogram_crossing=cross,
-            parallelogram_ok=reach & ~cross.any(axis=(1, 2)), rod_rail_min=rl, rod_rail_margin=rl_m,
-            rod_rail_ok=reach & (rl_m >= 0), rod_nacelle_min=rn, rod_nacelle_margin=rn_m,
-            rod_nacelle_ok=reach & (rn_m >= 0), nacelle_self_min=ns, nacelle_self_margin=ns_m,
-            nacelle_self_ok=reach & (ns_m >= 0), rotation_margin=rot_m, rotation_ok=rot_m >= 0)
-    ok = out["reachable"].copy()
+        d.update(
+            reachable=reach, stroke_ok=reach & np.all(d["stroke_margin"] >= 0, axis=1),
+            cone_ok=reach & np.all(d["cone_margin"] >= 0, axis=1), rod_rod_margin=rr_m, rod_rod_ok=reach & (rr_m >= 0),
+            parallelogram_ok=reach & ~d["parallelogram_crossing"].any(axis=(1, 2)), rod_rail_margin=rl_m,
+            rod_rail_ok=reach & (rl_m >= 0), rod_nacelle_margin=rn_m, rod_nacelle_ok=reach & (rn_m >= 0),
+            nacelle_self_margin=ns_m, nacelle_self_ok=reach & (ns_m >= 0), rotation_margin=rot_m,
+            rotation_ok=rot_m >= 0)
+    ok = reach.copy()
     for k in _LIMIT_BOOLS[1:]:
-        ok &= out[k]
-    out["ok"] = ok
-    status = status.copy()
+        ok &= d[k]
     status[(status == Status.OK) & ~ok] = Status.OUT_OF_BOUNDS
-    out["status"] = status
-    if single:
-        out = {k: (v[0] if v.ndim > 1 else (v[0].item() if v.dtype.kind in "fbiu" else v[0])) for k, v in out.items()}
-        out["status"] = int(out["status"])
-    return H4LimitsCheck(**out)
+    d.update(ok=ok, status=status)
+    return build(H4LimitsCheck, d, single)
 
 
 # --------------------------------------------------------------------------------------

@@ -23,8 +23,8 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import ConvergenceError, InputError, NonFiniteError, ShapeError, SingularityError, UnreachablePoseError
-from ..status import Status
+from ..errors import InputError, NonFiniteError, ShapeError, SingularityError
+from ..status import Status, raise_for_status
 from . import fk_chapter as _chapter
 from .kinematics import E1_CHAPTER, E2_CHAPTER
 
@@ -199,9 +199,8 @@ def _inv_jac(robot, P, branch, single, what="J⁻¹ (Eq. 35)"):
     if single:
         s = int(st[0])
         if s == Status.UNREACHABLE:
-            robot.ik_full(P[0], branch)
-        if s != Status.OK:
-            raise SingularityError(f"{what} is singular at pose {P[0].tolist()}", what=what, rcond=0.0)
+            robot.ik_full(P[0], branch)  # raises with the chain named
+        raise_for_status(s, what, {Status.SINGULAR: f"{what} is singular at pose {P[0].tolist()}"})
     return J, st
 
 
@@ -259,7 +258,7 @@ def twist(robot, pose, qdot, method="solve", branch=1, J0=None, tol=1e-12, maxit
     if method == "solve":
         x = _solve(J, Qd)
         if single and not np.all(np.isfinite(x[0])):
-            raise SingularityError(f"J⁻¹ is singular at pose {P[0].tolist()}", what="J⁻¹", rcond=0.0)
+            raise_for_status(Status.SINGULAR, "J⁻¹", f"J⁻¹ is singular at pose {P[0].tolist()}")
         return x[0] if single else x
     if method not in ("quasi-newton", "quasi_newton"):
         raise InputError(f"method must be 'solve' or 'quasi-newton', got {method!r}")
@@ -293,10 +292,10 @@ def twist(robot, pose, qdot, method="solve", branch=1, J0=None, tol=1e-12, maxit
     failed = ~np.all(np.isfinite(x), axis=1) & ok
     if single:
         if not ok[0]:
-            raise SingularityError(f"J⁻¹ is singular at pose {P[0].tolist()}", what="J⁻¹", rcond=0.0)
+            raise_for_status(Status.SINGULAR, "J⁻¹", f"J⁻¹ is singular at pose {P[0].tolist()}")
         if failed[0] or not done[0]:
-            raise ConvergenceError("quasi-Newton iteration (Eq. 37) did not converge (spectral radius of "
-                                   "I - J0 J^-1 >= 1?)", what="Eq. (37)", iterations=maxiter, residual=float("nan"))
+            raise_for_status(Status.NOT_CONVERGED, "Eq. (37)", "quasi-Newton iteration (Eq. 37) did not converge "
+                             "(spectral radius of I - J0 J^-1 >= 1?)", iterations=maxiter, residual=float("nan"))
         return x[0]
     x[~done] = np.nan  # rows that did not converge within maxiter
     return x
@@ -341,7 +340,7 @@ def acceleration(robot, pose, xdot, xddot, branch=1):
     Xdd = _rates(xddot, P.shape[0], "xddot")
     out = _accel_terms(robot, P, X, Xdd, branch, single)
     if single and not np.all(np.isfinite(out[0])):
-        raise SingularityError(f"J_q is singular at pose {P[0].tolist()}", what="J_q (serial singularity)", rcond=0.0)
+        raise_for_status(Status.SINGULAR, "J_q (serial singularity)", f"J_q is singular at pose {P[0].tolist()}")
     return out[0] if single else out
 
 
@@ -355,7 +354,7 @@ def forward_acceleration(robot, pose, xdot, qddot, branch=1):
     c = _accel_terms(robot, P, X, np.zeros_like(X), branch, single)
     out = _solve(J, Qdd - c)
     if single and not np.all(np.isfinite(out[0])):
-        raise SingularityError(f"J⁻¹ is singular at pose {P[0].tolist()}", what="J⁻¹", rcond=0.0)
+        raise_for_status(Status.SINGULAR, "J⁻¹", f"J⁻¹ is singular at pose {P[0].tolist()}")
     return out[0] if single else out
 
 
@@ -485,8 +484,8 @@ def optimal_characteristic_length(robot, pose, bounds=(1e-2, 1e3), branch=1):
     lg = 0.5 * (a + b)
     kappa = f(lg)
     if not math.isfinite(kappa):
-        raise SingularityError(f"J⁻¹ is singular at pose {P[0].tolist()}: no finite condition number at any length",
-                               what="J⁻¹", rcond=0.0)
+        raise_for_status(Status.SINGULAR, "J⁻¹",
+                         f"J⁻¹ is singular at pose {P[0].tolist()}: no finite condition number at any length")
     return float(math.exp(lg)), kappa
 
 

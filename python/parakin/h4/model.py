@@ -18,9 +18,9 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import ModelError, SingularityError, UnreachablePoseError
+from ..errors import ModelError
 from ..io import toml as _toml
-from ..status import Status
+from ..status import Status, raise_for_status
 from . import accuracy as _acc
 from . import architecture as _arch
 from . import fk as _fk
@@ -157,7 +157,8 @@ class H4:
         if single:
             if status[0] == Status.UNREACHABLE:
                 c = int(chain[0])
-                raise UnreachablePoseError(
+                raise_for_status(
+                    Status.UNREACHABLE, "inverse kinematics",
                     f"pose {P[0].tolist()} is unreachable: chain {c} (rod length {self.rod_lengths[c - 1]:g}) "
                     f"cannot reach its rail", chain=c, pose=P[0].copy())
             return H4IK(q[0], int(status[0]), 0)
@@ -175,8 +176,7 @@ class H4:
             st = int(status[0])
             if st == Status.UNREACHABLE:
                 self.ik_full(P[0], branch)  # raises with the chain named
-            if st == Status.SINGULAR:
-                raise SingularityError(f"{what} is singular at pose {P[0].tolist()}", what=what, rcond=0.0)
+            raise_for_status(st, what, {Status.SINGULAR: f"{what} is singular at pose {P[0].tolist()}"})
             return J[0]
         return J, status
 

@@ -28,8 +28,9 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
-from ..errors import InputError, NonFiniteError, SingularityError, UnreachablePoseError
-from ..status import Status
+from .._results import build
+from ..errors import InputError
+from ..status import Status, raise_for_status
 from .kinematics import branch_signs as _branch
 
 #: The chapter's rod-pair directions u_i (section 3.2.2), normalised, (4, 3).
@@ -172,15 +173,13 @@ def _raise_single(robot, pose, st, what):
     """Typed exception for a failed single-pose call."""
     if st == Status.UNREACHABLE:
         robot.ik_full(pose)  # raises UnreachablePoseError naming the chain
-        raise UnreachablePoseError(f"pose {pose.tolist()} is unreachable", pose=pose.copy())
-    if st == Status.INVALID_INPUT:
-        raise NonFiniteError(f"pose: non-finite value: {pose.tolist()}", name="pose")
-    if st == Status.SINGULAR:
-        raise SingularityError(
-            f"{what} undefined at pose {pose.tolist()}: a constraint direction S_C1/S_C2 vanishes "
-            "(S_n1 x S_n2 or S_n3 x S_n4 parallel to v) or a parallelogram plane is degenerate",
-            what=what, rcond=0.0)
-    raise SingularityError(f"{what} failed at pose {pose.tolist()} (status {st})", what=what, rcond=0.0)
+    raise_for_status(st, what, {
+        Status.UNREACHABLE: f"pose {pose.tolist()} is unreachable",
+        Status.INVALID_INPUT: f"pose: non-finite value: {pose.tolist()}",
+        Status.SINGULAR: f"{what} undefined at pose {pose.tolist()}: a constraint direction S_C1/S_C2 vanishes "
+                         "(S_n1 x S_n2 or S_n3 x S_n4 parallel to v) or a parallelogram plane is degenerate"},
+        pose=pose.copy())
+    raise_for_status(Status.SINGULAR, what, f"{what} failed at pose {pose.tolist()} (status {st})")
 
 
 # --------------------------------------------------------------------------------------
@@ -201,15 +200,10 @@ def h4_governing_lines(robot, pose, branch=1, *, u=None, threads=None, return_st
 def h4_lcaa(robot, pose, branch=1, *, u=None, threads=None) -> H4LCAA:
 
     P, single = V.poses(pose, 4)
-    out, st = _core.h4_lcaa(robot._model, P, _branch(branch), _u(u), V.threads(threads))
-    if single:
-        if st[0] != Status.OK:
-            _raise_single(robot, P[0], int(st[0]), "LCAA")
-        o = out[0]
-        return H4LCAA(axis=o[6:12], pitch=float(o[12]), sigma=float(o[14]), eigenvalue=float(o[13]),
-                      complex=o[0:6], eigenvalues=o[15:18], degenerate=bool(o[18] == 1.0), status=0)
-    return H4LCAA(axis=out[:, 6:12], pitch=out[:, 12], sigma=out[:, 14], eigenvalue=out[:, 13],
-                  complex=out[:, 0:6], eigenvalues=out[:, 15:18], degenerate=out[:, 18] == 1.0, status=st)
+    d = _core.h4_lcaa(robot._model, P, _branch(branch), _u(u), V.threads(threads))
+    if single and d["status"][0] != Status.OK:
+        _raise_single(robot, P[0], int(d["status"][0]), "LCAA")
+    return build(H4LCAA, d, single)
 
 
 def _sing_raw(robot, P, branch, u, threads, rank_rtol=1e-8, meet_atol=1e-8, classify=True):
@@ -222,54 +216,37 @@ def h4_singularities(robot, pose, branch=1, *, u=None, rank_rtol=1e-8, meet_atol
                      threads=None) -> H4Singularities:
     P, single = V.poses(pose, 4)
     serial_tol = V.real(serial_tol, "serial_tol", 0.0)
-    v, st = _sing_raw(robot, P, branch, u, threads, rank_rtol, meet_atol)
-    code = v[:, 17]
-    cond = np.array([CONDITIONS.get(int(c), None) if np.isfinite(c) else None for c in code], dtype=object)
-    typ = np.array([TYPES.get(c) if c is not None else None for c in cond], dtype=object)
-    rank = np.where(np.isfinite(v[:, 16]), v[:, 16], -1).astype(int)
-    serial_sing = np.abs(v[:, 8:12]).min(axis=1) <= serial_tol
-    if single:
-        if st[0] != Status.OK:
-            _raise_single(robot, P[0], int(st[0]), "singularity measures")
-        o = v[0]
-        return H4Singularities(det=float(o[0]), constraint=float(o[1]), constraint_raw=float(o[2]),
-                               c_norms=o[3:5], parallel=float(o[5]), architecture=o[6:8], serial=o[8:12],
-                               serial_singular=bool(serial_sing[0]), rod_singular_values=o[12:16],
-                               rank=int(rank[0]), rank_ratio=float(o[19]), condition=cond[0], type=typ[0],
-                               klein_max=float(o[18]), status=0)
-    return H4Singularities(det=v[:, 0], constraint=v[:, 1], constraint_raw=v[:, 2], c_norms=v[:, 3:5],
-                           parallel=v[:, 5], architecture=v[:, 6:8], serial=v[:, 8:12],
-                           serial_singular=serial_sing & (st == Status.OK), rod_singular_values=v[:, 12:16],
-                           rank=rank, rank_ratio=v[:, 19], condition=cond, type=typ, klein_max=v[:, 18], status=st)
+    d = _sing_raw(robot, P, branch, u, threads, rank_rtol, meet_atol)
+    st = d["status"]
+    if single and st[0] != Status.OK:
+        _raise_single(robot, P[0], int(st[0]), "singularity measures")
+    cond = np.array([CONDITIONS.get(int(c)) for c in d["condition"]], dtype=object)
+    d.update(condition=cond, type=np.array([TYPES.get(c) if c is not None else None for c in cond], dtype=object),
+             serial_singular=(np.abs(d["serial"]).min(axis=1) <= serial_tol) & (st == Status.OK))
+    return build(H4Singularities, d, single)
 
 
 def h4_serial_jacobian(robot, pose, branch=1, *, u=None, threads=None):
     """``J_P = diag(cos theta_i)`` (Eqs. 54-56), (4, 4) or (N, 4, 4) (NaN rows where the
     status is not OK)."""
     P, single = V.poses(pose, 4)
-    v, st = _sing_raw(robot, P, branch, u, threads, classify=False)
-    JP = v[:, 8:12, None] * np.eye(4)
+    d = _sing_raw(robot, P, branch, u, threads, classify=False)
+    JP = d["serial"][:, :, None] * np.eye(4)
     if single:
-        if st[0] != Status.OK:
-            _raise_single(robot, P[0], int(st[0]), "J_P")
+        if d["status"][0] != Status.OK:
+            _raise_single(robot, P[0], int(d["status"][0]), "J_P")
         return JP[0]
     return JP
 
 
 def _residual_fn(robot, kind, branch, u):
-    if kind == "architecture":
-        cols = [6, 7]
-    elif kind == "constraint":
-        cols = [1]
-    elif kind == "parallel":
-        cols = [5]
-    else:
+    if kind not in ("architecture", "constraint", "parallel"):
         raise InputError(f"kind must be 'architecture', 'constraint' or 'parallel', got {kind!r}", name="kind")
 
     def fun(P):
-        v, st = _sing_raw(robot, np.ascontiguousarray(P, dtype=float), branch, u, 1, classify=False)
-        r = v[:, cols]
-        r[st != Status.OK] = np.nan
+        d = _sing_raw(robot, np.ascontiguousarray(P, dtype=float), branch, u, 1, classify=False)
+        r = d[kind].reshape(len(P), -1).copy()
+        r[d["status"] != Status.OK] = np.nan
         return r
 
     return fun
@@ -325,15 +302,15 @@ def h4_lcaa_map(robot, xs, ys, theta=-1.5080, z=0.0, branch=1, *, u=None, thread
     X, Y = np.meshgrid(xs, ys, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), np.full_like(X, theta)], axis=-1).reshape(-1, 4)
     r = h4_lcaa(robot, P, branch, u=u, threads=threads)
-    sv, _ = _sing_raw(robot, P, branch, u, threads, classify=False)
+    sv = _sing_raw(robot, P, branch, u, threads, classify=False)
     ok = r.status == Status.OK
     sh = X.shape
 
     def g(a):
         return np.where(ok, a, np.nan).reshape(sh)
 
-    return LCAAMap(x=X, y=Y, sigma=g(r.sigma), pitch=g(r.pitch), eigenvalue=g(r.eigenvalue), det=g(sv[:, 0]),
-                   constraint=g(sv[:, 1]), parallel=g(sv[:, 5]), reachable=ok.reshape(sh),
+    return LCAAMap(x=X, y=Y, sigma=g(r.sigma), pitch=g(r.pitch), eigenvalue=g(r.eigenvalue), det=g(sv["det"]),
+                   constraint=g(sv["constraint"]), parallel=g(sv["parallel"]), reachable=ok.reshape(sh),
                    theta=theta, z=z)
 
 
@@ -356,8 +333,8 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
     th = np.linspace(-np.pi, np.pi, n_theta, endpoint=False)
     X, Y, T = np.meshgrid(xs, ys, th, indexing="ij")
     P = np.stack([X, Y, np.full_like(X, z), T], axis=-1).reshape(-1, 4)
-    v, st = _sing_raw(robot, P, branch, u, threads, classify=False)
-    f = np.where(st == Status.OK, v[:, 2], np.nan).reshape(nx, ny, n_theta)
+    d = _sing_raw(robot, P, branch, u, threads, classify=False)
+    f = np.where(d["status"] == Status.OK, d["constraint_raw"], np.nan).reshape(nx, ny, n_theta)
     fa = f
     fb = np.roll(f, -1, axis=2)  # periodic: last bracket is [th[-1], pi]
     ta = T
@@ -374,16 +351,16 @@ def h4_constraint_surface(robot, xs, ys, n_theta=721, z=0.0, branch=1, *, u=None
     for _ in range(int(iterations)):
         m = 0.5 * (a + b)
         Pm = np.stack([xi, yi, np.full_like(m, z), m], axis=-1)
-        vm, sm = _sing_raw(robot, Pm, branch, u, threads, classify=False)
-        gm = np.where(sm == Status.OK, vm[:, 2], np.nan)
+        dm = _sing_raw(robot, Pm, branch, u, threads, classify=False)
+        gm = np.where(dm["status"] == Status.OK, dm["constraint_raw"], np.nan)
         left = (ga * gm <= 0) | exact
         b = np.where(left, m, b)
         a = np.where(left, a, m)
         ga = np.where(left, ga, gm)
     root = np.where(exact, ta[idx], 0.5 * (a + b))
     Pr = np.stack([xi, yi, np.full_like(root, z), root], axis=-1)
-    vr, sr = _sing_raw(robot, Pr, branch, u, threads, classify=False)
-    keep = (sr == Status.OK) & (np.minimum(vr[:, 3], vr[:, 4]) >= c_tol)
+    dr = _sing_raw(robot, Pr, branch, u, threads, classify=False)
+    keep = (dr["status"] == Status.OK) & (dr["c_norms"].min(axis=1) >= c_tol)
     root = (root + np.pi) % (2 * np.pi) - np.pi
     out = np.full((nx, ny, int(max_roots)), np.nan)
     for (i, j, _), r, k in zip(zip(*idx), root, keep):

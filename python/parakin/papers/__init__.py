@@ -11,7 +11,8 @@ numbers as named constants and a list ``REPRODUCTIONS`` of entries (dicts):
 * optional ``tolerance`` (absolute, replaces half a unit of the last printed digit) and
   ``compare`` ("direction": compare unit vectors).
 
-:func:`collect` evaluates every entry for the reproduction report.
+:func:`collect` evaluates every entry for the reproduction report; :func:`entry` looks one
+up by its ``item`` text (the key the test oracles use for their own computed values).
 """
 
 from __future__ import annotations
@@ -22,6 +23,15 @@ STATUSES = ("reproduced", "reproduced-under-convention", "not-reproducible")
 
 #: The paper modules, in report order.
 PAPERS = (su2001, h4_chapter)
+
+
+def entry(item: str) -> dict:
+    """The entry (not evaluated) whose ``item`` text is ``item``; ``KeyError`` if none."""
+    for mod in PAPERS:
+        for e in mod.REPRODUCTIONS:
+            if e["item"] == item:
+                return e
+    raise KeyError(f"no reproduction entry with item {item!r}")
 
 
 def collect() -> list[dict]:
@@ -44,4 +54,4 @@ def collect() -> list[dict]:
     return out
 
 
-__all__ = ["STATUSES", "PAPERS", "collect", "su2001", "h4_chapter"]
+__all__ = ["STATUSES", "PAPERS", "collect", "entry", "su2001", "h4_chapter"]
