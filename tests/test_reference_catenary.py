@@ -603,7 +603,7 @@ def test_reproductions_list_is_well_formed():
     for item, fn in cat.VALUES.items():
         e = papers.entry(item)
         assert e["source"] == "Su2001" and e["status"] in papers.STATUSES and callable(fn)
-        byitem[item] = {"published": e["published"], "computed": fn}
+        byitem[item] = {"item": item, "published": e["published"], "computed": fn}
     w = next(e for k, e in byitem.items() if k.startswith("Eq. (41)"))
     assert w["computed"]() == pytest.approx(w["published"], rel=1e-3)
     hpos = next(e for k, e in byitem.items() if "always positive" in k)

@@ -166,9 +166,9 @@ def catenary_statics(robot, pose, model=None, method="newton", *, warm_start=Fal
     data = dict(d, cable_state=CABLE_STATES[d["cable_state"]])
     res = build(CatenaryStatics, data, single, model=kind, method=method)
     if single:
-        raise_for_status(res.status, "cable geometry", {
-            Status.SINGULAR: "degenerate cable geometry at this pose (a vertical or zero-length cable, or a "
-                             "singular structure matrix)"})
+        if res.status == Status.SINGULAR:
+            raise_for_status(res.status, "cable geometry", "degenerate cable geometry at this pose (a vertical or "
+                             "zero-length cable, or a singular structure matrix)")
         if not res.converged:
             bad = [i for i, s in enumerate(res.cable_state) if s != "ok"]
             why = (f"; cables {bad} are {[str(res.cable_state[i]) for i in bad]} in the last iterate"
