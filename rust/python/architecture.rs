@@ -156,6 +156,23 @@ fn h4_workspace_flags<'py>(
     b.finish(py, |b| b.get("flags"))
 }
 
+/// The failure bits of :func:`h4_workspace_flags`, named by the check that fails them
+/// (the ``*_ok`` names of ``H4LimitsCheck``; ``reachable`` = unreachable or non-finite).
+#[pyfunction]
+fn h4_fail_bits() -> Vec<(&'static str, u32)> {
+    vec![
+        ("reachable", arch::FAIL_UNREACHABLE),
+        ("stroke_ok", arch::FAIL_STROKE),
+        ("cone_ok", arch::FAIL_CONE),
+        ("rod_rod_ok", arch::FAIL_ROD_ROD),
+        ("parallelogram_ok", arch::FAIL_PARALLELOGRAM),
+        ("rod_rail_ok", arch::FAIL_ROD_RAIL),
+        ("rod_nacelle_ok", arch::FAIL_ROD_NACELLE),
+        ("nacelle_self_ok", arch::FAIL_NACELLE_SELF),
+        ("conditions_ok", arch::FAIL_CONDITIONS),
+    ]
+}
+
 /// Closed-form segment–segment distances of ``(N, 3)`` endpoint arrays → ``(N,)``.
 #[pyfunction]
 #[pyo3(signature = (p1, q1, p2, q2, threads=ThreadsArg::ALL))]
@@ -181,6 +198,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(h4_conditions, m)?)?;
     m.add_function(wrap_pyfunction!(h4_check_limits, m)?)?;
     m.add_function(wrap_pyfunction!(h4_workspace_flags, m)?)?;
+    m.add_function(wrap_pyfunction!(h4_fail_bits, m)?)?;
     m.add_function(wrap_pyfunction!(segment_distance, m)?)?;
     Ok(())
 }

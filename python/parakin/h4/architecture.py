@@ -36,9 +36,8 @@ from ..status import Status
 from .fk_chapter import CHAPTER_POSE_33, chapter_second_solution
 from .kinematics import branch_signs as _branch
 
-# failure bits of _core.h4_workspace_flags
-FAIL_BITS = {"reachable": 1, "stroke_ok": 2, "cone_ok": 4, "rod_rod_ok": 8, "parallelogram_ok": 16,
-             "rod_rail_ok": 32, "rod_nacelle_ok": 64, "nacelle_self_ok": 128, "conditions_ok": 256}
+#: Failure bits of ``_core.h4_workspace_flags`` by check name (defined in Rust).
+FAIL_BITS = dict(_core.h4_fail_bits())
 
 
 # --------------------------------------------------------------------------------------
@@ -575,7 +574,7 @@ def workspace(h4, xs, ys, zs, thetas, limits=None, *, require_conditions=False, 
         rot_bad = (th < lim.theta_min) | (th > lim.theta_max)
     else:
         rot_bad = np.zeros(flat.shape[0], dtype=bool)
-    unreach = (flags & 1) != 0
+    unreach = (flags & FAIL_BITS["reachable"]) != 0
     failures = {"reachable": int(unreach.sum())}
     for name, bit in FAIL_BITS.items():
         if name == "reachable" or (name == "conditions_ok" and not require_conditions):
