@@ -11,7 +11,6 @@
 //! `F(θ0 + π)`) is guarded by rotating the half-angle variable (θ0 from
 //! [`THETA0_CANDIDATES`]).
 
-use super::kinematics::{ball_joint, ball_joint_dtheta};
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::error::{Error, Result};
@@ -84,14 +83,30 @@ impl Tp {
     }
     fn add(&self, o: &Tp) -> Tp {
         let k = self.k.max(o.k);
-        let (a, b) = (self.lift(k), o.lift(k));
         let mut c = [0.0; 2 * KMAX + 1];
+        if self.k == k && o.k == k {
+            // no lifting (the common case): no copies
+            for i in 0..=2 * k {
+                c[i] = self.c[i] + o.c[i];
+            }
+            return Tp { c, k };
+        }
+        let (a, b) = (self.lift(k), o.lift(k));
         for i in 0..=2 * k {
             c[i] = a.c[i] + b.c[i];
         }
         Tp { c, k }
     }
     fn sub(&self, o: &Tp) -> Tp {
+        if self.k == o.k {
+            // a + (−1·b) is a − b exactly
+            let k = self.k;
+            let mut c = [0.0; 2 * KMAX + 1];
+            for i in 0..=2 * k {
+                c[i] = self.c[i] - o.c[i];
+            }
+            return Tp { c, k };
+        }
         self.add(&o.scale(-1.0))
     }
     fn scale(&self, s: f64) -> Tp {
@@ -214,25 +229,56 @@ pub fn choose_theta0(model: &H4Model, q: &[f64; 4]) -> Result<(f64, Vec<f64>)> {
 /// Closure residuals Φ_i of Eq. (14).
 #[inline]
 pub fn closure_residuals(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Vector4<f64> {
+    let b = joints(model, pose);
     let mut f = Vector4::zeros();
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         f[i] = u.norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
     }
     f
+}
+
+/// The four ball joints `B_i` (the formula of [`ball_joint`](super::kinematics::ball_joint), bitwise) with one `sin_cos`.
+#[inline]
+fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
+    let (s, c) = pose[3].sin_cos();
+    std::array::from_fn(|i| {
+        Vector3::new(
+            pose[0] + model.h * model.e1[i] * c,
+            pose[1] + model.h * model.e1[i] * s + model.d * model.e2[i],
+            pose[2],
+        )
+    })
+}
+
+/// `B_i` and `∂B_i/∂θ` (the formulas of [`ball_joint`](super::kinematics::ball_joint) and [`ball_joint_dtheta`](super::kinematics::ball_joint_dtheta),
+/// bitwise) with one `sin_cos`.
+#[inline]
+fn joints_dtheta(model: &H4Model, pose: &[f64; 4]) -> ([Vector3<f64>; 4], [Vector3<f64>; 4]) {
+    let (s, c) = pose[3].sin_cos();
+    let b = std::array::from_fn(|i| {
+        Vector3::new(
+            pose[0] + model.h * model.e1[i] * c,
+            pose[1] + model.h * model.e1[i] * s + model.d * model.e2[i],
+            pose[2],
+        )
+    });
+    let db = std::array::from_fn(|i| Vector3::new(-model.h * model.e1[i] * s, model.h * model.e1[i] * c, 0.0));
+    (b, db)
 }
 
 /// Analytic Jacobian of Eq. (14) in (x, y, z, θ): row i = `2 u_i·[e_x, e_y, e_z, ∂B_i/∂θ]`
 /// (= 2 J_x of Eq. 34 on the closure manifold).
 #[inline]
 pub fn closure_jacobian(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Matrix4<f64> {
+    let (b, db) = joints_dtheta(model, pose);
     let mut j = Matrix4::zeros();
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         j[(i, 0)] = 2.0 * u.x;
         j[(i, 1)] = 2.0 * u.y;
         j[(i, 2)] = 2.0 * u.z;
-        j[(i, 3)] = 2.0 * u.dot(&ball_joint_dtheta(model, pose, i));
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
     }
     j
 }
@@ -246,8 +292,9 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
     let p0 = [0.0, 0.0, 0.0, theta];
     let mut g = [Vector3::zeros(); 4];
     let mut k = [0.0; 4];
+    let b = joints(model, &p0);
     for i in 0..4 {
-        g[i] = ball_joint(model, &p0, i) - a[i];
+        g[i] = b[i] - a[i];
         k[i] = g[i].norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
     }
     let mut r = Matrix3::zeros();
@@ -261,6 +308,19 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
     }
     if r.iter().any(|v| !v.is_finite()) || rhs.iter().any(|v| !v.is_finite()) {
         return;
+    }
+    // well conditioned (σ3/σ1 ≥ 1/(‖R‖_F ‖R⁻¹‖_F) clears the 1e-4 of the line–sphere
+    // branch with a factor 2 to spare): the SVD would push the solution only; take it
+    // from the inverse (Newton polishes every candidate)
+    if let Some(ri) = r.try_inverse() {
+        let lb = 1.0 / (r.norm() * ri.norm());
+        if lb.is_finite() && lb >= 2e-4 {
+            let x = ri * rhs;
+            if x.iter().all(|v| v.is_finite()) {
+                out.push(x);
+                return;
+            }
+        }
     }
     let svd = r.svd(true, true);
     let (u, vt) = match (svd.u, svd.v_t) {
@@ -378,10 +438,11 @@ pub struct FkSolution {
 
 /// Branch signs and residuals of a pose.
 fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
+    let b = joints(model, pose);
     let mut res = [0.0; 4];
     let mut br = [0.0; 4];
     for i in 0..4 {
-        let u = ball_joint(model, pose, i) - a[i];
+        let u = b[i] - a[i];
         res[i] = (u.norm() - model.rod_lengths[i]).abs();
         let s = -u.dot(&model.rail_dirs[i]);
         br[i] = if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { 0.0 };
@@ -389,13 +450,29 @@ fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 
     (res, br)
 }
 
-/// rcond of the closure Jacobian with its θ column divided by h (dimensionless).
-fn closure_rcond(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> f64 {
+/// Whether the closure Jacobian with its θ column divided by h (dimensionless) has
+/// rcond below `thr`.
+fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64) -> bool {
     let mut j = closure_jacobian(model, a, pose);
     for i in 0..4 {
         j[(i, 3)] /= model.h;
     }
-    super::kinematics::rcond4(&j)
+    rcond_below(&j, thr)
+}
+
+/// `rcond4(j) < thr`, decided without the singular values when the cheap lower bound
+/// `σ_min/σ_max ≥ 1/(‖J‖_F ‖J⁻¹‖_F)` already clears `thr` with a factor 2 to spare (the
+/// rounding of the bound is ~κ ε ≪ 1 there); otherwise by [`rcond4`](super::kinematics::rcond4).
+/// Same decision as `rcond4(j) < thr`.
+#[inline]
+fn rcond_below(j: &Matrix4<f64>, thr: f64) -> bool {
+    if let Some(inv) = j.try_inverse() {
+        let lb = 1.0 / (j.norm() * inv.norm());
+        if lb.is_finite() && lb >= 2.0 * thr && thr <= 1e-4 {
+            return false;
+        }
+    }
+    super::kinematics::rcond4(j) < thr
 }
 
 /// Forward kinematics: every real assembly mode (chapter §3.2).
@@ -450,7 +527,7 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
                 continue;
             }
             let (res, br) = mode_info(model, &a, &p);
-            let near = close || closure_rcond(model, &a, &p) < NEAR_SINGULAR_RCOND;
+            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
         }
     }
@@ -633,7 +710,7 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
             for i in 0..4 {
                 j[(i, 3)] /= model.h;
             }
-            if super::kinematics::rcond4(&j) < o.singular_rcond {
+            if rcond_below(&j, o.singular_rcond) {
                 return None;
             }
             return Some((p, it));
@@ -691,12 +768,23 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
 /// analytic 4×4 closure Jacobian, LU, at most `max_iter` iterations, bounded steps with
 /// backtracking). Fallback to [`forward_kinematics`] (nearest mode to the prediction,
 /// θ unwrapped to the nearest turn) when Newton fails, the Jacobian nears a singularity,
-/// or the branches (the mode label) change. Errors: [`Error::Unreachable`] when no real
+/// or the branches (the mode label) change. The start angle counts modulo 2π (the
+/// tracking runs on it reduced to (−π, π]; the reported θ keeps its turns). Errors: [`Error::Unreachable`] when no real
 /// mode exists at a step, [`Error::NonFinite`] for NaN/inf input.
 pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOptions) -> Result<Track> {
     let n = rows_of("q_traj", q_traj, 4)?;
     crate::error::check_finite("q_traj", q_traj)?;
     crate::error::check_finite("pose0", pose0)?;
+    // θ is an angle: the tracking arithmetic runs on the start angle reduced to (−π, π]
+    // (a start like 1.8e308 would overflow the linear prediction 2 θ1 − θ2 and has no
+    // sub-radian resolution), and the reported poses add the turns back
+    let (theta_start, theta_offset) = if pose0[3].abs() <= std::f64::consts::PI {
+        (pose0[3], 0.0)
+    } else {
+        let t = wrap(pose0[3]);
+        (t, pose0[3] - t)
+    };
+    let pose0 = &[pose0[0], pose0[1], pose0[2], theta_start];
     let mut poses = vec![0.0; n * 4];
     let mut iters = vec![0.0; n];
     let mut fb = vec![0u8; n];
@@ -755,7 +843,7 @@ pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOpti
         if k == 0 {
             label = br;
         }
-        poses[4 * k..4 * k + 4].copy_from_slice(&p);
+        poses[4 * k..4 * k + 4].copy_from_slice(&[p[0], p[1], p[2], p[3] + theta_offset]);
         brs[4 * k..4 * k + 4].copy_from_slice(&br);
         iters[k] = it as f64;
         fb[k] = used_fb as u8;
@@ -807,6 +895,44 @@ mod tests {
         assert_eq!(far.status, Status::Unreachable);
         assert!(far.modes.is_empty());
         assert!(fk_track(&m, &[0.0, 0.0, 0.0, 1e4], &[0.0, 0.0, -42.0, 0.0], &TrackOptions::default()).is_err());
+    }
+
+    #[test]
+    fn tracking_start_angle_counts_modulo_two_pi() {
+        // a start angle of 1.8e308 overflowed the prediction 2 θ1 − θ2 (inf/NaN poses);
+        // a start k turns away tracks the same poses k turns away
+        let m = H4Model::chapter_example();
+        let home = [0.0, 0.0, -42.0, 0.0];
+        let mut q = Vec::new();
+        for i in 0..6 {
+            let t = i as f64 * 0.05;
+            q.extend(inverse_kinematics(&m, &[t, -t, -42.0 + t, 0.3 * t], &[1.0; 4]).q);
+        }
+        let o = TrackOptions::default();
+        let base = fk_track(&m, &q, &home, &o).unwrap();
+        for turns in [1.0, -3.0, 1e6] {
+            let tr = fk_track(&m, &q, &[0.0, 0.0, -42.0, turns * 2.0 * PI], &o).unwrap();
+            for k in 0..6 {
+                for c in 0..3 {
+                    assert!((tr.poses[4 * k + c] - base.poses[4 * k + c]).abs() < 1e-9);
+                }
+                let d = tr.poses[4 * k + 3] - base.poses[4 * k + 3] - turns * 2.0 * PI;
+                assert!(d.abs() < 1e-9 * (1.0 + turns.abs()), "turns {turns}, step {k}: {d}");
+            }
+        }
+        for th in [1.79769313e308, -1e300, 1e20] {
+            let tr = fk_track(&m, &q, &[0.0, -1.0, -5e-324, th], &o).unwrap();
+            let reduced = fk_track(&m, &q, &[0.0, -1.0, -5e-324, wrap(th)], &o).unwrap();
+            assert!(tr.poses.iter().all(|v| v.is_finite()), "{th}: {:?}", &tr.poses[..4]);
+            for k in 0..6 {
+                for c in 0..3 {
+                    assert_eq!(tr.poses[4 * k + c], reduced.poses[4 * k + c]);
+                }
+                // the turns are kept: θ − θ_reduced = th − wrap(th) to the rounding of th
+                let d = tr.poses[4 * k + 3] - reduced.poses[4 * k + 3] - (th - wrap(th));
+                assert!(d.abs() <= 4.0 * f64::EPSILON * th.abs(), "{th}: {d}");
+            }
+        }
     }
 
     #[test]

@@ -31,6 +31,7 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
+from .._display import result_display
 from ..errors import InputError
 from ..geometry import pose_error, rotation_zyx
 from ..status import Status, raise_for_status
@@ -41,6 +42,7 @@ SU2001_EMAX_PRINTED = np.array([5.94, 12.79, 42.33, 0.1164, 0.0674, 0.0047])
 SU2001_EMAX_SI = SU2001_EMAX_PRINTED * np.array([0.01, 0.01, 0.01, 1.0, 1.0, 1.0])
 
 
+@result_display
 @dataclass(frozen=True)
 class AccuracyBound:
     """Worst-case pose error bound (Su Eqs. 49-51).
@@ -58,6 +60,7 @@ class AccuracyBound:
     dp: np.ndarray
 
 
+@result_display
 @dataclass(frozen=True)
 class SagEffect:
     """Effect of using straight cables where the cables sag (Su Eq. 13).
@@ -87,7 +90,8 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     coordinate tolerance [m], scalar, (m,) or (m, 3) (Eq. 48: 0.01), used for both ends
     unless ``dp_platform`` (platform frame) / ``dp_base`` (world) override it. One pose (6,)
     → (6,) arrays (a singular Jacobian raises :class:`SingularityError`); (N, 6) → (N, 6)
-    with a per-pose status (SINGULAR / INVALID_INPUT rows are NaN).
+    with a per-pose status (SINGULAR / INVALID_INPUT rows are NaN; OUT_OF_BOUNDS where the
+    bound overflows the float range, which one pose raises as :class:`InputError`).
     """
     P, single = V.poses(pose, 6)
     m = robot.n_cables
@@ -98,6 +102,9 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, V.threads(threads))
     if single:
         s = int(st[0])
+        if s == Status.OUT_OF_BOUNDS:
+            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dl, dp) is beyond the "
+                             "floating-point range (the bound is linear in them)", what="dl/dp")
         raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
                                                      f"{P[0].tolist()}"})
         return AccuracyBound(w[0], fl[0], fa[0], s, dlv, V.as_float_array(dp, "dp"))

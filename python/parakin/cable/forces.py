@@ -19,9 +19,10 @@ import numpy as np
 
 import parakin._core as _core
 import parakin._validate as V
+from .._display import result_display
+from .._results import build
 from ..errors import InputError, NonFiniteError, ShapeError
 from ..geometry import rotation_zyx
-from .._results import build
 from ..status import Status, raise_for_status
 from . import tension as _tension
 
@@ -60,6 +61,7 @@ __all__ = [
 # ---------------------------------------------------------------------------------------
 
 
+@result_display
 @dataclass(frozen=True)
 class ForceFeasibility:
     """Result of :meth:`CableRobot.force_feasibility` (batched: leading axis N).
@@ -166,6 +168,7 @@ def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDU
     return build(ForceFeasibility, d, single)
 
 
+@result_display
 @dataclass(frozen=True)
 class FeasibilityAlong:
     """Result of :meth:`CableRobot.feasibility_along`.
@@ -242,6 +245,7 @@ def feasibility_along(robot, poses, times=None, wrench=None, bounds=None, *, thr
 # ---------------------------------------------------------------------------------------
 
 
+@result_display
 @dataclass(frozen=True)
 class TensionDistribution:
     """Result of :meth:`CableRobot.tension_distribution` (batched: leading axis N).
@@ -343,7 +347,12 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     mixes N and N·m; ``weights`` (6,) maps wrenches by ``diag(weights)`` first (e.g.
     ``(1, 1, 1, 1/L, 1/L, 1/L)``). Needs finite bounds (``bounds`` or the robot's).
     Returns a float (single pose) or (N,) array; ``return_status`` adds the status (OK for
-    s ≥ 0, INFEASIBLE, SINGULAR, INVALID_INPUT).
+    s ≥ 0, INFEASIBLE, SINGULAR, INVALID_INPUT, OUT_OF_BOUNDS for a margin beyond the float
+    range, NOT_CONVERGED; one pose raises for the last two). The margin scales with the
+    metric (``weights = k w`` gives ``k s``); nonzero weights whose magnitudes differ by
+    more than 1e10 are refused (:class:`InputError`: the weighted Jacobian would be
+    numerically rank-deficient at every pose); a zero weight makes it rank-deficient
+    (``s ≤ 0``).
     """
     P, single = V.poses(pose, 6)
     lo, hi = _bounds(robot, bounds)
@@ -360,11 +369,18 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     return_status = V.flag(return_status, "return_status")
     s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
-        raise_for_status(st[0], "cable direction", {Status.SINGULAR: _ZERO_LENGTH})
+        if st[0] == Status.SINGULAR:
+            raise_for_status(st[0], "cable direction", _ZERO_LENGTH)
+        if st[0] == Status.OUT_OF_BOUNDS:
+            raise InputError("capacity_margin: the margin for these bounds / weights is beyond the floating-point "
+                             "range", what="weights")
+        raise_for_status(st[0], "capacity_margin", {Status.NOT_CONVERGED: "capacity_margin: the SVD of the "
+                                                    "(rank-deficient) weighted Jacobian did not converge"})
         return (float(s[0]), int(st[0])) if return_status else float(s[0])
     return (s, st) if return_status else s
 
 
+@result_display
 @dataclass(frozen=True)
 class WrenchFeasibleWorkspace:
     """Poses whose capacity margin is ≥ 0: ``inside`` (N,) bool, ``margin`` (N,),

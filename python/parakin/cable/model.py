@@ -17,12 +17,18 @@ from ..errors import ModelError
 from ..io import toml as _toml
 from ..status import Status, raise_for_status
 from . import accuracy as _acc
+from . import fk as _fk
 from . import forces as _forces
 from . import singularity as _sing
 from . import statics as _statics
 from .kinematics import CableIK
 
 G0 = 9.80665
+
+#: Input types the scalar fast path hands straight to the ``_core.*_one`` entry points
+#: (validated there; anything they refuse — and every non-OK status — goes down the batched
+#: path, which raises exactly as it always has).
+_ONE = frozenset((np.ndarray, list, tuple))
 
 
 class CableRobot:
@@ -162,6 +168,14 @@ class CableRobot:
         zero-length cable raises :class:`SingularityError`); ``(N, 6)`` → batched arrays
         and a ``(N,)`` uint8 status (non-finite rows: ``INVALID_INPUT`` and NaN).
         """
+        if threads is None and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, units, vectors, st = _core.cable_ik_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return CableIK(lengths, units, vectors, st)
         P, single = V.poses(pose, 6)
         lengths, units, vectors, status = _core.cable_ik(self._model, P, V.threads(threads))
         if single:
@@ -184,6 +198,14 @@ class CableRobot:
 
         A single pose with a zero-length cable raises :class:`SingularityError`; in a batch,
         non-finite rows give NaN (use :meth:`ik_full` for the status array)."""
+        if threads is None and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, st = _core.cable_lengths_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return lengths
         P, single = V.poses(pose, 6)
         lengths, status = _core.cable_lengths(self._model, P, V.threads(threads))
         if single:
@@ -195,6 +217,14 @@ class CableRobot:
     def ik_jacobian(self, pose, *, threads=None, return_status=False):
         """Lengths and Jacobian in one pass: ``(lengths (m,), J (m, 6))`` or batched
         ``((N, m), (N, m, 6))`` (plus the status array with ``return_status``)."""
+        if threads is None and return_status is False and type(pose) in _ONE:  # scalar fast path
+            try:
+                lengths, jac, st = _core.cable_ik_jacobian_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return lengths, jac
         P, single = V.poses(pose, 6)
         return_status = V.flag(return_status, "return_status")
         lengths, jac, status = _core.cable_ik_jacobian(self._model, P, V.threads(threads))
@@ -209,6 +239,14 @@ class CableRobot:
         """Jacobian ``(m, 6)`` or ``(N, m, 6)``: row i = ``[u_iᵀ, ((R b_i) × u_i)ᵀ]``,
         ``l̇ = J [ṗ; ω]`` (ω in the world frame); ``Jᵀ`` is the structure matrix of
         ``Jᵀ f = w``. With ``return_status`` also the per-pose status."""
+        if threads is None and return_status is False and type(pose) in _ONE:  # scalar fast path
+            try:
+                jac, st = _core.cable_jacobian_one(self._model, pose)
+            except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+                pass
+            else:
+                if st == 0:
+                    return jac
         P, single = V.poses(pose, 6)
         return_status = V.flag(return_status, "return_status")
         jac, status = _core.cable_jacobian(self._model, P, V.threads(threads))
@@ -240,6 +278,35 @@ class CableRobot:
         """World-frame points ``(m, n, 3)`` along each sagging cable at one pose (base
         anchor first). See :func:`parakin.cable.statics.cable_curves`."""
         return _statics.cable_curves(self, pose, n=n, model=model, method=method)
+
+    # --- forward kinematics, cable wrench, stiffness (parakin.cable.fk) ----------------
+    def fk(self, lengths, guess=None, model="straight", *, max_iter=100, tol=1e-12, residual_tol=1e-6,
+           threads=None):
+        """Forward kinematics: the pose for cable lengths ``(m,)`` or ``(N, m)`` → ``.pose``,
+        ``.converged``, ``.residual``, ``.status``, ``.iterations`` (``.H``, ``.V`` for the
+        sag models). ``model`` "straight" (straight lengths; least squares for m > 6) |
+        "catenary" | "elastic" (unstretched lengths, platform in equilibrium under its
+        weight). See :func:`parakin.cable.fk.fk`."""
+        return _fk.fk(self, lengths, guess, model, max_iter=max_iter, tol=tol, residual_tol=residual_tol,
+                      threads=threads)
+
+    def fk_track(self, lengths, pose0=None, model="straight", *, max_iter=100, tol=1e-12, residual_tol=1e-6,
+                 threads=None):
+        """Forward kinematics along a trajectory ``(N, m)`` (or ``(K, N, m)``), each step
+        warm-started from the previous one. See :func:`parakin.cable.fk.fk_track`."""
+        return _fk.fk_track(self, lengths, pose0, model, max_iter=max_iter, tol=tol, residual_tol=residual_tol,
+                            threads=threads)
+
+    def cable_wrench(self, pose, unstretched, model=None, *, full=False, threads=None):
+        """Net wrench ``[F; M about p]`` (6,) the cables exert on the platform at ``pose``
+        with unstretched lengths ``unstretched``. See :func:`parakin.cable.fk.cable_wrench`."""
+        return _fk.cable_wrench(self, pose, unstretched, model, full=full, threads=threads)
+
+    def stiffness(self, pose, model=None, *, unstretched=None, full=False, threads=None):
+        """Stiffness ``−∂(cable_wrench)/∂[x, y, z, α, β, γ]`` (6, 6) at fixed unstretched
+        lengths (default: those holding the platform at ``pose``). See
+        :func:`parakin.cable.fk.stiffness`."""
+        return _fk.stiffness(self, pose, model, unstretched=unstretched, full=full, threads=threads)
 
     # --- forces (parakin.cable.forces) ---------------------------------------------------
     def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, threads=None):

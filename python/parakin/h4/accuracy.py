@@ -17,11 +17,13 @@ import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
                          _nonneg, _poses_times, _seed, _summarise)
+from .._display import result_display
 from ..errors import InputError
 from ..status import Status, raise_for_status
 from .kinematics import branch_signs as _branch
 
 
+@result_display
 @dataclass(frozen=True)
 class H4AccuracyBound:
     """Worst-case H4 pose error ``[x, y, z, θ]`` (robot units, rad): ``worst`` = sum of
@@ -44,7 +46,8 @@ def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threa
     ``|δq_i| ≤ dq``, rod lengths ``|δM_i| ≤ dM``, rail-origin coordinates ``|δP_ic| ≤ dP`` (scalars,
     (4,) or (4, 3) for dP), through ``δX = J_x⁻¹[diag(J_q) δq + diag(M) δM + A_iB_iᵀ δP]``
     (Eq. 34). Robot units (chapter preset: as printed) and rad. One pose raises on an
-    unreachable pose or singular J_x; (N, 4) returns a status per pose."""
+    unreachable pose or singular J_x (and an overflowing bound, OUT_OF_BOUNDS in a batch,
+    as :class:`InputError`); (N, 4) returns a status per pose."""
     P, single = V.poses(pose, 4)
     tq, tm, tp = _h4_tol(dq, dM, dP)
     w, a, r, p, st = _core.h4_accuracy_bound(robot._model, P, _branch(branch), tq, tm, tp, V.threads(threads))
@@ -52,6 +55,9 @@ def h4_accuracy_bound(robot, pose, dq=0.01, dM=0.01, dP=0.01, branch=1, *, threa
         s = int(st[0])
         if s == Status.UNREACHABLE:
             robot.ik_full(P[0], branch)  # raises with the chain named
+        if s == Status.OUT_OF_BOUNDS:
+            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dq, dM, dP) is beyond the "
+                             "floating-point range (the bound is linear in them)", what="dq/dM/dP")
         raise_for_status(s, "J_x", {Status.SINGULAR: f"J_x (Eq. 34) is singular at pose {P[0].tolist()}",
                                     Status.UNREACHABLE: f"pose {P[0].tolist()} is unreachable"})
         return H4AccuracyBound(w[0], a[0], r[0], p[0], s)
