@@ -205,7 +205,8 @@ def test_single_pose_entry_points_equal_the_batch(fast):
     P = fast_poses(20, seed=7)
     L, U, Vv, st = _core.cable_ik(fast, P)
     LJ, J, _ = _core.cable_ik_jacobian(fast, P)
-    D, _ = _core.cable_det_j2(fast, P)
+    Dd = _core.cable_det_j2(fast, P)
+    D = np.stack([Dd["det_j2"], Dd["det_j"], Dd["prod_l"]], axis=1)
     for r in range(len(P)):
         l, u, v, s = _core.cable_ik_one(fast, P[r])
         assert s == st[r] and np.array_equal(l, L[r]) and np.array_equal(u, U[r]) and np.array_equal(v, Vv[r])

@@ -31,8 +31,12 @@ pub fn det_j2_of(data: &CableData) -> (f64, f64, f64) {
 crate::row_outputs! {
     /// Outputs of [`det_j2_into`].
     pub struct DetJ2Out / DetJ2Batch () {
-        /// (N, 3) `[det_j2, det_j, prod_l]` (NaN where the status is not OK).
-        values: f64 = [3],
+        /// (N,) `det J2 = l_1⋯l_6 · det J` (Eq. 39; NaN where the status is not OK).
+        det_j2: f64 = [],
+        /// (N,) `det J`.
+        det_j: f64 = [],
+        /// (N,) `l_1⋯l_6`.
+        prod_l: f64 = [],
     }
 }
 
@@ -57,7 +61,7 @@ pub fn det_j2_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: DetJ
         if k.status == Status::Ok {
             let (det, prod) = fixed::det_and_prod(&k);
             let v = [prod * det, det, prod];
-            o.values.copy_from_slice(&v);
+            (o.det_j2[0], o.det_j[0], o.prod_l[0]) = (v[0], v[1], v[2]);
             // a value that is not finite never carries OK: NaN (singular arithmetic) or an
             // overflow of l_1⋯l_6 · det J (astronomical lengths)
             if v.iter().any(|x| x.is_nan()) {
@@ -67,24 +71,24 @@ pub fn det_j2_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: DetJ
                 return Status::OutOfBounds;
             }
         } else {
-            o.values.fill(f64::NAN);
+            (o.det_j2[0], o.det_j[0], o.prod_l[0]) = (f64::NAN, f64::NAN, f64::NAN);
         }
         k.status
     })
 }
 
 /// `det J2` (Eq. 39, = `l_1⋯l_6 · det J`), `det J` and `l_1⋯l_6` of `N` poses (row-major
-/// `(N, 6)`) → `((N, 3) row-major [det_j2, det_j, prod_l], (N,) status)`. Only for
+/// `(N, 6)`) → the typed batch (`det_j2`, `det_j`, `prod_l`, `status`, each (N,)). Only for
 /// six-cable robots (the LSM is a 6-6 construction): other models are an
 /// [`Error::Invalid`]. Status: IK status (INVALID_INPUT for non-finite rows, SINGULAR for
 /// a zero-length cable); NaN outputs where not OK.
-pub fn det_j2_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<(Vec<f64>, Vec<u8>)> {
+pub fn det_j2_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<DetJ2Batch> {
     check_six(model)?;
     let n = rows_of("poses", poses, 6)?;
     let mut b = DetJ2Batch::alloc(n)?;
     let (v, st) = b.view();
     det_j2_into(&threads.into(), model, poses, v, st)?;
-    Ok((b.values, b.status))
+    Ok(b)
 }
 
 #[cfg(test)]
@@ -98,15 +102,16 @@ mod tests {
         let m = CableModel::fast_2001();
         let h = std::f64::consts::FRAC_PI_2;
         let poses = [0.0, 0.0, -150.0, h - 1e-3, 0.0, 0.0, 0.0, 0.0, -150.0, h + 1e-3, 0.0, 0.0, 0.0, 0.0, -150.0, h, 0.0, 0.0, 0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
-        let (out, st) = det_j2_batch(&m, &poses, Threads::Exactly(1)).unwrap();
-        assert!(st.iter().all(|&s| s == 0));
-        assert!(out[0] * out[3] < 0.0);
-        assert!(out[6].abs() < 1e-12 * out[9].abs());
-        assert!((out[9] - out[10] * out[11]).abs() <= 1e-12 * out[9].abs());
+        let b = det_j2_batch(&m, &poses, Threads::Exactly(1)).unwrap();
+        let d = &b.det_j2;
+        assert!(b.status.iter().all(|&s| s == 0));
+        assert!(d[0] * d[1] < 0.0);
+        assert!(d[2].abs() < 1e-12 * d[3].abs());
+        assert!((d[3] - b.det_j[3] * b.prod_l[3]).abs() <= 1e-12 * d[3].abs());
         let bad = [f64::NAN; 6];
-        let (o, s) = det_j2_batch(&m, &bad, Threads::Exactly(1)).unwrap();
-        assert_eq!(s[0], Status::InvalidInput.code());
-        assert!(o[0].is_nan());
+        let b = det_j2_batch(&m, &bad, Threads::Exactly(1)).unwrap();
+        assert_eq!(b.status[0], Status::InvalidInput.code());
+        assert!(b.det_j2[0].is_nan() && b.det_j[0].is_nan() && b.prod_l[0].is_nan());
     }
 
     #[test]
@@ -114,13 +119,14 @@ mod tests {
         // cr.det_j2([0,0,0,0,5e-324,0]) returned NaN with status OK: all cables horizontal
         // (a zero column of J) and subnormal entries
         let m = CableModel::fast_2001();
-        let (o, s) = det_j2_batch(&m, &[0.0, 0.0, 0.0, 0.0, 5e-324, 0.0], Threads::Exactly(1)).unwrap();
-        assert_eq!(s[0], Status::Ok.code());
-        assert_eq!(o[0], 0.0); // exactly singular: det J = 0
+        let b = det_j2_batch(&m, &[0.0, 0.0, 0.0, 0.0, 5e-324, 0.0], Threads::Exactly(1)).unwrap();
+        assert_eq!(b.status[0], Status::Ok.code());
+        assert_eq!(b.det_j2[0], 0.0); // exactly singular: det J = 0
         // whatever the pose, a non-finite value never carries OK
         for x in [1e40, 1e50, 1e53, 1e100] {
-            let (o, s) = det_j2_batch(&m, &[x, 0.0, 0.0, 0.0, 0.0, 0.0], Threads::Exactly(1)).unwrap();
-            assert!(o.iter().all(|v| v.is_finite()) || s[0] != Status::Ok.code(), "{x}: {o:?} {s:?}");
+            let b = det_j2_batch(&m, &[x, 0.0, 0.0, 0.0, 0.0, 0.0], Threads::Exactly(1)).unwrap();
+            let o = [b.det_j2[0], b.det_j[0], b.prod_l[0]];
+            assert!(o.iter().all(|v| v.is_finite()) || b.status[0] != Status::Ok.code(), "{x}: {o:?} {:?}", b.status);
         }
     }
 }

@@ -107,18 +107,18 @@ fn h4_lcaa<'py>(
     b.dict(py)
 }
 
-/// det J2 of the LSM (Su Eq. 39 = l_1⋯l_6 det J) of ``(N, 6)`` poses →
-/// ``(values (N, 3) [det_j2, det_j, prod_l], status (N,))``. Six-cable robots only.
+/// det J2 of the LSM (Su Eq. 39 = l_1⋯l_6 det J) of ``(N, 6)`` poses → a dict of (N,)
+/// arrays ``det_j2``, ``det_j``, ``prod_l`` and ``status``. Six-cable robots only.
 #[pyfunction]
 #[pyo3(signature = (model, poses, threads=ThreadsArg::ALL))]
-fn cable_det_j2<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+fn cable_det_j2<'py>(py: Python<'py>, model: &PyCableModel, poses: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyDict>> {
     let (m, p) = (&*model.inner, rows("poses", &poses, 6)?);
     let mut b = Batch::new(py, p.len() / 6, lsm::DetJ2Out::layout())?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
         lsm::det_j2_into(exec, m, p, v, st)
     })?;
-    b.tuple(py)
+    b.dict(py)
 }
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -56,11 +56,12 @@ def cable_det_j2(robot, pose, *, threads=None, return_status=False):
     _six(robot, "det_j2")
     P, single = V.poses(pose, 6)
     return_status = V.flag(return_status, "return_status")
-    out, st = _core.cable_det_j2(robot._model, P, V.threads(threads))
+    d = _core.cable_det_j2(robot._model, P, V.threads(threads))
+    out, st = d["det_j2"], d["status"]
     if single:
         raise_for_status(st[0], "cable direction", {Status.SINGULAR: "a cable has zero length at this pose"})
-        return (float(out[0, 0]), int(st[0])) if return_status else float(out[0, 0])
-    return (out[:, 0], st) if return_status else out[:, 0]
+        return (float(out[0]), int(st[0])) if return_status else float(out[0])
+    return (out, st) if return_status else out
 
 
 def cable_lsm_jacobian(robot, pose, frame="rpy") -> LSMJacobian:
