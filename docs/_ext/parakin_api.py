@@ -49,7 +49,7 @@ logger = logging.getLogger(__name__)
 DOCUMENTED = [
     "parakin.cable.model", "parakin.cable.kinematics", "parakin.cable.statics",
     "parakin.cable.forces", "parakin.cable.tension", "parakin.cable.singularity",
-    "parakin.cable.lsm", "parakin.cable.accuracy",
+    "parakin.cable.lsm", "parakin.cable.accuracy", "parakin.cable.fk",
     "parakin.h4.model", "parakin.h4.kinematics", "parakin.h4.fk", "parakin.h4.fk_chapter",
     "parakin.h4.architecture", "parakin.h4.singularity", "parakin.h4.accuracy",
     "parakin.motion.trajectories", "parakin.motion.fast2001", "parakin.motion.profiles",
@@ -61,7 +61,7 @@ DOCUMENTED = [
     "parakin.io.wirex",
     "parakin.papers", "parakin.papers.su2001", "parakin.papers.h4_chapter",
     "parakin.report.analyze", "parakin.report.cli",
-    "parakin.errors", "parakin.status", "parakin.config",
+    "parakin.errors", "parakin.status", "parakin.config", "parakin.certify",
 ]
 
 #: Public modules deliberately without an API page: packages whose ``__init__`` only

@@ -44,7 +44,7 @@ _MODELS = ("straight", "catenary", "elastic")
 @dataclass(frozen=True)
 class CableFK:
     """Forward kinematics of one length vector (``pose`` (6,), scalars) or a batch (leading
-    axis N). ``pose`` [m, rad]; ``converged``; ``residual`` (straight: max |ℓ_i − L_i| [m];
+    axis N). ``pose`` [m, rad]; ``converged``; ``residual`` (straight: ``max |ℓ_i − L_i|`` [m];
     sag models: max-norm of the equilibrium residual [N, N·m]); ``status`` (OK, SLACK: a
     cable is drooping/slack at the solution, UNREACHABLE: no pose gives the lengths (the
     least-squares pose is returned for straight cables), NOT_CONVERGED, SINGULAR,
