@@ -93,13 +93,6 @@ pub fn jacobi_singular_values<const R: usize, const C: usize>(mut cols: [[f64; R
     if !cols.iter().flatten().all(|v| v.is_finite()) {
         return None;
     }
-    let dot = |x: &[f64; R], y: &[f64; R]| -> f64 {
-        let mut s = 0.0;
-        for k in 0..R {
-            s += x[k] * y[k];
-        }
-        s
-    };
     let tol = 4e-15 * C as f64;
     let mut nrm = [0.0f64; C];
     for _sweep in 0..40 {
@@ -109,23 +102,7 @@ pub fn jacobi_singular_values<const R: usize, const C: usize>(mut cols: [[f64; R
         let mut rotated = false;
         for p in 0..C {
             for q in (p + 1)..C {
-                let g = dot(&cols[p], &cols[q]);
-                let (al, be) = (nrm[p], nrm[q]);
-                if g == 0.0 || g.abs() <= tol * (al * be).sqrt() {
-                    continue;
-                }
-                rotated = true;
-                let zeta = (be - al) / (2.0 * g);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let cs = 1.0 / (1.0 + t * t).sqrt();
-                let sn = cs * t;
-                let (cp, cq) = (cols[p], cols[q]);
-                for k in 0..R {
-                    cols[p][k] = cs * cp[k] - sn * cq[k];
-                    cols[q][k] = sn * cp[k] + cs * cq[k];
-                }
-                nrm[p] = (al - t * g).max(0.0);
-                nrm[q] = (be + t * g).max(0.0);
+                rotated |= jacobi_rotate(&mut cols, &mut nrm, p, q, tol);
             }
         }
         if !rotated {
@@ -137,6 +114,48 @@ pub fn jacobi_singular_values<const R: usize, const C: usize>(mut cols: [[f64; R
         }
     }
     None
+}
+
+/// `xᵀy` of two stack vectors.
+#[inline(always)]
+pub fn dot<const R: usize>(x: &[f64; R], y: &[f64; R]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..R {
+        s += x[k] * y[k];
+    }
+    s
+}
+
+/// One one-sided (Hestenes) Jacobi rotation of columns `p` and `q` of `cols`, with their
+/// squared norms `nrm` updated by the exact rotation identities (`α' = α − t g`,
+/// `β' = β + t g`; the rotation zeroes `g = c_pᵀc_q`). `false` (nothing changed) when
+/// the pair is already orthogonal to `tol` (`|g| ≤ tol √(α β)`). The step shared by every
+/// Jacobi SVD of the core, whatever order it visits the pairs in.
+#[inline(always)]
+pub fn jacobi_rotate<const R: usize, const C: usize>(
+    cols: &mut [[f64; R]; C],
+    nrm: &mut [f64; C],
+    p: usize,
+    q: usize,
+    tol: f64,
+) -> bool {
+    let g = dot(&cols[p], &cols[q]);
+    let (al, be) = (nrm[p], nrm[q]);
+    if g == 0.0 || g.abs() <= tol * (al * be).sqrt() {
+        return false;
+    }
+    let zeta = (be - al) / (2.0 * g);
+    let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+    let cs = 1.0 / (1.0 + t * t).sqrt();
+    let sn = cs * t;
+    let (cp, cq) = (cols[p], cols[q]);
+    for k in 0..R {
+        cols[p][k] = cs * cp[k] - sn * cq[k];
+        cols[q][k] = sn * cp[k] + cs * cq[k];
+    }
+    nrm[p] = (al - t * g).max(0.0);
+    nrm[q] = (be + t * g).max(0.0);
+    true
 }
 
 #[cfg(test)]

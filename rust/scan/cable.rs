@@ -289,13 +289,7 @@ pub fn jacobi_singular_values<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[
     if !c.iter().flatten().all(|v| v.is_finite()) {
         return None;
     }
-    let dot = |x: &[f64; M], y: &[f64; M]| -> f64 {
-        let mut s = 0.0;
-        for k in 0..M {
-            s += x[k] * y[k];
-        }
-        s
-    };
+    use crate::small::{dot, jacobi_rotate};
     let mut nrm = [0.0f64; 6];
     for j in 0..6 {
         nrm[j] = dot(&c[j], &c[j]);
@@ -305,24 +299,7 @@ pub fn jacobi_singular_values<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[
         let mut rotated = false;
         for round in &ROUNDS6 {
             for &(p, q) in round {
-                let g = dot(&c[p], &c[q]);
-                let (al, be) = (nrm[p], nrm[q]);
-                if g == 0.0 || g.abs() <= TOL * (al * be).sqrt() {
-                    continue;
-                }
-                rotated = true;
-                let zeta = (be - al) / (2.0 * g);
-                let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-                let cs = 1.0 / (1.0 + t * t).sqrt();
-                let sn = cs * t;
-                let (cp, cq) = (c[p], c[q]);
-                for k in 0..M {
-                    c[p][k] = cs * cp[k] - sn * cq[k];
-                    c[q][k] = sn * cp[k] + cs * cq[k];
-                }
-                // the rotation zeroes g: α' = α − t g, β' = β + t g
-                nrm[p] = (al - t * g).max(0.0);
-                nrm[q] = (be + t * g).max(0.0);
+                rotated |= jacobi_rotate(c, &mut nrm, p, q, TOL);
             }
         }
         if !rotated {
