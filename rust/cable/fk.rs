@@ -125,6 +125,22 @@ pub struct FkSolution {
     pub v: Vec<f64>,
 }
 
+impl FkSolution {
+    /// The answer for an invalid input row of `m` cables: NaN everywhere, INVALID_INPUT
+    /// (also the starting value a solve overwrites).
+    fn invalid(m: usize) -> Self {
+        FkSolution {
+            pose: [f64::NAN; 6],
+            residual: f64::NAN,
+            iterations: 0,
+            converged: false,
+            status: Status::InvalidInput,
+            big_h: vec![f64::NAN; m],
+            v: vec![f64::NAN; m],
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------
 // pose helpers
 // ---------------------------------------------------------------------------------------
@@ -356,15 +372,7 @@ fn bad_lengths(lengths: &[f64]) -> bool {
 /// Straight-cable forward kinematics of one length vector (see the module docs).
 pub fn fk_straight(model: &CableModel, lengths: &[f64], guess: &[f64; 6], opt: &FkOptions) -> FkSolution {
     let m = model.n_cables();
-    let nan = FkSolution {
-        pose: [f64::NAN; 6],
-        residual: f64::NAN,
-        iterations: 0,
-        converged: false,
-        status: Status::InvalidInput,
-        big_h: vec![f64::NAN; m],
-        v: vec![f64::NAN; m],
-    };
+    let nan = FkSolution::invalid(m);
     if lengths.len() != m || bad_lengths(lengths) || guess.iter().any(|v| !v.is_finite()) {
         return nan;
     }
@@ -701,15 +709,7 @@ fn chord_estimate(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64
 /// guess itself first (tracking), else from the straight-cable start built from the guess.
 pub fn fk_sag(model: &CableModel, l0: &[f64], guess: &[f64; 6], opt: &FkOptions, warm: bool) -> FkSolution {
     let m = model.n_cables();
-    let mut sol = FkSolution {
-        pose: [f64::NAN; 6],
-        residual: f64::NAN,
-        iterations: 0,
-        converged: false,
-        status: Status::InvalidInput,
-        big_h: vec![f64::NAN; m],
-        v: vec![f64::NAN; m],
-    };
+    let mut sol = FkSolution::invalid(m);
     if l0.len() != m || bad_lengths(l0) || guess.iter().any(|v| !v.is_finite()) {
         return sol;
     }
