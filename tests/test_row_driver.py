@@ -118,14 +118,15 @@ def test_ctrl_c_stops_a_long_call_quickly_and_keeps_finished_rows(fast, threads)
     timer.join()
     assert elapsed < 0.3 + 2.0, elapsed  # stops well within 0.5 s of the signal, with margin for load
     d = info.value.partial
+    k = info.value.rows_evaluated
+    assert 0 < k < len(P)
+    # the partial holds the evaluated prefix: every array cut to its first k rows, none of
+    # them "not evaluated"
+    assert all(len(a) == k for a in d.values()), {n: a.shape for n, a in d.items()}
     st = d["status"]
-    done = st != NOT_EVALUATED
-    assert 0 < done.sum() < len(P)
-    assert info.value.rows_evaluated == done.sum()
-    assert np.all(np.isnan(d["H"][~done]))
-    assert not d["converged"][~done].any()
+    assert np.all(st != NOT_EVALUATED)
     # the finished rows are exactly what a fresh call gives for them
-    idx = np.flatnonzero(done)[:: max(1, done.sum() // 300)]
+    idx = np.arange(0, k, max(1, k // 300))
     ref = _core.catenary_statics(fast, np.ascontiguousarray(P[idx]), threads=1)
     for k in ["H", "V", "T_platform", "residual"]:
         np.testing.assert_array_equal(d[k][idx], ref[k])

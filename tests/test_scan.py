@@ -245,6 +245,35 @@ def test_ctrl_c_inside_a_reduced_chunk_keeps_its_finished_prefix():
     assert res["det_inv"].count == ok.sum() and res["det_inv"].min == v[ok].min() and res["det_inv"].max == v[ok].max()
 
 
+def test_ctrl_c_inside_a_full_output_chunk_keeps_its_finished_prefix():
+    """The same for a scan that keeps every value: Ctrl-C inside one big chunk kept
+    nothing of it; now the chunk's evaluated prefix lands in the result."""
+    import _thread
+    import threading
+
+    h4 = pk.H4.chapter_example()
+    g = pk.grid(h4, x=np.linspace(-8, 8, 300), y=np.linspace(-8, 8, 300), theta=np.linspace(-0.5, 0.5, 100))
+    timer = threading.Timer(1.0, _thread.interrupt_main)
+    timer.start()
+    try:
+        res = pk.scan(h4, g, ["det_inv"], chunk_size=2**24, progress=False, threads=2)
+    finally:
+        timer.join()
+    k = res.n_evaluated
+    assert not res.complete and 0 < k < g.size, k
+    ev = res.evaluated.reshape(-1)
+    assert ev[:k].all() and not ev[k:].any()
+    st = res.status.reshape(-1)
+    v = res["det_inv"].reshape(-1)
+    assert np.all(st[k:] == NOT_EVALUATED) and np.all(np.isnan(v[k:]))
+    assert res.status_counts.sum() == k
+    # the kept values are those of a scan of the first k poses
+    idx = np.arange(0, k, max(1, k // 2000))
+    ref = pk.scan(h4, g.poses(0, k)[idx], ["det_inv"], progress=False)
+    np.testing.assert_array_equal(v[idx], ref["det_inv"])
+    np.testing.assert_array_equal(st[idx], ref.status)
+
+
 def test_xarray_and_save_round_trip(tmp_path):
     g = pk.grid(CR, x=np.linspace(-5, 5, 4), gamma=np.linspace(-0.1, 0.1, 3))
     res = pk.scan(CR, g, metrics=["det", "sigma_min"], reduce={"sigma_min": ("hist", [0, 0.5, 1, 2])}, progress=False)

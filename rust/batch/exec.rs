@@ -84,18 +84,27 @@ pub const POLL: Duration = Duration::from_millis(50);
 pub struct Exec<'c> {
     pub threads: Threads,
     pub cancel: Option<&'c (dyn Fn() -> bool + Sync)>,
+    /// After a cancellation, write the unset value (NaN / 0) into the rows that were not
+    /// evaluated (default). `false` leaves their values as they are (only their status
+    /// is set to `NOT_EVALUATED`): for callers that hand back only the evaluated prefix,
+    /// so an interrupted call over a huge fresh output does not touch its untouched pages.
+    pub fill_unfinished: bool,
 }
 
 impl std::fmt::Debug for Exec<'_> {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Exec").field("threads", &self.threads).field("cancel", &self.cancel.is_some()).finish()
+        f.debug_struct("Exec")
+            .field("threads", &self.threads)
+            .field("cancel", &self.cancel.is_some())
+            .field("fill_unfinished", &self.fill_unfinished)
+            .finish()
     }
 }
 
 impl<'c> Exec<'c> {
     /// No cancellation.
     pub fn new(threads: Threads) -> Self {
-        Exec { threads, cancel: None }
+        Exec { threads, cancel: None, fill_unfinished: true }
     }
     /// Serial, no cancellation.
     pub fn serial() -> Self {
@@ -103,7 +112,12 @@ impl<'c> Exec<'c> {
     }
     /// With a cancellation check.
     pub fn with_cancel(self, cancel: &'c (dyn Fn() -> bool + Sync)) -> Self {
-        Exec { threads: self.threads, cancel: Some(cancel) }
+        Exec { cancel: Some(cancel), ..self }
+    }
+    /// Leave the values of unevaluated rows unwritten after a cancellation (see
+    /// [`Exec::fill_unfinished`]).
+    pub fn without_unfinished_fill(self) -> Self {
+        Exec { fill_unfinished: false, ..self }
     }
     pub(crate) fn cancelled(&self) -> bool {
         self.cancel.is_some_and(|c| c())

@@ -15,7 +15,9 @@
 //! - **cancellation** ([`Exec::cancel`]): checked on the calling thread about every
 //!   [`POLL`]; when it fires, workers stop after their current chunk, finished rows are
 //!   kept and every unfinished row gets status [`NOT_EVALUATED`] and unset values
-//!   (NaN / 0), and [`Done::interrupted`] is set.
+//!   (NaN / 0; unless [`Exec::fill_unfinished`] is off), and [`Done::interrupted`] is
+//!   set. The evaluated rows are always the prefix `0 .. Done::evaluated` (chunks are
+//!   claimed in order and every claimed chunk is finished).
 //!
 //! [`fold`] is the reducing variant (scans that keep no per-row output): fixed blocks,
 //! per-block partial results merged in index order, memory bounded independently of N.
@@ -165,7 +167,9 @@ where
             if !rest.status.is_empty() && exec.cancel.is_some() && last.elapsed() >= POLL {
                 last = Instant::now();
                 if exec.cancelled() {
-                    rest.out.fill_unset();
+                    if exec.fill_unfinished {
+                        rest.out.fill_unset();
+                    }
                     rest.status.fill(NOT_EVALUATED);
                     return Done { rows: n, evaluated: rest.start, interrupted: true };
                 }
@@ -199,7 +203,9 @@ where
         }
     });
     if let Some(mut r) = queue.into_inner().unwrap_or_else(|e| e.into_inner()) {
-        r.out.fill_unset();
+        if exec.fill_unfinished {
+            r.out.fill_unset();
+        }
         r.status.fill(NOT_EVALUATED);
     }
     Done { rows: n, evaluated: evaluated.into_inner(), interrupted: stop.into_inner() }

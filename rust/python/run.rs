@@ -13,11 +13,13 @@
 //! ```
 //!
 //! **Interrupts.** When Ctrl-C (or any signal whose Python handler raises) arrives during
-//! a call, the workers finish the chunk they are on and stop; rows not evaluated get
-//! status 255 (`NOT_EVALUATED`) and NaN / 0 values, and the call raises the exception the
-//! signal handler raised (normally `KeyboardInterrupt`) with two extra attributes:
-//! `partial` (exactly what the call would have returned, with the finished rows filled)
-//! and `rows_evaluated`. So `except KeyboardInterrupt as e: e.partial` keeps the work done.
+//! a call, the workers finish the chunk they are on and stop (the finished rows are always
+//! the first ones), and the call raises the exception the signal handler raised (normally
+//! `KeyboardInterrupt`) with two extra attributes: `rows_evaluated` (k) and `partial`:
+//! what the call would have returned for its first k rows (every array cut to its first
+//! k rows, exactly the values a call on those rows alone gives; no row of it has status
+//! 255). So `except KeyboardInterrupt as e: e.partial` keeps the work done. The rows not
+//! evaluated are never written (on a huge output the interrupt costs nothing extra).
 
 use crate::batch::{check_memory, layout_bytes, Done, Dtype, Exec, Field, RawView, Threads};
 use crate::Error;
@@ -176,7 +178,7 @@ impl<'py> Batch<'py> {
         F: FnOnce(&mut Bufs, &Exec<'_>) -> crate::Result<Done> + Send,
     {
         let mut bufs = self.bufs.take().ok_or_else(|| Error::Invalid("internal: batch run twice".into()))?;
-        let (done, caught) = run_detached(py, threads.0, |exec| f(&mut bufs, exec));
+        let (done, caught) = run_detached_with(py, threads.0, false, |exec| f(&mut bufs, exec));
         let done = done?;
         if done.interrupted || caught.is_some() {
             let e = caught.unwrap_or_else(|| PyKeyboardInterrupt::new_err("interrupted"));
@@ -195,19 +197,25 @@ impl<'py> Batch<'py> {
 
     /// Build the return value with `build`; after an interrupt, raise instead with the
     /// value attached as `partial`.
-    pub fn finish<R, B>(self, py: Python<'py>, build: B) -> PyResult<R>
+    pub fn finish<R, B>(mut self, py: Python<'py>, build: B) -> PyResult<R>
     where
         R: IntoPyObject<'py>,
         B: FnOnce(&Self) -> PyResult<R>,
     {
-        let value = build(&self)?;
-        match self.interrupt {
-            None => Ok(value),
-            Some((e, evaluated)) => {
-                let partial = value.into_pyobject(py).map_err(Into::into)?;
-                Err(with_partial(py, e, partial.into_any().into_bound(), evaluated))
-            }
+        let Some((e, evaluated)) = self.interrupt.take() else {
+            return build(&self);
+        };
+        // the evaluated rows are the prefix 0..evaluated: hand back views of just those
+        // (the driver did not write the rest, so an interrupted call over a huge output
+        // never touches its unevaluated pages)
+        let mut b = self;
+        let cut = pyo3::types::PySlice::new(py, 0, evaluated as isize, 1);
+        for a in b.arrays.iter_mut() {
+            *a = a.get_item(&cut)?;
         }
+        b.status = b.status.get_item(&cut)?;
+        let partial = build(&b)?.into_pyobject(py).map_err(Into::into)?;
+        Err(with_partial(py, e, partial.into_any().into_bound(), evaluated))
     }
 
     /// `(field arrays…, status)` in declaration order.
@@ -260,6 +268,15 @@ where
     F: FnOnce(&Exec<'_>) -> R + Send,
     R: Send,
 {
+    run_detached_with(py, threads, true, f)
+}
+
+/// [`run_detached`] with [`Exec::fill_unfinished`] set to `fill`.
+fn run_detached_with<R, F>(py: Python<'_>, threads: Threads, fill: bool, f: F) -> (R, Option<PyErr>)
+where
+    F: FnOnce(&Exec<'_>) -> R + Send,
+    R: Send,
+{
     let caught: Mutex<Option<PyErr>> = Mutex::new(None);
     let cancel = || -> bool {
         Python::attach(|py| match py.check_signals() {
@@ -272,6 +289,9 @@ where
             }
         })
     };
-    let r = py.detach(|| f(&Exec::new(threads).with_cancel(&cancel)));
+    let r = py.detach(|| {
+        let exec = Exec::new(threads).with_cancel(&cancel);
+        f(&if fill { exec } else { exec.without_unfinished_fill() })
+    });
     (r, caught.into_inner().unwrap_or_else(|e| e.into_inner()))
 }

@@ -149,9 +149,25 @@ def _eval_chunk(robot, plan: _Plan, start: int, stop: int, threads: int, poses=N
             raise
         return _reduce_acc(plan, r, start, lo)
     if plan.rust_names:
-        vals, status = _core.scan_chunk(model, plan.rust_names, lo, hi, threads=threads, **kw, **extra)
+        try:
+            vals, status = _core.scan_chunk(model, plan.rust_names, lo, hi, threads=threads, **kw, **extra)
+        except KeyboardInterrupt as exc:
+            # the kernel hands back its first rows_evaluated rows: keep them when every
+            # metric is a Rust one (a Python metric would still have to run on them)
+            part, k = getattr(exc, "partial", None), getattr(exc, "rows_evaluated", 0)
+            if isinstance(part, tuple) and k and all(plan.metric_cols[m][0] == "rust" for m in plan.names):
+                exc.chunk_result = (_chunk_out(robot, plan, part[0], part[1], start, start + k, None), int(k))
+            raise
     else:
         vals, status = np.empty((n, 0)), np.zeros(n, np.uint8)
+    return _chunk_out(robot, plan, vals, status, start, stop, poses)
+
+
+def _chunk_out(robot, plan: _Plan, vals, status, start: int, stop: int, poses):
+    """The chunk result of :func:`_eval_chunk` from the Rust kernels' values (n, k) and
+    status (n,) for poses ``start..stop``: the Python metrics evaluated, the reduced
+    metrics accumulated."""
+    n = stop - start
     status = np.asarray(status, dtype=np.uint8)  # a fresh array of the call: no copy
     P = None
     out = {}
