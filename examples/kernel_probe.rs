@@ -153,6 +153,13 @@ fn case_single_ik(m: &CableModel, p: &[f64]) {
     }
 }
 
+#[inline(never)]
+fn case_monte_carlo(m: &CableModel, method: parakin::accuracy::McMethod) {
+    let tol = parakin::accuracy::CableTolerances { dl: vec![0.1 / 3.0; 6], dp_platform: vec![0.01 / 3.0; 18], dp_base: vec![0.01 / 3.0; 18] };
+    let home = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
+    black_box(parakin::accuracy::cable_monte_carlo(m, &home, N, &tol, 0, parakin::accuracy::Distribution::Normal, method, false, T1).ok());
+}
+
 fn main() {
     let case = std::env::args().nth(1).unwrap_or_else(|| "list".into());
     let fast = CableModel::fast_2001();
@@ -182,7 +189,8 @@ fn main() {
     let all = [
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
         "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
-        "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik",
+        "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik", "mc_fk",
+        "mc_linear",
     ];
     let run = |c: &str| match c {
         "cable_ik" => case_cable_ik(&fast, &fp),
@@ -198,6 +206,8 @@ fn main() {
         "nnls_6x8" => case_nnls(&a8, &b6, 8),
         "feasibility" => case_feasibility(&fast, &fp[..6000]),
         "capacity_m8" => case_capacity(&cube, &cp[..6000], &wlo, &whi),
+        "mc_fk" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Fk),
+        "mc_linear" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Linear),
         "roots16" => case_roots(&coef),
         "h4_ik" => case_h4_ik(&h4, &hp),
         "h4_jacobian" => case_h4_jacobian(&h4, &hp),

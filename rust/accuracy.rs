@@ -56,7 +56,37 @@ fn splitmix64(state: &mut u64) -> u64 {
 #[derive(Debug, Clone)]
 pub struct SampleRng {
     state: u64,
-    spare: Option<f64>,
+}
+
+/// Layers of the ziggurat ([`SampleRng::normal`]).
+const ZIG_C: usize = 128;
+/// Start of the tail, `x₁ = R`, and the common area `V` of the 128 layers (Doornik 2005,
+/// "An improved ziggurat method to generate normal random samples", ZIGNOR, C = 128).
+const ZIG_R: f64 = 3.442619855899;
+const ZIG_V: f64 = 9.912_563_035_262_17e-3;
+
+/// Layer edges `x_i` (x_0 = V/f(R) for the base strip with the tail, x_1 = R, x_C = 0)
+/// and ratios `x_{i+1}/x_i` of the ziggurat, computed once.
+struct Zig {
+    x: [f64; ZIG_C + 1],
+    ratio: [f64; ZIG_C],
+}
+
+fn zig() -> &'static Zig {
+    static Z: std::sync::OnceLock<Zig> = std::sync::OnceLock::new();
+    Z.get_or_init(|| {
+        let mut x = [0.0f64; ZIG_C + 1];
+        let mut f = (-0.5 * ZIG_R * ZIG_R).exp();
+        x[0] = ZIG_V / f;
+        x[1] = ZIG_R;
+        for i in 2..ZIG_C {
+            x[i] = (-2.0 * (ZIG_V / x[i - 1] + f).ln()).sqrt();
+            f = (-0.5 * x[i] * x[i]).exp();
+        }
+        x[ZIG_C] = 0.0;
+        let ratio = std::array::from_fn(|i| x[i + 1] / x[i]);
+        Zig { x, ratio }
+    })
 }
 
 impl SampleRng {
@@ -66,25 +96,47 @@ impl SampleRng {
         let a = splitmix64(&mut s);
         let mut t = a ^ index.wrapping_mul(0xD1B5_4A32_D192_ED03);
         let state = splitmix64(&mut t);
-        SampleRng { state, spare: None }
+        SampleRng { state }
     }
     /// Uniform in the open interval (0, 1).
     #[inline]
     pub fn uniform(&mut self) -> f64 {
         ((splitmix64(&mut self.state) >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
     }
-    /// Standard normal (Box-Muller, the second value of each pair is kept).
-    #[inline]
+    /// Standard normal by the ziggurat method (Marsaglia & Tsang 2000 in Doornik's ZIGNOR
+    /// form, 128 layers): one 64-bit draw gives the layer (its low 7 bits) and a uniform
+    /// on (−1, 1) (its high 53 bits, independent of the layer bits, which ZIGNOR
+    /// requires); ≈ 98.8 % of draws return from the rectangle test with one multiply, the
+    /// wedges and the tail (|z| > R, Marsaglia's exponential method) are exact. About ten
+    /// times cheaper than Box–Muller's logarithm, square root and sine/cosine.
+    #[inline(always)]
     pub fn normal(&mut self) -> f64 {
-        if let Some(z) = self.spare.take() {
-            return z;
+        let z = zig();
+        loop {
+            let bits = splitmix64(&mut self.state);
+            let i = (bits & (ZIG_C as u64 - 1)) as usize;
+            let u = ((bits >> 11) as f64 + 0.5) * (2.0 / (1u64 << 53) as f64) - 1.0;
+            if u.abs() < z.ratio[i] {
+                return u * z.x[i];
+            }
+            if i == 0 {
+                // the tail beyond R, on the side of u's sign
+                loop {
+                    let x = self.uniform().ln() / ZIG_R;
+                    let y = self.uniform().ln();
+                    if -2.0 * y >= x * x {
+                        return if u < 0.0 { x - ZIG_R } else { ZIG_R - x };
+                    }
+                }
+            }
+            // the wedge of layer i: accept under the density
+            let x = u * z.x[i];
+            let f0 = (-0.5 * (z.x[i] * z.x[i] - x * x)).exp();
+            let f1 = (-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x)).exp();
+            if f1 + self.uniform() * (f0 - f1) < 1.0 {
+                return x;
+            }
         }
-        let u1 = self.uniform();
-        let u2 = self.uniform();
-        let r = (-2.0 * u1.ln()).sqrt();
-        let (s, c) = (2.0 * std::f64::consts::PI * u2).sin_cos();
-        self.spare = Some(r * s);
-        r * c
     }
 }
 
@@ -98,7 +150,7 @@ pub enum Distribution {
 }
 
 impl Distribution {
-    #[inline]
+    #[inline(always)]
     fn draw(self, rng: &mut SampleRng, sigma: f64) -> f64 {
         match self {
             Distribution::Normal => sigma * rng.normal(),
@@ -380,6 +432,71 @@ pub fn cable_fk_newton(
     FkOut { p, rot, residual: rmax, iterations: it, status }
 }
 
+/// Straight-line FK of a 6-cable robot near a pose whose Jacobian inverse `jinv` (6 × 6,
+/// row-major, world-frame rotation coordinates as in [`cable_fk_newton`]) is known: the
+/// chord method `x ← x − J₀⁻¹ r(x)` from `(p0, r0)`, then [`cable_fk_newton`] from where
+/// it stopped if it has not met the stopping test in `max_chord` steps (or a step is not
+/// finite). For the small perturbations of a Monte Carlo run the chord contracts by
+/// ‖I − J₀⁻¹J(x)‖ ≈ (size of the perturbation / size of the robot) per step: one or two
+/// residual evaluations (no Jacobian, no factorisation) reach the tolerance of
+/// [`cable_fk_newton`], whose stopping and convergence tests it shares.
+pub fn cable_fk_chord6(
+    base: &[Vector3<f64>],
+    platform: &[Vector3<f64>],
+    lengths: &[f64],
+    p0: Vector3<f64>,
+    r0: Matrix3<f64>,
+    jinv: &[f64],
+    max_chord: usize,
+) -> FkOut {
+    let m = base.len().min(platform.len()).min(lengths.len());
+    if m != 6 || jinv.len() != 36 {
+        return cable_fk_newton(base, platform, lengths, p0, r0, 50);
+    }
+    let scale = lengths.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+    let (mut p, mut rot) = (p0, r0);
+    for it in 0..=max_chord {
+        let mut r = [0.0f64; 6];
+        let mut rmax = 0.0f64;
+        for i in 0..6 {
+            let nl = (p + rot * platform[i] - base[i]).norm();
+            r[i] = nl - lengths[i];
+            rmax = rmax.max(r[i].abs());
+        }
+        if !rmax.is_finite() {
+            break;
+        }
+        if rmax <= 1e-13 * scale {
+            return FkOut { p, rot, residual: rmax, iterations: it, status: Status::Ok };
+        }
+        if it == max_chord {
+            break;
+        }
+        let d: [f64; 6] = std::array::from_fn(|k| -(0..6).map(|i| jinv[6 * k + i] * r[i]).sum::<f64>());
+        if !d.iter().all(|v| v.is_finite()) {
+            break;
+        }
+        p += Vector3::new(d[0], d[1], d[2]);
+        rot = exp_so3(Vector3::new(d[3], d[4], d[5])) * rot;
+    }
+    cable_fk_newton(base, platform, lengths, p, rot, 50)
+}
+
+/// `exp([φ]×)` by Rodrigues' formula `I + a K + b K²` (`K = [φ]×`, `a = sin θ/θ`,
+/// `b = (1 − cos θ)/θ²`, θ = |φ|); for θ < 0.01 (the chord's correction steps) `a` and `b`
+/// from their Taylor series to θ⁸ (truncation below 1e-21), without sine and cosine.
+#[inline]
+fn exp_so3(phi: Vector3<f64>) -> Matrix3<f64> {
+    let t2 = phi.norm_squared();
+    if !(t2 < 1e-4) {
+        return Rotation3::new(phi).into_inner();
+    }
+    let a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
+    let b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
+    let k = phi.cross_matrix();
+    Matrix3::identity() + k * a + (k * k) * b
+}
+
 /// Rotation vector φ with `exp([φ]×) = ra · rbᵀ` (world frame).
 #[inline]
 pub fn rotation_error(ra: &Matrix3<f64>, rb: &Matrix3<f64>) -> Vector3<f64> {
@@ -540,7 +657,14 @@ pub fn cable_monte_carlo_exec(
                         plat[i] = model.platform[i] + Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
                         lens[i] = nominal.data.lengths[i] + e[i];
                     }
-                    let fk = cable_fk_newton(base, plat, lens, p0, r0, 50);
+                    // 6 cables: chord steps with the nominal J_l⁻¹ (Newton only if they
+                    // stall); more cables: Gauss-Newton (a fixed pseudo-inverse would
+                    // converge to J₀ᵀr = 0, not to the least-squares pose)
+                    let fk = if m == 6 {
+                        cable_fk_chord6(base, plat, lens, p0, r0, &nominal.jinv, 8)
+                    } else {
+                        cable_fk_newton(base, plat, lens, p0, r0, 50)
+                    };
                     let phi = rotation_error(&fk.rot, &r0);
                     let dp = fk.p - p0;
                     let x = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
@@ -860,6 +984,90 @@ mod tests {
         let var = s2 / n as f64 - mean * mean;
         assert!(mean.abs() < 5.0 / (n as f64).sqrt());
         assert!((var - 1.0).abs() < 5.0 * (2.0 / n as f64).sqrt());
+    }
+
+    /// Standard normal CDF from the complementary error function (Numerical Recipes'
+    /// Chebyshev `erfc`, |error| < 1.2e-7): an independent check of the ziggurat.
+    fn phi(x: f64) -> f64 {
+        let z = x.abs() / std::f64::consts::SQRT_2;
+        let t = 1.0 / (1.0 + 0.5 * z);
+        let c = [-1.26551223, 1.00002368, 0.37409196, 0.09678418, -0.18628806, 0.27886807, -1.13520398, 1.48851587, -0.82215223, 0.17087277];
+        let poly = c.iter().rev().fold(0.0, |acc, &k| acc * t + k);
+        let erfc = t * (-z * z + poly).exp();
+        if x >= 0.0 {
+            1.0 - 0.5 * erfc
+        } else {
+            0.5 * erfc
+        }
+    }
+
+    #[test]
+    fn exp_so3_matches_rodrigues_on_both_branches() {
+        for &t in &[0.0, 1e-12, 1e-6, 1e-3, 0.0099, 0.0101, 0.3, 2.0] {
+            let phi = Vector3::new(0.48, -0.6, 0.64) * t; // unit direction
+            let r = exp_so3(phi);
+            let want = Rotation3::new(phi).into_inner();
+            assert!((r - want).abs().max() < 4e-16, "θ = {t}: {}", (r - want).abs().max());
+            assert!((r.transpose() * r - Matrix3::identity()).abs().max() < 4e-16);
+        }
+    }
+
+    #[test]
+    fn chord_fk_meets_the_newton_tolerance_and_falls_back_when_far() {
+        let model = CableModel::fast_2001();
+        let pose = [1.0, -2.0, -148.0, 0.02, -0.01, 0.03];
+        let mut data = CableData::new(&model);
+        assert_eq!(inverse_kinematics(&model, &mut data, &pose), Status::Ok);
+        let (mut jac, mut jinv) = (vec![0.0; 36], vec![0.0; 36]);
+        assert_eq!(jl_inverse(&data, 6, &mut jac, &mut jinv), Status::Ok);
+        let p0 = Vector3::new(pose[0], pose[1], pose[2]);
+        let r0 = data.rot;
+        // perturbed geometry and lengths (cm-level): the chord reaches Newton's answer
+        let base: Vec<Vector3<f64>> = model.base.iter().enumerate().map(|(i, a)| a + Vector3::new(0.003, -0.002, 0.001) * (i as f64 - 2.5)).collect();
+        let lens: Vec<f64> = data.lengths.iter().enumerate().map(|(i, l)| l + 0.03 * (i as f64 - 2.0)).collect();
+        let c = cable_fk_chord6(&base, &model.platform, &lens, p0, r0, &jinv, 8);
+        let n = cable_fk_newton(&base, &model.platform, &lens, p0, r0, 50);
+        assert_eq!(c.status, Status::Ok);
+        let scale = lens.iter().fold(1.0f64, |s, v| s.max(*v));
+        assert!(c.residual <= 1e-13 * scale, "{} vs {}", c.residual, 1e-13 * scale);
+        assert!(c.iterations <= 8);
+        assert!((c.p - n.p).abs().max() < 1e-9 && (c.rot - n.rot).abs().max() < 1e-9, "{} {} {:?}", (c.p - n.p).abs().max(), (c.rot - n.rot).abs().max(), (n.status, n.residual));
+        // far from the start (10 m): the chord stalls, Newton takes over and converges
+        let far: Vec<f64> = data.lengths.iter().enumerate().map(|(i, l)| l + 10.0 * ((i % 3) as f64 - 1.0)).collect();
+        let c = cable_fk_chord6(&base, &model.platform, &far, p0, r0, &jinv, 2);
+        let n = cable_fk_newton(&base, &model.platform, &far, p0, r0, 50);
+        assert_eq!(c.status, n.status);
+        if n.status == Status::Ok {
+            assert!((c.p - n.p).abs().max() < 1e-8);
+        }
+    }
+
+    #[test]
+    fn ziggurat_normals_pass_kolmogorov_smirnov_and_fill_the_tails() {
+        // 200 000 draws over many streams (several per stream: the layer/uniform bits of
+        // consecutive draws must be independent too)
+        let mut z: Vec<f64> = (0..50_000u64).flat_map(|k| {
+            let mut r = SampleRng::new(3, k);
+            [r.normal(), r.normal(), r.normal(), r.normal()]
+        }).collect();
+        z.sort_by(f64::total_cmp);
+        let n = z.len() as f64;
+        let d = z.iter().enumerate().map(|(i, &x)| {
+            let f = phi(x);
+            (f - i as f64 / n).abs().max(((i + 1) as f64 / n - f).abs())
+        }).fold(0.0, f64::max);
+        // KS critical value at significance 1e-3: 1.95 / √n
+        assert!(d < 1.95 / n.sqrt(), "KS distance {d}");
+        // tails: P(|z| > 3.4426) = 5.76e-4 (the tail branch), P(|z| > 4) = 6.33e-5
+        let beyond = |t: f64| z.iter().filter(|v| v.abs() > t).count() as f64 / n;
+        for (t, p) in [(ZIG_R, 5.76e-4), (4.0, 6.334e-5), (2.0, 0.0455)] {
+            let sd = (p * (1.0 - p) / n).sqrt();
+            assert!((beyond(t) - p).abs() < 5.0 * sd, "P(|z| > {t}) = {} vs {p}", beyond(t));
+        }
+        // symmetric, and the 4th moment of a normal
+        let m4 = z.iter().map(|v| v.powi(4)).sum::<f64>() / n;
+        assert!((m4 - 3.0).abs() < 0.1, "kurtosis {m4}");
+        assert!(z.iter().all(|v| v.is_finite()));
     }
 
     #[test]
