@@ -99,11 +99,17 @@ def certify(robot, lo, hi, properties=("nonsingular",), *, l_min=None, l_max=Non
         "nonsingular" only: det J⁻¹ ≠ 0 with the IK branch +1 of every chain).
     properties : names among "nonsingular" (the Jacobian has full rank 6 at every pose),
         "lengths" (every straight cable length in ``[l_min, l_max]``), "force_feasible"
-        (m = 6: the tensions ``f = J⁻ᵀ w`` lie in ``[f_min, f_max]``; m > 6: undecided).
+        (m = 6: the tensions ``f = J⁻ᵀ w`` lie in ``[f_min, f_max]``; m > 6: some tensions in
+        ``[f_min, f_max]`` balance the wrench at every pose — proved by a tension field whose
+        m − 6 held tensions are constant over the sub-box and six are enclosed in interval
+        arithmetic; violated at a pose where bounded least squares finds no balancing
+        tensions, the residual far above its tolerance).
     l_min, l_max : length bounds [m]; default the robot's ``l_min`` / ``l_max`` if it has
         them, else 0 and +inf.
-    wrench : (6,) external wrench ``[F; M about p]``; default the platform weight at its
-        centre of mass (rotating with the platform).
+    wrench : (6,) applied external wrench ``[F; M about p]``, or (k, 6) wrenches that must
+        all be feasible (e.g. the vertices of a wrench box: the feasible wrenches at a pose
+        form a convex set, so the vertices being feasible proves their convex hull); default
+        the platform weight at its centre of mass (rotating with the platform).
     f_min, f_max : tension bounds, scalar or (m,); default the robot's.
     min_width : scalar or (k,) smallest box width per dimension that is still split;
         default 1/64 of the initial width.
@@ -181,10 +187,18 @@ def certify(robot, lo, hi, properties=("nonsingular",), *, l_min=None, l_max=Non
             raise InputError("f_min, f_max must be ordered, not NaN")
         kw["f_min"], kw["f_max"] = fa, fb
         if wrench is not None:
-            kw["wrench"] = np.ascontiguousarray(V.fixed(wrench, (6,), "wrench"))
+            wr = V.as_float_array(wrench, "wrench")
+            if wr.ndim == 1:
+                wr = wr[None, :]
+            if wr.ndim != 2 or wr.shape[1] != 6 or wr.shape[0] == 0:
+                raise InputError(f"wrench: expected shape (6,) or (k, 6) with k ≥ 1, got {np.shape(wrench)}")
+            if not np.all(np.isfinite(wr)):
+                raise InputError("wrench: contains NaN or infinity")
+            kw["wrench"] = np.ascontiguousarray(wr, dtype=float)
         if m > 6:
-            notes["force_feasible"] = ("m > 6 cables: certified force feasibility (a certified feasible tension "
-                                       "point over the box) is not implemented; undecided")
+            notes["force_feasible"] = ("m > 6 cables: proved = a certified feasible tension field (m − 6 tensions "
+                                       "held at centre values, six solved in interval arithmetic); violated = a "
+                                       "sample where bounded least squares is infeasible")
     if want[0] and m > 6:
         notes["nonsingular"] = "m > 6: proofs of full rank only; a violation is never reported (no sign test)"
     parallel = V.threads(threads) != 1 if threads is not None else True
@@ -194,8 +208,6 @@ def certify(robot, lo, hi, properties=("nonsingular",), *, l_min=None, l_max=Non
                                          np.ascontiguousarray(todo), bool(want[0]), parallel=parallel, **kw)
 
     known0 = np.where(want, UNDECIDED, SKIPPED).astype(np.uint8)
-    if want[2] and m > 6:
-        known0[2] = SKIPPED  # reported undecided, never evaluated
     lo_a, hi_a, codes_a, wit, n_eval, interrupted = _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget,
                                                              batch, t0, budget, refine)
     idx = [PROPERTIES.index(p) for p in props]

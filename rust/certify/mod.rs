@@ -19,6 +19,7 @@
 //!   proved if the enclosure lies in [f_min, f_max]; violated if the float solution at a
 //!   sample leaves the bounds. m > 6: undecided (not implemented).
 
+mod force;
 pub mod h4;
 pub mod kin;
 
@@ -57,7 +58,20 @@ pub struct CableProps {
 pub struct ForceSpec {
     pub f_min: Vec<f64>,
     pub f_max: Vec<f64>,
-    pub wrench: Option<[f64; 6]>,
+    /// Applied wrenches that must all be feasible (the vertices of a wrench set); empty =
+    /// the platform weight at its centre of mass (rotating with the platform).
+    pub wrenches: Vec<[f64; 6]>,
+}
+
+impl ForceSpec {
+    /// The wrenches to check: `None` stands for the platform weight.
+    fn list(&self) -> Vec<Option<&[f64; 6]>> {
+        if self.wrenches.is_empty() {
+            vec![None]
+        } else {
+            self.wrenches.iter().map(Some).collect()
+        }
+    }
 }
 
 /// Result of one box.
@@ -135,10 +149,10 @@ fn det6(jac: &[[f64; 6]]) -> f64 {
     crate::small::det6(a)
 }
 
-/// Float wrench at a pose.
-fn wrench_at(model: &CableModel, spec: &ForceSpec, rb_com: &[f64; 3]) -> [f64; 6] {
-    match spec.wrench {
-        Some(w) => w,
+/// Float wrench at a pose (`None` = the platform weight).
+fn wrench_at(model: &CableModel, wrench: Option<&[f64; 6]>, rb_com: &[f64; 3]) -> [f64; 6] {
+    match wrench {
+        Some(w) => *w,
         None => {
             let fz = -model.mass * model.g;
             // M = (R c) × F with F = (0, 0, fz)
@@ -284,32 +298,56 @@ pub fn eval_cable_box(model: &CableModel, props: &CableProps, lo: &[f64; 6], hi:
     }
 
     if let (true, Some(spec)) = (want[FORCE], &props.force) {
-        if m == 6 {
-            out.codes[FORCE] = force_box(model, spec, &bk, centre, precond.is_some());
-            if out.codes[FORCE] != PROVED {
-                let fl = fl_cache.get_or_insert_with(|| pts.iter().map(|p| float_at(model, &mut data, p)).collect());
-                for (k, f) in fl.iter().enumerate() {
-                    if !f.ok {
-                        continue;
-                    }
-                    let w = wrench_at(model, spec, &f.rb_com);
-                    if let Some(t) = tensions_at(f, &w) {
-                        let scale = t.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-                        let tol = 1e-9 * scale;
-                        if (0..6).any(|i| t[i] < spec.f_min[i] - tol || t[i] > spec.f_max[i] + tol) {
-                            out.codes[FORCE] = VIOLATED;
-                            out.witness[FORCE] = pts[k];
-                            break;
-                        }
-                    }
-                }
+        // every wrench of the list must be proved; one violated wrench violates
+        let mut all_proved = true;
+        for wr in spec.list() {
+            let code = if m == 6 { force_box(model, spec, wr, &bk, centre) } else { force::redundant_box(model, spec, wr, &bk, centre) };
+            if code == PROVED {
+                continue;
             }
+            all_proved = false;
+            let fl = fl_cache.get_or_insert_with(|| pts.iter().map(|p| float_at(model, &mut data, p)).collect());
+            if let Some(k) = force_witness(model, spec, wr, fl) {
+                out.codes[FORCE] = VIOLATED;
+                out.witness[FORCE] = pts[k];
+                break;
+            }
+        }
+        if all_proved {
+            out.codes[FORCE] = PROVED;
         }
     }
     if out.codes.iter().any(|&c| c == UNDECIDED || c == VIOLATED) {
         out.split = split_dim(model, &mut data, lo, hi, centre, precond.as_ref());
     }
     out
+}
+
+/// The first float sample at which `wrench` is infeasible: m = 6, `J⁻ᵀ w` leaves the
+/// bounds by more than 1e-9 of its size; m > 6, the bounded least squares of
+/// [`crate::forces::force_feasibility`] says "infeasible" (residual above 1e3 times its
+/// tolerance, a verdict exact at double precision).
+fn force_witness(model: &CableModel, spec: &ForceSpec, wrench: Option<&[f64; 6]>, fl: &[FloatAt]) -> Option<usize> {
+    let m = model.n_cables();
+    let mut ws = force::WitnessWork::new(spec, m);
+    for (k, f) in fl.iter().enumerate() {
+        if !f.ok {
+            continue;
+        }
+        let w = wrench_at(model, wrench, &f.rb_com);
+        if m == 6 {
+            if let Some(t) = tensions_at(f, &w) {
+                let scale = t.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+                let tol = 1e-9 * scale;
+                if (0..6).any(|i| t[i] < spec.f_min[i] - tol || t[i] > spec.f_max[i] + tol) {
+                    return Some(k);
+                }
+            }
+        } else if force::infeasible_at(f, m, &w, spec, &mut ws) {
+            return Some(k);
+        }
+    }
+    None
 }
 
 fn split_dim(model: &CableModel, data: &mut CableData, lo: &[f64; 6], hi: &[f64; 6], centre: &FloatAt, c: Option<&Vec<Vec<f64>>>) -> i32 {
@@ -350,9 +388,9 @@ fn split_dim(model: &CableModel, data: &mut CableData, lo: &[f64; 6], hi: &[f64;
     best.0
 }
 
-/// Interval wrench over the box.
-fn wrench_box(model: &CableModel, spec: &ForceSpec, bk: &BoxKin) -> [I; 6] {
-    match spec.wrench {
+/// Interval wrench over the box (`None` = the platform weight).
+fn wrench_box(model: &CableModel, wrench: Option<&[f64; 6]>, bk: &BoxKin) -> [I; 6] {
+    match wrench {
         Some(w) => std::array::from_fn(|k| I::point(w[k])),
         None => {
             let rc = mat_vec(&bk.rot, &[model.com.x, model.com.y, model.com.z]);
@@ -363,29 +401,43 @@ fn wrench_box(model: &CableModel, spec: &ForceSpec, bk: &BoxKin) -> [I; 6] {
     }
 }
 
-/// Krawczyk enclosure of the tensions `Jᵀ f = w` over the box; PROVED if inside bounds.
-fn force_box(model: &CableModel, spec: &ForceSpec, bk: &BoxKin, centre: &FloatAt, have_precond: bool) -> u8 {
-    if !have_precond {
-        return UNDECIDED;
+/// Enclosure of the tensions over the box: the cables `s` solve
+/// `Σ_{j∈s} J_j(x)ᵀ f_j = w(x) − Σ_{k∉s} J_k(x)ᵀ f_k` with the other tensions held at the
+/// floats `fixed[k]` (`fixed[s[j]]` is ignored). Preconditioned Krawczyk operator on the
+/// 6 × 6 system `A = [J_sᵀ](box)`: `C = A(c)⁻¹`, `x̃ = C r(c)`; with
+/// `β = ‖I − C A‖∞ < 1` every solution satisfies `‖f_s − x̃‖∞ ≤ ‖C(w − A_all f̃)‖∞ / (1 − β)`
+/// (f̃ = x̃ on s, `fixed` elsewhere), refined by three steps
+/// `X ← X ∩ (x̃ + C(w − A_all f̃) + (I − C A)(X − x̃))`. `None` when the centre is
+/// invalid, `A(c)` is singular in floats or `β ≥ 1`.
+fn tension_box(model: &CableModel, wrench: Option<&[f64; 6]>, bk: &BoxKin, centre: &FloatAt, s: &[usize; 6], fixed: &[f64]) -> Option<[I; 6]> {
+    if !centre.ok {
+        return None;
     }
-    // A = Jᵀ (interval), C = (J(c)ᵀ)⁻¹
-    let a: Vec<[I; 6]> = (0..6).map(|r| std::array::from_fn(|c| bk.jac[c][r])).collect();
-    let at: Vec<Vec<f64>> = (0..6).map(|r| (0..6).map(|c| centre.jac[c][r]).collect()).collect();
-    let Some(c) = inverse(&at) else { return UNDECIDED };
-    let w = wrench_box(model, spec, bk);
-    let wc = wrench_at(model, spec, &centre.rb_com);
-    let xt: [f64; 6] = std::array::from_fn(|i| (0..6).map(|j| c[i][j] * wc[j]).sum());
-    // residual enclosure z = C (w − A x̃)
-    let r: [I; 6] = std::array::from_fn(|i| w[i] - sum((0..6).map(|j| a[i][j] * xt[j])));
+    let m = bk.jac.len();
+    let a: Vec<[I; 6]> = (0..6).map(|r| std::array::from_fn(|c| bk.jac[s[c]][r])).collect();
+    let at: Vec<Vec<f64>> = (0..6).map(|r| (0..6).map(|c| centre.jac[s[c]][r]).collect()).collect();
+    let c = inverse(&at)?;
+    let w = wrench_box(model, wrench, bk);
+    let wc = wrench_at(model, wrench, &centre.rb_com);
+    let in_s = |k: usize| s.contains(&k);
+    // right-hand side at the centre (floats; only the choice of x̃ depends on it)
+    let rc: [f64; 6] = std::array::from_fn(|i| wc[i] - (0..m).filter(|&k| !in_s(k)).map(|k| centre.jac[k][i] * fixed[k]).sum::<f64>());
+    let xt: [f64; 6] = std::array::from_fn(|i| (0..6).map(|j| c[i][j] * rc[j]).sum());
+    let mut ft = fixed.to_vec();
+    for (j, &k) in s.iter().enumerate() {
+        ft[k] = xt[j];
+    }
+    // residual enclosure z = C (w − A_all f̃) over the box
+    let r: [I; 6] = std::array::from_fn(|i| w[i] - sum((0..m).map(|k| bk.jac[k][i] * ft[k])));
     let z: [I; 6] = std::array::from_fn(|i| sum((0..6).map(|k| r[k] * c[i][k])));
     let (beta, g) = contraction(&c, &a);
     if !(beta < 1.0) {
-        return UNDECIDED;
+        return None;
     }
     let zn = z.iter().fold(0.0f64, |acc, v| acc.max(v.mag()));
     let rad = (I::point(zn) / (I::ONE - I::point(beta))).hi;
     if !rad.is_finite() {
-        return UNDECIDED;
+        return None;
     }
     let mut x: [I; 6] = std::array::from_fn(|i| I::point(xt[i]) + I::new(-rad, rad));
     for _ in 0..3 {
@@ -394,14 +446,18 @@ fn force_box(model: &CableModel, spec: &ForceSpec, bk: &BoxKin, centre: &FloatAt
         let nx: [I; 6] = std::array::from_fn(|i| x[i].intersect(&k[i]));
         if nx.iter().any(|v| v.is_empty()) {
             // cannot happen for a sound operator with a solution inside; stay safe
-            return UNDECIDED;
+            return None;
         }
         x = nx;
     }
-    if (0..6).all(|i| spec.f_min[i] <= x[i].lo && x[i].hi <= spec.f_max[i]) {
-        PROVED
-    } else {
-        UNDECIDED
+    Some(x)
+}
+
+/// m = 6: Krawczyk enclosure of `J⁻ᵀ w` over the box; PROVED if inside the bounds.
+fn force_box(model: &CableModel, spec: &ForceSpec, wrench: Option<&[f64; 6]>, bk: &BoxKin, centre: &FloatAt) -> u8 {
+    match tension_box(model, wrench, bk, centre, &[0, 1, 2, 3, 4, 5], &[0.0; 6]) {
+        Some(x) if (0..6).all(|i| spec.f_min[i] <= x[i].lo && x[i].hi <= spec.f_max[i]) => PROVED,
+        _ => UNDECIDED,
     }
 }
 

@@ -4,6 +4,99 @@ use proptest::prelude::*;
 
 const HOME: [f64; 6] = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
 
+/// The 8-cable IPAnema 2 of the CASPR model files (frame 8 × 6 × 4 m, 10 kg platform,
+/// tensions in [0, 200] N).
+fn ipanema() -> CableModel {
+    CableModel::new(crate::cable::CableParams {
+        base: vec![[-4.0, 3.0, 5.0], [4.0, 3.0, 5.0], [4.0, -3.0, 5.0], [-4.0, -3.0, 5.0], [-4.0, 3.0, 1.0], [4.0, 3.0, 1.0], [4.0, -3.0, 1.0], [-4.0, -3.0, 1.0]],
+        platform: vec![[-0.65, 0.125, 0.25], [0.65, 0.125, 0.25], [0.65, -0.125, 0.25], [-0.65, -0.125, 0.25], [-0.75, 0.1, 0.75], [0.75, 0.1, 0.75], [0.75, -0.1, 0.75], [-0.75, -0.1, 0.75]],
+        mass: 10.0,
+        com: [0.0, 0.0, 0.5],
+        cable_mass: vec![0.0; 8],
+        ea: None,
+        f_min: vec![0.0; 8],
+        f_max: vec![200.0; 8],
+        g: 9.80665,
+    })
+    .expect("valid model")
+}
+
+fn force_only(model: &CableModel, wrenches: Vec<[f64; 6]>) -> CableProps {
+    CableProps { nonsingular: false, lengths: None, force: Some(ForceSpec { f_min: model.f_min.clone(), f_max: model.f_max.clone(), wrenches }) }
+}
+
+/// Float bounded least squares (BVLS) at a pose: (feasible, verdict).
+fn float_feasible(model: &CableModel, p: &[f64; 6], w: Option<&[f64; 6]>) -> crate::forces::Feasibility {
+    let mut d = CableData::new(model);
+    let f = float_at(model, &mut d, p);
+    let wv = wrench_at(model, w, &f.rb_com);
+    let jac: Vec<f64> = f.jac.iter().flatten().copied().collect();
+    crate::forces::force_feasibility(&jac, model.n_cables(), &wv, &model.f_min, &model.f_max, Default::default(), &mut Default::default())
+}
+
+#[test]
+fn redundant_small_box_proved_and_holds_inside() {
+    let model = ipanema();
+    let c = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0];
+    let (lo, hi) = around(c, [0.01, 0.01, 0.01, 0.005, 0.005, 0.005]);
+    let o = eval_cable_box(&model, &force_only(&model, vec![]), &lo, &hi, [false, false, true]);
+    assert_eq!(o.codes[FORCE], PROVED, "{o:?}");
+    for k in 0..64u32 {
+        let p: [f64; 6] = std::array::from_fn(|d| if k >> d & 1 == 1 { hi[d] } else { lo[d] });
+        assert!(float_feasible(&model, &p, None).feasible);
+    }
+}
+
+#[test]
+fn redundant_upward_wrench_violated_with_witness() {
+    // 2 kN upwards: the upper cables cannot push, the lower ones (≤ 200 N each) cannot pull enough
+    let model = ipanema();
+    let c = [0.0, 0.0, 2.0, 0.0, 0.0, 0.0];
+    let (lo, hi) = around(c, [0.05, 0.05, 0.05, 0.02, 0.02, 0.02]);
+    let up = [0.0, 0.0, 2000.0, 0.0, 0.0, 0.0];
+    let o = eval_cable_box(&model, &force_only(&model, vec![up]), &lo, &hi, [false, false, true]);
+    assert_eq!(o.codes[FORCE], VIOLATED);
+    let w = o.witness[FORCE];
+    assert!((0..6).all(|k| lo[k] <= w[k] && w[k] <= hi[k]));
+    let r = float_feasible(&model, &w, Some(&up));
+    assert!(!r.feasible && r.residual > 1e3 * r.residual_tol);
+    // a wrench list: feasible with the weight alone, violated once the upward one is added
+    let weight = [0.0, 0.0, -98.0665, 0.0, 0.0, 0.0];
+    let (lo, hi) = around(c, [0.01, 0.01, 0.01, 0.005, 0.005, 0.005]);
+    assert_eq!(eval_cable_box(&model, &force_only(&model, vec![weight]), &lo, &hi, [false, false, true]).codes[FORCE], PROVED);
+    assert_eq!(eval_cable_box(&model, &force_only(&model, vec![weight, up]), &lo, &hi, [false, false, true]).codes[FORCE], VIOLATED);
+}
+
+proptest! {
+    #![proptest_config(proptest_config(32))]
+
+    /// Soundness for m > 6: proved boxes are feasible (BVLS) at random interior points,
+    /// witnesses infeasible and inside the box.
+    #[test]
+    fn redundant_proved_boxes_hold_at_random_points(
+        c in prop::array::uniform6(-1.0f64..1.0),
+        w in prop::array::uniform6(0.05f64..1.0),
+        t in prop::collection::vec(prop::array::uniform6(0.0f64..=1.0), 6),
+    ) {
+        let model = ipanema();
+        let centre = [2.5 * c[0], 2.0 * c[1], 2.5 + 1.5 * c[2], 0.3 * c[3], 0.3 * c[4], 0.3 * c[5]];
+        let half = [0.02 * w[0], 0.02 * w[1], 0.02 * w[2], 0.01 * w[3], 0.01 * w[4], 0.01 * w[5]];
+        let (lo, hi) = around(centre, half);
+        let o = eval_cable_box(&model, &force_only(&model, vec![]), &lo, &hi, [false, false, true]);
+        if o.codes[FORCE] == PROVED {
+            for tt in &t {
+                let p: [f64; 6] = std::array::from_fn(|k| lo[k] + tt[k] * (hi[k] - lo[k]));
+                prop_assert!(float_feasible(&model, &p, None).feasible);
+            }
+        }
+        if o.codes[FORCE] == VIOLATED {
+            let p = o.witness[FORCE];
+            prop_assert!((0..6).all(|k| lo[k] <= p[k] && p[k] <= hi[k]));
+            prop_assert!(!float_feasible(&model, &p, None).feasible);
+        }
+    }
+}
+
 fn around(c: [f64; 6], h: [f64; 6]) -> ([f64; 6], [f64; 6]) {
     (std::array::from_fn(|k| c[k] - h[k]), std::array::from_fn(|k| c[k] + h[k]))
 }
@@ -12,7 +105,7 @@ fn all_props(model: &CableModel) -> CableProps {
     CableProps {
         nonsingular: true,
         lengths: Some((100.0, 400.0)),
-        force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: model.f_max.clone(), wrench: None }),
+        force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: model.f_max.clone(), wrenches: vec![] }),
     }
 }
 
@@ -54,7 +147,7 @@ fn upward_wrench_violated() {
     let props = CableProps {
         nonsingular: false,
         lengths: None,
-        force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: vec![f64::INFINITY; 6], wrench: Some([0.0, 0.0, 1.0e5, 0.0, 0.0, 0.0]) }),
+        force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: vec![f64::INFINITY; 6], wrenches: vec![[0.0, 0.0, 1.0e5, 0.0, 0.0, 0.0]] }),
     };
     let o = eval_cable_box(&model, &props, &lo, &hi, [false, false, true]);
     assert_eq!(o.codes[FORCE], VIOLATED);
@@ -123,7 +216,7 @@ proptest! {
         let centre = [30.0 * c[0], 30.0 * c[1], -150.0 + 30.0 * c[2], 1.6 * c[3], 0.8 * c[4], 0.8 * c[5]];
         let half = [1.0 * w[0], 1.0 * w[1], 1.0 * w[2], 0.02 * w[3], 0.02 * w[4], 0.02 * w[5]];
         let (lo, hi) = around(centre, half);
-        let props = CableProps { nonsingular: true, lengths: Some((250.0, 320.0)), force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: vec![1.0e5; 6], wrench: None }) };
+        let props = CableProps { nonsingular: true, lengths: Some((250.0, 320.0)), force: Some(ForceSpec { f_min: vec![0.0; 6], f_max: vec![1.0e5; 6], wrenches: vec![] }) };
         let o = eval_cable_box(&model, &props, &lo, &hi, [true; 3]);
         let mut d0 = f64::NAN;
         for tt in &t {
@@ -140,7 +233,7 @@ proptest! {
                 prop_assert!(f.lengths.iter().all(|&l| (250.0..=320.0).contains(&l)));
             }
             if o.codes[FORCE] == PROVED {
-                let wv = wrench_at(&model, props.force.as_ref().unwrap(), &f.rb_com);
+                let wv = wrench_at(&model, None, &f.rb_com);
                 let ten = tensions_at(&f, &wv).unwrap();
                 prop_assert!(ten.iter().all(|&v| (-1e-6..=1.0e5 + 1e-6).contains(&v)), "{ten:?}");
             }

@@ -444,7 +444,7 @@ impl Qr6 {
 // ---------------------------------------------------------------------------------------
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum LpResult {
+pub(crate) enum LpResult {
     Optimal,
     Infeasible,
     Failed,
@@ -453,17 +453,17 @@ enum LpResult {
 /// `min cᵀx  s.t.  A x = b,  lo ≤ x ≤ hi` (finite `lo`), `p` rows, `n` structural columns;
 /// artificial columns `n..n+p`. Tableau `t` = B⁻¹ [A | D] row-major `p × (n + p)`.
 #[derive(Debug, Clone, Default)]
-struct Simplex {
+pub(crate) struct Simplex {
     p: usize,
     n: usize,
-    a: Vec<f64>,
-    b: Vec<f64>,
-    c: Vec<f64>,
-    lo: Vec<f64>,
-    hi: Vec<f64>,
+    pub(crate) a: Vec<f64>,
+    pub(crate) b: Vec<f64>,
+    pub(crate) c: Vec<f64>,
+    pub(crate) lo: Vec<f64>,
+    pub(crate) hi: Vec<f64>,
     t: Vec<f64>,
     xb: Vec<f64>,
-    x: Vec<f64>,
+    pub(crate) x: Vec<f64>,
     basis: Vec<usize>,
     state: Vec<i8>,
     cost: Vec<f64>,
@@ -479,7 +479,7 @@ const LP_FEAS: f64 = 1e-9;
 
 impl Simplex {
     /// Size the problem (`a` row-major p × n, `b`, `c`, `lo`, `hi` are filled by the caller).
-    fn reset(&mut self, p: usize, n: usize) {
+    pub(crate) fn reset(&mut self, p: usize, n: usize) {
         self.p = p;
         self.n = n;
         let nc = n + p;
@@ -628,7 +628,7 @@ impl Simplex {
     }
 
     /// Solve; the structural solution is `x[..n]`.
-    fn solve(&mut self) -> LpResult {
+    pub(crate) fn solve(&mut self) -> LpResult {
         let (p, n) = (self.p, self.n);
         let nc = n + p;
         for j in 0..n {

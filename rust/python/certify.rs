@@ -18,7 +18,8 @@ fn vec_of(name: &str, a: &Option<PyReadonlyArray1<'_, f64>>, m: usize) -> PyResu
 
 /// Evaluate boxes ``[lo, hi]`` ((N, 6) each) of poses for the cable robot ``model``.
 /// ``todo`` (N, 3) uint8 marks the properties (nonsingular, lengths, force_feasible) to
-/// test per box. Returns ``(codes (N, 3) uint8, witness (N, 3, 6), split (N,) int32)``
+/// test per box; ``wrench`` (k, 6) applied wrenches that must all be feasible (None: the
+/// platform weight). Returns ``(codes (N, 3) uint8, witness (N, 3, 6), split (N,) int32)``
 /// with codes 0 undecided, 1 proved, 2 violated, 3 skipped, and the suggested split
 /// dimension (−1 = none). GIL released; ``parallel`` runs the
 /// boxes on rayon (results identical to the serial run).
@@ -35,7 +36,7 @@ pub fn certify_cable_boxes<'py>(
     lengths: Option<(f64, f64)>,
     f_min: Option<PyReadonlyArray1<'py, f64>>,
     f_max: Option<PyReadonlyArray1<'py, f64>>,
-    wrench: Option<PyReadonlyArray1<'py, f64>>,
+    wrench: Option<PyReadonlyArray2<'py, f64>>,
     parallel: bool,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let m = model.inner.n_cables();
@@ -52,9 +53,18 @@ pub fn certify_cable_boxes<'py>(
     let todo_s = todo.as_slice().map_err(|_| Error::Invalid("todo: array must be C-contiguous".into()))?;
     let fmin = vec_of("f_min", &f_min, m)?;
     let fmax = vec_of("f_max", &f_max, m)?;
-    let w = vec_of("wrench", &wrench, 6)?.map(|v| std::array::from_fn(|k| v[k]));
+    let w: Vec<[f64; 6]> = match &wrench {
+        None => Vec::new(),
+        Some(a) => {
+            let r = rows("wrench", a, 6)?;
+            if r.is_empty() || r.iter().any(|v| !v.is_finite()) {
+                return Err(Error::Invalid("wrench: need at least one finite (6,) row".into()).into());
+            }
+            r.chunks_exact(6).map(|c| std::array::from_fn(|k| c[k])).collect()
+        }
+    };
     let force = match (fmin, fmax) {
-        (Some(a), Some(b)) => Some(ForceSpec { f_min: a, f_max: b, wrench: w }),
+        (Some(a), Some(b)) => Some(ForceSpec { f_min: a, f_max: b, wrenches: w }),
         (None, None) => None,
         _ => return Err(Error::Invalid("f_min and f_max go together".into()).into()),
     };
