@@ -272,3 +272,100 @@ def test_fast_tracking_box_proved(fast):
         J, _ = _jac(fast, pose)
         f = np.linalg.solve(J.T, [0, 0, -fast.mass * fast.g, 0, 0, 0])
         assert np.all(f > 0)
+
+
+# --------------------------------------------------------------------------- m > 6 cables
+# Oracle: scipy.optimize.linprog (HiGHS) on the independent Jacobian _jac and the weight
+# wrench [0, 0, −m g, (R c) × F]; it shares no code with the interval proof or BVLS.
+
+IPA_C = np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0])
+
+
+@pytest.fixture(scope="module")
+def ipanema():
+    return pk.load_robot("caspr:IPAnema_2")
+
+
+def _weight(robot, pose):
+    F = np.array([0.0, 0.0, -robot.mass * robot.g])
+    return np.concatenate([F, np.cross(_rot(*pose[3:]) @ robot.com, F)])
+
+
+def _lp_margin(robot, pose, w=None):
+    """max t s.t. Jᵀ f = w, f_min + t ≤ f ≤ f_max − t: feasible iff t ≥ 0 (t < 0: the bounds
+    must be relaxed by −t to balance w; None: not even then)."""
+    from scipy.optimize import linprog
+    J, _ = _jac(robot, pose)
+    w = _weight(robot, pose) if w is None else np.asarray(w, float)
+    m = robot.n_cables
+    lo, hi = robot.f_min, robot.f_max
+    A_ub = np.block([[-np.eye(m), np.ones((m, 1))], [np.eye(m), np.ones((m, 1))]])
+    b_ub = np.concatenate([-lo, hi])
+    r = linprog(np.r_[np.zeros(m), -1.0], A_ub=A_ub, b_ub=b_ub, A_eq=np.hstack([J.T, np.zeros((6, 1))]), b_eq=w,
+                bounds=[(None, None)] * (m + 1), method="highs")
+    return -r.fun if r.status == 0 else None
+
+
+def test_redundant_box_proved(ipanema):
+    h = np.array([0.05, 0.05, 0.05, 0.0436, 0.0436, 0.0436])  # 10 cm / 5° box
+    r = certify(ipanema, IPA_C - h, IPA_C + h, ["force_feasible"], max_boxes=20000)
+    assert r.verdict["force_feasible"] == "proved" and r.fraction["force_feasible"]["proved"] == 1.0
+    rng = np.random.default_rng(2)
+    for _ in range(100):
+        t = _lp_margin(ipanema, IPA_C - h + 2 * h * rng.random(6))
+        assert t is not None and t >= 0
+
+
+def test_redundant_violated_witness(ipanema):
+    h = np.array([0.05, 0.05, 0.05, 0.02, 0.02, 0.02])
+    up = [0, 0, 2000.0, 0, 0, 0]
+    r = certify(ipanema, IPA_C - h, IPA_C + h, ["force_feasible"], wrench=up, max_boxes=50)
+    assert r.verdict["force_feasible"] == "violated"
+    w = r.witness["force_feasible"]
+    assert np.all((IPA_C - h <= w) & (w <= IPA_C + h))
+    t = _lp_margin(ipanema, w, up)
+    assert t is None or t < -1.0
+    # and the float test agrees
+    assert not ipanema.force_feasibility(w, wrench=up).feasible
+
+
+def test_wrench_list(fast, ipanema):
+    # every wrench of the list must be feasible: the weight alone proves, adding an
+    # upward wrench violates (m = 6 and m = 8)
+    for robot, c, h in [(fast, HOME, HALF / 10), (ipanema, IPA_C, np.array([0.01] * 3 + [0.005] * 3))]:
+        wt = np.array([0, 0, -robot.mass * robot.g, 0, 0, 0])
+        both = np.array([wt, 1.02 * wt])
+        assert certify(robot, c - h, c + h, ["force_feasible"], wrench=both).verdict["force_feasible"] == "proved"
+        up = np.array([wt, [0, 0, 1e7, 0, 0, 0]])
+        r = certify(robot, c - h, c + h, ["force_feasible"], wrench=up, max_boxes=50)
+        assert r.verdict["force_feasible"] == "violated"
+    with pytest.raises(pk.errors.InputError):
+        certify(fast, HOME - HALF, HOME + HALF, ["force_feasible"], wrench=np.zeros((0, 6)))
+    with pytest.raises(pk.errors.InputError):
+        certify(fast, HOME - HALF, HOME + HALF, ["force_feasible"], wrench=np.zeros((2, 5)))
+
+
+from hypothesis import given, strategies as st  # noqa: E402
+
+
+@given(c=st.lists(st.floats(-1, 1), min_size=6, max_size=6), w=st.lists(st.floats(0.05, 1), min_size=6, max_size=6),
+       big=st.booleans())
+def test_redundant_soundness(ipanema, c, w, big):
+    """Random small boxes in the IPAnema frame: no sample of a proved box is infeasible by
+    linprog, every witness is infeasible by linprog (a heavier platform load makes part of
+    the frame infeasible)."""
+    c = np.array([3.0, 2.5, 2.5, 0.4, 0.4, 0.4]) * np.asarray(c) + [0, 0, 2.5, 0, 0, 0]
+    h = np.array([0.03, 0.03, 0.03, 0.02, 0.02, 0.02]) * np.asarray(w)
+    wr = [0, 0, -800.0 if big else -98.0665, 0, 0, 0]
+    r = certify(ipanema, c - h, c + h, ["force_feasible"], wrench=wr, max_boxes=30, threads=1)
+    codes = r.boxes["codes"][:, 0]
+    rng = np.random.default_rng(0)
+    for blo, bhi in zip(r.boxes["lo"][codes == 1], r.boxes["hi"][codes == 1]):
+        for _ in range(3):
+            t = _lp_margin(ipanema, blo + (bhi - blo) * rng.random(6), wr)
+            assert t is not None and t >= -1e-9
+    if r.witness["force_feasible"] is not None:
+        p = r.witness["force_feasible"]
+        assert np.all((c - h <= p) & (p <= c + h))
+        t = _lp_margin(ipanema, p, wr)
+        assert t is None or t < 0

@@ -17,7 +17,10 @@
 //!   Krawczyk operator (β = ‖I − C Aᵀ‖∞ < 1 gives the a-priori enclosure
 //!   x̃ ± ‖C(w − A x̃)‖∞ / (1 − β), refined by K(X) = x̃ + C(w − A x̃) + (I − C A)(X − x̃));
 //!   proved if the enclosure lies in [f_min, f_max]; violated if the float solution at a
-//!   sample leaves the bounds. m > 6: undecided (not implemented).
+//!   sample leaves the bounds. m > 6 (`force.rs`): a tension field certified over the box
+//!   (six tensions enclosed by the same Krawczyk operator, the others held constant);
+//!   violated when the float bounded least squares is infeasible at a sample. A list of
+//!   wrenches: every one is checked.
 
 mod force;
 pub mod h4;
