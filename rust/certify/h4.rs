@@ -302,12 +302,14 @@ fn contraction4(c: &[Vec<f64>], a: &[[I; 6]]) -> f64 {
     beta
 }
 
-/// Interval rows of J_x and `A_iB_i·z_i` over a pose box; None when some chain cannot be
-/// closed somewhere in the box (IK square root of a possibly negative number).
-fn jx_box(model: &H4Model, x: &X4, branch: f64) -> Option<Vec<([I; 4], I)>> {
+/// Per chain over a pose box: `A_iB_i = B_i − A_i`, the actuator position `q_i`
+/// (Eq. 11, `branch`) and `∂B_i/∂θ`; None when some chain cannot be closed somewhere in
+/// the box (IK square root of a possibly negative number).
+#[allow(clippy::type_complexity)]
+fn chains_box(model: &H4Model, x: &X4, branch: f64) -> Option<[([I; 3], I, [I; 3]); 4]> {
     let (s, c) = (x[3].sin(), x[3].cos());
-    let mut out = Vec::with_capacity(4);
-    for i in 0..4 {
+    let mut out = [([I::ZERO; 3], I::ZERO, [I::ZERO; 3]); 4];
+    for (i, o) in out.iter_mut().enumerate() {
         let he = model.h * model.e1[i];
         let b = [x[0] + c * he, x[1] + s * he + model.d * model.e2[i], x[2]];
         let p = model.rail_origins[i];
@@ -316,19 +318,32 @@ fn jx_box(model: &H4Model, x: &X4, branch: f64) -> Option<Vec<([I; 4], I)>> {
         let t = sum((0..3).map(|k| bp[k] * [z.x, z.y, z.z][k]));
         let n2 = sum(bp.iter().map(|v| v.sqr()));
         let disc = t.sqr() - n2 + I::point(model.rod_lengths[i]).sqr();
-        if disc.lo < 0.0 || disc.is_empty() {
+        if disc.is_empty() || disc.lo < 0.0 {
             return None;
         }
         let q = t + disc.sqrt() * branch;
         let a = [I::point(p.x) + q * z.x, I::point(p.y) + q * z.y, I::point(p.z) + q * z.z];
         let ab = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
         let db = [-(s * he), c * he, I::ZERO];
-        let jq = sum((0..3).map(|k| ab[k] * [z.x, z.y, z.z][k]));
-        let rot = sum((0..3).map(|k| ab[k] * db[k]));
-        out.push(([ab[0], ab[1], ab[2], rot], jq));
+        *o = (ab, q, db);
     }
-    let _ = cross;
     Some(out)
+}
+
+/// Interval rows of J_x and `A_iB_i·z_i` over a pose box (see [`chains_box`]).
+fn jx_box(model: &H4Model, x: &X4, branch: f64) -> Option<Vec<([I; 4], I)>> {
+    let ch = chains_box(model, x, branch)?;
+    Some(
+        (0..4)
+            .map(|i| {
+                let (ab, _, db) = ch[i];
+                let z = model.rail_dirs[i];
+                let jq = sum((0..3).map(|k| ab[k] * [z.x, z.y, z.z][k]));
+                let rot = sum((0..3).map(|k| ab[k] * db[k]));
+                ([ab[0], ab[1], ab[2], rot], jq)
+            })
+            .collect(),
+    )
 }
 
 fn jx_float(model: &H4Model, pose: &[f64; 4], branch: f64) -> Option<([[f64; 4]; 4], [f64; 4])> {
@@ -363,6 +378,243 @@ fn bisect4(model: &H4Model, p: &[f64; 4], q: &[f64; 4], s: usize, v0: f64, branc
         }
     }
     at(0.5 * (a + b))
+}
+
+// ------------------------------------------------------- constraint singularities, limits
+
+/// Properties of [`eval_h4_box`], in this order in the code arrays.
+pub const H4_NONSINGULAR: usize = 0;
+pub const H4_CONSTRAINT: usize = 1;
+pub const H4_LIMITS: usize = 2;
+pub const H4_N_PROPS: usize = 3;
+
+/// The two factors of `det J_S = constraint · parallel` (derivation note §4.2-4.3) up to
+/// positive factors, over a pose box: `g = (n_1 × n_2)·v` with `n_1 = w_1 × w_2`,
+/// `n_2 = w_3 × w_4`, `w_i = A_iB_i × u_i` (the unnormalised `(S_C1 × S_C2)·v`: the
+/// normalisations `|w_i|`, `|c_k|` are positive, so `g ≠ 0` ⇔ `S_C1`, `S_C2` defined and
+/// the constraint factor ≠ 0), and `p = ((a_1 × a_2) × (a_3 × a_4))·((C2 − C1) × v)` with
+/// `a_i = A_iB_i` (`S_i = −a_i/|a_i|`: four sign flips and positive scales). v = +z.
+fn js_factors_box(model: &H4Model, x: &X4, branch: f64) -> Option<[I; 2]> {
+    let ch = chains_box(model, x, branch)?;
+    let ab: [[I; 3]; 4] = std::array::from_fn(|i| ch[i].0);
+    let w: [[I; 3]; 4] = std::array::from_fn(|i| {
+        let u = model.u[i];
+        cross(&ab[i], &[I::point(u.x), I::point(u.y), I::point(u.z)])
+    });
+    let n1 = cross(&w[0], &w[1]);
+    let n2 = cross(&w[2], &w[3]);
+    let g = n1[0] * n2[1] - n1[1] * n2[0];
+    let m = cross(&cross(&ab[0], &ab[1]), &cross(&ab[2], &ab[3]));
+    let h = I::point(model.h);
+    let k = h * model.e1[2] - h * model.e1[0];
+    let (s, c) = (x[3].sin(), x[3].cos());
+    // (C2 − C1) × v = k (sin θ, −cos θ, 0)
+    let p = (m[0] * s - m[1] * c) * k;
+    Some([g, p])
+}
+
+/// Float `[constraint_raw, parallel]` at a pose (the product's singularity measures).
+fn js_factors_at(model: &H4Model, pose: &[f64; 4], branch: f64) -> Option<[f64; 2]> {
+    let g = crate::h4::lines::line_geometry(model, &model.u, pose, &[branch; 4]).ok()?;
+    let s = crate::h4::lines::singularities_of(model, &g, 0.0, 0.0, false);
+    Some([s.constraint_raw, s.parallel])
+}
+
+fn samples4(lo: &[f64; 4], hi: &[f64; 4]) -> Vec<[f64; 4]> {
+    let mut pts = vec![std::array::from_fn(|k| I::new(lo[k], hi[k]).mid())];
+    for mask in 0..16u32 {
+        pts.push(std::array::from_fn(|k| if mask >> k & 1 == 1 { hi[k] } else { lo[k] }));
+    }
+    pts
+}
+
+/// Bisection on the segment p→q for a sign change of `f` (value `v0 ≠ 0` at p).
+fn bisect_sign(p: &[f64; 4], q: &[f64; 4], v0: f64, f: impl Fn(&[f64; 4]) -> Option<f64>) -> [f64; 4] {
+    let at = |t: f64| -> [f64; 4] { std::array::from_fn(|k| p[k] + t * (q[k] - p[k])) };
+    let (mut a, mut b) = (0.0f64, 1.0f64);
+    for _ in 0..80 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        match f(&at(m)) {
+            Some(v) if v == 0.0 => return at(m),
+            Some(v) if v.signum() == v0.signum() => a = m,
+            Some(_) => b = m,
+            None => break,
+        }
+    }
+    at(0.5 * (a + b))
+}
+
+/// Box test of `det J_S ≠ 0` (constraint singularities and the parallel factor):
+/// PROVED when the interval enclosures of both factors of [`js_factors_box`] exclude 0;
+/// VIOLATED when a factor (float, [`js_factors_at`]) changes sign between the centre and
+/// a corner (witness located by bisection on the segment, where `det J_S` changes sign)
+/// or is exactly 0 at the centre; else UNDECIDED. Returns (code, witness).
+pub fn constraint_box(model: &H4Model, lo: &[f64; 4], hi: &[f64; 4], branch: f64) -> (u8, [f64; 4]) {
+    let nan = [f64::NAN; 4];
+    if (0..4).any(|k| !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k])) {
+        return (super::UNDECIDED, nan);
+    }
+    let x: X4 = std::array::from_fn(|k| I::new(lo[k], hi[k]));
+    if let Some(f) = js_factors_box(model, &x, branch) {
+        if f.iter().all(|v| !v.is_empty() && !v.contains(0.0)) {
+            return (super::PROVED, nan);
+        }
+    }
+    let pts = samples4(lo, hi);
+    let vals: Vec<Option<[f64; 2]>> = pts.iter().map(|p| js_factors_at(model, p, branch)).collect();
+    if let Some(v0) = vals[0] {
+        for s in 0..2 {
+            if v0[s] == 0.0 {
+                return (super::VIOLATED, pts[0]);
+            }
+        }
+        for (k, v) in vals.iter().enumerate().skip(1) {
+            if let Some(v) = v {
+                for s in 0..2 {
+                    if v[s].is_finite() && v0[s].is_finite() && v[s].signum() != v0[s].signum() {
+                        let w = bisect_sign(&pts[0], &pts[k], v0[s], |p| js_factors_at(model, p, branch).map(|f| f[s]));
+                        return (super::VIOLATED, w);
+                    }
+                }
+            }
+        }
+    }
+    (super::UNDECIDED, nan)
+}
+
+/// What the "limits" property checks: the actuator stroke and the ball-joint cones of
+/// `lim` (only its `checks.stroke` / `checks.cone` flags and the fields they use), and the
+/// rotation range `[theta_min, theta_max]` (None = not checked). Every pose must also be
+/// reachable (IK real with the branch).
+#[derive(Debug, Clone)]
+pub struct H4LimitSpec {
+    pub lim: crate::h4_architecture::H4Limits,
+    pub theta: Option<(f64, f64)>,
+}
+
+/// Float limit check at a pose: true when the pose violates (unreachable, stroke, cone or
+/// rotation range).
+fn limits_violated_at(model: &H4Model, spec: &H4LimitSpec, pose: &[f64; 4], branch: f64) -> bool {
+    use crate::h4_architecture::{check_limits, FAIL_CONE, FAIL_STROKE, LIM_W};
+    if let Some((a, b)) = spec.theta {
+        if !(a <= pose[3] && pose[3] <= b) {
+            return true;
+        }
+    }
+    let ik = crate::h4::kinematics::inverse_kinematics(model, pose, &[branch; 4]);
+    if ik.status != crate::status::Status::Ok {
+        return true;
+    }
+    let mut out = [0.0; LIM_W];
+    check_limits(model, &spec.lim, pose, &ik.q, &mut out) & (FAIL_STROKE | FAIL_CONE) != 0
+}
+
+/// Box test of the limits of `spec`: PROVED when the IK is real over the whole box, every
+/// `q_i` enclosure lies in `[q_min_i, q_max_i]`, the cone cosines `A_iB_i·n_A/M_i` and
+/// `−A_iB_i·n_B/M_i` (|A_iB_i| = M_i exactly on the closure) are ≥ cos(cone_max), and θ
+/// lies in the range; VIOLATED with the first float sample (centre, corners) that
+/// violates; else UNDECIDED.
+pub fn limits_box(model: &H4Model, spec: &H4LimitSpec, lo: &[f64; 4], hi: &[f64; 4], branch: f64) -> (u8, [f64; 4]) {
+    let nan = [f64::NAN; 4];
+    if (0..4).any(|k| !(lo[k].is_finite() && hi[k].is_finite() && lo[k] <= hi[k])) {
+        return (super::UNDECIDED, nan);
+    }
+    let x: X4 = std::array::from_fn(|k| I::new(lo[k], hi[k]));
+    let ck = spec.lim.checks;
+    let theta_ok = spec.theta.is_none_or(|(a, b)| a <= lo[3] && hi[3] <= b);
+    if theta_ok {
+        if let Some(ch) = chains_box(model, &x, branch) {
+            let cmax = I::point(spec.lim.cone_max).cos().hi;
+            let ok = (0..4).all(|i| {
+                let (ab, q, _) = ch[i];
+                let stroke = !ck.stroke || (spec.lim.q_min[i] <= q.lo && q.hi <= spec.lim.q_max[i]);
+                let cone = !ck.cone || {
+                    let m = I::point(model.rod_lengths[i]);
+                    let (na, nb) = (spec.lim.normal_a[i], spec.lim.normal_b[i]);
+                    let da = sum((0..3).map(|k| ab[k] * na[k])) / m;
+                    let db = -(sum((0..3).map(|k| ab[k] * nb[k])) / m);
+                    !da.is_empty() && !db.is_empty() && da.lo >= cmax && db.lo >= cmax
+                };
+                stroke && cone && !q.is_empty()
+            });
+            if ok {
+                return (super::PROVED, nan);
+            }
+        }
+    }
+    for p in samples4(lo, hi) {
+        if limits_violated_at(model, spec, &p, branch) {
+            return (super::VIOLATED, p);
+        }
+    }
+    (super::UNDECIDED, nan)
+}
+
+/// Result of one H4 box.
+#[derive(Debug, Clone, Copy)]
+pub struct H4Outcome {
+    pub codes: [u8; H4_N_PROPS],
+    pub witness: [[f64; 4]; H4_N_PROPS],
+}
+
+/// Evaluate the properties marked in `todo` on one box: "nonsingular" (det J⁻¹ ≠ 0 by
+/// [`nonsingular_box`] and det J_S ≠ 0 by [`constraint_box`]: proved when both are,
+/// violated when either is), "constraint_nonsingular" ([`constraint_box`]) and "limits"
+/// ([`limits_box`]; UNDECIDED when `limits` is None). Codes of unmarked properties are
+/// [`super::SKIPPED`].
+pub fn eval_h4_box(model: &H4Model, lo: &[f64; 4], hi: &[f64; 4], branch: f64, todo: [bool; H4_N_PROPS], limits: Option<&H4LimitSpec>) -> H4Outcome {
+    let nan = [f64::NAN; 4];
+    let mut out = H4Outcome { codes: [super::SKIPPED; H4_N_PROPS], witness: [nan; H4_N_PROPS] };
+    let cons = if todo[H4_NONSINGULAR] || todo[H4_CONSTRAINT] { Some(constraint_box(model, lo, hi, branch)) } else { None };
+    if todo[H4_NONSINGULAR] {
+        let (cj, wj) = nonsingular_box(model, lo, hi, branch);
+        let (cc, wc) = cons.unwrap_or((super::UNDECIDED, nan));
+        out.codes[H4_NONSINGULAR] = if cj == super::VIOLATED {
+            out.witness[H4_NONSINGULAR] = wj;
+            super::VIOLATED
+        } else if cc == super::VIOLATED {
+            out.witness[H4_NONSINGULAR] = wc;
+            super::VIOLATED
+        } else if cj == super::PROVED && cc == super::PROVED {
+            super::PROVED
+        } else {
+            super::UNDECIDED
+        };
+    }
+    if let (true, Some((c, w))) = (todo[H4_CONSTRAINT], cons) {
+        out.codes[H4_CONSTRAINT] = c;
+        out.witness[H4_CONSTRAINT] = w;
+    }
+    if todo[H4_LIMITS] {
+        let (c, w) = match limits {
+            Some(spec) => limits_box(model, spec, lo, hi, branch),
+            None => (super::UNDECIDED, nan),
+        };
+        out.codes[H4_LIMITS] = c;
+        out.witness[H4_LIMITS] = w;
+    }
+    out
+}
+
+/// [`eval_h4_box`] over `n` boxes (`lo`, `hi` row-major (n, 4); `todo` (n, 3) 0/1), on
+/// rayon when `parallel`; identical for any thread count.
+pub fn eval_h4_boxes(model: &H4Model, lo: &[f64], hi: &[f64], todo: &[u8], branch: f64, limits: Option<&H4LimitSpec>, parallel: bool) -> Vec<H4Outcome> {
+    use rayon::prelude::*;
+    let n = lo.len() / 4;
+    let one = |b: usize| {
+        let l: [f64; 4] = std::array::from_fn(|k| lo[4 * b + k]);
+        let h: [f64; 4] = std::array::from_fn(|k| hi[4 * b + k]);
+        let t: [bool; H4_N_PROPS] = std::array::from_fn(|k| todo[H4_N_PROPS * b + k] != 0);
+        eval_h4_box(model, &l, &h, branch, t, limits)
+    };
+    if parallel {
+        (0..n).into_par_iter().map(one).collect()
+    } else {
+        (0..n).map(one).collect()
+    }
 }
 
 #[cfg(test)]

@@ -116,20 +116,28 @@ pub fn h4_fk_certify<'py>(
     )
 }
 
-/// Box test of det J⁻¹ ≠ 0 for the H4 ``model`` over boxes ``[lo, hi]`` ((N, 4) each),
-/// IK branch ``branch`` (±1) for every chain. Returns ``(codes (N,) uint8, witness (N, 4))``
-/// (0 undecided, 1 proved, 2 violated). GIL released; rayon over boxes when ``parallel``.
+/// Box tests for the H4 ``model`` over boxes ``[lo, hi]`` ((N, 4) each), IK branch
+/// ``branch`` (±1) for every chain. ``todo`` (N, 3) uint8 marks the properties
+/// (nonsingular = det J⁻¹ ≠ 0 and det J_S ≠ 0, constraint_nonsingular = det J_S ≠ 0,
+/// limits) to test per box; ``limits`` an ``H4LimitsModel`` (its stroke and cone checks
+/// are used) and ``theta`` an optional ``(theta_min, theta_max)`` range for "limits".
+/// Returns ``(codes (N, 3) uint8, witness (N, 3, 4))`` (0 undecided, 1 proved,
+/// 2 violated, 3 skipped). GIL released; rayon over boxes when ``parallel``.
 #[pyfunction]
-#[pyo3(signature = (model, lo, hi, branch=1.0, parallel=true))]
+#[pyo3(signature = (model, lo, hi, todo, branch=1.0, limits=None, theta=None, parallel=true))]
+#[allow(clippy::too_many_arguments)]
 pub fn certify_h4_boxes<'py>(
     py: Python<'py>,
     model: &super::h4::PyH4Model,
     lo: PyReadonlyArray2<'py, f64>,
     hi: PyReadonlyArray2<'py, f64>,
+    todo: PyReadonlyArray2<'py, u8>,
     branch: f64,
+    limits: Option<PyRef<'py, super::architecture::PyH4Limits>>,
+    theta: Option<(f64, f64)>,
     parallel: bool,
 ) -> PyResult<Bound<'py, PyTuple>> {
-    use rayon::prelude::*;
+    use crate::certify::h4::{H4LimitSpec, H4_N_PROPS};
     let lo_s = rows("lo", &lo, 4)?.to_vec();
     let hi_s = rows("hi", &hi, 4)?.to_vec();
     if lo_s.len() != hi_s.len() {
@@ -139,20 +147,20 @@ pub fn certify_h4_boxes<'py>(
         return Err(Error::Invalid(format!("branch must be +1 or -1, got {branch}")).into());
     }
     let n = lo_s.len() / 4;
-    let inner = model.inner.clone();
-    let res: Vec<(u8, [f64; 4])> = py.detach(move || {
-        let one = |b: usize| {
-            let l = [lo_s[4 * b], lo_s[4 * b + 1], lo_s[4 * b + 2], lo_s[4 * b + 3]];
-            let h = [hi_s[4 * b], hi_s[4 * b + 1], hi_s[4 * b + 2], hi_s[4 * b + 3]];
-            certify::h4::nonsingular_box(&inner, &l, &h, branch)
-        };
-        if parallel {
-            (0..n).into_par_iter().map(one).collect()
-        } else {
-            (0..n).map(one).collect()
+    let t_shape = { use numpy::PyUntypedArrayMethods; todo.shape().to_vec() };
+    if t_shape != [n, H4_N_PROPS] {
+        return Err(Error::shape("todo", format!("({n}, {H4_N_PROPS})"), &t_shape).into());
+    }
+    let todo_v = todo.as_slice().map_err(|_| Error::Invalid("todo: array must be C-contiguous".into()))?.to_vec();
+    if let Some((a, b)) = theta {
+        if !(a <= b) {
+            return Err(Error::Invalid(format!("theta range must be ordered, got ({a}, {b})")).into());
         }
-    });
-    let codes: Vec<u8> = res.iter().map(|r| r.0).collect();
-    let wit: Vec<f64> = res.iter().flat_map(|r| r.1).collect();
-    PyTuple::new(py, [array(py, codes, &[n])?, array(py, wit, &[n, 4])?])
+    }
+    let spec = limits.map(|l| H4LimitSpec { lim: (*l.inner).clone(), theta });
+    let inner = model.inner.clone();
+    let res = py.detach(move || certify::h4::eval_h4_boxes(&inner, &lo_s, &hi_s, &todo_v, branch, spec.as_ref(), parallel));
+    let codes: Vec<u8> = res.iter().flat_map(|r| r.codes).collect();
+    let wit: Vec<f64> = res.iter().flat_map(|r| r.witness.iter().flatten().copied().collect::<Vec<_>>()).collect();
+    PyTuple::new(py, [array(py, codes, &[n, H4_N_PROPS])?, array(py, wit, &[n, H4_N_PROPS, 4])?])
 }
