@@ -8,6 +8,7 @@ the closure equations of CONVENTIONS.md for the FK modes."""
 import math
 import signal
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -272,3 +273,216 @@ def test_fast_tracking_box_proved(fast):
         J, _ = _jac(fast, pose)
         f = np.linalg.solve(J.T, [0, 0, -fast.mass * fast.g, 0, 0, 0])
         assert np.all(f > 0)
+
+
+# ------------------------------------------------------------------ H4: J_S, limits (oracles: tests/reference)
+
+from dataclasses import replace as _replace  # noqa: E402
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+import reference.h4_architecture as _HA  # noqa: E402
+import reference.h4_lines as _HL  # noqa: E402
+
+H4R = pk.H4.chapter_example()
+_REF = _replace(_HA.chapter_params(), u=H4R.u)
+_REF_LINES = _replace(_HL.h4_chapter_params(), u=H4R.u)
+_REF_LIM = _HA.H4Limits()
+#: chapter §4.4, Eq. (62): the architecture-singularity pose as printed (z = 0)
+ARCH = np.array([-9.5812, -9.4130, 0.0, -1.5080])
+H4_HOME = np.array([0.0, 0.0, -42.0, 0.0])
+
+
+def _factors(P):
+    """Oracle (constraint, parallel, serial (4,)) at poses (n, 4): det J_S = constraint ·
+    parallel, det J⁻¹ = parallel / det J_P (reference.h4_lines)."""
+    P = np.atleast_2d(P)
+    _, c, p = _HL.h4_det_factors(P, _REF_LINES)
+    s = np.einsum("nii->ni", _HL.h4_serial_jacobian(P, _REF_LINES))
+    return c, p, s
+
+
+def _corners(lo, hi):
+    m = np.array(np.meshgrid(*[[0, 1]] * 4, indexing="ij")).reshape(4, -1).T
+    return np.vstack([0.5 * (lo + hi), lo + m * (hi - lo)])
+
+
+def _limits_ok(P):
+    chk = _HA.check_limits(_REF, _REF_LIM, np.atleast_2d(P))
+    th = np.atleast_2d(P)[:, 3]
+    return chk.reachable & chk.stroke_ok & chk.cone_ok & (th >= -math.pi) & (th <= math.pi)
+
+
+def _is_singular_witness(w, lo, hi, which):
+    """The witness sits on a zero of a factor of det J_S (or of det J⁻¹): relative to the
+    factor's size over the box corners it is tiny."""
+    c, p, s = _factors(np.vstack([w, _corners(lo, hi)]))
+    rel = [abs(p[0]) / np.nanmax(np.abs(p[1:])), abs(c[0]) / np.nanmax(np.abs(c[1:]))]
+    if which == "nonsingular":
+        rel += [np.min(np.abs(s[0]) / np.nanmax(np.abs(s[1:]), axis=0))]
+    return min(rel) < 1e-7
+
+
+def test_h4_architecture_singularity_box_violated():
+    h = np.array([0.05, 0.05, 0.05, 0.005])
+    lo, hi = ARCH - h, ARCH + h
+    # the oracle sees det J_S change sign across the box (else "violated" could not be right)
+    c, p, _ = _factors(_corners(lo, hi))
+    assert np.any(np.sign(c * p) != np.sign(c[0] * p[0]))
+    r = certify(H4R, lo, hi, ["nonsingular", "constraint_nonsingular"], max_boxes=2000)
+    for prop in r.properties:
+        assert r.verdict[prop] == "violated"
+        w = r.witness[prop]
+        assert np.all((lo <= w) & (w <= hi))
+        assert _is_singular_witness(w, lo, hi, prop)
+
+
+def test_h4_regular_box_proved():
+    h = np.array([0.5, 0.5, 0.5, 0.02])
+    lo, hi = H4_HOME - h, H4_HOME + h
+    r = certify(H4R, lo, hi, ["nonsingular", "constraint_nonsingular", "limits"])
+    assert r.verdict == {"nonsingular": "proved", "constraint_nonsingular": "proved", "limits": "proved"}
+    P = lo + (hi - lo) * np.random.default_rng(2).random((300, 4))
+    c, p, s = _factors(P)
+    for v in (c, p, *s.T):
+        assert np.all(np.sign(v) == np.sign(v[0])) and np.all(v != 0)
+    assert np.all(_limits_ok(P))
+
+
+def test_h4_limits_violated_by_stroke():
+    # q_max = 5 at the origin box: the oracle's IK gives q up to ~ ±0.5 h here, so a stroke
+    # of [-40, 0.1] is violated somewhere in a box where q_3 > 0.1
+    lim = pk.H4Limits(q_max=0.1)
+    h = np.array([0.5, 0.5, 0.5, 0.02])
+    lo, hi = H4_HOME - h, H4_HOME + h
+    r = certify(H4R, lo, hi, ["limits"], limits=lim, max_boxes=500)
+    assert r.verdict["limits"] == "violated"
+    w = r.witness["limits"]
+    q = _HA.ik(_REF, w)
+    assert np.all((lo <= w) & (w <= hi)) and np.any(q > 0.1)
+    # a box where every q stays below the bound is proved
+    lo2, hi2 = H4_HOME - [0.01, 0.01, 2.0, 0.001], H4_HOME - [-0.01, -0.01, 1.0, -0.001]
+    assert np.all(_HA.ik(_REF, _corners(lo2, hi2)) < 0.1)
+    assert certify(H4R, lo2, hi2, ["limits"], limits=lim).verdict["limits"] == "proved"
+
+
+_box_st = st.tuples(st.floats(-25, 25), st.floats(-25, 25), st.floats(-60, -20), st.floats(-1.4, 1.4),
+                    st.floats(0.01, 3.0), st.floats(0.01, 3.0), st.floats(0.01, 3.0), st.floats(0.001, 0.2))
+
+
+@settings(max_examples=30)
+@given(_box_st)
+def test_h4_soundness_random_boxes(b):
+    c = np.array(b[:4])
+    h = np.array(b[4:])
+    lo, hi = c - h, c + h
+    props = ["nonsingular", "constraint_nonsingular", "limits"]
+    r = certify(H4R, lo, hi, props, max_boxes=40)
+    rng = np.random.default_rng(0)
+    for j, prop in enumerate(props):
+        proved = np.nonzero(r.boxes["codes"][:, j] == 1)[0]
+        for bi in proved[:6]:
+            blo, bhi = r.boxes["lo"][bi], r.boxes["hi"][bi]
+            P = blo + (bhi - blo) * rng.random((20, 4))
+            if prop == "limits":
+                assert np.all(_limits_ok(P))
+                continue
+            cc, pp, ss = _factors(P)
+            vals = [cc, pp] + (list(ss.T) if prop == "nonsingular" else [])
+            for v in vals:
+                assert np.all(np.isfinite(v)) and np.all(np.sign(v) == np.sign(v[0])) and np.all(v != 0)
+        w = r.witness[prop]
+        if w is not None:
+            assert np.all((lo <= w) & (w <= hi))
+            if prop == "limits":
+                assert not _limits_ok(w)[0]
+            else:
+                assert _is_singular_witness(w, lo, hi, prop)
+
+
+def test_h4_serial_equals_parallel_and_bad_input():
+    h = np.array([0.5, 0.5, 0.5, 0.02])
+    a = certify(H4R, ARCH - h, ARCH + h, ["nonsingular", "limits"], max_boxes=300, threads=1)
+    b = certify(H4R, ARCH - h, ARCH + h, ["nonsingular", "limits"], max_boxes=300)
+    assert np.array_equal(a.boxes["lo"], b.boxes["lo"]) and np.array_equal(a.boxes["codes"], b.boxes["codes"])
+    with pytest.raises(pk.errors.InputError):
+        certify(H4R, ARCH - h, ARCH + h, ["limits"], limits="tight")
+    with pytest.raises(pk.errors.InputError):
+        certify(H4R, ARCH - h, ARCH + h, ["nonsingular"], limits=pk.H4Limits())
+    with pytest.raises(pk.errors.InputError):
+        certify(pk.CableRobot.fast_2001(), HOME - HALF, HOME + HALF, limits=pk.H4Limits())
+    with pytest.raises(pk.errors.InputError):
+        certify(H4R, ARCH - h, ARCH + h, progress="yes")
+
+
+# ------------------------------------------------------------------ infrastructure
+
+
+def test_progress_callback(fast):
+    lo = np.array([-0.01, -0.01, -150.01, 1.3, -0.001, -0.001])
+    hi = np.array([0.01, 0.01, -149.99, 1.65, 0.001, 0.001])
+    seen = []
+    r = certify(fast, lo, hi, ["nonsingular", "lengths"], l_min=250, l_max=320, max_boxes=3000,
+                progress=lambda d: seen.append((time.perf_counter(), d)))
+    assert seen and seen[-1][1]["done"] and not any(d["done"] for _, d in seen[:-1])
+    ts = [t for t, _ in seen[:-1]]
+    assert all(b - a >= 0.19 for a, b in zip(ts, ts[1:]))
+    last = seen[-1][1]
+    assert last["n_boxes"] == r.n_boxes and last["open"] > 0 and r.budget["exhausted"]
+    assert set(last["fraction"]) == {"nonsingular", "lengths"}
+    for p in r.properties:
+        for v in ("proved", "violated", "undecided"):
+            assert last["fraction"][p][v] == pytest.approx(r.fraction[p][v], abs=1e-12)
+    # shares are monotone: decided volume never shrinks
+    pr = [d["fraction"]["nonsingular"]["proved"] for _, d in seen]
+    assert all(b >= a - 1e-12 for a, b in zip(pr, pr[1:]))
+
+
+def test_progress_true_prints_to_stderr(fast, capsys):
+    certify(fast, HOME - HALF, HOME + HALF, ["nonsingular"], progress=True)
+    err = capsys.readouterr().err
+    assert "certify:" in err and "nonsingular" in err and err.endswith("\n")
+
+
+def test_dask_client_identical():
+    distributed = pytest.importorskip("distributed")
+    cr = pk.CableRobot.fast_2001()
+    lo = np.array([-0.5, -0.5, -150.5, 1.50, -0.01, -0.01])
+    hi = np.array([0.5, 0.5, -149.5, 1.65, 0.01, 0.01])
+    h = np.array([0.5, 0.5, 0.5, 0.02])
+    local_c = certify(cr, lo, hi, ["nonsingular", "force_feasible"], max_boxes=400, batch=64)
+    local_h = certify(H4R, ARCH - h, ARCH + h, ["nonsingular", "limits"], max_boxes=300, batch=64)
+    with distributed.Client(processes=False, n_workers=2, threads_per_worker=1, dashboard_address=None) as client:
+        dc = certify(cr, lo, hi, ["nonsingular", "force_feasible"], max_boxes=400, batch=64, client=client)
+        dh = certify(H4R, ARCH - h, ARCH + h, ["nonsingular", "limits"], max_boxes=300, batch=64, client=client)
+    for a, b in ((local_c, dc), (local_h, dh)):
+        assert a.verdict == b.verdict and a.fraction == b.fraction
+        for key in ("lo", "hi", "codes"):
+            assert np.array_equal(a.boxes[key], b.boxes[key])
+        for p in a.properties:
+            assert (a.witness[p] is None) == (b.witness[p] is None)
+            if a.witness[p] is not None:
+                assert np.array_equal(a.witness[p], b.witness[p])
+
+
+def test_ctrl_c_inside_a_long_batch(fast):
+    """With the default batch (2048 boxes, several seconds of kernel work), Ctrl-C still
+    returns within about a kernel call (capped at ~0.2 s) of the signal."""
+    lo = np.array([-20, -20, -170, -1.6, -0.5, -0.5])
+    hi = np.array([20, 20, -130, 1.6, 0.5, 0.5])
+    when = []
+
+    def fire():
+        when.append(time.perf_counter())
+        signal.raise_signal(signal.SIGINT)
+
+    timer = threading.Timer(1.0, fire)
+    timer.start()
+    try:
+        r = certify(fast, lo, hi, ["nonsingular", "force_feasible"], max_boxes=10**8, threads=1)
+    finally:
+        timer.cancel()
+    back = time.perf_counter()
+    assert r.interrupted and when
+    assert back - when[0] < 1.0
+    assert sum(r.fraction["nonsingular"].values()) == pytest.approx(1.0)

@@ -276,7 +276,10 @@ pub fn nonsingular_box(model: &H4Model, lo: &[f64; 4], hi: &[f64; 4], branch: f6
                         return (super::VIOLATED, pts[0]);
                     }
                     if v[s].signum() != v0[s].signum() {
-                        return (super::VIOLATED, bisect4(model, &pts[0], &pts[k], s, v0[s], branch));
+                        // a segment leaving the reachable set proves nothing: try the next
+                        if let Some(w) = bisect4(model, &pts[0], &pts[k], s, v0[s], branch) {
+                            return (super::VIOLATED, w);
+                        }
                     }
                 }
             }
@@ -362,7 +365,10 @@ fn signs_at(model: &H4Model, pose: &[f64; 4], branch: f64) -> Option<[f64; 5]> {
     Some([d, jq[0], jq[1], jq[2], jq[3]])
 }
 
-fn bisect4(model: &H4Model, p: &[f64; 4], q: &[f64; 4], s: usize, v0: f64, branch: f64) -> [f64; 4] {
+/// Bisection for a sign change of measure `s` of [`signs_at`] on the segment p→q; None
+/// when a midpoint is unreachable (the sign change may come from leaving the reachable
+/// set, not from a zero).
+fn bisect4(model: &H4Model, p: &[f64; 4], q: &[f64; 4], s: usize, v0: f64, branch: f64) -> Option<[f64; 4]> {
     let at = |t: f64| -> [f64; 4] { std::array::from_fn(|k| p[k] + t * (q[k] - p[k])) };
     let (mut a, mut b) = (0.0f64, 1.0f64);
     for _ in 0..80 {
@@ -371,13 +377,13 @@ fn bisect4(model: &H4Model, p: &[f64; 4], q: &[f64; 4], s: usize, v0: f64, branc
             break;
         }
         match signs_at(model, &at(m), branch) {
-            Some(v) if v[s] == 0.0 => return at(m),
+            Some(v) if v[s] == 0.0 => return Some(at(m)),
             Some(v) if v[s].signum() == v0.signum() => a = m,
             Some(_) => b = m,
-            None => break,
+            None => return None,
         }
     }
-    at(0.5 * (a + b))
+    Some(at(0.5 * (a + b)))
 }
 
 // ------------------------------------------------------- constraint singularities, limits
@@ -428,8 +434,9 @@ fn samples4(lo: &[f64; 4], hi: &[f64; 4]) -> Vec<[f64; 4]> {
     pts
 }
 
-/// Bisection on the segment p→q for a sign change of `f` (value `v0 ≠ 0` at p).
-fn bisect_sign(p: &[f64; 4], q: &[f64; 4], v0: f64, f: impl Fn(&[f64; 4]) -> Option<f64>) -> [f64; 4] {
+/// Bisection on the segment p→q for a sign change of `f` (value `v0 ≠ 0` at p); None when
+/// `f` is undefined at a midpoint (see [`bisect4`]).
+fn bisect_sign(p: &[f64; 4], q: &[f64; 4], v0: f64, f: impl Fn(&[f64; 4]) -> Option<f64>) -> Option<[f64; 4]> {
     let at = |t: f64| -> [f64; 4] { std::array::from_fn(|k| p[k] + t * (q[k] - p[k])) };
     let (mut a, mut b) = (0.0f64, 1.0f64);
     for _ in 0..80 {
@@ -438,13 +445,13 @@ fn bisect_sign(p: &[f64; 4], q: &[f64; 4], v0: f64, f: impl Fn(&[f64; 4]) -> Opt
             break;
         }
         match f(&at(m)) {
-            Some(v) if v == 0.0 => return at(m),
+            Some(v) if v == 0.0 => return Some(at(m)),
             Some(v) if v.signum() == v0.signum() => a = m,
             Some(_) => b = m,
-            None => break,
+            None => return None,
         }
     }
-    at(0.5 * (a + b))
+    Some(at(0.5 * (a + b)))
 }
 
 /// Box test of `det J_S ≠ 0` (constraint singularities and the parallel factor):
@@ -475,8 +482,9 @@ pub fn constraint_box(model: &H4Model, lo: &[f64; 4], hi: &[f64; 4], branch: f64
             if let Some(v) = v {
                 for s in 0..2 {
                     if v[s].is_finite() && v0[s].is_finite() && v[s].signum() != v0[s].signum() {
-                        let w = bisect_sign(&pts[0], &pts[k], v0[s], |p| js_factors_at(model, p, branch).map(|f| f[s]));
-                        return (super::VIOLATED, w);
+                        if let Some(w) = bisect_sign(&pts[0], &pts[k], v0[s], |p| js_factors_at(model, p, branch).map(|f| f[s])) {
+                            return (super::VIOLATED, w);
+                        }
                     }
                 }
             }
