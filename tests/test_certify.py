@@ -324,11 +324,12 @@ def _is_singular_witness(w, lo, hi, which):
 
 
 def test_h4_architecture_singularity_box_violated():
-    h = np.array([0.05, 0.05, 0.05, 0.005])
+    h = np.array([0.01, 0.01, 0.01, 0.001])
     lo, hi = ARCH - h, ARCH + h
-    # the oracle sees det J_S change sign across the box (else "violated" could not be right)
+    # the oracle: the whole box is reachable and det J_S takes both signs in it (else
+    # "violated" could not be right)
     c, p, _ = _factors(_corners(lo, hi))
-    assert np.any(np.sign(c * p) != np.sign(c[0] * p[0]))
+    assert np.all(np.isfinite(c * p)) and np.any(c * p > 0) and np.any(c * p < 0)
     r = certify(H4R, lo, hi, ["nonsingular", "constraint_nonsingular"], max_boxes=2000)
     for prop in r.properties:
         assert r.verdict[prop] == "violated"

@@ -655,4 +655,70 @@ mod tests {
         let c = certify_fk(&model, &q, &modes[1..], 2_000_000);
         assert!(!c.certified);
     }
+    fn spec(q_max: f64) -> H4LimitSpec {
+        use crate::h4_architecture::{H4Limits, LimitChecks};
+        let m = H4Model::chapter_example();
+        let home = [0.0, 0.0, -42.0, 0.0];
+        let ik = crate::h4::kinematics::inverse_kinematics(&m, &home, &[1.0; 4]);
+        let na: [nalgebra::Vector3<f64>; 4] = std::array::from_fn(|i| {
+            let a = m.rail_origins[i] + ik.q[i] * m.rail_dirs[i];
+            (crate::h4::kinematics::ball_joint(&m, &home, i) - a).normalize()
+        });
+        let lim = H4Limits::new(H4Limits {
+            q_min: [-40.0; 4],
+            q_max: [q_max; 4],
+            cone_max: 40f64.to_radians(),
+            normal_a: na,
+            normal_b: na.map(|x| -x),
+            pair_spacing: [6.0; 4],
+            rod_diameter: 1.0,
+            nacelle_diameter: 2.0,
+            rail_diameter: 3.0,
+            central_bar_offset: -2.0,
+            checks: LimitChecks { stroke: true, cone: true, rod_rod: false, parallelograms: false, rod_rail: false, rod_nacelle: false, nacelle_self: false },
+        })
+        .unwrap();
+        H4LimitSpec { lim, theta: Some((-PI, PI)) }
+    }
+
+    #[test]
+    fn home_box_all_proved() {
+        let model = H4Model::chapter_example();
+        let lo = [-0.5, -0.5, -42.5, -0.02];
+        let hi = [0.5, 0.5, -41.5, 0.02];
+        let o = eval_h4_box(&model, &lo, &hi, 1.0, [true; 3], Some(&spec(40.0)));
+        assert_eq!(o.codes, [crate::certify::PROVED; 3], "{o:?}");
+        // without limits the limits property stays undecided; skipped ones are skipped
+        let o = eval_h4_box(&model, &lo, &hi, 1.0, [false, true, true], None);
+        assert_eq!(o.codes, [crate::certify::SKIPPED, crate::certify::PROVED, crate::certify::UNDECIDED]);
+    }
+
+    #[test]
+    fn architecture_pose_box_violated_on_a_zero() {
+        // chapter §4.4, Eq. (62): det J_S changes sign near (−9.5812, −9.4130, z, −1.5080)
+        // (the box is reachable; the parallel factor takes both signs at its corners)
+        let model = H4Model::chapter_example();
+        let c = [-9.5812, -9.4130, 0.0, -1.5080];
+        let h = [0.01, 0.01, 0.01, 0.001];
+        let lo: [f64; 4] = std::array::from_fn(|k| c[k] - h[k]);
+        let hi: [f64; 4] = std::array::from_fn(|k| c[k] + h[k]);
+        let (code, w) = constraint_box(&model, &lo, &hi, 1.0);
+        assert_eq!(code, crate::certify::VIOLATED);
+        assert!((0..4).all(|k| lo[k] <= w[k] && w[k] <= hi[k]));
+        // one factor of det J_S is ~0 at the witness against its size at the box centre
+        let f = js_factors_at(&model, &w, 1.0).unwrap();
+        let f0 = js_factors_at(&model, &c, 1.0).unwrap();
+        assert!((0..2).any(|s| f[s].abs() < 1e-9 * f0[s].abs()), "{f:?} vs {f0:?}");
+    }
+
+    #[test]
+    fn stroke_bound_violated() {
+        let model = H4Model::chapter_example();
+        let lo = [-0.5, -0.5, -42.5, -0.02];
+        let hi = [0.5, 0.5, -41.5, 0.02];
+        let (code, w) = limits_box(&model, &spec(0.1), &lo, &hi, 1.0);
+        assert_eq!(code, crate::certify::VIOLATED);
+        let ik = crate::h4::kinematics::inverse_kinematics(&model, &w, &[1.0; 4]);
+        assert!(ik.q.iter().any(|&q| q > 0.1));
+    }
 }
