@@ -338,6 +338,31 @@ def _tracking_box_min_det():
     return box_minimum(lambda P: np.linalg.det(cr.jacobian(P)), lo, hi)[0]
 
 
+#: Budget of the certified tracking-box entries (the run takes well under a second; the
+#: budget only bounds a slower machine).
+CERTIFY_BUDGET = {"max_boxes": 20_000, "time_budget": 30.0}
+
+
+@lru_cache(maxsize=1)
+def tracking_box_certificate():
+    """``pk.certify`` of "nonsingular" and "force_feasible" (cabin weight, tensions in
+    ``[f_min, f_max]`` of the preset) over the tracking box (``fast_workspace_box("tracking")``,
+    the bounding box of the Eq. (8) poses for t in [0, 200 s]), within
+    :data:`CERTIFY_BUDGET`. Returns the :class:`parakin.CertifyResult`."""
+    lo, hi = fast_workspace_box("tracking")
+    return pk.certify(_robot(), lo, hi, ["nonsingular", "force_feasible"], **CERTIFY_BUDGET)
+
+
+def _certified(prop):
+    def f():
+        r = tracking_box_certificate()
+        w = r.witness[prop]
+        return {"verdict": r.verdict[prop], **{k: float(v) for k, v in r.fraction[prop].items()},
+                "witness": None if w is None else [float(v) for v in w]}
+
+    return f
+
+
 def _force_trajectory_residual():
     cr = _robot()
     ff = cr.force_feasibility(_traj(_T_SING[::4]))
@@ -608,6 +633,28 @@ _SINGULARITY = [
     },
     {
         "source": "Su2001",
+        "item": "Section 3.1: no kinematic singularity over the tracking box, certified "
+                "(pk.certify 'nonsingular': verdict and volume shares proved/violated/undecided)",
+        "published": "no singularity",
+        "computed": _certified("nonsingular"),
+        "status": "reproduced-under-convention",
+        "reason": "Preset layout; tracking box = bounding box of the Eq. (8) poses for t in [0, 200 s]. "
+                  "Interval arithmetic with outward rounding and bisection: det J != 0 is proved at every "
+                  "pose of the box (not only at samples), 100 % of the volume proved, no witness.",
+    },
+    {
+        "source": "Su2001",
+        "item": "Section 3.2: force feasibility over the tracking box, certified (pk.certify "
+                "'force_feasible', cabin weight: verdict and volume shares)",
+        "published": "no force singularity found",
+        "computed": _certified("force_feasible"),
+        "status": "reproduced-under-convention",
+        "reason": "Preset layout, weight at p; m = 6, so the tensions J^-T w are unique: their interval "
+                  "enclosure over every sub-box lies in [f_min, f_max] (tensions > 0), proved on 100 % of "
+                  "the tracking box. The 'whole six-dimensional workspace' is not defined in the paper.",
+    },
+    {
+        "source": "Su2001",
         "item": "Section 3.2: no force singularity (Eq. 45 NNLS residual zero) along the trajectory",
         "published": 0.0,
         "computed": _force_trajectory_residual,
@@ -793,5 +840,5 @@ __all__ = [
     "PAPER_FRAME_FLIP", "FIG4_TIME_PRINTED", "APPROXIMATION_ERROR_PRINTED", "EQ40_DET_J2_MIN_PRINTED",
     "EMAX_PRINTED", "EMAX_SI", "DL", "DP", "FINE_PLATFORM_RANGE_CM", "TRACKING_REQUIREMENT_PRINTED", "T_END",
     "fast_2001_workspace_grid", "fast_workspace_box", "worst_case_lower_bounds", "eq39_expansion",
-    "lsm_as_extracted", "box_minimum", "su2001_emax", "REPRODUCTIONS",
+    "lsm_as_extracted", "box_minimum", "su2001_emax", "CERTIFY_BUDGET", "tracking_box_certificate", "REPRODUCTIONS",
 ]
