@@ -607,6 +607,42 @@ BENCHES["accuracy"] = bench_accuracy
 BENCHES["architecture"] = bench_architecture
 
 
+def bench_certify(n, repeat):
+    """pk.certify of Su et al.'s tracking box (t in [0, 200 s], "nonsingular" and
+    "force_feasible"; the mpmath interval oracle as the baseline, run once), and a heavier
+    box around FAST home (±5 m, ±0.1 rad) with a budget of min(n, 20000) boxes."""
+    from reference import certify_intervals as ci
+
+    cr = pk.CableRobot.fast_2001()
+    P = pk.fast_2001_trajectory(np.linspace(0.0, 200.0, 401))
+    lo, hi = P.min(0), P.max(0)
+    props = ["nonsingular", "force_feasible"]
+
+    def run(t, a=lo, b=hi, **kw):
+        r = pk.certify(cr, a, b, props, threads=t, **kw)
+        return r
+
+    r = run(1)
+    assert all(v == "proved" for v in r.verdict.values()), r.summary()
+    t_ref = best(lambda: ci.certify_tracking_box.__wrapped__(), 1)
+    t1, t2 = best(lambda: run(1), repeat), best(lambda: run(2), repeat)
+    print(f"{'certify FAST tracking box':<34} mpmath oracle {t_ref * 1e3:9.2f} ms | parakin 1 thread {t1 * 1e3:8.2f} ms "
+          f"({t_ref / t1:6.1f}x) | 2 threads {t2 * 1e3:8.2f} ms ({t1 / t2:4.2f}x over 1)   [{r.n_boxes} boxes]")
+    home = np.array([0.0, 0.0, -150.0, 0.0, 0.0, 0.0])
+    h = np.array([5.0, 5.0, 5.0, 0.1, 0.1, 0.1])
+    mb = int(min(n, 20_000))
+    t1 = best(lambda: run(1, home - h, home + h, max_boxes=mb), repeat)
+    t2 = best(lambda: run(2, home - h, home + h, max_boxes=mb), repeat)
+    r = run(2, home - h, home + h, max_boxes=mb)
+    print(f"{'certify FAST home ±5 m ±0.1 rad':<34} parakin 1 thread {t1 * 1e3:8.2f} ms | 2 threads "
+          f"{t2 * 1e3:8.2f} ms ({t1 / t2:4.2f}x)   [{r.n_boxes} boxes; "
+          + ", ".join(f"{p} {100 * r.fraction[p]['proved']:.3g} % proved" for p in props) + "]")
+
+
+# --- area: certify (BENCHES[...] = ...) ---
+BENCHES["certify"] = bench_certify
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=100_000)
