@@ -495,6 +495,30 @@ pub struct H4Limits {
 }
 
 impl H4Limits {
+    /// parakin's default limits (`parakin.H4Limits()`: stroke [−40, 40], 40° cones,
+    /// spacing 6, rod 1, bars 2, rails 3, central bar −2, every check on) with the cone
+    /// axes along the rod directions at the pose `home` (branch +1): sockets centred there.
+    pub fn home_centred(model: &H4Model, home: &[f64; 4]) -> Result<Self> {
+        let ik = inverse_kinematics(model, home, &[1.0; 4]);
+        let na: [V3; 4] = std::array::from_fn(|i| {
+            let a = model.rail_origins[i] + ik.q[i] * model.rail_dirs[i];
+            (ball_joint(model, home, i) - a).normalize()
+        });
+        H4Limits::new(H4Limits {
+            q_min: [-40.0; 4],
+            q_max: [40.0; 4],
+            cone_max: 40f64.to_radians(),
+            normal_a: na,
+            normal_b: na.map(|x| -x),
+            pair_spacing: [6.0; 4],
+            rod_diameter: 1.0,
+            nacelle_diameter: 2.0,
+            rail_diameter: 3.0,
+            central_bar_offset: -2.0,
+            checks: LimitChecks::default(),
+        })
+    }
+
     /// Validate: finite values, q_min ≤ q_max, cone_max in (0, π], non-negative sizes,
     /// non-zero normals (normalised here).
     pub fn new(mut l: H4Limits) -> Result<Self> {
@@ -901,27 +925,7 @@ mod tests {
     }
 
     fn chapter_limits() -> H4Limits {
-        let m = H4Model::chapter_example();
-        let home = [0.0, 0.0, -42.0, 0.0];
-        let ik = inverse_kinematics(&m, &home, &[1.0; 4]);
-        let na: [V3; 4] = std::array::from_fn(|i| {
-            let a = m.rail_origins[i] + ik.q[i] * m.rail_dirs[i];
-            (ball_joint(&m, &home, i) - a).normalize()
-        });
-        H4Limits::new(H4Limits {
-            q_min: [-40.0; 4],
-            q_max: [40.0; 4],
-            cone_max: 40f64.to_radians(),
-            normal_a: na,
-            normal_b: na.map(|x| -x),
-            pair_spacing: [6.0; 4],
-            rod_diameter: 1.0,
-            nacelle_diameter: 2.0,
-            rail_diameter: 3.0,
-            central_bar_offset: -2.0,
-            checks: LimitChecks::default(),
-        })
-        .unwrap()
+        H4Limits::home_centred(&H4Model::chapter_example(), &[0.0, 0.0, -42.0, 0.0]).unwrap()
     }
 
     #[test]

@@ -369,21 +369,7 @@ fn signs_at(model: &H4Model, pose: &[f64; 4], branch: f64) -> Option<[f64; 5]> {
 /// when a midpoint is unreachable (the sign change may come from leaving the reachable
 /// set, not from a zero).
 fn bisect4(model: &H4Model, p: &[f64; 4], q: &[f64; 4], s: usize, v0: f64, branch: f64) -> Option<[f64; 4]> {
-    let at = |t: f64| -> [f64; 4] { std::array::from_fn(|k| p[k] + t * (q[k] - p[k])) };
-    let (mut a, mut b) = (0.0f64, 1.0f64);
-    for _ in 0..80 {
-        let m = 0.5 * (a + b);
-        if m <= a || m >= b {
-            break;
-        }
-        match signs_at(model, &at(m), branch) {
-            Some(v) if v[s] == 0.0 => return Some(at(m)),
-            Some(v) if v[s].signum() == v0.signum() => a = m,
-            Some(_) => b = m,
-            None => return None,
-        }
-    }
-    Some(at(0.5 * (a + b)))
+    bisect_sign(p, q, v0, |x| signs_at(model, x, branch).map(|v| v[s]))
 }
 
 // ------------------------------------------------------- constraint singularities, limits
@@ -656,28 +642,11 @@ mod tests {
         assert!(!c.certified);
     }
     fn spec(q_max: f64) -> H4LimitSpec {
-        use crate::h4_architecture::{H4Limits, LimitChecks};
+        use crate::h4_architecture::LimitChecks;
         let m = H4Model::chapter_example();
-        let home = [0.0, 0.0, -42.0, 0.0];
-        let ik = crate::h4::kinematics::inverse_kinematics(&m, &home, &[1.0; 4]);
-        let na: [nalgebra::Vector3<f64>; 4] = std::array::from_fn(|i| {
-            let a = m.rail_origins[i] + ik.q[i] * m.rail_dirs[i];
-            (crate::h4::kinematics::ball_joint(&m, &home, i) - a).normalize()
-        });
-        let lim = H4Limits::new(H4Limits {
-            q_min: [-40.0; 4],
-            q_max: [q_max; 4],
-            cone_max: 40f64.to_radians(),
-            normal_a: na,
-            normal_b: na.map(|x| -x),
-            pair_spacing: [6.0; 4],
-            rod_diameter: 1.0,
-            nacelle_diameter: 2.0,
-            rail_diameter: 3.0,
-            central_bar_offset: -2.0,
-            checks: LimitChecks { stroke: true, cone: true, rod_rod: false, parallelograms: false, rod_rail: false, rod_nacelle: false, nacelle_self: false },
-        })
-        .unwrap();
+        let mut lim = crate::h4_architecture::H4Limits::home_centred(&m, &[0.0, 0.0, -42.0, 0.0]).unwrap();
+        lim.q_max = [q_max; 4];
+        lim.checks = LimitChecks { stroke: true, cone: true, rod_rod: false, parallelograms: false, rod_rail: false, rod_nacelle: false, nacelle_self: false };
         H4LimitSpec { lim, theta: Some((-PI, PI)) }
     }
 
