@@ -1,11 +1,9 @@
 //! Criterion benches: H4 architecture conditions and physical-limit checks (closed-form
 //! segment distances, parallelogram crossings) over 1e4 poses, serial and all threads.
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use nalgebra::Vector3;
 use parakin::batch::Threads;
-use parakin::h4::kinematics::{ball_joint, inverse_kinematics};
 use parakin::h4::H4Model;
-use parakin::h4_architecture::{self as arch, H4Limits, LimitChecks};
+use parakin::h4_architecture::{self as arch, H4Limits};
 use std::hint::black_box;
 
 const N: usize = 10_000;
@@ -26,24 +24,7 @@ fn poses() -> Vec<f64> {
 }
 
 fn limits(m: &H4Model) -> H4Limits {
-    let home = [0.0, 0.0, -42.0, 0.0];
-    let ik = inverse_kinematics(m, &home, &[1.0; 4]);
-    let na: [Vector3<f64>; 4] =
-        std::array::from_fn(|i| (ball_joint(m, &home, i) - (m.rail_origins[i] + ik.q[i] * m.rail_dirs[i])).normalize());
-    H4Limits::new(H4Limits {
-        q_min: [-40.0; 4],
-        q_max: [40.0; 4],
-        cone_max: 40f64.to_radians(),
-        normal_a: na,
-        normal_b: na.map(|x| -x),
-        pair_spacing: [6.0; 4],
-        rod_diameter: 1.0,
-        nacelle_diameter: 2.0,
-        rail_diameter: 3.0,
-        central_bar_offset: -2.0,
-        checks: LimitChecks::default(),
-    })
-    .expect("valid limits")
+    H4Limits::home_centred(m, &[0.0, 0.0, -42.0, 0.0]).expect("valid limits")
 }
 
 fn bench(c: &mut Criterion) {
