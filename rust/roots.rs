@@ -199,22 +199,64 @@ fn horner_c(c: &[f64], z: C) -> (C, C, f64) {
     (p, d, abs)
 }
 
-/// Newton correction `p(z)/p'(z)` and whether `|p(z)|` is within rounding noise.
-/// For `|z| > 1` the reversed polynomial is evaluated at `1/z` (no overflow).
-#[inline]
-fn newton_ratio(c: &[f64], rev: &[f64], z: C) -> (C, bool) {
-    let n = (c.len() - 1) as f64;
-    let tol = 4.0 * n * EPS;
-    if z.norm_sqr() <= 1.0 {
-        let (p, d, abs) = horner_c(c, z);
-        let small = md(p) <= tol * abs;
-        (cdiv(p, d), small)
+/// Newton correction `p(z)/p'(z)` and whether `|p(z)|` is within rounding noise, from a
+/// Horner triple `(p, p', Σ|a_i||x|^i)` evaluated at `z` (`big` false) or, for `|z| > 1`,
+/// on the reversed polynomial at `y = 1/z` (no overflow): `p/p' = z r / (n r − y r')`.
+#[inline(always)]
+fn ratio_from(n: f64, z: C, y: C, big: bool, h: (C, C, f64)) -> (C, bool) {
+    let (p, d, abs) = h;
+    let small = md(p) <= 4.0 * n * EPS * abs;
+    if big {
+        (cdiv(z * p, p * n - y * d), small)
     } else {
-        let y = cinv(z);
-        let (r, dr, abs) = horner_c(rev, y);
-        let small = md(r) <= tol * abs;
-        // p/p' = z r / (n r − y r')
-        (cdiv(z * r, r * n - y * dr), small)
+        (cdiv(p, d), small)
+    }
+}
+
+/// [`horner_c`] at two points at once (the two SSE2 lanes on x86-64; bitwise the scalar
+/// results), `ac` = `|c|`.
+#[inline(always)]
+fn horner_c2(c: &[f64], ac: &[f64], a: C, b: C) -> ((C, C, f64), (C, C, f64)) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        let m = c.len().min(ac.len());
+        // SAFETY: SSE2 is part of the x86-64 baseline; indices are below m ≤ both lengths.
+        unsafe {
+            let x = _mm_set_pd(b.re, a.re);
+            let y = _mm_set_pd(b.im, a.im);
+            let az = _mm_set_pd(md(b), md(a));
+            let mut pr = _mm_set1_pd(*c.get_unchecked(0));
+            let mut pi = _mm_setzero_pd();
+            let mut dr = _mm_setzero_pd();
+            let mut di = _mm_setzero_pd();
+            let mut ab = _mm_set1_pd(*ac.get_unchecked(0));
+            for k in 1..m {
+                // d = d z + p; p = p z + c_k; abs = abs |z| + |c_k|  (the scalar order)
+                let ndr = _mm_add_pd(_mm_sub_pd(_mm_mul_pd(dr, x), _mm_mul_pd(di, y)), pr);
+                let ndi = _mm_add_pd(_mm_add_pd(_mm_mul_pd(dr, y), _mm_mul_pd(di, x)), pi);
+                let npr = _mm_add_pd(_mm_sub_pd(_mm_mul_pd(pr, x), _mm_mul_pd(pi, y)), _mm_set1_pd(*c.get_unchecked(k)));
+                let npi = _mm_add_pd(_mm_mul_pd(pr, y), _mm_mul_pd(pi, x));
+                ab = _mm_add_pd(_mm_mul_pd(ab, az), _mm_set1_pd(*ac.get_unchecked(k)));
+                dr = ndr;
+                di = ndi;
+                pr = npr;
+                pi = npi;
+            }
+            let mut o = [[0.0f64; 2]; 5];
+            _mm_storeu_pd(o[0].as_mut_ptr(), pr);
+            _mm_storeu_pd(o[1].as_mut_ptr(), pi);
+            _mm_storeu_pd(o[2].as_mut_ptr(), dr);
+            _mm_storeu_pd(o[3].as_mut_ptr(), di);
+            _mm_storeu_pd(o[4].as_mut_ptr(), ab);
+            let lane = |l: usize| (C::new(o[0][l], o[1][l]), C::new(o[2][l], o[3][l]), o[4][l]);
+            (lane(0), lane(1))
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let _ = ac;
+        (horner_c(c, a), horner_c(c, b))
     }
 }
 
@@ -251,12 +293,16 @@ fn initial_points(c: &[f64], out: &mut [C]) {
         let (k, l) = (w[0], w[1]);
         let m = l - k;
         let r = ((lg[k] - lg[l]) / m as f64).exp();
-        for j in 0..m {
-            let ang = 2.0 * std::f64::consts::PI * (j as f64 / m as f64 + k as f64 / n as f64) + sigma;
+        // r e^{i(2π (j/m + k/n) + σ)}, j = 0..m: one sin_cos for the first point and one for
+        // the rotation step (the points move by rounding only; Aberth does not care)
+        let mut p = C::from_polar(r, 2.0 * std::f64::consts::PI * (k as f64 / n as f64) + sigma);
+        let step = C::from_polar(1.0, 2.0 * std::f64::consts::PI / m as f64);
+        for _ in 0..m {
             if idx < out.len() {
-                out[idx] = C::from_polar(r, ang);
+                out[idx] = p;
                 idx += 1;
             }
+            p *= step;
         }
     }
     while idx < out.len() {
@@ -778,41 +824,184 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     Ok(Roots { z: idx.iter().map(|&i| z[i]).collect(), flags: idx.iter().map(|&i| flags[i]).collect() })
 }
 
+/// One Aberth term pair-lane: `s += 1/(z − (xr, xi))` in lane `l`, tracking the range of
+/// `|z − x|²`.
+#[inline(always)]
+fn sum_term(zr: f64, zi: f64, xr: f64, xi: f64, l: usize, acc: &mut [[f64; 2]; 4]) {
+    let dr = zr - xr;
+    let di = zi - xi;
+    let d = dr * dr + di * di;
+    let inv = 1.0 / d;
+    acc[0][l] += dr * inv;
+    acc[1][l] -= di * inv;
+    acc[2][l] = if d < acc[2][l] { d } else { acc[2][l] };
+    acc[3][l] = if d > acc[3][l] { d } else { acc[3][l] };
+}
+
+/// Aberth sum `Σ_{j≠i} 1/(z_i − z_j)` over the roots in SoA form, two lanes (even / odd j,
+/// SSE2 on x86-64, the same arithmetic in scalar code elsewhere). `None` when some
+/// `|z_i − z_j|²` leaves `(1e-290, 1e290)` (the caller then takes the guarded path).
+#[inline(always)]
+fn aberth_sum(re: &[f64], im: &[f64], i: usize) -> Option<C> {
+    let n = re.len().min(im.len());
+    let (zr, zi) = (re[i], im[i]);
+    // acc = [Σ re, Σ im, min d, max d] per lane
+    let mut acc = [[0.0f64; 2], [0.0; 2], [f64::INFINITY; 2], [0.0; 2]];
+    let pairs = n / 2;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of the x86-64 baseline; every load reads re[j], re[j + 1]
+        // (im likewise) with j + 1 < n ≤ len.
+        unsafe {
+            let vzr = _mm_set1_pd(zr);
+            let vzi = _mm_set1_pd(zi);
+            let one = _mm_set1_pd(1.0);
+            let mut sr = _mm_setzero_pd();
+            let mut si = _mm_setzero_pd();
+            let mut mn = _mm_set1_pd(f64::INFINITY);
+            let mut mx = _mm_setzero_pd();
+            for k in 0..pairs {
+                let j = 2 * k;
+                if i >> 1 == k {
+                    continue;
+                }
+                let dr = _mm_sub_pd(vzr, _mm_loadu_pd(re.as_ptr().add(j)));
+                let di = _mm_sub_pd(vzi, _mm_loadu_pd(im.as_ptr().add(j)));
+                let d = _mm_add_pd(_mm_mul_pd(dr, dr), _mm_mul_pd(di, di));
+                let inv = _mm_div_pd(one, d);
+                sr = _mm_add_pd(sr, _mm_mul_pd(dr, inv));
+                si = _mm_sub_pd(si, _mm_mul_pd(di, inv));
+                // (d < m ? d : m) lane-wise, as the scalar code: minpd(d, m) returns m
+                // when either is NaN; the finite-sum check below catches a NaN d
+                mn = _mm_min_pd(d, mn);
+                mx = _mm_max_pd(d, mx);
+            }
+            _mm_storeu_pd(acc[0].as_mut_ptr(), sr);
+            _mm_storeu_pd(acc[1].as_mut_ptr(), si);
+            _mm_storeu_pd(acc[2].as_mut_ptr(), mn);
+            _mm_storeu_pd(acc[3].as_mut_ptr(), mx);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    for k in 0..pairs {
+        let j = 2 * k;
+        if i >> 1 == k {
+            continue;
+        }
+        sum_term(zr, zi, re[j], im[j], 0, &mut acc);
+        sum_term(zr, zi, re[j + 1], im[j + 1], 1, &mut acc);
+    }
+    // the partner of i in its pair, and the odd last root
+    let p = i ^ 1;
+    if p < 2 * pairs {
+        sum_term(zr, zi, re[p], im[p], p & 1, &mut acc);
+    }
+    if n % 2 == 1 && i != n - 1 {
+        sum_term(zr, zi, re[n - 1], im[n - 1], 0, &mut acc);
+    }
+    let s = C::new(acc[0][0] + acc[0][1], acc[1][0] + acc[1][1]);
+    let dmin = if acc[2][0] < acc[2][1] { acc[2][0] } else { acc[2][1] };
+    let dmax = if acc[3][0] > acc[3][1] { acc[3][0] } else { acc[3][1] };
+    (dmin > 1e-290 && dmax < 1e290 && s.re.is_finite() && s.im.is_finite()).then_some(s)
+}
+
 /// Aberth–Ehrlich iteration from Bini's starting points: raw iterates and which roots met
 /// the stopping rule.
 fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
     let n = c.len() - 1;
     let mut z = vec![C::new(0.0, 0.0); n];
     initial_points(c, &mut z);
-    let mut done = vec![false; n];
-    let mut last = vec![f64::INFINITY; n];
+    // SoA copy of the iterates for the vectorised Aberth sums
+    let mut re = [0.0f64; MAX_DEGREE];
+    let mut im = [0.0f64; MAX_DEGREE];
+    for (k, w) in z.iter().enumerate().take(MAX_DEGREE) {
+        re[k] = w.re;
+        im[k] = w.im;
+    }
+    let n = n.min(MAX_DEGREE);
+    let nf = (c.len() - 1) as f64;
+    let mut ac = [0.0f64; MAX_DEGREE + 1];
+    let mut arev = [0.0f64; MAX_DEGREE + 1];
+    for (k, (a, r)) in c.iter().zip(rev).enumerate().take(MAX_DEGREE + 1) {
+        ac[k] = a.abs();
+        arev[k] = r.abs();
+    }
+    let mut done = vec![false; z.len()];
+    let mut last = [f64::INFINITY; MAX_DEGREE];
     let mut left = n;
     for _sweep in 0..MAX_ITER {
         if left == 0 {
             break;
         }
+        // Newton corrections of all active roots first (z_i does not move before its own
+        // update in the Gauss–Seidel sweep), two roots per Horner pass
+        let mut ratios = [(C::new(0.0, 0.0), false); MAX_DEGREE];
+        let (mut lo, mut hi) = ([0usize; MAX_DEGREE], [0usize; MAX_DEGREE]);
+        let (mut nlo, mut nhi) = (0, 0);
+        for i in 0..n {
+            if !done[i] {
+                if z[i].norm_sqr() <= 1.0 {
+                    lo[nlo] = i;
+                    nlo += 1;
+                } else {
+                    hi[nhi] = i;
+                    nhi += 1;
+                }
+            }
+        }
+        for (list, cnt, big) in [(&lo, nlo, false), (&hi, nhi, true)] {
+            let (poly, ap) = if big { (rev, &arev[..=n]) } else { (c, &ac[..=n]) };
+            let pt = |i: usize| if big { cinv(z[i]) } else { z[i] };
+            let mut k = 0;
+            while k + 1 < cnt {
+                let (a, b) = (list[k], list[k + 1]);
+                let (ya, yb) = (pt(a), pt(b));
+                let (ha, hb) = horner_c2(poly, ap, ya, yb);
+                ratios[a] = ratio_from(nf, z[a], ya, big, ha);
+                ratios[b] = ratio_from(nf, z[b], yb, big, hb);
+                k += 2;
+            }
+            if k < cnt {
+                let a = list[k];
+                let ya = pt(a);
+                ratios[a] = ratio_from(nf, z[a], ya, big, horner_c(poly, ya));
+            }
+        }
         for i in 0..n {
             if done[i] {
                 continue;
             }
-            let (ratio, small) = newton_ratio(c, rev, z[i]);
+            let (ratio, small) = ratios[i];
             if small || !ratio.re.is_finite() || !ratio.im.is_finite() {
                 done[i] = true;
                 left -= 1;
                 continue;
             }
-            let mut s = C::new(0.0, 0.0);
-            for j in 0..n {
-                if j != i {
-                    s += cinv(z[i] - z[j]);
+            let s = match aberth_sum(&re[..n], &im[..n], i) {
+                Some(s) => s,
+                None => {
+                    // some |z_i − z_j|² out of range: the over/underflow-safe reciprocals
+                    let mut s = C::new(0.0, 0.0);
+                    for j in 0..n {
+                        if j != i {
+                            s += cinv(z[i] - z[j]);
+                        }
+                    }
+                    s
                 }
-            }
+            };
             let w = cdiv(ratio, C::new(1.0, 0.0) - ratio * s);
             if w.re.is_finite() && w.im.is_finite() {
                 z[i] -= w;
+                re[i] = z[i].re;
+                im[i] = z[i].im;
                 let wn = md(w);
-                // converged, or stagnating at the rounding-noise level
-                if wn <= 4.0 * EPS * md(z[i]) || (wn >= last[i] && wn <= 1e-7 * md(z[i])) {
+                let zn = md(z[i]);
+                // converged (a step ≤ 1e-10 |z| leaves an error ~ the step squared, far below
+                // the rounding noise: the next step would only confirm it), or stagnating at
+                // the rounding-noise level
+                if wn <= 1e-10 * zn || (wn >= last[i] && wn <= 1e-7 * zn) {
                     done[i] = true;
                     left -= 1;
                 }
