@@ -47,12 +47,14 @@ struct Tp {
 }
 
 impl Tp {
+    #[inline(always)]
     fn konst(v: f64) -> Tp {
         let mut c = [0.0; 2 * KMAX + 1];
         c[0] = v;
         Tp { c, k: 0 }
     }
     /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first).
+    #[inline(always)]
     fn lin(alpha: f64, beta: f64, gamma: f64, theta0: f64) -> Tp {
         if alpha == 0.0 && beta == 0.0 {
             return Tp::konst(gamma);
@@ -66,6 +68,7 @@ impl Tp {
         c[2] = gamma - a;
         Tp { c, k: 1 }
     }
+    #[inline(always)]
     fn lift(&self, k: usize) -> Tp {
         let mut out = *self;
         while out.k < k {
@@ -81,6 +84,7 @@ impl Tp {
         }
         out
     }
+    #[inline(always)]
     fn add(&self, o: &Tp) -> Tp {
         let k = self.k.max(o.k);
         let mut c = [0.0; 2 * KMAX + 1];
@@ -97,6 +101,7 @@ impl Tp {
         }
         Tp { c, k }
     }
+    #[inline(always)]
     fn sub(&self, o: &Tp) -> Tp {
         if self.k == o.k {
             // a + (−1·b) is a − b exactly
@@ -109,6 +114,7 @@ impl Tp {
         }
         self.add(&o.scale(-1.0))
     }
+    #[inline(always)]
     fn scale(&self, s: f64) -> Tp {
         let mut out = *self;
         for v in out.c.iter_mut() {
@@ -116,6 +122,7 @@ impl Tp {
         }
         out
     }
+    #[inline(always)]
     fn mul(&self, o: &Tp) -> Result<Tp> {
         let k = self.k + o.k;
         if k > KMAX {
@@ -134,12 +141,20 @@ impl Tp {
     }
 }
 
-fn det3(r: &[[Tp; 3]; 3]) -> Result<Tp> {
+/// Determinant of `r`, or (`col = Some((c, v))`) of `r` with column `c` replaced by `v`
+/// (Cramer's numerators, without copying the matrix).
+fn det3(r: &[[Tp; 3]; 3], col: Option<(usize, &[Tp; 3])>) -> Result<Tp> {
+    let e = |i: usize, j: usize| -> &Tp {
+        match col {
+            Some((c, v)) if c == j => &v[i],
+            _ => &r[i][j],
+        }
+    };
     let m = |a: &Tp, b: &Tp| a.mul(b);
-    let t0 = m(&r[1][1], &r[2][2])?.sub(&m(&r[1][2], &r[2][1])?);
-    let t1 = m(&r[1][0], &r[2][2])?.sub(&m(&r[1][2], &r[2][0])?);
-    let t2 = m(&r[1][0], &r[2][1])?.sub(&m(&r[1][1], &r[2][0])?);
-    Ok(m(&r[0][0], &t0)?.sub(&m(&r[0][1], &t1)?).add(&m(&r[0][2], &t2)?))
+    let t0 = m(e(1, 1), e(2, 2))?.sub(&m(e(1, 2), e(2, 1))?);
+    let t1 = m(e(1, 0), e(2, 2))?.sub(&m(e(1, 2), e(2, 0))?);
+    let t2 = m(e(1, 0), e(2, 1))?.sub(&m(e(1, 1), e(2, 0))?);
+    Ok(m(e(0, 0), &t0)?.sub(&m(e(0, 1), &t1)?).add(&m(e(0, 2), &t2)?))
 }
 
 /// Trig-linear coefficients `(α, β, γ)` of `g_i` (three components) and `K_i`.
@@ -186,14 +201,10 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let d3 = det3(&r)?;
+    let d3 = det3(&r, None)?;
     let mut nn = [Tp::konst(0.0); 3];
-    for c in 0..3 {
-        let mut rc = r;
-        for m in 0..3 {
-            rc[m][c] = rhs[m];
-        }
-        nn[c] = det3(&rc)?;
+    for (c, v) in nn.iter_mut().enumerate() {
+        *v = det3(&r, Some((c, &rhs)))?;
     }
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], theta0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], theta0);
@@ -226,10 +237,39 @@ pub fn choose_theta0(model: &H4Model, q: &[f64; 4]) -> Result<(f64, Vec<f64>)> {
     }
 }
 
+/// `sin_cos` of the last angle asked for: the tracking evaluates residuals, Jacobian and
+/// branches at the same θ; the cached values are bitwise those of a fresh call.
+#[derive(Clone, Copy)]
+struct SinCos {
+    bits: u64,
+    sc: (f64, f64),
+    valid: bool,
+}
+
+impl SinCos {
+    fn new() -> SinCos {
+        SinCos { bits: 0, sc: (0.0, 1.0), valid: false }
+    }
+    #[inline]
+    fn get(&mut self, theta: f64) -> (f64, f64) {
+        if !(self.valid && self.bits == theta.to_bits()) {
+            self.sc = theta.sin_cos();
+            self.bits = theta.to_bits();
+            self.valid = true;
+        }
+        self.sc
+    }
+}
+
 /// Closure residuals Φ_i of Eq. (14).
 #[inline]
 pub fn closure_residuals(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Vector4<f64> {
-    let b = joints(model, pose);
+    closure_residuals_c(model, a, pose, &mut SinCos::new())
+}
+
+#[inline]
+fn closure_residuals_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> Vector4<f64> {
+    let b = joints_c(model, pose, sc);
     let mut f = Vector4::zeros();
     for i in 0..4 {
         let u = b[i] - a[i];
@@ -241,7 +281,12 @@ pub fn closure_residuals(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]
 /// The four ball joints `B_i` (the formula of [`ball_joint`](super::kinematics::ball_joint), bitwise) with one `sin_cos`.
 #[inline]
 fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
-    let (s, c) = pose[3].sin_cos();
+    joints_c(model, pose, &mut SinCos::new())
+}
+
+#[inline]
+fn joints_c(model: &H4Model, pose: &[f64; 4], sc: &mut SinCos) -> [Vector3<f64>; 4] {
+    let (s, c) = sc.get(pose[3]);
     std::array::from_fn(|i| {
         Vector3::new(
             pose[0] + model.h * model.e1[i] * c,
@@ -254,8 +299,8 @@ fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
 /// `B_i` and `∂B_i/∂θ` (the formulas of [`ball_joint`](super::kinematics::ball_joint) and [`ball_joint_dtheta`](super::kinematics::ball_joint_dtheta),
 /// bitwise) with one `sin_cos`.
 #[inline]
-fn joints_dtheta(model: &H4Model, pose: &[f64; 4]) -> ([Vector3<f64>; 4], [Vector3<f64>; 4]) {
-    let (s, c) = pose[3].sin_cos();
+fn joints_dtheta(model: &H4Model, pose: &[f64; 4], sc: &mut SinCos) -> ([Vector3<f64>; 4], [Vector3<f64>; 4]) {
+    let (s, c) = sc.get(pose[3]);
     let b = std::array::from_fn(|i| {
         Vector3::new(
             pose[0] + model.h * model.e1[i] * c,
@@ -271,7 +316,12 @@ fn joints_dtheta(model: &H4Model, pose: &[f64; 4]) -> ([Vector3<f64>; 4], [Vecto
 /// (= 2 J_x of Eq. 34 on the closure manifold).
 #[inline]
 pub fn closure_jacobian(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> Matrix4<f64> {
-    let (b, db) = joints_dtheta(model, pose);
+    closure_jacobian_c(model, a, pose, &mut SinCos::new())
+}
+
+#[inline]
+fn closure_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> Matrix4<f64> {
+    let (b, db) = joints_dtheta(model, pose, sc);
     let mut j = Matrix4::zeros();
     for i in 0..4 {
         let u = b[i] - a[i];
@@ -377,10 +427,11 @@ fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
 /// converged when `max|Φ| < 1e-9 max M²`.
 pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 4], bool) {
     let mut p = pose;
+    let mut sc = SinCos::new();
     let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
     for _ in 0..50 {
-        let f = closure_residuals(model, a, &p);
-        let j = closure_jacobian(model, a, &p);
+        let f = closure_residuals_c(model, a, &p, &mut sc);
+        let j = closure_jacobian_c(model, a, &p, &mut sc);
         let step = match newton_step(&j, &f) {
             Some(s) => s,
             None => break,
@@ -396,7 +447,7 @@ pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 
             break;
         }
     }
-    let f = closure_residuals(model, a, &p);
+    let f = closure_residuals_c(model, a, &p, &mut sc);
     (p, f.amax() < 1e-9 * scale)
 }
 
@@ -437,8 +488,8 @@ pub struct FkSolution {
 }
 
 /// Branch signs and residuals of a pose.
-fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 4], [f64; 4]) {
-    let b = joints(model, pose);
+fn mode_info_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> ([f64; 4], [f64; 4]) {
+    let b = joints_c(model, pose, sc);
     let mut res = [0.0; 4];
     let mut br = [0.0; 4];
     for i in 0..4 {
@@ -452,8 +503,8 @@ fn mode_info(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4]) -> ([f64; 
 
 /// Whether the closure Jacobian with its θ column divided by h (dimensionless) has
 /// rcond below `thr`.
-fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64) -> bool {
-    let mut j = closure_jacobian(model, a, pose);
+fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64, sc: &mut SinCos) -> bool {
+    let mut j = closure_jacobian_c(model, a, pose, sc);
     for i in 0..4 {
         j[(i, 3)] /= model.h;
     }
@@ -526,8 +577,9 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             if dup || found.len() >= MAX_MODES {
                 continue;
             }
-            let (res, br) = mode_info(model, &a, &p);
-            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND);
+            let mut sc = SinCos::new();
+            let (res, br) = mode_info_c(model, &a, &p, &mut sc);
+            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND, &mut sc);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
         }
     }
@@ -697,16 +749,16 @@ fn pose_dist(model: &H4Model, a: &[f64; 4], b: &[f64; 4]) -> f64 {
 
 /// Newton continuation from `start` for actuators `a`; `None` if it fails or nears a
 /// singularity. Returns `(pose, iterations)`.
-fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &TrackOptions) -> Option<([f64; 4], usize)> {
+fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &TrackOptions, sc: &mut SinCos) -> Option<([f64; 4], usize)> {
     let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
     let mmax = scale.sqrt();
     let tol = 1e-12 * scale;
     let mut p = start;
-    let mut f = closure_residuals(model, a, &p);
+    let mut f = closure_residuals_c(model, a, &p, sc);
     let mut fn2 = f.norm_squared();
     for it in 0..=o.max_iter {
         if f.amax() <= tol {
-            let mut j = closure_jacobian(model, a, &p);
+            let mut j = closure_jacobian_c(model, a, &p, sc);
             for i in 0..4 {
                 j[(i, 3)] /= model.h;
             }
@@ -718,7 +770,7 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
         if it == o.max_iter {
             break;
         }
-        let j = closure_jacobian(model, a, &p);
+        let j = closure_jacobian_c(model, a, &p, sc);
         let lu = j.lu();
         let uu = lu.u();
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
@@ -743,7 +795,7 @@ fn track_newton(model: &H4Model, a: &[Vector3<f64>; 4], start: [f64; 4], o: &Tra
         let mut accepted = false;
         for _ in 0..8 {
             let cand = [p[0] + step[0], p[1] + step[1], p[2] + step[2], p[3] + step[3]];
-            let fc = closure_residuals(model, a, &cand);
+            let fc = closure_residuals_c(model, a, &cand, sc);
             let n2 = fc.norm_squared();
             if n2.is_finite() && (n2 < fn2 || fc.amax() <= tol) {
                 p = cand;
@@ -801,12 +853,13 @@ pub fn fk_track(model: &H4Model, q_traj: &[f64], pose0: &[f64; 4], o: &TrackOpti
             _ => *pose0,
         };
         let base = prev.unwrap_or(*pose0);
-        let mut res = track_newton(model, &a, pred, o);
+        let mut sc = SinCos::new();
+        let mut res = track_newton(model, &a, pred, o, &mut sc);
         if res.is_none() && prev2.is_some() {
-            res = track_newton(model, &a, base, o);
+            res = track_newton(model, &a, base, o, &mut sc);
         }
         let accepted = res.and_then(|(p, it)| {
-            let (_, br) = mode_info(model, &a, &p);
+            let (_, br) = mode_info_c(model, &a, &p, &mut sc);
             let jump = (p[3] - base[3]).abs() > 0.5 || pose_dist(model, &p, &base) > 0.25 * model.rod_lengths[0].max(model.rod_lengths[3]);
             if (k > 0 && br != label) || jump {
                 None
