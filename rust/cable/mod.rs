@@ -12,3 +12,6 @@ pub use model::{CableModel, CableParams};
 
 // --- area: singularity ---
 pub mod lsm;
+
+// --- area: stiffness ---
+pub mod stiffness;
