@@ -60,6 +60,7 @@ impl SensModel {
             ))),
         }
     }
+    #[cfg(test)]
     fn wrench_kind(self) -> FkModel {
         match self {
             SensModel::Catenary => FkModel::Catenary,

@@ -37,6 +37,9 @@ mod control;
 
 // --- area: architecture ---
 mod architecture;
+
+// --- area: stiffness ---
+mod stiffness;
 mod one;
 pub(crate) mod run;
 pub(crate) mod util;
@@ -77,6 +80,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
 
     // --- area: architecture ---
     architecture::register(m)?;
+
+    // --- area: stiffness ---
+    stiffness::register(m)?;
     Ok(())
 }
 

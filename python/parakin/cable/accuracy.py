@@ -35,6 +35,7 @@ from .._display import result_display
 from ..errors import InputError
 from ..geometry import pose_error, rotation_zyx
 from ..status import Status, raise_for_status
+from . import stiffness as _stiff
 
 #: Su et al. Eq. (53) as printed: [x, y, z (cm), three orientation errors (rad)].
 SU2001_EMAX_PRINTED = np.array([5.94, 12.79, 42.33, 0.1164, 0.0674, 0.0047])
@@ -83,7 +84,8 @@ class SagEffect:
     model: str
 
 
-def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, threads=None):
+def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, cables="straight",
+                         unstretched=None, threads=None):
     """Worst-case pose error over error signs, Su et al. Eq. (49) with Eqs. (50)-(51).
 
     ``dl``: cable-length tolerance [m], scalar or (m,) (Eq. 47: 0.10); ``dp``: anchor
@@ -92,7 +94,17 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     → (6,) arrays (a singular Jacobian raises :class:`SingularityError`); (N, 6) → (N, 6)
     with a per-pose status (SINGULAR / INVALID_INPUT rows are NaN; OUT_OF_BOUNDS where the
     bound overflows the float range, which one pose raises as :class:`InputError`).
+
+    ``cables="catenary"`` / ``"elastic"``: the sag-aware bound. ``dl`` then bounds the
+    errors of the *unstretched* (paid-out) lengths and the pose error is that of the
+    platform equilibrium, through the sag-aware sensitivity ``∂[p; φ]/∂(L0, anchors)`` of
+    :func:`parakin.cable.stiffness.sensitivity` instead of ``J_l⁻¹``, ``J_p``
+    (``unstretched=None``: the lengths holding the platform at the pose, six cables). The
+    default ``"straight"`` is Su's bound, unchanged.
     """
+    V.choice(cables, "cables", ("straight", "catenary", "elastic"))
+    if cables != "straight":
+        return _sag_bound(robot, pose, dl, dp, dp_platform, dp_base, cables, unstretched, threads)
     P, single = V.poses(pose, 6)
     m = robot.n_cables
     dlv = _nonneg(dl, (m,), "dl")
@@ -108,6 +120,35 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
         raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
                                                      f"{P[0].tolist()}"})
         return AccuracyBound(w[0], fl[0], fa[0], s, dlv, V.as_float_array(dp, "dp"))
+    return AccuracyBound(w, fl, fa, st, dlv, V.as_float_array(dp, "dp"))
+
+
+def _sag_bound(robot, pose, dl, dp, dp_platform, dp_base, cables, unstretched, threads):
+    P, single = V.poses(pose, 6)
+    m = robot.n_cables
+    dlv = _nonneg(dl, (m,), "dl")
+    _anchor_tol(dp, m, "dp")
+    dpp = _anchor_tol(dp if dp_platform is None else dp_platform, m, "dp_platform")
+    dpb = _anchor_tol(dp if dp_base is None else dp_base, m, "dp_base")
+    s = _stiff.sensitivity(robot, P, cables, unstretched=unstretched, full=True, threads=threads)
+    st = np.asarray(s.status, dtype=np.uint8).copy()
+    with np.errstate(over="ignore", invalid="ignore"):
+        fl = np.abs(s.twist) @ dlv
+        fa = np.abs(s.anchors) @ np.concatenate([dpp, dpb])
+        w = fl + fa
+    ok = np.isin(st, (Status.OK, Status.SLACK))
+    st[ok & ~np.isfinite(w).all(axis=1)] = Status.OUT_OF_BOUNDS
+    bad = ~np.isin(st, (Status.OK, Status.SLACK))
+    for a in (w, fl, fa):
+        a[bad] = np.nan
+    if single:
+        s0 = int(st[0])
+        if s0 == Status.OUT_OF_BOUNDS:
+            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dl, dp) is beyond the "
+                             "floating-point range (the bound is linear in them)", what="dl/dp")
+        raise_for_status(s0, "sag-aware sensitivity", {Status.SINGULAR: f"the equilibrium stiffness is singular at "
+                                                                        f"pose {P[0].tolist()}"})
+        return AccuracyBound(w[0], fl[0], fa[0], s0, dlv, V.as_float_array(dp, "dp"))
     return AccuracyBound(w, fl, fa, st, dlv, V.as_float_array(dp, "dp"))
 
 

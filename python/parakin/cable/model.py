@@ -21,6 +21,7 @@ from . import fk as _fk
 from . import forces as _forces
 from . import singularity as _sing
 from . import statics as _statics
+from . import stiffness as _stiff
 from .kinematics import CableIK
 
 G0 = 9.80665
@@ -308,6 +309,19 @@ class CableRobot:
         :func:`parakin.cable.fk.stiffness`."""
         return _fk.stiffness(self, pose, model, unstretched=unstretched, full=full, threads=threads)
 
+    # --- sag-aware sensitivity and stiffness metrics (parakin.cable.stiffness) ----------
+    def sensitivity(self, pose, model=None, *, unstretched=None, full=False, threads=None):
+        """Sag-aware ``∂[x, y, z, α, β, γ]/∂L0`` (6, m) of the equilibrium with respect to
+        the unstretched cable lengths (implicit differentiation; ``model="straight"``: the
+        straight-cable FK Jacobian). See :func:`parakin.cable.stiffness.sensitivity`."""
+        return _stiff.sensitivity(self, pose, model, unstretched=unstretched, full=full, threads=threads)
+
+    def sag_metrics(self, pose, model=None, *, unstretched=None, threads=None):
+        """``stiffness_min_eig`` (smallest eigenvalue of the symmetric equilibrium stiffness
+        in ``[p; φ]``) and ``sag_sigma_min`` per pose. See
+        :func:`parakin.cable.stiffness.sag_metrics`."""
+        return _stiff.sag_metrics(self, pose, model, unstretched=unstretched, threads=threads)
+
     # --- forces (parakin.cable.forces) ---------------------------------------------------
     def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, threads=None):
         """Can the cables hold the platform? ``Jᵀ f = w`` with bounded tensions (Su Eq. 45).
@@ -356,17 +370,29 @@ class CableRobot:
         Six-cable robots only."""
         return _sing.cable_det_j2(self, pose, threads=threads, return_status=return_status)
 
+    def singularities(self, pose, cables="straight", *, unstretched=None, sigma_tol=1e-9, threads=None):
+        """Singularity indicators per pose: straight ``sigma_min`` (and ``det`` for 6
+        cables) or, with ``cables="catenary"`` / ``"elastic"``, the sag-aware
+        ``stiffness_min_eig`` and ``sag_sigma_min`` with ``.singular`` where the stiffness
+        loses positive definiteness or the sag structure matrix loses rank. See
+        :func:`parakin.cable.singularity.cable_singularities`."""
+        return _sing.cable_singularities(self, pose, cables, unstretched=unstretched, sigma_tol=sigma_tol,
+                                         threads=threads)
+
     def __reduce__(self):
         """Pickle as ``to_dict()`` (rebuilt by the validated constructor), so robots can
         be shipped to Dask workers (``pk.scan(..., client=...)``)."""
         return (_from_dict, (self.to_dict(),))
 
     # --- accuracy (Su §4; parakin.cable.accuracy) --------------------------------------
-    def accuracy_bound(self, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, threads=None):
+    def accuracy_bound(self, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_base=None, cables="straight",
+                       unstretched=None, threads=None):
         """Worst-case pose error over error signs (Su et al. Eqs. 49-53): ``.worst`` (6,) or
         (N, 6) [m, m, m, rad, rad, rad] = ``.from_lengths`` (``|δl| ≤ dl``) + ``.from_anchors``
-        (``|δp| ≤ dp`` per anchor coordinate). See :mod:`parakin.cable.accuracy`."""
-        return _acc.cable_accuracy_bound(self, pose, dl, dp, dp_platform=dp_platform, dp_base=dp_base, threads=threads)
+        (``|δp| ≤ dp`` per anchor coordinate). ``cables="catenary" | "elastic"``: the
+        sag-aware bound (``dl`` on the unstretched lengths). See :mod:`parakin.cable.accuracy`."""
+        return _acc.cable_accuracy_bound(self, pose, dl, dp, dp_platform=dp_platform, dp_base=dp_base, cables=cables,
+                                         unstretched=unstretched, threads=threads)
 
     def accuracy_along(self, poses, dl=0.10, dp=0.01, *, threads=None, **kw):
         """:meth:`accuracy_bound` over a trajectory / grid with the component-wise maximum

@@ -4,6 +4,12 @@ LSM Jacobian itself (Su et al. 2001, Eqs. 15-39, signs restored; derivation in
 
 ``det J2 = l_1 ⋯ l_6 · det J`` exactly, so it vanishes where the standard Jacobian is
 singular, with the same sign. Six-cable robots only.
+
+:func:`cable_singularities` gives per-pose singularity indicators, for straight cables
+(``sigma_min`` of J) or, with ``cables="catenary" | "elastic"``, for sagging cables: the
+equilibrium stiffness losing positive definiteness or the sag-aware structure matrix
+losing rank (:mod:`parakin.cable.stiffness`) — singularities a straight-cable analysis
+cannot see.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from .._display import result_display
 from ..errors import InputError
 from ..status import Status, raise_for_status
 from .lsm import lsm_system
+from .stiffness import rigid_sigma_min, sag_metrics
 
 
 @result_display
@@ -44,6 +51,65 @@ class LSMJacobian:
     q: np.ndarray
     k: np.ndarray
 
+
+
+@result_display
+@dataclass(frozen=True)
+class CableSingularity:
+    """Singularity indicators per pose (scalars for one pose, (N,) for a batch).
+
+    ``sigma_min``: smallest singular value of the straight-cable Jacobian J; ``det``:
+    det J (6 cables, else NaN); for the sag models ``stiffness_min_eig`` (smallest
+    eigenvalue of the symmetric equilibrium stiffness in ``[p; φ]``, NaN for straight
+    cables) and ``sag_sigma_min`` (σ_min of the sag-aware structure matrix; straight:
+    ``sigma_min``); ``singular``: straight ``sigma_min ≤ sigma_tol``; sag models
+    ``stiffness_min_eig ≤ 0`` (the equilibrium is not stable) or ``sag_sigma_min ≤
+    sigma_tol``; False where the status is not OK/SLACK; ``status``; ``cables``."""
+
+    sigma_min: np.ndarray | float
+    det: np.ndarray | float
+    stiffness_min_eig: np.ndarray | float
+    sag_sigma_min: np.ndarray | float
+    singular: np.ndarray | bool
+    status: np.ndarray | int
+    cables: str = "straight"
+
+
+def cable_singularities(robot, pose, cables="straight", *, unstretched=None, sigma_tol=1e-9, threads=None):
+    """Singularity indicators of one pose (6,) or (N, 6) poses (:class:`CableSingularity`),
+    for straight cables or, with ``cables="catenary"`` / ``"elastic"``, sag-aware
+    (``unstretched=None``: the lengths holding the platform at each pose, six cables).
+    Never raises for a bad pose of a batch: see ``status``."""
+    V.choice(cables, "cables", ("straight", "catenary", "elastic"))
+    tol = V.real(sigma_tol, "sigma_tol", 0.0)
+    P, single = V.poses(pose, 6)
+    smin, st = rigid_sigma_min(robot, P, threads=threads)
+    st = np.asarray(st, dtype=np.uint8).copy()
+    if robot.n_cables == 6:
+        det = np.full(len(P), np.nan)
+        ok = st == Status.OK
+        if ok.any():
+            det[ok] = np.linalg.det(robot.jacobian(P[ok]))
+    else:
+        det = np.full(len(P), np.nan)
+    if cables == "straight":
+        eig = np.full(len(P), np.nan)
+        sag = np.asarray(smin, dtype=float)
+        singular = sag <= tol
+    else:
+        r = sag_metrics(robot, P, cables, unstretched=unstretched, threads=threads)
+        eig, sag = np.asarray(r.stiffness_min_eig, dtype=float), np.asarray(r.sag_sigma_min, dtype=float)
+        sst = np.asarray(r.status, dtype=np.uint8)
+        st = np.where(st == Status.OK, sst, st).astype(np.uint8)
+        singular = (eig <= 0) | (sag <= tol)
+    singular = singular & np.isin(st, (Status.OK, Status.SLACK))
+    res = CableSingularity(np.asarray(smin, dtype=float), det, eig, sag, singular, st, cables)
+    if single:
+        s0 = int(st[0])
+        raise_for_status(s0, "cable singularity indicators", result=res)
+        return CableSingularity(float(res.sigma_min[0]), float(det[0]), float(eig[0]), float(sag[0]),
+                                bool(singular[0]), s0, cables)
+    return res
 
 
 def _six(robot, what):
@@ -98,4 +164,4 @@ def cable_lsm_jacobian(robot, pose, frame="rpy") -> LSMJacobian:
     return res
 
 
-__all__ = ["LSMJacobian", "cable_det_j2", "cable_lsm_jacobian"]
+__all__ = ["LSMJacobian", "CableSingularity", "cable_det_j2", "cable_lsm_jacobian", "cable_singularities"]

@@ -10,7 +10,9 @@ the batched Rust kernels of their area (so they also run on Dask workers):
   the defaults holds).
 * Cable: ``feasible`` (1 where Jᵀf = w has f within the tension bounds, weight as the
   load), ``min_tension`` [N], ``catenary_error`` (max ``|S_i − S_li|`` over the cables, Su
-  Eq. 13, m).
+  Eq. 13, m), ``stiffness_min_eig`` / ``sag_sigma_min`` (sag-aware stability and rank,
+  :mod:`parakin.cable.stiffness`; ``_catenary``, ``_elastic``, ``_straight`` variants; six
+  cables: the unstretched lengths are those holding the platform at each pose).
 
 Users add their own with :func:`register_metric`.
 """
@@ -109,6 +111,14 @@ def _min_tension(robot, poses):
     return np.min(np.asarray(r.tensions, dtype=float), axis=-1), np.asarray(r.status, dtype=np.uint8)
 
 
+def _sag(field, model=None):
+    def fn(robot, poses):
+        r = robot.sag_metrics(poses, model)
+        return np.asarray(getattr(r, field), dtype=float), np.asarray(r.status, dtype=np.uint8)
+
+    return fn
+
+
 def _catenary_error(robot, poses):
     st = robot.catenary_statics(poses)
     status = np.asarray(st.status, dtype=np.uint8)
@@ -156,6 +166,18 @@ PYTHON_METRICS = {
         "feasible": (_feasible, "1 where the weight is balanced with tensions within bounds"),
         "min_tension": (_min_tension, "smallest cable tension balancing the weight [N] (straight cables)"),
         "catenary_error": (_catenary_error, "max |catenary − straight length| over cables [m] (Su Eq. 13)"),
+        "stiffness_min_eig": (_sag("stiffness_min_eig"), "smallest eigenvalue of the symmetric equilibrium "
+                              "stiffness in [p; φ] (elastic catenary with EA, else catenary; > 0: stable)"),
+        "stiffness_min_eig_catenary": (_sag("stiffness_min_eig", "catenary"), "stiffness_min_eig, inextensible "
+                                       "catenaries"),
+        "stiffness_min_eig_elastic": (_sag("stiffness_min_eig", "elastic"), "stiffness_min_eig, elastic "
+                                      "catenaries (needs EA)"),
+        "stiffness_min_eig_straight": (_sag("stiffness_min_eig", "straight"), "stiffness_min_eig, straight "
+                                       "linear-elastic bars (needs EA)"),
+        "sag_sigma_min": (_sag("sag_sigma_min"), "σ_min of the sag-aware structure matrix (unit ∂f_i/∂L0_i "
+                          "directions; σ_min of J for straight cables)"),
+        "sag_sigma_min_catenary": (_sag("sag_sigma_min", "catenary"), "sag_sigma_min, inextensible catenaries"),
+        "sag_sigma_min_elastic": (_sag("sag_sigma_min", "elastic"), "sag_sigma_min, elastic catenaries (needs EA)"),
     },
 }
 
