@@ -793,6 +793,44 @@ def _(d):
          method=d.text(["newton", "paper"]), check=lambda o: check_finite("points", o))
 
 
+# --- CableRobot: sag-aware sensitivity and stiffness metrics ------------------------------
+
+def _l0_arg(d, r, P):
+    if d.flag(0.6):
+        return None
+    try:
+        L = r.catenary_statics(np.asarray(P, dtype=float), model="catenary").unstretched if r.n_cables == 6 else None
+    except Exception:
+        L = None
+    if L is None:
+        L = np.asarray(r.ik(r.home)) * 1.001
+    return hostile(d, np.asarray(L, dtype=float))
+
+
+@entry("CableRobot.sensitivity", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.sensitivity", r.sensitivity, P, d.text(MODELS), unstretched=_l0_arg(d, r, P), full=True,
+         threads=d.threads(), check=checker(single=is_single(P, 6)))
+
+
+@entry("CableRobot.sag_metrics", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.sag_metrics", r.sag_metrics, P, d.text(MODELS), unstretched=_l0_arg(d, r, P),
+         threads=d.threads(), check=checker(single=is_single(P, 6)))
+
+
+@entry("CableRobot.singularities", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.singularities", r.singularities, P, d.text(["straight", "catenary", "elastic"]),
+         sigma_tol=d.opt([1e-9, 0.0, 1.0]), threads=d.threads(), check=checker(single=is_single(P, 6)))
+
+
 # --- CableRobot: forces -------------------------------------------------------------------
 
 @entry("CableRobot.force_feasibility")
@@ -1508,7 +1546,7 @@ def _(d):
 # --- scans ---------------------------------------------------------------------------------------
 
 SCAN_METRICS = {"cable": ["det", "sigma_min", "cond", "det_j2", "reachable", "min_length", "feasible",
-                          "min_tension", "catenary_error"],
+                          "min_tension", "catenary_error", "stiffness_min_eig", "sag_sigma_min"],
                 "h4": ["det", "det_jx", "sigma_min", "cond", "reachable", "lcaa_sigma", "det_js", "limits_ok"]}
 
 

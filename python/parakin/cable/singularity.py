@@ -59,16 +59,16 @@ class CableSingularity:
     """Singularity indicators per pose (scalars for one pose, (N,) for a batch).
 
     ``sigma_min``: smallest singular value of the straight-cable Jacobian J; ``det``:
-    det J (6 cables, else NaN); for the sag models ``stiffness_min_eig`` (smallest
-    eigenvalue of the symmetric equilibrium stiffness in ``[p; φ]``, NaN for straight
+    det J (6 cables, else None); for the sag models ``stiffness_min_eig`` (smallest
+    eigenvalue of the symmetric equilibrium stiffness in ``[p; φ]``; None for straight
     cables) and ``sag_sigma_min`` (σ_min of the sag-aware structure matrix; straight:
     ``sigma_min``); ``singular``: straight ``sigma_min ≤ sigma_tol``; sag models
     ``stiffness_min_eig ≤ 0`` (the equilibrium is not stable) or ``sag_sigma_min ≤
     sigma_tol``; False where the status is not OK/SLACK; ``status``; ``cables``."""
 
     sigma_min: np.ndarray | float
-    det: np.ndarray | float
-    stiffness_min_eig: np.ndarray | float
+    det: np.ndarray | float | None
+    stiffness_min_eig: np.ndarray | float | None
     sag_sigma_min: np.ndarray | float
     singular: np.ndarray | bool
     status: np.ndarray | int
@@ -85,13 +85,10 @@ def cable_singularities(robot, pose, cables="straight", *, unstretched=None, sig
     P, single = V.poses(pose, 6)
     smin, st = rigid_sigma_min(robot, P, threads=threads)
     st = np.asarray(st, dtype=np.uint8).copy()
-    if robot.n_cables == 6:
-        det = np.full(len(P), np.nan)
-        ok = st == Status.OK
-        if ok.any():
-            det[ok] = np.linalg.det(robot.jacobian(P[ok]))
-    else:
-        det = np.full(len(P), np.nan)
+    det = np.full(len(P), np.nan)
+    ok = st == Status.OK
+    if robot.n_cables == 6 and ok.any():
+        det[ok] = np.linalg.det(robot.jacobian(P[ok]))
     if cables == "straight":
         eig = np.full(len(P), np.nan)
         sag = np.asarray(smin, dtype=float)
@@ -103,12 +100,14 @@ def cable_singularities(robot, pose, cables="straight", *, unstretched=None, sig
         st = np.where(st == Status.OK, sst, st).astype(np.uint8)
         singular = (eig <= 0) | (sag <= tol)
     singular = singular & np.isin(st, (Status.OK, Status.SLACK))
+    det = det if robot.n_cables == 6 else None
+    eig = None if cables == "straight" else eig
     res = CableSingularity(np.asarray(smin, dtype=float), det, eig, sag, singular, st, cables)
     if single:
         s0 = int(st[0])
         raise_for_status(s0, "cable singularity indicators", result=res)
-        return CableSingularity(float(res.sigma_min[0]), float(det[0]), float(eig[0]), float(sag[0]),
-                                bool(singular[0]), s0, cables)
+        return CableSingularity(float(res.sigma_min[0]), None if det is None else float(det[0]),
+                                None if eig is None else float(eig[0]), float(sag[0]), bool(singular[0]), s0, cables)
     return res
 
 

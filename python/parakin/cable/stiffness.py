@@ -53,9 +53,9 @@ class Sensitivity:
     (φ the world-frame small rotation); ``anchors`` (6, 6m) ``∂[p; φ]`` with respect to
     the platform anchors (platform frame, m × 3) then the base anchors (world, m × 3);
     ``dwrench`` (6, m) ``∂W/∂L0`` [N/m, N] (straight cables: ``Jᵀ``); ``stiffness_twist``
-    (6, 6) ``A = −∂(W + w_g)/∂[p; φ]`` (NaN for rigid straight cables); ``eigenvalues``
-    (6,) of ``sym(A)``, ascending; ``sag_sigma_min``; ``unstretched`` (m,) the lengths
-    used; ``residual`` the max-norm of ``W + w_g`` [N, N·m] (≈ 0 at an equilibrium: with
+    (6, 6) ``A = −∂(W + w_g)/∂[p; φ]``; ``eigenvalues`` (6,) of ``sym(A)``, ascending;
+    ``sag_sigma_min``; ``unstretched`` (m,) the lengths used (these three are None for
+    rigid straight cables); ``residual`` the max-norm of ``W + w_g`` [N, N·m] (≈ 0 at an equilibrium: with
     lengths given explicitly, check it); ``status`` (OK, SLACK: a cable is slack or
     drooping, SINGULAR: ``A`` or J singular, the sensitivity is NaN, UNREACHABLE: an
     inextensible cable shorter than its chord, NOT_CONVERGED: the statics failed);
@@ -65,18 +65,19 @@ class Sensitivity:
     twist: np.ndarray
     anchors: np.ndarray
     dwrench: np.ndarray
-    stiffness_twist: np.ndarray
-    eigenvalues: np.ndarray
+    stiffness_twist: np.ndarray | None
+    eigenvalues: np.ndarray | None
     sag_sigma_min: np.ndarray | float
-    unstretched: np.ndarray
+    unstretched: np.ndarray | None
     residual: np.ndarray | float
     status: np.ndarray | int
     model: str = "catenary"
 
     @property
     def stable(self):
-        """True (or a boolean array) where ``sym(A)`` is positive definite."""
-        return np.asarray(self.eigenvalues)[..., 0] > 0
+        """True (or a boolean array) where ``sym(A)`` is positive definite (None for rigid
+        straight cables)."""
+        return None if self.eigenvalues is None else np.asarray(self.eigenvalues)[..., 0] > 0
 
 
 @result_display
@@ -144,7 +145,11 @@ def sensitivity(robot, pose, model=None, *, unstretched=None, full=False, thread
     P, single = V.poses(pose, 6)
     L = _lengths(robot, P, unstretched, model)
     d = _core.cable_sensitivity(robot._model, P, L, _kind(model, True), V.threads(threads))
-    res = build(Sensitivity, d, single, model=model)
+    if model == "straight":  # rigid cables: no stiffness, lengths are the chords
+        d = {k: v for k, v in d.items() if k not in ("stiffness_twist", "eigenvalues", "unstretched")}
+        res = build(Sensitivity, d, single, model=model, stiffness_twist=None, eigenvalues=None, unstretched=None)
+    else:
+        res = build(Sensitivity, d, single, model=model)
     if single:
         _raise_single(int(res.status), f"sensitivity ({model})", res)
     return res if full else res.sensitivity
