@@ -49,7 +49,7 @@ logger = logging.getLogger(__name__)
 DOCUMENTED = [
     "parakin.cable.model", "parakin.cable.kinematics", "parakin.cable.statics",
     "parakin.cable.forces", "parakin.cable.tension", "parakin.cable.singularity",
-    "parakin.cable.lsm", "parakin.cable.accuracy", "parakin.cable.fk",
+    "parakin.cable.lsm", "parakin.cable.accuracy", "parakin.cable.fk", "parakin.cable.stiffness",
     "parakin.h4.model", "parakin.h4.kinematics", "parakin.h4.fk", "parakin.h4.fk_chapter",
     "parakin.h4.architecture", "parakin.h4.singularity", "parakin.h4.accuracy",
     "parakin.motion.trajectories", "parakin.motion.fast2001", "parakin.motion.profiles",
@@ -74,7 +74,8 @@ INTERNAL = [
     "parakin.report.sections.architecture", "parakin.report.sections.fk",
     "parakin.report.sections.forces", "parakin.report.sections.robot",
     "parakin.report.sections.scan", "parakin.report.sections.singularity",
-    "parakin.report.sections.statics", "parakin.report.sections.wrench", "parakin.report.plots",
+    "parakin.report.sections.statics", "parakin.report.sections.wrench", "parakin.report.sections.sag_stiffness",
+    "parakin.report.plots",
     "parakin.report.plots.accuracy", "parakin.report.plots.h4", "parakin.report.plots.scan",
     "parakin.report.plots.singularity", "parakin.report.plots.wrench",
 ]
