@@ -24,7 +24,7 @@
 //! straight `sigma_min` in the light-cable limit).
 
 use super::catenary::{elastic_catenary_solve, elastic_jacobian, state_of, CableState};
-use super::fk::{euler_rate_matrix, FkModel};
+use super::fk::euler_rate_matrix;
 use super::kinematics::CableData;
 use super::model::CableModel;
 use super::statics::{solve_pose, CableKind, StaticsOptions};
@@ -61,7 +61,8 @@ impl SensModel {
         }
     }
     #[cfg(test)]
-    fn wrench_kind(self) -> FkModel {
+    fn wrench_kind(self) -> super::fk::FkModel {
+        use super::fk::FkModel;
         match self {
             SensModel::Catenary => FkModel::Catenary,
             SensModel::Elastic => FkModel::Elastic,
@@ -99,8 +100,9 @@ struct CableTerms {
     state: CableState,
 }
 
-/// The terms of cable `i` with cable vector `l` (sag models and bars).
-fn cable_terms(model: &CableModel, kind: SensModel, i: usize, l0: f64, l: &Vector3<f64>) -> std::result::Result<CableTerms, Status> {
+/// The terms of cable `i` with cable vector `l` (sag models and bars). `known`: the cable's
+/// (H, V) when already solved (the statics at this pose), else the cable is solved here.
+fn cable_terms(model: &CableModel, kind: SensModel, i: usize, l0: f64, l: &Vector3<f64>, known: Option<(f64, f64)>) -> std::result::Result<CableTerms, Status> {
     let q = model.cable_mass[i] * model.g;
     let ea = match kind {
         SensModel::Catenary => f64::INFINITY,
@@ -132,18 +134,23 @@ fn cable_terms(model: &CableModel, kind: SensModel, i: usize, l0: f64, l: &Vecto
     if !(s > 1e-12 * c) || !c.is_finite() {
         return Err(Status::Singular);
     }
-    let ec = elastic_catenary_solve(s, l.z, l0, q, ea, 1e-15, 200);
-    match ec.status {
-        Status::Ok | Status::Slack => {}
-        Status::Unreachable => return Err(Status::Unreachable),
-        Status::InvalidInput => return Err(Status::InvalidInput),
+    let (hh, vv) = match known {
+        Some((h, v)) if h > 0.0 && h.is_finite() && v.is_finite() => (h, v),
         _ => {
-            if !(ec.big_h.is_finite() && ec.v.is_finite() && ec.residual <= 1e-10 * l0.max(c)) {
-                return Err(Status::NotConverged);
+            let ec = elastic_catenary_solve(s, l.z, l0, q, ea, 1e-15, 200);
+            match ec.status {
+                Status::Ok | Status::Slack => {}
+                Status::Unreachable => return Err(Status::Unreachable),
+                Status::InvalidInput => return Err(Status::InvalidInput),
+                _ => {
+                    if !(ec.big_h.is_finite() && ec.v.is_finite() && ec.residual <= 1e-10 * l0.max(c)) {
+                        return Err(Status::NotConverged);
+                    }
+                }
             }
+            (ec.big_h, ec.v)
         }
-    }
-    let (hh, vv) = (ec.big_h, ec.v);
+    };
     if hh == 0.0 && vv == 0.0 {
         return Ok(zero);
     }
@@ -228,6 +235,12 @@ pub fn stiffness_eigenvalues(s: &Sensitivity) -> [f64; 6] {
 /// rigid cables). `Err(status)` when a cable cannot be evaluated; `twist`/`anchors` are
 /// NaN (and the result still returned) when `A` (or J) is singular.
 pub fn sensitivity(model: &CableModel, kind: SensModel, pose: &[f64; 6], l0: &[f64]) -> std::result::Result<Sensitivity, Status> {
+    sensitivity_hv(model, kind, pose, l0, None)
+}
+
+/// [`sensitivity`] with the cables' (H, V) known (`hv` = [H (m), V (m)], e.g. from the
+/// statics that produced `l0`).
+fn sensitivity_hv(model: &CableModel, kind: SensModel, pose: &[f64; 6], l0: &[f64], hv: Option<&[f64]>) -> std::result::Result<Sensitivity, Status> {
     let m = model.n_cables();
     if pose.iter().any(|v| !v.is_finite()) || (kind != SensModel::Rigid && (l0.len() != m || l0.iter().any(|v| !(v.is_finite() && *v > 0.0)))) {
         return Err(Status::InvalidInput);
@@ -245,7 +258,7 @@ pub fn sensitivity(model: &CableModel, kind: SensModel, pose: &[f64; 6], l0: &[f
     for i in 0..m {
         let rb = rot * model.platform[i];
         let l = p + rb - model.base[i];
-        let t = cable_terms(model, kind, i, l0[i], &l)?;
+        let t = cable_terms(model, kind, i, l0[i], &l, hv.map(|h| (h[i], h[m + i])))?;
         state[i] = t.state;
         let sr = skew(&rb);
         let sd = sr * t.d;
@@ -383,7 +396,7 @@ fn statics_kind(kind: SensModel) -> CableKind {
 }
 
 /// Unstretched lengths holding the platform at `pose` (m = 6), or the status why not.
-fn equilibrium_lengths(model: &CableModel, kind: SensModel, data: &mut CableData, pose: &[f64; 6], out: &mut [f64]) -> std::result::Result<Status, Status> {
+fn equilibrium_lengths(model: &CableModel, kind: SensModel, data: &mut CableData, pose: &[f64; 6], out: &mut [f64], hv: &mut [f64]) -> std::result::Result<Status, Status> {
     if kind == SensModel::Rigid {
         out.fill(f64::NAN);
         return Ok(Status::Ok);
@@ -397,6 +410,9 @@ fn equilibrium_lengths(model: &CableModel, kind: SensModel, data: &mut CableData
         return Err(if st.status == Status::Ok { Status::Slack } else { st.status });
     }
     out.copy_from_slice(&st.unstretched);
+    let m = out.len();
+    hv[..m].copy_from_slice(&st.big_h);
+    hv[m..].copy_from_slice(&st.v);
     Ok(st.status)
 }
 
@@ -465,20 +481,22 @@ fn lengths_input<'a>(model: &CableModel, n: usize, l0: Option<&'a [f64]>) -> Res
 }
 
 /// Evaluate one row: the lengths (given or from the statics) then the sensitivity.
-fn eval_row(model: &CableModel, kind: SensModel, data: &mut CableData, pose: &[f64; 6], given: Option<&[f64]>, l0: &mut [f64]) -> std::result::Result<(Sensitivity, Status), Status> {
+fn eval_row(model: &CableModel, kind: SensModel, data: &mut CableData, pose: &[f64; 6], given: Option<&[f64]>, l0: &mut [f64], hv: &mut [f64]) -> std::result::Result<(Sensitivity, Status), Status> {
     let st0 = match given {
         Some(g) => {
             l0.copy_from_slice(g);
-            Status::Ok
+            let s = sensitivity(model, kind, pose, l0)?;
+            let st = row_status(&s);
+            return Ok((s, st));
         }
         None => {
             if pose.iter().any(|v| !v.is_finite()) {
                 return Err(Status::InvalidInput);
             }
-            equilibrium_lengths(model, kind, data, pose, l0)?
+            equilibrium_lengths(model, kind, data, pose, l0, hv)?
         }
     };
-    let s = sensitivity(model, kind, pose, l0)?;
+    let s = sensitivity_hv(model, kind, pose, l0, if kind == SensModel::Rigid { None } else { Some(hv) })?;
     let st = worse(st0, row_status(&s));
     Ok((s, st))
 }
@@ -493,9 +511,9 @@ pub fn sensitivity_into(exec: &Exec<'_>, model: &CableModel, kind: SensModel, po
     let n = rows_of("poses", poses, 6)?;
     let lf = lengths_input(model, n, l0)?;
     let input = (Index(n), Fixed::<6>::new("poses", poses)?);
-    batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m]), |(data, lv), (r, pose), mut o| {
+    batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m], vec![0.0; 2 * m]), |(data, lv, hv), (r, pose), mut o| {
         let given = lf.as_ref().map(|(f, n0)| f.row(if *n0 == 1 { 0 } else { r }));
-        match eval_row(model, kind, data, pose, given, lv) {
+        match eval_row(model, kind, data, pose, given, lv, hv) {
             Ok((s, mut st)) => {
                 copy_rm(&s.twist, &mut o.twist);
                 copy_rm(&s.anchors, &mut o.anchors);
@@ -564,9 +582,9 @@ pub fn sag_metrics_into(exec: &Exec<'_>, model: &CableModel, kind: SensModel, po
     let n = rows_of("poses", poses, 6)?;
     let lf = lengths_input(model, n, l0)?;
     let input = (Index(n), Fixed::<6>::new("poses", poses)?);
-    batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m]), |(data, lv), (r, pose), mut o| {
+    batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m], vec![0.0; 2 * m]), |(data, lv, hv), (r, pose), mut o| {
         let given = lf.as_ref().map(|(f, n0)| f.row(if *n0 == 1 { 0 } else { r }));
-        match eval_row(model, kind, data, pose, given, lv) {
+        match eval_row(model, kind, data, pose, given, lv, hv) {
             Ok((s, st)) => {
                 let e = if kind == SensModel::Rigid { f64::INFINITY } else { stiffness_eigenvalues(&s)[0] };
                 let sg = sag_sigma_min(&s);

@@ -1,5 +1,5 @@
 use super::*;
-use crate::cable::fk::{cable_wrench, fk_sag, fk_straight, wrench_at, FkOptions};
+use crate::cable::fk::{cable_wrench, fk_sag, fk_straight, wrench_at, FkModel, FkOptions};
 use crate::cable::kinematics::lengths_into;
 use crate::cable::statics::statics;
 
@@ -254,4 +254,20 @@ fn bad_input_is_reported() {
     assert_eq!(b.status[0], Status::InvalidInput.code());
     assert!(b.stiffness_min_eig[0].is_nan());
     assert!(sag_metrics_batch(&model, SensModel::Catenary, &POSE, Some(&[290.0; 5]), Threads::Exactly(1)).is_err());
+}
+
+#[test]
+fn statics_forces_reused_agree_with_resolved_cables() {
+    // lengths from the statics reuse its (H, V); given lengths re-solve every cable
+    let model = fast_ea(2e8);
+    let poses = [POSE, [2.0, 1.0, -152.0, 0.02, 0.01, -0.03]].concat();
+    for kind in [SensModel::Catenary, SensModel::Elastic] {
+        let a = sensitivity_batch(&model, kind, &poses, None, Threads::Exactly(1)).unwrap();
+        let b = sensitivity_batch(&model, kind, &poses, Some(&a.unstretched), Threads::Exactly(1)).unwrap();
+        assert_eq!(a.status, b.status);
+        let sc = a.twist.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        assert!(a.twist.iter().zip(&b.twist).all(|(x, y)| (x - y).abs() <= 1e-8 * sc), "{kind:?}");
+        let se = a.stiffness_twist.iter().fold(0.0f64, |s, v| s.max(v.abs()));
+        assert!(a.stiffness_twist.iter().zip(&b.stiffness_twist).all(|(x, y)| (x - y).abs() <= 1e-8 * se));
+    }
 }
