@@ -8,6 +8,7 @@
 //! `tests/reference/forces.py` (see `docs/derivations/forces.md`).
 
 pub mod lsq;
+pub mod sag;
 pub mod tension;
 
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Flat, Threads};
@@ -477,7 +478,7 @@ pub fn feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option<&[f
     Ok(b)
 }
 
-fn check_bounds(lo: &[f64], hi: &[f64], m: usize, allow_inf_hi: bool) -> Result<()> {
+pub(crate) fn check_bounds(lo: &[f64], hi: &[f64], m: usize, allow_inf_hi: bool) -> Result<()> {
     if lo.len() != m || hi.len() != m {
         return Err(Error::shape("bounds", format!("({m},)"), &[lo.len(), hi.len()]));
     }
@@ -743,20 +744,7 @@ pub fn capacity_margin_into(
         return Err(Error::shape("w_lo/w_hi", format!("({n}, 6)"), &[w_lo.len(), w_hi.len()]));
     }
     check_bounds(lo, hi, m, false)?;
-    if weights.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Invalid("weights must be finite".into()));
-    }
-    // the metric's own conditioning: nonzero weights more than 1/RANK_RTOL apart make the
-    // weighted Jacobian numerically rank-deficient at every pose (the small directions
-    // fall under the rank threshold, or their facet volumes under the float range), so
-    // the margin would be the s ≤ 0 of a rank-deficient set for reasons of scale alone
-    let (wmin, wmax) = weights.iter().filter(|v| **v != 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v.abs()), b.max(v.abs())));
-    if wmax > 0.0 && wmin < RANK_RTOL * wmax {
-        return Err(Error::Invalid(format!(
-            "weights: nonzero magnitudes from {wmin:e} to {wmax:e} differ by more than 1/{RANK_RTOL:e}: \
-             the weighted Jacobian would be numerically rank-deficient at every pose (rescale the units instead)"
-        )));
-    }
+    check_weights(weights)?;
     let combos = combos5(m);
     let input = (Fixed::<6>::new("poses", poses)?, Fixed::<6>::new("w_lo", w_lo)?, Fixed::<6>::new("w_hi", w_hi)?);
     batch::run(exec, &input, out, status, || (CableData::new(model), vec![0.0; m * 6], Vec::with_capacity(m)), |(data, jac, arows), (pose, bl, bh), mut o| {
@@ -780,6 +768,25 @@ pub fn capacity_margin_into(
             Status::Infeasible
         }
     })
+}
+
+/// Check the capacity-margin weights: finite, nonzero magnitudes within 1/[`RANK_RTOL`].
+pub(crate) fn check_weights(weights: &[f64; 6]) -> Result<()> {
+    if weights.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Invalid("weights must be finite".into()));
+    }
+    // the metric's own conditioning: nonzero weights more than 1/RANK_RTOL apart make the
+    // weighted Jacobian numerically rank-deficient at every pose (the small directions
+    // fall under the rank threshold, or their facet volumes under the float range), so
+    // the margin would be the s ≤ 0 of a rank-deficient set for reasons of scale alone
+    let (wmin, wmax) = weights.iter().filter(|v| **v != 0.0).fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v.abs()), b.max(v.abs())));
+    if wmax > 0.0 && wmin < RANK_RTOL * wmax {
+        return Err(Error::Invalid(format!(
+            "weights: nonzero magnitudes from {wmin:e} to {wmax:e} differ by more than 1/{RANK_RTOL:e}: \
+             the weighted Jacobian would be numerically rank-deficient at every pose (rescale the units instead)"
+        )));
+    }
+    Ok(())
 }
 
 /// Capacity margin of `N` poses (see [`capacity_margin_into`]) → `((N,) s, (N,) status)`.

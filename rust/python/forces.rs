@@ -4,6 +4,7 @@ use super::cable::PyCableModel;
 use super::run::{Batch, ThreadsArg};
 use super::util::rows;
 use crate::forces;
+use crate::forces::sag;
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -159,7 +160,91 @@ fn cable_capacity_margin<'py>(
     out.tuple(py)
 }
 
+/// Sag-aware force feasibility (``cables`` "catenary" | "elastic") of ``(N, 6)`` poses →
+/// dict: the :func:`cable_feasibility` fields for the converged load-dependent structure
+/// matrix plus ``horizontal``, ``tensions_base`` (N, m), ``iterations`` (N,) u32 and
+/// ``consistency`` (N,) (see ``forces::sag``).
+#[pyfunction]
+#[pyo3(signature = (model, poses, wrench, f_min, f_max, cables, rtol=forces::RTOL_RESIDUAL, cond_max=forces::COND_MAX, tol=1e-10, max_iter=200, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_feasibility_sag<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    wrench: Option<PyReadonlyArray2<'py, f64>>,
+    f_min: PyReadonlyArray1<'py, f64>,
+    f_max: PyReadonlyArray1<'py, f64>,
+    cables: &str,
+    rtol: f64,
+    cond_max: f64,
+    tol: f64,
+    max_iter: usize,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mdl = &*model.inner;
+    let mc = mdl.n_cables();
+    let p = rows("poses", &poses, 6)?;
+    let wf = match &wrench {
+        Some(w) => Some(rows("wrench", w, 6)?),
+        None => None,
+    };
+    let lo = slice1("f_min", &f_min, mc)?;
+    let hi = slice1("f_max", &f_max, mc)?;
+    if !(rtol.is_finite() && rtol > 0.0) || cond_max.is_nan() {
+        return Err(Error::Invalid(format!("rtol must be finite and > 0 (got {rtol}), cond_max not NaN")).into());
+    }
+    let kind = sag::Cables::parse(cables)?;
+    let fopt = forces::FeasibilityOptions { rtol, cond_max };
+    let opt = sag::SagOptions { tol, max_iter };
+    let mut out = Batch::new(py, p.len() / 6, sag::SagFeasOut::layout(mc))?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        sag::sag_feasibility_into(exec, mdl, p, wf, lo, hi, kind, fopt, opt, v, st)
+    })?;
+    out.dict(py)
+}
+
+/// Sag-aware capacity margin of ``(N, 6)`` poses → ``(s (N,), iterations (N,), status)``.
+#[pyfunction]
+#[pyo3(signature = (model, poses, w_lo, w_hi, f_min, f_max, weights, cables, tol=1e-10, max_iter=200, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_capacity_margin_sag<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    w_lo: PyReadonlyArray2<'py, f64>,
+    w_hi: PyReadonlyArray2<'py, f64>,
+    f_min: PyReadonlyArray1<'py, f64>,
+    f_max: PyReadonlyArray1<'py, f64>,
+    weights: PyReadonlyArray1<'py, f64>,
+    cables: &str,
+    tol: f64,
+    max_iter: usize,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let mdl = &*model.inner;
+    let mc = mdl.n_cables();
+    let p = rows("poses", &poses, 6)?;
+    let bl = rows("w_lo", &w_lo, 6)?;
+    let bh = rows("w_hi", &w_hi, 6)?;
+    let lo = slice1("f_min", &f_min, mc)?;
+    let hi = slice1("f_max", &f_max, mc)?;
+    let ws = slice1("weights", &weights, 6)?;
+    let mut wa = [0.0; 6];
+    wa.copy_from_slice(ws);
+    let kind = sag::Cables::parse(cables)?;
+    let opt = sag::SagOptions { tol, max_iter };
+    let mut out = Batch::new(py, p.len() / 6, sag::SagCapOut::layout())?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        sag::sag_capacity_margin_into(exec, mdl, p, bl, bh, lo, hi, &wa, kind, opt, v, st)
+    })?;
+    out.tuple(py)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(cable_feasibility_sag, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_capacity_margin_sag, m)?)?;
     m.add_function(wrap_pyfunction!(nnls_batch, m)?)?;
     m.add_function(wrap_pyfunction!(bvls_batch, m)?)?;
     m.add_function(wrap_pyfunction!(cable_feasibility, m)?)?;

@@ -7,7 +7,8 @@ use crate::forces::tension::{self, TdMethod, TdOptions, TdOutcome, TensionBatch}
 use crate::forces::RTOL_RESIDUAL;
 use crate::Error;
 use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyReadonlyArray3, PyUntypedArrayMethods};
-use super::run::ThreadsArg;
+use super::run::{Batch, ThreadsArg};
+use crate::forces::sag;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -119,7 +120,49 @@ fn tension_code_names(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     Ok(d)
 }
 
+/// Sag-aware tension distribution (``cables`` "catenary" | "elastic") at ``(N, 6)`` poses
+/// → dict: ``tensions``, ``horizontal`` (N, m), ``residual``, ``outcome``, ``method``,
+/// ``dropped``, ``iterations``, ``status`` (N,) (codes as :func:`tension_code_names`).
+#[pyfunction]
+#[pyo3(signature = (model, poses, wrench, f_min, f_max, cables, method="auto", fallback=Some("qp"), rtol=RTOL_RESIDUAL, tol=1e-10, max_iter=200, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_tension_sag<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    poses: PyReadonlyArray2<'py, f64>,
+    wrench: Option<PyReadonlyArray2<'py, f64>>,
+    f_min: PyReadonlyArray1<'py, f64>,
+    f_max: PyReadonlyArray1<'py, f64>,
+    cables: &str,
+    method: &str,
+    fallback: Option<&str>,
+    rtol: f64,
+    tol: f64,
+    max_iter: usize,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mdl = &*model.inner;
+    let m = mdl.n_cables();
+    let flat = rows("poses", &poses, 6)?;
+    let wf = match &wrench {
+        Some(w) => Some(rows("wrench", w, 6)?),
+        None => None,
+    };
+    let lo = vector("f_min", &f_min, m)?;
+    let hi = vector("f_max", &f_max, m)?;
+    let td = options(method, fallback, rtol)?;
+    let kind = sag::Cables::parse(cables)?;
+    let opt = sag::SagOptions { tol, max_iter };
+    let mut out = Batch::new(py, flat.len() / 6, sag::SagTdOut::layout(m))?;
+    out.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        sag::sag_tension_into(exec, mdl, flat, wf, lo, hi, td, kind, opt, v, st)
+    })?;
+    out.dict(py)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(cable_tension_sag, m)?)?;
     m.add_function(wrap_pyfunction!(tension_distribution_batch, m)?)?;
     m.add_function(wrap_pyfunction!(cable_tension_distribution, m)?)?;
     m.add_function(wrap_pyfunction!(tension_code_names, m)?)?;

@@ -44,6 +44,8 @@ def _names(codes, names, none):
 
 __all__ = [
     "ForceFeasibility",
+    "SagForceFeasibility",
+    "SagTensionDistribution",
     "FeasibilityAlong",
     "TensionDistribution",
     "WrenchFeasibleWorkspace",
@@ -93,6 +95,56 @@ class ForceFeasibility:
     unconstrained: np.ndarray
 
 
+@result_display
+@dataclass(frozen=True)
+class SagForceFeasibility(ForceFeasibility):
+    """:class:`ForceFeasibility` with sagging cables (``cables="catenary"`` / ``"elastic"``):
+    the fields refer to the converged load-dependent structure matrix ``W`` (row i =
+    ``[d_iᵀ, ((R b_i) × d_i)ᵀ]``, ``d_i`` the unit tangent at the platform anchor) and to
+    the platform-end tensions against the effective bounds (limits at both ends, taut
+    branch); plus ``horizontal`` (m,) H_i [N], ``tensions_base`` (m,) base-end tensions [N],
+    ``iterations`` of the fixed point, ``consistency`` ``max |t − T_p(H)|`` [N] and
+    ``cables``. ``status`` NOT_CONVERGED: the fixed point did not converge (``feasible``
+    False)."""
+
+    horizontal: np.ndarray = None
+    tensions_base: np.ndarray = None
+    iterations: np.ndarray | int = 0
+    consistency: np.ndarray | float = float("nan")
+    cables: str = "catenary"
+
+
+#: relative tolerance (change of the horizontal tensions) of the sag-aware fixed point
+SAG_TOL = 1e-10
+#: iteration cap of the sag-aware fixed point
+SAG_MAX_ITER = 200
+_CABLES = ("straight", "catenary", "elastic")
+
+
+def _cables(robot, cables):
+    if not isinstance(cables, str) or cables not in _CABLES:
+        raise InputError(f"cables must be one of {_CABLES}, got {cables!r}", name="cables")
+    if cables == "elastic" and robot.ea is None:
+        raise InputError("cables='elastic' needs a robot with cable stiffness EA (ea=...)", name="cables")
+    return cables
+
+
+def _sag_options(tol, max_iter):
+    return (V.real(tol, "tol", 0.0, 1.0, open_lo=True, open_hi=True),
+            V.integer(max_iter, "max_iter", 1, 100_000))
+
+
+def _raise_sag_single(single, status, iterations, what):
+    if not single:
+        return
+    if status == Status.SINGULAR:
+        raise_for_status(Status.SINGULAR, "cable direction", "a cable is vertical or has zero length at this pose: "
+                         "no catenary plane")
+    if status == Status.NOT_CONVERGED:
+        raise_for_status(Status.NOT_CONVERGED, what, f"{what}: the sag-aware fixed point on the cable tensions did "
+                         f"not converge after {int(iterations)} iterations", iterations=int(iterations))
+
+
 def _bounds(robot, bounds):
     m = robot.n_cables
     if bounds is None:
@@ -138,7 +190,8 @@ def gravity_wrench(robot, pose) -> np.ndarray:
 
 
 def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDUAL,
-                      cond_max=COND_MAX, threads=None) -> ForceFeasibility:
+                      cond_max=COND_MAX, cables="straight", tol=SAG_TOL, max_iter=SAG_MAX_ITER,
+                      threads=None) -> ForceFeasibility:
     """Can the cables hold the platform? Solve ``Jᵀ f = w`` with ``f_min ≤ f ≤ f_max``.
 
     ``pose`` (6,) or (N, 6); ``wrench`` the applied external wrench ``[F; M]`` (about p,
@@ -152,14 +205,29 @@ def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDU
     return a nonnegative vector"), so the residual decides: feasible iff
     ``residual ≤ rtol (‖w‖ + ‖|Jᵀ| |f|‖)`` (scale-aware: the same verdict in N or kN).
 
+    ``cables``: ``"straight"`` (massless straight cables, the default), ``"catenary"`` or
+    ``"elastic"`` (sagging cables with the robot's cable mass, and EA for "elastic": the
+    load-dependent structure matrix of ``docs/derivations/sag_statics.md``, solved by a
+    fixed point on the horizontal tensions with relative tolerance ``tol`` within
+    ``max_iter`` iterations) → a :class:`SagForceFeasibility`.
+
     Single pose: a zero-length cable raises :class:`~parakin.errors.SingularityError`;
     batched: per-pose ``status``.
     """
+    kind = _cables(robot, cables)
     P, single = V.poses(pose, 6)
     lo, hi = _bounds(robot, bounds)
     w = _wrench(wrench, P.shape[0], single)
     rtol = V.real(rtol, "rtol", 0.0, open_lo=True)
     cond_max = V.real(cond_max, "cond_max", 1.0, finite=False)
+    if kind != "straight":
+        tol, max_iter = _sag_options(tol, max_iter)
+        d = _core.cable_feasibility_sag(robot._model, P, w, lo, hi, kind, rtol, cond_max, tol, max_iter,
+                                        V.threads(threads))
+        _raise_sag_single(single, d["status"][0], d["iterations"][0], "force_feasibility")
+        d["verdict"] = _names(d["verdict"], _VERDICTS, "invalid")
+        d["method"] = _names(d["method"], _METHODS, "none")
+        return build(SagForceFeasibility, d, single, cables=kind)
     d = _core.cable_feasibility(robot._model, P, w, lo, hi, rtol, cond_max, V.threads(threads))
     if single and d["status"][0] == Status.SINGULAR and np.isnan(d["residual"][0]):
         raise_for_status(Status.SINGULAR, "cable direction", _ZERO_LENGTH + ": its direction is undefined")
@@ -271,7 +339,7 @@ _TD_METHODS = {"auto": "auto", "closed-form": "closed-form", "improved": "improv
 
 
 def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *, fallback="exact",
-                         threads=None) -> TensionDistribution:
+                         cables="straight", tol=SAG_TOL, max_iter=SAG_MAX_ITER, threads=None) -> TensionDistribution:
     """Tensions ``f`` with ``Jᵀ f = w`` and ``f_min ≤ f ≤ f_max`` (m ≥ 6, finite bounds).
 
     ``method``: ``"closed-form"`` (Pott, Bruckmann & Mikelsons 2009: the minimiser of
@@ -285,7 +353,14 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     ``wrench`` as in :meth:`force_feasibility` (default: weight at the COM).
 
     Jacobians and the distribution run in the Rust core (:mod:`parakin.cable.tension`).
+
+    ``cables`` ``"catenary"`` / ``"elastic"``: sagging cables (see :func:`force_feasibility`);
+    the distribution is re-solved with the load-dependent structure matrix until the
+    horizontal tensions converge; ``tensions`` are the platform-end tensions (a
+    :class:`SagTensionDistribution`, with ``horizontal`` and ``iterations``; status
+    "not-converged" when the fixed point did not converge).
     """
+    kind = _cables(robot, cables)
     if not isinstance(method, str) or method not in _TD_METHODS:
         raise InputError(f"unknown method {method!r}; choose from {sorted(_TD_METHODS)}", name="method")
     fb = None if fallback is None else (_TD_METHODS.get(fallback) if isinstance(fallback, str) else "")
@@ -296,6 +371,8 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     if _TD_METHODS[method] in ("closed-form", "improved", "qp", "auto") and not np.all(np.isfinite(hi)):
         raise InputError(f"tension_distribution(method={method!r}) needs finite f_max (the robot has "
                          f"{hi.tolist()}): pass bounds=(f_min, f_max)")
+    if kind != "straight":
+        return _sag_tension(robot, P, single, wrench, lo, hi, _TD_METHODS[method], fb, kind, tol, max_iter, threads)
     J, st = robot.jacobian(P, return_status=True, threads=threads)
     w = gravity_wrench(robot, P) if wrench is None else _wrench(wrench, P.shape[0], single)
     ok = (st == Status.OK) & np.all(np.isfinite(w), axis=1)
@@ -319,6 +396,38 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
                                out["label"].astype(str), out["method"].astype(str), out["dropped"], out["residual"])
 
 
+@result_display
+@dataclass(frozen=True)
+class SagTensionDistribution(TensionDistribution):
+    """:class:`TensionDistribution` with sagging cables: ``tensions`` at the platform end,
+    plus ``horizontal`` H_i [N], ``iterations`` of the fixed point and ``cables``."""
+
+    horizontal: np.ndarray = None
+    iterations: np.ndarray | int = 0
+    cables: str = "catenary"
+
+
+_TD_OUTCOMES = np.array(_core.tension_code_names()["outcome"])
+_TD_CODES = np.array(_core.tension_code_names()["method"])
+
+
+def _sag_tension(robot, P, single, wrench, lo, hi, method, fb, kind, tol, max_iter, threads):
+    tol, max_iter = _sag_options(tol, max_iter)
+    w = None if wrench is None else _wrench(wrench, P.shape[0], single)
+    d = _core.cable_tension_sag(robot._model, P, w, lo, hi, kind, method, fb, RTOL_RESIDUAL, tol, max_iter,
+                                V.threads(threads))
+    st = d["status"]
+    _raise_sag_single(single, st[0], d["iterations"][0], "tension_distribution")
+    status = _names(d["outcome"], _TD_OUTCOMES, "invalid").astype(object)
+    status[(d["outcome"] == 255) & (st == Status.NOT_CONVERGED)] = "not-converged"
+    status = status.astype(str)
+    out = dict(tensions=d["tensions"], success=np.isin(status, ("optimal", "feasible")), status=status,
+               label=np.where(np.isin(status, ("optimal", "infeasible")), "exact", "heuristic"),
+               method=_names(d["method"], _TD_CODES, method), dropped=d["dropped"].astype(int),
+               residual=d["residual"], horizontal=d["horizontal"], iterations=d["iterations"].astype(int))
+    return build(SagTensionDistribution, out, single, cables=kind)
+
+
 # ---------------------------------------------------------------------------------------
 # capacity margin and wrench-feasible workspace (hyperplane shifting)
 # ---------------------------------------------------------------------------------------
@@ -334,8 +443,8 @@ def _box(x, N, name):
     return np.ascontiguousarray(a, dtype=float)
 
 
-def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threads=None,
-                    return_status=False):
+def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, cables="straight", tol=SAG_TOL,
+                    max_iter=SAG_MAX_ITER, threads=None, return_status=False):
     """Capacity margin of the required wrench box ``[w_lo, w_hi]`` (applied wrenches, N and
     N·m, (6,) or (N, 6)) at ``pose`` (Guay et al. 2014; hyperplane shifting, Gouttefarde
     et al. 2011), for the available wrench zonotope ``{Jᵀ f : f_min ≤ f ≤ f_max}``::
@@ -353,7 +462,15 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
     more than 1e10 are refused (:class:`InputError`: the weighted Jacobian would be
     numerically rank-deficient at every pose); a zero weight makes it rank-deficient
     (``s ≤ 0``).
+
+    ``cables`` ``"catenary"`` / ``"elastic"`` (sagging cables): the structure matrix and the
+    effective tension bounds are those of the operating point of the box centre (the
+    tensions of ``min ‖t − t_m‖`` with ``W(t)ᵀ t = (w_lo + w_hi)/2``, found by a fixed point
+    on the horizontal tensions), and the margin is the hyperplane-shifting margin of that
+    zonotope: a linearisation of the load-dependent wrench set about the operating load
+    (``docs/derivations/sag_statics.md``). NOT_CONVERGED: the fixed point did not converge.
     """
+    kind = _cables(robot, cables)
     P, single = V.poses(pose, 6)
     lo, hi = _bounds(robot, bounds)
     if not np.all(np.isfinite(hi)):
@@ -367,7 +484,13 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, threa
         raise InputError("capacity_margin: need w_lo <= w_hi")
     W = np.ones(6) if weights is None else V.fixed(weights, (6,), "weights")
     return_status = V.flag(return_status, "return_status")
-    s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
+    if kind != "straight":
+        tol, max_iter = _sag_options(tol, max_iter)
+        s, it, st = _core.cable_capacity_margin_sag(robot._model, P, bl, bh, lo, hi, W, kind, tol, max_iter,
+                                                    V.threads(threads))
+        _raise_sag_single(single, st[0], it[0], "capacity_margin")
+    else:
+        s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
         if st[0] == Status.SINGULAR:
             raise_for_status(st[0], "cable direction", _ZERO_LENGTH)
@@ -392,11 +515,14 @@ class WrenchFeasibleWorkspace:
     fraction: float
 
 
-def wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds=None, *, weights=None, threads=None):
+def wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds=None, *, weights=None, cables="straight",
+                              threads=None):
     """Wrench-feasible workspace over a set of poses (N, 6): a pose belongs to it when every
-    wrench of the box ``[w_lo, w_hi]`` is feasible (capacity margin ≥ 0)."""
+    wrench of the box ``[w_lo, w_hi]`` is feasible (capacity margin ≥ 0). ``cables`` as in
+    :func:`capacity_margin` (sagging cables: the linearised margin about the box centre)."""
     P, _ = V.poses(poses, 6)
-    s, st = capacity_margin(robot, P, w_lo, w_hi, bounds, weights=weights, threads=threads, return_status=True)
+    s, st = capacity_margin(robot, P, w_lo, w_hi, bounds, weights=weights, cables=cables, threads=threads,
+                            return_status=True)
     valid = np.isfinite(s)
     inside = valid & (s >= 0)
     frac = float(inside.sum() / valid.sum()) if valid.any() else float("nan")

@@ -309,32 +309,39 @@ class CableRobot:
         return _fk.stiffness(self, pose, model, unstretched=unstretched, full=full, threads=threads)
 
     # --- forces (parakin.cable.forces) ---------------------------------------------------
-    def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, threads=None):
+    def force_feasibility(self, pose, wrench=None, bounds=None, *, rtol=1e-9, cond_max=1e10, cables="straight",
+                          threads=None, **sag):
         """Can the cables hold the platform? ``Jᵀ f = w`` with bounded tensions (Su Eq. 45).
         ``wrench=None``: platform weight at the COM; ``bounds=None``: the robot's
         ``(f_min, f_max)``. See :func:`parakin.cable.forces.force_feasibility`."""
-        return _forces.force_feasibility(self, pose, wrench, bounds, rtol=rtol, cond_max=cond_max, threads=threads)
+        return _forces.force_feasibility(self, pose, wrench, bounds, rtol=rtol, cond_max=cond_max, cables=cables,
+                                         threads=threads, **sag)
 
     def feasibility_along(self, poses, times=None, wrench=None, bounds=None, *, threads=None):
         """First loss of force feasibility along poses or a trajectory ``t ↦ pose``
         (see :func:`parakin.cable.forces.feasibility_along`)."""
         return _forces.feasibility_along(self, poses, times, wrench, bounds, threads=threads)
 
-    def tension_distribution(self, pose, wrench=None, method="auto", bounds=None, *, fallback="exact", threads=None):
+    def tension_distribution(self, pose, wrench=None, method="auto", bounds=None, *, fallback="exact",
+                             cables="straight", threads=None, **sag):
         """Tension distribution for m ≥ 6 (Pott's closed / improved closed form with an
         exact fallback; see :func:`parakin.cable.forces.tension_distribution`)."""
-        return _forces.tension_distribution(self, pose, wrench, method, bounds, fallback=fallback, threads=threads)
+        return _forces.tension_distribution(self, pose, wrench, method, bounds, fallback=fallback, cables=cables,
+                                            threads=threads, **sag)
 
-    def capacity_margin(self, pose, w_lo, w_hi, bounds=None, *, weights=None, threads=None, return_status=False):
+    def capacity_margin(self, pose, w_lo, w_hi, bounds=None, *, weights=None, cables="straight", threads=None,
+                        return_status=False, **sag):
         """Capacity margin of the wrench box ``[w_lo, w_hi]`` (hyperplane shifting; see
         :func:`parakin.cable.forces.capacity_margin`)."""
-        return _forces.capacity_margin(self, pose, w_lo, w_hi, bounds, weights=weights, threads=threads,
-                                      return_status=return_status)
+        return _forces.capacity_margin(self, pose, w_lo, w_hi, bounds, weights=weights, cables=cables, threads=threads,
+                                      return_status=return_status, **sag)
 
-    def wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds=None, *, weights=None, threads=None):
+    def wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds=None, *, weights=None, cables="straight",
+                                  threads=None):
         """Which poses hold every wrench of the box (capacity margin ≥ 0; see
         :func:`parakin.cable.forces.wrench_feasible_workspace`)."""
-        return _forces.wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds, weights=weights, threads=threads)
+        return _forces.wrench_feasible_workspace(self, poses, w_lo, w_hi, bounds, weights=weights, cables=cables,
+                                                 threads=threads)
 
     # --- singularity (Su §3; parakin.cable.singularity) ---------------------------------
     def lsm_jacobian(self, pose, frame="rpy"):

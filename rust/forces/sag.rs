@@ -1,0 +1,845 @@
+//! Sag-aware statics of the platform: force feasibility, tension distribution and capacity
+//! margin with catenary (inextensible or elastic) cables, m ≥ 6 (derivation in
+//! `docs/derivations/sag_statics.md`).
+//!
+//! With a heavy cable the force it exerts on the platform is not along the chord: for a
+//! cable whose shape through its two fixed ends is the catenary of horizontal tension H
+//! the platform-end force is `f = −H e + V(H) ẑ` (`statics.rs` convention), of magnitude
+//! `T_p(H)`. Its unit direction `d = (H e − V ẑ)/T_p` replaces the chord direction `u` in
+//! the structure matrix, which becomes load dependent: `W(H)ᵀ t = w` with `t = T_p`.
+//!
+//! Tension limits hold at both ends ([`crate::cable::statics::cable_status_code`]): with
+//! `δ = T_base − T_p` (= −q h for the inextensible catenary) the platform-end tension must
+//! lie in `[f_min − min(δ, 0), f_max − max(δ, 0)]`. Cables are kept on the taut branch
+//! `u = q s/(2H) ≤ U_MAX` (the platform tension has a minimum over H; below it a
+//! catenary through the two ends needs *more* tension): `T_p(H_floor)` is a further lower
+//! bound.
+//!
+//! Method: fixed point on the horizontal tensions. Start from the straight-cable
+//! tensions; at each iterate the shapes give `W`, the bounds and the ratio `H/T_p`; the
+//! straight-cable kernel (feasibility BVLS/direct, tension distribution, or the
+//! minimum-distance closed form for the capacity margin's operating point) is re-solved
+//! with them and `H ← t · H/T_p`. Stops when the relative change of H is ≤ `tol`;
+//! `max_iter` iterates without that: NOT_CONVERGED. `Cables::Straight` never enters this
+//! module (the callers keep the straight kernels, bitwise unchanged).
+
+use super::tension::{min_norm_tensions, tension_row, TdInputs, TdOptions, TdOutcome, TdRow, TensionWork};
+use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, gravity_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
+use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
+use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, CableState};
+use crate::cable::kinematics::{inverse_kinematics, CableData};
+use crate::cable::CableModel;
+use crate::error::{Error, Result};
+use crate::status::Status;
+use nalgebra::Vector3;
+
+/// Cable model of the sag-aware statics.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Cables {
+    /// Massless straight cables (the straight kernels).
+    Straight,
+    /// Inextensible catenary.
+    Catenary,
+    /// Elastic catenary (Irvine) with the model's EA.
+    Elastic,
+}
+
+impl Cables {
+    /// `"straight" | "catenary" | "elastic"`.
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "straight" => Ok(Cables::Straight),
+            "catenary" => Ok(Cables::Catenary),
+            "elastic" => Ok(Cables::Elastic),
+            _ => Err(Error::Invalid(format!("cables must be 'straight', 'catenary' or 'elastic', got {s:?}"))),
+        }
+    }
+}
+
+/// Largest catenary parameter `u = q s/(2H)` allowed (the taut branch; the platform
+/// tension of a level span is smallest at u ≈ 1.2).
+pub const U_MAX: f64 = 1.0;
+
+/// Options of the fixed point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagOptions {
+    /// Relative change of H at which the fixed point stops (default 1e-10).
+    pub tol: f64,
+    /// Iteration cap (default 200).
+    pub max_iter: usize,
+}
+
+impl Default for SagOptions {
+    fn default() -> Self {
+        SagOptions { tol: 1e-10, max_iter: 200 }
+    }
+}
+
+/// Check the model and options for a sag-aware solve.
+pub fn check_sag(model: &CableModel, cables: Cables, opt: &SagOptions) -> Result<()> {
+    if cables == Cables::Elastic && model.ea.is_none() {
+        return Err(Error::Invalid("cables='elastic' needs the cable stiffness EA (the robot is inextensible)".into()));
+    }
+    if !(opt.tol > 0.0 && opt.tol < 1.0) {
+        return Err(Error::Invalid(format!("tol must be in (0, 1), got {}", opt.tol)));
+    }
+    if opt.max_iter == 0 || opt.max_iter > 100_000 {
+        return Err(Error::Invalid(format!("max_iter must be in 1..=100000, got {}", opt.max_iter)));
+    }
+    Ok(())
+}
+
+/// Platform-end shape of one cable through fixed ends (span s > 0, height h of the
+/// platform end) at horizontal tension H: `(V, V_base)` (forces on the platform / base,
+/// + up). Elastic: the unstretched length `l0` (in: guess, out: solution) adjusts so that
+/// the Irvine catenary with H ends at (s, h). `None`: no such shape in doubles.
+pub fn cable_end(cables: Cables, s: f64, h: f64, big_h: f64, q: f64, ea: f64, l0: &mut f64) -> Option<(f64, f64)> {
+    let c = catenary_from_h(s, h, big_h, q);
+    if !matches!(c.state, CableState::Ok | CableState::Drooping | CableState::Taut) {
+        return None;
+    }
+    if cables != Cables::Elastic || !ea.is_finite() {
+        *l0 = c.length;
+        return Some((c.v, c.v_base));
+    }
+    // Newton on (V, L0): elastic_endpoint(H, V, L0) = (s, h), from the inextensible shape
+    // (or the previous L0 when it is a sensible guess)
+    let mut v = c.v;
+    let mut l = if l0.is_finite() && *l0 > 0.0 { *l0 } else { c.length / (1.0 + c.t_platform / ea) };
+    let scale = c.chord;
+    for _ in 0..60 {
+        let (se, he) = elastic_endpoint(big_h, v, l, q, ea);
+        let (r0, r1) = (se - s, he - h);
+        if !(r0.is_finite() && r1.is_finite()) {
+            return None;
+        }
+        let jac = elastic_jacobian(big_h, v, l, q, ea);
+        let (a, b, cc, d) = (jac[0][1], jac[0][2], jac[1][1], jac[1][2]);
+        let det = a * d - b * cc;
+        if !(det.is_finite() && det != 0.0) {
+            return None;
+        }
+        let dv = -(d * r0 - b * r1) / det;
+        let dl = -(-cc * r0 + a * r1) / det;
+        v += dv;
+        l += dl;
+        if !(l > 0.0) {
+            return None;
+        }
+        if r0.hypot(r1) <= 4.0 * f64::EPSILON * scale || dl.abs() <= 4.0 * f64::EPSILON * l && dv.abs() <= 4.0 * f64::EPSILON * big_h.hypot(v) {
+            *l0 = l;
+            return Some((v, -v - q * l));
+        }
+    }
+    let (se, he) = elastic_endpoint(big_h, v, l, q, ea);
+    if (se - s).hypot(he - h) <= 1e-10 * scale {
+        *l0 = l;
+        Some((v, -v - q * l))
+    } else {
+        None
+    }
+}
+
+/// Scratch and per-pose state of the sag-aware solves.
+#[derive(Debug, Clone)]
+pub struct SagWork {
+    data: CableData,
+    q: Vec<f64>,
+    ea: Vec<f64>,
+    s: Vec<f64>,
+    h: Vec<f64>,
+    e: Vec<Vector3<f64>>,
+    /// Horizontal tensions H [N].
+    pub big_h: Vec<f64>,
+    h_floor: Vec<f64>,
+    t_floor: Vec<f64>,
+    l0: Vec<f64>,
+    /// Platform-end tensions T_p(H) [N].
+    pub tp: Vec<f64>,
+    /// Base-end tensions [N].
+    pub tb: Vec<f64>,
+    /// Structure matrix rows `[d_i; R b_i × d_i]` (row-major m × 6).
+    pub jac: Vec<f64>,
+    /// Effective bounds of the platform-end tension.
+    pub lo: Vec<f64>,
+    pub hi: Vec<f64>,
+    t: Vec<f64>,
+    straight: Vec<f64>,
+    feas: FeasWork,
+    tw: TensionWork,
+}
+
+impl SagWork {
+    /// Scratch sized for `model`.
+    pub fn new(model: &CableModel) -> Self {
+        let m = model.n_cables();
+        let z = vec![0.0; m];
+        SagWork {
+            data: CableData::new(model),
+            q: model.cable_mass.iter().map(|r| r * model.g).collect(),
+            ea: model.ea.clone().unwrap_or_else(|| vec![f64::INFINITY; m]),
+            s: z.clone(),
+            h: z.clone(),
+            e: vec![Vector3::zeros(); m],
+            big_h: z.clone(),
+            h_floor: z.clone(),
+            t_floor: z.clone(),
+            l0: z.clone(),
+            tp: z.clone(),
+            tb: z.clone(),
+            jac: vec![0.0; 6 * m],
+            lo: z.clone(),
+            hi: z.clone(),
+            t: z.clone(),
+            straight: vec![0.0; 6 * m],
+            feas: FeasWork::default(),
+            tw: TensionWork::new(m),
+        }
+    }
+
+    fn m(&self) -> usize {
+        self.s.len()
+    }
+}
+
+/// What the fixed point re-solves at each iterate.
+#[derive(Debug, Clone, Copy)]
+enum Step<'a> {
+    /// Force feasibility (direct `W⁻ᵀ w` for m = 6, else the BVLS/NNLS tensions).
+    Feasibility(FeasibilityOptions),
+    /// Tension distribution (falls back to the feasibility tensions while it fails).
+    Tension(&'a TdOptions),
+    /// Operating point of the capacity margin: `min ‖t − t_m‖` subject to `Wᵀ t = w`.
+    MinDistance,
+}
+
+/// Result of the fixed point of one pose.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SagPoint {
+    pub status: Status,
+    pub converged: bool,
+    pub iterations: u32,
+    /// `max_i |t_i − T_p(H_i)|` of the last solve [N].
+    pub consistency: f64,
+}
+
+/// Geometry of a pose; the straight Jacobian goes to `ws.straight`.
+fn setup(model: &CableModel, ws: &mut SagWork, pose: &[f64; 6], cables: Cables) -> Status {
+    let st = inverse_kinematics(model, &mut ws.data, pose);
+    if st != Status::Ok {
+        return st;
+    }
+    let m = ws.m();
+    for i in 0..m {
+        let l = ws.data.l[i];
+        let s = l.x.hypot(l.y);
+        if !(s > 1e-12 * ws.data.lengths[i]) {
+            return Status::Singular; // a vertical cable has no catenary plane
+        }
+        ws.s[i] = s;
+        ws.h[i] = l.z;
+        ws.e[i] = Vector3::new(l.x / s, l.y / s, 0.0);
+        let u = ws.data.u[i];
+        let c = ws.data.rb[i].cross(&u);
+        ws.straight[6 * i..6 * i + 6].copy_from_slice(&[u.x, u.y, u.z, c.x, c.y, c.z]);
+        // taut-branch floor of H and the platform tension there
+        let hf = if ws.q[i] != 0.0 { (ws.q[i] * s / (2.0 * U_MAX)).abs() } else { 0.0 };
+        ws.h_floor[i] = hf;
+        ws.l0[i] = f64::NAN;
+        if hf > 0.0 {
+            let mut l0 = f64::NAN;
+            match cable_end(cables, s, l.z, hf, ws.q[i], ws.ea[i], &mut l0) {
+                Some((v, _)) => ws.t_floor[i] = hf.hypot(v),
+                None => return Status::Singular,
+            }
+        } else {
+            ws.t_floor[i] = 0.0;
+        }
+    }
+    Status::Ok
+}
+
+/// Shapes at the current H: structure matrix, platform/base tensions and effective
+/// bounds. `false` if a shape does not exist in doubles.
+fn shapes(model: &CableModel, ws: &mut SagWork, cables: Cables, flo: &[f64], fhi: &[f64]) -> bool {
+    let _ = model;
+    for i in 0..ws.m() {
+        let hh = ws.big_h[i];
+        let mut l0 = ws.l0[i];
+        let Some((v, vb)) = cable_end(cables, ws.s[i], ws.h[i], hh, ws.q[i], ws.ea[i], &mut l0) else {
+            return false;
+        };
+        ws.l0[i] = l0;
+        let tp = hh.hypot(v);
+        let tb = hh.hypot(vb);
+        if !(tp.is_finite() && tb.is_finite() && tp > 0.0) {
+            return false;
+        }
+        ws.tp[i] = tp;
+        ws.tb[i] = tb;
+        let d = (hh * ws.e[i] - Vector3::new(0.0, 0.0, v)) / tp;
+        let c = ws.data.rb[i].cross(&d);
+        ws.jac[6 * i..6 * i + 6].copy_from_slice(&[d.x, d.y, d.z, c.x, c.y, c.z]);
+        let delta = tb - tp;
+        ws.lo[i] = (flo[i] - delta.min(0.0)).max(ws.t_floor[i]);
+        ws.hi[i] = fhi[i] - delta.max(0.0);
+    }
+    true
+}
+
+/// Bounds usable by the kernels (`lo ≤ hi`): an empty interval is collapsed to its lower
+/// end; returns the largest emptiness `max(lo − hi)` (> 0: some cable has no admissible
+/// tension at this shape).
+fn collapse(ws: &mut SagWork) -> f64 {
+    let mut worst = f64::NEG_INFINITY;
+    for i in 0..ws.m() {
+        worst = worst.max(ws.lo[i] - ws.hi[i]);
+        if ws.hi[i] < ws.lo[i] {
+            ws.hi[i] = ws.lo[i];
+        }
+    }
+    worst
+}
+
+/// One kernel solve on the current shapes into `ws.t`; returns the feasibility result
+/// (Feasibility step) and the tension-distribution row (Tension step).
+fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6]) -> (Option<Feasibility>, Option<TdRow>) {
+    let m = ws.m();
+    match step {
+        Step::Feasibility(opt) => {
+            let r = force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, opt, &mut ws.feas);
+            let use_unc = m == 6 && r.unconstrained.iter().all(|x| x.is_finite());
+            ws.t.copy_from_slice(if use_unc { &r.unconstrained } else { &r.tensions });
+            (Some(r), None)
+        }
+        Step::Tension(opt) => {
+            let mut inp = TdInputs { m, lo: ws.lo.clone(), hi: ws.hi.clone(), fm: (0..m).map(|i| 0.5 * (ws.lo[i] + ws.hi[i])).collect(), opt: *opt };
+            if !opt.method.needs_finite_bounds() {
+                inp.fm = inp.fm.iter().map(|v| if v.is_finite() { *v } else { f64::NAN }).collect();
+            }
+            let mut f = vec![0.0; m];
+            let row = tension_row(&inp, &mut ws.tw, &ws.jac, w, &mut f);
+            if row.outcome.success() && f.iter().all(|x| x.is_finite()) {
+                ws.t.copy_from_slice(&f);
+            } else {
+                let r = force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, FeasibilityOptions::default(), &mut ws.feas);
+                ws.t.copy_from_slice(&r.tensions);
+            }
+            (None, Some(row))
+        }
+        Step::MinDistance => {
+            // t = t_m + pinv(Wᵀ)(w − Wᵀ t_m)
+            let mut rhs = *w;
+            let mut tm = vec![0.0; m];
+            for i in 0..m {
+                tm[i] = 0.5 * (ws.lo[i] + ws.hi[i]);
+                for k in 0..6 {
+                    rhs[k] -= ws.jac[6 * i + k] * tm[i];
+                }
+            }
+            let mut f = vec![0.0; m];
+            min_norm_tensions(&ws.jac, m, &rhs, &mut f, &mut ws.tw);
+            for i in 0..m {
+                ws.t[i] = tm[i] + f[i];
+            }
+            (None, None)
+        }
+    }
+}
+
+/// The fixed point of one pose (after [`setup`]); leaves the converged shapes in `ws`.
+fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
+    let m = ws.m();
+    // straight start: tensions of the straight kernel, H = t s/|l|
+    ws.jac.copy_from_slice(&ws.straight);
+    for i in 0..m {
+        ws.lo[i] = flo[i].max(ws.t_floor[i]);
+        ws.hi[i] = fhi[i].max(ws.lo[i]);
+    }
+    solve_step(ws, step, w);
+    for i in 0..m {
+        let t = ws.t[i];
+        let t = if t.is_finite() { t.max(ws.t_floor[i]) } else { ws.t_floor[i] };
+        ws.big_h[i] = (t * ws.s[i] / ws.data.lengths[i]).max(ws.h_floor[i]).max(f64::MIN_POSITIVE);
+    }
+    let mut converged = false;
+    let mut it = 0u32;
+    let mut last = (None, None);
+    for k in 1..=opt.max_iter {
+        it = k as u32;
+        if !shapes(model, ws, cables, flo, fhi) {
+            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
+        }
+        collapse(ws);
+        last = solve_step(ws, step, w);
+        let mut dh = 0.0f64;
+        let mut hmax = 0.0f64;
+        let mut bad = false;
+        for i in 0..m {
+            let t = ws.t[i];
+            if !t.is_finite() {
+                bad = true;
+                break;
+            }
+            let hn = (t.max(ws.t_floor[i]) * ws.big_h[i] / ws.tp[i]).max(ws.h_floor[i]).max(f64::MIN_POSITIVE);
+            dh = dh.max((hn - ws.big_h[i]).abs());
+            hmax = hmax.max(hn);
+            ws.big_h[i] = hn;
+        }
+        if bad {
+            break;
+        }
+        if dh <= opt.tol * hmax {
+            converged = true;
+            break;
+        }
+    }
+    if converged {
+        // final shapes at the converged H, and the kernel on them
+        if !shapes(model, ws, cables, flo, fhi) {
+            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
+        }
+        collapse(ws);
+        last = solve_step(ws, step, w);
+    }
+    let mut cons = 0.0f64;
+    for i in 0..m {
+        let d = (ws.t[i].max(ws.t_floor[i]) - ws.tp[i]).abs();
+        cons = if d.is_nan() { f64::NAN } else { cons.max(d) };
+    }
+    let status = if converged { Status::Ok } else { Status::NotConverged };
+    (SagPoint { status, converged, iterations: it, consistency: cons }, last.0, last.1)
+}
+
+// ---------------------------------------------------------------------------------------
+// batched drivers
+// ---------------------------------------------------------------------------------------
+
+crate::row_outputs! {
+    /// Outputs of [`sag_feasibility_into`] (per pose): as
+    /// [`super::FeasibilityOut`] for the converged structure matrix, plus the horizontal
+    /// tensions, the fixed-point iterations and its consistency `max |t − T_p(H)|`.
+    /// Status: OK (feasible / marginal), INFEASIBLE, SINGULAR, NOT_CONVERGED (the fixed
+    /// point; verdict of the last iterate kept, `feasible` false), INVALID_INPUT.
+    pub struct SagFeasOut / SagFeasBatch (m: usize) {
+        /// (N, m) platform-end tensions [N].
+        tensions: f64 = [m],
+        /// (N, m) horizontal tensions H [N].
+        horizontal: f64 = [m],
+        /// (N, m) base-end tensions [N].
+        tensions_base: f64 = [m],
+        /// (N, m) unconstrained solution [N].
+        unconstrained: f64 = [m],
+        /// (N,) ‖Wᵀ t − w‖.
+        residual: f64 = [],
+        /// (N,) residual tolerance.
+        residual_tol: f64 = [],
+        /// (N,) cond₂(W).
+        cond: f64 = [],
+        /// (N,) m = 6 tension margin against the effective bounds (NaN otherwise).
+        margin: f64 = [],
+        /// (N,) [`Verdict`] code.
+        verdict: u8 = [],
+        /// (N,) [`super::Method`] code.
+        method: u8 = [],
+        /// (N,) feasible.
+        feasible: bool = [],
+        /// (N,) the verdict is certain at double precision (for the converged W).
+        exact: bool = [],
+        /// (N,) fixed-point iterations.
+        iterations: u32 = [],
+        /// (N,) max |t − T_p(H)| [N].
+        consistency: f64 = [],
+    }
+}
+
+fn nan_feas(o: &mut SagFeasOut<'_>) {
+    for c in [&mut o.tensions, &mut o.horizontal, &mut o.tensions_base, &mut o.unconstrained] {
+        c.fill(f64::NAN);
+    }
+    for c in [&mut o.residual, &mut o.residual_tol, &mut o.cond, &mut o.margin, &mut o.consistency] {
+        c[0] = f64::NAN;
+    }
+    o.verdict[0] = NO_VERDICT;
+    o.method[0] = NO_VERDICT;
+    o.feasible[0] = false;
+    o.exact[0] = false;
+    o.iterations[0] = 0;
+}
+
+fn check_common(model: &CableModel, cables: Cables, opt: &SagOptions) -> Result<()> {
+    if cables == Cables::Straight {
+        return Err(Error::Invalid("the sag-aware kernels take cables='catenary' or 'elastic' (straight cables use the straight kernels)".into()));
+    }
+    check_sag(model, cables, opt)
+}
+
+/// Sag-aware force feasibility of `(N, 6)` poses (wrenches as [`super::feasibility_into`]).
+#[allow(clippy::too_many_arguments)]
+pub fn sag_feasibility_into(
+    exec: &Exec<'_>,
+    model: &CableModel,
+    poses: &[f64],
+    wrenches: Option<&[f64]>,
+    lo: &[f64],
+    hi: &[f64],
+    cables: Cables,
+    fopt: FeasibilityOptions,
+    opt: SagOptions,
+    out: SagFeasOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    if let Some(w) = wrenches {
+        if Some(w.len()) != n.checked_mul(6) {
+            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
+        }
+    }
+    check_bounds(lo, hi, m, true)?;
+    check_common(model, cables, &opt)?;
+    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
+    batch::run(exec, &input, out, status, || SagWork::new(model), |ws, (pose, wr), mut o| {
+        let st = setup(model, ws, pose, cables);
+        let w: [f64; 6] = match wr {
+            Some(w) => *w,
+            None => gravity_wrench(model, &ws.data.rot),
+        };
+        if st != Status::Ok || w.iter().any(|v| !v.is_finite()) {
+            nan_feas(&mut o);
+            return if st == Status::Ok { Status::InvalidInput } else { st };
+        }
+        let (pt, res, _) = fixed_point(model, ws, cables, Step::Feasibility(fopt), &w, lo, hi, &opt);
+        o.iterations[0] = pt.iterations;
+        o.consistency[0] = pt.consistency;
+        let Some(res) = res else {
+            nan_feas(&mut o);
+            o.iterations[0] = pt.iterations;
+            return pt.status;
+        };
+        o.tensions.copy_from_slice(&res.tensions);
+        o.horizontal.copy_from_slice(&ws.big_h);
+        // base-end tension of the returned tensions: T_b = t + (T_b − T_p) of the shape
+        for i in 0..m {
+            o.tensions_base[i] = res.tensions[i] + (ws.tb[i] - ws.tp[i]);
+        }
+        o.unconstrained.copy_from_slice(&res.unconstrained);
+        o.residual[0] = res.residual;
+        o.residual_tol[0] = res.residual_tol;
+        o.cond[0] = res.cond;
+        o.margin[0] = res.margin;
+        o.verdict[0] = res.verdict as u8;
+        o.method[0] = res.method as u8;
+        // an empty admissible interval of some cable (its catenary needs more tension at
+        // one end than f_max allows at the other) is infeasible whatever the kernel says
+        let empty = (0..m).any(|i| ws.lo[i] > fhi_eff(ws, i, hi));
+        let feasible = pt.converged && res.feasible && !empty;
+        o.feasible[0] = feasible;
+        o.exact[0] = pt.converged && res.exact;
+        if !pt.converged {
+            return Status::NotConverged;
+        }
+        if empty {
+            o.verdict[0] = Verdict::Infeasible as u8;
+            return Status::Infeasible;
+        }
+        match res.verdict {
+            Verdict::Feasible | Verdict::Marginal => Status::Ok,
+            Verdict::Infeasible => Status::Infeasible,
+            Verdict::Singular => Status::Singular,
+        }
+    })
+}
+
+/// The uncollapsed effective upper bound of cable i at the current shape.
+fn fhi_eff(ws: &SagWork, i: usize, hi: &[f64]) -> f64 {
+    hi[i] - (ws.tb[i] - ws.tp[i]).max(0.0)
+}
+
+/// Sag-aware force feasibility of `N` poses (see [`sag_feasibility_into`]).
+#[allow(clippy::too_many_arguments)]
+pub fn sag_feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option<&[f64]>, lo: &[f64], hi: &[f64], cables: Cables, fopt: FeasibilityOptions, opt: SagOptions, threads: Threads) -> Result<SagFeasBatch> {
+    let n = rows_of("poses", poses, 6)?;
+    let mut b = SagFeasBatch::alloc(n, model.n_cables())?;
+    let (v, st) = b.view();
+    sag_feasibility_into(&threads.into(), model, poses, wrenches, lo, hi, cables, fopt, opt, v, st)?;
+    Ok(b)
+}
+
+crate::row_outputs! {
+    /// Outputs of [`sag_capacity_margin_into`]. Status as
+    /// [`super::capacity_margin_into`], plus NOT_CONVERGED for the fixed point of the
+    /// operating point (margin NaN).
+    pub struct SagCapOut / SagCapBatch () {
+        /// (N,) capacity margin s of the converged structure matrix.
+        margin: f64 = [],
+        /// (N,) fixed-point iterations.
+        iterations: u32 = [],
+    }
+}
+
+/// Sag-aware capacity margin of `(N, 6)` poses: the hyperplane-shifting margin of the box
+/// `[w_lo, w_hi]` for the zonotope `{Wᵀ t : lo_eff ≤ t ≤ hi_eff}` of the structure matrix
+/// and effective bounds at the operating point of the box centre (linearisation about the
+/// operating load; `docs/derivations/sag_statics.md`).
+#[allow(clippy::too_many_arguments)]
+pub fn sag_capacity_margin_into(
+    exec: &Exec<'_>,
+    model: &CableModel,
+    poses: &[f64],
+    w_lo: &[f64],
+    w_hi: &[f64],
+    lo: &[f64],
+    hi: &[f64],
+    weights: &[f64; 6],
+    cables: Cables,
+    opt: SagOptions,
+    out: SagCapOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    if Some(w_lo.len()) != n.checked_mul(6) || w_lo.len() != w_hi.len() {
+        return Err(Error::shape("w_lo/w_hi", format!("({n}, 6)"), &[w_lo.len(), w_hi.len()]));
+    }
+    check_bounds(lo, hi, m, false)?;
+    check_common(model, cables, &opt)?;
+    super::check_weights(weights)?;
+    let combos = combos5(m);
+    let input = (Fixed::<6>::new("poses", poses)?, Fixed::<6>::new("w_lo", w_lo)?, Fixed::<6>::new("w_hi", w_hi)?);
+    batch::run(exec, &input, out, status, || (SagWork::new(model), Vec::with_capacity(m)), |(ws, arows), (pose, bl, bh), mut o| {
+        let st = setup(model, ws, pose, cables);
+        o.iterations[0] = 0;
+        if st != Status::Ok || bl.iter().chain(bh).any(|v| !v.is_finite()) || (0..6).any(|k| bl[k] > bh[k]) {
+            o.margin[0] = f64::NAN;
+            return if st == Status::Ok { Status::InvalidInput } else { st };
+        }
+        let wref: [f64; 6] = std::array::from_fn(|k| 0.5 * (bl[k] + bh[k]));
+        let (pt, _, _) = fixed_point(model, ws, cables, Step::MinDistance, &wref, lo, hi, &opt);
+        o.iterations[0] = pt.iterations;
+        if !pt.converged {
+            o.margin[0] = f64::NAN;
+            return pt.status;
+        }
+        // effective bounds before collapsing: an empty interval bounds the margin by
+        // its (negative) width
+        let mut empty = f64::INFINITY;
+        for i in 0..m {
+            empty = empty.min(fhi_eff(ws, i, hi) - ws.lo[i]);
+        }
+        let v = match capacity_margin_checked(&ws.jac, m, &ws.lo, &ws.hi, bl, bh, weights, &combos, arows) {
+            Ok(v) => if empty < 0.0 { v.min(empty) } else { v },
+            Err(st) => {
+                o.margin[0] = f64::NAN;
+                return st;
+            }
+        };
+        o.margin[0] = v;
+        if v >= 0.0 {
+            Status::Ok
+        } else {
+            Status::Infeasible
+        }
+    })
+}
+
+/// Sag-aware capacity margin of `N` poses → `((N,) s, (N,) iterations, (N,) status)`.
+#[allow(clippy::too_many_arguments)]
+pub fn sag_capacity_margin_batch(model: &CableModel, poses: &[f64], w_lo: &[f64], w_hi: &[f64], lo: &[f64], hi: &[f64], weights: &[f64; 6], cables: Cables, opt: SagOptions, threads: Threads) -> Result<SagCapBatch> {
+    let n = rows_of("poses", poses, 6)?;
+    let mut b = SagCapBatch::alloc(n)?;
+    let (v, st) = b.view();
+    sag_capacity_margin_into(&threads.into(), model, poses, w_lo, w_hi, lo, hi, weights, cables, opt, v, st)?;
+    Ok(b)
+}
+
+crate::row_outputs! {
+    /// Outputs of [`sag_tension_into`]: tensions of the converged tension distribution.
+    /// Status: the tension-distribution outcome's status (OK optimal/feasible,
+    /// INFEASIBLE, NOT_CONVERGED for "not found" or the fixed point), SINGULAR,
+    /// INVALID_INPUT.
+    pub struct SagTdOut / SagTdBatch (m: usize) {
+        /// (N, m) platform-end tensions [N] (NaN where none was found).
+        tensions: f64 = [m],
+        /// (N, m) horizontal tensions [N].
+        horizontal: f64 = [m],
+        /// (N,) ‖Wᵀ t − w‖.
+        residual: f64 = [],
+        /// (N,) TdOutcome code (255: none).
+        outcome: u8 = [],
+        /// (N,) TdMethod code (255: none).
+        method: u8 = [],
+        /// (N,) dropped cables of the improved closed form.
+        dropped: u32 = [],
+        /// (N,) fixed-point iterations.
+        iterations: u32 = [],
+    }
+}
+
+/// Sag-aware tension distribution of `(N, 6)` poses (bounds and options as
+/// [`super::tension::tension_batch_poses`]).
+#[allow(clippy::too_many_arguments)]
+pub fn sag_tension_into(
+    exec: &Exec<'_>,
+    model: &CableModel,
+    poses: &[f64],
+    wrenches: Option<&[f64]>,
+    lo: &[f64],
+    hi: &[f64],
+    td: TdOptions,
+    cables: Cables,
+    opt: SagOptions,
+    out: SagTdOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
+    let n = rows_of("poses", poses, 6)?;
+    let m = model.n_cables();
+    TdInputs::new(m, lo, hi, td)?; // validation of bounds and options
+    if let Some(w) = wrenches {
+        if Some(w.len()) != n.checked_mul(6) {
+            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
+        }
+    }
+    check_common(model, cables, &opt)?;
+    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
+    batch::run(exec, &input, out, status, || SagWork::new(model), |ws, (pose, wr), mut o| {
+        let st = setup(model, ws, pose, cables);
+        let w: [f64; 6] = match wr {
+            Some(w) => *w,
+            None => gravity_wrench(model, &ws.data.rot),
+        };
+        let fail = |mut o: SagTdOut<'_>, it: u32| {
+            o.tensions.fill(f64::NAN);
+            o.horizontal.fill(f64::NAN);
+            o.residual[0] = f64::NAN;
+            o.outcome[0] = NO_VERDICT;
+            o.method[0] = NO_VERDICT;
+            o.dropped[0] = 0;
+            o.iterations[0] = it;
+        };
+        if st != Status::Ok || w.iter().any(|v| !v.is_finite()) {
+            fail(o, 0);
+            return if st == Status::Ok { Status::InvalidInput } else { st };
+        }
+        let (pt, _, row) = fixed_point(model, ws, cables, Step::Tension(&td), &w, lo, hi, &opt);
+        let Some(row) = row.filter(|_| pt.converged) else {
+            let it = pt.iterations;
+            fail(o, it);
+            return Status::NotConverged;
+        };
+        let ok = row.outcome.success();
+        let empty = (0..m).any(|i| ws.lo[i] > fhi_eff(ws, i, hi));
+        if ok && !empty {
+            o.tensions.copy_from_slice(&ws.t);
+            o.horizontal.copy_from_slice(&ws.big_h);
+        } else {
+            o.tensions.fill(f64::NAN);
+            o.horizontal.fill(f64::NAN);
+        }
+        o.residual[0] = row.residual;
+        o.outcome[0] = if empty { TdOutcome::Infeasible as u8 } else { row.outcome as u8 };
+        o.method[0] = row.method as u8;
+        o.dropped[0] = row.dropped;
+        o.iterations[0] = pt.iterations;
+        if empty {
+            Status::Infeasible
+        } else {
+            row.outcome.status()
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::cable::statics::{statics, CableKind, StaticsOptions};
+
+    fn fast() -> CableModel {
+        CableModel::fast_2001()
+    }
+
+    fn feas(model: &CableModel, pose: &[f64; 6], cables: Cables) -> SagFeasBatch {
+        let m = model.n_cables();
+        sag_feasibility_batch(model, pose, None, &vec![0.0; m], &vec![f64::INFINITY; m], cables, FeasibilityOptions::default(), SagOptions::default(), Threads::Exactly(1)).unwrap()
+    }
+
+    #[test]
+    fn m6_fixed_point_matches_the_newton_equilibrium() {
+        // for m = 6 the sag-aware tensions are the platform equilibrium of catenary_statics
+        let model = fast();
+        for pose in [[0.0, 0.0, -150.0, 0.0, 0.0, 0.0], [20.0, -35.0, -140.0, 0.02, -0.03, 0.05]] {
+            let st = statics(&model, &pose, &StaticsOptions { kind: CableKind::Catenary, ..Default::default() }).unwrap();
+            assert!(st.converged);
+            let b = feas(&model, &pose, Cables::Catenary);
+            assert_eq!(b.status[0], Status::Ok.code(), "{:?}", b.status);
+            for i in 0..6 {
+                let rel = (b.unconstrained[i] - st.t_platform[i]).abs() / st.t_platform[i];
+                assert!(rel < 1e-8, "cable {i}: {} vs {}", b.unconstrained[i], st.t_platform[i]);
+                assert!((b.horizontal[i] - st.big_h[i]).abs() / st.big_h[i] < 1e-8);
+            }
+        }
+    }
+
+    #[test]
+    fn elastic_end_tends_to_the_inextensible_one() {
+        let (s, h, hh, q) = (200.0, -120.0, 5.0e4, 61.6);
+        let c = catenary_from_h(s, h, hh, q);
+        let mut l0 = f64::NAN;
+        let (v, vb) = cable_end(Cables::Elastic, s, h, hh, q, 1e14, &mut l0).unwrap();
+        assert!((v - c.v).abs() < 1e-6 * c.t_platform && (vb - c.v_base).abs() < 1e-6 * c.t_platform);
+        assert!((l0 - c.length).abs() < 1e-6);
+        // a finite EA: the end point of the solved shape is (s, h)
+        let mut l1 = f64::NAN;
+        let (v1, _) = cable_end(Cables::Elastic, s, h, hh, q, 1e8, &mut l1).unwrap();
+        let (se, he) = elastic_endpoint(hh, v1, l1, q, 1e8);
+        assert!((se - s).abs() < 1e-9 && (he - h).abs() < 1e-9);
+        assert!(l1 < c.length);
+    }
+
+    #[test]
+    fn light_cables_reproduce_the_straight_verdict() {
+        let mut model = fast();
+        model.cable_mass = vec![1e-9; 6];
+        let pose = [20.0, -35.0, -140.0, 0.02, -0.03, 0.05];
+        let b = feas(&model, &pose, Cables::Catenary);
+        let s = super::super::feasibility_batch(&model, &pose, None, &[0.0; 6], &[f64::INFINITY; 6], FeasibilityOptions::default(), Threads::Exactly(1)).unwrap();
+        for i in 0..6 {
+            assert!((b.unconstrained[i] - s.unconstrained[i]).abs() < 1e-6 * s.unconstrained[i].abs());
+        }
+    }
+
+    #[test]
+    fn serial_equals_parallel_bitwise() {
+        let model = fast();
+        let mut poses = Vec::new();
+        for k in 0..40 {
+            let a = k as f64 * 0.37;
+            poses.extend_from_slice(&[30.0 * a.cos(), 30.0 * a.sin(), -150.0 + 10.0 * (2.0 * a).sin(), 0.01 * a.sin(), 0.0, 0.0]);
+        }
+        let lo = [1.0e3; 6];
+        let hi = [5.0e5; 6];
+        let bl = vec![0.0; poses.len()];
+        let mut wl = bl.clone();
+        let mut wh = bl.clone();
+        for r in 0..40 {
+            wl[6 * r + 2] = -2.1e5;
+            wh[6 * r + 2] = -1.9e5;
+        }
+        let w = [1.0; 6];
+        let a = sag_capacity_margin_batch(&model, &poses, &wl, &wh, &lo, &hi, &w, Cables::Catenary, SagOptions::default(), Threads::Exactly(1)).unwrap();
+        let b = sag_capacity_margin_batch(&model, &poses, &wl, &wh, &lo, &hi, &w, Cables::Catenary, SagOptions::default(), Threads::Exactly(2)).unwrap();
+        assert!(a.margin.iter().zip(&b.margin).all(|(x, y)| x.to_bits() == y.to_bits()));
+        assert!(a.status.iter().all(|s| *s == Status::Ok.code() || *s == Status::Infeasible.code()), "{:?}", a.status);
+    }
+
+    #[test]
+    fn bad_options_are_typed_errors() {
+        let model = fast();
+        let p = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
+        let r = sag_feasibility_batch(&model, &p, None, &[0.0; 6], &[f64::INFINITY; 6], Cables::Elastic, FeasibilityOptions::default(), SagOptions::default(), Threads::Exactly(1));
+        assert!(r.is_err());
+        let r = sag_feasibility_batch(&model, &p, None, &[0.0; 6], &[f64::INFINITY; 6], Cables::Catenary, FeasibilityOptions::default(), SagOptions { tol: 0.0, max_iter: 10 }, Threads::Exactly(1));
+        assert!(r.is_err());
+        assert!(Cables::parse("sagging").is_err());
+    }
+}
