@@ -23,7 +23,8 @@
 //! `max_iter` iterates without that: NOT_CONVERGED. `Cables::Straight` never enters this
 //! module (the callers keep the straight kernels, bitwise unchanged).
 
-use super::tension::{min_norm_tensions, tension_row, TdInputs, TdOptions, TdOutcome, TdRow, TensionWork};
+use super::lsq::{bvls, LsqWork};
+use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
 use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, gravity_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, CableState};
@@ -59,6 +60,9 @@ impl Cables {
 /// Largest catenary parameter `u = q s/(2H)` allowed (the taut branch; the platform
 /// tension of a level span is smallest at u ≈ 1.2).
 pub const U_MAX: f64 = 1.0;
+
+/// Iterations after which the fixed-point update is halved (damped).
+const DAMP_AFTER: usize = 40;
 
 /// Options of the fixed point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -303,14 +307,33 @@ fn collapse(ws: &mut SagWork) -> f64 {
 
 /// One kernel solve on the current shapes into `ws.t`; returns the feasibility result
 /// (Feasibility step) and the tension-distribution row (Tension step).
-fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6]) -> (Option<Feasibility>, Option<TdRow>) {
+fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6], last: bool) -> (Option<Feasibility>, Option<TdRow>) {
     let m = ws.m();
     match step {
         Step::Feasibility(opt) => {
-            let r = force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, opt, &mut ws.feas);
-            let use_unc = m == 6 && r.unconstrained.iter().all(|x| x.is_finite());
-            ws.t.copy_from_slice(if use_unc { &r.unconstrained } else { &r.tensions });
-            (Some(r), None)
+            // m > 6 with finite bounds: iterate on the unique least-deviation tensions
+            // (continuous in W, so the fixed point is well defined); the verdict is that
+            // of the feasibility kernel on the final shapes
+            if m > 6 && ws.hi.iter().all(|v| v.is_finite()) {
+                let td = TdOptions { method: TdMethod::Qp, fallback: None, rtol: opt.rtol };
+                let inp = TdInputs { m, lo: ws.lo.clone(), hi: ws.hi.clone(), fm: (0..m).map(|i| 0.5 * (ws.lo[i] + ws.hi[i])).collect(), opt: td };
+                let mut f = vec![0.0; m];
+                let row = tension_row(&inp, &mut ws.tw, &ws.jac, w, &mut f);
+                if row.outcome.success() && f.iter().all(|x| x.is_finite()) {
+                    ws.t.copy_from_slice(&f);
+                    if !last {
+                        return (None, None);
+                    }
+                    let r = force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, opt, &mut ws.feas);
+                    return (Some(r), None);
+                }
+            }
+            let r = if last || m == 6 { Some(force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, opt, &mut ws.feas)) } else { None };
+            match &r {
+                Some(r) if m == 6 && r.unconstrained.iter().all(|x| x.is_finite()) => ws.t.copy_from_slice(&r.unconstrained),
+                _ => regularized_lsq(ws, w),
+            }
+            (r, None)
         }
         Step::Tension(opt) => {
             let mut inp = TdInputs { m, lo: ws.lo.clone(), hi: ws.hi.clone(), fm: (0..m).map(|i| 0.5 * (ws.lo[i] + ws.hi[i])).collect(), opt: *opt };
@@ -322,8 +345,7 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6]) -> (Option<Feasibi
             if row.outcome.success() && f.iter().all(|x| x.is_finite()) {
                 ws.t.copy_from_slice(&f);
             } else {
-                let r = force_feasibility(&ws.jac, m, w, &ws.lo, &ws.hi, FeasibilityOptions::default(), &mut ws.feas);
-                ws.t.copy_from_slice(&r.tensions);
+                regularized_lsq(ws, w);
             }
             (None, Some(row))
         }
@@ -347,6 +369,37 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6]) -> (Option<Feasibi
     }
 }
 
+/// Relative weight of the mid-range regularisation of [`regularized_lsq`].
+const REG: f64 = 1e-6;
+
+/// Bounded least squares `min ‖Wᵀ t − w‖² + ε ‖t − t_m‖²` (ε = [`REG`] times the squared
+/// scale of W) into `ws.t`: unique and continuous in W, so the fixed point stays defined
+/// where no bounded tensions balance the wrench (the verdict is decided on the final
+/// shapes by the feasibility kernel).
+fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
+    let m = ws.m();
+    let rows = 6 + m;
+    let scale = ws.jac.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
+    let eps = REG.sqrt() * scale;
+    let mut a = vec![0.0; rows * m];
+    let mut b = vec![0.0; rows];
+    b[..6].copy_from_slice(w);
+    let mut lo = ws.lo.clone();
+    let mut hi = ws.hi.clone();
+    for c in 0..m {
+        a[c * rows..c * rows + 6].copy_from_slice(&ws.jac[6 * c..6 * c + 6]);
+        a[c * rows + 6 + c] = eps;
+        let tm = if hi[c].is_finite() { 0.5 * (lo[c] + hi[c]) } else { lo[c] };
+        b[6 + c] = eps * tm;
+        if !hi[c].is_finite() {
+            hi[c] = f64::INFINITY;
+        }
+        lo[c] = lo[c].min(hi[c]);
+    }
+    let mut lsq = LsqWork::default();
+    bvls(&a, rows, m, &b, &lo, &hi, &mut ws.t, None, None, &mut lsq);
+}
+
 /// The fixed point of one pose (after [`setup`]); leaves the converged shapes in `ws`.
 fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
     let m = ws.m();
@@ -356,7 +409,7 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
         ws.lo[i] = flo[i].max(ws.t_floor[i]);
         ws.hi[i] = fhi[i].max(ws.lo[i]);
     }
-    solve_step(ws, step, w);
+    solve_step(ws, step, w, false);
     for i in 0..m {
         let t = ws.t[i];
         let t = if t.is_finite() { t.max(ws.t_floor[i]) } else { ws.t_floor[i] };
@@ -371,7 +424,7 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
             return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
         }
         collapse(ws);
-        last = solve_step(ws, step, w);
+        last = solve_step(ws, step, w, k == opt.max_iter);
         let mut dh = 0.0f64;
         let mut hmax = 0.0f64;
         let mut bad = false;
@@ -381,7 +434,11 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
                 bad = true;
                 break;
             }
-            let hn = (t.max(ws.t_floor[i]) * ws.big_h[i] / ws.tp[i]).max(ws.h_floor[i]).max(f64::MIN_POSITIVE);
+            let mut hn = (t.max(ws.t_floor[i]) * ws.big_h[i] / ws.tp[i]).max(ws.h_floor[i]).max(f64::MIN_POSITIVE);
+            if k > DAMP_AFTER {
+                // a slowly contracting or cycling iteration: damp it
+                hn = 0.5 * (hn + ws.big_h[i]);
+            }
             dh = dh.max((hn - ws.big_h[i]).abs());
             hmax = hmax.max(hn);
             ws.big_h[i] = hn;
@@ -400,7 +457,7 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
             return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
         }
         collapse(ws);
-        last = solve_step(ws, step, w);
+        last = solve_step(ws, step, w, true);
     }
     let mut cons = 0.0f64;
     for i in 0..m {

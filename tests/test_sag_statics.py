@@ -1,0 +1,212 @@
+"""Sag-aware statics of the platform (issue 13): force feasibility, tension distribution,
+capacity margin and wrench-feasible workspace with catenary / elastic cables, checked
+against the independent numpy/scipy oracle ``tests/reference/sag_statics.py``."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import parakin as pk
+import parakin._core as _core
+from parakin.errors import ConvergenceError, InputError
+from parakin.status import Status
+
+import reference.sag_statics as ref
+
+FAST = pk.CableRobot.fast_2001()
+
+
+def _with_mass(robot, cable_mass=0.1, ea=None):
+    return pk.CableRobot(robot.base, robot.platform, robot.mass, robot.com, cable_mass=cable_mass,
+                         ea=robot.ea if ea is None else ea, f_min=robot.f_min, f_max=robot.f_max, home=robot.home,
+                         name=robot.name)
+
+
+IPA = _with_mass(pk.load_robot("caspr:IPAnema_2"))
+COG = _with_mass(pk.load_robot("caspr:CoGiRo"))
+
+
+def _q(robot):
+    return robot.cable_mass * robot.g
+
+
+def _weight(robot, pose):
+    return pk.cable.forces.gravity_wrench(robot, pose)
+
+
+offsets = st.tuples(*[st.floats(-1.0, 1.0) for _ in range(6)])
+
+
+def _pose(robot, off, lin, ang):
+    return robot.home + np.array(off) * np.array([lin, lin, lin, ang, ang, ang])
+
+
+# --- m = 6: FAST ---------------------------------------------------------------------------
+
+
+@settings(max_examples=12, deadline=None)
+@given(offsets)
+def test_fast_feasibility_matches_oracle(off):
+    pose = _pose(FAST, off, 40.0, 0.05)
+    w = _weight(FAST, pose)
+    r = FAST.force_feasibility(pose, cables="catenary")
+    o = ref.solve(FAST.base, FAST.platform, _q(FAST), pose, w, FAST.f_min, FAST.f_max, step="min-distance")
+    assert o["converged"] and r.status in (Status.OK, Status.INFEASIBLE)
+    np.testing.assert_allclose(r.unconstrained, o["t"], rtol=1e-7)
+    np.testing.assert_allclose(r.horizontal, o["H"], rtol=1e-7)
+    # the parakin tensions balance the wrench with the oracle's catenary forces
+    res = ref.equilibrium_residual(FAST.base, FAST.platform, _q(FAST), pose, r.horizontal, w)
+    assert np.max(np.abs(res)) < 1e-6 * FAST.weight
+    feasible = np.all(o["t"] >= o["lo"] - 1e-6) and np.all(o["t"] <= o["hi"] + 1e-6)
+    assert r.feasible == feasible
+
+
+def test_fast_base_tension_and_bounds():
+    pose = np.array([20.0, -35.0, -140.0, 0.02, -0.03, 0.05])
+    r = FAST.force_feasibility(pose, cables="catenary")
+    # inextensible catenary: T_base − T_platform = q (z_base − z_platform) exactly
+    R = ref.rot_zyx(*pose[3:])
+    dz = FAST.base[:, 2] - (pose[2] + (FAST.platform @ R.T)[:, 2])
+    np.testing.assert_allclose(r.tensions_base - r.tensions, _q(FAST) * dz, rtol=1e-8)
+    # an upper bound between the platform and the base tension of the heaviest cable
+    # makes the pose infeasible with sag (the straight verdict ignores the base end)
+    k = int(np.argmax(r.tensions_base))
+    fmax = 0.5 * (r.tensions[k] + r.tensions_base[k])
+    assert not FAST.force_feasibility(pose, bounds=(0.0, fmax), cables="catenary").feasible
+    o = ref.solve(FAST.base, FAST.platform, _q(FAST), pose, _weight(FAST, pose), 0.0, fmax, step="lp")
+    assert not o["feasible"]
+
+
+@settings(max_examples=8, deadline=None)
+@given(offsets)
+def test_fast_capacity_margin_matches_oracle(off):
+    pose = _pose(FAST, off, 30.0, 0.04)
+    W = FAST.weight
+    lo = np.array([-2e3, -2e3, -W - 1e4, -1e4, -1e4, -1e4])
+    hi = np.array([2e3, 2e3, -W + 1e4, 1e4, 1e4, 1e4])
+    s = FAST.capacity_margin(pose, lo, hi, bounds=(1e3, 3e5), cables="catenary")
+    so, _ = ref.capacity_margin(FAST.base, FAST.platform, _q(FAST), pose, lo, hi, 1e3, 3e5)
+    assert s == pytest.approx(so, rel=1e-7, abs=1e-6 * W)
+
+
+def test_fast_elastic_matches_oracle():
+    ea = np.full(6, 2.0e8)
+    rob = _with_mass(FAST, FAST.cable_mass, ea=ea)
+    pose = np.array([15.0, 25.0, -145.0, 0.01, 0.02, -0.03])
+    w = _weight(rob, pose)
+    r = rob.force_feasibility(pose, cables="elastic")
+    o = ref.solve(rob.base, rob.platform, _q(rob), pose, w, rob.f_min, rob.f_max, model="elastic", EA=ea,
+                  step="min-distance")
+    np.testing.assert_allclose(r.unconstrained, o["t"], rtol=1e-7)
+    # the elastic result differs from the inextensible one, but little (stiff cables)
+    c = rob.force_feasibility(pose, cables="catenary")
+    d = np.abs(r.unconstrained - c.unconstrained) / c.unconstrained
+    assert 0 < d.max() < 1e-2
+    # EA -> inf reproduces the inextensible catenary
+    stiff = _with_mass(FAST, FAST.cable_mass, ea=np.full(6, 1e15))
+    np.testing.assert_allclose(stiff.force_feasibility(pose, cables="elastic").unconstrained, c.unconstrained,
+                               rtol=1e-6)
+
+
+# --- m = 8: IPAnema 2 and CoGiRo (cable mass 0.1 kg/m) ----------------------------------------
+
+
+@pytest.mark.parametrize("robot,lin", [(IPA, 0.3), (COG, 1.0)], ids=["IPAnema_2", "CoGiRo"])
+@settings(max_examples=6, deadline=None)
+@given(off=offsets)
+def test_m8_tension_distribution_matches_oracle(robot, lin, off):
+    pose = _pose(robot, off, lin, 0.05)
+    w = _weight(robot, pose)
+    r = robot.tension_distribution(pose, method="exact", cables="catenary")
+    o = ref.solve(robot.base, robot.platform, _q(robot), pose, w, robot.f_min, robot.f_max, step="qp")
+    assert o["converged"]
+    assert r.success == o["feasible"]
+    if r.success:
+        np.testing.assert_allclose(r.tensions, o["t"], rtol=1e-5, atol=1e-6 * robot.f_max.max())
+        res = ref.equilibrium_residual(robot.base, robot.platform, _q(robot), pose, r.horizontal, w)
+        assert np.max(np.abs(res)) < 1e-5 * max(robot.weight, 1.0)
+    f = robot.force_feasibility(pose, cables="catenary")
+    assert f.feasible == o["feasible"]
+
+
+@pytest.mark.parametrize("robot", [IPA, COG], ids=["IPAnema_2", "CoGiRo"])
+def test_m8_capacity_margin_matches_oracle(robot):
+    W = robot.weight
+    lo = np.array([-5.0, -5.0, -W - 10.0, -0.5, -0.5, -0.5])
+    hi = np.array([5.0, 5.0, -W + 10.0, 0.5, 0.5, 0.5])
+    for k in range(4):
+        pose = robot.home + 0.1 * np.array([np.cos(k), np.sin(k), 0.5 * np.sin(2 * k), 0.1, -0.1, 0.2 * k])
+        s = robot.capacity_margin(pose, lo, hi, cables="catenary")
+        so, _ = ref.capacity_margin(robot.base, robot.platform, _q(robot), pose, lo, hi, robot.f_min, robot.f_max)
+        assert s == pytest.approx(so, rel=1e-6, abs=1e-7 * robot.f_max.max())
+        # sag changes the margin (0.1 kg/m) but not by much on these small robots
+        assert s != robot.capacity_margin(pose, lo, hi)
+
+
+# --- limits ----------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("base", [FAST, IPA], ids=["FAST", "IPAnema_2"])
+def test_light_cables_reproduce_straight(base):
+    light = _with_mass(base, 1e-9)
+    pose = base.home + np.array([0.01, -0.02, 0.01, 0.02, 0.0, -0.01]) * (100 if base is FAST else 1)
+    W = base.weight
+    lo = np.array([-1.0, -1.0, -W - 1.0, -0.1, -0.1, -0.1]) * np.array([1, 1, 1, 1, 1, 1])
+    hi = lo + np.array([2.0, 2.0, 2.0, 0.2, 0.2, 0.2])
+    b = (float(base.f_min.max()) + 1.0, float(base.f_max.min()) if np.isfinite(base.f_max).all() else 5e5)
+    s0 = light.capacity_margin(pose, lo, hi, bounds=b)
+    s1 = light.capacity_margin(pose, lo, hi, bounds=b, cables="catenary")
+    assert s1 == pytest.approx(s0, rel=1e-6, abs=1e-9 * b[1])
+    t0 = light.tension_distribution(pose, method="exact", bounds=b)
+    t1 = light.tension_distribution(pose, method="exact", bounds=b, cables="catenary")
+    np.testing.assert_allclose(t1.tensions, t0.tensions, rtol=1e-6, atol=1e-9 * b[1])
+    f0 = light.force_feasibility(pose, bounds=b)
+    f1 = light.force_feasibility(pose, bounds=b, cables="catenary")
+    assert f0.feasible == f1.feasible
+
+
+def test_straight_default_is_bitwise_unchanged():
+    P = FAST.home + np.array([[0, 0, 0, 0, 0, 0], [10, -5, 3, 0.01, 0.02, 0.0]])
+    d = _core.cable_feasibility(FAST._model, P, None, FAST.f_min, FAST.f_max, 1e-9, 1e10, 1)
+    r = FAST.force_feasibility(P, cables="straight", threads=1)
+    assert np.array_equal(r.tensions, d["tensions"]) and np.array_equal(r.residual, d["residual"])
+    W = FAST.weight
+    lo, hi = np.array([0, 0, -W - 1e3, 0, 0, 0.0]), np.array([0, 0, -W + 1e3, 0, 0, 0.0])
+    s, _ = _core.cable_capacity_margin(FAST._model, P, np.tile(lo, (2, 1)), np.tile(hi, (2, 1)),
+                                       np.full(6, 1e3), np.full(6, 3e5), np.ones(6), 1)
+    assert np.array_equal(FAST.capacity_margin(P, lo, hi, bounds=(1e3, 3e5), threads=1), s)
+
+
+# --- batching, statuses and errors ---------------------------------------------------------------
+
+
+def test_batch_statuses_and_thread_independence():
+    rng = np.random.default_rng(7)
+    P = FAST.home + rng.uniform(-1, 1, (30, 6)) * np.array([40, 40, 20, 0.05, 0.05, 0.05])
+    P[3] = np.nan
+    a = FAST.force_feasibility(P, cables="catenary", threads=1)
+    b = FAST.force_feasibility(P, cables="catenary", threads=2)
+    assert a.status[3] == Status.INVALID_INPUT and np.all(np.isnan(a.tensions[3]))
+    assert np.array_equal(a.tensions, b.tensions, equal_nan=True)
+    W = FAST.weight
+    lo, hi = np.array([0, 0, -W - 1e3, 0, 0, 0.0]), np.array([0, 0, -W + 1e3, 0, 0, 0.0])
+    s1, st1 = FAST.capacity_margin(P, lo, hi, bounds=(1e3, 3e5), cables="catenary", threads=1, return_status=True)
+    s2, _ = FAST.capacity_margin(P, lo, hi, bounds=(1e3, 3e5), cables="catenary", threads=2, return_status=True)
+    assert np.array_equal(s1, s2, equal_nan=True) and st1[3] == Status.INVALID_INPUT
+    wfw = FAST.wrench_feasible_workspace(P, lo, hi, bounds=(1e3, 3e5), cables="catenary")
+    assert np.array_equal(wfw.margin, s1, equal_nan=True) and 0 <= wfw.fraction <= 1
+
+
+def test_typed_errors():
+    with pytest.raises(InputError):
+        FAST.force_feasibility(FAST.home, cables="sagging")
+    with pytest.raises(InputError):
+        FAST.capacity_margin(FAST.home, np.zeros(6), np.zeros(6), bounds=(0, 1e5), cables="elastic")
+    with pytest.raises(InputError):
+        FAST.tension_distribution(FAST.home, bounds=(0, 1e6), cables="catenary", tol=0.0)
+    with pytest.raises(ConvergenceError):
+        FAST.force_feasibility(FAST.home + np.array([30, -20, 0, 0.03, 0, 0]), cables="catenary", max_iter=2)
+    d = _core.cable_feasibility_sag(FAST._model, FAST.home[None], None, FAST.f_min, FAST.f_max, "catenary",
+                                    max_iter=2)
+    assert d["status"][0] == Status.NOT_CONVERGED and not d["feasible"][0]
