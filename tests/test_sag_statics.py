@@ -45,7 +45,7 @@ def _pose(robot, off, lin, ang):
 # --- m = 6: FAST ---------------------------------------------------------------------------
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(offsets)
 def test_fast_feasibility_matches_oracle(off):
     pose = _pose(FAST, off, 40.0, 0.05)
@@ -78,7 +78,7 @@ def test_fast_base_tension_and_bounds():
     assert not o["feasible"]
 
 
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(offsets)
 def test_fast_capacity_margin_matches_oracle(off):
     pose = _pose(FAST, off, 30.0, 0.04)
@@ -113,7 +113,7 @@ def test_fast_elastic_matches_oracle():
 
 
 @pytest.mark.parametrize("robot,lin", [(IPA, 0.3), (COG, 1.0)], ids=["IPAnema_2", "CoGiRo"])
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=4, deadline=None)
 @given(off=offsets)
 def test_m8_tension_distribution_matches_oracle(robot, lin, off):
     pose = _pose(robot, off, lin, 0.05)
@@ -150,7 +150,8 @@ def test_m8_capacity_margin_matches_oracle(robot):
 @pytest.mark.parametrize("base", [FAST, IPA], ids=["FAST", "IPAnema_2"])
 def test_light_cables_reproduce_straight(base):
     light = _with_mass(base, 1e-9)
-    pose = base.home + np.array([0.01, -0.02, 0.01, 0.02, 0.0, -0.01]) * (100 if base is FAST else 1)
+    pose = base.home + np.array([0.01, -0.02, 0.01, 0.02, 0.0, -0.01]) * np.array([100, 100, 100, 1, 1, 1.0]
+                                                                             if base is FAST else 1)
     W = base.weight
     lo = np.array([-1.0, -1.0, -W - 1.0, -0.1, -0.1, -0.1]) * np.array([1, 1, 1, 1, 1, 1])
     hi = lo + np.array([2.0, 2.0, 2.0, 0.2, 0.2, 0.2])

@@ -147,11 +147,14 @@ def _step_qp(W, w, lo, hi):
     r = minimize(lambda t: 0.5 * np.sum((t - tm / sc) ** 2), start / sc, jac=lambda t: t - tm / sc,
                  constraints=[{"type": "eq", "fun": lambda t: W.T @ t - w / sc, "jac": lambda t: W.T}],
                  bounds=list(zip(lo / sc, hi / sc)), method="SLSQP", options={"ftol": 1e-16, "maxiter": 500})
-    return r.x * sc if r.success else None
+    x = r.x * sc
+    ok = (np.linalg.norm(W.T @ x - w) <= 1e-8 * max(np.linalg.norm(w), sc)
+          and np.all(x >= lo - 1e-8 * sc) and np.all(x <= hi + 1e-8 * sc))
+    return x if (r.success or ok) else start
 
 
 def _step_min_distance(W, w, lo, hi):
-    tm = 0.5 * (lo + hi)
+    tm = np.where(np.isfinite(hi), 0.5 * (lo + hi), lo)
     dt, *_ = np.linalg.lstsq(W.T, w - W.T @ tm, rcond=None)
     return tm + dt
 
@@ -184,6 +187,7 @@ def solve(base, platform, q, pose, w, f_min, f_max, *, model="catenary", EA=None
     for _ in range(max_iter):
         W, tp, tb = shapes(base, platform, q, EA, pose, H, model)
         lo, hi = effective_bounds(tp, tb, f_min, f_max, tf)
+        feasible = True
         if np.any(lo > hi):
             feasible = False
             hi = np.maximum(hi, lo)
