@@ -211,3 +211,67 @@ def test_typed_errors():
     d = _core.cable_feasibility_sag(FAST._model, FAST.home[None], None, FAST.f_min, FAST.f_max, "catenary",
                                     max_iter=2)
     assert d["status"][0] == Status.NOT_CONVERGED and not d["feasible"][0]
+
+
+# --- workspace comparison, rays, scan metrics, report section ---------------------------------
+
+
+def _fast_box():
+    W = FAST.weight
+    d = 0.1 * W * np.array([1, 1, 1, 3, 3, 3])
+    w = np.array([0, 0, -W, 0, 0, 0.0])
+    return w - d, w + d, (6.3e3, 1.6e5), np.array([1, 1, 1, 1 / 3, 1 / 3, 1 / 3])
+
+
+def test_boundary_along_rays_is_a_sign_change():
+    lo, hi, b, wts = _fast_box()
+    D = np.array([[1.0, 0, 0], [0, 1.0, 0], [-1.0, -1.0, 0]])
+    for cables in ("straight", "catenary"):
+        r = pk.cable.forces.wrench_feasible_boundary(FAST, FAST.home, D, lo, hi, b, reach=100.0, weights=wts,
+                                                     cables=cables)
+        assert np.all(np.isfinite(r)) and np.all(r > 0)
+        Dn = D / np.linalg.norm(D, axis=1)[:, None]
+        for k in range(3):
+            inner = FAST.home.copy()
+            inner[:3] += (r[k] - 1e-3) * Dn[k]
+            outer = FAST.home.copy()
+            outer[:3] += (r[k] + 1e-3) * Dn[k]
+            assert FAST.capacity_margin(inner, lo, hi, b, weights=wts, cables=cables) >= 0
+            assert FAST.capacity_margin(outer, lo, hi, b, weights=wts, cables=cables) < 0
+    with pytest.raises(InputError):
+        pk.cable.forces.wrench_feasible_boundary(FAST, FAST.home, np.zeros((1, 3)), lo, hi, b, reach=1.0)
+
+
+def test_workspace_compare_agrees_with_the_two_calls():
+    lo, hi, b, wts = _fast_box()
+    P = FAST.home + np.c_[np.linspace(-15, 15, 13), np.zeros((13, 5))]
+    c = pk.cable.forces.wrench_feasible_workspace_compare(FAST, P, lo, hi, b, weights=wts)
+    s = FAST.capacity_margin(P, lo, hi, b, weights=wts, cables="catenary")
+    assert np.array_equal(c.sag.margin, s) and np.array_equal(c.straight.margin,
+                                                              FAST.capacity_margin(P, lo, hi, b, weights=wts))
+    assert np.array_equal(c.gained, c.sag.inside & ~c.straight.inside)
+    assert c.sag.inside.sum() >= c.straight.inside.sum()  # FAST: sag widens this slice (oracle-checked margins)
+
+
+def test_scan_metrics():
+    P = COG.home + np.c_[np.linspace(-0.5, 0.5, 5), np.zeros((5, 5))]
+    res = pk.scan(COG, P, metrics=["feasible_catenary", "capacity_margin", "capacity_margin_catenary",
+                                   "min_tension_catenary"], progress=False)
+    np.testing.assert_array_equal(res["feasible_catenary"], COG.force_feasibility(P, cables="catenary").feasible)
+    w = pk.cable.forces.gravity_wrench(COG, P)
+    np.testing.assert_array_equal(res["capacity_margin_catenary"], COG.capacity_margin(P, w, w, cables="catenary"))
+    np.testing.assert_array_equal(res["capacity_margin"], COG.capacity_margin(P, w, w))
+    r = pk.scan(FAST, FAST.home[None], metrics=["capacity_margin_catenary"], progress=False)
+    assert np.isnan(r["capacity_margin_catenary"][0])  # f_max = inf: no margin
+
+
+def test_report_section(tmp_path):
+    from parakin.report.render import Context
+    from parakin.report.sections.sag_wrench import TITLE, sag_wrench_feasible_workspace
+
+    s = sag_wrench_feasible_workspace(FAST, Context(out=tmp_path, progress=False, quick=True))
+    assert s.title == TITLE and (tmp_path / "capacity_margin_sag.png").exists()
+    assert "fraction inside, catenary cables" in s.markdown and "Boundary along horizontal rays" in s.markdown
+    light = pk.load_robot("caspr:IPAnema_2")  # no cable mass: says so in one line
+    s2 = sag_wrench_feasible_workspace(light, Context(out=tmp_path, progress=False, quick=True))
+    assert "Not analysed" in s2.markdown

@@ -55,6 +55,9 @@ __all__ = [
     "tension_distribution",
     "capacity_margin",
     "wrench_feasible_workspace",
+    "SagWorkspaceComparison",
+    "wrench_feasible_workspace_compare",
+    "wrench_feasible_boundary",
 ]
 
 
@@ -527,3 +530,82 @@ def wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds=None, *, weights=
     inside = valid & (s >= 0)
     frac = float(inside.sum() / valid.sum()) if valid.any() else float("nan")
     return WrenchFeasibleWorkspace(inside, s, st, frac)
+
+
+@result_display
+@dataclass(frozen=True)
+class SagWorkspaceComparison:
+    """Straight vs sagging cables on the same poses: ``straight`` and ``sag``
+    (:class:`WrenchFeasibleWorkspace` each), ``cables`` the sag model, ``lost`` (N,) bool
+    (inside with straight cables, outside with sag) and ``gained`` (the reverse)."""
+
+    straight: WrenchFeasibleWorkspace
+    sag: WrenchFeasibleWorkspace
+    cables: str
+    lost: np.ndarray
+    gained: np.ndarray
+
+
+def wrench_feasible_workspace_compare(robot, poses, w_lo, w_hi, bounds=None, *, weights=None, cables="catenary",
+                                      threads=None) -> SagWorkspaceComparison:
+    """The wrench-feasible workspace of ``poses`` with straight and with sagging cables
+    (``cables`` "catenary" or "elastic") side by side (see :func:`wrench_feasible_workspace`)."""
+    if cables == "straight":
+        raise InputError("wrench_feasible_workspace_compare: cables must be 'catenary' or 'elastic'", name="cables")
+    a = wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds, weights=weights, threads=threads)
+    b = wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds, weights=weights, cables=cables, threads=threads)
+    valid = np.isfinite(a.margin) & np.isfinite(b.margin)
+    return SagWorkspaceComparison(a, b, cables, valid & a.inside & ~b.inside, valid & b.inside & ~a.inside)
+
+
+def wrench_feasible_boundary(robot, origin, directions, w_lo, w_hi, bounds=None, *, reach, weights=None,
+                             cables="straight", samples=64, refine=30, threads=None) -> np.ndarray:
+    """Boundary of the wrench-feasible workspace along rays: for each unit translation
+    direction ``d_k`` (``directions`` (k, 3)) the distance ``r_k`` [m] from ``origin`` (6,)
+    (orientation kept) at which the capacity margin of the box ``[w_lo, w_hi]`` ((6,)) first
+    turns negative, within ``reach`` [m]: ``samples`` points per ray, then ``refine``
+    bisection steps on the first sign change (batched over the rays). NaN: no sign change
+    within reach (or the origin is outside: 0). ``cables`` as in :func:`capacity_margin`."""
+    o = V.fixed(origin, (6,), "origin")
+    D = V.as_float_array(directions, "directions")
+    if D.ndim != 2 or D.shape[1] != 3 or D.shape[0] == 0:
+        raise ShapeError(f"directions: expected shape (k, 3), got {D.shape}", name="directions")
+    nrm = np.linalg.norm(D, axis=1)
+    if not np.all(np.isfinite(nrm)) or np.any(nrm == 0):
+        raise InputError("directions: need finite non-zero vectors", name="directions")
+    D = D / nrm[:, None]
+    reach = V.real(reach, "reach", 0.0, open_lo=True)
+    samples = V.integer(samples, "samples", 2, 100_000)
+    refine = V.integer(refine, "refine", 0, 200)
+    k = D.shape[0]
+
+    def margin(r):  # r (k,) or (k, j) distances
+        r = np.asarray(r, dtype=float)
+        P = np.broadcast_to(o, r.shape + (6,)).copy()
+        P[..., :3] += r[..., None] * D.reshape((k,) + (1,) * (r.ndim - 1) + (3,))
+        s = capacity_margin(robot, P.reshape(-1, 6), w_lo, w_hi, bounds, weights=weights, cables=cables,
+                            threads=threads)
+        return np.asarray(s).reshape(r.shape)
+
+    t = np.linspace(0.0, reach, samples)
+    S = margin(np.broadcast_to(t, (k, samples)))
+    out = np.full(k, np.nan)
+    neg = ~(S >= 0)  # NaN (not evaluated) counts as outside
+    has = neg.any(axis=1)
+    first = np.argmax(neg, axis=1)
+    out[has & (first == 0)] = 0.0
+    idx = np.flatnonzero(has & (first > 0))
+    if idx.size:
+        a = t[first[idx] - 1].copy()
+        b = t[first[idx]].copy()
+        sub_k = k
+        for _ in range(refine):
+            mid = 0.5 * (a + b)
+            r = np.zeros(sub_k)
+            r[idx] = mid
+            sm = margin(r)[idx]
+            inside = sm >= 0
+            a = np.where(inside, mid, a)
+            b = np.where(inside, b, mid)
+        out[idx] = 0.5 * (a + b)
+    return out

@@ -10,7 +10,8 @@ the batched Rust kernels of their area (so they also run on Dask workers):
   the defaults holds).
 * Cable: ``feasible`` (1 where Jᵀf = w has f within the tension bounds, weight as the
   load), ``min_tension`` [N], ``catenary_error`` (max ``|S_i − S_li|`` over the cables, Su
-  Eq. 13, m).
+  Eq. 13, m), ``capacity_margin`` (of the platform weight, robot bounds) and the sagging-cable
+  variants ``feasible_catenary``, ``min_tension_catenary``, ``capacity_margin_catenary``.
 
 Users add their own with :func:`register_metric`.
 """
@@ -22,6 +23,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..cable.forces import gravity_wrench
 from ..errors import InputError
 from ..status import Status
 from .grid import COORDS
@@ -109,6 +111,28 @@ def _min_tension(robot, poses):
     return np.min(np.asarray(r.tensions, dtype=float), axis=-1), np.asarray(r.status, dtype=np.uint8)
 
 
+def _feasible_sag(robot, poses):
+    r = robot.force_feasibility(poses, cables="catenary")
+    return np.asarray(r.feasible, dtype=float), np.asarray(r.status, dtype=np.uint8)
+
+
+def _min_tension_sag(robot, poses):
+    r = robot.force_feasibility(poses, cables="catenary")
+    return np.min(np.asarray(r.tensions, dtype=float), axis=-1), np.asarray(r.status, dtype=np.uint8)
+
+
+def _weight_margin(cables):
+    def fn(robot, poses):
+        n = len(poses)
+        if not np.all(np.isfinite(robot.f_max)):
+            # the available wrench set is unbounded: no capacity margin
+            return np.full(n, np.nan), np.full(n, Status.INVALID_INPUT, dtype=np.uint8)
+        w = gravity_wrench(robot, poses)
+        s, st = robot.capacity_margin(poses, w, w, cables=cables, return_status=True)
+        return np.asarray(s, dtype=float), np.asarray(st, dtype=np.uint8)
+    return fn
+
+
 def _catenary_error(robot, poses):
     st = robot.catenary_statics(poses)
     status = np.asarray(st.status, dtype=np.uint8)
@@ -156,6 +180,14 @@ PYTHON_METRICS = {
         "feasible": (_feasible, "1 where the weight is balanced with tensions within bounds"),
         "min_tension": (_min_tension, "smallest cable tension balancing the weight [N] (straight cables)"),
         "catenary_error": (_catenary_error, "max |catenary − straight length| over cables [m] (Su Eq. 13)"),
+        "feasible_catenary": (_feasible_sag, "1 where the weight is balanced within bounds with sagging "
+                              "(inextensible catenary) cables"),
+        "min_tension_catenary": (_min_tension_sag, "smallest platform-end tension balancing the weight [N] "
+                                 "(catenary cables)"),
+        "capacity_margin": (_weight_margin("straight"), "capacity margin of the platform weight [N, N·m mixed] "
+                            "(straight cables, robot bounds; NaN for unbounded f_max)"),
+        "capacity_margin_catenary": (_weight_margin("catenary"), "capacity margin of the platform weight with "
+                                     "catenary cables (linearised at the weight)"),
     },
 }
 
