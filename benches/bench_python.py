@@ -418,6 +418,24 @@ def bench_goals(n, repeat):
                                                                    c8.f_min, c8.f_max, wlo, -wlo), repeat),
          best(lambda: c8.capacity_margin(P8, wlo, -wlo, threads=1), repeat),
          best(lambda: c8.capacity_margin(P8, wlo, -wlo, threads=2), repeat), kc, ratio=50)
+    # sag-aware capacity margin (catenary cables, load-dependent structure matrix) vs the
+    # straight one on the same poses: goal within 10x (issue 13)
+    c8s = pk.CableRobot(b8, p8, 5.0, cable_mass=0.1, f_min=10.0, f_max=1000.0)
+    ks = min(N, 1_000)
+    goal("sag capacity margin, m = 8 (vs straight)", best(lambda: c8s.capacity_margin(P8[:ks], wlo, -wlo, threads=1),
+                                                          repeat),
+         best(lambda: c8s.capacity_margin(P8[:ks], wlo, -wlo, cables="catenary", threads=1), repeat),
+         best(lambda: c8s.capacity_margin(P8[:ks], wlo, -wlo, cables="catenary", threads=2), repeat), ks,
+         ratio=0.1, base_name="straight")
+    fast = pk.CableRobot.fast_2001()
+    PF = fast.home + np.c_[rng.uniform(-30, 30, (ks, 3)), rng.uniform(-0.03, 0.03, (ks, 3))]
+    mg = fast.weight
+    fl, fh = np.array([-2e3, -2e3, -mg - 1e4, -1e4, -1e4, -1e4]), np.array([2e3, 2e3, -mg + 1e4, 1e4, 1e4, 1e4])
+    goal("sag capacity margin, FAST (vs straight)", best(lambda: fast.capacity_margin(PF, fl, fh, (1e3, 3e5),
+                                                                                       threads=1), repeat),
+         best(lambda: fast.capacity_margin(PF, fl, fh, (1e3, 3e5), cables="catenary", threads=1), repeat),
+         best(lambda: fast.capacity_margin(PF, fl, fh, (1e3, 3e5), cables="catenary", threads=2), repeat), ks,
+         ratio=0.1, base_name="straight")
 
     QL = rng.uniform([-15, -15, -60, -3], [15, 15, 0, 3], (N, 4))
     QL = QL[h4.ik_full(QL).ok]

@@ -872,6 +872,39 @@ def _(d):
          check=lambda o: _maybe_status(o, ["margin"], single, rs))
 
 
+@entry("CableRobot.capacity_margin(cables)", 0.5)
+def _(d):
+    r = d.choice([IPA, FAST_EA, FAST])
+    P = poses(d, r)
+    lo, hi = _box(d)
+    rs = d.choice([False, True])
+    single = is_single(P, 6)
+    call("CableRobot.capacity_margin(cables)", r.capacity_margin, P, lo, hi, bounds_arg(d, r),
+         weights=_weights(d), cables=d.text(["catenary", "elastic", "straight", "sag"]),
+         max_iter=d.opt([200, 1, 0, 10**9]), threads=d.threads(), return_status=rs,
+         check=lambda o: _maybe_status(o, ["margin"], single, rs))
+
+
+@entry("CableRobot.tension_distribution(cables)", 0.3)
+def _(d):
+    r = d.choice([IPA, FAST_EA, FAST])
+    P = poses(d, r)
+    call("CableRobot.tension_distribution(cables)", r.tension_distribution, P,
+         d.choice([None, None, wrench(d, n_rows(P))]), d.text(["auto", "exact", "lp-sum", "closed-form"]),
+         bounds_arg(d, r), cables=d.text(["catenary", "elastic"]), max_iter=d.opt([200, 1, -1]),
+         threads=d.threads())
+
+
+@entry("CableRobot.force_feasibility(cables)", 0.5)
+def _(d):
+    r = _cable(d)
+    P = poses(d, r)
+    call("CableRobot.force_feasibility(cables)", r.force_feasibility, P,
+         d.choice([None, None, wrench(d, n_rows(P))]), bounds_arg(d, r),
+         cables=d.text(["catenary", "elastic", "straight"]), tol=d.opt([1e-10, 0.5, 0.0, math.nan]),
+         threads=d.threads())
+
+
 @entry("CableRobot.wrench_feasible_workspace", 0.5)
 def _(d):
     r = d.choice([IPA, FAST_EA])

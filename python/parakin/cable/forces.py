@@ -140,6 +140,7 @@ def _sag_options(tol, max_iter):
 def _raise_sag_single(single, status, iterations, what):
     if not single:
         return
+    status, iterations = status[0], iterations[0]
     if status == Status.SINGULAR:
         raise_for_status(Status.SINGULAR, "cable direction", "a cable is vertical or has zero length at this pose: "
                          "no catenary plane")
@@ -227,7 +228,7 @@ def force_feasibility(robot, pose, wrench=None, bounds=None, *, rtol=RTOL_RESIDU
         tol, max_iter = _sag_options(tol, max_iter)
         d = _core.cable_feasibility_sag(robot._model, P, w, lo, hi, kind, rtol, cond_max, tol, max_iter,
                                         V.threads(threads))
-        _raise_sag_single(single, d["status"][0], d["iterations"][0], "force_feasibility")
+        _raise_sag_single(single, d["status"], d["iterations"], "force_feasibility")
         d["verdict"] = _names(d["verdict"], _VERDICTS, "invalid")
         d["method"] = _names(d["method"], _METHODS, "none")
         return build(SagForceFeasibility, d, single, cables=kind)
@@ -420,7 +421,7 @@ def _sag_tension(robot, P, single, wrench, lo, hi, method, fb, kind, tol, max_it
     d = _core.cable_tension_sag(robot._model, P, w, lo, hi, kind, method, fb, RTOL_RESIDUAL, tol, max_iter,
                                 V.threads(threads))
     st = d["status"]
-    _raise_sag_single(single, st[0], d["iterations"][0], "tension_distribution")
+    _raise_sag_single(single, st, d["iterations"], "tension_distribution")
     status = _names(d["outcome"], _TD_OUTCOMES, "invalid").astype(object)
     status[(d["outcome"] == 255) & (st == Status.NOT_CONVERGED)] = "not-converged"
     status = status.astype(str)
@@ -491,7 +492,7 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, cable
         tol, max_iter = _sag_options(tol, max_iter)
         s, it, st = _core.cable_capacity_margin_sag(robot._model, P, bl, bh, lo, hi, W, kind, tol, max_iter,
                                                     V.threads(threads))
-        _raise_sag_single(single, st[0], it[0], "capacity_margin")
+        _raise_sag_single(single, st, it, "capacity_margin")
     else:
         s, st = _core.cable_capacity_margin(robot._model, P, bl, bh, lo, hi, W, V.threads(threads))
     if single:
