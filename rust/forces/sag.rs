@@ -27,7 +27,7 @@ use super::lsq::{bvls, LsqWork};
 use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
 use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, gravity_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
-use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, CableState};
+use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, shc, ucoth, CableState};
 use crate::cable::kinematics::{inverse_kinematics, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
@@ -93,18 +93,39 @@ pub fn check_sag(model: &CableModel, cables: Cables, opt: &SagOptions) -> Result
     Ok(())
 }
 
+/// End forces `(V, V_base, length)` of the inextensible catenary with horizontal tension H
+/// through (0, 0) and (s, h): the same operations as [`catenary_from_h`] (bitwise the same
+/// values) without its shape parameters; `None` where that function has no finite answer.
+#[inline]
+fn end_forces(s: f64, h: f64, big_h: f64, q: f64) -> Option<(f64, f64, f64)> {
+    if !(big_h > 0.0) || !(s > 0.0) {
+        return None;
+    }
+    let u = q * s / (2.0 * big_h);
+    let len = h.hypot(s * shc(u));
+    let hv = big_h * h / s * ucoth(u);
+    let v = -hv - q * len / 2.0;
+    let vb = hv - q * len / 2.0;
+    if [len, v, vb, big_h.hypot(v), big_h.hypot(vb)].iter().all(|x| x.is_finite()) {
+        Some((v, vb, len))
+    } else {
+        None
+    }
+}
+
 /// Platform-end shape of one cable through fixed ends (span s > 0, height h of the
 /// platform end) at horizontal tension H: `(V, V_base)` (forces on the platform / base,
 /// + up). Elastic: the unstretched length `l0` (in: guess, out: solution) adjusts so that
 /// the Irvine catenary with H ends at (s, h). `None`: no such shape in doubles.
 pub fn cable_end(cables: Cables, s: f64, h: f64, big_h: f64, q: f64, ea: f64, l0: &mut f64) -> Option<(f64, f64)> {
+    let (cv, cvb, clen) = end_forces(s, h, big_h, q)?;
+    if cables != Cables::Elastic || !ea.is_finite() {
+        *l0 = clen;
+        return Some((cv, cvb));
+    }
     let c = catenary_from_h(s, h, big_h, q);
     if !matches!(c.state, CableState::Ok | CableState::Drooping | CableState::Taut) {
         return None;
-    }
-    if cables != Cables::Elastic || !ea.is_finite() {
-        *l0 = c.length;
-        return Some((c.v, c.v_base));
     }
     // Newton on (V, L0): elastic_endpoint(H, V, L0) = (s, h), from the inextensible shape
     // (or the previous L0 when it is a sensible guess)
@@ -352,17 +373,15 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6], last: bool) -> (Op
         Step::MinDistance => {
             // t = t_m + pinv(Wᵀ)(w − Wᵀ t_m)
             let mut rhs = *w;
-            let mut tm = vec![0.0; m];
             for i in 0..m {
-                tm[i] = 0.5 * (ws.lo[i] + ws.hi[i]);
+                let tm = 0.5 * (ws.lo[i] + ws.hi[i]);
                 for k in 0..6 {
-                    rhs[k] -= ws.jac[6 * i + k] * tm[i];
+                    rhs[k] -= ws.jac[6 * i + k] * tm;
                 }
             }
-            let mut f = vec![0.0; m];
-            min_norm_tensions(&ws.jac, m, &rhs, &mut f, &mut ws.tw);
+            min_norm_tensions(&ws.jac, m, &rhs, &mut ws.t, &mut ws.tw);
             for i in 0..m {
-                ws.t[i] = tm[i] + f[i];
+                ws.t[i] += 0.5 * (ws.lo[i] + ws.hi[i]);
             }
             (None, None)
         }
@@ -835,6 +854,16 @@ mod tests {
                 assert!((b.horizontal[i] - st.big_h[i]).abs() / st.big_h[i] < 1e-8);
             }
         }
+    }
+
+    #[test]
+    fn lean_end_forces_equal_catenary_from_h() {
+        for &(s, h, hh, q) in &[(200.0, -120.0, 5.0e4, 61.6), (3.0, 1.0, 20.0, 0.98), (10.0, 0.0, 1.0, 0.0), (5.0, -2.0, 0.3, 2.0)] {
+            let c = catenary_from_h(s, h, hh, q);
+            let (v, vb, len) = end_forces(s, h, hh, q).unwrap();
+            assert_eq!((v.to_bits(), vb.to_bits(), len.to_bits()), (c.v.to_bits(), c.v_base.to_bits(), c.length.to_bits()));
+        }
+        assert!(end_forces(1.0, 0.0, 0.0, 1.0).is_none() && end_forces(0.0, 1.0, 1.0, 1.0).is_none());
     }
 
     #[test]
