@@ -12,7 +12,9 @@ the batched Rust kernels of their area (so they also run on Dask workers):
   load), ``min_tension`` [N], ``catenary_error`` (max ``|S_i − S_li|`` over the cables, Su
   Eq. 13, m), ``stiffness_min_eig`` / ``sag_sigma_min`` (sag-aware stability and rank,
   :mod:`parakin.cable.stiffness`; ``_catenary``, ``_elastic``, ``_straight`` variants; six
-  cables: the unstretched lengths are those holding the platform at each pose).
+  cables: the unstretched lengths are those holding the platform at each pose),
+  ``capacity_margin`` (of the platform weight, robot bounds) and the sagging-cable
+  variants ``feasible_catenary``, ``min_tension_catenary``, ``capacity_margin_catenary``.
 
 Users add their own with :func:`register_metric`.
 """
@@ -24,6 +26,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..cable.forces import gravity_wrench
 from ..errors import InputError
 from ..status import Status
 from .grid import COORDS
@@ -115,7 +118,28 @@ def _sag(field, model=None):
     def fn(robot, poses):
         r = robot.sag_metrics(poses, model)
         return np.asarray(getattr(r, field), dtype=float), np.asarray(r.status, dtype=np.uint8)
+    return fn
 
+
+def _feasible_sag(robot, poses):
+    r = robot.force_feasibility(poses, cables="catenary")
+    return np.asarray(r.feasible, dtype=float), np.asarray(r.status, dtype=np.uint8)
+
+
+def _min_tension_sag(robot, poses):
+    r = robot.force_feasibility(poses, cables="catenary")
+    return np.min(np.asarray(r.tensions, dtype=float), axis=-1), np.asarray(r.status, dtype=np.uint8)
+
+
+def _weight_margin(cables):
+    def fn(robot, poses):
+        n = len(poses)
+        if not np.all(np.isfinite(robot.f_max)):
+            # the available wrench set is unbounded: no capacity margin
+            return np.full(n, np.nan), np.full(n, Status.INVALID_INPUT, dtype=np.uint8)
+        w = gravity_wrench(robot, poses)
+        s, st = robot.capacity_margin(poses, w, w, cables=cables, return_status=True)
+        return np.asarray(s, dtype=float), np.asarray(st, dtype=np.uint8)
     return fn
 
 
@@ -178,6 +202,14 @@ PYTHON_METRICS = {
                           "directions; σ_min of J for straight cables)"),
         "sag_sigma_min_catenary": (_sag("sag_sigma_min", "catenary"), "sag_sigma_min, inextensible catenaries"),
         "sag_sigma_min_elastic": (_sag("sag_sigma_min", "elastic"), "sag_sigma_min, elastic catenaries (needs EA)"),
+        "feasible_catenary": (_feasible_sag, "1 where the weight is balanced within bounds with sagging "
+                              "(inextensible catenary) cables"),
+        "min_tension_catenary": (_min_tension_sag, "smallest platform-end tension balancing the weight [N] "
+                                 "(catenary cables)"),
+        "capacity_margin": (_weight_margin("straight"), "capacity margin of the platform weight [N, N·m mixed] "
+                            "(straight cables, robot bounds; NaN for unbounded f_max)"),
+        "capacity_margin_catenary": (_weight_margin("catenary"), "capacity margin of the platform weight with "
+                                     "catenary cables (linearised at the weight)"),
     },
 }
 
