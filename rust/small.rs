@@ -41,6 +41,98 @@ pub fn det<const N: usize>(mut a: [[f64; N]; N]) -> f64 {
     det
 }
 
+/// Solve `a x = b` (`N × N`, rows) by LU with partial pivoting, in the arithmetic of
+/// nalgebra's `lu().solve()` (first largest |pivot|, multipliers `a_rk · (1/pivot)`,
+/// column-oriented substitutions) but on the stack. `None` when a pivot is exactly zero.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..N {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in (k + 1)..N {
+            let f = a[i][k] * inv;
+            for j in (k + 1)..N {
+                a[i][j] += -a[k][j] * f;
+            }
+            // forward substitution with the unit lower factor, column by column
+            b[i] += -b[k] * f;
+        }
+    }
+    for i in (0..N).rev() {
+        let c = b[i] / a[i][i];
+        b[i] = c;
+        for r in 0..i {
+            b[r] += -c * a[r][i];
+        }
+    }
+    Some(b)
+}
+
+/// One elimination step of [`solve6`] (constant loop bounds: fully unrolled).
+macro_rules! solve_step {
+    ($a:ident, $b:ident, $k:literal) => {{
+        let mut p = $k;
+        let mut best = $a[$k][$k].abs();
+        for i in ($k + 1)..6 {
+            let v = $a[i][$k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        if p != $k {
+            $a.swap(p, $k);
+            $b.swap(p, $k);
+        }
+        let inv = 1.0 / $a[$k][$k];
+        for i in ($k + 1)..6 {
+            let f = $a[i][$k] * inv;
+            for j in ($k + 1)..6 {
+                $a[i][j] += -$a[$k][j] * f;
+            }
+            $b[i] += -$b[$k] * f;
+        }
+    }};
+}
+
+/// [`solve`] for 6 × 6 (the same arithmetic, unrolled).
+#[inline(always)]
+pub fn solve6(mut a: [[f64; 6]; 6], mut b: [f64; 6]) -> Option<[f64; 6]> {
+    solve_step!(a, b, 0);
+    solve_step!(a, b, 1);
+    solve_step!(a, b, 2);
+    solve_step!(a, b, 3);
+    solve_step!(a, b, 4);
+    solve_step!(a, b, 5);
+    for i in (0..6).rev() {
+        let c = b[i] / a[i][i];
+        b[i] = c;
+        for r in 0..i {
+            b[r] += -c * a[r][i];
+        }
+    }
+    Some(b)
+}
+
 /// One elimination step of [`det6`], with constant loop bounds (fully unrolled).
 macro_rules! lu_step {
     ($a:ident, $det:ident, $k:literal) => {{
@@ -162,6 +254,41 @@ pub fn jacobi_rotate<const R: usize, const C: usize>(
 mod tests {
     use super::*;
     use nalgebra::Matrix6;
+
+    #[test]
+    fn solve_matches_nalgebra_lu() {
+        // an independent implementation: nalgebra's LU solve, on seeded random systems
+        let mut seed = 7u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for _ in 0..200 {
+            let mut a = [[0.0; 6]; 6];
+            let mut b = [0.0; 6];
+            for r in 0..6 {
+                for c in 0..6 {
+                    a[r][c] = rnd();
+                }
+                b[r] = rnd();
+            }
+            let m = Matrix6::from_fn(|r, c| a[r][c]);
+            let want = m.lu().solve(&nalgebra::Vector6::from_column_slice(&b)).unwrap();
+            let got = solve(a, b).unwrap();
+            assert_eq!(solve6(a, b).unwrap(), got);
+            for i in 0..6 {
+                assert!((got[i] - want[i]).abs() <= 1e-12 * want.amax().max(1.0), "{got:?} vs {want:?}");
+            }
+            // and it solves the system
+            for r in 0..6 {
+                let ax: f64 = (0..6).map(|c| a[r][c] * got[c]).sum();
+                assert!((ax - b[r]).abs() <= 1e-10 * want.amax().max(1.0));
+            }
+        }
+        let mut sing = [[1.0; 3]; 3];
+        sing[2] = [0.0; 3];
+        assert!(solve(sing, [1.0; 3]).is_none());
+    }
 
     #[test]
     fn regression_subnormal_entries_give_a_finite_determinant() {

@@ -60,6 +60,37 @@ impl CableState {
 // stable scalar helpers
 // ---------------------------------------------------------------------------------------
 
+/// `(sinh u, cosh u)` from one `expm1` for |u| < 20 (cancellation-free for u → 0:
+/// `sinh = em (1 + 1/e)/2`, `cosh = (e + 1/e)/2`, `e = 1 + em`, `em = expm1 |u|`; a few ulp,
+/// like libm's own expm1-based `sinh`), libm `sinh` / `cosh` beyond (and for NaN).
+#[inline]
+pub fn sinh_cosh(u: f64) -> (f64, f64) {
+    let a = u.abs();
+    if a < 20.0 {
+        let em = a.exp_m1();
+        let e = 1.0 + em;
+        let r = 1.0 / e;
+        // em (0.5 + 0.5 r), not 0.5 em (1 + r): no underflow of a subnormal em
+        let sh = em * (0.5 + 0.5 * r);
+        (sh.copysign(u), 0.5 * (e + r))
+    } else {
+        (u.sinh(), u.cosh())
+    }
+}
+
+/// `√(a² + b²)`: the plain formula where neither square can overflow or underflow to a
+/// loss (within 1 ulp of libm `hypot`), libm `hypot` otherwise (huge, tiny, ∞, NaN).
+#[inline]
+pub fn hyp(a: f64, b: f64) -> f64 {
+    let (x, y) = (a.abs(), b.abs());
+    let mx = if x > y { x } else { y };
+    if mx > 1e-150 && mx < 1e150 {
+        (a * a + b * b).sqrt()
+    } else {
+        a.hypot(b)
+    }
+}
+
 /// sinh(u)/u, = 1 at u = 0.
 #[inline]
 pub fn shc(u: f64) -> f64 {
@@ -333,15 +364,8 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     if !(s > 0.0) {
         return Catenary::nan(s, h, big_h, q, CableState::Vertical);
     }
-    let u = q * s / (2.0 * big_h);
-    let psi = shc(u);
-    let dd = s * psi;
-    let len = h.hypot(dd);
+    let Core { u, psi, dd, len, v, vb, .. } = core(s, h, big_h, q);
     let m = (h / dd).asinh();
-    let phi = ucoth(u);
-    let hv = big_h * h / s * phi;
-    let v = -hv - q * len / 2.0;
-    let vb = hv - q * len / 2.0;
     // Eq. 5-6 parameters; z = k ch(x/k + c2) + c1 holds for either sign of q (q < 0, a
     // buoyant cable, gives k < 0); q = 0 (straight) has none: k = ±∞, c1 = c2 = NaN
     let (k, c2, c1) = if q != 0.0 {
@@ -372,13 +396,13 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
         u,
         m,
         length: len,
-        chord: s.hypot(h),
+        chord: hyp(s, h),
         slope_base: vb / big_h,
         slope_platform: -v / big_h,
         v,
         v_base: vb,
-        t_platform: big_h.hypot(v),
-        t_base: big_h.hypot(vb),
+        t_platform: hyp(big_h, v),
+        t_base: hyp(big_h, vb),
         sag: 0.0,
         x_sag,
         x_low: 0.0,
@@ -418,10 +442,75 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
 /// `dV/dH = −(h/s)/ψ² + s ψ (u ch u − sh u)/S`.
 #[inline]
 pub fn catenary_dv_dh(s: f64, h: f64, big_h: f64, q: f64) -> f64 {
+    core(s, h, big_h, q).dv_dh(s, h)
+}
+
+/// The quantities of [`catenary_from_h`] that the statics solvers need at every
+/// iterate, from one `sinh_cosh`: `u`, `sh u`, `ch u`, `ψ = sh(u)/u`, `s ψ`, the length
+/// `S = √(h² + (s ψ)²)` and the vertical end forces.
+#[derive(Debug, Clone, Copy)]
+struct Core {
+    u: f64,
+    sh: f64,
+    ch: f64,
+    psi: f64,
+    dd: f64,
+    len: f64,
+    v: f64,
+    vb: f64,
+}
+
+#[inline]
+fn core(s: f64, h: f64, big_h: f64, q: f64) -> Core {
     let u = q * s / (2.0 * big_h);
-    let psi = shc(u);
-    let len = h.hypot(s * psi);
-    -(h / s) / (psi * psi) + s * psi * ucosh_minus_sinh(u) / len
+    let (sh, ch) = sinh_cosh(u);
+    // ψ = sh(u)/u, φ = u coth u = u ch(u)/sh(u), both 1 at u = 0
+    let (psi, phi) = if u == 0.0 { (1.0, 1.0) } else { (sh / u, u * ch / sh) };
+    let dd = s * psi;
+    let len = hyp(h, dd);
+    let hv = big_h * h / s * phi;
+    let v = -hv - q * len / 2.0;
+    let vb = hv - q * len / 2.0;
+    Core { u, sh, ch, psi, dd, len, v, vb }
+}
+
+impl Core {
+    /// `dV/dH = −(h/s)/ψ² + s ψ (u ch u − sh u)/S`.
+    #[inline]
+    fn dv_dh(&self, s: f64, h: f64) -> f64 {
+        let u = self.u;
+        let w = if u.abs() < SMALL { ucosh_minus_sinh(u) } else { u * self.ch - self.sh };
+        -(h / s) / (self.psi * self.psi) + self.dd * w / self.len
+    }
+
+    /// The finiteness test of [`catenary_from_h`] on the physical outputs (length, end
+    /// forces, tensions, slopes): false → that function reports `Slack` with NaN.
+    #[inline]
+    fn physical(&self, big_h: f64) -> bool {
+        let (v, vb) = (self.v, self.vb);
+        // every entry is surely finite (the common case, no hypot) ...
+        let (av, avb) = (v.abs(), vb.abs());
+        if self.len < 1e300 && big_h > 1e-150 && big_h < 1e150 && av < 1e150 && avb < 1e150 {
+            return true;
+        }
+        // ... or test them as catenary_from_h does
+        [self.len, v, vb, hyp(big_h, v), hyp(big_h, vb), vb / big_h, -v / big_h].iter().all(|x| x.is_finite())
+    }
+}
+
+/// `V` of [`catenary_from_h`] (the same value, NaN in the same cases) and `dV/dH` of
+/// [`catenary_dv_dh`], from one hyperbolic evaluation: the Newton solvers need both at
+/// every iterate and nothing else of the catenary.
+#[inline]
+pub fn catenary_v_dv(s: f64, h: f64, big_h: f64, q: f64) -> (f64, f64) {
+    if !(big_h > 0.0) || !(s > 0.0) {
+        return (f64::NAN, f64::NAN);
+    }
+    let c = core(s, h, big_h, q);
+    if !c.physical(big_h) {
+        return (f64::NAN, c.dv_dh(s, h));
+    }
+    (c.v, c.dv_dh(s, h))
 }
 
 /// Solve `sinh(u)/u = 1 + eps` (eps ≥ 0) for u ≥ 0: monotone Newton from above on the

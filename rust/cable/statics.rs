@@ -24,7 +24,7 @@
 //! bitwise identical; they differ from cold-started results by rounding only.
 
 use super::catenary::{
-    catenary_dv_dh, catenary_from_h, elastic_endpoint, elastic_jacobian, elastic_stretched_length, state_of,
+    catenary_from_h, catenary_v_dv, elastic_endpoint, elastic_jacobian, elastic_stretched_length, state_of,
     CableState,
 };
 use super::kinematics::{inverse_kinematics, CableData};
@@ -255,8 +255,8 @@ fn all_finite(out: &PoseStatics) -> bool {
 
 /// The straight massless solution `Jᵀ f = w`; `None` if Jᵀ is singular.
 fn straight_tensions(g: &Geometry) -> Option<Vector6<f64>> {
-    let lu = g.jt.lu();
-    let f = lu.solve(&g.w)?;
+    let a: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| g.jt[(r, c)]));
+    let f = Vector6::from(crate::small::solve6(a, g.w.into())?);
     if f.iter().all(|x| x.is_finite()) {
         Some(f)
     } else {
@@ -273,14 +273,26 @@ struct Inext {
 fn v_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> [f64; 6] {
     let mut v = [0.0; 6];
     for i in 0..6 {
-        v[i] = catenary_from_h(g.s[i], g.h[i], big_h[i], q[i]).v;
+        v[i] = catenary_v_dv(g.s[i], g.h[i], big_h[i], q[i]).0;
     }
     v
 }
 
+/// `V_i` and `dV_i/dH_i` of every cable at `big_h` (one hyperbolic evaluation per cable).
+fn v_dv_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> ([f64; 6], [f64; 6]) {
+    let mut v = [0.0; 6];
+    let mut dv = [0.0; 6];
+    for i in 0..6 {
+        (v[i], dv[i]) = catenary_v_dv(g.s[i], g.h[i], big_h[i], q[i]);
+    }
+    (v, dv)
+}
+
 fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize) -> Inext {
     let mut big_h = h0;
-    let mut r = equilibrium_residual(g, &big_h, &v_of(g, &big_h, q));
+    // dV/dH at the current iterate, evaluated together with V (the Jacobian reuses it)
+    let (v0, mut dvh) = v_dv_of(g, &big_h, q);
+    let mut r = equilibrium_residual(g, &big_h, &v0);
     let mut converged = false;
     let mut it = 0;
     for k in 1..=max_iter {
@@ -289,13 +301,14 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
             break;
         }
         it = k;
-        let mut jac = Matrix6::zeros();
+        let mut jac = [[0.0; 6]; 6];
         for i in 0..6 {
-            let dv = catenary_dv_dh(g.s[i], g.h[i], big_h[i], q[i]);
-            let col = wrench_col(&g.rb[i], &(-g.e[i] + Vector3::new(0.0, 0.0, dv)));
-            jac.set_column(i, &col);
+            let col = wrench_col(&g.rb[i], &(-g.e[i] + Vector3::new(0.0, 0.0, dvh[i])));
+            for k in 0..6 {
+                jac[k][i] = col[k];
+            }
         }
-        let dh = match jac.lu().solve(&(-r)) {
+        let dh = match crate::small::solve6(jac, (-r).into()) {
             Some(d) if d.iter().all(|x| x.is_finite()) => d,
             _ => break,
         };
@@ -308,11 +321,14 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
         let nr = inf_norm(&r);
         let mut hn = big_h;
         let mut rn = r;
+        let mut dvn = dvh;
         for _ in 0..60 {
             for i in 0..6 {
                 hn[i] = big_h[i] + lam * dh[i];
             }
-            rn = equilibrium_residual(g, &hn, &v_of(g, &hn, q));
+            let (vn, d) = v_dv_of(g, &hn, q);
+            dvn = d;
+            rn = equilibrium_residual(g, &hn, &vn);
             if inf_norm(&rn) <= nr || nr <= tol * g.scale {
                 break;
             }
@@ -321,6 +337,7 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
         let step = (0..6).fold(0.0f64, |a, i| a.max((lam * dh[i]).abs()));
         big_h = hn;
         r = rn;
+        dvh = dvn;
         let rr = inf_norm(&r);
         if rr <= tol * g.scale || step <= tol * max_abs(&big_h) {
             converged = rr <= 1e-8 * g.scale;
