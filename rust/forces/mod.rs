@@ -528,34 +528,31 @@ pub fn combos5(m: usize) -> Vec<[usize; 5]> {
     }
 }
 
-/// Unit normal `e` of the hyperplane spanned by five vectors of R⁶ and their 5-volume
-/// (`Π |r_kk|` of a Householder QR, = the norm of the vector of signed 5 × 5 minors, the
-/// generalized cross product): `e` is the last column of Q. A zero-volume set gives a
-/// volume of 0 (the normal is then meaningless). The sign of `e` is arbitrary.
-#[inline]
-pub fn facet_normal(mut cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
-    let mut vs = [[0.0f64; 6]; 5];
-    let mut betas = [0.0f64; 5];
+/// Householder QR of `K ≤ 5` vectors of R⁶: the reflectors `(v_k, β_k)` and the
+/// K-volume `Π |r_kk|`; `None` when a column's remaining part vanishes.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn householder6<const K: usize>(mut cols: [[f64; 6]; K]) -> Option<([[f64; 6]; K], [f64; K], f64)> {
+    let mut vs = [[0.0f64; 6]; K];
+    let mut betas = [0.0f64; K];
     let mut vol = 1.0f64;
-    for k in 0..5 {
+    for k in 0..K {
         let mut nx2 = 0.0;
         for i in k..6 {
             nx2 += cols[k][i] * cols[k][i];
         }
         let nx = nx2.sqrt();
         if !(nx > 0.0) {
-            return ([f64::NAN; 6], 0.0);
+            return None;
         }
         let alpha = if cols[k][k] > 0.0 { -nx } else { nx };
         vol *= nx;
         let mut v = [0.0f64; 6];
-        for i in k..6 {
-            v[i] = cols[k][i];
-        }
+        v[k..6].copy_from_slice(&cols[k][k..6]);
         v[k] -= alpha;
         let vv: f64 = (k..6).map(|i| v[i] * v[i]).sum();
         let beta = if vv > 0.0 { 2.0 / vv } else { 0.0 };
-        for c in (k + 1)..5 {
+        for c in (k + 1)..K {
             let mut d = 0.0;
             for i in k..6 {
                 d += v[i] * cols[c][i];
@@ -568,16 +565,48 @@ pub fn facet_normal(mut cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
         vs[k] = v;
         betas[k] = beta;
     }
-    // e = H_0 H_1 … H_4 e_6
-    let mut e = [0.0f64, 0.0, 0.0, 0.0, 0.0, 1.0];
-    for k in (0..5).rev() {
+    Some((vs, betas, vol))
+}
+
+/// `e ← H_0 H_1 … H_{K−1} e` for the reflectors of [`householder6`].
+#[inline(always)]
+fn apply_q6<const K: usize>(vs: &[[f64; 6]; K], betas: &[f64; K], e: &mut [f64; 6]) {
+    for k in (0..K).rev() {
         let d: f64 = (k..6).map(|i| vs[k][i] * e[i]).sum();
         let f = betas[k] * d;
         for i in k..6 {
             e[i] -= f * vs[k][i];
         }
     }
+}
+
+/// Unit normal `e` of the hyperplane spanned by five vectors of R⁶ and their 5-volume
+/// (`Π |r_kk|` of a Householder QR, = the norm of the vector of signed 5 × 5 minors, the
+/// generalized cross product): `e` is the last column of Q. A zero-volume set gives a
+/// volume of 0 (the normal is then meaningless). The sign of `e` is arbitrary.
+#[inline]
+pub fn facet_normal(cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
+    let Some((vs, betas, vol)) = householder6(cols) else {
+        return ([f64::NAN; 6], 0.0);
+    };
+    let mut e = [0.0f64, 0.0, 0.0, 0.0, 0.0, 1.0];
+    apply_q6(&vs, &betas, &mut e);
     (e, vol)
+}
+
+/// Orthonormal basis `(q_a, q_b)` of the orthogonal complement of four vectors of R⁶ and
+/// their 4-volume `Π |r_kk|`, from one Householder QR (`q_a, q_b` = the last two columns of
+/// Q). A zero-volume set gives a volume of 0 (the basis is then meaningless).
+#[inline]
+pub fn complement2(cols: [[f64; 6]; 4]) -> ([[f64; 6]; 2], f64) {
+    let Some((vs, betas, vol)) = householder6(cols) else {
+        return ([[f64::NAN; 6]; 2], 0.0);
+    };
+    let mut q = [[0.0f64, 0.0, 0.0, 0.0, 1.0, 0.0], [0.0f64, 0.0, 0.0, 0.0, 0.0, 1.0]];
+    for e in q.iter_mut() {
+        apply_q6(&vs, &betas, e);
+    }
+    (q, vol)
 }
 
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
@@ -646,27 +675,59 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         rho[k] = 0.5 * (b - a);
     }
     let norms: Vec<f64> = arows.iter().map(|a| a.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
+    let mut dcm = [0.0f64; 6];
+    for k in 0..6 {
+        dcm[k] = cvec[k] - mid[k];
+    }
+    let dot6 = |x: &[f64; 6], y: &[f64; 6]| -> f64 { (0..6).map(|k| x[k] * y[k]).sum() };
     let mut s = f64::INFINITY;
     let mut full_rank = false;
+    // Per 4-column prefix of the combination (consecutive combinations share it): one
+    // Householder QR gives the orthonormal complement (q_a, q_b) of the four generators,
+    // their 4-volume, and the projections p_a,i = q_a·a_i, p_b,i = q_b·a_i of every
+    // generator and of c − w_mid. For the fifth generator a_c the facet normal is then
+    // e = (p_b,c q_a − p_a,c q_b)/|t|, t = (p_a,c, p_b,c), with 5-volume vol₄ |t| and
+    // e·a_i = (p_b,c p_a,i − p_a,c p_b,i)/|t|: O(m) per facet instead of a 6 × 5 QR.
+    let mut prefix = [usize::MAX; 4];
+    let mut qab = [[0.0f64; 6]; 2];
+    let mut vol4 = 0.0f64;
+    let mut pa = [0.0f64; 16];
+    let mut pb = [0.0f64; 16];
+    let (mut pa_d, mut pb_d) = (0.0, 0.0);
     for comb in combos {
-        // unit normal e of the 5 generators a_j (j in comb) and their 5-volume en (= the
-        // norm of the vector of signed 5 × 5 minors), from one Householder QR
-        let cols: [[f64; 6]; 5] = std::array::from_fn(|c| arows[comb[c]]);
-        let (e, en) = facet_normal(cols);
+        let pre = [comb[0], comb[1], comb[2], comb[3]];
+        if pre != prefix {
+            prefix = pre;
+            let cols: [[f64; 6]; 4] = std::array::from_fn(|c| arows[pre[c]]);
+            (qab, vol4) = complement2(cols);
+            for i in 0..m.min(16) {
+                pa[i] = dot6(&qab[0], &arows[i]);
+                pb[i] = dot6(&qab[1], &arows[i]);
+            }
+            pa_d = dot6(&qab[0], &dcm);
+            pb_d = dot6(&qab[1], &dcm);
+        }
+        let c5 = comb[4];
+        let (ta, tb) = if m <= 16 { (pa[c5], pb[c5]) } else { (dot6(&qab[0], &arows[c5]), dot6(&qab[1], &arows[c5])) };
+        let tn = crate::cable::catenary::hyp(ta, tb);
+        // 5-volume of the generators (= the norm of the vector of signed 5 × 5 minors)
+        let en = vol4 * tn;
         let gn: f64 = comb.iter().map(|&j| norms[j]).product();
         if !(en > RANK_RTOL * gn) {
             continue;
         }
+        let (ca, cb) = (tb / tn, -ta / tn);
+        let e: [f64; 6] = std::array::from_fn(|k| ca * qab[0][k] + cb * qab[1][k]);
         let mut h = 0.0;
         for i in 0..m {
             let d = 0.5 * (hi[i] - lo[i]);
-            let ea: f64 = (0..6).map(|k| e[k] * arows[i][k]).sum();
-            if !comb.contains(&i) && ea.abs() > 1e-8 * norms[i] {
+            let eai = if m <= 16 { ca * pa[i] + cb * pb[i] } else { dot6(&e, &arows[i]) };
+            if !comb.contains(&i) && eai.abs() > 1e-8 * norms[i] {
                 full_rank = true;
             }
-            h += d * ea.abs();
+            h += d * eai.abs();
         }
-        let dc: f64 = (0..6).map(|k| e[k] * (cvec[k] - mid[k])).sum();
+        let dc = ca * pa_d + cb * pb_d;
         let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
         let v = h - dc.abs() - spread;
         if v.is_nan() {
@@ -847,6 +908,40 @@ mod tests {
         let mut dep: [[f64; 6]; 5] = [[1.0, 2.0, 0.0, 0.0, 0.0, 0.0]; 5];
         dep[1] = [0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
         assert!(facet_normal(dep).1 <= 1e-14);
+    }
+
+    #[test]
+    fn complement2_gives_the_facet_normal_of_any_fifth_vector() {
+        // independent check: the normal and volume of facet_normal (a 6 × 5 QR, itself
+        // checked against the minors above) from the 6 × 4 complement and a projection
+        let mut s = 5u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+        };
+        for _ in 0..50 {
+            let cols: [[f64; 6]; 5] = std::array::from_fn(|_| std::array::from_fn(|_| r()));
+            let (q, vol4) = complement2([cols[0], cols[1], cols[2], cols[3]]);
+            for a in 0..2 {
+                for b in 0..2 {
+                    let d: f64 = (0..6).map(|k| q[a][k] * q[b][k]).sum();
+                    assert!((d - if a == b { 1.0 } else { 0.0 }).abs() < 1e-14);
+                }
+                for c in &cols[..4] {
+                    assert!((0..6).map(|k| q[a][k] * c[k]).sum::<f64>().abs() < 1e-14);
+                }
+            }
+            let ta: f64 = (0..6).map(|k| q[0][k] * cols[4][k]).sum();
+            let tb: f64 = (0..6).map(|k| q[1][k] * cols[4][k]).sum();
+            let tn = ta.hypot(tb);
+            let e: Vec<f64> = (0..6).map(|k| (tb * q[0][k] - ta * q[1][k]) / tn).collect();
+            let (ef, vol) = facet_normal(cols);
+            assert!((vol4 * tn - vol).abs() <= 1e-13 * vol, "{} vs {vol}", vol4 * tn);
+            let dot: f64 = (0..6).map(|k| e[k] * ef[k]).sum();
+            assert!((dot.abs() - 1.0).abs() < 1e-12, "{dot}");
+        }
+        let dep = [[1.0, 2.0, 0.0, 0.0, 0.0, 0.0]; 4];
+        assert!(complement2(dep).1 <= 1e-14);
     }
 
     #[test]
