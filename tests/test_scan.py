@@ -252,15 +252,17 @@ def test_ctrl_c_inside_a_full_output_chunk_keeps_its_finished_prefix():
     import threading
 
     h4 = pk.H4.chapter_example()
-    g = pk.grid(h4, x=np.linspace(-8, 8, 300), y=np.linspace(-8, 8, 300), theta=np.linspace(-0.5, 0.5, 100))
-    timer = threading.Timer(1.0, _thread.interrupt_main)
+    # the first chunk (2**24 poses) takes ~1.6 s on two idle cores: the signal at 0.5 s
+    # lands inside it (the scan's set-up takes milliseconds)
+    g = pk.grid(h4, x=np.linspace(-8, 8, 300), y=np.linspace(-8, 8, 300), theta=np.linspace(-0.5, 0.5, 200))
+    timer = threading.Timer(0.5, _thread.interrupt_main)
     timer.start()
     try:
         res = pk.scan(h4, g, ["det_inv"], chunk_size=2**24, progress=False, threads=2)
     finally:
         timer.join()
     k = res.n_evaluated
-    assert not res.complete and 0 < k < g.size, k
+    assert not res.complete and 0 < k < 2**24, k  # inside the first chunk
     ev = res.evaluated.reshape(-1)
     assert ev[:k].all() and not ev[k:].any()
     st = res.status.reshape(-1)

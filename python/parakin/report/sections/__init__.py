@@ -8,6 +8,8 @@ from .fk import h4_forward_kinematics
 from ..presets import is_fast_2001
 from .forces import force_feasibility
 from .robot import cable_robot, h4_robot, jacobian_checks
+from .sag_stiffness import TITLE as SAG_STIFFNESS, sag_stiffness
+from .sag_wrench import TITLE as SAG_WRENCH, sag_wrench_feasible_workspace
 from .scan import workspace_scan
 from .singularity import h4_singularities
 from .statics import catenary_statics
@@ -22,6 +24,8 @@ SECTIONS = {
         ("Force feasibility", force_feasibility),
         ("Wrench-feasible workspace (capacity margin)", wrench_feasible_workspace),
         ("Cable-cable interference", cable_interference),
+        (SAG_WRENCH, sag_wrench_feasible_workspace),
+        (SAG_STIFFNESS, sag_stiffness),
         ("Workspace singularity scan", workspace_scan),
         ("Accuracy and tracking", accuracy_and_tracking),
     ],
