@@ -29,6 +29,8 @@
 //! reproducible and independent of everything else. The loop itself is sequential.
 
 use crate::accuracy::{cable_fk_newton, h4_fk_newton, rotation_to_zyx, SampleRng};
+use crate::cable::fk::{check_options, fk_sag, FkModel, FkOptions};
+use crate::cable::statics::{statics, CableKind, StaticsOptions};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
 use crate::forces::tension::min_norm_tensions;
@@ -495,9 +497,28 @@ fn lengths(model: &CableModel, p: &Vector3<f64>, rot: &Matrix3<f64>, out: &mut [
     }
 }
 
+/// Cabin model of a cable tracking simulation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Plant {
+    /// Straight cables: the cabin is at the straight-line FK of the paid-out lengths minus
+    /// the sag offset.
+    Straight,
+    /// Sagging cables: the paid-out lengths are the unstretched lengths and the cabin is at
+    /// the platform equilibrium under its weight ([`crate::cable::fk::fk_sag`], warm-started
+    /// from the previous sample), inextensible or elastic catenaries.
+    Sag(FkModel),
+}
+
 /// Track a pose trajectory with independent PID winch loops (see the module docs).
 /// `sag`: [`NoSag`], [`SagTable`] or a pose-dependent model.
 pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Result<Tracking> {
+    simulate_cable_plant(inp, sag, Plant::Straight)
+}
+
+/// [`simulate_cable`] with a choice of cabin model. `Plant::Sag`: m = 6 (the start's
+/// unstretched lengths are those of the catenary statics at the initial pose: the cabin
+/// starts at rest there), `sag` must be [`NoSag`] (the sag is in the plant).
+pub fn simulate_cable_plant(inp: &CableTracking<'_>, sag: &mut dyn SagOffset, plant: Plant) -> Result<Tracking> {
     let nom = inp.nominal;
     let tru = inp.truth;
     let m = nom.n_cables();
@@ -547,6 +568,26 @@ pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Resul
     for i in 0..m {
         l_init[i] += off[i];
     }
+    let sag_opt = match plant {
+        Plant::Straight => None,
+        Plant::Sag(kind) => {
+            if kind == FkModel::Straight {
+                return Err(Error::Invalid("plant: the sag plant needs model 'catenary' or 'elastic'".into()));
+            }
+            if m != 6 {
+                return Err(Error::Invalid(format!("plant='catenary'/'elastic' needs a six-cable robot (the start's unstretched lengths come from the catenary statics), got {m} cables")));
+            }
+            let sk = if kind == FkModel::Catenary { CableKind::Catenary } else { CableKind::Elastic };
+            let st = statics(tru, &q0, &StaticsOptions { kind: sk, ..Default::default() })?;
+            if !st.unstretched.iter().all(|x| x.is_finite() && *x > 0.0) {
+                return Err(Error::Invalid("plant: no catenary equilibrium at the initial pose".into()));
+            }
+            l_init.copy_from_slice(&st.unstretched);
+            let opt = FkOptions { model: kind, max_iter: inp.fk_max_iter.max(1), ..Default::default() };
+            check_options(tru, &opt)?;
+            Some(opt)
+        }
+    };
     let dependent = sag.pose_dependent();
     let passes = if dependent { 2 } else { 1 };
     let nd = inp.settings.delay;
@@ -563,7 +604,17 @@ pub fn simulate_cable(inp: &CableTracking<'_>, sag: &mut dyn SagOffset) -> Resul
         pid_loop(n, m, &desired, &desired_rate, &l_init, &inp.settings, |k, hist, lm| {
             let lk = &hist[k * m..(k + 1) * m];
             let mut st = Status::Ok;
-            for _ in 0..passes {
+            if let Some(opt) = &sag_opt {
+                let ang = rotation_to_zyx(&rot);
+                let prev = [p.x, p.y, p.z, ang[0], ang[1], ang[2]];
+                let sol = fk_sag(tru, lk, &prev, opt, true);
+                if sol.converged && sol.pose.iter().all(|x| x.is_finite()) {
+                    p = Vector3::new(sol.pose[0], sol.pose[1], sol.pose[2]);
+                    rot = rotation_zyx(sol.pose[3], sol.pose[4], sol.pose[5]);
+                }
+                st = sol.status;
+            }
+            for _ in 0..if sag_opt.is_some() { 0 } else { passes } {
                 let pose = if dependent {
                     let ang = rotation_to_zyx(&rot);
                     [p.x, p.y, p.z, ang[0], ang[1], ang[2]]

@@ -423,6 +423,12 @@ fn cable_params(model: &CableModel, kind: FkModel, i: usize) -> (f64, f64) {
 /// `Err(Singular)`: a vertical or zero-length cable (no catenary plane);
 /// `Err(NotConverged)`: a single-cable solve failed.
 pub fn wrench_at(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>, rot: &Matrix3<f64>) -> std::result::Result<CableWrench, Status> {
+    wrench_at_ea(model, kind, l0, p, rot, None)
+}
+
+/// [`wrench_at`] with every cable's EA capped at `ea_cap` (sag models; the elastic
+/// catenary with `min(EA_i, ea_cap)`): the compliance homotopy of the cold start.
+fn wrench_at_ea(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>, rot: &Matrix3<f64>, ea_cap: Option<f64>) -> std::result::Result<CableWrench, Status> {
     let m = model.n_cables();
     let mut out = CableWrench {
         w: Vector6::zeros(),
@@ -436,6 +442,10 @@ pub fn wrench_at(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>
         let rb = rot * model.platform[i];
         let l = p + rb - model.base[i];
         let (q, ea) = cable_params(model, kind, i);
+        let ea = match ea_cap {
+            Some(c) if kind != FkModel::Straight => ea.min(c),
+            _ => ea,
+        };
         let (f, d) = match kind {
             FkModel::Straight => {
                 let c = l.norm();
@@ -567,8 +577,8 @@ struct SagNewton {
     wrench: Option<CableWrench>,
 }
 
-fn residual_of(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>, rot: &Matrix3<f64>) -> Option<(Vector6<f64>, Matrix6<f64>, CableWrench)> {
-    let cw = wrench_at(model, kind, l0, p, rot).ok()?;
+fn residual_of(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>, rot: &Matrix3<f64>, ea_cap: Option<f64>) -> Option<(Vector6<f64>, Matrix6<f64>, CableWrench)> {
+    let cw = wrench_at_ea(model, kind, l0, p, rot, ea_cap).ok()?;
     let (wg, dg) = load_at(model, rot);
     let r = cw.w + wg;
     let mut jr = cw.dw;
@@ -586,10 +596,16 @@ fn inf6(r: &Vector6<f64>) -> f64 {
 
 /// Newton on the platform equilibrium from `(p, R)` (see the module docs).
 fn sag_newton(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r0: Matrix3<f64>, opt: &FkOptions) -> SagNewton {
+    sag_newton_ea(model, kind, l0, p0, r0, opt, None)
+}
+
+/// [`sag_newton`] with the cables' EA capped at `ea_cap` (see [`wrench_at_ea`]).
+fn sag_newton_ea(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r0: Matrix3<f64>, opt: &FkOptions, ea_cap: Option<f64>) -> SagNewton {
+    let kind = if ea_cap.is_some() && kind == FkModel::Catenary { FkModel::Elastic } else { kind };
     let scale = sag_scale(model, l0);
     let mut p = p0;
     let mut rot = r0;
-    let Some((mut r, mut jr, mut cw)) = residual_of(model, kind, l0, &p, &rot) else {
+    let Some((mut r, mut jr, mut cw)) = residual_of(model, kind, l0, &p, &rot, ea_cap) else {
         return SagNewton { p, rot, residual: f64::INFINITY, iterations: 0, converged: false, wrench: None };
     };
     // a step never moves the platform by more than a quarter of the shortest cable
@@ -621,7 +637,7 @@ fn sag_newton(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r
         for _ in 0..40 {
             let pn = p + lam * dp;
             let rn_ = exp_rot(&(lam * dphi)) * rot;
-            if let Some((r2, j2, c2)) = residual_of(model, kind, l0, &pn, &rn_) {
+            if let Some((r2, j2, c2)) = residual_of(model, kind, l0, &pn, &rn_, ea_cap) {
                 if r2.norm() < n2 {
                     p = pn;
                     rot = rn_;
@@ -641,12 +657,133 @@ fn sag_newton(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r
         if step <= 1e-15 {
             break;
         }
+        // at the rounding floor: no progress below the stagnation tolerance
+        let rn2 = inf6(&r);
+        if rn2 <= 1e-8 * scale && rn2 >= 0.9 * rn {
+            break;
+        }
     }
     let res = inf6(&r);
     if !converged {
         converged = res <= 1e-8 * scale;
     }
     SagNewton { p, rot, residual: res, iterations: it, converged, wrench: Some(cw) }
+}
+
+/// Pseudo-transient continuation (Ψtc, Kelley & Keyes 1998) on the platform equilibrium:
+/// `(K + τ D) δx = r`, K = −∂r/∂[p; φ], D = diag(|K_kk|) (floored), every computable step
+/// accepted, `τ ← τ |r_new|/|r_old|` (switched evolution relaxation) — a damped gradient
+/// flow of the potential energy (r = −∇U) that does not stall in a local minimum of |r|
+/// as the residual-norm line search can, turning into Newton as τ → 0.
+fn sag_ptc(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r0: Matrix3<f64>, opt: &FkOptions, ea_cap: Option<f64>) -> SagNewton {
+    let scale = sag_scale(model, l0);
+    let (mut p, mut rot) = (p0, r0);
+    let Some((mut r, mut jr, mut cw)) = residual_of(model, kind, l0, &p, &rot, ea_cap) else {
+        return SagNewton { p, rot, residual: f64::INFINITY, iterations: 0, converged: false, wrench: None };
+    };
+    let lmin = l0.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let mut tau = 1.0f64;
+    let mut it = 0;
+    let mut converged = false;
+    while it < opt.max_iter.max(200) {
+        let rn = inf6(&r);
+        if rn <= opt.tol * scale {
+            converged = true;
+            break;
+        }
+        it += 1;
+        let k = -jr;
+        let dmax = (0..6).fold(0.0f64, |a, i| a.max(k[(i, i)].abs()));
+        let mut a = k;
+        for i in 0..6 {
+            a[(i, i)] += tau * k[(i, i)].abs().max(1e-6 * dmax).max(1e-300);
+        }
+        let Some(d) = a.lu().solve(&r).filter(|d| d.iter().all(|x| x.is_finite())) else {
+            tau *= 10.0;
+            if tau > 1e12 {
+                break;
+            }
+            continue;
+        };
+        let dp = Vector3::new(d[0], d[1], d[2]);
+        let dphi = Vector3::new(d[3], d[4], d[5]);
+        let mut lam = 1.0f64;
+        if dp.norm() > 0.1 * lmin {
+            lam = 0.1 * lmin / dp.norm();
+        }
+        if dphi.norm() * lam > 0.2 {
+            lam = 0.2 / dphi.norm();
+        }
+        let pn = p + lam * dp;
+        let rn_ = exp_rot(&(lam * dphi)) * rot;
+        match residual_of(model, kind, l0, &pn, &rn_, ea_cap) {
+            Some((r2, j2, c2)) => {
+                let ratio = r2.norm() / r.norm().max(1e-300);
+                tau = (tau * ratio).clamp(0.0, 1e12);
+                if tau < 1e-14 {
+                    tau = 0.0;
+                }
+                p = pn;
+                rot = rn_;
+                r = r2;
+                jr = j2;
+                cw = c2;
+            }
+            None => {
+                tau = (tau * 10.0).max(1e-3);
+                if tau > 1e12 {
+                    break;
+                }
+            }
+        }
+    }
+    let res = inf6(&r);
+    if !converged {
+        converged = res <= 1e-8 * scale;
+    }
+    SagNewton { p, rot, residual: res, iterations: it, converged, wrench: Some(cw) }
+}
+
+/// Cold start by continuation in the cable compliance (homotopy): the cables' EA is capped
+/// at `EA_k = c₀ · 10^k · t̄` (t̄ = scale/m the mean load per cable, `c₀ = 100`: 1 % strain)
+/// and Newton solves each stage from the previous one, k = 0, 1, … until the cap exceeds
+/// `1e10 t̄` (sub-micrometre strain); the last stage is the true model. Soft cables make the
+/// equilibrium a well-posed spring problem (a cable may be longer than its chord: no
+/// unreachable trial points) with a large basin; stiffening follows it to the inextensible
+/// (or the actual elastic) equilibrium. A failing stage is retried once with the cap
+/// √10 times lower.
+fn sag_continuation(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f64>, r0: Matrix3<f64>, opt: &FkOptions) -> SagNewton {
+    let m = model.n_cables() as f64;
+    let tbar = sag_scale(model, l0) / m;
+    let (mut p, mut rot) = (p0, r0);
+    let mut iters = 0;
+    let mut cap = 1000.0 * tbar;
+    let mut last: Option<SagNewton> = None;
+    let mut retried = false;
+    while cap <= 1e10 * tbar {
+        let mut s = sag_newton_ea(model, kind, l0, p, rot, opt, Some(cap));
+        iters += s.iterations;
+        if !s.converged {
+            let ek = if kind == FkModel::Catenary { FkModel::Elastic } else { kind };
+            s = sag_ptc(model, ek, l0, p, rot, opt, Some(cap));
+            iters += s.iterations;
+        }
+        if s.converged {
+            p = s.p;
+            rot = s.rot;
+            last = Some(s);
+            cap *= 10.0;
+            retried = false;
+        } else if !retried && last.is_some() {
+            cap /= 10f64.sqrt();
+            retried = true;
+        } else {
+            break;
+        }
+    }
+    let mut fin = sag_newton(model, kind, l0, p, rot, opt);
+    fin.iterations += iters;
+    fin
 }
 
 /// Straight tensions of the pose `(p, R)` holding the platform weight: `Jᵀ t = w`
@@ -766,6 +903,10 @@ pub fn fk_sag(model: &CableModel, l0: &[f64], guess: &[f64; 6], opt: &FkOptions,
             }
         }
         done = consider(sag_newton(model, kind, l0, start.0, start.1, opt), &mut iters);
+        if !done {
+            // continuation in the cable compliance from the guess
+            done = consider(sag_continuation(model, kind, l0, p0, r0, opt), &mut iters);
+        }
         if !done && !warm {
             // last resort: Newton from the guess itself
             consider(sag_newton(model, kind, l0, p0, r0, opt), &mut iters);
@@ -944,6 +1085,225 @@ pub fn fk_track_batch(model: &CableModel, lengths: &[f64], t: usize, pose0: &[f6
     let (v, st) = b.view();
     fk_track_into(&threads.into(), model, lengths, t, pose0, opt, v, st)?;
     Ok(b)
+}
+
+// ---------------------------------------------------------------------------------------
+// multiple equilibria
+// ---------------------------------------------------------------------------------------
+
+/// The first 6 primes: the Halton bases of the start points.
+const HALTON_BASES: [u32; 6] = [2, 3, 5, 7, 11, 13];
+
+/// Radical inverse of `k` in base `b` (the Halton sequence's coordinate).
+fn radical_inverse(mut k: u64, b: u32) -> f64 {
+    let bf = b as f64;
+    let (mut f, mut r) = (1.0, 0.0);
+    while k > 0 {
+        f /= bf;
+        r += f * (k % b as u64) as f64;
+        k /= b as u64;
+    }
+    r
+}
+
+/// Start `k` (0-based) of the multi-start in the box `[lo, hi]`: the box centre for
+/// k = 0, then the Halton points of indices 1, 2, … (bases 2, 3, 5, 7, 11, 13).
+pub fn halton_start(k: usize, lo: &[f64; 6], hi: &[f64; 6]) -> [f64; 6] {
+    let mut x = [0.0; 6];
+    for d in 0..6 {
+        let u = if k == 0 { 0.5 } else { radical_inverse(k as u64, HALTON_BASES[d]) };
+        x[d] = lo[d] + u * (hi[d] - lo[d]);
+    }
+    x
+}
+
+/// One equilibrium of [`equilibria`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Equilibrium {
+    pub pose: [f64; 6],
+    pub residual: f64,
+    pub status: Status,
+    /// Eigenvalues (ascending) of the symmetric part of the total stiffness
+    /// `K_t = −∂(W + w_g)/∂[p; φ]` (cables and the load; φ the world-frame rotation vector).
+    pub eig: [f64; 6],
+    /// `K_t` positive definite (smallest eigenvalue > 1e-9 · largest |eigenvalue|).
+    pub stable: bool,
+    pub big_h: Vec<f64>,
+    pub v: Vec<f64>,
+    /// Index of the first start that reached it.
+    pub start: usize,
+}
+
+/// Total stiffness at an equilibrium `(p, R)`: `K_t = −∂(W + w_g)/∂[p; φ]`, symmetrised,
+/// and its eigenvalues (ascending). At an equilibrium K_t is the Hessian of the potential
+/// energy in the coordinates `(p, φ)`, `R = exp([φ]×) R*` (its antisymmetric part is
+/// `½ [M]×` of the net moment, zero there; the symmetrisation only removes rounding).
+pub fn total_stiffness(model: &CableModel, kind: FkModel, l0: &[f64], p: &Vector3<f64>, rot: &Matrix3<f64>) -> Option<(Matrix6<f64>, [f64; 6])> {
+    let (_, jr, _) = residual_of(model, kind, l0, p, rot, None)?;
+    let k = -jr;
+    let ks = (k + k.transpose()) * 0.5;
+    let mut e: Vec<f64> = ks.symmetric_eigenvalues().iter().copied().collect();
+    if e.iter().any(|x| !x.is_finite()) {
+        return None;
+    }
+    e.sort_by(|a, b| a.total_cmp(b));
+    let mut out = [0.0; 6];
+    out.copy_from_slice(&e);
+    Some((ks, out))
+}
+
+/// Rotation angle between two ZYX poses' orientations [rad].
+fn rot_dist(a: &[f64; 6], b: &[f64; 6]) -> f64 {
+    let ra = rotation_zyx(a[3], a[4], a[5]);
+    let rb = rotation_zyx(b[3], b[4], b[5]);
+    let c = (((ra * rb.transpose()).trace() - 1.0) * 0.5).clamp(-1.0, 1.0);
+    c.acos()
+}
+
+/// Every distinct equilibrium found from the solved starts of one length vector: the
+/// converged solutions (OK or SLACK) in start order, a solution dropped when it lies within
+/// `1e-6 · max(1, |p|)` m and 1e-6 rad of an earlier one; each labelled stable/unstable by
+/// [`total_stiffness`].
+pub fn dedupe_equilibria(model: &CableModel, kind: FkModel, l0: &[f64], sols: &[FkSolution]) -> Vec<Equilibrium> {
+    let mut out: Vec<Equilibrium> = Vec::new();
+    for (k, s) in sols.iter().enumerate() {
+        if !(s.converged && matches!(s.status, Status::Ok | Status::Slack)) || s.pose.iter().any(|x| !x.is_finite()) {
+            continue;
+        }
+        let pn = s.pose[..3].iter().fold(1.0f64, |a, x| a.max(x.abs()));
+        let dup = out.iter().any(|e| {
+            (0..3).all(|d| (e.pose[d] - s.pose[d]).abs() <= 1e-6 * pn) && rot_dist(&e.pose, &s.pose) <= 1e-6
+        });
+        if dup {
+            continue;
+        }
+        let p = Vector3::new(s.pose[0], s.pose[1], s.pose[2]);
+        let rot = rotation_zyx(s.pose[3], s.pose[4], s.pose[5]);
+        let (eig, stable) = match total_stiffness(model, kind, l0, &p, &rot) {
+            Some((_, e)) => {
+                let emax = e.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                (e, e[0] > 1e-9 * emax)
+            }
+            None => ([f64::NAN; 6], false),
+        };
+        out.push(Equilibrium { pose: s.pose, residual: s.residual, status: s.status, eig, stable, big_h: s.big_h.clone(), v: s.v.clone(), start: k });
+    }
+    out
+}
+
+/// Result of [`equilibria`]: N length vectors × at most S = n_starts equilibria each
+/// (row-major, unused slots NaN / false).
+#[derive(Debug, Clone, PartialEq)]
+pub struct EquilibriaBatch {
+    pub n: usize,
+    pub slots: usize,
+    /// (N,) distinct equilibria found.
+    pub count: Vec<u32>,
+    /// (N,) of them stable.
+    pub n_stable: Vec<u32>,
+    /// (N,) starts that converged.
+    pub n_converged: Vec<u32>,
+    pub pose: Vec<f64>,
+    pub residual: Vec<f64>,
+    pub stable: Vec<bool>,
+    pub eig: Vec<f64>,
+    pub status: Vec<u8>,
+    pub big_h: Vec<f64>,
+    pub v: Vec<f64>,
+    pub start: Vec<u32>,
+}
+
+/// Multi-start sag FK: for each of the N length vectors (row-major `(N, m)`), Newton
+/// (then the cold-start machinery of [`fk_sag`]) from `n_starts` deterministic starts in
+/// the pose box `[lo, hi]` ([`halton_start`]); the N·S solves run in parallel on the row
+/// driver, then per length vector [`dedupe_equilibria`] in start order (bitwise
+/// independent of the thread count).
+pub fn equilibria(model: &CableModel, lengths: &[f64], lo: &[f64; 6], hi: &[f64; 6], n_starts: usize, opt: &FkOptions, threads: Threads) -> Result<EquilibriaBatch> {
+    check_options(model, opt)?;
+    if opt.model == FkModel::Straight {
+        return Err(Error::Invalid("fk_equilibria: model must be 'catenary' or 'elastic'".into()));
+    }
+    if n_starts == 0 || n_starts > 100_000 {
+        return Err(Error::Invalid(format!("n_starts must be in 1..=100000, got {n_starts}")));
+    }
+    if lo.iter().chain(hi).any(|x| !x.is_finite()) || (0..6).any(|d| lo[d] > hi[d]) {
+        return Err(Error::Invalid("fk_equilibria: the box needs finite lo <= hi in every coordinate".into()));
+    }
+    let m = model.n_cables();
+    let n = rows_of("lengths", lengths, m)?;
+    let total = n.checked_mul(n_starts).ok_or_else(|| Error::Invalid("fk_equilibria: too many starts".into()))?;
+    let starts: Vec<[f64; 6]> = (0..n_starts).map(|k| halton_start(k, lo, hi)).collect();
+    let mut sb = FkBatch::alloc(total, m)?;
+    {
+        let (o, st) = sb.view();
+        let lf = Flat::with_rows("lengths", lengths, n, m)?;
+        let exec: Exec<'_> = threads.into();
+        batch::run(&exec, &Index(total), o, st, || (), |_, r, mut o| {
+            let sol = fk_sag(model, lf.row(r / n_starts), &starts[r % n_starts], opt, true);
+            write_solution(&sol, &mut o)
+        })?;
+    }
+    let s = n_starts;
+    let mut out = EquilibriaBatch {
+        n,
+        slots: s,
+        count: vec![0; n],
+        n_stable: vec![0; n],
+        n_converged: vec![0; n],
+        pose: vec![f64::NAN; n * s * 6],
+        residual: vec![f64::NAN; n * s],
+        stable: vec![false; n * s],
+        eig: vec![f64::NAN; n * s * 6],
+        status: vec![Status::InvalidInput.code(); n * s],
+        big_h: vec![f64::NAN; n * s * m],
+        v: vec![f64::NAN; n * s * m],
+        start: vec![u32::MAX; n * s],
+    };
+    for row in 0..n {
+        let sols: Vec<FkSolution> = (0..s)
+            .map(|k| {
+                let r = row * s + k;
+                let mut pose = [0.0; 6];
+                pose.copy_from_slice(&sb.pose[6 * r..6 * r + 6]);
+                FkSolution {
+                    pose,
+                    residual: sb.residual[r],
+                    iterations: sb.iterations[r] as usize,
+                    converged: sb.converged[r],
+                    status: status_from_code(sb.status[r]),
+                    big_h: sb.big_h[m * r..m * r + m].to_vec(),
+                    v: sb.v[m * r..m * r + m].to_vec(),
+                }
+            })
+            .collect();
+        out.n_converged[row] = sols.iter().filter(|x| x.converged).count() as u32;
+        let eqs = dedupe_equilibria(model, opt.model, lf_row(lengths, row, m), &sols);
+        out.count[row] = eqs.len() as u32;
+        out.n_stable[row] = eqs.iter().filter(|e| e.stable).count() as u32;
+        for (j, e) in eqs.iter().enumerate() {
+            let r = row * s + j;
+            out.pose[6 * r..6 * r + 6].copy_from_slice(&e.pose);
+            out.residual[r] = e.residual;
+            out.stable[r] = e.stable;
+            out.eig[6 * r..6 * r + 6].copy_from_slice(&e.eig);
+            out.status[r] = e.status.code();
+            out.big_h[m * r..m * r + m].copy_from_slice(&e.big_h);
+            out.v[m * r..m * r + m].copy_from_slice(&e.v);
+            out.start[r] = e.start as u32;
+        }
+    }
+    Ok(out)
+}
+
+fn status_from_code(c: u8) -> Status {
+    [Status::Ok, Status::Unreachable, Status::Singular, Status::NotConverged, Status::Slack, Status::InvalidInput, Status::OutOfBounds, Status::Infeasible]
+        .into_iter()
+        .find(|s| s.code() == c)
+        .unwrap_or(Status::InvalidInput)
+}
+
+fn lf_row(l: &[f64], r: usize, m: usize) -> &[f64] {
+    &l[r * m..(r + 1) * m]
 }
 
 crate::row_outputs! {

@@ -5,7 +5,8 @@ use super::cable::PyCableModel;
 use super::run::{Batch, ThreadsArg};
 use super::util::rows;
 use crate::cable::fk::{self, FkModel, FkOptions};
-use numpy::{PyReadonlyArray2, PyUntypedArrayMethods};
+use super::util::{array, vector};
+use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -108,9 +109,55 @@ fn cable_wrench<'py>(
     b.dict(py)
 }
 
+/// Every equilibrium found by multi-start sag FK: ``lengths`` ``(N, m)`` unstretched
+/// lengths, starts at the box centre then Halton points in ``[lo, hi]`` (6,) each →
+/// dict ``count, n_stable, n_converged (N,) u32; pose (N, S, 6), residual (N, S),
+/// stable (N, S) bool, eig (N, S, 6), status (N, S) u8, H, V (N, S, m), start (N, S) u32``
+/// (S = n_starts; slot j < count holds the j-th distinct equilibrium in start order).
+#[pyfunction]
+#[pyo3(signature = (model, lengths, lo, hi, n_starts=64, kind="catenary", max_iter=100, tol=1e-12, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_fk_equilibria<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    lengths: PyReadonlyArray2<'py, f64>,
+    lo: PyReadonlyArray1<'py, f64>,
+    hi: PyReadonlyArray1<'py, f64>,
+    n_starts: usize,
+    kind: &str,
+    max_iter: usize,
+    tol: f64,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyDict>> {
+    let m = model.inner.clone();
+    let nc = m.n_cables();
+    let l = rows("lengths", &lengths, nc)?.to_vec();
+    let mut a = [0.0; 6];
+    let mut b = [0.0; 6];
+    a.copy_from_slice(vector("lo", &lo, 6)?);
+    b.copy_from_slice(vector("hi", &hi, 6)?);
+    let opt = options(kind, max_iter, tol, 1e-6)?;
+    let r = py.detach(|| fk::equilibria(&m, &l, &a, &b, n_starts, &opt, threads.0))?;
+    let (n, s) = (r.n, r.slots);
+    let d = PyDict::new(py);
+    d.set_item("count", array(py, r.count, &[n])?)?;
+    d.set_item("n_stable", array(py, r.n_stable, &[n])?)?;
+    d.set_item("n_converged", array(py, r.n_converged, &[n])?)?;
+    d.set_item("pose", array(py, r.pose, &[n, s, 6])?)?;
+    d.set_item("residual", array(py, r.residual, &[n, s])?)?;
+    d.set_item("stable", array(py, r.stable, &[n, s])?)?;
+    d.set_item("eig", array(py, r.eig, &[n, s, 6])?)?;
+    d.set_item("status", array(py, r.status, &[n, s])?)?;
+    d.set_item("H", array(py, r.big_h, &[n, s, nc])?)?;
+    d.set_item("V", array(py, r.v, &[n, s, nc])?)?;
+    d.set_item("start", array(py, r.start, &[n, s])?)?;
+    Ok(d)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cable_fk, m)?)?;
     m.add_function(wrap_pyfunction!(cable_fk_track, m)?)?;
     m.add_function(wrap_pyfunction!(cable_wrench, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_fk_equilibria, m)?)?;
     Ok(())
 }

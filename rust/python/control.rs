@@ -115,12 +115,14 @@ fn opt_rows<'a>(name: &str, a: &'a Option<PyReadonlyArray2<'_, f64>>, k: usize, 
 /// ``rate_filter`` [s], ``feedforward``, ``match_delay``; ``initial_pose`` (6,);
 /// noise: ``noise`` ``(N, 6)`` ``[δp, φ]`` as given, else drawn from ``seed`` with
 /// ``sigma_position`` [m] / ``sigma_angle`` [rad]; ``sag``: None, an ``(N, m)`` table of
-/// offsets (arc − chord) or a callable ``pose -> (m,)``. Returns a dict of arrays.
+/// offsets (arc − chord) or a callable ``pose -> (m,)``; ``plant``: "straight" or
+/// "catenary" | "elastic" (cabin at the sagging-cable equilibrium of the paid-out
+/// unstretched lengths; m = 6, no ``sag``). Returns a dict of arrays.
 #[pyfunction]
 #[pyo3(signature = (model, true_model, dt, poses, twists, kp, ki, kd, initial_pose, *, winch_kind="velocity", tau=0.2,
     gain=1.0, rate_limit=f64::INFINITY, accel_limit=f64::INFINITY, u_limit=f64::INFINITY, delay=0, rate_filter=0.0,
     feedforward=false, match_delay=false, noise=None, seed=0, sigma_position=0.0, sigma_angle=0.0, sag=None,
-    fk_max_iter=control::FK_MAX_ITER))]
+    fk_max_iter=control::FK_MAX_ITER, plant="straight"))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_tracking_cable<'py>(
     py: Python<'py>,
@@ -149,7 +151,15 @@ fn simulate_tracking_cable<'py>(
     sigma_angle: f64,
     sag: Option<Bound<'py, PyAny>>,
     fk_max_iter: usize,
+    plant: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let plant = match plant {
+        "straight" => control::Plant::Straight,
+        other => control::Plant::Sag(crate::cable::fk::FkModel::parse(other)?),
+    };
+    if plant != control::Plant::Straight && sag.is_some() {
+        return Err(Error::Invalid("sag offsets apply to the straight plant only (the sag plant has the sag in it)".into()).into());
+    }
     let nom = model.inner.clone();
     let tru = true_model.inner.clone();
     let m = nom.n_cables();
@@ -196,7 +206,7 @@ fn simulate_tracking_cable<'py>(
         }
         r
     } else {
-        py.detach(|| control::simulate_cable(&inp, &mut control::NoSag))
+        py.detach(|| control::simulate_cable_plant(&inp, &mut control::NoSag, plant))
     }?;
     tracking_dict(py, res, n, m, 6)
 }

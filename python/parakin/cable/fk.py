@@ -23,6 +23,7 @@ Usage::
     cr.fk(L0, model="catenary").pose            # ≈ pose
     cr.fk(cr.ik(pose)).pose                     # straight cables
     cr.fk_track(lengths_traj, pose0).pose       # (N, 6), warm-started step to step
+    cr.fk_equilibria(L0, lo, hi).pose           # every equilibrium found in a pose box
     cr.stiffness(pose)                          # (6, 6) = −∂ cable_wrench / ∂ pose
 """
 
@@ -98,6 +99,39 @@ class CableWrenchResult:
     V: np.ndarray
     status: np.ndarray | int
     model: str = "catenary"
+
+
+@dataclass(frozen=True)
+class CableFKEquilibria:
+    """Every distinct equilibrium that :func:`fk_equilibria` found for one vector of
+    unstretched lengths (leading axis k = ``count``) or for N of them (padded to
+    ``n_starts`` slots, unused ones NaN / False; ``count`` (N,)).
+
+    ``pose`` (k, 6); ``residual`` (k,) max-norm of the equilibrium residual [N, N·m];
+    ``stable`` (k,): the total stiffness (cables + load) is positive definite;
+    ``eig`` (k, 6) its eigenvalues, ascending (N/m and N·m/rad mixed: only the signs
+    compare); ``status`` (k,) OK or SLACK; ``H``, ``V`` (k, m) [N]; ``start`` (k,) the index
+    of the first start that reached it; ``count``, ``n_stable``, ``n_converged`` (starts
+    that converged), ``n_starts``, ``model``."""
+
+    pose: np.ndarray
+    residual: np.ndarray
+    stable: np.ndarray
+    eig: np.ndarray
+    status: np.ndarray
+    H: np.ndarray
+    V: np.ndarray
+    start: np.ndarray
+    count: np.ndarray | int
+    n_stable: np.ndarray | int
+    n_converged: np.ndarray | int
+    n_starts: int
+    model: str = "catenary"
+
+    @property
+    def stable_poses(self):
+        """Poses of the stable equilibria (one length vector)."""
+        return self.pose[np.asarray(self.stable, bool)]
 
 
 def _model(x, name="model"):
@@ -224,6 +258,52 @@ def fk_track(robot, lengths, pose0=None, model="straight", *, max_iter=100, tol=
     return CableFKTrack(**out, model=model)
 
 
+def fk_equilibria(robot, lengths, lo, hi, model=None, *, n_starts=64, max_iter=100, tol=1e-12,
+                  threads=None) -> CableFKEquilibria:
+    """Every equilibrium of the platform with sagging cables that a deterministic
+    multi-start finds in the pose box ``[lo, hi]`` (6,) each, for unstretched lengths
+    ``(m,)`` or ``(N, m)``.
+
+    Starts: the box centre, then the Halton points (bases 2, 3, 5, 7, 11, 13) of indices
+    1 … ``n_starts − 1`` mapped to the box — fixed, so results are reproducible. From each
+    start Newton on the pose (the :func:`fk` cold start if Newton fails); the starts run
+    in parallel in Rust, then the converged solutions (OK or SLACK) are deduplicated in
+    start order (same position within 1e-6·max(1, |p|) m and orientation within 1e-6 rad).
+    A solution may lie outside the box (the box only places the starts).
+
+    Stability: the Hessian of the potential energy in the coordinates ``(p, φ)`` with
+    ``R = exp([φ]×) R*`` — the total stiffness ``K_t = −∂(W + w_g)/∂[p; φ]`` of cables and
+    load (the weight's moment term included, unlike :func:`stiffness`), symmetrised (its
+    antisymmetric part is ``½[M]×`` of the net moment, zero at an equilibrium); stable
+    when positive definite. Not the Euler-angle matrix ``cr.stiffness``: that one is
+    ``K_t`` times ``blockdiag(I, E(α, β))`` on the right, not symmetric, and its
+    eigenvalues are not the energy's curvatures.
+
+    ``model`` "catenary" | "elastic" (default: elastic if the robot has EA). Returns
+    :class:`CableFKEquilibria`; never raises for lengths without an equilibrium (count 0).
+    """
+    model = _sag_default(robot, model)
+    if model == "straight":
+        raise InputError("fk_equilibria: model must be 'catenary' or 'elastic'", name="model")
+    _need_ea(robot, model)
+    L, single = _lengths(robot, lengths)
+    lo = V.fixed(lo, (6,), "lo")
+    hi = V.fixed(hi, (6,), "hi")
+    if np.any(lo > hi):
+        raise InputError("fk_equilibria: need lo <= hi in every coordinate", name="lo")
+    ns = V.integer(n_starts, "n_starts", 1, 100_000)
+    mi, tl, _ = _opts(max_iter, tol, 1e-6)
+    d = _core.cable_fk_equilibria(robot._model, L, lo, hi, ns, model, mi, tl, V.threads(threads))
+    keys = ("pose", "residual", "stable", "eig", "status", "H", "V", "start")
+    if single:
+        k = int(d["count"][0])
+        out = {key: d[key][0, :k] for key in keys}
+        return CableFKEquilibria(**out, count=k, n_stable=int(d["n_stable"][0]),
+                                 n_converged=int(d["n_converged"][0]), n_starts=ns, model=model)
+    return CableFKEquilibria(**{key: d[key] for key in keys}, count=d["count"], n_stable=d["n_stable"],
+                             n_converged=d["n_converged"], n_starts=ns, model=model)
+
+
 def cable_wrench(robot, pose, unstretched, model=None, *, full=False, threads=None):
     """Net wrench ``[F; M about p]`` (6,) — or (N, 6) — that the cables with unstretched
     lengths ``unstretched`` ``(m,)`` or ``(N, m)`` exert on the platform at ``pose``.
@@ -277,4 +357,5 @@ def _wrench(robot, pose, unstretched, model, threads, field):
     return res if field is None else getattr(res, field)
 
 
-__all__ = ["CableFK", "CableFKTrack", "CableWrenchResult", "fk", "fk_track", "cable_wrench", "stiffness"]
+__all__ = ["CableFK", "CableFKTrack", "CableFKEquilibria", "CableWrenchResult", "fk", "fk_track", "fk_equilibria",
+           "cable_wrench", "stiffness"]

@@ -297,6 +297,13 @@ class CableRobot:
         return _fk.fk_track(self, lengths, pose0, model, max_iter=max_iter, tol=tol, residual_tol=residual_tol,
                             threads=threads)
 
+    def fk_equilibria(self, lengths, lo, hi, model=None, *, n_starts=64, max_iter=100, tol=1e-12, threads=None):
+        """Every equilibrium with sagging cables that a deterministic multi-start finds in
+        the pose box ``[lo, hi]``, each labelled stable/unstable (Hessian of the potential
+        energy). See :func:`parakin.cable.fk.fk_equilibria`."""
+        return _fk.fk_equilibria(self, lengths, lo, hi, model, n_starts=n_starts, max_iter=max_iter, tol=tol,
+                                 threads=threads)
+
     def cable_wrench(self, pose, unstretched, model=None, *, full=False, threads=None):
         """Net wrench ``[F; M about p]`` (6,) the cables exert on the platform at ``pose``
         with unstretched lengths ``unstretched``. See :func:`parakin.cable.fk.cable_wrench`."""

@@ -28,7 +28,9 @@ What is modelled (a *model*: Su et al. give no gains, winch data or results)
   ``"catenary"``: the catenary model (:func:`parakin.cable.accuracy.sag_length_offset`)
   along the desired trajectory about once per second, interpolated in time; or an
   ``(N, m)`` table. H4: Newton on the closure
-  equations (Eq. 14, warm start). **Not modelled**: cabin/cable dynamics, vibration,
+  equations (Eq. 14, warm start). ``plant="catenary"`` / ``"elastic"``: instead, the
+  paid-out lengths are unstretched lengths and the cabin sits at the sagging-cable
+  equilibrium (sag FK per sample in Rust). **Not modelled**: cabin/cable dynamics, vibration,
   cable elasticity, the motor load of the cable tension.
 * **Slack** (cable robots): the tensions holding the platform weight at the actual pose,
   ``Jᵀ f = w`` (minimum norm for m > 6), are computed each sample; ``f_i ≤ 0`` or
@@ -55,7 +57,7 @@ from ..h4.kinematics import branch_signs
 from .control import _as_laser, _as_winch, _events, _gain_arrays, _winch_kwargs, delay_samples, tune_pid
 from .trajectories import Trajectory
 
-__all__ = ["TrackingResult", "simulate_tracking"]
+__all__ = ["TrackingResult", "simulate_tracking", "SagTrackingComparison", "compare_sag_tracking"]
 
 
 @result_display
@@ -146,7 +148,7 @@ def _seed(seed) -> int:
 
 def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, seed=0, *, dt=None, sag_offset=None,
                       true_robot=None, initial_pose=None, feedforward=False, match_delay=False, branch=1,
-                      noise=None) -> TrackingResult:
+                      noise=None, plant="straight") -> TrackingResult:
     """Track ``trajectory`` with independent PID actuator loops (Eq. 46); see the module
     docstring for exactly what is modelled.
 
@@ -160,8 +162,15 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     ``(N, m)`` table (cable robots); ``true_robot``: the real robot (geometry errors),
     default ``robot``; ``initial_pose``: actual start pose (default the first desired
     pose); ``noise``: optional laser noise ``(N, 6)`` ``[δp, φ]`` (cable) or ``(N, 4)``
-    ``[δp, δθ]`` (H4) used instead of the seeded draws. Returns a :class:`TrackingResult`;
-    identical for identical ``seed``.
+    ``[δp, δθ]`` (H4) used instead of the seeded draws; ``plant`` (cable robots):
+    ``"straight"`` (the cabin at the straight-line FK of the paid-out lengths minus
+    ``sag_offset``) or ``"catenary"`` / ``"elastic"``: the paid-out lengths are the
+    unstretched lengths and the cabin is where the sagging-cable equilibrium of the true
+    robot puts it (:func:`parakin.cable.fk.fk`, Newton warm-started from the previous
+    sample, in Rust); six-cable robots, no ``sag_offset``; the winches start at the
+    unstretched lengths of the catenary statics at the initial pose. The controller still
+    uses straight-line IK, so the loop sees the real sag error through the laser.
+    Returns a :class:`TrackingResult`; identical for identical ``seed``.
     """
     tr = _uniform(trajectory, dt)
     winch = _as_winch(winch)
@@ -197,16 +206,67 @@ def simulate_tracking(robot, trajectory, gains=None, winch=None, laser=None, see
     common = dict(delay=delay_samples(delay, step, N), rate_filter=rate_filter,
                   feedforward=V.flag(feedforward, "feedforward"), match_delay=V.flag(match_delay, "match_delay"),
                   noise=nz, seed=seed, sigma_position=sig_p, sigma_angle=sig_a, **wkw)
+    if plant not in ("straight", "catenary", "elastic"):
+        raise InputError(f"plant must be 'straight', 'catenary' or 'elastic', got {plant!r}", name="plant")
     if kind == "cable":
         if true_robot.n_cables != m:
             raise InputError(f"true_robot has {true_robot.n_cables} cables, robot {m}")
+        if plant != "straight":
+            if sag_offset is not None:
+                raise InputError("sag_offset applies to plant='straight' only (the sag plant has the sag in it)",
+                                 name="sag_offset")
+            if m != 6:
+                raise InputError(f"plant={plant!r} needs a six-cable robot, got {m} cables", name="plant")
+            if plant == "elastic" and true_robot.ea is None:
+                raise InputError("plant='elastic' needs a robot with cable stiffness EA", name="plant")
         sag = _sag(sag_offset, true_robot, tr, N, m)
         d = _core.simulate_tracking_cable(robot._model, true_robot._model, step, pd, tw, kp, ki, kd, p_init,
-                                          sag=sag, **common)
+                                          sag=sag, plant=plant, **common)
     else:
+        if plant != "straight":
+            raise InputError("plant applies to cable robots only", name="plant")
         d = _core.simulate_tracking_h4(robot._model, true_robot._model, step, pd, tw, kp, ki, kd, p_init,
                                        _branch(branch), **common)
     return _result(kind, t, pd, d)
+
+
+@dataclass(frozen=True)
+class SagTrackingComparison:
+    """Tracking error with straight vs sagging cables (:func:`compare_sag_tracking`):
+    ``straight``, ``sag`` the two :class:`TrackingResult`; ``table`` rows ``(cabin model,
+    RMS position [m], max position [m], RMS orientation [rad], max orientation [rad])``."""
+
+    straight: TrackingResult
+    sag: TrackingResult
+    table: list
+
+    def summary(self, which):
+        """``{"rms_position", "max_position", "rms_orientation", "max_orientation"}`` of
+        ``"straight"`` or ``"sag"``."""
+        r = self.straight if which == "straight" else self.sag
+        return _errors(r)
+
+
+def _errors(r):
+    rot = np.linalg.norm(r.pose_error[:, 3:], axis=1)
+    return dict(rms_position=r.rms_position_error, max_position=r.max_position_error,
+                rms_orientation=r.rms_orientation_error, max_orientation=float(rot.max()))
+
+
+def compare_sag_tracking(robot, trajectory, model="catenary", **kwargs) -> SagTrackingComparison:
+    """The same tracking simulation twice — the cabin at the straight-cable FK
+    (``plant="straight"``, no sag offset) and at the sagging-cable equilibrium
+    (``plant=model``) — with every other argument of :func:`simulate_tracking` as given.
+    The difference is the tracking error that straight-cable simulation does not see."""
+    if "plant" in kwargs or "sag_offset" in kwargs:
+        raise InputError("compare_sag_tracking sets plant and sag_offset itself")
+    a = simulate_tracking(robot, trajectory, plant="straight", **kwargs)
+    b = simulate_tracking(robot, trajectory, plant=model, **kwargs)
+    rows = []
+    for name, r in (("straight", a), (model, b)):
+        e = _errors(r)
+        rows.append((name, e["rms_position"], e["max_position"], e["rms_orientation"], e["max_orientation"]))
+    return SagTrackingComparison(a, b, rows)
 
 
 def _branch(branch) -> np.ndarray:
