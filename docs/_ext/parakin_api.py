@@ -74,7 +74,8 @@ INTERNAL = [
     "parakin.report.sections.architecture", "parakin.report.sections.fk",
     "parakin.report.sections.forces", "parakin.report.sections.robot",
     "parakin.report.sections.scan", "parakin.report.sections.singularity",
-    "parakin.report.sections.statics", "parakin.report.sections.wrench", "parakin.report.plots",
+    "parakin.report.sections.statics", "parakin.report.sections.wrench",
+    "parakin.report.sections.sag_tracking", "parakin.report.plots",
     "parakin.report.plots.accuracy", "parakin.report.plots.h4", "parakin.report.plots.scan",
     "parakin.report.plots.singularity", "parakin.report.plots.wrench",
 ]
