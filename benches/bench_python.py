@@ -607,6 +607,29 @@ BENCHES["accuracy"] = bench_accuracy
 BENCHES["architecture"] = bench_architecture
 
 
+# --- area: sag FK ---
+def bench_sag_fk(n, repeat):
+    """Forward kinematics with sagging cables per pose (goal <= 20 us): FAST poses along the
+    trajectory, cold start from home (``cr.fk``) and warm-started tracking (``cr.fk_track``),
+    against the numpy/scipy oracle (reference.sag_fk, least squares from next to the pose)."""
+    from reference import sag_fk as rsag
+
+    cr = pk.CableRobot.fast_2001()
+    nn = max(2, min(n, 20_000))
+    P = pk.fast_2001_trajectory(np.linspace(0.0, 200.0, nn))
+    L0 = cr.catenary_statics(P).unstretched
+    rr = rsag.robot_dict(cr.base, cr.platform, cr.mass, cr.com, cr.cable_mass, cr.g)
+    n_ref = min(nn, 10)
+    t_ref = best(lambda: [rsag.fk(rr, L0[k], P[k] + 1e-3) for k in range(n_ref)], 1) * nn / n_ref
+    report("sag FK (catenary), cold start", t_ref, best(lambda: cr.fk(L0, model="catenary", threads=1), repeat),
+           best(lambda: cr.fk(L0, model="catenary", threads=2), repeat), nn)
+    t1 = best(lambda: cr.fk_track(L0, P[0], model="catenary", threads=1), repeat)
+    print(f"{'sag FK (catenary), tracking':<34} 1 thread {t1 * 1e3:8.2f} ms ({t1 / nn * 1e6:.2f} us/pose)   [N={nn}]")
+
+
+BENCHES["sag_fk"] = bench_sag_fk
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=100_000)

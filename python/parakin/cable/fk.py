@@ -191,10 +191,12 @@ def fk(robot, lengths, guess=None, model="straight", *, max_iter=100, tol=1e-12,
     ``lengths`` are the unstretched lengths and the pose is the platform's equilibrium under
     its weight. ``guess`` ``(6,)`` or ``(N, 6)`` (default ``robot.home``): the Newton start
     (sag models: the start of the straight-cable stage that builds Newton's start).
-    Sag models from a cold start: the guess must be near the pose for strongly rotated
-    FAST poses (``docs/derivations/cable_fk.md`` §3, known limitation); along a trajectory
-    use :func:`fk_track`. A converged result is always an equilibrium (possibly another
-    one than expected: check ``pose``).
+    Sag models from a cold start: Newton from the sag-corrected straight-cable pose, then
+    continuation in the cable compliance (EA capped from 0.1 % strain up to stiff, each
+    stage warm-started, pseudo-transient continuation if Newton stalls;
+    ``docs/derivations/cable_fk.md`` §3); along a trajectory :func:`fk_track` is faster.
+    A converged result is always an equilibrium, possibly another one than expected (a
+    turned-over cabin: check ``pose``, or list them all with :func:`fk_equilibria`).
     ``tol``: sag models stop at ``max|residual| ≤ tol · max(m g, Σ q L0, 1)``.
     ``residual_tol``: straight model, a least-squares residual above
     ``residual_tol · max(1, max L)`` is UNREACHABLE.

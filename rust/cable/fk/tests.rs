@@ -331,3 +331,44 @@ fn euler_rate_matrix_matches_finite_differences() {
         }
     }
 }
+
+#[test]
+fn cold_start_continuation_recovers_rotated_fast_poses() {
+    // poses turned by 0.1-0.25 rad: the straight-cable start alone ends on a fold there;
+    // the compliance continuation recovers the pose (the inverse: catenary statics)
+    let model = CableModel::fast_2001();
+    let opt = FkOptions { model: FkModel::Catenary, ..Default::default() };
+    for pose in [[5.0, -8.0, -155.0, -0.15, -0.15, 0.15], [-10.0, 12.0, -140.0, 0.2, -0.1, 0.25], [0.0, 0.0, -150.0, 0.0, 0.25, 0.0]] {
+        let st = statics(&model, &pose, &StaticsOptions::default()).unwrap();
+        let sol = fk_sag(&model, &st.unstretched, &home(), &opt, false);
+        assert!(sol.converged, "{pose:?}: {sol:?}");
+        assert!(close(&sol.pose, &pose, 1e-6, 1e-8), "{:?} vs {:?}", sol.pose, pose);
+    }
+}
+
+#[test]
+fn equilibria_of_fast_home_lengths_are_distinct_and_one_is_stable() {
+    let model = CableModel::fast_2001();
+    let opt = FkOptions { model: FkModel::Catenary, ..Default::default() };
+    let l0 = statics(&model, &home(), &StaticsOptions::default()).unwrap().unstretched;
+    let h = home();
+    let half = [30.0, 30.0, 30.0, std::f64::consts::PI, 0.5, std::f64::consts::PI];
+    let lo: [f64; 6] = std::array::from_fn(|k| h[k] - half[k]);
+    let hi: [f64; 6] = std::array::from_fn(|k| h[k] + half[k]);
+    let a = equilibria(&model, &l0, &lo, &hi, 32, &opt, Threads::Exactly(1)).unwrap();
+    let b = equilibria(&model, &l0, &lo, &hi, 32, &opt, Threads::Exactly(3)).unwrap();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+    assert_eq!(bits(&a.pose), bits(&b.pose));
+    assert_eq!(bits(&a.eig), bits(&b.eig));
+    assert_eq!((&a.count, &a.stable, &a.start), (&b.count, &b.stable, &b.start));
+    assert!(a.count[0] >= 2 && a.n_stable[0] == 1, "{:?} {:?}", a.count, a.n_stable);
+    let k = (0..a.count[0] as usize).find(|&k| a.stable[k]).unwrap();
+    let p: [f64; 6] = a.pose[6 * k..6 * k + 6].try_into().unwrap();
+    assert!(close(&p, &h, 1e-6, 1e-8), "{p:?}");
+    // the Halton starts fill the box, the first is its centre
+    assert_eq!(halton_start(0, &lo, &hi), h);
+    let s1 = halton_start(1, &lo, &hi);
+    assert!((s1[0] - h[0]).abs() < 1e-12 && (s1[1] - (lo[1] + (hi[1] - lo[1]) / 3.0)).abs() < 1e-12);
+    assert!(equilibria(&model, &l0, &hi, &lo, 4, &opt, Threads::All).is_err());
+    assert!(equilibria(&model, &l0, &lo, &hi, 4, &FkOptions::default(), Threads::All).is_err());
+}
