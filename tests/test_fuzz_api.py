@@ -771,6 +771,18 @@ def _(d):
     call("CableRobot.catenary_statics", r.catenary_statics, P, check=lambda o: _check_statics(o, single), **kw)
 
 
+@entry("CableRobot.fk_equilibria", 0.3)
+def _(d):
+    r = _cable(d)
+    m = r.n_cables
+    L = d.opt([np.full(m, 400.0), np.full(m, 5.0)], [np.ones(m), np.full(m, np.nan), np.zeros(3), -np.ones(m)], 0.3)
+    lo = d.opt([r.home - 1.0], [np.full(6, np.nan), r.home + 2.0, np.zeros(2)], 0.2)
+    hi = r.home + 1.0
+    call("CableRobot.fk_equilibria", r.fk_equilibria, L, lo, hi, model=d.text(["catenary", "elastic"]),
+         n_starts=d.opt([2, 3], [0, -1, 1.5, 10**9], 0.2), max_iter=d.opt([20, 5], [0, -3], 0.2),
+         threads=d.threads(), check=lambda o: check_status_array(np.atleast_1d(o.status)))
+
+
 @entry("CableRobot.approximation_error", 0.5)
 def _(d):
     r = _cable(d)
