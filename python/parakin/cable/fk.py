@@ -270,7 +270,7 @@ def fk_equilibria(robot, lengths, lo, hi, model=None, *, n_starts=64, max_iter=1
     1 … ``n_starts − 1`` mapped to the box — fixed, so results are reproducible. From each
     start Newton on the pose (the :func:`fk` cold start if Newton fails); the starts run
     in parallel in Rust, then the converged solutions (OK or SLACK) are deduplicated in
-    start order (same position within 1e-6·max(1, |p|) m and orientation within 1e-6 rad).
+    start order (same position within ``1e-6·max(1, |p|)`` m and orientation within 1e-6 rad).
     A solution may lie outside the box (the box only places the starts).
 
     Stability: the Hessian of the potential energy in the coordinates ``(p, φ)`` with
