@@ -26,7 +26,7 @@ in closed form.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import brentq, fsolve, least_squares
+from scipy.optimize import brentq, fsolve, least_squares, linprog
 from scipy.spatial.transform import Rotation
 
 G = 9.80665
@@ -117,9 +117,20 @@ def unstretched(robot, pose, h_fixed=None):
     fg = np.array([0.0, 0.0, -robot["mass"] * G])
     wg = np.r_[fg, np.cross(R @ robot["com"], fg)]
     t = np.linalg.pinv(A) @ wg  # straight cables pull along -u: J^T t = w
-    if m > 6 and np.min(t) <= 0.1 * np.max(t):  # pretension: the null-space part closest to a uniform tension
+    if m > 6 and np.min(t) <= 0.1 * np.max(t):
+        # pretension: the null-space part closest to a uniform tension of the weight, or if
+        # that leaves a tension below 10 % of the weight, the one maximising the smallest
+        # tension (linprog) scaled to a largest tension of 2 weights
+        wt = robot["mass"] * G
         ns = np.linalg.svd(A)[2][6:].T
-        t = t + ns @ (ns.T @ (np.full(m, robot["mass"] * G) - t))
+        t1 = t + ns @ (ns.T @ (np.full(m, wt) - t))
+        if np.min(t1) < 0.1 * wt:
+            k = ns.shape[1]
+            c = np.r_[np.zeros(k), -1.0]
+            res = linprog(c, A_ub=np.c_[-ns, np.ones(m)], b_ub=t, bounds=[(-10 * wt, 10 * wt)] * k + [(None, 2 * wt)])
+            if res.status == 0 and res.x[-1] > 0:
+                t1 = t + ns @ res.x[:k]
+        t = t1
     H0 = t * s / np.linalg.norm(lv, axis=1)
     Hfix = H0[6:] if h_fixed is None else np.asarray(h_fixed, float)
     zhat = np.array([0.0, 0.0, 1.0])
