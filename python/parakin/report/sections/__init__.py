@@ -9,6 +9,7 @@ from ..presets import is_fast_2001
 from .forces import force_feasibility
 from .robot import cable_robot, h4_robot, jacobian_checks
 from .sag_stiffness import TITLE as SAG_STIFFNESS, sag_stiffness
+from .sag_tracking import TITLE as SAG_FK, sag_fk_and_tracking
 from .sag_wrench import TITLE as SAG_WRENCH, sag_wrench_feasible_workspace
 from .scan import workspace_scan
 from .singularity import h4_singularities
@@ -26,6 +27,7 @@ SECTIONS = {
         ("Cable-cable interference", cable_interference),
         (SAG_WRENCH, sag_wrench_feasible_workspace),
         (SAG_STIFFNESS, sag_stiffness),
+        (SAG_FK, sag_fk_and_tracking),
         ("Workspace singularity scan", workspace_scan),
         ("Accuracy and tracking", accuracy_and_tracking),
     ],

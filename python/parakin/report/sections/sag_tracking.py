@@ -1,6 +1,7 @@
 """Report section: forward kinematics with sagging cables — the equilibria of one set of
 unstretched lengths — and trajectory tracking with a sagging-cable cabin (straight vs sag).
-Not wired into the report's section list yet (callable on its own)."""
+In the cable report for six-cable robots with heavy cables; the tracking part for the FAST
+preset (its trajectory)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,10 @@ import numpy as np
 
 from ...motion.fast2001 import fast_2001_trajectory
 from ...motion.tracking import compare_sag_tracking
+from ..presets import is_fast_2001
 from ..render import Section, md_table, pyplot
+
+TITLE = "Forward kinematics and tracking with sagging cables"
 
 
 def fk_equilibria_section(robot, ctx, pose=None):
@@ -65,10 +69,22 @@ def sag_tracking_section(robot, ctx, trajectory=None):
 def sag_fk_and_tracking(robot, ctx):
     """Both parts as one report section: "FK equilibria" and "tracking with sagging cables
     (straight vs sag)"."""
+    if robot.n_cables != 6:
+        return Section(TITLE, f"Not analysed: the sagging-cable FK equilibria and the sag plant of the tracking "
+                              f"loop are for six cables (this robot has {robot.n_cables}).")
+    if not np.any(np.asarray(robot.cable_mass) > 0):
+        return Section(TITLE, "Not analysed: the cables are massless (no sag); the straight-cable FK applies.")
     a, _ = fk_equilibria_section(robot, ctx)
-    b, _ = sag_tracking_section(robot, ctx)
-    md = f"### {a.title}\n\n{a.markdown}\n\n### {b.title}\n\n{b.markdown}"
-    return Section("Forward kinematics and tracking with sagging cables", md, a.figures + b.figures)
+    md = f"### {a.title}\n\n{a.markdown}"
+    figs = list(a.figures)
+    if is_fast_2001(robot):
+        b, _ = sag_tracking_section(robot, ctx)
+        md += f"\n\n### {b.title}\n\n{b.markdown}"
+        figs += b.figures
+    else:
+        md += ("\n\nTracking with sagging cables: run `parakin.motion.tracking.compare_sag_tracking(robot, "
+               "(times, poses))` with this robot's trajectory (the report has one only for the FAST preset).")
+    return Section(TITLE, md, figs)
 
 
-__all__ = ["fk_equilibria_section", "sag_tracking_section", "sag_fk_and_tracking"]
+__all__ = ["TITLE", "fk_equilibria_section", "sag_tracking_section", "sag_fk_and_tracking"]
