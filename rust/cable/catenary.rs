@@ -513,6 +513,18 @@ pub fn catenary_v_dv(s: f64, h: f64, big_h: f64, q: f64) -> (f64, f64) {
     (c.v, c.dv_dh(s, h))
 }
 
+/// `(V, V_base, length)` of [`catenary_from_h`] (the same values) without its shape
+/// parameters, from one hyperbolic evaluation; `None` where that function has no finite
+/// answer (slack, vertical, or forces / length beyond the float range).
+#[inline]
+pub fn catenary_end_forces(s: f64, h: f64, big_h: f64, q: f64) -> Option<(f64, f64, f64)> {
+    if !(big_h > 0.0) || !(s > 0.0) {
+        return None;
+    }
+    let c = core(s, h, big_h, q);
+    c.physical(big_h).then_some((c.v, c.vb, c.len))
+}
+
 /// Solve `sinh(u)/u = 1 + eps` (eps ≥ 0) for u ≥ 0: monotone Newton from above on the
 /// increasing convex `log(sinh u/u) − log1p(eps)` (never fails to bracket).
 pub fn solve_shc(eps: f64) -> f64 {

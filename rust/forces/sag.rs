@@ -27,7 +27,7 @@ use super::lsq::{bvls, LsqWork};
 use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
 use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, gravity_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
-use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, shc, ucoth, CableState};
+use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, CableState};
 use crate::cable::kinematics::{inverse_kinematics, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
@@ -98,19 +98,7 @@ pub fn check_sag(model: &CableModel, cables: Cables, opt: &SagOptions) -> Result
 /// values) without its shape parameters; `None` where that function has no finite answer.
 #[inline]
 fn end_forces(s: f64, h: f64, big_h: f64, q: f64) -> Option<(f64, f64, f64)> {
-    if !(big_h > 0.0) || !(s > 0.0) {
-        return None;
-    }
-    let u = q * s / (2.0 * big_h);
-    let len = h.hypot(s * shc(u));
-    let hv = big_h * h / s * ucoth(u);
-    let v = -hv - q * len / 2.0;
-    let vb = hv - q * len / 2.0;
-    if [len, v, vb, big_h.hypot(v), big_h.hypot(vb)].iter().all(|x| x.is_finite()) {
-        Some((v, vb, len))
-    } else {
-        None
-    }
+    crate::cable::catenary::catenary_end_forces(s, h, big_h, q)
 }
 
 /// Platform-end shape of one cable through fixed ends (span s > 0, height h of the
