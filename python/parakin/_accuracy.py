@@ -98,8 +98,12 @@ def _summarise(samples, pos_cols, percentiles, requirement_rms):
     rms = np.sqrt(sq.mean(0))
     pos_sq = sq[:, pos_cols].sum(-1)
     rms_pos = float(np.sqrt(pos_sq.mean()))
-    pct = {float(q): np.percentile(np.abs(samples), q, axis=0) for q in percentiles}
-    pct["position"] = {float(q): float(np.percentile(np.sqrt(pos_sq), q)) for q in percentiles}
+    qs = [float(q) for q in percentiles]
+    # one partition per array for all percentiles (the same order statistics as one call each)
+    per = np.percentile(np.abs(samples), qs, axis=0) if qs else np.zeros((0, samples.shape[1]))
+    per_pos = np.percentile(np.sqrt(pos_sq), qs) if qs else np.zeros(0)
+    pct = {q: per[i] for i, q in enumerate(qs)}
+    pct["position"] = {q: float(per_pos[i]) for i, q in enumerate(qs)}
     ns = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
     c_rms, c_se, c_pos, c_pse = [], [], [], []
     csum = np.cumsum(sq, axis=0)
