@@ -180,6 +180,91 @@ pub struct SagWork {
     straight: Vec<f64>,
     feas: FeasWork,
     tw: TensionWork,
+    aa: Anderson,
+}
+
+/// History of the Anderson acceleration of the fixed point `H ← g(H)` (depth
+/// [`AA_DEPTH`]): the last iterates `x_j` and their images `g(x_j)`, newest first.
+#[derive(Debug, Clone)]
+struct Anderson {
+    x: Vec<Vec<f64>>,
+    g: Vec<Vec<f64>>,
+    len: usize,
+    /// Scratch of the fixed point: g(H) and the next iterate.
+    gx: Vec<f64>,
+    nx: Vec<f64>,
+}
+
+/// Depth of the Anderson acceleration (differences kept).
+const AA_DEPTH: usize = 2;
+
+impl Anderson {
+    fn new(m: usize) -> Self {
+        Anderson { x: vec![vec![0.0; m]; AA_DEPTH + 1], g: vec![vec![0.0; m]; AA_DEPTH + 1], len: 0, gx: vec![0.0; m], nx: vec![0.0; m] }
+    }
+
+    /// Push `(x, g(x))` and return in `out` the next iterate: Anderson's
+    /// `g_k − ΔG γ` with `γ = argmin ‖f_k − ΔF γ‖₂` (`f = g − x`, differences to the older
+    /// entries), or plain `g_k` when the history is short, the residual grew (the
+    /// history restarts) or the small least-squares system is ill-conditioned.
+    fn next(&mut self, x: &[f64], g: &[f64], out: &mut [f64]) {
+        let m = x.len();
+        let fnorm = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |s, (g, x)| s.max((g - x).abs()));
+        if self.len > 0 && fnorm(g, x) > fnorm(&self.g[0], &self.x[0]) {
+            self.len = 0;
+        }
+        // shift the history, newest at 0
+        self.x.rotate_right(1);
+        self.g.rotate_right(1);
+        self.x[0].copy_from_slice(x);
+        self.g[0].copy_from_slice(g);
+        self.len = (self.len + 1).min(AA_DEPTH + 1);
+        out.copy_from_slice(g);
+        let n = self.len - 1;
+        if n == 0 {
+            return;
+        }
+        // normal equations of min ‖f_0 − Σ_j γ_j (f_0 − f_j)‖ (n ≤ 2 unknowns)
+        let f = |j: usize, i: usize| self.g[j][i] - self.x[j][i];
+        let d = |j: usize, i: usize| f(0, i) - f(j, i);
+        let mut a = [[0.0f64; AA_DEPTH]; AA_DEPTH];
+        let mut b = [0.0f64; AA_DEPTH];
+        for i in 0..m {
+            for r in 0..n {
+                b[r] += d(r + 1, i) * f(0, i);
+                for c in 0..n {
+                    a[r][c] += d(r + 1, i) * d(c + 1, i);
+                }
+            }
+        }
+        let gamma = if n == 1 {
+            if !(a[0][0] > 0.0) {
+                return;
+            }
+            [b[0] / a[0][0], 0.0]
+        } else {
+            let det = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+            if !(det.abs() > 1e-12 * a[0][0] * a[1][1]) || !(a[0][0] > 0.0) {
+                // nearly dependent differences: use the newest one only
+                if !(a[0][0] > 0.0) {
+                    return;
+                }
+                [b[0] / a[0][0], 0.0]
+            } else {
+                [(b[0] * a[1][1] - b[1] * a[0][1]) / det, (a[0][0] * b[1] - a[1][0] * b[0]) / det]
+            }
+        };
+        if !gamma.iter().all(|v| v.is_finite()) {
+            return;
+        }
+        for i in 0..m {
+            let mut v = self.g[0][i];
+            for (j, gm) in gamma.iter().enumerate().take(n) {
+                v -= gm * (self.g[0][i] - self.g[j + 1][i]);
+            }
+            out[i] = v;
+        }
+    }
 }
 
 impl SagWork {
@@ -207,6 +292,7 @@ impl SagWork {
             straight: vec![0.0; 6 * m],
             feas: FeasWork::default(),
             tw: TensionWork::new(m),
+            aa: Anderson::new(m),
         }
     }
 
@@ -425,10 +511,15 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
     let mut converged = false;
     let mut it = 0u32;
     let mut last = (None, None);
+    ws.aa.len = 0;
+    let mut gx = std::mem::take(&mut ws.aa.gx);
+    let mut nx = std::mem::take(&mut ws.aa.nx);
+    let mut shaped = true;
     for k in 1..=opt.max_iter {
         it = k as u32;
         if !shapes(model, ws, cables, flo, fhi) {
-            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
+            shaped = false;
+            break;
         }
         collapse(ws);
         last = solve_step(ws, step, w, k == opt.max_iter);
@@ -448,15 +539,30 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
             }
             dh = dh.max((hn - ws.big_h[i]).abs());
             hmax = hmax.max(hn);
-            ws.big_h[i] = hn;
+            gx[i] = hn;
         }
         if bad {
             break;
         }
         if dh <= opt.tol * hmax {
+            ws.big_h.copy_from_slice(&gx);
             converged = true;
             break;
         }
+        if k <= DAMP_AFTER {
+            // Anderson acceleration of H ← g(H) (the plain map contracts linearly)
+            ws.aa.next(&ws.big_h, &gx, &mut nx);
+            for i in 0..m {
+                ws.big_h[i] = if nx[i].is_finite() { nx[i].max(ws.h_floor[i]).max(f64::MIN_POSITIVE) } else { gx[i] };
+            }
+        } else {
+            ws.big_h.copy_from_slice(&gx);
+        }
+    }
+    ws.aa.gx = gx;
+    ws.aa.nx = nx;
+    if !shaped {
+        return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
     }
     if converged {
         // final shapes at the converged H, and the kernel on them
