@@ -392,6 +392,27 @@ crate::row_outputs! {
 /// `verdict` / `method` code of rows that got none (invalid input, zero-length cable).
 pub const NO_VERDICT: u8 = 255;
 
+
+/// Row input of the pose-and-wrench kernels: `(N, 6)` poses and, optionally, `(N, 6)`
+/// wrenches (a shape error naming `wrench` unless they have the poses' row count).
+pub(crate) fn poses_and_wrenches<'a>(poses: &'a [f64], wrenches: Option<&'a [f64]>) -> Result<(Fixed<'a, 6>, Option<Fixed<'a, 6>>)> {
+    let n = rows_of("poses", poses, 6)?;
+    if let Some(w) = wrenches {
+        if Some(w.len()) != n.checked_mul(6) {
+            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
+        }
+    }
+    Ok((Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?))
+}
+
+/// The wrench of one row: the given one, else the platform weight at the rotation `rot`.
+#[inline]
+pub(crate) fn row_wrench(model: &CableModel, given: Option<&[f64; 6]>, rot: &nalgebra::Matrix3<f64>) -> [f64; 6] {
+    match given {
+        Some(w) => *w,
+        None => gravity_wrench(model, rot),
+    }
+}
 /// Applied wrench of the platform weight at its COM: `F = (0, 0, −m g)`, `M = (R c) × F`.
 pub fn gravity_wrench(model: &CableModel, rot: &nalgebra::Matrix3<f64>) -> [f64; 6] {
     let fz = -model.mass * model.g;
@@ -415,21 +436,12 @@ pub fn feasibility_into(
     out: FeasibilityOut<'_>,
     status: &mut [u8],
 ) -> Result<Done> {
-    let n = rows_of("poses", poses, 6)?;
     let m = model.n_cables();
-    if let Some(w) = wrenches {
-        if Some(w.len()) != n.checked_mul(6) {
-            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
-        }
-    }
+    let input = poses_and_wrenches(poses, wrenches)?;
     check_bounds(lo, hi, m, true)?;
-    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
     batch::run(exec, &input, out, status, || (CableData::new(model), FeasWork::default(), vec![0.0; m * 6]), |(data, ws, jac), (pose, wr), mut o| {
         let st = inverse_kinematics(model, data, pose);
-        let w: [f64; 6] = match wr {
-            Some(w) => *w,
-            None => gravity_wrench(model, &data.rot),
-        };
+        let w = row_wrench(model, wr, &data.rot);
         if st != Status::Ok || w.iter().any(|v| !v.is_finite()) {
             o.tensions.fill(f64::NAN);
             o.unconstrained.fill(f64::NAN);

@@ -25,7 +25,7 @@
 
 use super::lsq::{bvls, LsqWork};
 use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
-use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, gravity_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
+use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, poses_and_wrenches, row_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, CableState};
 use crate::cable::kinematics::{inverse_kinematics, CableData};
@@ -659,22 +659,13 @@ pub fn sag_feasibility_into(
     out: SagFeasOut<'_>,
     status: &mut [u8],
 ) -> Result<Done> {
-    let n = rows_of("poses", poses, 6)?;
     let m = model.n_cables();
-    if let Some(w) = wrenches {
-        if Some(w.len()) != n.checked_mul(6) {
-            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
-        }
-    }
+    let input = poses_and_wrenches(poses, wrenches)?;
     check_bounds(lo, hi, m, true)?;
     check_common(model, cables, &opt)?;
-    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
     batch::run(exec, &input, out, status, || SagWork::new(model), |ws, (pose, wr), mut o| {
         let st = setup(model, ws, pose, cables);
-        let w: [f64; 6] = match wr {
-            Some(w) => *w,
-            None => gravity_wrench(model, &ws.data.rot),
-        };
+        let w = row_wrench(model, wr, &ws.data.rot);
         if st != Status::Ok || w.iter().any(|v| !v.is_finite()) {
             nan_feas(&mut o);
             return if st == Status::Ok { Status::InvalidInput } else { st };
@@ -862,22 +853,14 @@ pub fn sag_tension_into(
     out: SagTdOut<'_>,
     status: &mut [u8],
 ) -> Result<Done> {
-    let n = rows_of("poses", poses, 6)?;
+    rows_of("poses", poses, 6)?;
     let m = model.n_cables();
     TdInputs::new(m, lo, hi, td)?; // validation of bounds and options
-    if let Some(w) = wrenches {
-        if Some(w.len()) != n.checked_mul(6) {
-            return Err(Error::shape("wrench", format!("({n}, 6)"), &[w.len()]));
-        }
-    }
+    let input = poses_and_wrenches(poses, wrenches)?;
     check_common(model, cables, &opt)?;
-    let input = (Fixed::<6>::new("poses", poses)?, wrenches.map(|w| Fixed::<6>::new("wrench", w)).transpose()?);
     batch::run(exec, &input, out, status, || SagWork::new(model), |ws, (pose, wr), mut o| {
         let st = setup(model, ws, pose, cables);
-        let w: [f64; 6] = match wr {
-            Some(w) => *w,
-            None => gravity_wrench(model, &ws.data.rot),
-        };
+        let w = row_wrench(model, wr, &ws.data.rot);
         let fail = |mut o: SagTdOut<'_>, it: u32| {
             o.tensions.fill(f64::NAN);
             o.horizontal.fill(f64::NAN);

@@ -1268,11 +1268,7 @@ pub fn tension_batch_poses(model: &CableModel, poses: &[f64], wrenches: Option<&
     let m = model.n_cables();
     let inp = TdInputs::new(m, lo, hi, opt)?;
     let n = rows_of("poses", poses, 6)?;
-    if let Some(wr) = wrenches {
-        if wr.len() != n * 6 {
-            return Err(Error::shape("wrench", format!("({n}, 6)"), &[wr.len()]));
-        }
-    }
+    super::poses_and_wrenches(poses, wrenches)?; // the wrenches' shape
     let mut tensions = vec![0.0; n * m];
     let mut residual = vec![0.0; n];
     let mut codes = vec![0.0; n * CODES];
