@@ -790,21 +790,10 @@ fn sag_continuation(model: &CableModel, kind: FkModel, l0: &[f64], p0: Vector3<f
 /// (least-norm for m > 6); `None` if singular.
 fn straight_tensions(model: &CableModel, p: &Vector3<f64>, rot: &Matrix3<f64>) -> Option<Vec<f64>> {
     let m = model.n_cables();
-    let mut jt = DMatrix::<f64>::zeros(6, m);
-    for i in 0..m {
-        let rb = rot * model.platform[i];
-        let l = p + rb - model.base[i];
-        let n = l.norm();
-        if !(n > 0.0 && n.is_finite()) {
-            return None;
-        }
-        let u = l / n;
-        let c = rb.cross(&u);
-        for k in 0..3 {
-            jt[(k, i)] = u[k];
-            jt[(k + 3, i)] = c[k];
-        }
-    }
+    // the Jacobian rows of the straight FK (the residuals against zero lengths are unused)
+    let mut jac = DMatrix::<f64>::zeros(m, 6);
+    straight_eval(model, &vec![0.0; m], p, rot, &mut vec![0.0; m], &mut jac)?;
+    let jt = jac.transpose();
     let (w, _) = load_at(model, rot);
     let w = DVector::from_column_slice(w.as_slice());
     let a = &jt * jt.transpose();
