@@ -170,6 +170,34 @@ def test_ctrl_c_returns_partial(fast):
     assert sum(r.fraction["nonsingular"].values()) == pytest.approx(1.0)
 
 
+@pytest.mark.parametrize("at", [1, 2, 3, 4, 5, 6, 7, 8])
+def test_ctrl_c_in_the_middle_of_a_step_keeps_a_consistent_partial_result(fast, monkeypatch, at):
+    """Regression: a Ctrl-C that landed between the updates of the open boxes' lower and
+    upper corners (found by the CI run: 8192 lower vs 7680 upper corners, a ValueError
+    instead of the partial result). The interrupt is injected at the at-th array
+    concatenation of the run, i.e. inside the work-list update of some step."""
+    lo = np.array([-5, -5, -155, -1.6, -0.3, -0.3])
+    hi = np.array([5, 5, -145, 1.6, 0.3, 0.3])
+    real = np.concatenate
+    calls = [0]
+
+    def flaky(*a, **k):
+        calls[0] += 1
+        if calls[0] == at:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+
+    monkeypatch.setattr(np, "concatenate", flaky)
+    r = certify(fast, lo, hi, ["nonsingular"], max_boxes=2000, threads=1)
+    monkeypatch.setattr(np, "concatenate", real)
+    assert r.interrupted and calls[0] > at
+    b = r.boxes
+    assert b["lo"].shape == b["hi"].shape and len(b["codes"]) == len(b["lo"])
+    # the boxes tile the initial box: no box lost, none counted twice
+    assert sum(r.fraction["nonsingular"].values()) == pytest.approx(1.0, rel=1e-12)
+    assert np.all(b["lo"] <= b["hi"]) and np.all(b["lo"] >= lo) and np.all(b["hi"] <= hi)
+
+
 def test_h4_nonsingular():
     h4 = pk.H4.chapter_example()
     c = np.array([0.0, 0.0, -42.0, 0.0])

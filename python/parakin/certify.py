@@ -359,16 +359,17 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
     width0 = opts.get("width0", hi - lo)
     k = len(lo)
     P = len(known0)
-    P_lo, P_hi, P_known = lo[None, :].copy(), hi[None, :].copy(), known0[None, :].copy()
-    F_lo, F_hi, F_codes = [], [], []
-    witness = [None] * P
-    n_eval = 0
+    # The whole state of the bisection, replaced by ONE assignment per step (a Ctrl-C
+    # arriving mid-step leaves the previous, consistent state): open boxes (lo, hi, codes),
+    # final boxes [(lo, hi, codes), …], evaluated count, first witness per property and
+    # decided volume per property and code (final boxes).
+    state = ((lo[None, :].copy(), hi[None, :].copy(), known0[None, :].copy()), [], 0, [None] * P, np.zeros((P, 3)))
     interrupted = False
     cols = [names.index(p) for p in props if p in names] if report is not None else []
-    fin_vol = np.zeros((P, 3))  # decided volume per property and code (final boxes)
     last_report = [time.perf_counter()]
 
     def send(done):
+        (P_lo, P_hi, P_known), _, n_eval, _, fin_vol = state
         frac = {}
         if len(P_lo):
             ov = _volumes(P_lo, P_hi, width0)
@@ -386,7 +387,8 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
     else:
         cap = min(batch, 16)
     try:
-        while len(P_lo):
+        while len(state[0][0]):
+            (P_lo, P_hi, P_known), F, n_eval, witness, fin_vol = state
             if n_eval >= max_boxes or (time_budget is not None and time.perf_counter() - t0 > time_budget):
                 budget["exhausted"] = True
                 break
@@ -400,8 +402,8 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
                 # next cut: about CALL_SECONDS of kernel time, growing at most 8-fold a step
                 cap = int(min(batch, 8 * take + 16, max(1.0, CALL_SECONDS * take / max(dt, 1e-6))))
             new = np.where(todo.astype(bool), codes, bknown).astype(np.uint8)
-            n_eval += take
             P_lo, P_hi, P_known = P_lo[take:], P_hi[take:], P_known[take:]
+            witness = list(witness)
             for j in range(P):
                 if witness[j] is None:
                     hit = np.nonzero(todo[:, j].astype(bool) & (codes[:, j] == VIOLATED))[0]
@@ -410,10 +412,9 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
             open_ = np.any((new == UNDECIDED) | (new == VIOLATED), axis=1) if refine else np.any(new == UNDECIDED, axis=1)
             splittable = np.any((bhi - blo) > mw, axis=1)
             fin = ~(open_ & splittable)
-            F_lo.append(blo[fin])
-            F_hi.append(bhi[fin])
-            F_codes.append(new[fin])
+            F = F + [(blo[fin], bhi[fin], new[fin])]
             if cols and np.any(fin):
+                fin_vol = fin_vol.copy()
                 fv = _volumes(blo[fin], bhi[fin], width0)
                 for j in cols:
                     for c in (PROVED, VIOLATED):
@@ -442,10 +443,12 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
                 # shrinks to the boxes that really hold a violation)
                 sk = np.where(sk == VIOLATED, UNDECIDED, sk).astype(np.uint8)
                 P_known = np.concatenate([P_known, np.repeat(sk, 2, axis=0)])
+            state = ((P_lo, P_hi, P_known), F, n_eval + take, witness, fin_vol)
             if report is not None and time.perf_counter() - last_report[0] >= PROGRESS_SECONDS:
                 send(False)
     except KeyboardInterrupt:
         interrupted = True
+    (P_lo, P_hi, P_known), F, n_eval, witness, _ = state
     if len(P_lo):
         # unfinished boxes: what was not decided is undecided (a parent's violation is
         # not inherited: the witness may lie in the sibling)
@@ -456,12 +459,10 @@ def _bisect(lo, hi, mw, ref, known0, evaluate, max_boxes, time_budget, batch, t0
         except KeyboardInterrupt:
             interrupted = True
     if len(P_lo):
-        F_lo.append(P_lo)
-        F_hi.append(P_hi)
-        F_codes.append(P_known)
-    lo_a = np.concatenate(F_lo) if F_lo else np.zeros((0, k))
-    hi_a = np.concatenate(F_hi) if F_hi else np.zeros((0, k))
-    codes_a = np.concatenate(F_codes) if F_codes else np.zeros((0, P), np.uint8)
+        F = F + [(P_lo, P_hi, P_known)]
+    lo_a = np.concatenate([f[0] for f in F]) if F else np.zeros((0, k))
+    hi_a = np.concatenate([f[1] for f in F]) if F else np.zeros((0, k))
+    codes_a = np.concatenate([f[2] for f in F]) if F else np.zeros((0, P), np.uint8)
     codes_a = np.where(codes_a == SKIPPED, UNDECIDED, codes_a).astype(np.uint8)
     return lo_a, hi_a, codes_a, witness, n_eval, interrupted
 
