@@ -145,6 +145,13 @@ fn case_statics(m: &CableModel, p: &[f64]) {
             (a, b.big_h.clone(), b.iterations.clone())
         });
         digest(&format!("statics{}", p.len() / 6), out.as_ref().map(|(a, h, i)| (&a[..], &h[..], &i[..])));
+        if let Some(b) = &b {
+            let fields: [(&str, &[f64]); 8] = [("H", &b.big_h), ("V", &b.v), ("V_base", &b.v_base), ("T_platform", &b.t_platform),
+                ("T_base", &b.t_base), ("lengths", &b.lengths), ("sag", &b.sag), ("residual", &b.residual)];
+            for (f, v) in fields {
+                field_change(&format!("statics{}.{f}", p.len() / 6), v);
+            }
+        }
     }
 }
 #[inline(never)]
@@ -203,6 +210,30 @@ fn digest(name: &str, r: Option<(&[f64], &[f64], &[u32])>) {
         }
     }
 }
+/// With `PROBE_DIGEST=<file>`: the largest relative change of one output field against
+/// `<file>.<name>` (written on the first run), and how many entries changed bits.
+fn field_change(name: &str, v: &[f64]) {
+    let Some(path) = std::env::var_os("PROBE_DIGEST").and_then(|p| p.into_string().ok()).filter(|p| !p.is_empty()) else { return };
+    let file = format!("{path}.{name}");
+    match std::fs::read(&file) {
+        Ok(bytes) => {
+            let old: Vec<f64> = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect();
+            let (mut d, mut n) = (0.0f64, 0usize);
+            for (a, b) in old.iter().zip(v) {
+                if a.to_bits() != b.to_bits() && !(a.is_nan() && b.is_nan()) {
+                    n += 1;
+                    d = d.max(((a - b) / a.abs().max(f64::MIN_POSITIVE)).abs());
+                }
+            }
+            println!("  {name}: {n} of {} changed, max rel. change {d:.3e}", v.len());
+        }
+        Err(_) => {
+            let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+            let _ = std::fs::write(&file, bytes);
+        }
+    }
+}
+
 #[inline(never)]
 fn case_accuracy_bound(m: &CableModel, p: &[f64]) {
     let tol = parakin::accuracy::CableTolerances { dl: vec![1e-3; 6], dp_platform: vec![1e-3; 18], dp_base: vec![1e-3; 18] };

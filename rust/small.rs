@@ -84,6 +84,51 @@ pub fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f
     Some(b)
 }
 
+/// [`solve`] for `M` right-hand sides at once (the columns of `b`, each solved with
+/// exactly the arithmetic of [`solve`]: one factorisation, bitwise the same solutions).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub fn solve_multi<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {
+    for k in 0..N {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..N {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in (k + 1)..N {
+            let f = a[i][k] * inv;
+            for j in (k + 1)..N {
+                a[i][j] += -a[k][j] * f;
+            }
+            for c in 0..M {
+                b[i][c] += -b[k][c] * f;
+            }
+        }
+    }
+    for i in (0..N).rev() {
+        for c in 0..M {
+            let x = b[i][c] / a[i][i];
+            b[i][c] = x;
+            for r in 0..i {
+                b[r][c] += -x * a[r][i];
+            }
+        }
+    }
+    Some(b)
+}
+
 /// One elimination step of [`solve6`] (constant loop bounds: fully unrolled).
 macro_rules! solve_step {
     ($a:ident, $b:ident, $k:literal) => {{

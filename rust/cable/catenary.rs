@@ -364,7 +364,8 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     if !(s > 0.0) {
         return Catenary::nan(s, h, big_h, q, CableState::Vertical);
     }
-    let Core { u, psi, dd, len, v, vb, .. } = core(s, h, big_h, q);
+    let cr = core(s, h, big_h, q);
+    let Core { u, dd, len, v, vb, .. } = cr;
     let m = (h / dd).asinh();
     // Eq. 5-6 parameters; z = k ch(x/k + c2) + c1 holds for either sign of q (q < 0, a
     // buoyant cable, gives k < 0); q = 0 (straight) has none: k = ±∞, c1 = c2 = NaN
@@ -375,16 +376,7 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     } else {
         (f64::INFINITY, f64::NAN, f64::NAN)
     };
-    // x_sag = s/2 + k ξ, ξ = asinh(h/s) − asinh(h/(sψ)); k ξ = (s/2)(ξ/u), stable for u → 0
-    let xx = h / s;
-    let yy = h / dd;
-    let sx = (1.0 + xx * xx).sqrt();
-    let sy = (1.0 + yy * yy).sqrt();
-    let den = xx * sy + yy * sx;
-    let dxy_over_u = xx * shc_m1_over_u(u) / psi;
-    let w_over_u = if den != 0.0 { dxy_over_u * (xx + yy) / den } else { 0.0 };
-    let xi_over_u = asinhc(w_over_u * u) * w_over_u;
-    let x_sag = s / 2.0 + s / 2.0 * xi_over_u;
+    let (x_sag, sag) = sag_point(s, h, &cr, m);
     let mut c = Catenary {
         s,
         h,
@@ -411,7 +403,7 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
         platform_share: 0.0,
         state: if v <= 0.0 || v.is_nan() { CableState::Drooping } else { CableState::Ok },
     };
-    c.sag = h / s * x_sag - c.z(x_sag);
+    c.sag = sag;
     c.x_low = if u != 0.0 {
         s / 2.0 - s / (2.0 * u) * m
     } else if m == 0.0 {
@@ -446,26 +438,78 @@ pub fn catenary_statics_outputs(s: f64, h: f64, big_h: f64, q: f64) -> Option<[f
     if !(big_h > 0.0) || !(s > 0.0) {
         return None;
     }
-    let Core { u, psi, dd, len, v, vb, .. } = core(s, h, big_h, q);
+    statics_outputs_of(s, h, big_h, &core(s, h, big_h, q))
+}
+
+/// [`catenary_statics_outputs`] from the [`Core`] a solver already evaluated at the same
+/// `(s, h, H, q)` (the same values, bitwise: no second hyperbolic evaluation).
+#[inline]
+pub(crate) fn catenary_statics_outputs_core(s: f64, h: f64, big_h: f64, c: &Core) -> Option<[f64; 6]> {
+    if !(big_h > 0.0) || !(s > 0.0) {
+        return None;
+    }
+    statics_outputs_of(s, h, big_h, c)
+}
+
+#[inline]
+fn statics_outputs_of(s: f64, h: f64, big_h: f64, c: &Core) -> Option<[f64; 6]> {
+    let (v, vb, len) = (c.v, c.vb, c.len);
     let (tp, tb) = (hyp(big_h, v), hyp(big_h, vb));
     let physical = [len, v, vb, tp, tb, vb / big_h, -v / big_h];
     if physical.iter().any(|x| !x.is_finite()) {
         return None;
     }
-    let m = (h / dd).asinh();
+    let (_, sag) = sag_point(s, h, c, f64::NAN);
+    Some([v, vb, tp, tb, len, sag])
+}
+
+/// The point of maximum sag below the chord and the sag there: `(x_sag, sag)`.
+/// `x_sag = s/2 + k ξ`, `ξ = asinh(h/s) − asinh(h/(sψ))`, `k ξ = (s/2)(ξ/u)` (stable for
+/// u → 0); `sag = (h/s) x_sag − z(x_sag)`, `z(x) = x shc(t) sh(m − u + t)`, `t = x u/s`
+/// (Eq. 5). For |u|, |t| < 20 the hyperbolic functions of `m − u + t` come from those of
+/// u (the core's), of t (one `expm1`) and of m (`sh m = h/(s ψ)`, `ch m = √(1 + sh² m)`):
+/// no `asinh(h/(s ψ))`, no second `sinh`. `m` is that asinh if the caller has it (NaN:
+/// computed here when needed).
+#[inline]
+fn sag_point(s: f64, h: f64, c: &Core, m: f64) -> (f64, f64) {
+    let Core { u, sh, ch, psi, dd, .. } = *c;
     let xx = h / s;
     let yy = h / dd;
     let sx = (1.0 + xx * xx).sqrt();
     let sy = (1.0 + yy * yy).sqrt();
     let den = xx * sy + yy * sx;
-    let dxy_over_u = xx * shc_m1_over_u(u) / psi;
+    let fast = u.abs() < 20.0;
+    // (ψ − 1)/u: the series below SMALL, else from the core's ψ
+    let pm1 = if u.abs() < SMALL || !fast { shc_m1_over_u(u) } else { (psi - 1.0) / u };
+    let dxy_over_u = xx * pm1 / psi;
     let w_over_u = if den != 0.0 { dxy_over_u * (xx + yy) / den } else { 0.0 };
-    let xi_over_u = asinhc(w_over_u * u) * w_over_u;
+    let xi_over_u = asinhc_fast(w_over_u * u) * w_over_u;
     let x_sag = s / 2.0 + s / 2.0 * xi_over_u;
-    // Catenary::z(x_sag)
     let t = x_sag * u / s;
-    let z = x_sag * shc(t) * (m - u + t).sinh();
-    Some([v, vb, tp, tb, len, h / s * x_sag - z])
+    let z = if fast && t.abs() < 20.0 {
+        let (sht, cht) = sinh_cosh(t);
+        let shc_t = if t == 0.0 { 1.0 } else { sht / t };
+        // sh(c2 + t), c2 = m − u: sh c2 = sh m ch u − ch m sh u, ch c2 = ch m ch u − sh m sh u
+        let (sh2, ch2) = (yy * ch - sy * sh, sy * ch - yy * sh);
+        x_sag * shc_t * (sh2 * cht + ch2 * sht)
+    } else {
+        let m = if m.is_nan() { yy.asinh() } else { m };
+        x_sag * shc(t) * (m - u + t).sinh()
+    };
+    (x_sag, xx * x_sag - z)
+}
+
+/// asinh(w)/w (= 1 at w = 0) as `log1p(|w| + w²/(1 + √(1 + w²)))/|w|` (no `hypot`) where
+/// w² neither overflows nor underflows; [`asinhc`] elsewhere.
+#[inline]
+fn asinhc_fast(w: f64) -> f64 {
+    let a = w.abs();
+    if a > 1e-150 && a < 1e150 {
+        let a2 = a * a;
+        (a + a2 / (1.0 + (1.0 + a2).sqrt())).ln_1p() / a
+    } else {
+        asinhc(w)
+    }
 }
 
 /// dV/dH of the platform-end vertical force at fixed anchors (Newton Jacobian):
@@ -478,8 +522,8 @@ pub fn catenary_dv_dh(s: f64, h: f64, big_h: f64, q: f64) -> f64 {
 /// The quantities of [`catenary_from_h`] that the statics solvers need at every
 /// iterate, from one `sinh_cosh`: `u`, `sh u`, `ch u`, `ψ = sh(u)/u`, `s ψ`, the length
 /// `S = √(h² + (s ψ)²)` and the vertical end forces.
-#[derive(Debug, Clone, Copy)]
-struct Core {
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Core {
     u: f64,
     sh: f64,
     ch: f64,
@@ -526,6 +570,20 @@ impl Core {
         // ... or test them as catenary_from_h does
         [self.len, v, vb, hyp(big_h, v), hyp(big_h, vb), vb / big_h, -v / big_h].iter().all(|x| x.is_finite())
     }
+}
+
+/// [`catenary_v_dv`] and the [`Core`] it evaluated (for [`catenary_statics_outputs_core`]
+/// at the same point; a default core where V is NaN for H ≤ 0 or s ≤ 0).
+#[inline]
+pub(crate) fn catenary_v_dv_core(s: f64, h: f64, big_h: f64, q: f64) -> (f64, f64, Core) {
+    if !(big_h > 0.0) || !(s > 0.0) {
+        return (f64::NAN, f64::NAN, Core::default());
+    }
+    let c = core(s, h, big_h, q);
+    if !c.physical(big_h) {
+        return (f64::NAN, c.dv_dh(s, h), c);
+    }
+    (c.v, c.dv_dh(s, h), c)
 }
 
 /// `V` of [`catenary_from_h`] (the same value, NaN in the same cases) and `dV/dH` of

@@ -24,7 +24,7 @@
 //! bitwise identical; they differ from cold-started results by rounding only.
 
 use super::catenary::{
-    catenary_from_h, catenary_statics_outputs, catenary_v_dv, elastic_endpoint, elastic_jacobian, elastic_stretched_length, state_of,
+    catenary_from_h, catenary_statics_outputs, catenary_statics_outputs_core, catenary_v_dv, catenary_v_dv_core, Core, elastic_endpoint, elastic_jacobian, elastic_stretched_length, state_of,
     CableState,
 };
 use super::kinematics::{inverse_kinematics, CableData};
@@ -233,7 +233,7 @@ pub fn geometry(model: &CableModel, data: &mut CableData, pose: &[f64; 6], q: &[
     let mut qsum = 0.0;
     for i in 0..6 {
         let l = data.l[i];
-        let s = l.x.hypot(l.y);
+        let s = super::catenary::hyp(l.x, l.y);
         // a vertical cable has no catenary plane (H = 0): degenerate for this solver
         if !(s > 1e-12 * data.lengths[i]) {
             return Err(Status::Singular);
@@ -309,6 +309,10 @@ struct Inext {
     big_h: [f64; 6],
     converged: bool,
     iterations: usize,
+    /// The catenary cores at `big_h` (Newton: from its last evaluation), if evaluated.
+    cores: Option<[Core; 6]>,
+    /// The max-norm of the equilibrium residual at `big_h` (Newton: its last one).
+    residual: Option<f64>,
 }
 
 fn v_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> [f64; 6] {
@@ -319,29 +323,39 @@ fn v_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> [f64; 6] {
     v
 }
 
-/// `V_i` and `dV_i/dH_i` of every cable at `big_h` (one hyperbolic evaluation per cable).
-fn v_dv_of(g: &Geometry, big_h: &[f64; 6], q: &[f64]) -> ([f64; 6], [f64; 6]) {
-    let mut v = [0.0; 6];
-    let mut dv = [0.0; 6];
+/// `V_i`, `dV_i/dH_i` and the catenary core of every cable at `big_h` (one hyperbolic
+/// evaluation per cable), into the caller's arrays.
+#[inline(always)]
+fn v_dv_into(g: &Geometry, big_h: &[f64; 6], q: &[f64], v: &mut [f64; 6], dv: &mut [f64; 6], c: &mut [Core; 6]) {
     for i in 0..6 {
-        (v[i], dv[i]) = catenary_v_dv(g.s[i], g.h[i], big_h[i], q[i]);
+        (v[i], dv[i], c[i]) = catenary_v_dv_core(g.s[i], g.h[i], big_h[i], q[i]);
     }
-    (v, dv)
 }
 
 fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize) -> Inext {
-    let mut big_h = h0;
-    // dV/dH at the current iterate, evaluated together with V (the Jacobian reuses it)
-    let (v0, mut dvh) = v_dv_of(g, &big_h, q);
-    let mut r = equilibrium_residual(g, &big_h, &v0);
+    // two buffers of (H, V, dV/dH, cores): the current iterate and the trial point; the
+    // Jacobian reuses dV/dH of the accepted trial, the reported outputs its cores
+    let mut hb = [h0; 2];
+    let mut vb = [[0.0; 6]; 2];
+    let mut db = [[0.0; 6]; 2];
+    let mut cb = [[Core::default(); 6]; 2];
+    let mut cur = 0usize;
+    {
+        let (v, d, c) = (&mut vb[0], &mut db[0], &mut cb[0]);
+        v_dv_into(g, &hb[0], q, v, d, c);
+    }
+    let mut r = equilibrium_residual(g, &hb[0], &vb[0]);
+    let mut rr = inf_norm(&r);
     let mut converged = false;
     let mut it = 0;
     for k in 1..=max_iter {
-        if inf_norm(&r) <= tol * g.scale {
+        if rr <= tol * g.scale {
             converged = true;
             break;
         }
         it = k;
+        let nxt = 1 - cur;
+        let (big_h, dvh) = (hb[cur], db[cur]);
         let mut jac = [[0.0; 6]; 6];
         for i in 0..6 {
             let col = wrench_col(&g.rb[i], &(-g.e[i] + Vector3::new(0.0, 0.0, dvh[i])));
@@ -359,28 +373,31 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
                 lam = lam.min(0.9 * big_h[i] / -dh[i]);
             }
         }
-        let nr = inf_norm(&r);
-        let mut hn = big_h;
+        let nr = rr;
         let mut rn = r;
-        let mut dvn = dvh;
+        let mut rrn = rr;
         for _ in 0..60 {
+            let mut hn = big_h;
             for i in 0..6 {
                 hn[i] = big_h[i] + lam * dh[i];
             }
-            let (vn, d) = v_dv_of(g, &hn, q);
-            dvn = d;
-            rn = equilibrium_residual(g, &hn, &vn);
-            if inf_norm(&rn) <= nr || nr <= tol * g.scale {
+            hb[nxt] = hn;
+            {
+                let (v, d, c) = (&mut vb[nxt], &mut db[nxt], &mut cb[nxt]);
+                v_dv_into(g, &hn, q, v, d, c);
+            }
+            rn = equilibrium_residual(g, &hn, &vb[nxt]);
+            rrn = inf_norm(&rn);
+            if rrn <= nr || nr <= tol * g.scale {
                 break;
             }
             lam *= 0.5;
         }
         let step = (0..6).fold(0.0f64, |a, i| a.max((lam * dh[i]).abs()));
-        big_h = hn;
+        cur = nxt;
         r = rn;
-        dvh = dvn;
-        let rr = inf_norm(&r);
-        if rr <= tol * g.scale || step <= tol * max_abs(&big_h) {
+        rr = rrn;
+        if rr <= tol * g.scale || step <= tol * max_abs(&hb[cur]) {
             converged = rr <= 1e-8 * g.scale;
             break;
         }
@@ -388,7 +405,7 @@ fn newton_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize
             break;
         }
     }
-    Inext { big_h, converged, iterations: it }
+    Inext { big_h: hb[cur], converged, iterations: it, cores: Some(cb[cur]), residual: Some(rr) }
 }
 
 fn paper_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize) -> Inext {
@@ -428,17 +445,51 @@ fn paper_inext(g: &Geometry, q: &[f64], h0: [f64; 6], tol: f64, max_iter: usize)
         let r = equilibrium_residual(g, &big_h, &v_of(g, &big_h, q));
         converged = inf_norm(&r) <= 1e-8 * g.scale;
     }
-    Inext { big_h, converged, iterations: it }
+    Inext { big_h, converged, iterations: it, cores: None, residual: None }
 }
 
-fn cold_guess(g: &Geometry) -> Option<([f64; 6], bool)> {
-    let f = straight_tensions(g)?;
-    let mut h = [0.0; 6];
+/// The cold start: `(straight H, bad, start)`. The straight massless solution `Jᵀ f = w`
+/// gives `H = f s/|l|` (`bad`: some H ≤ 0, then the start is [`clamp_guess`] of it). Else
+/// the start is the solution with half of each cable's weight hung at its platform end
+/// (`V ≈ −H h/s − q |l|/2`, the small-u catenary: `Jᵀ f = w − Σ (q_i |l_i|/2) [ẑ; rb_i × ẑ]`,
+/// the same factorisation), unless that has a non-positive H: within O(u²) of the
+/// catenary's H, one Newton step less than from the straight H.
+fn cold_guess(g: &Geometry, q: &[f64]) -> Option<([f64; 6], bool, [f64; 6])> {
+    let a: [[f64; 6]; 6] = std::array::from_fn(|r| std::array::from_fn(|c| g.jt[(r, c)]));
+    let mut b = [[0.0; 2]; 6];
+    for k in 0..6 {
+        b[k][0] = g.w[k];
+    }
     for i in 0..6 {
-        h[i] = f[i] * g.s[i] / g.chord[i];
+        // (q |l|/2) [ẑ; rb × ẑ], rb × ẑ = (rb_y, −rb_x, 0)
+        let hw = 0.5 * q[i] * g.chord[i];
+        b[2][1] -= hw;
+        b[3][1] -= hw * g.rb[i].y;
+        b[4][1] += hw * g.rb[i].x;
+    }
+    for k in 0..6 {
+        b[k][1] += g.w[k];
+    }
+    let x = crate::small::solve_multi(a, b)?;
+    // the straight solution: straight_tensions' (the same arithmetic)
+    if !x.iter().all(|r| r[0].is_finite()) {
+        return None;
+    }
+    let mut h = [0.0; 6];
+    let mut hw = [0.0; 6];
+    for i in 0..6 {
+        h[i] = x[i][0] * g.s[i] / g.chord[i];
+        hw[i] = x[i][1] * g.s[i] / g.chord[i];
     }
     let bad = h.iter().any(|x| !(*x > 0.0));
-    Some((h, bad))
+    let start = if bad {
+        clamp_guess(&h)
+    } else if hw.iter().all(|x| *x > 0.0 && x.is_finite()) {
+        hw
+    } else {
+        h
+    };
+    Some((h, bad, start))
 }
 
 fn clamp_guess(h: &[f64; 6]) -> [f64; 6] {
@@ -453,12 +504,19 @@ fn clamp_guess(h: &[f64; 6]) -> [f64; 6] {
 }
 
 /// Fill the per-cable results of an inextensible solution.
-fn finish_inext(model: &CableModel, g: &Geometry, q: &[f64], big_h: &[f64; 6], converged: bool, iterations: usize) -> Pose6 {
+///
+/// `cores` / `residual`: the catenary cores and the residual max-norm a solver already
+/// evaluated at `big_h` (the same values as evaluated here: reused, not recomputed).
+fn finish_inext(model: &CableModel, g: &Geometry, q: &[f64], big_h: &[f64; 6], cores: Option<&[Core; 6]>, residual: Option<f64>, converged: bool, iterations: usize) -> Pose6 {
     let mut out = Pose6::nan(Status::Ok);
     let mut all_pos = true;
     for i in 0..6 {
         // the outputs of catenary_from_h (bitwise), NaN where it has none
-        let [v, v_base, t_platform, t_base, length, sag] = catenary_statics_outputs(g.s[i], g.h[i], big_h[i], q[i]).unwrap_or([f64::NAN; 6]);
+        let outs = match cores {
+            Some(c) => catenary_statics_outputs_core(g.s[i], g.h[i], big_h[i], &c[i]),
+            None => catenary_statics_outputs(g.s[i], g.h[i], big_h[i], q[i]),
+        };
+        let [v, v_base, t_platform, t_base, length, sag] = outs.unwrap_or([f64::NAN; 6]);
         out.big_h[i] = big_h[i];
         out.v[i] = v;
         out.v_base[i] = v_base;
@@ -474,7 +532,13 @@ fn finish_inext(model: &CableModel, g: &Geometry, q: &[f64], big_h: &[f64; 6], c
         out.cable_status[i] = cable_status_code(st, t_platform, t_base, model.f_min[i], model.f_max[i]);
         all_pos &= big_h[i] > 0.0;
     }
-    out.residual = if all_pos { inf_norm(&equilibrium_residual(g, big_h, &out.v)) } else { f64::INFINITY };
+    out.residual = if !all_pos {
+        f64::INFINITY
+    } else if let Some(r) = residual {
+        r
+    } else {
+        inf_norm(&equilibrium_residual(g, big_h, &out.v))
+    };
     out.converged = converged && all_pos && out.residual <= 1e-8 * g.scale;
     out.converged &= all_finite(&out);
     out.iterations = iterations;
@@ -506,22 +570,21 @@ fn solve_inext(model: &CableModel, g: &Geometry, q: &[f64], opt: &StaticsOptions
             let mut h0 = [0.0; 6];
             h0.copy_from_slice(&w[..6]);
             let r = run(h0);
-            let out = finish_inext(model, g, q, &r.big_h, r.converged, r.iterations);
+            let out = finish_inext(model, g, q, &r.big_h, r.cores.as_ref(), r.residual, r.converged, r.iterations);
             if out.converged {
                 return out;
             }
         }
     }
-    let (h0, bad) = match cold_guess(g) {
+    let (h0, bad, start) = match cold_guess(g, q) {
         Some(x) => x,
         None => return Pose6::nan(Status::Singular),
     };
-    let start = if bad { clamp_guess(&h0) } else { h0 };
     let r = run(start);
-    let out = finish_inext(model, g, q, &r.big_h, r.converged, r.iterations);
+    let out = finish_inext(model, g, q, &r.big_h, r.cores.as_ref(), r.residual, r.converged, r.iterations);
     if bad && !out.converged {
         // report the straight massless H with its non-positive entries (slack), honestly
-        let mut o = finish_inext(model, g, q, &h0, false, r.iterations);
+        let mut o = finish_inext(model, g, q, &h0, None, None, false, r.iterations);
         o.residual = f64::INFINITY;
         // the straight solution already needs a pushing cable: no taut equilibrium
         o.status = Status::Slack;
@@ -1133,7 +1196,11 @@ mod tests {
         }
         let ic: u32 = cold.iterations.iter().sum();
         let iw: u32 = warm.iterations.iter().sum();
-        assert!(iw < ic, "warm {iw} cold {ic}");
+        // the warm start never costs iterations; the cold start (the straight solution with
+        // half the cable weights hung at the platform, within O(u²) of H) needs two Newton
+        // steps here (three from the straight massless H), as many as the warm start
+        assert!(iw <= ic, "warm {iw} cold {ic}");
+        assert!(cold.iterations.iter().all(|&k| k <= 2), "{:?}", cold.iterations);
     }
 
     #[test]
