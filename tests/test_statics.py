@@ -192,7 +192,12 @@ def test_newton_and_paper_agree_on_trajectory_and_warm_start():
     assert np.all(a.converged) and np.all(b.converged) and np.all(w.converged)
     np.testing.assert_allclose(a.H, b.H, rtol=1e-10)
     np.testing.assert_allclose(a.H, w.H, rtol=1e-10)
-    assert w.iterations.sum() < a.iterations.sum()
+    # the cold start (the straight solution with half of each cable's weight hung at the
+    # platform, within O(u²) of H) takes two Newton steps per pose here, the straight
+    # massless start three; the warm start (previous H, or the secant of the last two) never
+    # needs more on this coarse (5 s) trajectory
+    assert np.all(a.iterations <= 2)
+    assert w.iterations.sum() <= a.iterations.sum()
     assert np.all(a.H > 0) and np.all(a.status == pk.Status.OK)
 
 

@@ -19,7 +19,9 @@
 //!
 //! Warm start ([`StaticsOptions::warm_start`]): within each fixed chunk of
 //! [`crate::batch::CHUNK`] rows, row r starts from the converged solution of row r − 1
-//! (the first row of each chunk, and any row whose warm-started solve fails, start cold).
+//! (the catenary: first from the secant prediction `2 H_{r−1} − H_{r−2}` when rows r − 1
+//! and r − 2 both converged, then from `H_{r−1}`; the first row of each chunk, and any row
+//! whose warm-started solves fail, start cold).
 //! Chunk boundaries do not depend on the thread count, so serial and parallel results stay
 //! bitwise identical; they differ from cold-started results by rounding only.
 
@@ -566,6 +568,18 @@ fn solve_inext(model: &CableModel, g: &Geometry, q: &[f64], opt: &StaticsOptions
         Method::Paper => paper_inext(g, q, h0, opt.tol, opt.max_iter),
     };
     if let Some(w) = warm {
+        // (H of row r − 1, H of row r − 2): first the secant prediction 2 H₁ − H₂ (one
+        // Newton step on a smooth trajectory instead of two), then H₁ itself
+        if w.len() >= 12 {
+            let h0: [f64; 6] = std::array::from_fn(|i| 2.0 * w[i] - w[6 + i]);
+            if h0.iter().all(|x| *x > 0.0 && x.is_finite()) {
+                let r = run(h0);
+                let out = finish_inext(model, g, q, &r.big_h, r.cores.as_ref(), r.residual, r.converged, r.iterations);
+                if out.converged {
+                    return out;
+                }
+            }
+        }
         if w.len() >= 6 && w[..6].iter().all(|x| *x > 0.0 && x.is_finite()) {
             let mut h0 = [0.0; 6];
             h0.copy_from_slice(&w[..6]);
@@ -1034,9 +1048,14 @@ pub fn statics_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], opt: &St
     let kernel = |(data, warm): &mut (CableData, Vec<f64>), pose: &[f64; 6], mut o: StaticsOut<'_>| {
         let w = if opt.warm_start && !warm.is_empty() { Some(&warm[..]) } else { None };
         let res = solve_pose6(model, data, pose, opt, w);
+        // the catenary keeps the last two solutions (the secant start), if both converged
+        let prev: Option<[f64; 6]> = (opt.kind == CableKind::Catenary && warm.len() >= 6).then(|| std::array::from_fn(|i| warm[i]));
         warm.clear();
         if opt.warm_start && res.converged {
             warm.extend_from_slice(&res.big_h);
+            if let Some(p) = prev {
+                warm.extend_from_slice(&p);
+            }
             if opt.kind == CableKind::Elastic {
                 warm.extend_from_slice(&res.v);
                 warm.extend_from_slice(&res.unstretched);
@@ -1196,10 +1215,10 @@ mod tests {
         }
         let ic: u32 = cold.iterations.iter().sum();
         let iw: u32 = warm.iterations.iter().sum();
-        // the warm start never costs iterations; the cold start (the straight solution with
-        // half the cable weights hung at the platform, within O(u²) of H) needs two Newton
-        // steps here (three from the straight massless H), as many as the warm start
-        assert!(iw <= ic, "warm {iw} cold {ic}");
+        // the cold start (the straight solution with half the cable weights hung at the
+        // platform, within O(u²) of H) needs two Newton steps here (three from the
+        // straight massless H); the warm start's secant prediction one
+        assert!(iw < ic, "warm {iw} cold {ic}");
         assert!(cold.iterations.iter().all(|&k| k <= 2), "{:?}", cold.iterations);
     }
 

@@ -63,7 +63,8 @@ fn sym_eigen_sorted(m: Matrix3<f64>) -> ([f64; 3], Matrix3<f64>) {
     (vals, vecs)
 }
 
-/// Eigenvalues (ascending) of a symmetric 3 × 3 matrix in closed form (Smith 1961) and
+/// Eigenvalues (ascending) of a symmetric 3 × 3 matrix (Smith 1961 normalisation, the
+/// smallest by Newton on the characteristic cubic, the others from the deflated quadratic) and
 /// the unit eigenvector of the smallest one from cross products of the rows of
 /// `S − λ_min I`. Returns `None` when the two smallest eigenvalues are too close
 /// (relative gap < 1e-4) for the cross-product vector to be accurate: the caller then
@@ -78,9 +79,29 @@ fn sym3_smallest_closed_form(s: &Matrix3<f64>) -> Option<([f64; 3], Vector3<f64>
     }
     let b = (s - Matrix3::identity() * q) / p;
     let r = (b.determinant() / 2.0).clamp(-1.0, 1.0);
-    let phi = r.acos() / 3.0;
-    let l_max = q + 2.0 * p * phi.cos();
-    let l_min = q + 2.0 * p * (phi + 2.0 * std::f64::consts::FRAC_PI_3).cos();
+    // B = (S − q I)/p has trace 0 and |B|² = 6: its eigenvalues are the roots of
+    // f(β) = β³ − 3β − 2r, all in [−2, 2], the smallest in [−2, −1]. Newton from
+    // β₀ = −1 − √(2(1 − r)/3) (f(β₀) = −δ³ ≤ 0, δ = √(2(1 − r)/3): left of every root,
+    // where f is increasing and concave, so the iterates rise monotonically to the
+    // smallest root) instead of 2 cos((acos r + 2π)/3): no acos, no cos
+    let mut beta = -1.0 - (2.0 * (1.0 - r) / 3.0).sqrt();
+    for _ in 0..12 {
+        let b2 = beta * beta;
+        let fp = 3.0 * (b2 - 1.0);
+        let f = (b2 - 3.0) * beta - 2.0 * r;
+        if !(fp > 0.0) {
+            break;
+        }
+        let d = f / fp;
+        beta -= d;
+        if !(d.abs() > 4.0 * f64::EPSILON) {
+            break;
+        }
+    }
+    // the other two roots from f(β) = (β − β₁)(β² + β₁ β + β₁² − 3)
+    let disc = (12.0 - 3.0 * beta * beta).max(0.0).sqrt();
+    let l_min = q + p * beta;
+    let l_max = q + p * (0.5 * (disc - beta));
     let l_mid = 3.0 * q - l_max - l_min;
     let scale = l_max.abs().max(l_min.abs()).max(f64::MIN_POSITIVE);
     if !(l_mid - l_min > 1e-4 * scale) {
@@ -131,6 +152,33 @@ pub fn lcaa_lines_impl(lines: &[Vector6<f64>], fast: bool) -> Option<Lcaa> {
     // rest of the Gram sums; a scalar upper-triangle version that skips the lines at
     // infinity, and a branch-free finiteness test (Σ 0·v = 0), measured more instructions
     // than these vectorised full products and the 27 tests)
+    lcaa_of_gram(lines, m11, m12, m22, fast)
+}
+
+/// [`lcaa_lines`] of the six governing lines of the H4 (columns of `J_S`, Eq. 51): the
+/// Gram sums skip the zero directions of the two lines at infinity `[0; S_C]` (the same
+/// sums as [`lcaa_lines`] otherwise, in the same order).
+fn lcaa_h4(lines: &[Vector6<f64>; 6]) -> Option<Lcaa> {
+    let mut m22 = Matrix3::zeros();
+    let mut m11 = Matrix3::zeros();
+    let mut m12 = Matrix3::zeros();
+    for li in &lines[..4] {
+        let l = Vector3::new(li[0], li[1], li[2]);
+        let lb = Vector3::new(li[3], li[4], li[5]);
+        m22 += l * l.transpose();
+        m11 += lb * lb.transpose();
+        m12 += lb * l.transpose();
+    }
+    for li in &lines[4..] {
+        let lb = Vector3::new(li[3], li[4], li[5]);
+        m11 += lb * lb.transpose();
+    }
+    lcaa_of_gram(lines, m11, m12, m22, true)
+}
+
+/// The LCAA from the Gram blocks `M11 = Σ l̄ l̄ᵀ`, `M12 = Σ l̄ lᵀ`, `M22 = Σ l lᵀ` of `lines`.
+#[inline(always)]
+fn lcaa_of_gram(lines: &[Vector6<f64>], m11: Matrix3<f64>, m12: Matrix3<f64>, m22: Matrix3<f64>, fast: bool) -> Option<Lcaa> {
     let finite = |m: &Matrix3<f64>| m.as_slice().iter().all(|v| v.is_finite());
     if !(finite(&m11) && finite(&m12) && finite(&m22)) {
         return None;
@@ -257,7 +305,7 @@ pub fn lcaa_into(
     let input = Fixed::<4>::new("poses", poses)?;
     batch::run(exec, &input, out, status, || (), |_, p, mut o| {
         let res = match line_geometry(model, u, p, branch) {
-            Ok(g) => lcaa_lines(&governing_line_columns(&g)).ok_or(Status::Singular),
+            Ok(g) => lcaa_h4(&governing_line_columns(&g)).ok_or(Status::Singular),
             Err(st) => Err(st),
         };
         match res {
@@ -362,6 +410,9 @@ mod tests {
             let Ok(g) = crate::h4::lines::line_geometry(&m, &u, &pose, &[1.0; 4]) else { continue };
             let cols = crate::h4::lines::columns(&governing_lines_of(&g));
             let (a, b) = (lcaa_lines_impl(&cols, true).unwrap(), lcaa_lines_impl(&cols, false).unwrap());
+            // the batched path's Gram skips the zero directions of the lines at infinity:
+            // the same sums (exact zeros left out), the same results
+            assert_eq!(lcaa_h4(&cols).unwrap(), a);
             if b.eigenvalues[1] - b.eigenvalues[0] < 1e-4 * b.eigenvalues[2] {
                 continue;
             }

@@ -21,7 +21,6 @@
 //! - rank `J_S[:, :4] < 4` iff `(C2 − C1)·(S_1 × S_2) = 0` and `(C1 − C2)·(S_3 × S_4) = 0`
 //!   (two planar pencils sharing the line C1C2: Grassmann condition 3b).
 
-use super::kinematics::{ball_joint, inverse_kinematics};
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::status::Status;
@@ -71,19 +70,38 @@ pub fn line_geometry(
     pose: &[f64; 4],
     branch: &[f64; 4],
 ) -> std::result::Result<H4LineGeometry, Status> {
-    let ik = inverse_kinematics(model, pose, branch);
-    if ik.status != Status::Ok {
-        return Err(ik.status);
+    // the inverse kinematics fused in (the expressions of `inverse_kinematics` and
+    // `ball_joint`, bitwise, with one sin_cos and each ball joint computed once)
+    if pose.iter().any(|v| !v.is_finite()) {
+        return Err(Status::InvalidInput);
     }
     let (sn_t, cs_t) = pose[3].sin_cos();
+    let ball = |i: usize| {
+        Vector3::new(
+            pose[0] + model.h * model.e1[i] * cs_t,
+            pose[1] + model.h * model.e1[i] * sn_t + model.d * model.e2[i],
+            pose[2],
+        )
+    };
+    let bj = [ball(0), ball(1), ball(2), ball(3)];
+    let mut q = [0.0; 4];
+    for i in 0..4 {
+        let d = bj[i] - model.rail_origins[i];
+        let dz = d.dot(&model.rail_dirs[i]);
+        let disc = dz * dz + model.rod_lengths[i] * model.rod_lengths[i] - d.norm_squared();
+        if !(disc >= 0.0 && disc.is_finite()) {
+            return Err(Status::Unreachable);
+        }
+        q[i] = dz + branch[i] * disc.sqrt();
+    }
     let v = Vector3::z();
     let mut s = [Vector3::zeros(); 4];
     let mut bc = [Vector3::zeros(); 4];
     let mut sn = [Vector3::zeros(); 4];
     let mut singular = false;
     for i in 0..4 {
-        let a = model.rail_origins[i] + ik.q[i] * model.rail_dirs[i];
-        let ab = ball_joint(model, pose, i) - a;
+        let a = model.rail_origins[i] + q[i] * model.rail_dirs[i];
+        let ab = bj[i] - a;
         let m = ab.norm();
         if !(m > 0.0) {
             return Err(Status::Singular);
@@ -110,7 +128,7 @@ pub fn line_geometry(
     if singular {
         return Err(Status::Singular);
     }
-    Ok(H4LineGeometry { q: ik.q, s, bc, c_raw, sc })
+    Ok(H4LineGeometry { q, s, bc, c_raw, sc })
 }
 
 /// The governing-line matrix `J_S` (Eq. 51), columns `[S_i; BC_i × S_i]`, `[0; S_C1]`,
@@ -554,6 +572,39 @@ mod tests {
         let u = u_chapter();
         assert_eq!(line_geometry(&m, &u, &[500.0, 0.0, -42.0, 0.0], &UP).unwrap_err(), Status::Unreachable);
         assert_eq!(line_geometry(&m, &u, &[f64::NAN, 0.0, -42.0, 0.0], &UP).unwrap_err(), Status::InvalidInput);
+    }
+
+    #[test]
+    fn fused_ik_is_the_inverse_kinematics() {
+        // line_geometry computes the IK itself (one sin_cos): the same q, bitwise, and
+        // UNREACHABLE exactly where inverse_kinematics reports it
+        use crate::h4::kinematics::inverse_kinematics;
+        let m = H4Model::chapter_example();
+        let u = u_chapter();
+        let mut s = 3u64;
+        let (mut n_ok, mut n_unreach) = (0, 0);
+        for _ in 0..500 {
+            let mut r = || {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                ((s >> 11) as f64) / ((1u64 << 53) as f64)
+            };
+            let pose = [-40.0 + 80.0 * r(), -40.0 + 80.0 * r(), -60.0 + 40.0 * r(), -3.0 + 6.0 * r()];
+            let br = [if r() < 0.5 { 1.0 } else { -1.0 }, 1.0, -1.0, 1.0];
+            let ik = inverse_kinematics(&m, &pose, &br);
+            match line_geometry(&m, &u, &pose, &br) {
+                Ok(g) => {
+                    assert_eq!(ik.status, Status::Ok);
+                    assert_eq!(g.q.map(f64::to_bits), ik.q.map(f64::to_bits));
+                    n_ok += 1;
+                }
+                Err(Status::Unreachable) => {
+                    assert_eq!(ik.status, Status::Unreachable);
+                    n_unreach += 1;
+                }
+                Err(st) => assert_eq!((st, ik.status), (Status::Singular, Status::Ok)),
+            }
+        }
+        assert!(n_ok > 50 && n_unreach > 50, "{n_ok} {n_unreach}");
     }
 
     #[test]
