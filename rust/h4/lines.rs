@@ -583,12 +583,14 @@ mod tests {
         let u = u_chapter();
         let mut s = 3u64;
         let (mut n_ok, mut n_unreach) = (0, 0);
-        for _ in 0..500 {
+        for k in 0..600 {
             let mut r = || {
                 s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
                 ((s >> 11) as f64) / ((1u64 << 53) as f64)
             };
-            let pose = [-40.0 + 80.0 * r(), -40.0 + 80.0 * r(), -60.0 + 40.0 * r(), -3.0 + 6.0 * r()];
+            // half inside the workspace, half mostly beyond it
+            let w = if k % 2 == 0 { 15.0 } else { 60.0 };
+            let pose = [w * (2.0 * r() - 1.0), w * (2.0 * r() - 1.0), -42.0 + 5.0 * (2.0 * r() - 1.0), -3.0 + 6.0 * r()];
             let br = [if r() < 0.5 { 1.0 } else { -1.0 }, 1.0, -1.0, 1.0];
             let ik = inverse_kinematics(&m, &pose, &br);
             match line_geometry(&m, &u, &pose, &br) {
