@@ -180,7 +180,7 @@ def test_m8_capacity_margin_where_the_plain_fixed_point_fails():
     hi = np.array([5.0, 5.0, -W + 10.0, 0.5, 0.5, 0.5])
     s, stt = robot.capacity_margin(P[rows], lo, hi, cables="catenary", return_status=True)
     w = 0.5 * (lo + hi)
-    solved = 0
+    solved = certified = 0
     for k, r in enumerate(rows):
         plain = ref.solve(robot.base, robot.platform, _q(robot), P[r], w, robot.f_min, robot.f_max,
                           step="min-distance", omega=1.0, max_iter=200)
@@ -192,8 +192,80 @@ def test_m8_capacity_margin_where_the_plain_fixed_point_fails():
         assert stt[k] in (Status.OK, Status.INFEASIBLE)
         so, o = ref.capacity_margin(robot.base, robot.platform, _q(robot), P[r], lo, hi, robot.f_min, robot.f_max)
         assert o["converged"]
+        if stt[k] == Status.INFEASIBLE and np.isnan(s[k]):
+            # INFEASIBLE by the sag certificate (tried after 20 iterations without
+            # convergence, before the under-relaxed fallback): no margin value; the
+            # oracle's linearised margin agrees on the verdict and its sampled cable
+            # curves cannot reach some wrench of the box
+            certified += 1
+            assert so < 0, r
+            assert ref.box_unreachable(robot.base, robot.platform, _q(robot), P[r], lo, hi, robot.f_min,
+                                       robot.f_max), r
+            continue
         assert s[k] == pytest.approx(so, rel=1e-6, abs=1e-7 * robot.f_max.max()), r
     assert solved == len(rows)
+    assert certified < solved  # the fallback still decides some rows with a margin value
+
+
+def _cube8():
+    b8, p8 = [], []
+    for sx in (-1, 1):
+        for sy in (-1, 1):
+            for sz in (-1, 1):
+                b8.append([2.0 * sx, 2.0 * sy, 2.0 * sz])
+                p8.append([-0.15 * sx, 0.10 * sy, 0.05 * sz] if sz > 0 else [0.15 * sx, -0.10 * sy, 0.05 * sz])
+    return pk.CableRobot(b8, p8, 5.0, cable_mass=0.1, f_min=10.0, f_max=1000.0)
+
+
+def test_m8_certificate_infeasible_poses_are_unreachable_by_the_oracle():
+    # the benchmark's 8-cable cube (seeded poses): where the operating point's fixed point
+    # has no fixed point, the sag certificate reports INFEASIBLE with a NaN margin; the
+    # oracle's densely sampled catenary curves (convex hulls, linprog) cannot reach some
+    # wrench of the box there, and can reach every box vertex at poses reported OK
+    robot = _cube8()
+    rng = np.random.default_rng(0)
+    P = np.c_[rng.uniform(-0.4, 0.4, (120, 3)), rng.uniform(-0.2, 0.2, (120, 3))]
+    lo = np.array([-20.0, -20, -80, -2, -2, -2])
+    s, stt = robot.capacity_margin(P, lo, -lo, cables="catenary", threads=1, return_status=True)
+    s2, st2 = robot.capacity_margin(P, lo, -lo, cables="catenary", threads=2, return_status=True)
+    assert np.array_equal(s.view(np.int64), s2.view(np.int64)) and np.array_equal(stt, st2)
+    cert = np.flatnonzero((stt == Status.INFEASIBLE) & np.isnan(s))
+    assert len(cert) >= 10
+    assert (stt == Status.NOT_CONVERGED).sum() <= 3
+    # finite negative margins stay INFEASIBLE with a number, OK rows have s >= 0
+    assert np.all(s[stt == Status.OK] >= 0) and np.all(s[(stt == Status.INFEASIBLE) & ~np.isnan(s)] < 0)
+    q = _q(robot)
+    for r in cert[:6]:
+        assert ref.box_unreachable(robot.base, robot.platform, q, P[r], lo, -lo, 10.0, 1000.0), r
+    ok = np.flatnonzero(stt == Status.OK)
+    assert not ref.box_unreachable(robot.base, robot.platform, q, P[ok[0]], lo, -lo, 10.0, 1000.0)
+    # the straight cables agree that these poses are outside
+    ss, sst = robot.capacity_margin(P[cert], lo, -lo, threads=1, return_status=True)
+    assert np.all(sst == Status.INFEASIBLE)
+
+
+def test_m8_certificate_for_feasibility_and_tension_distribution():
+    # the platform weight at the cube's seeded poses: where the feasibility fixed point has
+    # no fixed point the certificate reports INFEASIBLE (NaN tensions, exact verdict); the
+    # oracle's sampled catenary curves cannot reach the weight there; the tension
+    # distribution's fixed point reports INFEASIBLE at the same rows
+    robot = _cube8()
+    rng = np.random.default_rng(0)
+    P = np.c_[rng.uniform(-0.4, 0.4, (400, 3)), rng.uniform(-0.2, 0.2, (400, 3))]
+    f = robot.force_feasibility(P, bounds=(10.0, 1000.0), cables="catenary", threads=1)
+    f2 = robot.force_feasibility(P, bounds=(10.0, 1000.0), cables="catenary", threads=2)
+    assert np.array_equal(f.status, f2.status) and np.array_equal(f.tensions.view(np.int64), f2.tensions.view(np.int64))
+    cert = np.flatnonzero((f.status == Status.INFEASIBLE) & np.isnan(f.tensions).all(axis=1))
+    assert len(cert) >= 3
+    assert np.all(f.exact[cert]) and not f.feasible[cert].any()
+    w = np.array([0.0, 0.0, -robot.mass * robot.g, 0.0, 0.0, 0.0])
+    q = _q(robot)
+    for r in cert[:4]:
+        curves = ref.curve_samples(robot.base, robot.platform, q, P[r], 10.0, 1000.0)
+        assert not ref.reachable_by_hulls(curves, w), r
+    td = robot.tension_distribution(P[cert], bounds=(10.0, 1000.0), cables="catenary")
+    assert np.all(td.status == "infeasible") and np.isnan(td.tensions).all()
+    assert np.all(td.iterations == 20)  # decided by the certificate
 
 
 # --- limits ----------------------------------------------------------------------------------

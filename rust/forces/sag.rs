@@ -23,6 +23,8 @@
 //! `max_iter` iterates without that: NOT_CONVERGED. `Cables::Straight` never enters this
 //! module (the callers keep the straight kernels, bitwise unchanged).
 
+mod cert;
+
 use super::lsq::{bvls, LsqWork};
 use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
 use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, poses_and_wrenches, row_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
@@ -181,6 +183,8 @@ pub struct SagWork {
     straight: Vec<f64>,
     feas: FeasWork,
     tw: TensionWork,
+    cert: cert::CertWork,
+    combos: Vec<[usize; 5]>,
     aa: Anderson,
 }
 
@@ -294,6 +298,8 @@ impl SagWork {
             feas: FeasWork::default(),
             tw: TensionWork::new(m),
             aa: Anderson::new(m),
+            cert: cert::CertWork::default(),
+            combos: combos5(m),
         }
     }
 
@@ -321,6 +327,10 @@ pub struct SagPoint {
     pub iterations: u32,
     /// `max_i |t_i − T_p(H_i)|` of the last solve [N].
     pub consistency: f64,
+    /// Not converged, but certified INFEASIBLE (`status` Infeasible): no admissible
+    /// tensions of the catenary cables balance the wrench (capacity margin: some wrench of
+    /// the box), whatever their sag (`cert.rs`, derivation §6).
+    pub certified: bool,
 }
 
 /// Geometry of a pose; the straight Jacobian goes to `ws.straight`.
@@ -517,9 +527,15 @@ fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
 }
 
 /// The fixed point of one pose (after [`setup`]); leaves the converged shapes in `ws`.
-fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
-    let first = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, None);
-    if first.0.converged || first.0.iterations < opt.max_iter as u32 {
+///
+/// `cert`: the half-widths of the wrench box about `w` for the infeasibility certificate
+/// (zeros: the wrench `w` itself), tried once after [`CERT_AT`] iterations without
+/// convergence (inextensible catenary only); None: no certificate.
+#[allow(clippy::too_many_arguments)]
+fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, cert: Option<&[f64; 6]>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
+    let cert = cert.filter(|_| cables == Cables::Catenary);
+    let first = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, None, cert);
+    if first.0.converged || first.0.certified || first.0.iterations < opt.max_iter as u32 {
         return first;
     }
     // the accelerated / half-damped map oscillates where the fixed point is repelling
@@ -527,10 +543,13 @@ fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<
     // zero from one iterate to the next); the same fixed point by an under-relaxed map
     // `H ← H + ω (g(H) − H)`, ω = 0.2, from the straight start again
     let it0 = first.0.iterations;
-    let mut second = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, Some(RELAX));
+    let mut second = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, Some(RELAX), None);
     second.0.iterations += it0;
     second
 }
+
+/// Iterations without convergence after which the infeasibility certificate is tried.
+const CERT_AT: usize = 20;
 
 /// Under-relaxation factor of the fixed point's fallback.
 const RELAX: f64 = 0.2;
@@ -538,7 +557,7 @@ const RELAX: f64 = 0.2;
 /// The fixed point from the straight start: Anderson-accelerated, then half-damped after
 /// [`DAMP_AFTER`] iterations (`relax` None), or under-relaxed by `relax` throughout.
 #[allow(clippy::too_many_arguments)]
-fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, relax: Option<f64>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
+fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, relax: Option<f64>, cert: Option<&[f64; 6]>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
     let m = ws.m();
     // straight start: tensions of the straight kernel, H = t s/|l|
     ws.jac.copy_from_slice(&ws.straight);
@@ -597,6 +616,18 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
             converged = true;
             break;
         }
+        if k == CERT_AT {
+            if let Some(half) = cert {
+                // not converged after CERT_AT iterations: try to prove that no admissible
+                // tensions exist (reads the current shapes only; on failure the fixed point
+                // goes on unchanged)
+                if cert::certify(ws, w, half, flo, fhi) {
+                    ws.aa.gx = gx;
+                    ws.aa.nx = nx;
+                    return (SagPoint { status: Status::Infeasible, converged: false, iterations: it, consistency: f64::NAN, certified: true }, None, None);
+                }
+            }
+        }
         if k <= DAMP_AFTER && relax.is_none() {
             // Anderson acceleration of H ← g(H) (the plain map contracts linearly)
             ws.aa.next(&ws.big_h, &gx, &mut nx);
@@ -610,12 +641,12 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
     ws.aa.gx = gx;
     ws.aa.nx = nx;
     if !shaped {
-        return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
+        return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None);
     }
     if converged {
         // final shapes at the converged H, and the kernel on them
         if !shapes(model, ws, cables, flo, fhi) {
-            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN }, None, None);
+            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None);
         }
         collapse(ws);
         last = solve_step(ws, step, w, true);
@@ -626,7 +657,7 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
         cons = if d.is_nan() { f64::NAN } else { cons.max(d) };
     }
     let status = if converged { Status::Ok } else { Status::NotConverged };
-    (SagPoint { status, converged, iterations: it, consistency: cons }, last.0, last.1)
+    (SagPoint { status, converged, iterations: it, consistency: cons, certified: false }, last.0, last.1)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -718,7 +749,15 @@ pub fn sag_feasibility_into(
             nan_feas(&mut o);
             return if st == Status::Ok { Status::InvalidInput } else { st };
         }
-        let (pt, res, _) = fixed_point(model, ws, cables, Step::Feasibility(fopt), &w, lo, hi, &opt);
+        let (pt, res, _) = fixed_point(model, ws, cables, Step::Feasibility(fopt), &w, lo, hi, &opt, Some(&[0.0; 6]));
+        if pt.certified {
+            // INFEASIBLE by the certificate: no tensions or shapes to report
+            nan_feas(&mut o);
+            o.iterations[0] = pt.iterations;
+            o.verdict[0] = Verdict::Infeasible as u8;
+            o.exact[0] = true;
+            return Status::Infeasible;
+        }
         o.iterations[0] = pt.iterations;
         o.consistency[0] = pt.consistency;
         let Some(res) = res else {
@@ -824,9 +863,12 @@ pub fn sag_capacity_margin_into(
             return if st == Status::Ok { Status::InvalidInput } else { st };
         }
         let wref: [f64; 6] = std::array::from_fn(|k| 0.5 * (bl[k] + bh[k]));
-        let (pt, _, _) = fixed_point(model, ws, cables, Step::MinDistance, &wref, lo, hi, &opt);
+        let half: [f64; 6] = std::array::from_fn(|k| 0.5 * (bh[k] - bl[k]));
+        let (pt, _, _) = fixed_point(model, ws, cables, Step::MinDistance, &wref, lo, hi, &opt, Some(&half));
         o.iterations[0] = pt.iterations;
         if !pt.converged {
+            // NOT_CONVERGED, or INFEASIBLE by the certificate: no margin value either way
+            // (no operating point to linearise about)
             o.margin[0] = f64::NAN;
             return pt.status;
         }
@@ -922,7 +964,18 @@ pub fn sag_tension_into(
             fail(o, 0);
             return if st == Status::Ok { Status::InvalidInput } else { st };
         }
-        let (pt, _, row) = fixed_point(model, ws, cables, Step::Tension(&td), &w, lo, hi, &opt);
+        let (pt, _, row) = fixed_point(model, ws, cables, Step::Tension(&td), &w, lo, hi, &opt, Some(&[0.0; 6]));
+        if pt.certified {
+            // INFEASIBLE by the certificate: no tensions
+            o.tensions.fill(f64::NAN);
+            o.horizontal.fill(f64::NAN);
+            o.residual[0] = f64::NAN;
+            o.outcome[0] = TdOutcome::Infeasible as u8;
+            o.method[0] = NO_VERDICT;
+            o.dropped[0] = 0;
+            o.iterations[0] = pt.iterations;
+            return Status::Infeasible;
+        }
         let Some(row) = row.filter(|_| pt.converged) else {
             let it = pt.iterations;
             fail(o, it);
@@ -976,7 +1029,7 @@ pub fn sag_unstretched(model: &CableModel, pose: &[f64; 6], cables: Cables) -> s
         return Err(Status::InvalidInput);
     }
     let w = row_wrench(model, None, &ws.data.rot);
-    let (pt, _, row) = fixed_point(model, &mut ws, cables, Step::Tension(&td), &w, &model.f_min, &fhi, &SagOptions::default());
+    let (pt, _, row) = fixed_point(model, &mut ws, cables, Step::Tension(&td), &w, &model.f_min, &fhi, &SagOptions::default(), None);
     let Some(row) = row.filter(|_| pt.converged) else {
         return Err(Status::NotConverged);
     };
@@ -1091,5 +1144,49 @@ mod tests {
         let r = sag_feasibility_batch(&model, &p, None, &[0.0; 6], &[f64::INFINITY; 6], Cables::Catenary, FeasibilityOptions::default(), SagOptions { tol: 0.0, max_iter: 10 }, Threads::Exactly(1));
         assert!(r.is_err());
         assert!(Cables::parse("sagging").is_err());
+    }
+}
+
+#[cfg(test)]
+mod cert_tests {
+    use super::*;
+
+    pub(super) fn cube8() -> CableModel {
+        let mut base = Vec::new();
+        let mut plat = Vec::new();
+        for sx in [-1.0, 1.0] {
+            for sy in [-1.0, 1.0] {
+                for sz in [-1.0, 1.0] {
+                    base.push(Vector3::new(2.0 * sx, 2.0 * sy, 2.0 * sz));
+                    plat.push(if sz > 0.0 { Vector3::new(-0.15 * sx, 0.10 * sy, 0.05 * sz) } else { Vector3::new(0.15 * sx, -0.10 * sy, 0.05 * sz) });
+                }
+            }
+        }
+        CableModel { base, platform: plat, mass: 5.0, com: Vector3::zeros(), cable_mass: vec![0.1; 8], ea: None, f_min: vec![10.0; 8], f_max: vec![1000.0; 8], g: 9.81 }
+    }
+
+    #[test]
+    fn certificate_turns_non_converging_cube_poses_into_infeasible() {
+        // benchmark cube poses whose operating point has no fixed point (the straight
+        // cables are infeasible there too): INFEASIBLE with a NaN margin after 20
+        // iterations, the same bits on 1 and 2 threads; the elastic model is not certified
+        let model = cube8();
+        let poses = [0.1674728, -0.12453757, 0.31819836, -0.06259571, -0.14921864, -0.11715592, 0.28733066, 0.2699821, 0.21992644, -0.15331157, 0.18279705, -0.00445758, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let wl = [-20.0, -20.0, -80.0, -2.0, -2.0, -2.0].repeat(3);
+        let wh: Vec<f64> = wl.iter().map(|v| -v).collect();
+        let run = |threads, model: &CableModel, cables| sag_capacity_margin_batch(model, &poses, &wl, &wh, &[10.0; 8], &[1000.0; 8], &[1.0; 6], cables, SagOptions::default(), threads).unwrap();
+        let a = run(Threads::Exactly(1), &model, Cables::Catenary);
+        let b = run(Threads::Exactly(2), &model, Cables::Catenary);
+        assert_eq!(&a.status[..2], &[Status::Infeasible.code(); 2]);
+        assert!(a.margin[0].is_nan() && a.margin[1].is_nan());
+        assert_eq!(&a.iterations[..2], &[CERT_AT as u32; 2]);
+        // the centre pose converges: a finite margin, OK
+        assert_eq!(a.status[2], Status::Ok.code());
+        assert!(a.margin[2] > 0.0 && a.iterations[2] < CERT_AT as u32);
+        assert!(a.margin.iter().zip(&b.margin).all(|(x, y)| x.to_bits() == y.to_bits()) && a.status == b.status);
+        let mut el = model.clone();
+        el.ea = Some(vec![1e5; 8]);
+        let e = run(Threads::Exactly(1), &el, Cables::Elastic);
+        assert_eq!(&e.status[..2], &[Status::NotConverged.code(); 2]);
     }
 }

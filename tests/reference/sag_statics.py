@@ -234,3 +234,64 @@ def capacity_margin(base, platform, q, pose, w_lo, w_hi, f_min, f_max, *, model=
     if np.any(hi < lo):
         s = min(s, float(np.min(hi - lo)))
     return s, r
+
+
+def curve_samples(base, platform, q, pose, f_min, f_max, n=400):
+    """Admissible points of each cable's wrench curve ``H ↦ T_p(H) [d; r × d]`` (inextensible
+    catenary through the fixed ends): H log-spaced over ``[H_floor, f_max]`` (``H ≤ T_p``),
+    kept where ``H ≥ H_floor``, both end tensions lie in ``[f_min, f_max]`` and ``T_p ≥
+    T_p(H_floor)``. Returns a list of (k, 6) arrays, one per cable."""
+    base, platform, q = np.asarray(base, float), np.asarray(platform, float), np.asarray(q, float)
+    pose = np.asarray(pose, float)
+    m = len(base)
+    f_min = np.broadcast_to(np.asarray(f_min, float), (m,))
+    f_max = np.broadcast_to(np.asarray(f_max, float), (m,))
+    _, rb, l = _geometry(base, platform, pose)
+    hf, tf = floors(base, platform, q, np.full(m, np.inf), pose, "catenary")
+    out = []
+    for i in range(m):
+        s, h = np.hypot(l[i, 0], l[i, 1]), l[i, 2]
+        e = np.array([l[i, 0] / s, l[i, 1] / s, 0.0])
+        pts = []
+        for H in np.geomspace(max(hf[i], 1e-9), f_max[i], n):
+            V, Vb, _ = catenary_end(s, h, H, q[i])
+            tp, tb = np.hypot(H, V), np.hypot(H, Vb)
+            if not (f_min[i] <= min(tp, tb) and max(tp, tb) <= f_max[i] and tp >= tf[i] and H >= hf[i]):
+                continue
+            g = H * e - np.array([0.0, 0.0, V])
+            pts.append(np.r_[g, np.cross(rb[i], g)])
+        out.append(np.array(pts).reshape(-1, 6))
+    return out
+
+
+def reachable_by_hulls(curves, w):
+    """Is ``w`` in the Minkowski sum of the convex hulls of the sampled cable curves (a
+    linprog feasibility problem in the convex weights)? A wrench outside it is balanced by
+    no admissible tensions (up to the sampling); False also if a cable has no admissible
+    point."""
+    if any(len(c) == 0 for c in curves):
+        return False
+    n = sum(len(c) for c in curves)
+    A_eq = np.zeros((6 + len(curves), n))
+    b_eq = np.r_[np.asarray(w, float), np.ones(len(curves))]
+    j = 0
+    for i, c in enumerate(curves):
+        A_eq[:6, j:j + len(c)] = c.T
+        A_eq[6 + i, j:j + len(c)] = 1.0
+        j += len(c)
+    r = linprog(np.zeros(n), A_eq=A_eq, b_eq=b_eq, bounds=(0, None), method="highs")
+    return r.status == 0
+
+
+def box_unreachable(base, platform, q, pose, w_lo, w_hi, f_min, f_max, n=400):
+    """Some vertex of the wrench box ``[w_lo, w_hi]`` is not reachable by
+    :func:`reachable_by_hulls` (the sag-aware box is then not wrench-feasible)."""
+    import itertools
+
+    curves = curve_samples(base, platform, q, pose, f_min, f_max, n)
+    w_lo, w_hi = np.asarray(w_lo, float), np.asarray(w_hi, float)
+    for corner in itertools.product((0, 1), repeat=6):
+        w = np.where(np.array(corner) == 1, w_hi, w_lo)
+        if not reachable_by_hulls(curves, w):
+            return True
+    return False
