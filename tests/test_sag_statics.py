@@ -242,6 +242,11 @@ def test_m8_certificate_infeasible_poses_are_unreachable_by_the_oracle():
     # the straight cables agree that these poses are outside
     ss, sst = robot.capacity_margin(P[cert], lo, -lo, threads=1, return_status=True)
     assert np.all(sst == Status.INFEASIBLE)
+    # the workspace counts certified rows as decided (outside), not as missing
+    wfw = robot.wrench_feasible_workspace(P, lo, -lo, cables="catenary")
+    assert not wfw.inside[cert].any()
+    decided = np.isfinite(s) | (stt == Status.INFEASIBLE)
+    assert wfw.fraction == (stt == Status.OK).sum() / decided.sum()
 
 
 def test_m8_certificate_for_feasibility_and_tension_distribution():

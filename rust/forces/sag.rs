@@ -20,7 +20,9 @@
 //! straight-cable kernel (feasibility BVLS/direct, tension distribution, or the
 //! minimum-distance closed form for the capacity margin's operating point) is re-solved
 //! with them and `H ← t · H/T_p`. Stops when the relative change of H is ≤ `tol`;
-//! `max_iter` iterates without that: NOT_CONVERGED. `Cables::Straight` never enters this
+//! `max_iter` iterates without that: NOT_CONVERGED, unless the infeasibility certificate
+//! (`sag/cert.rs`, inextensible catenary, tried after [`CERT_AT`] iterations) proves that
+//! no admissible tensions exist: INFEASIBLE. `Cables::Straight` never enters this
 //! module (the callers keep the straight kernels, bitwise unchanged).
 
 mod cert;
@@ -817,7 +819,10 @@ pub fn sag_feasibility_batch(model: &CableModel, poses: &[f64], wrenches: Option
 crate::row_outputs! {
     /// Outputs of [`sag_capacity_margin_into`]. Status as
     /// [`super::capacity_margin_into`], plus NOT_CONVERGED for the fixed point of the
-    /// operating point (margin NaN).
+    /// operating point (margin NaN), and INFEASIBLE with a NaN margin where that fixed
+    /// point had not converged after [`CERT_AT`] iterations and the certificate of
+    /// `cert.rs` proved that some wrench of the box has no admissible tensions (a finite
+    /// negative margin is always the linearised margin of a converged operating point).
     pub struct SagCapOut / SagCapBatch () {
         /// (N,) capacity margin s of the converged structure matrix.
         margin: f64 = [],

@@ -108,7 +108,9 @@ class SagForceFeasibility(ForceFeasibility):
     branch); plus ``horizontal`` (m,) H_i [N], ``tensions_base`` (m,) base-end tensions [N],
     ``iterations`` of the fixed point, ``consistency`` ``max |t − T_p(H)|`` [N] and
     ``cables``. ``status`` NOT_CONVERGED: the fixed point did not converge (``feasible``
-    False)."""
+    False). INFEASIBLE with NaN tensions (inextensible catenary, finite ``f_max``): not
+    converged after 20 iterations and certified infeasible (``exact`` True): no admissible
+    tensions balance the wrench whatever the sag shapes (``sag_statics.md`` §6)."""
 
     horizontal: np.ndarray = None
     tensions_base: np.ndarray = None
@@ -362,7 +364,9 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     the distribution is re-solved with the load-dependent structure matrix until the
     horizontal tensions converge; ``tensions`` are the platform-end tensions (a
     :class:`SagTensionDistribution`, with ``horizontal`` and ``iterations``; status
-    "not-converged" when the fixed point did not converge).
+    "not-converged" when the fixed point did not converge; "infeasible" with NaN tensions
+    when it had not converged after 20 iterations and the infeasibility certificate of
+    ``sag_statics.md`` §6 decided).
     """
     kind = _cables(robot, cables)
     if not isinstance(method, str) or method not in _TD_METHODS:
@@ -473,6 +477,11 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, cable
     on the horizontal tensions), and the margin is the hyperplane-shifting margin of that
     zonotope: a linearisation of the load-dependent wrench set about the operating load
     (``docs/derivations/sag_statics.md``). NOT_CONVERGED: the fixed point did not converge.
+    INFEASIBLE with a NaN margin (inextensible catenary): the fixed point had not converged
+    after 20 iterations and the infeasibility certificate (§6 there) proved that some wrench
+    of the box is balanced by no admissible tensions, whatever the sag shapes: no margin
+    value (there is no operating point to linearise about); a finite negative margin is the
+    linearised margin of a converged operating point.
     """
     kind = _cables(robot, cables)
     P, single = V.poses(pose, 6)
@@ -527,7 +536,8 @@ def wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds=None, *, weights=
     P, _ = V.poses(poses, 6)
     s, st = capacity_margin(robot, P, w_lo, w_hi, bounds, weights=weights, cables=cables, threads=threads,
                             return_status=True)
-    valid = np.isfinite(s)
+    # INFEASIBLE with a NaN margin: certified outside (sagging cables, no margin value)
+    valid = np.isfinite(s) | (st == Status.INFEASIBLE)
     inside = valid & (s >= 0)
     frac = float(inside.sum() / valid.sum()) if valid.any() else float("nan")
     return WrenchFeasibleWorkspace(inside, s, st, frac)
@@ -555,7 +565,7 @@ def wrench_feasible_workspace_compare(robot, poses, w_lo, w_hi, bounds=None, *, 
         raise InputError("wrench_feasible_workspace_compare: cables must be 'catenary' or 'elastic'", name="cables")
     a = wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds, weights=weights, threads=threads)
     b = wrench_feasible_workspace(robot, poses, w_lo, w_hi, bounds, weights=weights, cables=cables, threads=threads)
-    valid = np.isfinite(a.margin) & np.isfinite(b.margin)
+    valid = (np.isfinite(a.margin) | (a.status == Status.INFEASIBLE)) & (np.isfinite(b.margin) | (b.status == Status.INFEASIBLE))
     return SagWorkspaceComparison(a, b, cables, valid & a.inside & ~b.inside, valid & b.inside & ~a.inside)
 
 
