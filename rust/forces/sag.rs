@@ -301,7 +301,7 @@ impl SagWork {
             tw: TensionWork::new(m),
             aa: Anderson::new(m),
             cert: cert::CertWork::default(),
-            combos: combos5(m),
+            combos: Vec::new(),
         }
     }
 

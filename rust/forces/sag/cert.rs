@@ -384,6 +384,10 @@ fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 
 /// structure matrix, each checked by [`certify_direction`] on the catenary curves.
 pub(super) fn certify(ws: &mut SagWork, wref: &[f64; 6], half: &[f64; 6], flo: &[f64], fhi: &[f64]) -> bool {
     let m = ws.m();
+    if ws.combos.is_empty() {
+        // the facet combinations, made on the first attempt of this workspace only
+        ws.combos = crate::forces::combos5(m);
+    }
     let mut cw = std::mem::take(&mut ws.cert);
     cw.cand.clear();
     let mut cur = Vec::new();
