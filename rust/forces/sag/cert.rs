@@ -341,6 +341,7 @@ fn certify_direction(ws: &SagWork, cw: &mut CertWork, y: &[f64; 6], wref: &[f64;
 /// Most violated facet directions of the linearised problem `{rowsᵀ t : lo ≤ t ≤ hi}`
 /// against the box `w_ref ± half` (hyperplane shifting): up to [`CANDIDATES`] unit
 /// normals with a positive violation, best first, appended to `cw.cand`.
+#[allow(clippy::too_many_arguments)]
 fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
     let row = |i: usize| -> [f64; 6] { std::array::from_fn(|k| rows[6 * i + k]) };
     let dot = |a: &[f64; 6], b: &[f64; 6]| (0..6).map(|k| a[k] * b[k]).sum::<f64>();
