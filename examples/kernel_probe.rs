@@ -115,6 +115,26 @@ fn case_capacity(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
 fn case_roots(c: &[f64]) {
     black_box(parakin::roots::roots_batch(c, 17, T1).ok());
 }
+/// The single-call latency benchmark's polynomial (`numpy.random.default_rng(1)
+/// .standard_normal(17)`), 1000 scalar calls.
+const LATENCY_POLY: [f64; 17] = [
+    0.345584192064786, 0.8216181435011584, 0.33043707618338714, -1.303157231604361, 0.9053558666731177,
+    0.4463745723640113, -0.5369532353602852, 0.5811181041963531, 0.36457239618607573, 0.294132496655526,
+    0.02842224131579679, 0.5467129866124469, -0.7364540870016669, -0.16290994799305278, -0.48211931267997826,
+    0.5988462126346276, 0.03972210748165899,
+];
+#[inline(never)]
+fn case_roots_one() {
+    for _ in 0..1000 {
+        black_box(parakin::roots::roots(black_box(&LATENCY_POLY)).ok());
+    }
+}
+#[inline(never)]
+fn case_h4_fk_one(m: &H4Model, q: &[f64; 4]) {
+    for _ in 0..1000 {
+        black_box(parakin::h4::fk::forward_kinematics(m, black_box(q)));
+    }
+}
 #[inline(never)]
 fn case_h4_ik(m: &H4Model, p: &[f64]) {
     black_box(parakin::h4::kinematics::ik_batch(m, p, &[1.0; 4], T1).ok());
@@ -276,9 +296,12 @@ fn main() {
     let all = [
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
         "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
+        "roots_one", "h4_fk_one",
         "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik", "mc_fk",
         "mc_linear", "mc_summary", "sag_fk_cold", "sag_fk_track", "statics_traj",
     ];
+    // the single-call latency benchmark's q: h4.ik([5, -5, -30, π/6])
+    let h4_q1 = parakin::h4::kinematics::inverse_kinematics(&h4, &[5.0, -5.0, -30.0, std::f64::consts::PI / 6.0], &[1.0; 4]).q;
     let run = |c: &str| match c {
         "cable_ik" => case_cable_ik(&fast, &fp),
         "cable_lengths" => case_cable_lengths(&fast, &fp),
@@ -297,6 +320,8 @@ fn main() {
         "mc_linear" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Linear),
         "mc_summary" => case_mc_summary(&a6[..6 * N], &vec![0u8; N]),
         "roots16" => case_roots(&coef),
+        "roots_one" => case_roots_one(),
+        "h4_fk_one" => case_h4_fk_one(&h4, &h4_q1),
         "h4_ik" => case_h4_ik(&h4, &hp),
         "h4_jacobian" => case_h4_jacobian(&h4, &hp),
         "h4_fk" => case_h4_fk(&h4, &hq),
