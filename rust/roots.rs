@@ -199,17 +199,38 @@ fn horner_c(c: &[f64], z: C) -> (C, C, f64) {
     (p, d, abs)
 }
 
-/// Newton correction `p(z)/p'(z)` and whether `|p(z)|` is within rounding noise, from a
-/// Horner triple `(p, p', Σ|a_i||x|^i)` evaluated at `z` (`big` false) or, for `|z| > 1`,
-/// on the reversed polynomial at `y = 1/z` (no overflow): `p/p' = z r / (n r − y r')`.
+/// Newton correction `p(z)/p'(z) = num/den` as a fraction (the Aberth step then takes one
+/// complex division, `num/(den − num·s)`) and whether `|p(z)|` is within rounding noise,
+/// from a Horner triple `(p, p', Σ|a_i||x|^i)` evaluated at `z` (`big` false) or, for
+/// `|z| > 1`, on the reversed polynomial at `y = 1/z` (no overflow):
+/// `p/p' = z r / (n r − y r')`.
 #[inline(always)]
-fn ratio_from(n: f64, z: C, y: C, big: bool, h: (C, C, f64)) -> (C, bool) {
+fn ratio_from(n: f64, z: C, y: C, big: bool, h: (C, C, f64)) -> Newton {
     let (p, d, abs) = h;
     let small = md(p) <= 4.0 * n * EPS * abs;
     if big {
-        (cdiv(z * p, p * n - y * d), small)
+        Newton { num: z * p, den: p * n - y * d, small }
     } else {
-        (cdiv(p, d), small)
+        Newton { num: p, den: d, small }
+    }
+}
+
+/// A Newton correction `num/den` (see [`ratio_from`]).
+#[derive(Clone, Copy)]
+struct Newton {
+    num: C,
+    den: C,
+    small: bool,
+}
+
+impl Newton {
+    const ZERO: Newton = Newton { num: C::new(0.0, 0.0), den: C::new(1.0, 0.0), small: false };
+    /// Whether `num/den` is a finite number (a zero `den` with a nonzero `num`, or
+    /// non-finite parts, are not).
+    #[inline(always)]
+    fn finite(&self) -> bool {
+        let ok = self.num.re.is_finite() && self.num.im.is_finite() && self.den.re.is_finite() && self.den.im.is_finite();
+        ok && (self.den.re != 0.0 || self.den.im != 0.0 || (self.num.re == 0.0 && self.num.im == 0.0))
     }
 }
 
@@ -954,6 +975,39 @@ fn aberth_sum(re: &[f64], im: &[f64], i: usize) -> Option<C> {
     (dmin > 1e-290 && dmax < 1e290 && s.re.is_finite() && s.im.is_finite()).then_some(s)
 }
 
+/// Conjugate symmetry of a real polynomial: the approximation that will converge to
+/// `conj(z_i)`, for `z_i` clear of the real axis (`Im z_i > 1e-3 |z_i|`): the one nearest
+/// to `conj(z_i)`, if it is within `0.1 Im z_i` of it and every other approximation
+/// (`z_i` included) is at least 4× farther. `None` when there is no such clear partner or
+/// it has stopped already.
+#[inline(never)]
+fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
+    let n = z.len().min(done.len());
+    let zc = z[i].conj();
+    let dim = -zc.im;
+    if !(dim > 1e-3 * md(zc)) {
+        return None; // near the real axis: left to the iteration and the classification
+    }
+    // nearest and second nearest approximation to conj(z_i) by |Δ|² (an overflow only
+    // makes the test fail)
+    let (mut best, mut d1, mut d2) = (usize::MAX, f64::INFINITY, 4.0 * dim * dim);
+    for (j, w) in z.iter().enumerate().take(n) {
+        if j == i {
+            continue;
+        }
+        let d = *w - zc;
+        let q = d.re * d.re + d.im * d.im;
+        if q < d1 {
+            d2 = d2.min(d1);
+            d1 = q;
+            best = j;
+        } else if q < d2 {
+            d2 = q;
+        }
+    }
+    (best < n && !done[best] && d1 <= 1e-2 * dim * dim && 16.0 * d1 <= d2).then_some(best)
+}
+
 /// Aberth–Ehrlich iteration from Bini's starting points: raw iterates and which roots met
 /// the stopping rule.
 fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
@@ -977,6 +1031,8 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
     }
     let mut done = vec![false; z.len()];
     let mut last = [f64::INFINITY; MAX_DEGREE];
+    let mut mate: [Option<usize>; MAX_DEGREE] = [None; MAX_DEGREE];
+    let mut tried = [false; MAX_DEGREE];
     let mut left = n;
     for _sweep in 0..MAX_ITER {
         if left == 0 {
@@ -984,7 +1040,7 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
         }
         // Newton corrections of all active roots first (z_i does not move before its own
         // update in the Gauss–Seidel sweep), two roots per Horner pass
-        let mut ratios = [(C::new(0.0, 0.0), false); MAX_DEGREE];
+        let mut ratios = [Newton::ZERO; MAX_DEGREE];
         let (mut lo, mut hi) = ([0usize; MAX_DEGREE], [0usize; MAX_DEGREE]);
         let (mut nlo, mut nhi) = (0, 0);
         for i in 0..n {
@@ -1020,8 +1076,8 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
             if done[i] {
                 continue;
             }
-            let (ratio, small) = ratios[i];
-            if small || !ratio.re.is_finite() || !ratio.im.is_finite() {
+            let nt = ratios[i];
+            if nt.small || !nt.finite() {
                 done[i] = true;
                 left -= 1;
                 continue;
@@ -1039,13 +1095,38 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
                     s
                 }
             };
-            let w = cdiv(ratio, C::new(1.0, 0.0) - ratio * s);
+            // w = r/(1 − r s), r = num/den: one complex division
+            let w = cdiv(nt.num, nt.den - nt.num * s);
             if w.re.is_finite() && w.im.is_finite() {
                 z[i] -= w;
                 re[i] = z[i].re;
                 im[i] = z[i].im;
                 let wn = md(w);
                 let zn = md(z[i]);
+                // conjugate symmetry: a root clear of the real axis that has settled (a step
+                // ≤ 5e-2 |z|) takes its clear partner near the conjugate along: the partner
+                // becomes the exact conjugate after every step and is not iterated itself (a
+                // real polynomial's Aberth step at conj(z) is the conjugate step); released
+                // again if the root comes near the real axis
+                if let Some(j) = mate[i] {
+                    if !(z[i].im > 1e-3 * zn) || wn > 0.25 * z[i].im {
+                        mate[i] = None;
+                        done[j] = false;
+                        left += 1;
+                    }
+                } else if !tried[i] && z[i].im > 0.0 && wn <= 5e-2 * zn {
+                    tried[i] = true;
+                    if let Some(j) = conj_partner(&z[..n], &done[..n], i) {
+                        mate[i] = Some(j);
+                        done[j] = true;
+                        left -= 1;
+                    }
+                }
+                if let Some(j) = mate[i] {
+                    z[j] = z[i].conj();
+                    re[j] = z[j].re;
+                    im[j] = z[j].im;
+                }
                 // converged (a step ≤ 1e-10 |z| leaves an error ~ the step squared, far below
                 // the rounding noise: the next step would only confirm it), or stagnating at
                 // the rounding-noise level
@@ -1420,6 +1501,51 @@ mod tests {
                 }
             }
             proptest::prop_assert!(r.flags.iter().all(|&f| f == FLAG_OK), "{:?} {:?}", r.z, r.flags);
+        }
+    }
+
+    #[test]
+    fn conj_partner_only_for_a_clear_partner() {
+        let done = [false; 4];
+        // the approximation near conj(z_0) is its partner
+        let z = [C::new(1.0, 1.0), C::new(1.02, -0.99), C::new(3.0, 0.0), C::new(-1.0, 0.5)];
+        assert_eq!(conj_partner(&z, &done, 0), Some(1));
+        // stopped already: none
+        assert_eq!(conj_partner(&z, &[false, true, false, false], 0), None);
+        // too far from conj(z_0) (more than 0.1 Im z_0): none
+        let z = [C::new(1.0, 1.0), C::new(1.2, -0.9), C::new(3.0, 0.0), C::new(-1.0, 0.5)];
+        assert_eq!(conj_partner(&z, &done, 0), None);
+        // a second approximation as close: not clear, none
+        let z = [C::new(1.0, 1.0), C::new(1.02, -0.99), C::new(0.98, -1.01), C::new(-1.0, 0.5)];
+        assert_eq!(conj_partner(&z, &done, 0), None);
+        // near the real axis (Im ≤ 1e-3 |z|): left to the classification
+        let z = [C::new(1.0, 5e-4), C::new(1.0, -5e-4), C::new(3.0, 0.0), C::new(-1.0, 0.5)];
+        assert_eq!(conj_partner(&z, &done, 0), None);
+    }
+
+    #[test]
+    fn conjugate_pairs_are_exact_conjugates() {
+        // (x² + 1)(x² − 2x + 5)(x² + 4x + 13)(x − 0.5)(x + 3): roots ±i, 1 ± 2i, −2 ± 3i, 0.5, −3
+        let mut c = vec![1.0];
+        for q in [[1.0, 0.0, 1.0], [1.0, -2.0, 5.0], [1.0, 4.0, 13.0], [0.0, 1.0, -0.5], [0.0, 1.0, 3.0]] {
+            let mut n = vec![0.0; c.len() + 2];
+            for (i, &v) in c.iter().enumerate() {
+                for (k, &qk) in q.iter().enumerate() {
+                    n[i + k] += v * qk;
+                }
+            }
+            c = n;
+        }
+        let c: Vec<f64> = c.into_iter().skip_while(|&v| v == 0.0).collect();
+        let r = roots(&c).unwrap();
+        let want = [C::new(-3.0, 0.0), C::new(-2.0, -3.0), C::new(-2.0, 3.0), C::new(0.0, -1.0), C::new(0.0, 1.0), C::new(0.5, 0.0), C::new(1.0, -2.0), C::new(1.0, 2.0)];
+        assert_eq!(r.z.len(), 8);
+        for (z, w) in r.z.iter().zip(want) {
+            assert!((z - w).norm() < 1e-13, "{z} vs {w}");
+        }
+        assert!(r.flags.iter().all(|&f| f == FLAG_OK));
+        for z in r.z.iter().filter(|z| z.im > 0.0) {
+            assert!(r.z.contains(&z.conj()), "{z}");
         }
     }
 

@@ -191,6 +191,53 @@ def test_real_root_count_many_close_pairs_fast_check():
 
 
 # ---------------------------------------------------------------------------------------
+# conjugate pairs: the Aberth iteration mirrors a settled root clear of the real axis onto
+# its partner (rust/roots.rs `conj_partner`); near-real pairs, close complex pairs and pairs
+# next to real roots must still come out right (mpmath / sympy on the double coefficients)
+# ---------------------------------------------------------------------------------------
+
+
+def pairs_poly(rng, kind):
+    """Degree 16 with many complex pairs; `kind` picks the hard part."""
+    if kind == "pairs":  # eight well-separated pairs, no real root
+        rs = [complex(rng.uniform(-2, 2), rng.uniform(0.1, 2)) for _ in range(8)]
+        roots = rs + [z.conjugate() for z in rs]
+    elif kind == "near_axis":  # pairs with Im from 1e-5 to 1e-2 |z| (around the 1e-3 cut)
+        rs = [complex(x, x * 10.0 ** rng.uniform(-5, -2)) for x in rng.uniform(0.3, 2.5, 5) * rng.choice([-1, 1], 5)]
+        roots = rs + [z.conjugate() for z in rs] + list(rng.uniform(-3, 3, 6))
+    elif kind == "close_pairs":  # two complex pairs 1e-3..1e-6 apart (isolation test)
+        z0 = complex(rng.uniform(-1.5, 1.5), rng.uniform(0.3, 1.5))
+        z1 = z0 + 10.0 ** rng.uniform(-6, -3) * np.exp(1j * rng.uniform(0, 2 * np.pi))
+        rs = [z0, z1] + [complex(rng.uniform(-2, 2), rng.uniform(0.1, 2)) for _ in range(4)]
+        roots = rs + [z.conjugate() for z in rs] + list(rng.uniform(-3, 3, 4))
+    else:  # "mixed": pairs beside real roots of the same real part
+        rs = [complex(rng.uniform(-2, 2), rng.uniform(0.01, 1)) for _ in range(5)]
+        roots = rs + [z.conjugate() for z in rs] + [z.real for z in rs] + [rng.uniform(-3, 3)]
+    return np.real(np.poly(np.array(roots)))
+
+
+@pytest.mark.parametrize("kind", ["pairs", "near_axis", "close_pairs", "mixed"])
+def test_conjugate_pairs_no_silent_errors(kind):
+    seed = np.random.SeedSequence().entropy if THOROUGH else {"pairs": 5, "near_axis": 6, "close_pairs": 7, "mixed": 8}[kind]
+    rng = np.random.default_rng(seed)
+    n = 40 if THOROUGH else 6
+    flagged = 0
+    for k in range(n):
+        c = pairs_poly(rng, kind)
+        res = pk.roots_full(c)
+        z, flags = np.asarray(res.roots), np.asarray(res.flags)
+        flagged += bool(np.any(flags))
+        problems = silent_errors(c, res)
+        assert not problems, f"seed {seed} case {k} {kind}: {problems}"
+        # unflagged non-real roots come in exact conjugate pairs
+        for w, f in zip(z, flags):
+            if f == 0 and w.imag != 0:
+                assert np.any((z == np.conj(w)) & (flags == 0)), f"seed {seed} case {k}: {w!r} has no exact conjugate"
+    if kind in ("pairs", "mixed"):
+        assert flagged == 0, f"seed {seed}: {flagged}/{n} flagged"
+
+
+# ---------------------------------------------------------------------------------------
 # regression cases of the thorough fuzz run: roots beyond the float range
 # ---------------------------------------------------------------------------------------
 
