@@ -420,11 +420,227 @@ pub fn nnls_row_major(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], m
 /// same order as the general case, hence the same results bitwise.
 #[allow(clippy::too_many_arguments)]
 fn nnls_layout(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    let sized = a.len() >= m * n && b.len() >= m && x.len() >= n;
     match (m, n) {
-        (6, 6) => nnls_core(a, 6, 6, row_major, b, x, maxiter, tol, ws),
-        (6, 8) => nnls_core(a, 6, 8, row_major, b, x, maxiter, tol, ws),
+        (6, 6) if sized => nnls_fixed::<6, 6>(a, row_major, b, x, maxiter, tol),
+        (6, 7) if sized => nnls_fixed::<6, 7>(a, row_major, b, x, maxiter, tol),
+        (6, 8) if sized => nnls_fixed::<6, 8>(a, row_major, b, x, maxiter, tol),
         _ => nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws),
     }
+}
+
+/// [`nnls`] through the general, workspace-based path whatever the size (the reference of
+/// the fixed-size path in the tests).
+#[cfg(test)]
+#[allow(clippy::too_many_arguments)]
+fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    nnls_core(a, m, n, false, b, x, maxiter, tol, ws)
+}
+
+/// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
+/// same order (so the same results, bitwise), on fixed-size arrays (no workspace, no
+/// slice bounds checks in the loops of constant length). Requires `a.len() ≥ M N`,
+/// `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
+#[inline(never)]
+fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    let a = &a[..M * N];
+    // scaling (as `scale_problem_layout`)
+    let mut sa = [[0.0f64; M]; N];
+    let mut cs = [0.0f64; N];
+    let mut cn = [0.0f64; N];
+    for j in 0..N {
+        let dst = &mut sa[j];
+        if row_major {
+            for i in 0..M {
+                dst[i] = a[i * N + j];
+            }
+        } else {
+            dst.copy_from_slice(&a[j * M..(j + 1) * M]);
+        }
+        let e = pow2_exponent(scaled_norm(dst));
+        cs[j] = e as f64;
+        scale_pow2_in_place(dst, -e);
+        cn[j] = scaled_norm(dst);
+    }
+    let mut sb = [0.0f64; M];
+    sb.copy_from_slice(&b[..M]);
+    let eb = pow2_exponent(scaled_norm(&sb));
+    scale_pow2_in_place(&mut sb, -eb);
+    let maxiter = maxiter.unwrap_or(3 * N);
+    let mut passive = [false; N];
+    let mut xs = [0.0f64; N];
+    let mut z = [0.0f64; N];
+    let mut zs = [0.0f64; M];
+    let mut w = [0.0f64; N];
+    let mut cand = [false; N];
+    // Ã = A, c = b (Q = I); the passive order in `cols[..k]`
+    let mut q = sa;
+    let mut c = sb;
+    let mut cols = [0usize; M];
+    let mut k = 0usize;
+    let amax = cn.iter().fold(0.0f64, |s, &v| s.max(v));
+    let bn = scaled_norm(&sb);
+    let mut it = 0usize;
+    let mut status = LsqStatus::Converged;
+    let kmax = M.min(N);
+    // `z` from `R z_P = c[..k]` (as `solve_passive`)
+    let solve = |q: &[[f64; M]; N], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]| {
+        *z = [0.0; N];
+        for p in (0..k.min(M)).rev() {
+            let mut sum = c[p];
+            for d in (p + 1)..k.min(M) {
+                sum -= q[cols[d]][p] * zs[d];
+            }
+            let dgl = q[cols[p]][p];
+            let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
+            if !zp.is_finite() {
+                zp = 0.0;
+            }
+            zs[p] = zp;
+            z[cols[p]] = zp;
+        }
+    };
+    for _outer in 0..(maxiter + N + 1) {
+        if k >= kmax {
+            break;
+        }
+        let td = {
+            let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
+            10.0 * (M.max(N) as f64) * EPS * amax * mag
+        };
+        for j in 0..N {
+            cand[j] = false;
+            if passive[j] {
+                continue;
+            }
+            let mut s = 0.0;
+            for i in k..M {
+                s += q[j][i] * c[i];
+            }
+            w[j] = s;
+            cand[j] = s > if tol.is_none() { td } else { col_tol(tol, td, eb, cs[j]) };
+        }
+        let mut accepted = None;
+        while let Some(t) = argmax_masked(&w, &cand) {
+            cand[t] = false;
+            if let Some(refl) = entering_reflector(&q[t], &c, k) {
+                accepted = Some((t, refl));
+                break;
+            }
+        }
+        let Some((t, refl)) = accepted else { break };
+        // bring column t in (as `apply_entering`)
+        let vt = q[t];
+        for j in 0..N {
+            if j != t && !passive[j] {
+                reflect(&mut q[j], &vt, k, M, &refl);
+            }
+        }
+        reflect(&mut c, &vt, k, M, &refl);
+        q[t][k] = refl.alpha;
+        for v in q[t][k + 1..].iter_mut() {
+            *v = 0.0;
+        }
+        passive[t] = true;
+        cols[k] = t;
+        k += 1;
+        solve(&q, &c, &cols, k, &mut z, &mut zs);
+        loop {
+            it += 1;
+            if it > maxiter {
+                status = LsqStatus::MaxIter;
+                break;
+            }
+            if cols[..k].iter().all(|&j| z[j] > 0.0) {
+                xs = z;
+                break;
+            }
+            let mut ja = usize::MAX;
+            let mut alpha = f64::INFINITY;
+            for j in 0..N {
+                if passive[j] && z[j] <= 0.0 {
+                    let ratio = xs[j] / (xs[j] - z[j]);
+                    if ratio < alpha {
+                        alpha = ratio;
+                        ja = j;
+                    }
+                }
+            }
+            let alpha = if alpha.is_finite() { alpha.clamp(0.0, 1.0) } else { 0.0 };
+            for j in 0..N {
+                xs[j] += alpha * (z[j] - xs[j]);
+            }
+            if ja < N {
+                xs[ja] = 0.0;
+            }
+            for j in 0..N {
+                if passive[j] && xs[j] <= 0.0 {
+                    passive[j] = false;
+                }
+                if !passive[j] {
+                    xs[j] = 0.0;
+                }
+            }
+            // delete the columns that left, last first (as `delete_column`)
+            for p in (0..k).rev() {
+                if passive[cols[p]] {
+                    continue;
+                }
+                for i in p..k - 1 {
+                    cols[i] = cols[i + 1];
+                }
+                k -= 1;
+                for i in p..k {
+                    let jc = cols[i];
+                    let (ai, bi) = (q[jc][i], q[jc][i + 1]);
+                    if bi == 0.0 {
+                        continue;
+                    }
+                    let mut r = (ai * ai + bi * bi).sqrt();
+                    if !(r > 1e-150) {
+                        r = scaled_norm(&[ai, bi]);
+                    }
+                    if !(r > 0.0) || !r.is_finite() {
+                        continue;
+                    }
+                    let (gc, gs) = (ai / r, bi / r);
+                    for y in q.iter_mut() {
+                        let (u, v) = (y[i], y[i + 1]);
+                        y[i] = gc * u + gs * v;
+                        y[i + 1] = gc * v - gs * u;
+                    }
+                    let (u, v) = (c[i], c[i + 1]);
+                    c[i] = gc * u + gs * v;
+                    c[i + 1] = gc * v - gs * u;
+                    q[jc][i] = r;
+                    q[jc][i + 1] = 0.0;
+                }
+            }
+            solve(&q, &c, &cols, k, &mut z, &mut zs);
+        }
+        if status == LsqStatus::MaxIter {
+            break;
+        }
+    }
+    for j in 0..N {
+        if !passive[j] {
+            xs[j] = 0.0;
+        }
+    }
+    // ‖b − A x‖ (as `residual_norm`)
+    let mut r = sb;
+    for j in 0..N {
+        if xs[j] != 0.0 {
+            for i in 0..M {
+                r[i] -= sa[j][i] * xs[j];
+            }
+        }
+    }
+    let rnorm = mul_pow2(scaled_norm(&r), eb);
+    for j in 0..N {
+        x[j] = unscale(xs[j], eb, cs[j]).max(0.0);
+    }
+    LsqInfo { rnorm, iterations: it, status }
 }
 
 #[inline(always)]
@@ -1221,6 +1437,74 @@ mod tests {
         let i1 = nnls(&a, m, n, &b, &mut x1, None, None, &mut ws);
         let i2 = nnls_row_major(&rm, m, n, &b, &mut x2, None, None, &mut ws);
         assert_eq!((x1, i1), (x2, i2));
+    }
+
+    /// Seeded 6 × n problems of the kinds the fixed-size path must treat like the general
+    /// one: random, rank-deficient (duplicated, zero, dependent columns), ties (repeated
+    /// columns and unit columns), tiny caps (MaxIter) and user tolerances, wide scales.
+    fn fixed_size_cases(n: usize, count: usize, seed0: u64) -> Vec<(Vec<f64>, Vec<f64>, Option<usize>, Option<f64>)> {
+        let mut seed = seed0;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let m = 6;
+        (0..count)
+            .map(|trial| {
+                let mut a: Vec<f64> = (0..m * n).map(|_| rnd()).collect();
+                let mut b: Vec<f64> = (0..m).map(|_| rnd()).collect();
+                match trial % 8 {
+                    1 => a.copy_within(0..m, m),                                      // duplicated column
+                    2 => a[2 * m..3 * m].iter_mut().for_each(|v| *v = 0.0),           // zero column
+                    3 => {
+                        // column 3 = column 0 − 2 column 1 (rank-deficient)
+                        for i in 0..m {
+                            a[3 * m + i] = a[i] - 2.0 * a[m + i];
+                        }
+                    }
+                    4 => {
+                        // identity block and b with ties
+                        a.iter_mut().for_each(|v| *v = 0.0);
+                        for j in 0..n {
+                            a[j * m + j % m] = 1.0;
+                        }
+                        b = vec![1.0, 1.0, -1.0, 1.0, 0.5, 0.5];
+                    }
+                    5 => {
+                        let sc = 10f64.powf(150.0 * rnd());
+                        a.iter_mut().for_each(|v| *v *= sc);
+                    }
+                    6 => b = (0..m).map(|i| (0..n).map(|j| a[j * m + i] * (rnd() + 1.0)).sum()).collect(), // b in the cone
+                    _ => {}
+                }
+                let maxiter = if trial % 5 == 0 { Some(1 + trial % 3) } else { None };
+                let tol = if trial % 7 == 0 { Some(1e-3 * (rnd() + 1.0)) } else { None };
+                (a, b, maxiter, tol)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn nnls_fixed_size_path_is_the_general_one_bitwise() {
+        let mut ws = LsqWork::default();
+        let (mut caps, mut leaving) = (0, 0);
+        for n in [6usize, 7, 8] {
+            for (trial, (a, b, maxiter, tol)) in fixed_size_cases(n, 3000, 17 + n as u64).into_iter().enumerate() {
+                let (mut x1, mut x2) = (vec![0.0; n], vec![0.0; n]);
+                let i1 = nnls(&a, 6, n, &b, &mut x1, maxiter, tol, &mut ws);
+                let i2 = nnls_general(&a, 6, n, &b, &mut x2, maxiter, tol, &mut ws);
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                assert_eq!((bits(&x1), i1.rnorm.to_bits(), i1.iterations, i1.status), (bits(&x2), i2.rnorm.to_bits(), i2.iterations, i2.status), "n {n} trial {trial}");
+                caps += (i1.status == LsqStatus::MaxIter) as usize;
+                leaving += (i1.iterations > x1.iter().filter(|v| **v > 0.0).count()) as usize;
+                // row-major entry through the fixed path: the same answer
+                let rm: Vec<f64> = (0..6).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| a[j * 6 + i]).collect();
+                let mut x3 = vec![0.0; n];
+                let i3 = nnls_row_major(&rm, 6, n, &b, &mut x3, maxiter, tol, &mut ws);
+                assert_eq!((bits(&x3), i3), (bits(&x1), i1), "n {n} trial {trial} row-major");
+            }
+        }
+        assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
     }
 
     #[test]
