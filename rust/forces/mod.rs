@@ -652,6 +652,178 @@ pub fn complement2(cols: [[f64; 6]; 4]) -> ([[f64; 6]; 2], f64) {
     (q, vol)
 }
 
+/// Level `L` of the capacity margin's prefix tree: the Householder reflector
+/// `(v, beta)` of `src[pre[L]]` (rows L..6, as [`householder_step`]) applied to every
+/// vector of `src` that is not in `pre` (the prefix up to this level; `mask` its bits
+/// when `src.len() ≤ 64`), into `dst`. Only the rows the next level reads (L+1..6) are
+/// written. Returns `|r_LL|`, `None` when it is zero.
+#[inline(always)]
+#[allow(non_upper_case_globals)]
+fn tree_level<const L: usize>(src: &[[f64; 6]], dst: &mut [[f64; 6]], pre: &[usize], mask: u64, v: &mut [f64; 6], beta: &mut f64) -> Option<f64> {
+    let x = &src[pre[L]];
+    let mut nx2 = 0.0;
+    for i in L..6 {
+        nx2 += x[i] * x[i];
+    }
+    let nx = nx2.sqrt();
+    if !(nx > 0.0) {
+        return None;
+    }
+    let alpha = if x[L] > 0.0 { -nx } else { nx };
+    *v = [0.0; 6];
+    v[L..6].copy_from_slice(&x[L..6]);
+    v[L] -= alpha;
+    let vv: f64 = (L..6).map(|i| v[i] * v[i]).sum();
+    let b = if vv > 0.0 { 2.0 / vv } else { 0.0 };
+    *beta = b;
+    let v = &*v;
+    let n = src.len().min(dst.len());
+    for i in 0..n {
+        let member = if n <= 64 { (mask >> i) & 1 != 0 } else { pre.contains(&i) };
+        if member {
+            continue;
+        }
+        let y = &src[i];
+        let mut d = 0.0;
+        for r in L..6 {
+            d += v[r] * y[r];
+        }
+        let f = b * d;
+        let out = &mut dst[i];
+        for r in (L + 1)..6 {
+            out[r] = y[r] - f * v[r];
+        }
+    }
+    Some(nx)
+}
+
+/// The inputs of [`tree_facets`] besides the vectors.
+struct FacetArgs<'a> {
+    combos: &'a [[usize; 5]],
+    norms: &'a [f64],
+    halfw: &'a [f64],
+    rho: &'a [f64; 6],
+    full_rank: &'a mut bool,
+    s: &'a mut f64,
+}
+
+/// The facets of the capacity margin by the prefix tree (see [`capacity_margin_scaled`]):
+/// `src0` the m generators and c − w_mid, `levels` room for the four levels and the leaf
+/// list (5 (m + 1) vectors). `NV = m + 1` as a constant for the common sizes, 0 for any m
+/// (then `src0.len()` is m + 1).
+#[inline(always)]
+fn tree_facets<const NV: usize>(src0: &[[f64; 6]], levels: &mut [[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    let nv = if NV > 0 { NV } else { src0.len() };
+    let m = nv - 1;
+    let (src0, levels) = (&src0[..nv], &mut levels[..5 * nv]);
+    let FacetArgs { combos, norms, halfw, rho, full_rank, s } = args;
+    let (norms, halfw) = (&norms[..m], &halfw[..m]);
+    let mut cache = [usize::MAX; 4];
+    let mut valid = 0usize;
+    let mut vs = [[0.0f64; 6]; 4];
+    let mut betas = [0.0f64; 4];
+    let mut vols = [1.0f64; 5];
+    let mut g4 = 0.0f64;
+    let mut nleaf = 0usize;
+    // Σ_k |e_k| ρ_k ≤ |e| |ρ| with |e| = 1 to rounding: a facet whose h − |e·(c − w_mid)|
+    // exceeds the current minimum by more than this bound cannot lower it (its normal
+    // in the original coordinates is then not needed)
+    let spread_bound = 1.001 * lsq::scaled_norm(rho);
+    for comb in combos {
+        let pre = [comb[0], comb[1], comb[2], comb[3]];
+        let mut l0 = 0;
+        while l0 < valid && cache[l0] == pre[l0] {
+            l0 += 1;
+        }
+        if l0 < 4 {
+            valid = l0;
+            let mut mask = 0u64;
+            for &p in &pre[..l0] {
+                mask |= 1u64.checked_shl(p as u32).unwrap_or(0);
+            }
+            for l in l0..4 {
+                cache[l] = pre[l];
+                if pre[..l].contains(&pre[l]) {
+                    break; // a repeated generator: zero volume
+                }
+                mask |= 1u64.checked_shl(pre[l] as u32).unwrap_or(0);
+                let (done, rest) = levels.split_at_mut(l * nv);
+                let src = if l == 0 { src0 } else { &done[(l - 1) * nv..l * nv] };
+                let dst = &mut rest[..nv];
+                let (v, b) = (&mut vs[l], &mut betas[l]);
+                let nx = match l {
+                    0 => tree_level::<0>(src, dst, &pre[..1], mask, v, b),
+                    1 => tree_level::<1>(src, dst, &pre[..2], mask, v, b),
+                    2 => tree_level::<2>(src, dst, &pre[..3], mask, v, b),
+                    _ => tree_level::<3>(src, dst, &pre, mask, v, b),
+                };
+                let Some(nx) = nx else { break };
+                vols[l + 1] = vols[l] * nx;
+                valid = l + 1;
+            }
+            if valid < 4 {
+                continue; // a zero pivot: the prefix spans less than 4 dimensions
+            }
+            // the members' projections are zero (they span the prefix); the others into
+            // the leaf list
+            let (y, leaf) = levels[3 * nv..].split_at_mut(nv);
+            nleaf = 0;
+            for i in 0..m {
+                let member = if nv <= 64 { (mask >> i) & 1 != 0 } else { pre.contains(&i) };
+                if member {
+                    y[i][4] = 0.0;
+                    y[i][5] = 0.0;
+                } else {
+                    leaf[nleaf] = [y[i][4], y[i][5], halfw[i], 0.0, 0.0, 0.0];
+                    nleaf += 1;
+                }
+            }
+            // the product of the generator norms, in the order of `Iterator::product`
+            g4 = norms[pre[0]] * norms[pre[1]] * norms[pre[2]] * norms[pre[3]];
+        }
+        let c5 = comb[4];
+        if pre.contains(&c5) {
+            continue;
+        }
+        let y = &levels[3 * nv..];
+        let (ta, tb) = (y[c5][4], y[c5][5]);
+        let tn = crate::cable::catenary::hyp(ta, tb);
+        // 5-volume of the generators (= the norm of the vector of signed 5 × 5 minors)
+        let en = vols[4] * tn;
+        let gn = g4 * norms[c5];
+        if !(en > RANK_RTOL * gn) {
+            continue;
+        }
+        let (ca, cb) = (tb / tn, -ta / tn);
+        let mut h = 0.0;
+        for g in &levels[4 * nv..4 * nv + nleaf] {
+            let eai = ca * g[0] + cb * g[1];
+            h += g[2] * eai.abs();
+        }
+        if !*full_rank {
+            // a generator off the facet's span: Aᵀ has rank 6
+            *full_rank = (0..m).any(|i| {
+                let eai = ca * y[i][4] + cb * y[i][5];
+                eai.abs() > 1e-8 * norms[i] && !comb.contains(&i)
+            });
+        }
+        let dc = ca * y[m][4] + cb * y[m][5];
+        let hd = h - dc.abs();
+        if hd - spread_bound > *s {
+            continue; // v = hd − spread ≥ hd − spread_bound > s
+        }
+        let mut e = [0.0, 0.0, 0.0, 0.0, ca, cb];
+        apply_q6(&vs, &betas, &mut e);
+        let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
+        let v = hd - spread;
+        if v.is_nan() {
+            return Err(Status::OutOfBounds); // inf − inf: f64::min would skip the facet
+        }
+        *s = s.min(v);
+    }
+    Ok(())
+}
+
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
 /// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
 /// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
@@ -696,7 +868,13 @@ const SVD_MAX_ITER: usize = 10_000;
 
 #[allow(clippy::too_many_arguments)]
 fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> std::result::Result<f64, Status> {
-    arows.clear();
+    // the generators, c − w_mid, then room for the four levels and the leaf list of the
+    // prefix tree (sized once per workspace; every entry is written before it is read)
+    let nv = m + 1;
+    if arows.len() != 6 * nv {
+        arows.clear();
+        arows.resize(6 * nv, [0.0; 6]);
+    }
     let mut cvec = [0.0f64; 6];
     for i in 0..m {
         let mut a = [0.0; 6];
@@ -707,7 +885,7 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         for k in 0..6 {
             cvec[k] += a[k] * fm;
         }
-        arows.push(a);
+        arows[i] = a;
     }
     let mut mid = [0.0f64; 6];
     let mut rho = [0.0f64; 6];
@@ -736,73 +914,31 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
     for k in 0..6 {
         dcm[k] = cvec[k] - mid[k];
     }
-    let dot6 = |x: &[f64; 6], y: &[f64; 6]| -> f64 { (0..6).map(|k| x[k] * y[k]).sum() };
     let mut s = f64::INFINITY;
     let mut full_rank = false;
-    // Per 4-column prefix of the combination (consecutive combinations share it): one
-    // Householder QR gives the orthonormal complement (q_a, q_b) of the four generators,
-    // their 4-volume, and the projections p_a,i = q_a·a_i, p_b,i = q_b·a_i of every
-    // generator and of c − w_mid. For the fifth generator a_c the facet normal is then
-    // e = (p_b,c q_a − p_a,c q_b)/|t|, t = (p_a,c, p_b,c), with 5-volume vol₄ |t| and
-    // e·a_i = (p_b,c p_a,i − p_a,c p_b,i)/|t|: O(m) per facet instead of a 6 × 5 QR.
-    let mut prefix = [usize::MAX; 4];
-    let mut qab = [[0.0f64; 6]; 2];
-    let mut vol4 = 0.0f64;
-    let mut pa = [0.0f64; 16];
-    let mut pb = [0.0f64; 16];
-    let (mut pa_d, mut pb_d) = (0.0, 0.0);
-    let mut g4 = 0.0f64;
-    for comb in combos {
-        let pre = [comb[0], comb[1], comb[2], comb[3]];
-        if pre != prefix {
-            prefix = pre;
-            // the product of the generator norms, in the order of `Iterator::product`
-            g4 = norms[pre[0]] * norms[pre[1]] * norms[pre[2]] * norms[pre[3]];
-            let cols: [[f64; 6]; 4] = std::array::from_fn(|c| arows[pre[c]]);
-            (qab, vol4) = complement2(cols);
-            for i in 0..m.min(16) {
-                pa[i] = dot6(&qab[0], &arows[i]);
-                pb[i] = dot6(&qab[1], &arows[i]);
-            }
-            pa_d = dot6(&qab[0], &dcm);
-            pb_d = dot6(&qab[1], &dcm);
+    // Prefix tree of the combinations (consecutive ones share their first generators):
+    // level l = 0..4 holds the Householder reflector H_l of the l-th generator of the
+    // prefix (its rows l..6 after H_0 … H_{l−1}) and every other generator and c − w_mid
+    // transformed by H_l ⋯ H_0. A level is recomputed only when the prefix changes at or
+    // above it (lexicographic order, m = 8: 4 + 10 + 20 + 35 levels instead of 35
+    // four-column QRs with 18 projections each). The reflectors and the 4-volume
+    // Π |r_kk| are those of the prefix's Householder QR, bitwise; after level 3 the rows
+    // 4, 5 of a transformed vector y_i = Qᵀ a_i (Q = H_0 H_1 H_2 H_3) are its projections
+    // (p_a,i, p_b,i) onto the orthonormal complement (q_a, q_b) = (Q e_4, Q e_5) of the
+    // prefix. For the fifth generator a_c the facet normal is e = Q (0, 0, 0, 0, t_b, −t_a)/|t|,
+    // t = (p_a,c, p_b,c), with 5-volume vol₄ |t| and e·a_i = (t_b p_a,i − t_a p_b,i)/|t|.
+    // Vectors: the generators, c − w_mid (index m), then the four levels of m + 1 each.
+    arows[m] = dcm;
+    {
+        let args = FacetArgs { combos, norms, halfw, rho: &rho, full_rank: &mut full_rank, s: &mut s };
+        let (src0, levels) = arows.split_at_mut(nv);
+        // the common sizes with constant lengths (loops unrolled, no bounds checks)
+        match m {
+            6 => tree_facets::<7>(src0, levels, args)?,
+            7 => tree_facets::<8>(src0, levels, args)?,
+            8 => tree_facets::<9>(src0, levels, args)?,
+            _ => tree_facets::<0>(src0, levels, args)?,
         }
-        let c5 = comb[4];
-        let (ta, tb) = if m <= 16 { (pa[c5], pb[c5]) } else { (dot6(&qab[0], &arows[c5]), dot6(&qab[1], &arows[c5])) };
-        let tn = crate::cable::catenary::hyp(ta, tb);
-        // 5-volume of the generators (= the norm of the vector of signed 5 × 5 minors)
-        let en = vol4 * tn;
-        let gn = g4 * norms[c5];
-        if !(en > RANK_RTOL * gn) {
-            continue;
-        }
-        let (ca, cb) = (tb / tn, -ta / tn);
-        let e: [f64; 6] = std::array::from_fn(|k| ca * qab[0][k] + cb * qab[1][k]);
-        let mut h = 0.0;
-        if m <= 16 {
-            for i in 0..m {
-                let eai = ca * pa[i] + cb * pb[i];
-                h += halfw[i] * eai.abs();
-            }
-        } else {
-            for i in 0..m {
-                h += halfw[i] * dot6(&e, &arows[i]).abs();
-            }
-        }
-        if !full_rank {
-            // a generator off the facet's span: Aᵀ has rank 6
-            full_rank = (0..m).any(|i| {
-                let eai = if m <= 16 { ca * pa[i] + cb * pb[i] } else { dot6(&e, &arows[i]) };
-                eai.abs() > 1e-8 * norms[i] && !comb.contains(&i)
-            });
-        }
-        let dc = ca * pa_d + cb * pb_d;
-        let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
-        let v = h - dc.abs() - spread;
-        if v.is_nan() {
-            return Err(Status::OutOfBounds); // inf − inf: f64::min would skip the facet
-        }
-        s = s.min(v);
     }
     if !full_rank {
         // possibly rank-deficient: left-null directions of Aᵀ (6 × m) with h = 0
@@ -1023,6 +1159,99 @@ mod tests {
     fn combos_count_and_order() {
         assert_eq!(combos5(8).len(), 56);
         assert_eq!(combos5(6), vec![[0, 1, 2, 3, 4], [0, 1, 2, 3, 5], [0, 1, 2, 4, 5], [0, 1, 3, 4, 5], [0, 2, 3, 4, 5], [1, 2, 3, 4, 5]]);
+    }
+
+    /// Independent oracle of the hyperplane-shifting margin for a full-rank Aᵀ: every
+    /// facet normal from the signed 5 × 5 minors (determinants by Gaussian elimination
+    /// with partial pivoting), over all 5-subsets.
+    fn margin_by_minors(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6]) -> f64 {
+        let a: Vec<[f64; 6]> = (0..m).map(|i| std::array::from_fn(|k| jac[i * 6 + k] * weights[k])).collect();
+        let det = |mut g: Vec<Vec<f64>>| -> f64 {
+            let n = g.len();
+            let mut d = 1.0;
+            for c in 0..n {
+                let p = (c..n).max_by(|&x, &y| g[x][c].abs().total_cmp(&g[y][c].abs())).unwrap_or(c);
+                if g[p][c] == 0.0 {
+                    return 0.0;
+                }
+                if p != c {
+                    g.swap(p, c);
+                    d = -d;
+                }
+                d *= g[c][c];
+                for r in c + 1..n {
+                    let f = g[r][c] / g[c][c];
+                    for q in c..n {
+                        g[r][q] -= f * g[c][q];
+                    }
+                }
+            }
+            d
+        };
+        let c: [f64; 6] = std::array::from_fn(|k| (0..m).map(|i| a[i][k] * 0.5 * (lo[i] + hi[i])).sum::<f64>());
+        let (mut mid, mut rho) = ([0.0; 6], [0.0; 6]);
+        for k in 0..6 {
+            let (l, h) = ((w_lo[k] * weights[k]).min(w_hi[k] * weights[k]), (w_lo[k] * weights[k]).max(w_hi[k] * weights[k]));
+            mid[k] = 0.5 * (l + h);
+            rho[k] = 0.5 * (h - l);
+        }
+        let mut s = f64::INFINITY;
+        for comb in combos5(m) {
+            let n: Vec<f64> = (0..6)
+                .map(|k| {
+                    let rows: Vec<usize> = (0..6).filter(|&r| r != k).collect();
+                    let g: Vec<Vec<f64>> = rows.iter().map(|&r| comb.iter().map(|&i| a[i][r]).collect()).collect();
+                    if k % 2 == 0 { det(g) } else { -det(g) }
+                })
+                .collect();
+            let nn = n.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let gn: f64 = comb.iter().map(|&i| a[i].iter().map(|v| v * v).sum::<f64>().sqrt()).product();
+            if !(nn > RANK_RTOL * gn) {
+                continue;
+            }
+            let e: Vec<f64> = n.iter().map(|v| v / nn).collect();
+            let dot = |x: &[f64; 6]| (0..6).map(|k| e[k] * x[k]).sum::<f64>();
+            let h: f64 = (0..m).map(|i| 0.5 * (hi[i] - lo[i]) * dot(&a[i]).abs()).sum();
+            let dc: [f64; 6] = std::array::from_fn(|k| c[k] - mid[k]);
+            let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
+            s = s.min(h - dot(&dc).abs() - spread);
+        }
+        s
+    }
+
+    #[test]
+    fn capacity_margin_prefix_tree_matches_the_minors_oracle() {
+        // seeded random full-rank generators, bounds, boxes and metrics; m = 6, 7, 8 take the
+        // constant-size paths, 5, 9, 10 the general one
+        let mut seed = 23u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut rows = Vec::new();
+        let (mut pos, mut neg) = (0, 0);
+        let mut worst = 0.0f64;
+        for trial in 0..1200 {
+            let m = [6, 7, 8, 8, 5, 9, 10][trial % 7];
+            let jac: Vec<f64> = (0..6 * m).map(|_| rnd()).collect();
+            let lo: Vec<f64> = (0..m).map(|_| 1.0 + rnd()).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 3.0 + 2.0 * rnd()).collect();
+            // around the centre of the zonotope: inside or outside
+            let c: [f64; 6] = std::array::from_fn(|k| (0..m).map(|i| jac[i * 6 + k] * 0.5 * (lo[i] + hi[i])).sum::<f64>() + 1.5 * rnd());
+            let r: [f64; 6] = std::array::from_fn(|_| if trial % 3 == 0 { 0.0 } else { 0.3 * (1.0 + rnd()) });
+            let wl: [f64; 6] = std::array::from_fn(|k| c[k] - r[k]);
+            let wh: [f64; 6] = std::array::from_fn(|k| c[k] + r[k]);
+            let w: [f64; 6] = if trial % 4 == 1 { std::array::from_fn(|_| 10f64.powf(0.5 * rnd())) } else { [1.0; 6] };
+            let want = margin_by_minors(&jac, m, &lo, &hi, &wl, &wh, &w);
+            let got = capacity_margin(&jac, m, &lo, &hi, &wl, &wh, &w, &combos5(m), &mut rows);
+            let scale = jac.iter().fold(0.0f64, |a, v| a.max(v.abs())) * w.iter().fold(0.0f64, |a, v| a.max(*v)) * hi.iter().fold(0.0f64, |a, v| a.max(*v)) * m as f64;
+            let err = (got - want).abs() / scale;
+            worst = worst.max(err);
+            assert!(err <= 1e-13, "trial {trial} m {m}: {got} vs {want}");
+            if want > 0.0 { pos += 1 } else { neg += 1 }
+        }
+        assert!(pos > 100 && neg > 100, "{pos} inside, {neg} outside");
+        eprintln!("prefix tree vs minors: max error {worst:.2e} of the generator scale");
     }
 
     #[test]
