@@ -262,14 +262,16 @@ fn h4_fk_one<'py>(py: Python<'py>, model: &PyH4Model, q: &Bound<'py, PyAny>) -> 
     let poses: Vec<f64> = sol.modes.iter().flat_map(|m| m.pose).collect();
     let res: Vec<f64> = sol.modes.iter().flat_map(|m| m.residuals).collect();
     let br: Vec<i64> = sol.modes.iter().flat_map(|m| m.branches.map(|b| b as i64)).collect();
-    let near: Vec<bool> = sol.modes.iter().map(|m| m.near_singular).collect();
+    let near: Vec<u8> = sol.modes.iter().map(|m| u8::from(m.near_singular)).collect();
     let roots: Vec<Complex64> = sol.roots.clone();
-    let br_a = PyArray1::from_vec(py, br).reshape([k, 4])?.into_any();
+    // SAFETY: i64 → bytes view of the same memory.
+    let br_bytes = unsafe { std::slice::from_raw_parts(br.as_ptr() as *const u8, std::mem::size_of_val(&br[..])) };
     let items: [Bound<'py, PyAny>; 8] = [
         f64_array(py, &[k, 4], &poses)?,
         f64_array(py, &[k, 4], &res)?,
-        br_a,
-        PyArray1::from_vec(py, near).into_any(),
+        // (k, 4) int64 and (k,) bool made in one step each (no reshape call)
+        array_of(py, Dtype::I64, &[k, 4], br_bytes)?,
+        array_of(py, Dtype::Bool, &[k], &near)?,
         k.into_pyobject(py)?.into_any(),
         PyArray1::from_vec(py, roots).into_any(),
         sol.theta0.into_pyobject(py)?.into_any(),
