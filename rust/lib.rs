@@ -25,6 +25,7 @@ pub mod certify;
 pub mod conventions;
 pub mod error;
 pub mod geometry;
+pub mod lanes;
 pub mod interval;
 pub mod h4;
 pub mod small;

@@ -295,7 +295,7 @@ pub fn jacobi_rotate<const R: usize, const C: usize>(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::Matrix6;
 
@@ -416,6 +416,15 @@ mod tests {
         // det6 (by-value elimination steps) against the row-swapping loop of det: equal
         // bits on matrices whose pivot search meets ties, zero pivot columns at every
         // step, signed zeros, rank deficiency, infinities and NaN
+        for m in hard_matrices() {
+            assert_eq!(det6(m).to_bits(), det(m).to_bits(), "{m:?}");
+        }
+    }
+
+    /// 3000 seeded 6 × 6 matrices whose pivot search meets ties (small integers), equal
+    /// rows, zero columns, NaN, ∞, signed zeros and subnormals.
+    pub(crate) fn hard_matrices() -> Vec<[[f64; 6]; 6]> {
+        let mut out = Vec::new();
         let mut s = 11u64;
         let mut r = || {
             s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -439,7 +448,8 @@ mod tests {
                 6 => m[t % 6][(t / 6) % 6] = 5e-324,
                 _ => {}
             }
-            assert_eq!(det6(m).to_bits(), det(m).to_bits(), "{m:?}");
+            out.push(m);
         }
+        out
     }
 }

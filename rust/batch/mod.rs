@@ -262,6 +262,24 @@ where
     }))
 }
 
+/// [`run`] for kernels that take a whole chunk (e.g. four rows per SIMD register):
+/// `kernel(scratch, first row, outputs of the chunk, statuses of the chunk)` for
+/// consecutive chunks of [`CHUNK`] rows; it writes every value and status code of its
+/// rows. A row's result must not depend on the other rows of its chunk (then it never
+/// depends on the threads). The kernel reads its inputs itself; `input` fixes the row
+/// count (checked against the outputs).
+pub fn run_chunks<I, O, S, FI, K>(exec: &Exec<'_>, input: &I, out: O, status: &mut [u8], init: FI, kernel: K) -> Result<Done>
+where
+    I: RowInput,
+    O: RowSet,
+    FI: Fn() -> S + Sync,
+    K: Fn(&mut S, usize, O, &mut [u8]) + Sync,
+{
+    let n = status.len();
+    check_sizes(input, &out, n)?;
+    Ok(drive(exec, out, status, init, kernel))
+}
+
 /// [`run`] with `reset(scratch)` called at the start of every chunk, for kernels whose
 /// scratch carries state from one row to the next (warm starts): each chunk then starts
 /// from the same state whatever the threads.

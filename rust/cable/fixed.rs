@@ -8,6 +8,8 @@ use super::model::CableModel;
 use crate::geometry::rotation_zyx;
 use crate::status::Status;
 use nalgebra::{Matrix3, Vector3};
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::F4;
 
 /// The anchors of an `M`-cable robot in fixed arrays.
 #[derive(Debug, Clone, Copy)]
@@ -125,6 +127,106 @@ pub fn ik_rows_fast<const M: usize>(avx2: bool, g: &Anchors<M>, pose: &[f64; 6],
     }
     let _ = avx2;
     ik_rows_into(g, pose, len, rows)
+}
+
+/// The straight-line IK + Jacobian rows of four poses in AVX2 lanes (lane k = pose k):
+/// the operations of [`ik_rows_into`], lane by lane (bitwise its values).
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub struct Ik4<const M: usize> {
+    /// `|l_i|` per lane.
+    pub len: [F4; M],
+    /// Jacobian row i = `[u_iᵀ, ((R b_i) × u_i)ᵀ]` per lane (NaN for a zero-length cable).
+    pub rows: [[F4; 6]; M],
+    /// Bit k set when pose k has no zero-length (or overflowed) cable: OK, else SINGULAR.
+    pub ok: u32,
+}
+
+/// [`Ik4`] of four poses; `None` unless each is finite with angles within
+/// [`crate::geometry::SIN_COS_MAX`] (the caller then takes the scalar [`ik_rows_into`],
+/// which also gives such a pose its status).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub fn ik_rows4<const M: usize>(g: &Anchors<M>, ps: &[[f64; 6]; 4]) -> Option<Ik4<M>> {
+    let p: [F4; 6] = std::array::from_fn(|j| F4::new([ps[0][j], ps[1][j], ps[2][j], ps[3][j]]));
+    let inf = F4::splat(f64::INFINITY);
+    let lim = F4::splat(crate::geometry::SIN_COS_MAX);
+    let mut valid = p[0].abs().lt(inf).and(p[1].abs().lt(inf)).and(p[2].abs().lt(inf));
+    for a in &p[3..] {
+        valid = valid.and(a.abs().le(lim));
+    }
+    if valid.bits() != 0b1111 {
+        return None;
+    }
+    let rot = crate::lanes::rotation_zyx4(p[3], p[4], p[5]);
+    let (zero, nan) = (F4::splat(0.0), F4::splat(f64::NAN));
+    let mut ok = valid;
+    let mut out = Ik4 { len: [zero; M], rows: [[zero; 6]; M], ok: 0 };
+    for i in 0..M {
+        let (b, a) = (g.b[i], g.a[i]);
+        let (b0, b1, b2) = (F4::splat(b.x), F4::splat(b.y), F4::splat(b.z));
+        // R b as nalgebra's gemv: column by column, (R_r0 b0 + R_r1 b1) + R_r2 b2
+        let rb: [F4; 3] = std::array::from_fn(|r| (rot[r][0] * b0 + rot[r][1] * b1) + rot[r][2] * b2);
+        let l = [(p[0] + rb[0]) - F4::splat(a.x), (p[1] + rb[1]) - F4::splat(a.y), (p[2] + rb[2]) - F4::splat(a.z)];
+        let n = ((l[0] * l[0] + l[1] * l[1]) + l[2] * l[2]).sqrt();
+        let good = n.gt(zero).and(n.lt(inf));
+        ok = ok.and(good);
+        let u = [good.select(l[0] / n, nan), good.select(l[1] / n, nan), good.select(l[2] / n, nan)];
+        out.len[i] = n;
+        out.rows[i] = [u[0], u[1], u[2], rb[1] * u[2] - rb[2] * u[1], rb[2] * u[0] - rb[0] * u[2], rb[0] * u[1] - rb[1] * u[0]];
+    }
+    out.ok = ok.bits();
+    Some(out)
+}
+
+/// Lengths (`len`, `n × M`) and Jacobian rows (`rows`, `n × 6M`) of `n` poses with their
+/// status codes: [`ik_rows_into`] pose by pose, or on AVX2 (`avx2` = the result of
+/// [`crate::small::has_avx2`]) four poses per register ([`ik_rows4`]; the poses that
+/// need the scalar path and the last `n mod 4` take it) — bitwise the same values.
+#[inline(always)]
+pub fn ik_rows_block<const M: usize>(avx2: bool, g: &Anchors<M>, poses: &[[f64; 6]], len: &mut [f64], rows: &mut [f64], status: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { ik_rows_block_avx2(g, poses, len, rows, status) };
+    }
+    let _ = avx2;
+    ik_rows_each(g, poses, len, rows, status);
+}
+
+#[inline(always)]
+fn ik_rows_each<const M: usize>(g: &Anchors<M>, poses: &[[f64; 6]], len: &mut [f64], rows: &mut [f64], status: &mut [u8]) {
+    for (((p, l), j), st) in poses.iter().zip(len.chunks_exact_mut(M)).zip(rows.chunks_exact_mut(6 * M)).zip(status.iter_mut()) {
+        *st = ik_rows_into(g, p, l, j).code();
+    }
+}
+
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn ik_rows_block_avx2<const M: usize>(g: &Anchors<M>, poses: &[[f64; 6]], len: &mut [f64], rows: &mut [f64], status: &mut [u8]) {
+    let quads = poses.chunks_exact(4).zip(len.chunks_exact_mut(4 * M)).zip(rows.chunks_exact_mut(24 * M)).zip(status.chunks_exact_mut(4));
+    for (((p, l), j), st) in quads {
+        let ps = [p[0], p[1], p[2], p[3]];
+        match ik_rows4(g, &ps) {
+            Some(k) => {
+                crate::lanes::scatter_rows(&k.len, l, M, 0);
+                for (i, row) in k.rows.iter().enumerate() {
+                    crate::lanes::scatter_rows(row, j, 6 * M, 6 * i);
+                }
+                for (lane, s) in st.iter_mut().enumerate() {
+                    *s = if k.ok & (1 << lane) != 0 { Status::Ok } else { Status::Singular }.code();
+                }
+            }
+            None => ik_rows_each(g, p, l, j, st),
+        }
+    }
+    let done = poses.len() / 4 * 4;
+    if let (Some(p), Some(l), Some(j), Some(st)) = (poses.get(done..), len.get_mut(done * M..), rows.get_mut(done * 6 * M..), status.get_mut(done..)) {
+        ik_rows_each(g, p, l, j, st);
+    }
 }
 
 /// Lengths only (no unit vectors).
@@ -283,6 +385,44 @@ pub(crate) mod tests {
         same::<6>(&fast, &[[z.x, z.y, z.z, 0.0, 0.0, 0.0]]);
         same::<8>(&cube(8), &poses(500, 0.5));
         assert!(Anchors::<6>::of(&cube(8)).is_none() && Anchors::<8>::of(&cube(7)).is_none());
+    }
+
+    fn block_is_bitwise_per_pose<const M: usize>(model: &CableModel, ps: &[[f64; 6]]) {
+        let g = Anchors::<M>::of(model).unwrap();
+        let n = ps.len();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        // the scalar kernel pose by pose is the reference
+        let (mut l0, mut j0, mut s0) = (vec![0.0; n * M], vec![0.0; 6 * n * M], vec![0u8; n]);
+        for (r, p) in ps.iter().enumerate() {
+            s0[r] = ik_rows_into(&g, p, &mut l0[r * M..(r + 1) * M], &mut j0[r * 6 * M..(r + 1) * 6 * M]).code();
+        }
+        // every block length and start (full quads, tails, quads with a bad pose)
+        for start in 0..5.min(n) {
+            for len in 0..=(n - start).min(13) {
+                for avx2 in [false, crate::small::has_avx2()] {
+                    let (mut l, mut j, mut st) = (vec![7.0; len * M], vec![7.0; 6 * len * M], vec![99u8; len]);
+                    ik_rows_block(avx2, &g, &ps[start..start + len], &mut l, &mut j, &mut st);
+                    assert_eq!(&st[..], &s0[start..start + len]);
+                    assert_eq!(bits(&l), bits(&l0[start * M..(start + len) * M]));
+                    assert_eq!(bits(&j), bits(&j0[start * 6 * M..(start + len) * 6 * M]));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn four_lane_block_is_bitwise_the_scalar_kernel_with_bad_poses_and_tails() {
+        let fast = CableModel::fast_2001();
+        let z = fast.base[0] - fast.platform[0];
+        let mut ps = poses(40, 100.0);
+        ps.insert(3, [z.x, z.y, z.z, 0.0, 0.0, 0.0]); // a zero-length cable: SINGULAR
+        ps.insert(9, [0.0, 0.0, -150.0, 2e6, 0.0, 0.0]); // an angle for the libm path
+        ps.insert(10, [0.0, 0.0, -150.0, -0.0, 1e-300, std::f64::consts::FRAC_PI_2]);
+        ps.insert(14, [f64::INFINITY, 0.0, -150.0, 0.0, 0.0, 0.0]);
+        ps.insert(15, [1e300, 1e300, 1e300, 0.0, 0.0, 0.0]); // overflowed length: SINGULAR
+        ps.insert(21, [0.0, 0.0, -150.0, 0.0, f64::NAN, 0.0]);
+        block_is_bitwise_per_pose::<6>(&fast, &ps);
+        block_is_bitwise_per_pose::<8>(&cube(8), &poses(30, 0.5));
     }
 
     #[test]

@@ -164,12 +164,13 @@ pub fn ik_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Result<C
 /// Jacobians of `(N, 6)` poses into caller buffers (see [`JacOut`]).
 pub fn jacobian_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: JacOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
+    let avx2 = crate::small::has_avx2();
     crate::with_anchors!(
         model,
-        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
-            let k = fixed::ik(&g, pose);
-            fixed::jacobian_into(&k, &mut o.jacobian);
-            k.status
+        |g| batch::run_chunks(exec, &input, out, status, || vec![0.0; batch::CHUNK * g.a.len()], |len, first, mut o, st| {
+            let rows = &input.as_rows()[first..first + st.len()];
+            let len = &mut len[..st.len() * g.a.len()];
+            fixed::ik_rows_block(avx2, &g, rows, len, o.jacobian.values(), st)
         }),
         batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
             let st = inverse_kinematics(model, data, pose);
@@ -234,8 +235,9 @@ pub fn ik_jacobian_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out:
     let avx2 = crate::small::has_avx2();
     crate::with_anchors!(
         model,
-        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| {
-            fixed::ik_rows_fast(avx2, &g, pose, &mut o.lengths, &mut o.jacobian)
+        |g| batch::run_chunks(exec, &input, out, status, || (), |_, first, mut o, st| {
+            let rows = &input.as_rows()[first..first + st.len()];
+            fixed::ik_rows_block(avx2, &g, rows, o.lengths.values(), o.jacobian.values(), st)
         }),
         batch::run(exec, &input, out, status, || CableData::new(model), |data, pose, mut o| {
             let st = inverse_kinematics(model, data, pose);

@@ -7,7 +7,7 @@
 //! Units: det J in m³ (first three columns dimensionless, last three lengths), σ in
 //! mixed units, det J2 in m⁹; lengths in m.
 
-use super::PoseMetric;
+use super::{PoseMetric, Poses};
 use crate::cable::fixed::{self, Anchors};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
@@ -129,10 +129,7 @@ impl CableMetrics<'_> {
         let mut rows = [[0.0; 6]; M];
         let status = fixed::ik_rows_into(g, p, &mut len, rows.as_flattened_mut());
         if status != Status::Ok {
-            for (o, c) in out.iter_mut().zip(&self.cols) {
-                *o = if *c == CableCol::Reachable { 0.0 } else { f64::NAN };
-            }
-            return status;
+            return self.unreachable(status, out);
         }
         let det = if self.need_det && M == 6 {
             let sq: [[f64; 6]; 6] = std::array::from_fn(|i| rows[i]);
@@ -157,6 +154,13 @@ impl CableMetrics<'_> {
         } else {
             (f64::NAN, f64::NAN)
         };
+        self.finish(&len, det, smin, smax, out)
+    }
+
+    /// The selected columns of a pose whose IK succeeded, from its lengths, det J and
+    /// extreme singular values (NaN where not computed), and the row's status.
+    #[inline(always)]
+    fn finish(&self, len: &[f64], det: f64, smin: f64, smax: f64, out: &mut [f64]) -> Status {
         for (o, c) in out.iter_mut().zip(&self.cols) {
             *o = match c {
                 CableCol::Det => det,
@@ -176,6 +180,64 @@ impl CableMetrics<'_> {
             };
         }
         value_status(&self.cols, out)
+    }
+
+    /// The row of a pose whose IK failed (`status`): reachable 0, every other column NaN.
+    #[inline(always)]
+    fn unreachable(&self, status: Status, out: &mut [f64]) -> Status {
+        for (o, c) in out.iter_mut().zip(&self.cols) {
+            *o = if *c == CableCol::Reachable { 0.0 } else { f64::NAN };
+        }
+        status
+    }
+
+    /// [`PoseMetric::eval_block`] of six cables without singular values, on AVX2: IK + J
+    /// and det J of four poses per register ([`fixed::ik_rows4`], [`crate::lanes::det6_4`]),
+    /// the columns then lane by lane as [`Self::eval_fixed`] (bitwise its values); poses the
+    /// lanes do not take and the last `n mod 4` by [`Self::eval_fixed`].
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn eval_block_det_avx2(&self, g: &Anchors<6>, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+        let w = self.cols.len();
+        let n = status.len();
+        let mut ps = [[0.0; 6]; 4];
+        let mut r = 0;
+        while r < n {
+            let quad = r + 4 <= n;
+            if quad {
+                for (k, p) in ps.iter_mut().enumerate() {
+                    poses.pose_into(first + r + k, 6, p);
+                }
+            }
+            match if quad { fixed::ik_rows4(g, &ps) } else { None } {
+                Some(k) => {
+                    let det = if self.need_det { crate::lanes::det6_4(k.rows).to_array() } else { [f64::NAN; 4] };
+                    let lens = k.len.map(|v| v.to_array());
+                    for lane in 0..4 {
+                        let o = &mut out[(r + lane) * w..(r + lane + 1) * w];
+                        let st = if k.ok & (1 << lane) != 0 {
+                            let len: [f64; 6] = std::array::from_fn(|i| lens[i][lane]);
+                            self.finish(&len, det[lane], f64::NAN, f64::NAN, o)
+                        } else {
+                            self.unreachable(Status::Singular, o)
+                        };
+                        status[r + lane] = st.code();
+                    }
+                    r += 4;
+                }
+                None => {
+                    let m = if quad { 4 } else { n - r };
+                    for i in r..r + m {
+                        poses.pose_into(first + i, 6, &mut ps[0]);
+                        status[i] = self.eval_fixed(g, &ps[0], &mut out[i * w..(i + 1) * w]).code();
+                    }
+                    r += m;
+                }
+            }
+        }
     }
 }
 
@@ -220,10 +282,7 @@ impl PoseMetric for CableMetrics<'_> {
         }
         let st = inverse_kinematics(self.model, &mut s.data, &p);
         if st != Status::Ok {
-            for (o, c) in out.iter_mut().zip(&self.cols) {
-                *o = if *c == CableCol::Reachable { 0.0 } else { f64::NAN };
-            }
-            return st;
+            return self.unreachable(st, out);
         }
         jacobian_into(&s.data, &mut s.jac);
         let m = self.model.n_cables();
@@ -254,26 +313,15 @@ impl PoseMetric for CableMetrics<'_> {
         } else {
             (f64::NAN, f64::NAN)
         };
-        let lengths = &s.data.lengths;
-        for (o, c) in out.iter_mut().zip(&self.cols) {
-            *o = match c {
-                CableCol::Det => det,
-                CableCol::SigmaMin => smin,
-                CableCol::SigmaMax => smax,
-                CableCol::Cond => {
-                    if smin > 0.0 {
-                        smax / smin
-                    } else {
-                        f64::INFINITY
-                    }
-                }
-                CableCol::DetJ2 => lengths.iter().product::<f64>() * det,
-                CableCol::Reachable => 1.0,
-                CableCol::MinLength => lengths.iter().copied().fold(f64::INFINITY, f64::min),
-                CableCol::MaxLength => lengths.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-            };
+        self.finish(&s.data.lengths, det, smin, smax, out)
+    }
+    fn eval_block(&self, s: &mut CableScratch, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+        #[cfg(target_arch = "x86_64")]
+        if let (true, false, Some(g)) = (self.avx2, self.need_svd, &self.a6) {
+            // SAFETY: `avx2` is the run-time detection result (`small::has_avx2`)
+            return unsafe { self.eval_block_det_avx2(g, poses, first, out, status) };
         }
-        value_status(&self.cols, out)
+        super::eval_each(self, s, poses, first, out, status);
     }
 }
 

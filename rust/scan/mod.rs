@@ -36,6 +36,8 @@ use reduce::{Acc, ReduceOut};
 
 /// Poses per work item of [`scan_reduce`] (fixed: results never depend on the threads).
 pub const SUBCHUNK: usize = 2048;
+/// Poses per [`PoseMetric::eval_block`] call within a [`scan_reduce`] work item.
+const REDUCE_BLOCK: usize = 256;
 
 /// A batched pose metric (see the module docs). `eval` must not panic for any finite or
 /// non-finite pose; it writes exactly `width()` values into `out`.
@@ -50,6 +52,31 @@ pub trait PoseMetric: Sync {
     fn scratch(&self) -> Self::Scratch;
     /// Evaluate one pose (`pose.len() == pose_width()`, `out.len() == width()`).
     fn eval(&self, scratch: &mut Self::Scratch, pose: &[f64], out: &mut [f64]) -> Status;
+    /// Evaluate poses `first .. first + status.len()` of `poses` into `out` (`width()`
+    /// values per pose) and their status codes. By default [`eval`](Self::eval) pose by
+    /// pose; a kernel may take several poses at once (SIMD across poses) as long as each
+    /// pose's values are bitwise those of `eval`.
+    fn eval_block(&self, scratch: &mut Self::Scratch, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+        eval_each(self, scratch, poses, first, out, status);
+    }
+}
+
+/// [`PoseMetric::eval_block`] pose by pose.
+pub fn eval_each<M: PoseMetric + ?Sized>(metric: &M, scratch: &mut M::Scratch, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+    let (k, w) = (metric.pose_width(), metric.width());
+    let mut pose = [0.0; 16];
+    let Some(pose) = pose.get_mut(..k) else {
+        let mut v = vec![0.0; k];
+        for (i, st) in status.iter_mut().enumerate() {
+            poses.pose_into(first + i, k, &mut v);
+            *st = metric.eval(scratch, &v, &mut out[i * w..(i + 1) * w]).code();
+        }
+        return;
+    };
+    for (i, st) in status.iter_mut().enumerate() {
+        poses.pose_into(first + i, k, pose);
+        *st = metric.eval(scratch, pose, &mut out[i * w..(i + 1) * w]).code();
+    }
 }
 
 /// The lazy Cartesian product of 1-D axes over some pose coordinates.
@@ -176,9 +203,8 @@ pub fn scan_full_into<M: PoseMetric>(
     if out.values.width() != w {
         return Err(Error::Invalid(format!("internal: scan output of width {} for {} metric columns", out.values.width(), w)));
     }
-    batch::run(exec, &Index(stop - start), out, status, || (metric.scratch(), vec![0.0; k]), |(s, pose), i, mut o| {
-        poses.pose_into(start + i, k, pose);
-        metric.eval(s, pose, &mut o.values)
+    batch::run_chunks(exec, &Index(stop - start), out, status, || metric.scratch(), |s, first, mut o, st| {
+        metric.eval_block(s, poses, start + first, o.values.values(), st)
     })
 }
 
@@ -244,13 +270,17 @@ pub fn scan_reduce_exec<M: PoseMetric>(
         exec,
         stop - start,
         SUBCHUNK,
-        || (metric.scratch(), vec![0.0; k], vec![0.0; w]),
-        |(s, pose, vals), r| {
+        || (metric.scratch(), vec![0.0; REDUCE_BLOCK * w], vec![0u8; REDUCE_BLOCK]),
+        |(s, vals, sts), r| {
             let mut out = ReduceOut::new(bins);
-            for i in (start + r.start)..(start + r.end) {
-                poses.pose_into(i, k, pose);
-                let st = metric.eval(s, pose, vals);
-                out.push(i as u64, vals, st.code());
+            let mut i = start + r.start;
+            while i < start + r.end {
+                let n = REDUCE_BLOCK.min(start + r.end - i);
+                metric.eval_block(s, poses, i, &mut vals[..n * w], &mut sts[..n]);
+                for (j, st) in sts[..n].iter().enumerate() {
+                    out.push((i + j) as u64, &vals[j * w..(j + 1) * w], *st);
+                }
+                i += n;
             }
             out
         },

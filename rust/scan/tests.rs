@@ -292,3 +292,57 @@ fn avx2_build_of_the_cable_kernel_is_bitwise_the_portable_one() {
         assert_eq!(run(crate::small::has_avx2()), portable);
     }
 }
+
+#[test]
+fn four_lane_det_scan_is_bitwise_the_portable_kernel_pose_by_pose() {
+    // scan_full and scan_reduce evaluate blocks (on AVX2: IK + J + det of four poses per
+    // register); every value and status must carry the bits of the portable kernel run
+    // pose by pose, with bad poses inside quads and every tail length
+    let fast = CableModel::fast_2001();
+    let mut s = 29u64;
+    let mut r = || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((s >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut poses: Vec<f64> = (0..600).flat_map(|_| [50.0 * r(), 50.0 * r(), -150.0 + 20.0 * r(), r(), r(), r()]).collect();
+    let z = fast.base[0] - fast.platform[0];
+    let bad = [
+        [f64::NAN, 0.0, -150.0, 0.0, 0.0, 0.0],
+        [z.x, z.y, z.z, 0.0, 0.0, 0.0],
+        [0.0, 0.0, -150.0, std::f64::consts::FRAC_PI_2, 0.0, 0.0],
+        [0.0, 0.0, -150.0, 3e6, -0.0, 0.0],
+        [1e300, 0.0, 1e300, 0.0, 0.0, 0.0],
+        [1e100, 1e100, 1e100, 0.0, 0.0, 0.0],
+        [0.0, 0.0, 0.0, 0.0, 5e-324, 0.0],
+    ];
+    for (i, b) in bad.iter().enumerate() {
+        poses[6 * (37 * i + 5)..6 * (37 * i + 6)].copy_from_slice(b);
+    }
+    for cols in [&["det"][..], &["det", "det_j2", "reachable", "min_length", "max_length"], &["reachable", "max_length"]] {
+        let mut k = CableMetrics::from_names(&fast, &names(cols)).unwrap();
+        let w = cols.len();
+        let n = poses.len() / 6;
+        k.avx2 = false;
+        let mut want = vec![0.0; n * w];
+        let mut want_st = vec![0u8; n];
+        let mut scratch = k.scratch();
+        for i in 0..n {
+            want_st[i] = k.eval(&mut scratch, &poses[6 * i..6 * i + 6], &mut want[w * i..w * (i + 1)]).code();
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for avx2 in [false, crate::small::has_avx2()] {
+            k.avx2 = avx2;
+            for (start, stop) in [(0, n), (1, n - 2), (3, 10), (593, 600), (5, 6)] {
+                let (v, st) = scan_full(&k, Poses::Explicit(&poses), start, stop, Threads::Exactly(2)).unwrap();
+                assert_eq!(bits(&v), bits(&want[start * w..stop * w]), "{cols:?} {start}..{stop}");
+                assert_eq!(&st[..], &want_st[start..stop]);
+            }
+            let red = scan_reduce(&k, Poses::Explicit(&poses), 1, n, Threads::Exactly(1), &vec![None; w]).unwrap();
+            for c in 0..w {
+                let col: Vec<f64> = (1..n).map(|i| want[i * w + c]).filter(|v| !v.is_nan()).collect();
+                let lo = col.iter().copied().fold(f64::INFINITY, f64::min);
+                assert_eq!(red.cols[c].min.to_bits(), lo.to_bits());
+            }
+        }
+    }
+}
