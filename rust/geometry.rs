@@ -58,6 +58,9 @@ pub(crate) const COS_P: [f64; 6] = [
     f64::from_bits(0x3e21_ee9e_bdb4_b1c4),
     f64::from_bits(0xbda8_fae9_be88_38d4),
 ];
+/// Below this |x| the multiple k of π/2 is 0 (|x · 2/π| < 0.5 with margin).
+pub(crate) const SIN_COS_NO_REDUCTION: f64 = 0.78;
+
 /// Below this |x| the sine is x and the cosine 1 (both correctly rounded; keeps the sign
 /// of a zero argument: sin(−0) = −0).
 pub(crate) const SIN_COS_TINY: f64 = 7.450_580_596_923_828e-9; // 2⁻²⁷
@@ -75,6 +78,11 @@ pub(crate) const SIN_COS_TINY: f64 = 7.450_580_596_923_828e-9; // 2⁻²⁷
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if !(x.abs() <= SIN_COS_MAX) {
         return x.sin_cos();
+    }
+    if x.abs() < SIN_COS_NO_REDUCTION {
+        // k = 0: the reduction below gives exactly hi = x, lo = +0 (x ≠ 0) and no swap
+        // or sign flip; skipping it changes no bit
+        return if x.abs() < SIN_COS_TINY { (x, 1.0) } else { sin_cos_kernel(x, 0.0) };
     }
     let t = x * FRAC_2_PI + ROUND_MAGIC;
     let k = t - ROUND_MAGIC;

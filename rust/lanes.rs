@@ -15,7 +15,7 @@
 
 #![cfg(target_arch = "x86_64")]
 
-use crate::geometry::{COS_P, FRAC_2_PI, PIO2, ROUND_MAGIC, SIN_COS_MAX, SIN_COS_TINY, SIN_P};
+use crate::geometry::{COS_P, FRAC_2_PI, PIO2, ROUND_MAGIC, SIN_COS_MAX, SIN_COS_NO_REDUCTION, SIN_COS_TINY, SIN_P};
 use std::arch::x86_64::*;
 use std::ops::{Add, Div, Mul, Sub};
 
@@ -161,6 +161,12 @@ pub fn sin_cos4(x: F4) -> (F4, F4) {
         // SAFETY: AVX2 (an F4 exists)
         return unsafe { (F4::new(sc.map(|p| p.0)), F4::new(sc.map(|p| p.1))) };
     }
+    if x.abs().lt(x.c(SIN_COS_NO_REDUCTION)).bits() == 0b1111 {
+        // k = 0 in every lane (as the scalar shortcut): hi = x, lo = +0, no quadrant
+        let (s, c) = kernel4(x, x.c(0.0));
+        let tiny = x.abs().lt(x.c(SIN_COS_TINY));
+        return (tiny.select(x, s), tiny.select(x.c(1.0), c));
+    }
     let t = x * x.c(FRAC_2_PI) + x.c(ROUND_MAGIC);
     let k = t - x.c(ROUND_MAGIC);
     // the operations of geometry::sin_cos, one for one
@@ -171,6 +177,26 @@ pub fn sin_cos4(x: F4) -> (F4, F4) {
     let l = l + e;
     let hi = h + l;
     let lo = l - (hi - h);
+    let (s, c) = kernel4(hi, lo);
+    let tiny = x.abs().lt(x.c(SIN_COS_TINY));
+    let (s, c) = (tiny.select(x, s), tiny.select(x.c(1.0), c));
+    // quadrant: swap when bit 0 of k, sin negated when bit 1 of k, cos when bit 1 of
+    // k + 1 (the low bits of t are k's); select and sign flip read only the sign bit, so
+    // the shifted integers serve as conditions
+    // SAFETY: AVX2 (an F4 exists)
+    unsafe {
+        let qi = _mm256_castpd_si256(t.0);
+        let swap = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<63>(qi)));
+        let sin_neg = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<62>(qi)));
+        let cos_neg = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_add_epi64(qi, _mm256_set1_epi64x(1)))));
+        (swap.select(c, s).neg_where(sin_neg), swap.select(s, c).neg_where(cos_neg))
+    }
+}
+
+/// `(sin r, cos r)` of `r = hi + lo` per lane (the polynomials of `geometry::sin_cos`).
+#[inline(always)]
+fn kernel4(hi: F4, lo: F4) -> (F4, F4) {
+    let x = hi;
     let z = hi * hi;
     let w = z * z;
     let p = |i: usize| x.c(SIN_P[i]);
@@ -183,19 +209,7 @@ pub fn sin_cos4(x: F4) -> (F4, F4) {
     let one = x.c(1.0);
     let w1 = one - hz;
     let c = w1 + (((one - w1) - hz) + (z * cr - hi * lo));
-    let tiny = x.abs().lt(x.c(SIN_COS_TINY));
-    let (s, c) = (tiny.select(x, s), tiny.select(one, c));
-    // quadrant: swap when bit 0 of k, sin negated when bit 1 of k, cos when bit 1 of
-    // k + 1 (the low bits of t are k's); select and sign flip read only the sign bit, so
-    // the shifted integers serve as conditions
-    // SAFETY: AVX2 (an F4 exists)
-    unsafe {
-        let qi = _mm256_castpd_si256(t.0);
-        let swap = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<63>(qi)));
-        let sin_neg = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<62>(qi)));
-        let cos_neg = M4(_mm256_castsi256_pd(_mm256_slli_epi64::<62>(_mm256_add_epi64(qi, _mm256_set1_epi64x(1)))));
-        (swap.select(c, s).neg_where(sin_neg), swap.select(s, c).neg_where(cos_neg))
-    }
+    (s, c)
 }
 
 /// `a − b = s + e` exactly (the two-sum of `geometry::sin_cos`).

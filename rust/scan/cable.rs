@@ -215,7 +215,10 @@ impl CableMetrics<'_> {
             match if quad { fixed::ik_rows4(g, &ps) } else { None } {
                 Some(k) => {
                     let det = if self.need_det { crate::lanes::det6_4(k.rows).to_array() } else { [f64::NAN; 4] };
-                    let lens = k.len.map(|v| v.to_array());
+                    let mut lens = [[0.0; 4]; 6];
+                    for (l, v) in lens.iter_mut().zip(&k.len) {
+                        *l = v.to_array();
+                    }
                     for lane in 0..4 {
                         let o = &mut out[(r + lane) * w..(r + lane + 1) * w];
                         let st = if k.ok & (1 << lane) != 0 {
