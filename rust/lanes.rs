@@ -17,7 +17,7 @@
 
 use crate::geometry::{COS_P, FRAC_2_PI, PIO2, ROUND_MAGIC, SIN_COS_MAX, SIN_COS_NO_REDUCTION, SIN_COS_TINY, SIN_P};
 use std::arch::x86_64::*;
-use std::ops::{Add, Div, Mul, Sub};
+use std::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Four f64 lanes (lane k = element k of [`F4::to_array`]).
 #[derive(Debug, Clone, Copy)]
@@ -31,12 +31,18 @@ pub struct M4(__m256d);
 
 impl F4 {
     /// All four lanes `v`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 (safe to call from AVX2 code).
     #[target_feature(enable = "avx2")]
     #[inline]
     pub fn splat(v: f64) -> F4 {
         F4(_mm256_set1_pd(v))
     }
     /// Lanes from an array.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2 (safe to call from AVX2 code).
     #[target_feature(enable = "avx2")]
     #[inline]
     pub fn new(v: [f64; 4]) -> F4 {
@@ -73,12 +79,6 @@ impl F4 {
     pub fn neg_where(self, m: M4) -> F4 {
         // SAFETY: AVX2 (an F4 exists)
         F4(unsafe { _mm256_xor_pd(self.0, _mm256_and_pd(m.0, _mm256_set1_pd(-0.0))) })
-    }
-    /// `−x` (the sign bit flipped).
-    #[inline(always)]
-    pub fn neg(self) -> F4 {
-        // SAFETY: AVX2 (an F4 exists)
-        F4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
     }
     /// `self > o` per lane (false with a NaN, as `>`).
     #[inline(always)]
@@ -145,6 +145,16 @@ macro_rules! binop {
         }
     };
 }
+/// `−x` (the sign bit flipped, as scalar negation).
+impl Neg for F4 {
+    type Output = F4;
+    #[inline(always)]
+    fn neg(self) -> F4 {
+        // SAFETY: AVX2 (an F4 exists)
+        F4(unsafe { _mm256_xor_pd(self.0, _mm256_set1_pd(-0.0)) })
+    }
+}
+
 binop!(Add, add, _mm256_add_pd);
 binop!(Sub, sub, _mm256_sub_pd);
 binop!(Mul, mul, _mm256_mul_pd);
@@ -229,7 +239,7 @@ pub fn rotation_zyx4(alpha: F4, beta: F4, gamma: F4) -> [[F4; 3]; 3] {
     [
         [ca * cb, ca * sb * sg - sa * cg, ca * sb * cg + sa * sg],
         [sa * cb, sa * sb * sg + ca * cg, sa * sb * cg - ca * sg],
-        [sb.neg(), cb * sg, cb * cg],
+        [-sb, cb * sg, cb * cg],
     ]
 }
 

@@ -145,6 +145,9 @@ pub struct Ik4<const M: usize> {
 /// [`Ik4`] of four poses; `None` unless each is finite with angles within
 /// [`crate::geometry::SIN_COS_MAX`] (the caller then takes the scalar [`ik_rows_into`],
 /// which also gives such a pose its status).
+///
+/// # Safety
+/// The CPU must support AVX2 (safe to call from AVX2 code).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline]
