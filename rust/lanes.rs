@@ -48,6 +48,11 @@ impl F4 {
     pub fn new(v: [f64; 4]) -> F4 {
         F4(_mm256_set_pd(v[3], v[2], v[1], v[0]))
     }
+    /// All four lanes `v`, from a value that proves AVX2 (for code without the feature).
+    #[inline(always)]
+    pub fn splat_like(self, v: f64) -> F4 {
+        self.c(v)
+    }
     /// Another constant, from a value that proves AVX2 (for helpers without the feature).
     #[inline(always)]
     fn c(self, v: f64) -> F4 {

@@ -149,12 +149,13 @@ pub struct Ik4<const M: usize> {
 /// # Safety
 /// The CPU must support AVX2 (safe to call from AVX2 code).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-#[inline]
-pub fn ik_rows4<const M: usize>(g: &Anchors<M>, ps: &[[f64; 6]; 4]) -> Option<Ik4<M>> {
-    let p: [F4; 6] = std::array::from_fn(|j| F4::new([ps[0][j], ps[1][j], ps[2][j], ps[3][j]]));
-    let inf = F4::splat(f64::INFINITY);
-    let lim = F4::splat(crate::geometry::SIN_COS_MAX);
+#[inline(always)] // (the callers are AVX2 functions; a call would pass Ik4 through memory)
+pub unsafe fn ik_rows4<const M: usize>(g: &Anchors<M>, ps: &[[f64; 6]; 4]) -> Option<Ik4<M>> {
+    // SAFETY: the caller guarantees AVX2
+    let p: [F4; 6] = std::array::from_fn(|j| unsafe { F4::new([ps[0][j], ps[1][j], ps[2][j], ps[3][j]]) });
+    let c = p[0];
+    let inf = c.splat_like(f64::INFINITY);
+    let lim = c.splat_like(crate::geometry::SIN_COS_MAX);
     let mut valid = p[0].abs().lt(inf).and(p[1].abs().lt(inf)).and(p[2].abs().lt(inf));
     for a in &p[3..] {
         valid = valid.and(a.abs().le(lim));
@@ -163,15 +164,15 @@ pub fn ik_rows4<const M: usize>(g: &Anchors<M>, ps: &[[f64; 6]; 4]) -> Option<Ik
         return None;
     }
     let rot = crate::lanes::rotation_zyx4(p[3], p[4], p[5]);
-    let (zero, nan) = (F4::splat(0.0), F4::splat(f64::NAN));
+    let (zero, nan) = (c.splat_like(0.0), c.splat_like(f64::NAN));
     let mut ok = valid;
     let mut out = Ik4 { len: [zero; M], rows: [[zero; 6]; M], ok: 0 };
     for i in 0..M {
         let (b, a) = (g.b[i], g.a[i]);
-        let (b0, b1, b2) = (F4::splat(b.x), F4::splat(b.y), F4::splat(b.z));
+        let (b0, b1, b2) = (c.splat_like(b.x), c.splat_like(b.y), c.splat_like(b.z));
         // R b as nalgebra's gemv: column by column, (R_r0 b0 + R_r1 b1) + R_r2 b2
         let rb: [F4; 3] = std::array::from_fn(|r| (rot[r][0] * b0 + rot[r][1] * b1) + rot[r][2] * b2);
-        let l = [(p[0] + rb[0]) - F4::splat(a.x), (p[1] + rb[1]) - F4::splat(a.y), (p[2] + rb[2]) - F4::splat(a.z)];
+        let l = [(p[0] + rb[0]) - c.splat_like(a.x), (p[1] + rb[1]) - c.splat_like(a.y), (p[2] + rb[2]) - c.splat_like(a.z)];
         let n = ((l[0] * l[0] + l[1] * l[1]) + l[2] * l[2]).sqrt();
         let good = n.gt(zero).and(n.lt(inf));
         ok = ok.and(good);
@@ -229,6 +230,43 @@ unsafe fn ik_rows_block_avx2<const M: usize>(g: &Anchors<M>, poses: &[[f64; 6]],
     let done = poses.len() / 4 * 4;
     if let (Some(p), Some(l), Some(j), Some(st)) = (poses.get(done..), len.get_mut(done * M..), rows.get_mut(done * 6 * M..), status.get_mut(done..)) {
         ik_rows_each(g, p, l, j, st);
+    }
+}
+
+/// [`lengths`] of `n` poses (`out`: `n × M`) with their status codes, on AVX2 four poses
+/// per register (the lengths of [`ik_rows4`]; bitwise the same values).
+#[inline(always)]
+pub fn lengths_block<const M: usize>(avx2: bool, g: &Anchors<M>, poses: &[[f64; 6]], out: &mut [f64], status: &mut [u8]) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { lengths_block_avx2(g, poses, out, status) };
+    }
+    let _ = avx2;
+    for ((p, l), st) in poses.iter().zip(out.chunks_exact_mut(M)).zip(status.iter_mut()) {
+        *st = lengths(g, p, l).code();
+    }
+}
+
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lengths_block_avx2<const M: usize>(g: &Anchors<M>, poses: &[[f64; 6]], out: &mut [f64], status: &mut [u8]) {
+    for ((p, l), st) in poses.chunks(4).zip(out.chunks_mut(4 * M)).zip(status.chunks_mut(4)) {
+        match if p.len() == 4 { ik_rows4(g, &[p[0], p[1], p[2], p[3]]) } else { None } {
+            Some(k) => {
+                crate::lanes::scatter_rows(&k.len, l, M, 0);
+                for (lane, s) in st.iter_mut().enumerate() {
+                    *s = if k.ok & (1 << lane) != 0 { Status::Ok } else { Status::Singular }.code();
+                }
+            }
+            None => {
+                for ((p, l), s) in p.iter().zip(l.chunks_exact_mut(M)).zip(st.iter_mut()) {
+                    *s = lengths(g, p, l).code();
+                }
+            }
+        }
     }
 }
 
@@ -408,6 +446,9 @@ pub(crate) mod tests {
                     assert_eq!(&st[..], &s0[start..start + len]);
                     assert_eq!(bits(&l), bits(&l0[start * M..(start + len) * M]));
                     assert_eq!(bits(&j), bits(&j0[start * 6 * M..(start + len) * 6 * M]));
+                    let (mut l2, mut st2) = (vec![7.0; len * M], vec![99u8; len]);
+                    lengths_block(avx2, &g, &ps[start..start + len], &mut l2, &mut st2);
+                    assert_eq!((bits(&l2), st2), (bits(&l), st));
                 }
             }
         }

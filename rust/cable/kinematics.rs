@@ -192,9 +192,12 @@ pub fn jacobian_batch(model: &CableModel, poses: &[f64], threads: Threads) -> Re
 /// Straight lengths of `(N, 6)` poses into caller buffers (see [`LengthsOut`]).
 pub fn lengths_batch_into(exec: &Exec<'_>, model: &CableModel, poses: &[f64], out: LengthsOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<6>::new("poses", poses)?;
+    let avx2 = crate::small::has_avx2();
     crate::with_anchors!(
         model,
-        |g| batch::run(exec, &input, out, status, || (), |_, pose, mut o| fixed::lengths(&g, pose, &mut o.lengths)),
+        |g| batch::run_chunks(exec, &input, out, status, || (), |_, first, mut o, st| {
+            fixed::lengths_block(avx2, &g, &input.as_rows()[first..first + st.len()], o.lengths.values(), st)
+        }),
         batch::run(exec, &input, out, status, || (), |_, pose, mut o| lengths_into(model, pose, &mut o.lengths))
     )
 }
