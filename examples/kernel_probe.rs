@@ -96,6 +96,28 @@ fn case_scan(m: &CableModel, p: &[f64], names: &[&str]) {
     let n = p.len() / 6;
     black_box(parakin::scan::scan_full(&k, parakin::scan::Poses::Explicit(p), 0, n, T1).ok());
 }
+/// Row-major `(n, M, 6)` Jacobians → per-matrix columns, lane-interleaved in fours.
+fn jacobian_lanes<const M: usize>(j: &[f64]) -> Vec<[[[f64; 4]; M]; 6]> {
+    j.chunks_exact(4 * 6 * M)
+        .map(|b| std::array::from_fn(|c| std::array::from_fn(|i| std::array::from_fn(|l| b[l * 6 * M + 6 * i + c]))))
+        .collect()
+}
+#[inline(never)]
+fn case_sigma_x4<const M: usize>(js: &[[[[f64; 4]; M]; 6]]) {
+    let avx2 = parakin::small::has_avx2();
+    for b in js {
+        black_box(parakin::scan::sigma::jacobi_sv_x4(black_box(b), avx2));
+    }
+}
+#[inline(never)]
+fn case_sigma_one<const M: usize>(js: &[[[[f64; 4]; M]; 6]]) {
+    for b in js {
+        for l in 0..4 {
+            let mut c: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| b[j][i][l]));
+            black_box(parakin::scan::sigma::jacobi_sv(black_box(&mut c)));
+        }
+    }
+}
 #[inline(never)]
 fn case_nnls(a: &[f64], b: &[f64], n: usize) {
     black_box(parakin::forces::nnls_batch(a, b, 6, n, None, None, T1).ok());
@@ -273,7 +295,11 @@ fn main() {
     let ft200 = fast_traj(200);
     let sag_l0 = parakin::cable::statics::statics_batch(&fast, &ft, &Default::default(), T1).expect("statics").unstretched;
     let home = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
+    // the scan's Jacobians (FAST and the 8-cable cube), for the σ kernels alone
+    let jf = jacobian_lanes::<6>(&parakin::cable::kinematics::jacobian_batch(&fast, &fp, T1).expect("jacobian").0);
+    let jc = jacobian_lanes::<8>(&parakin::cable::kinematics::jacobian_batch(&cube, &cp, T1).expect("jacobian").0);
     let all = [
+        "sigma_x4", "sigma_one", "sigma_x4_m8", "sigma_one_m8",
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
         "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
         "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik", "mc_fk",
@@ -288,6 +314,10 @@ fn main() {
         "det_j2" => case_det_j2(&fast, &fp),
         "scan_det" => case_scan(&fast, &fp, &["det"]),
         "scan_det_sigma_min" => case_scan(&fast, &fp, &["det", "sigma_min"]),
+        "sigma_x4" => case_sigma_x4(&jf),
+        "sigma_one" => case_sigma_one(&jf),
+        "sigma_x4_m8" => case_sigma_x4(&jc),
+        "sigma_one_m8" => case_sigma_one(&jc),
         "scan_sigma_min_m8" => case_scan(&cube, &cp, &["sigma_min"]),
         "nnls_6x6" => case_nnls(&a6, &b6, 6),
         "nnls_6x8" => case_nnls(&a8, &b6, 8),

@@ -294,55 +294,10 @@ pub fn jacobi_singular_values6(a: &[f64]) -> Option<[f64; 6]> {
     jacobi_singular_values(&mut c)
 }
 
-/// Round-robin (tournament) order of the 15 column pairs of six columns: five rounds of
-/// three disjoint pairs. The three rotations of a round are independent, so their long
-/// latency chains (two square roots and three divisions each) overlap in the CPU; a
-/// sweep still visits every pair once (cyclic Jacobi with a parallel ordering converges
-/// as the row-cyclic one).
-const ROUNDS6: [[(usize, usize); 3]; 5] = [
-    [(0, 1), (2, 3), (4, 5)],
-    [(0, 2), (1, 4), (3, 5)],
-    [(0, 3), (1, 5), (2, 4)],
-    [(0, 4), (1, 3), (2, 5)],
-    [(0, 5), (1, 2), (3, 4)],
-];
-
 /// Singular values of the `M × 6` matrix whose columns are `c` (M ≥ 6), by one-sided
-/// Jacobi rotations (Hestenes): the columns are rotated pairwise (in the tournament
-/// order [`ROUNDS6`]) until orthogonal (`|c_pᵀc_q| ≤ 4e-15 · 6 ‖c_p‖ ‖c_q‖`), their
-/// norms are then the singular values. Column norms are
-/// updated by the exact rotation identities within a sweep and recomputed from the
-/// columns at the end of each. `None` for non-finite input or no convergence in 40
-/// sweeps.
+/// Jacobi rotations: [`super::sigma::jacobi_sv`] (its docs give the algorithm and the
+/// accuracy). `None` for non-finite input or no convergence in 40 sweeps.
 #[inline(always)]
 pub fn jacobi_singular_values<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
-    if !c.iter().flatten().all(|v| v.is_finite()) {
-        return None;
-    }
-    use crate::small::{dot, jacobi_rotate};
-    let mut nrm = [0.0f64; 6];
-    for j in 0..6 {
-        nrm[j] = dot(&c[j], &c[j]);
-    }
-    const TOL: f64 = 4e-15 * 6.0;
-    for _sweep in 0..40 {
-        let mut rotated = false;
-        for round in &ROUNDS6 {
-            for &(p, q) in round {
-                rotated |= jacobi_rotate(c, &mut nrm, p, q, TOL);
-            }
-        }
-        if !rotated {
-            let mut sv = [0.0; 6];
-            for j in 0..6 {
-                sv[j] = dot(&c[j], &c[j]).sqrt();
-            }
-            return Some(sv);
-        }
-        // refresh the norms once per sweep (no drift from the updates)
-        for j in 0..6 {
-            nrm[j] = dot(&c[j], &c[j]);
-        }
-    }
-    None
+    super::sigma::jacobi_sv(c)
 }

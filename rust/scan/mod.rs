@@ -28,6 +28,7 @@
 pub mod cable;
 pub mod h4;
 pub mod reduce;
+pub mod sigma;
 
 use crate::batch::{self, Done, Exec, Index, Threads};
 use crate::error::{Error, Result};

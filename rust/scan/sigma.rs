@@ -1,0 +1,543 @@
+//! Singular values of the cable scan's `M × 6` Jacobians (M = 6, 8) by one-sided
+//! (Hestenes) Jacobi rotations: [`jacobi_sv`] for one matrix and [`jacobi_sv_x4`] for four
+//! at once, one matrix per lane of an AVX2 register.
+//!
+//! Both run the same algorithm in the same IEEE operations (no FMA contraction), so every
+//! lane of [`jacobi_sv_x4`] carries bitwise the value [`jacobi_sv`] gives for that matrix
+//! alone: a pose's singular values never depend on the poses it shares a register with,
+//! and the portable and AVX2 builds agree bit for bit.
+//!
+//! Algorithm (one matrix): the columns `c_0 … c_5` are rotated pairwise in the tournament
+//! order [`ROUNDS6`] (five rounds of three disjoint pairs; every sweep visits each pair
+//! once). A pair is rotated unless `g = c_pᵀc_q` is 0 or `|g| ≤ TOL √(α β)` (α, β the
+//! squared column norms, `TOL = 2.4e-14`); the rotation zeroes `g` (Rutishauser's
+//! `t = sign ζ / (|ζ| + √(1 + ζ²))`, `ζ = (β − α) / 2g`) and updates α, β by the exact
+//! identities `α − t g`, `β + t g`. The norms are recomputed from the columns after every
+//! sweep; after the first sweep without a rotation the singular values are the column
+//! norms. `None` for non-finite input or no convergence in 40 sweeps (the caller falls
+//! back to a general SVD).
+//!
+//! Accuracy: at exit every pair of columns is orthogonal to `|cos ∠(c_p, c_q)| ≤ TOL`, so
+//! (Demmel–Veselić) each σ_i has a relative error of at most about `5 TOL ≈ 1.2e-13` plus
+//! the rounding of the rotations, `O(ε)` relative to the column norms: relative accuracy
+//! for every matrix `B D` with `B` well conditioned and `D` a column scaling, and in all
+//! cases an absolute error of a few `ε σ_max` (the accuracy of LAPACK's SVD, which the
+//! tests use as the oracle).
+//!
+//! Four lanes: each lane keeps its own rotations and convergence test; a lane that has
+//! converged (a sweep without a rotation) is frozen — its result is taken at that sweep,
+//! exactly when [`jacobi_sv`] returns — and the register keeps sweeping until every lane
+//! has converged. A lane that does not rotate a pair gets the identity rotation
+//! (`cs = 1, sn = 0, t = 0`), which leaves every non-zero entry and norm unchanged
+//! (`1·x − 0·y = x`, `α − 0·g = α`) and can at most flip the sign of a zero entry; zero
+//! signs never reach a decision (the tests compare `g` with 0 and `|g|` with a norm) nor a
+//! singular value (sums of squares). Matrices that [`jacobi_sv`] rescales (largest entry
+//! outside `[2^-200, 2^200]`) or rejects (non-finite) are handed to it outside the
+//! register: inside that range no product, dot product or rotated entry can overflow, so
+//! `0·g = ±0` holds above.
+
+/// Round-robin (tournament) order of the 15 column pairs of six columns: five rounds of
+/// three disjoint pairs. The three rotations of a round are independent, so their long
+/// latency chains (square roots and divisions) overlap in the CPU; a sweep still visits
+/// every pair once (cyclic Jacobi with a parallel ordering converges as the row-cyclic
+/// one).
+pub const ROUNDS6: [[(usize, usize); 3]; 5] = [
+    [(0, 1), (2, 3), (4, 5)],
+    [(0, 2), (1, 4), (3, 5)],
+    [(0, 3), (1, 5), (2, 4)],
+    [(0, 4), (1, 3), (2, 5)],
+    [(0, 5), (1, 2), (3, 4)],
+];
+
+/// Orthogonality tolerance of a column pair (cosine of the angle), `4e-15 · 6`.
+const TOL: f64 = 4e-15 * 6.0;
+/// Sweep cap.
+const MAX_SWEEPS: usize = 40;
+
+/// `xᵀy` of two columns, summed in index order from 0.
+#[inline(always)]
+fn dot<const M: usize>(x: &[f64; M], y: &[f64; M]) -> f64 {
+    let mut s = 0.0;
+    for k in 0..M {
+        s += x[k] * y[k];
+    }
+    s
+}
+
+/// `x` if `x > 0`, else +0 (NaN → +0): `f64::max(x, 0.0)` on every value the
+/// rotation can produce (norms never carry −0), written so that the vector build can do
+/// the same operation (a compare and a mask).
+#[inline(always)]
+fn pos(x: f64) -> f64 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
+    }
+}
+
+/// Singular values (unsorted, in column order) of the `M × 6` matrix whose columns are
+/// `c`, by one-sided Jacobi rotations (see the module docs for the algorithm and its
+/// accuracy). `None` for non-finite input or no convergence in 40 sweeps. `c` is
+/// overwritten by the rotated columns (scaled by a power of two if its largest entry is
+/// outside `[2^-200, 2^200]`: exact, and the singular values are scaled back).
+#[inline(always)]
+pub fn jacobi_sv<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
+    let mut mx = 0.0f64;
+    for v in c.iter().flatten() {
+        if !v.is_finite() {
+            return None;
+        }
+        mx = mx.max(v.abs());
+    }
+    if mx > HI || (mx < LO && mx > 0.0) {
+        let e = floor_log2(mx);
+        c.iter_mut().flatten().for_each(|v| *v = mul_pow2(*v, -e));
+        return jacobi_in_range(c).map(|sv| sv.map(|s| mul_pow2(s, e)));
+    }
+    jacobi_in_range(c)
+}
+
+/// Largest entry magnitude of the range the sweeps run in unscaled (2^200); below it no
+/// product, dot product, rotated entry or product of two squared norms can overflow.
+const HI: f64 = 1.6069380442589903e60;
+/// Smallest nonzero largest entry magnitude run unscaled (2^-200).
+const LO: f64 = 6.223015277861142e-61;
+
+/// `⌊log₂ x⌋` of a positive finite `x` (subnormals included).
+fn floor_log2(x: f64) -> i32 {
+    if x < f64::MIN_POSITIVE {
+        return floor_log2(x * pow2(600)) - 600;
+    }
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1023
+}
+
+/// `2^k` for `|k| ≤ 1000`.
+fn pow2(k: i32) -> f64 {
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// `x · 2^k` in exact steps (rounded only where the result leaves the normal range).
+fn mul_pow2(mut x: f64, mut k: i32) -> f64 {
+    while k > 1000 {
+        x *= pow2(1000);
+        k -= 1000;
+    }
+    while k < -1000 {
+        x *= pow2(-1000);
+        k += 1000;
+    }
+    x * pow2(k)
+}
+
+/// The sweeps of [`jacobi_sv`] on a finite matrix with entries in range.
+#[inline(always)]
+fn jacobi_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
+    let mut nrm = [0.0f64; 6];
+    for j in 0..6 {
+        nrm[j] = dot(&c[j], &c[j]);
+    }
+    for _sweep in 0..MAX_SWEEPS {
+        let mut rotated = false;
+        for &(p, q) in ROUNDS6.iter().flatten() {
+            let g = dot(&c[p], &c[q]);
+            let (al, be) = (nrm[p], nrm[q]);
+            if g == 0.0 || g.abs() <= TOL * (al * be).sqrt() {
+                continue;
+            }
+            rotated = true;
+            let zeta = (be - al) / (2.0 * g);
+            let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
+            let cs = 1.0 / (1.0 + t * t).sqrt();
+            let sn = cs * t;
+            let (cp, cq) = (c[p], c[q]);
+            for k in 0..M {
+                c[p][k] = cs * cp[k] - sn * cq[k];
+                c[q][k] = sn * cp[k] + cs * cq[k];
+            }
+            nrm[p] = pos(al - t * g);
+            nrm[q] = pos(be + t * g);
+        }
+        if !rotated {
+            let mut sv = [0.0; 6];
+            for j in 0..6 {
+                sv[j] = dot(&c[j], &c[j]).sqrt();
+            }
+            return Some(sv);
+        }
+        // refresh the norms once per sweep (no drift from the updates)
+        for j in 0..6 {
+            nrm[j] = dot(&c[j], &c[j]);
+        }
+    }
+    None
+}
+
+/// [`jacobi_sv`] of four matrices at once: `c[j][i][l]` is entry `(i, j)` of matrix `l`.
+/// Lane `l` of the result is bitwise `jacobi_sv` of matrix `l` (module docs). `avx2`
+/// selects the four-lane AVX2 build and must only be true when the CPU has AVX2
+/// ([`crate::small::has_avx2`]); otherwise the four matrices run one after the other.
+#[inline]
+pub fn jacobi_sv_x4<const M: usize>(c: &[[[f64; 4]; M]; 6], avx2: bool) -> [Option<[f64; 6]>; 4] {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 && crate::small::has_avx2() {
+        // SAFETY: the CPU has AVX2 (run-time detection just above)
+        return unsafe { x4_avx2(c) };
+    }
+    let _ = avx2;
+    std::array::from_fn(|l| {
+        jacobi_sv::<M>(&mut std::array::from_fn(|j| {
+            std::array::from_fn(|i| c[j][i][l])
+        }))
+    })
+}
+
+/// The four-lane build of [`jacobi_sv`] (module docs: per-lane rotations, identity
+/// rotation where a lane does not rotate, per-lane freeze at convergence).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn x4_avx2<const M: usize>(c: &[[[f64; 4]; M]; 6]) -> [Option<[f64; 6]>; 4] {
+    use std::arch::x86_64::*;
+    let mut col = [[_mm256_setzero_pd(); M]; 6];
+    for j in 0..6 {
+        for i in 0..M {
+            col[j][i] = _mm256_loadu_pd(c[j][i].as_ptr());
+        }
+    }
+    x4_cols::<M>(col)
+}
+
+/// [`jacobi_sv_x4`] of four matrices whose Jacobian rows are in AVX2 lanes:
+/// `rows[i][j]` holds entry `(i, j)` of the four matrices (lane `l` = matrix `l`), the
+/// layout of a four-pose IK + Jacobian kernel. Lane `l` of the result is bitwise
+/// [`jacobi_sv`] of matrix `l`.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+pub unsafe fn jacobi_sv_rows4<const M: usize>(
+    rows: &[[std::arch::x86_64::__m256d; 6]; M],
+) -> [Option<[f64; 6]>; 4] {
+    x4_cols::<M>(std::array::from_fn(|j| std::array::from_fn(|i| rows[i][j])))
+}
+
+/// The four-lane sweeps on columns in lanes (`col[j][i]` = entry `(i, j)`).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn x4_cols<const M: usize>(
+    mut col: [[std::arch::x86_64::__m256d; M]; 6],
+) -> [Option<[f64; 6]>; 4] {
+    use std::arch::x86_64::*;
+    let absmask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fff_ffff_ffff_ffff));
+    let signmask = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
+    let hi = _mm256_set1_pd(HI);
+    // lanes in the register: every entry finite and at most 2^200 in magnitude, the
+    // largest at least 2^-200 or zero (the range `jacobi_sv` runs unscaled)
+    let mut inside = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+    let mut mx = _mm256_setzero_pd();
+    for cj in &col {
+        for &v in cj {
+            let a = _mm256_and_pd(v, absmask);
+            inside = _mm256_and_pd(inside, _mm256_cmp_pd::<_CMP_LE_OQ>(a, hi));
+            mx = _mm256_max_pd(mx, a);
+        }
+    }
+    let in_lo = _mm256_or_pd(
+        _mm256_cmp_pd::<_CMP_GE_OQ>(mx, _mm256_set1_pd(LO)),
+        _mm256_cmp_pd::<_CMP_EQ_OQ>(mx, _mm256_setzero_pd()),
+    );
+    let input = col;
+    let inside_bits = _mm256_movemask_pd(_mm256_and_pd(inside, in_lo));
+    let inside = _mm256_and_pd(inside, in_lo);
+    #[inline(always)]
+    unsafe fn vdot<const M: usize>(x: &[__m256d; M], y: &[__m256d; M]) -> __m256d {
+        let mut s = _mm256_setzero_pd();
+        for k in 0..M {
+            s = _mm256_add_pd(s, _mm256_mul_pd(x[k], y[k]));
+        }
+        s
+    }
+    let zero = _mm256_setzero_pd();
+    let one = _mm256_set1_pd(1.0);
+    let two = _mm256_set1_pd(2.0);
+    let tol = _mm256_set1_pd(TOL);
+    let mut nrm = [zero; 6];
+    for j in 0..6 {
+        nrm[j] = vdot(&col[j], &col[j]);
+    }
+    let mut sv = [zero; 6];
+    let mut act = inside; // lanes still sweeping
+    let mut done = 0i32; // lanes converged
+    if inside_bits != 0 {
+        for _sweep in 0..MAX_SWEEPS {
+            let mut rot = zero;
+            for &(p, q) in ROUNDS6.iter().flatten() {
+                let g = vdot(&col[p], &col[q]);
+                let (al, be) = (nrm[p], nrm[q]);
+                let skip = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(g, zero),
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(
+                        _mm256_and_pd(g, absmask),
+                        _mm256_mul_pd(tol, _mm256_sqrt_pd(_mm256_mul_pd(al, be))),
+                    ),
+                );
+                let doit = _mm256_andnot_pd(skip, act);
+                if _mm256_movemask_pd(doit) == 0 {
+                    continue;
+                }
+                rot = _mm256_or_pd(rot, doit);
+                let zeta = _mm256_div_pd(_mm256_sub_pd(be, al), _mm256_mul_pd(two, g));
+                // f64::signum: ±1 by the sign bit (ζ is finite where the lane rotates: g is
+                // a finite nonzero and β − α finite inside the range)
+                let sgn = _mm256_or_pd(_mm256_and_pd(zeta, signmask), one);
+                let t = _mm256_div_pd(
+                    sgn,
+                    _mm256_add_pd(
+                        _mm256_and_pd(zeta, absmask),
+                        _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
+                    ),
+                );
+                let cs =
+                    _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))));
+                let sn = _mm256_mul_pd(cs, t);
+                // the identity rotation in the lanes that do not rotate this pair
+                let t = _mm256_and_pd(t, doit);
+                let cs = _mm256_blendv_pd(one, cs, doit);
+                let sn = _mm256_and_pd(sn, doit);
+                for k in 0..M {
+                    let (x, y) = (col[p][k], col[q][k]);
+                    col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
+                    col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
+                }
+                let tg = _mm256_mul_pd(t, g);
+                let np = _mm256_sub_pd(al, tg);
+                let nq = _mm256_add_pd(be, tg);
+                nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
+                nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
+            }
+            // lanes without a rotation in this sweep have converged: take their values now
+            let conv = _mm256_andnot_pd(rot, act);
+            if _mm256_movemask_pd(conv) != 0 {
+                for j in 0..6 {
+                    sv[j] = _mm256_blendv_pd(sv[j], _mm256_sqrt_pd(vdot(&col[j], &col[j])), conv);
+                }
+                done |= _mm256_movemask_pd(conv);
+            }
+            act = _mm256_and_pd(act, rot);
+            if _mm256_movemask_pd(act) == 0 {
+                break;
+            }
+            for j in 0..6 {
+                nrm[j] = vdot(&col[j], &col[j]);
+            }
+        }
+    }
+    let mut lanes = [[0.0f64; 4]; 6];
+    for j in 0..6 {
+        _mm256_storeu_pd(lanes[j].as_mut_ptr(), sv[j]);
+    }
+    std::array::from_fn(|l| {
+        if inside_bits & (1 << l) == 0 {
+            // non-finite, huge or tiny entries: the one-matrix path decides
+            let mut one = [[0.0f64; M]; 6];
+            for j in 0..6 {
+                for i in 0..M {
+                    let mut v = [0.0f64; 4];
+                    // SAFETY: AVX2 (this function's precondition); `v` holds 4 f64
+                    unsafe { _mm256_storeu_pd(v.as_mut_ptr(), input[j][i]) };
+                    one[j][i] = v[l];
+                }
+            }
+            jacobi_sv::<M>(&mut one)
+        } else if done & (1 << l) != 0 {
+            Some(std::array::from_fn(|j| lanes[j][l]))
+        } else {
+            None
+        }
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(s: &mut u64) -> f64 {
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*s >> 11) as f64) / ((1u64 << 53) as f64) - 0.5
+    }
+
+    fn bits(v: &Option<[f64; 6]>) -> Option<[u64; 6]> {
+        v.map(|a| a.map(f64::to_bits))
+    }
+
+    /// Matrices of every kind the lanes must keep apart: random, graded, nearly rank
+    /// deficient, a zero column, exactly orthogonal (no rotation at all), NaN/inf, huge
+    /// (outside the register), tiny and subnormal entries, repeated columns, ±0.
+    fn zoo<const M: usize>(s: &mut u64, n: usize) -> Vec<[[f64; M]; 6]> {
+        (0..n)
+            .map(|t| {
+                let mut c: [[f64; M]; 6] = std::array::from_fn(|_| std::array::from_fn(|_| lcg(s)));
+                match t % 13 {
+                    1 => c.iter_mut().enumerate().for_each(|(j, cj)| {
+                        cj.iter_mut().for_each(|v| *v *= 10f64.powi(-2 * j as i32))
+                    }),
+                    2 => {
+                        let (a, b) = (c[0], c[1]);
+                        c[5].iter_mut()
+                            .enumerate()
+                            .for_each(|(i, v)| *v = a[i] - 2.0 * b[i] + 1e-9 * *v);
+                    }
+                    3 => c[t % 6] = [0.0; M],
+                    4 => {
+                        c = [[0.0; M]; 6];
+                        for j in 0..6 {
+                            c[j][j] = (j as f64 - 2.5) * 3.0;
+                        }
+                    }
+                    5 => c[t % 6][0] = f64::NAN,
+                    6 => c[(t / 13) % 6][M - 1] = f64::INFINITY,
+                    7 => c[2][1] = 1e200,
+                    8 => c.iter_mut().flatten().for_each(|v| *v *= 1e-160),
+                    9 => c.iter_mut().flatten().for_each(|v| *v *= 5e-310),
+                    10 => c[4] = c[1],
+                    11 => c
+                        .iter_mut()
+                        .flatten()
+                        .for_each(|v| *v = (*v * 4.0).round() * 0.0),
+                    12 => c.iter_mut().flatten().for_each(|v| *v = (*v * 6.0).round()),
+                    0 if t % 5 == 0 => c.iter_mut().flatten().for_each(|v| *v *= 1e55),
+                    0 if t % 5 == 1 => c.iter_mut().flatten().for_each(|v| *v *= 1e-55),
+                    _ => {}
+                }
+                c
+            })
+            .collect()
+    }
+
+    fn lanes_equal_one_matrix<const M: usize>(seed: u64) {
+        let mut s = seed;
+        let z = zoo::<M>(&mut s, 520);
+        let mut idx = 7u64;
+        for b in 0..400 {
+            // four matrices drawn from the zoo (neighbours of every kind)
+            let pick: [usize; 4] = std::array::from_fn(|l| {
+                idx = idx
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                if b < 130 {
+                    4 * b + l
+                } else {
+                    ((idx >> 33) as usize) % z.len()
+                }
+            });
+            let x4: [[[f64; 4]; M]; 6] = std::array::from_fn(|j| {
+                std::array::from_fn(|i| std::array::from_fn(|l| z[pick[l]][j][i]))
+            });
+            let want: [Option<[u64; 6]>; 4] =
+                std::array::from_fn(|l| bits(&jacobi_sv(&mut z[pick[l]].clone())));
+            let portable = jacobi_sv_x4(&x4, false).map(|v| bits(&v));
+            assert_eq!(portable, want);
+            let fast = jacobi_sv_x4(&x4, crate::small::has_avx2()).map(|v| bits(&v));
+            assert_eq!(fast, want, "lanes {pick:?}");
+            #[cfg(target_arch = "x86_64")]
+            if crate::small::has_avx2() {
+                // the row-major lane layout of a four-pose IK + Jacobian kernel
+                use std::arch::x86_64::{__m256d, _mm256_loadu_pd};
+                // SAFETY: the CPU has AVX2 (checked above); each load reads 4 f64
+                let rows: [[__m256d; 6]; M] = std::array::from_fn(|i| {
+                    std::array::from_fn(|j| unsafe { _mm256_loadu_pd(x4[j][i].as_ptr()) })
+                });
+                // SAFETY: as above
+                assert_eq!(unsafe { jacobi_sv_rows4(&rows) }.map(|v| bits(&v)), want);
+            }
+        }
+    }
+
+    #[test]
+    fn range_constants_are_the_powers_of_two() {
+        assert_eq!(HI, 2f64.powi(200));
+        assert_eq!(LO, 2f64.powi(-200));
+        assert_eq!(pow2(-1000), 2f64.powi(-1000));
+        assert_eq!(floor_log2(5e-324), -1074);
+        assert_eq!(floor_log2(f64::MAX), 1023);
+        assert_eq!(floor_log2(0.75), -1);
+        assert_eq!(mul_pow2(3.0, -1075), 5e-324 * 2.0);
+    }
+
+    #[test]
+    fn scaled_matrices_give_the_scaled_singular_values() {
+        // a power-of-two scale commutes with every operation of the sweeps
+        let mut s = 17u64;
+        for c in zoo::<6>(&mut s, 40).iter().filter(|c| {
+            c.iter()
+                .flatten()
+                .all(|v| v.is_finite() && v.abs() < 1e3 && v.abs() > 1e-3 || *v == 0.0)
+        }) {
+            let want = jacobi_sv(&mut c.clone()).unwrap();
+            for k in [-900, -300, 250, 900] {
+                let mut cs = *c;
+                cs.iter_mut().flatten().for_each(|v| *v = mul_pow2(*v, k));
+                let got = jacobi_sv(&mut cs).unwrap();
+                for (g, w) in got.iter().zip(&want) {
+                    assert_eq!(*g, mul_pow2(*w, k), "{k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn every_lane_is_bitwise_the_one_matrix_result_6x6() {
+        lanes_equal_one_matrix::<6>(3);
+    }
+
+    #[test]
+    fn every_lane_is_bitwise_the_one_matrix_result_8x6() {
+        lanes_equal_one_matrix::<8>(4);
+    }
+
+    #[test]
+    fn singular_values_match_nalgebra_and_flag_bad_input() {
+        // oracle: nalgebra's bidiagonal QR SVD (shares no code with the Jacobi sweeps)
+        use nalgebra::DMatrix;
+        let mut s = 9u64;
+        let z = zoo::<6>(&mut s, 260);
+        for (t, c) in z.iter().enumerate() {
+            let finite = c.iter().flatten().all(|v| v.is_finite());
+            let got = jacobi_sv(&mut c.clone());
+            if !finite {
+                assert!(got.is_none());
+                continue;
+            }
+            if got.is_none() {
+                // one entry 1e200 beside entries 0.3: the squared norms of the other
+                // columns underflow beside it; reported (the scan falls back to a general
+                // SVD), never a wrong value
+                assert_eq!(t % 13, 7, "{c:?}");
+                continue;
+            }
+            let mut got = got.unwrap().to_vec();
+            let m = DMatrix::from_fn(6, 6, |i, j| c[j][i]);
+            let mut want = m
+                .try_svd(false, false, f64::EPSILON, 1000)
+                .unwrap()
+                .singular_values
+                .as_slice()
+                .to_vec();
+            got.sort_by(|x, y| x.total_cmp(y));
+            want.sort_by(|x, y| x.total_cmp(y));
+            for (x, y) in got.iter().zip(&want) {
+                assert!((x - y).abs() <= 1e-13 * want[5], "{got:?} vs {want:?}");
+            }
+        }
+    }
+}
