@@ -12,17 +12,22 @@
 //! once). A pair is rotated unless `g = c_pᵀc_q` is 0 or `|g| ≤ TOL √(α β)` (α, β the
 //! squared column norms, `TOL = 2.4e-14`); the rotation zeroes `g` (Rutishauser's
 //! `t = sign ζ / (|ζ| + √(1 + ζ²))`, `ζ = (β − α) / 2g`) and updates α, β by the exact
-//! identities `α − t g`, `β + t g`. The norms are recomputed from the columns after every
-//! sweep; after the first sweep without a rotation the singular values are the column
-//! norms. `None` for non-finite input or no convergence in 40 sweeps (the caller falls
-//! back to a general SVD).
+//! identities `max(α − t g, 0)`, `max(β + t g, 0)` (the step
+//! [`crate::small::jacobi_rotate`] shared by the core's Jacobi SVDs). The norms are
+//! recomputed from the columns after every sweep; after the first sweep without a rotation
+//! the singular values are the column norms. `None` for non-finite input or no
+//! convergence in 40 sweeps (the caller falls back to a general SVD).
 //!
-//! Accuracy: at exit every pair of columns is orthogonal to `|cos ∠(c_p, c_q)| ≤ TOL`, so
-//! (Demmel–Veselić) each σ_i has a relative error of at most about `5 TOL ≈ 1.2e-13` plus
-//! the rounding of the rotations, `O(ε)` relative to the column norms: relative accuracy
-//! for every matrix `B D` with `B` well conditioned and `D` a column scaling, and in all
-//! cases an absolute error of a few `ε σ_max` (the accuracy of LAPACK's SVD, which the
-//! tests use as the oracle).
+//! Accuracy guarantee: at exit every pair of columns has `|cos ∠(c_p, c_q)| ≤ TOL`, i.e.
+//! the Gram matrix is `D^½ (I + E) D^½` with `D` the squared column norms and
+//! `‖E‖₂ ≤ 5 TOL`; so the returned σ_i (the column norms) differ from the singular values
+//! of the rotated matrix by at most `≈ 2.5 TOL ≈ 6e-14` relative each (relative
+//! perturbation theory of `D^½ H D^½`, Demmel–Veselić 1992). The rotations' rounding adds
+//! `O(ε κ(B))` relative, `B` the matrix with unit columns (one-sided Jacobi is accurate
+//! in that sense, unlike bidiagonalisation): relative accuracy for every matrix well
+//! conditioned up to a column scaling, and in all cases an absolute error of a few
+//! `ε σ_max` + `6e-14 σ_i` — what the tests demand against LAPACK's SVD (numpy):
+//! `rtol 1e-12` where `σ_max / σ_min < 1e3`, `1e-13 σ_max` absolute near singular poses.
 //!
 //! Four lanes: each lane keeps its own rotations and convergence test; a lane that has
 //! converged (a sweep without a rotation) is frozen — its result is taken at that sweep,
@@ -49,6 +54,17 @@ pub const ROUNDS6: [[(usize, usize); 3]; 5] = [
     [(0, 5), (1, 2), (3, 4)],
 ];
 
+/// [`ROUNDS6`] flattened: the visiting order of the pairs in a sweep.
+const PAIRS: [(usize, usize); 15] = {
+    let mut out = [(0, 0); 15];
+    let mut k = 0;
+    while k < 15 {
+        out[k] = ROUNDS6[k / 3][k % 3];
+        k += 1;
+    }
+    out
+};
+
 /// Orthogonality tolerance of a column pair (cosine of the angle), `4e-15 · 6`.
 const TOL: f64 = 4e-15 * 6.0;
 /// Sweep cap.
@@ -64,18 +80,6 @@ fn dot<const M: usize>(x: &[f64; M], y: &[f64; M]) -> f64 {
     s
 }
 
-/// `x` if `x > 0`, else +0 (NaN → +0): `f64::max(x, 0.0)` on every value the
-/// rotation can produce (norms never carry −0), written so that the vector build can do
-/// the same operation (a compare and a mask).
-#[inline(always)]
-fn pos(x: f64) -> f64 {
-    if x > 0.0 {
-        x
-    } else {
-        0.0
-    }
-}
-
 /// Singular values (unsorted, in column order) of the `M × 6` matrix whose columns are
 /// `c`, by one-sided Jacobi rotations (see the module docs for the algorithm and its
 /// accuracy). `None` for non-finite input or no convergence in 40 sweeps. `c` is
@@ -83,19 +87,34 @@ fn pos(x: f64) -> f64 {
 /// outside `[2^-200, 2^200]`: exact, and the singular values are scaled back).
 #[inline(always)]
 pub fn jacobi_sv<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
-    let mut mx = 0.0f64;
-    for v in c.iter().flatten() {
-        if !v.is_finite() {
-            return None;
-        }
-        mx = mx.max(v.abs());
-    }
+    let mx = max_abs_finite(c)?;
     if mx > HI || (mx < LO && mx > 0.0) {
-        let e = floor_log2(mx);
-        c.iter_mut().flatten().for_each(|v| *v = mul_pow2(*v, -e));
-        return jacobi_in_range(c).map(|sv| sv.map(|s| mul_pow2(s, e)));
+        return jacobi_scaled(c, mx);
     }
     jacobi_in_range(c)
+}
+
+/// Largest entry magnitude, `None` if an entry is not finite (out of line: keeps the
+/// sweeps' register allocation as without the check).
+#[inline(never)]
+fn max_abs_finite<const M: usize>(c: &[[f64; M]; 6]) -> Option<f64> {
+    let (mut mx, mut finite) = (0.0f64, true);
+    for v in c.iter().flatten() {
+        let a = v.abs();
+        finite &= a < f64::INFINITY; // false for ±∞ and NaN
+        mx = if a > mx { a } else { mx };
+    }
+    finite.then_some(mx)
+}
+
+/// [`jacobi_sv`] of a matrix whose largest entry `mx` is outside the range: scaled into it
+/// by a power of two, the singular values scaled back.
+#[cold]
+#[inline(never)]
+fn jacobi_scaled<const M: usize>(c: &mut [[f64; M]; 6], mx: f64) -> Option<[f64; 6]> {
+    let e = floor_log2(mx);
+    c.iter_mut().flatten().for_each(|v| *v = mul_pow2(*v, -e));
+    jacobi_in_range(c).map(|sv| sv.map(|s| mul_pow2(s, e)))
 }
 
 /// Largest entry magnitude of the range the sweeps run in unscaled (2^200); below it no
@@ -133,30 +152,17 @@ fn mul_pow2(mut x: f64, mut k: i32) -> f64 {
 /// The sweeps of [`jacobi_sv`] on a finite matrix with entries in range.
 #[inline(always)]
 fn jacobi_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
+    use crate::small::jacobi_rotate;
     let mut nrm = [0.0f64; 6];
     for j in 0..6 {
         nrm[j] = dot(&c[j], &c[j]);
     }
     for _sweep in 0..MAX_SWEEPS {
         let mut rotated = false;
-        for &(p, q) in ROUNDS6.iter().flatten() {
-            let g = dot(&c[p], &c[q]);
-            let (al, be) = (nrm[p], nrm[q]);
-            if g == 0.0 || g.abs() <= TOL * (al * be).sqrt() {
-                continue;
+        for round in &ROUNDS6 {
+            for &(p, q) in round {
+                rotated |= jacobi_rotate(c, &mut nrm, p, q, TOL);
             }
-            rotated = true;
-            let zeta = (be - al) / (2.0 * g);
-            let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
-            let cs = 1.0 / (1.0 + t * t).sqrt();
-            let sn = cs * t;
-            let (cp, cq) = (c[p], c[q]);
-            for k in 0..M {
-                c[p][k] = cs * cp[k] - sn * cq[k];
-                c[q][k] = sn * cp[k] + cs * cq[k];
-            }
-            nrm[p] = pos(al - t * g);
-            nrm[q] = pos(be + t * g);
         }
         if !rotated {
             let mut sv = [0.0; 6];
@@ -279,7 +285,7 @@ unsafe fn x4_cols<const M: usize>(
     if inside_bits != 0 {
         for _sweep in 0..MAX_SWEEPS {
             let mut rot = zero;
-            for &(p, q) in ROUNDS6.iter().flatten() {
+            for &(p, q) in PAIRS.iter() {
                 let g = vdot(&col[p], &col[q]);
                 let (al, be) = (nrm[p], nrm[q]);
                 let skip = _mm256_or_pd(
@@ -313,13 +319,17 @@ unsafe fn x4_cols<const M: usize>(
                 let cs = _mm256_blendv_pd(one, cs, doit);
                 let sn = _mm256_and_pd(sn, doit);
                 for k in 0..M {
-                    let (x, y) = (col[p][k], col[q][k]);
+                    // the columns read again, not kept in registers since the dot product
+                    // (fewer spills around the divisions)
+                    let (x, y) = (std::ptr::read_volatile(&col[p][k]), std::ptr::read_volatile(&col[q][k]));
                     col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
                     col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
                 }
                 let tg = _mm256_mul_pd(t, g);
                 let np = _mm256_sub_pd(al, tg);
                 let nq = _mm256_add_pd(be, tg);
+                // max(x, 0) as f64::max: x where x > 0, else +0 (also for NaN; a norm is
+                // never −0, so the two agree)
                 nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
                 nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
             }
