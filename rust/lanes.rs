@@ -59,6 +59,11 @@ impl F4 {
         // SAFETY: an F4 exists, so AVX2 is available
         F4(unsafe { _mm256_set1_pd(v) })
     }
+    /// The register itself (for kernels written on the raw intrinsics).
+    #[inline(always)]
+    pub fn raw(self) -> __m256d {
+        self.0
+    }
     /// The lanes.
     #[inline(always)]
     pub fn to_array(self) -> [f64; 4] {

@@ -139,18 +139,7 @@ impl CableMetrics<'_> {
         };
         let (smin, smax) = if self.need_svd {
             let mut cols: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| rows[i][j]));
-            let sv: [f64; 6] = match jacobi_singular_values(&mut cols) {
-                Some(v) => v,
-                None => {
-                    // rare (40 sweeps without convergence): the general SVD
-                    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-                    match DMatrix::from_row_slice(M, 6, &flat).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
-                        Some(d) => std::array::from_fn(|i| d.singular_values.get(i).copied().unwrap_or(f64::NAN)),
-                        None => [f64::NAN; 6],
-                    }
-                }
-            };
-            (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
+            sv_extremes(jacobi_singular_values(&mut cols), &rows)
         } else {
             (f64::NAN, f64::NAN)
         };
@@ -191,16 +180,18 @@ impl CableMetrics<'_> {
         status
     }
 
-    /// [`PoseMetric::eval_block`] of six cables without singular values, on AVX2: IK + J
-    /// and det J of four poses per register ([`fixed::ik_rows4`], [`crate::lanes::det6_4`]),
-    /// the columns then lane by lane as [`Self::eval_fixed`] (bitwise its values); poses the
-    /// lanes do not take and the last `n mod 4` by [`Self::eval_fixed`].
+    /// [`PoseMetric::eval_block`] of six or eight cables on AVX2: IK + J, det J and the
+    /// singular values of four poses per register ([`fixed::ik_rows4`],
+    /// [`crate::lanes::det6_4`], [`super::sigma::jacobi_sv_rows4`]; each bitwise its
+    /// one-pose kernel), the columns then lane by lane as [`Self::eval_fixed`] (bitwise
+    /// its values); poses the lanes do not take and the last `n mod 4` by
+    /// [`Self::eval_fixed`].
     ///
     /// # Safety
     /// The CPU must support AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    unsafe fn eval_block_det_avx2(&self, g: &Anchors<6>, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+    unsafe fn eval_block_avx2<const M: usize>(&self, g: &Anchors<M>, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
         let w = self.cols.len();
         let n = status.len();
         let mut ps = [[0.0; 6]; 4];
@@ -214,16 +205,36 @@ impl CableMetrics<'_> {
             }
             match if quad { fixed::ik_rows4(g, &ps) } else { None } {
                 Some(k) => {
-                    let det = if self.need_det { crate::lanes::det6_4(k.rows).to_array() } else { [f64::NAN; 4] };
-                    let mut lens = [[0.0; 4]; 6];
+                    let det = if self.need_det && M == 6 {
+                        crate::lanes::det6_4(std::array::from_fn(|i| k.rows[i])).to_array()
+                    } else {
+                        [f64::NAN; 4]
+                    };
+                    let sv = if self.need_svd {
+                        let raw: [[std::arch::x86_64::__m256d; 6]; M] = std::array::from_fn(|i| std::array::from_fn(|j| k.rows[i][j].raw()));
+                        super::sigma::jacobi_sv_rows4::<M>(&raw)
+                    } else {
+                        [None; 4]
+                    };
+                    let mut lens = [[0.0; 4]; M];
                     for (l, v) in lens.iter_mut().zip(&k.len) {
                         *l = v.to_array();
                     }
                     for lane in 0..4 {
                         let o = &mut out[(r + lane) * w..(r + lane + 1) * w];
                         let st = if k.ok & (1 << lane) != 0 {
-                            let len: [f64; 6] = std::array::from_fn(|i| lens[i][lane]);
-                            self.finish(&len, det[lane], f64::NAN, f64::NAN, o)
+                            let len: [f64; M] = std::array::from_fn(|i| lens[i][lane]);
+                            let (smin, smax) = if self.need_svd {
+                                // the lane's rows only for the rare fallback SVD
+                                let rows = || -> [[f64; 6]; M] { std::array::from_fn(|i| std::array::from_fn(|j| k.rows[i][j].to_array()[lane])) };
+                                match sv[lane] {
+                                    Some(v) => sv_extremes(Some(v), &[[0.0; 6]; M]),
+                                    None => sv_extremes(None, &rows()),
+                                }
+                            } else {
+                                (f64::NAN, f64::NAN)
+                            };
+                            self.finish(&len, det[lane], smin, smax, o)
                         } else {
                             self.unreachable(Status::Singular, o)
                         };
@@ -242,6 +253,23 @@ impl CableMetrics<'_> {
             }
         }
     }
+}
+
+/// `(σ_min, σ_max)` of the Jacobi singular values `sv`; where the Jacobi did not converge
+/// (`None`, rare: 40 sweeps) the general SVD of the `M × 6` `rows`.
+#[inline(always)]
+fn sv_extremes<const M: usize>(sv: Option<[f64; 6]>, rows: &[[f64; 6]; M]) -> (f64, f64) {
+    let sv: [f64; 6] = match sv {
+        Some(v) => v,
+        None => {
+            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+            match DMatrix::from_row_slice(M, 6, &flat).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+                Some(d) => std::array::from_fn(|i| d.singular_values.get(i).copied().unwrap_or(f64::NAN)),
+                None => [f64::NAN; 6],
+            }
+        }
+    };
+    (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
 }
 
 /// Status of a computed row: NaN never carries OK (SINGULAR); an overflowed determinant
@@ -320,9 +348,14 @@ impl PoseMetric for CableMetrics<'_> {
     }
     fn eval_block(&self, s: &mut CableScratch, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
         #[cfg(target_arch = "x86_64")]
-        if let (true, false, Some(g)) = (self.avx2, self.need_svd, &self.a6) {
+        if self.avx2 {
             // SAFETY: `avx2` is the run-time detection result (`small::has_avx2`)
-            return unsafe { self.eval_block_det_avx2(g, poses, first, out, status) };
+            if let Some(g) = &self.a6 {
+                return unsafe { self.eval_block_avx2(g, poses, first, out, status) };
+            }
+            if let Some(g) = &self.a8 {
+                return unsafe { self.eval_block_avx2(g, poses, first, out, status) };
+            }
         }
         super::eval_each(self, s, poses, first, out, status);
     }

@@ -295,9 +295,10 @@ fn avx2_build_of_the_cable_kernel_is_bitwise_the_portable_one() {
 
 #[test]
 fn four_lane_det_scan_is_bitwise_the_portable_kernel_pose_by_pose() {
-    // scan_full and scan_reduce evaluate blocks (on AVX2: IK + J + det of four poses per
-    // register); every value and status must carry the bits of the portable kernel run
-    // pose by pose, with bad poses inside quads and every tail length
+    // scan_full and scan_reduce evaluate blocks (on AVX2: IK + J, det and singular values
+    // of four poses per register, 6 and 8 cables); every value and status must carry the
+    // bits of the portable kernel run pose by pose, with bad poses inside quads and every
+    // tail length
     let fast = CableModel::fast_2001();
     let mut s = 29u64;
     let mut r = || {
@@ -318,8 +319,21 @@ fn four_lane_det_scan_is_bitwise_the_portable_kernel_pose_by_pose() {
     for (i, b) in bad.iter().enumerate() {
         poses[6 * (37 * i + 5)..6 * (37 * i + 6)].copy_from_slice(b);
     }
-    for cols in [&["det"][..], &["det", "det_j2", "reachable", "min_length", "max_length"], &["reachable", "max_length"]] {
-        let mut k = CableMetrics::from_names(&fast, &names(cols)).unwrap();
+    // the cube: the same poses scaled to its size, bad ones kept
+    let cube = crate::cable::fixed::tests::cube(8);
+    let small: Vec<f64> = poses.chunks(6).flat_map(|p| if p.iter().all(|v| v.abs() < 1e3) { [p[0] / 200.0, p[1] / 200.0, (p[2] + 150.0) / 200.0, p[3], p[4], p[5]] } else { [p[0], p[1], p[2], p[3], p[4], p[5]] }).collect();
+    let sets: [(&CableModel, &[&str], &Vec<f64>); 7] = [
+        (&fast, &["det"][..], &poses),
+        (&fast, &["det", "det_j2", "reachable", "min_length", "max_length"], &poses),
+        (&fast, &["reachable", "max_length"], &poses),
+        // singular values of four poses per register (`sigma::jacobi_sv_rows4`)
+        (&fast, &["det", "sigma_min", "sigma_max", "cond"], &poses),
+        (&fast, &["sigma_min"], &poses),
+        (&cube, &["sigma_min", "sigma_max", "cond", "min_length"], &small),
+        (&cube, &["cond"], &poses),
+    ];
+    for (model, cols, poses) in sets {
+        let mut k = CableMetrics::from_names(model, &names(cols)).unwrap();
         let w = cols.len();
         let n = poses.len() / 6;
         k.avx2 = false;
