@@ -6,7 +6,6 @@ import pytest
 
 import parakin as pk
 from parakin import _core
-from parakin.errors import ConvergenceError
 
 STATUS = {name: code for code, name in _core.status_codes()}
 
@@ -34,11 +33,14 @@ def test_scan_det_subnormal_angle(fast):
 
 def test_catenary_statics_overflow_is_not_converged(fast):
     # used to report converged=True with V = −inf, T = inf (the NaN of ∞ − ∞ was dropped by
-    # the max-norm of the residual)
-    with pytest.raises(ConvergenceError):
-        fast.catenary_statics([0, 0, -1e6, 0, 0, 0])
+    # the max-norm of the residual); then NOT_CONVERGED (the Newton iterates overflowed).
+    # Since the cold start carries half of each cable's weight, Newton converges there: the
+    # platform hangs 1000 km straight below the symmetric towers, so each cable holds a
+    # sixth of its weight at the platform end (vertical force balance, by symmetry)
     r = fast.catenary_statics(np.array([[0, 0, -1e6, 0, 0, 0], [0, 0, -150, 0, 0, 0]]))
-    assert not r.converged[0] and r.status[0] == STATUS["NOT_CONVERGED"]
+    assert r.converged[0] and r.status[0] == STATUS["OK"]
+    assert np.all(np.isfinite(r.V[0])) and np.all(np.isfinite(r.H[0])) and np.all(np.isfinite(r.lengths[0]))
+    np.testing.assert_allclose(r.V[0], fast.weight / 6, rtol=1e-8)
     assert r.converged[1] and r.status[1] == STATUS["OK"]
     # the rule, over a batch of extreme poses: non-finite outputs are never converged/OK
     poses = np.array([[0, 0, z, 0, 0, 0] for z in (-1e3, -1e5, -1e7, -1e9, 1e5)], dtype=float)

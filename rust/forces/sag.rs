@@ -567,7 +567,23 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
         ws.lo[i] = flo[i].max(ws.t_floor[i]);
         ws.hi[i] = fhi[i].max(ws.lo[i]);
     }
-    solve_step(ws, step, w, false);
+    // six cables: the straight tensions that also carry half of each cable's weight at
+    // its platform anchor (the first-order catenary: the platform-end force is the chord
+    // force plus −q|l|/2 ẑ), ≈ 2 fewer iterations on FAST (10.7 → 8.4 on the benchmark's
+    // poses; the converged margins within the fixed point's tolerance). m > 6 keeps the
+    // plain straight start: there the start selects among the clamped fixed points of
+    // infeasible poses (docs/derivations/sag_statics.md), and the iteration gain is small.
+    let mut w0 = *w;
+    if m == 6 {
+        for i in 0..m {
+            let hw = 0.5 * ws.q[i] * ws.data.lengths[i];
+            let r = ws.data.rb[i];
+            w0[2] -= hw;
+            w0[3] -= r.y * hw;
+            w0[4] += r.x * hw;
+        }
+    }
+    solve_step(ws, step, &w0, false);
     for i in 0..m {
         let t = ws.t[i];
         let t = if t.is_finite() { t.max(ws.t_floor[i]) } else { ws.t_floor[i] };
