@@ -165,11 +165,8 @@ fn jacobi_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
             }
         }
         if !rotated {
-            let mut sv = [0.0; 6];
-            for j in 0..6 {
-                sv[j] = dot(&c[j], &c[j]).sqrt();
-            }
-            return Some(sv);
+            // no rotation in this sweep: the norms are still the columns' dot products
+            return Some(nrm.map(f64::sqrt));
         }
         // refresh the norms once per sweep (no drift from the updates)
         for j in 0..6 {
@@ -288,14 +285,16 @@ unsafe fn x4_cols<const M: usize>(
             for &(p, q) in PAIRS.iter() {
                 let g = vdot(&col[p], &col[q]);
                 let (al, be) = (nrm[p], nrm[q]);
-                let skip = _mm256_or_pd(
-                    _mm256_cmp_pd::<_CMP_EQ_OQ>(g, zero),
-                    _mm256_cmp_pd::<_CMP_LE_OQ>(
+                // rotate where |g| > TOL √(αβ): the complement of `jacobi_sv`'s skip test
+                // `g == 0 || |g| ≤ TOL √(αβ)` (g = 0 passes the second clause anyway, as
+                // α, β ≥ 0 are finite; g, α, β are finite inside the range, so no NaN)
+                let doit = _mm256_and_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(
                         _mm256_and_pd(g, absmask),
                         _mm256_mul_pd(tol, _mm256_sqrt_pd(_mm256_mul_pd(al, be))),
                     ),
+                    act,
                 );
-                let doit = _mm256_andnot_pd(skip, act);
                 if _mm256_movemask_pd(doit) == 0 {
                     continue;
                 }
@@ -311,13 +310,12 @@ unsafe fn x4_cols<const M: usize>(
                         _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
                     ),
                 );
+                // the identity rotation in the lanes that do not rotate this pair: t = +0
+                // gives cs = 1/√(1 + 0) = 1 and sn = 1 · 0 = +0 exactly
+                let t = _mm256_and_pd(t, doit);
                 let cs =
                     _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))));
                 let sn = _mm256_mul_pd(cs, t);
-                // the identity rotation in the lanes that do not rotate this pair
-                let t = _mm256_and_pd(t, doit);
-                let cs = _mm256_blendv_pd(one, cs, doit);
-                let sn = _mm256_and_pd(sn, doit);
                 for k in 0..M {
                     // the columns read again, not kept in registers since the dot product
                     // (fewer spills around the divisions)
@@ -336,8 +334,10 @@ unsafe fn x4_cols<const M: usize>(
             // lanes without a rotation in this sweep have converged: take their values now
             let conv = _mm256_andnot_pd(rot, act);
             if _mm256_movemask_pd(conv) != 0 {
+                // a lane's norms are unchanged by a sweep without its rotations (identity
+                // rotations: `α − 0·g = α`), so they still are the columns' dot products
                 for j in 0..6 {
-                    sv[j] = _mm256_blendv_pd(sv[j], _mm256_sqrt_pd(vdot(&col[j], &col[j])), conv);
+                    sv[j] = _mm256_blendv_pd(sv[j], _mm256_sqrt_pd(nrm[j]), conv);
                 }
                 done |= _mm256_movemask_pd(conv);
             }
