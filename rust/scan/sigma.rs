@@ -73,8 +73,8 @@ const MAX_SWEEPS: usize = 40;
 /// `xᵀy` of two columns, summed in index order from 0.
 #[inline(always)]
 fn dot<const M: usize>(x: &[f64; M], y: &[f64; M]) -> f64 {
-    let mut s = 0.0;
-    for k in 0..M {
+    let mut s = x[0] * y[0];
+    for k in 1..M {
         s += x[k] * y[k];
     }
     s
@@ -262,8 +262,10 @@ unsafe fn x4_cols<const M: usize>(
     let inside = _mm256_and_pd(inside, in_lo);
     #[inline(always)]
     unsafe fn vdot<const M: usize>(x: &[__m256d; M], y: &[__m256d; M]) -> __m256d {
-        let mut s = _mm256_setzero_pd();
-        for k in 0..M {
+        // started at the first product, not at 0 + it (as `dot`): the sums differ at most
+        // in the sign of a zero, which no decision or singular value sees
+        let mut s = _mm256_mul_pd(x[0], y[0]);
+        for k in 1..M {
             s = _mm256_add_pd(s, _mm256_mul_pd(x[k], y[k]));
         }
         s
@@ -282,55 +284,74 @@ unsafe fn x4_cols<const M: usize>(
     if inside_bits != 0 {
         for _sweep in 0..MAX_SWEEPS {
             let mut rot = zero;
-            for &(p, q) in PAIRS.iter() {
-                let g = vdot(&col[p], &col[q]);
-                let (al, be) = (nrm[p], nrm[q]);
-                // rotate where |g| > TOL √(αβ): the complement of `jacobi_sv`'s skip test
-                // `g == 0 || |g| ≤ TOL √(αβ)` (g = 0 passes the second clause anyway, as
-                // α, β ≥ 0 are finite; g, α, β are finite inside the range, so no NaN)
-                let doit = _mm256_and_pd(
-                    _mm256_cmp_pd::<_CMP_GT_OQ>(
-                        _mm256_and_pd(g, absmask),
-                        _mm256_mul_pd(tol, _mm256_sqrt_pd(_mm256_mul_pd(al, be))),
-                    ),
-                    act,
-                );
-                if _mm256_movemask_pd(doit) == 0 {
-                    continue;
-                }
-                rot = _mm256_or_pd(rot, doit);
-                let zeta = _mm256_div_pd(_mm256_sub_pd(be, al), _mm256_mul_pd(two, g));
-                // f64::signum: ±1 by the sign bit (ζ is finite where the lane rotates: g is
-                // a finite nonzero and β − α finite inside the range)
-                let sgn = _mm256_or_pd(_mm256_and_pd(zeta, signmask), one);
-                let t = _mm256_div_pd(
-                    sgn,
-                    _mm256_add_pd(
-                        _mm256_and_pd(zeta, absmask),
-                        _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
-                    ),
-                );
-                // the identity rotation in the lanes that do not rotate this pair: t = +0
-                // gives cs = 1/√(1 + 0) = 1 and sn = 1 · 0 = +0 exactly
-                let t = _mm256_and_pd(t, doit);
-                let cs =
-                    _mm256_div_pd(one, _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))));
-                let sn = _mm256_mul_pd(cs, t);
-                for k in 0..M {
-                    // the columns read again, not kept in registers since the dot product
-                    // (fewer spills around the divisions)
-                    let (x, y) = (std::ptr::read_volatile(&col[p][k]), std::ptr::read_volatile(&col[q][k]));
-                    col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
-                    col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
-                }
-                let tg = _mm256_mul_pd(t, g);
-                let np = _mm256_sub_pd(al, tg);
-                let nq = _mm256_add_pd(be, tg);
-                // max(x, 0) as f64::max: x where x > 0, else +0 (also for NaN; a norm is
-                // never −0, so the two agree)
-                nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
-                nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
+            // the 15 pairs unrolled (constant column indices: no index arithmetic or
+            // bounds checks per pair)
+            macro_rules! pair {
+                ($k:expr) => {{
+                    let (p, q) = PAIRS[$k];
+                    let g = vdot(&col[p], &col[q]);
+                    let (al, be) = (nrm[p], nrm[q]);
+                    // rotate where |g| > TOL √(αβ): the complement of `jacobi_sv`'s skip test
+                    // `g == 0 || |g| ≤ TOL √(αβ)` (g = 0 passes the second clause anyway, as
+                    // α, β ≥ 0 are finite; g, α, β are finite inside the range, so no NaN)
+                    let doit = _mm256_and_pd(
+                        _mm256_cmp_pd::<_CMP_GT_OQ>(
+                            _mm256_and_pd(g, absmask),
+                            _mm256_mul_pd(tol, _mm256_sqrt_pd(_mm256_mul_pd(al, be))),
+                        ),
+                        act,
+                    );
+                    if _mm256_movemask_pd(doit) != 0 {
+                        rot = _mm256_or_pd(rot, doit);
+                        let zeta = _mm256_div_pd(_mm256_sub_pd(be, al), _mm256_mul_pd(two, g));
+                        // f64::signum: ±1 by the sign bit (ζ is finite where the lane rotates:
+                        // g is a finite nonzero and β − α finite inside the range)
+                        let sgn = _mm256_or_pd(_mm256_and_pd(zeta, signmask), one);
+                        let t = _mm256_div_pd(
+                            sgn,
+                            _mm256_add_pd(
+                                _mm256_and_pd(zeta, absmask),
+                                _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
+                            ),
+                        );
+                        // the identity rotation in the lanes that do not rotate this pair: t = +0
+                        // gives cs = 1/√(1 + 0) = 1 and sn = 1 · 0 = +0 exactly
+                        let t = _mm256_and_pd(t, doit);
+                        let cs = _mm256_div_pd(
+                            one,
+                            _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))),
+                        );
+                        let sn = _mm256_mul_pd(cs, t);
+                        for k in 0..M {
+                            let (x, y) = (col[p][k], col[q][k]);
+                            col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
+                            col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
+                        }
+                        let tg = _mm256_mul_pd(t, g);
+                        let np = _mm256_sub_pd(al, tg);
+                        let nq = _mm256_add_pd(be, tg);
+                        // max(x, 0) as f64::max: x where x > 0, else +0 (also for NaN; a norm is
+                        // never −0, so the two agree)
+                        nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
+                        nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
+                    }
+                }};
             }
+            pair!(0);
+            pair!(1);
+            pair!(2);
+            pair!(3);
+            pair!(4);
+            pair!(5);
+            pair!(6);
+            pair!(7);
+            pair!(8);
+            pair!(9);
+            pair!(10);
+            pair!(11);
+            pair!(12);
+            pair!(13);
+            pair!(14);
             // lanes without a rotation in this sweep have converged: take their values now
             let conv = _mm256_andnot_pd(rot, act);
             if _mm256_movemask_pd(conv) != 0 {
