@@ -144,20 +144,31 @@ impl Tp {
     }
 }
 
-/// Determinant of `r`, or (`col = Some((c, v))`) of `r` with column `c` replaced by `v`
-/// (Cramer's numerators, without copying the matrix).
-fn det3(r: &[[Tp; 3]; 3], col: Option<(usize, &[Tp; 3])>) -> Result<Tp> {
-    let e = |i: usize, j: usize| -> &Tp {
-        match col {
-            Some((c, v)) if c == j => &v[i],
-            _ => &r[i][j],
-        }
-    };
+/// `det r` and Cramer's numerators `det r_c` (`r` with column `c` replaced by `v`), each
+/// expanded along row 0 as `e00 (e11 e22 − e12 e21) − e01 (e10 e22 − e12 e20)
+/// + e02 (e10 e21 − e11 e20)`. The 2×2 minors that the four determinants have in common
+/// are formed once (24 products instead of 36); every product keeps its operand order and
+/// every difference its operands, so the results are bitwise those of four separate
+/// expansions.
+fn cramer3(r: &[[Tp; 3]; 3], v: &[Tp; 3]) -> Result<(Tp, [Tp; 3])> {
     let m = |a: &Tp, b: &Tp| a.mul(b);
-    let t0 = m(e(1, 1), e(2, 2))?.sub(&m(e(1, 2), e(2, 1))?);
-    let t1 = m(e(1, 0), e(2, 2))?.sub(&m(e(1, 2), e(2, 0))?);
-    let t2 = m(e(1, 0), e(2, 1))?.sub(&m(e(1, 1), e(2, 0))?);
-    Ok(m(e(0, 0), &t0)?.sub(&m(e(0, 1), &t1)?).add(&m(e(0, 2), &t2)?))
+    // minors of r (columns 12, 02, 01 of rows 1-2)
+    let t0 = m(&r[1][1], &r[2][2])?.sub(&m(&r[1][2], &r[2][1])?);
+    let t1 = m(&r[1][0], &r[2][2])?.sub(&m(&r[1][2], &r[2][0])?);
+    let t2 = m(&r[1][0], &r[2][1])?.sub(&m(&r[1][1], &r[2][0])?);
+    // minors with a column replaced by v: a is t1 with column 0 replaced and t0 with
+    // column 1 replaced; c is t2 with column 1 and t1 with column 2 replaced; p − q is t2
+    // with column 0 replaced, q − p t0 with column 2 replaced
+    let a = m(&v[1], &r[2][2])?.sub(&m(&r[1][2], &v[2])?);
+    let c = m(&r[1][0], &v[2])?.sub(&m(&v[1], &r[2][0])?);
+    let (p, q) = (m(&v[1], &r[2][1])?, m(&r[1][1], &v[2])?);
+    let (b, b_sw) = (p.sub(&q), q.sub(&p));
+    let (e00, e01, e02) = (&r[0][0], &r[0][1], &r[0][2]);
+    let d = m(e00, &t0)?.sub(&m(e01, &t1)?).add(&m(e02, &t2)?);
+    let n0 = m(&v[0], &t0)?.sub(&m(e01, &a)?).add(&m(e02, &b)?);
+    let n1 = m(e00, &a)?.sub(&m(&v[0], &t1)?).add(&m(e02, &c)?);
+    let n2 = m(e00, &b_sw)?.sub(&m(e01, &c)?).add(&m(&v[0], &t2)?);
+    Ok((d, [n0, n1, n2]))
 }
 
 /// Trig-linear coefficients `(α, β, γ)` of `g_i` (three components) and `K_i`.
@@ -206,11 +217,7 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let d3 = det3(&r, None)?;
-    let mut nn = [Tp::konst(0.0); 3];
-    for (c, v) in nn.iter_mut().enumerate() {
-        *v = det3(&r, Some((c, &rhs)))?;
-    }
+    let (d3, nn) = cramer3(&r, &rhs)?;
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
     let nsq = nn[0].mul(&nn[0])?.add(&nn[1].mul(&nn[1])?).add(&nn[2].mul(&nn[2])?);
