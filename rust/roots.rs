@@ -432,10 +432,13 @@ fn scale_coeffs(c: &[f64]) -> (Vec<f64>, i32, bool) {
             let lk = ck.abs().log2() - l0;
             let kf = k as f64;
             lr = lr.max(lk / kf);
-            e_lo = e_lo.max(((lk - 1015.0) / kf).ceil());
-            e_hi = e_hi.min(((lk + 1015.0) / kf).floor());
+            e_lo = e_lo.max((lk - 1015.0) / kf);
+            e_hi = e_hi.min((lk + 1015.0) / kf);
         }
     }
+    // one ceil / floor after the loop: both are monotone, so max_k ⌈x_k⌉ = ⌈max_k x_k⌉ and
+    // min_k ⌊y_k⌋ = ⌊min_k y_k⌋ (bitwise the per-term rounding; ±∞ stay ±∞)
+    let (e_lo, e_hi) = (e_lo.ceil(), e_hi.floor());
     let mut e = if lr.is_finite() { lr.round() } else { 0.0 };
     if e_lo <= e_hi {
         // badly spread roots: stay as close to the Fujiwara radius as exactness allows
@@ -507,12 +510,19 @@ fn horner_c_bound(c: &[f64], z: C) -> (C, f64) {
     let az = md(z);
     let mut s = C::new(c[0], 0.0);
     let mut mu = 0.0f64;
-    // |s| of this step is the next step's: one modulus per coefficient
-    let mut ms = md(s);
+    // |s| of this step is the next step's; bounded above by |Re s| + |Im s| (no square
+    // root per coefficient). Rigour: the Higham bound |computed − exact| ≤ 1.01 ε μ holds
+    // with μ built from the true moduli |s_k|; μ is a sum of nonnegative terms increasing
+    // in every |s_k| (and in |z|), so replacing each |s_k| by an upper bound only enlarges
+    // μ: still an upper bound. |x + iy| ≤ |x| + |y|, and fl(|x| + |y|) ≥ max(|x|, |y|)
+    // falls short of |s| by at most a relative ε²/8 (only when the smaller part is below
+    // half an ulp of the larger), far inside the 1.01 factor, which covered the rounding
+    // of the square root in md before.
+    let mut ms = s.re.abs() + s.im.abs();
     for &ci in &c[1..] {
         let t = ms * az;
         s = s * z + ci;
-        ms = md(s);
+        ms = s.re.abs() + s.im.abs();
         mu = mu * az + 2.83 * t + ms;
     }
     (s, 1.01 * EPS * mu)
@@ -526,12 +536,13 @@ fn horner_c_bound_d(c: &[f64], z: C) -> (C, f64, C) {
     let mut s = C::new(c[0], 0.0);
     let mut d = C::new(0.0, 0.0);
     let mut mu = 0.0f64;
-    let mut ms = md(s);
+    // |Re s| + |Im s| ≥ |s|: see horner_c_bound
+    let mut ms = s.re.abs() + s.im.abs();
     for &ci in &c[1..] {
         let t = ms * az;
         d = d * z + s;
         s = s * z + ci;
-        ms = md(s);
+        ms = s.re.abs() + s.im.abs();
         mu = mu * az + 2.83 * t + ms;
     }
     (s, 1.01 * EPS * mu, d)
@@ -814,7 +825,7 @@ fn refine(c: &[f64], z: &mut [C], active: &[bool], sweeps: usize) {
 /// Roots and flags of a scaled polynomial (degree ≥ 2): Aberth, classification,
 /// certification, and compensated refinement of what is not certified.
 fn solve_scaled(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
-    let (mut zr, _done) = aberth_raw(c, rev);
+    let mut zr = aberth_raw(c, rev);
     let mut z = classify(c, rev, &zr);
     let mut flags = certify(c, rev, &z);
     for _ in 0..REFINE_ROUNDS {
@@ -854,8 +865,12 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
         flags.push(FLAG_OK);
     } else if n >= 2 {
         let (cn, e_rho, exact) = scale_coeffs(c);
-        let rev: Vec<f64> = cn.iter().rev().copied().collect();
-        let (zz, ff) = solve_scaled(&cn, &rev);
+        // reversed coefficients on the stack (n ≤ MAX_DEGREE checked above)
+        let mut rev = [0.0f64; MAX_DEGREE + 1];
+        for (r, &v) in rev.iter_mut().zip(cn.iter().rev()) {
+            *r = v;
+        }
+        let (zz, ff) = solve_scaled(&cn, &rev[..cn.len()]);
         for (w, f) in zz.iter().zip(ff) {
             let back = C::new(mul_pow2(w.re, e_rho), mul_pow2(w.im, e_rho));
             let ok = back.re.is_finite() && back.im.is_finite() && exact;
@@ -1008,9 +1023,8 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
     (best < n && !done[best] && d1 <= 1e-2 * dim * dim && 16.0 * d1 <= d2).then_some(best)
 }
 
-/// Aberth–Ehrlich iteration from Bini's starting points: raw iterates and which roots met
-/// the stopping rule.
-fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
+/// Aberth–Ehrlich iteration from Bini's starting points: the raw iterates.
+fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
     let n = c.len() - 1;
     let mut z = vec![C::new(0.0, 0.0); n];
     initial_points(c, &mut z);
@@ -1029,19 +1043,22 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
         ac[k] = a.abs();
         arev[k] = r.abs();
     }
-    let mut done = vec![false; z.len()];
+    // stack state (z.len() = n ≤ MAX_DEGREE): no allocation
+    let mut done = [false; MAX_DEGREE];
     let mut last = [f64::INFINITY; MAX_DEGREE];
     let mut mate: [Option<usize>; MAX_DEGREE] = [None; MAX_DEGREE];
     let mut tried = [false; MAX_DEGREE];
     let mut left = n;
+    // per-sweep scratch, initialised once: every entry of `ratios` is rewritten in each
+    // sweep before it is read, lo/hi below their counts likewise
+    let mut ratios = [Newton::ZERO; MAX_DEGREE];
+    let (mut lo, mut hi) = ([0usize; MAX_DEGREE], [0usize; MAX_DEGREE]);
     for _sweep in 0..MAX_ITER {
         if left == 0 {
             break;
         }
         // Newton corrections of all active roots first (z_i does not move before its own
         // update in the Gauss–Seidel sweep), two roots per Horner pass
-        let mut ratios = [Newton::ZERO; MAX_DEGREE];
-        let (mut lo, mut hi) = ([0usize; MAX_DEGREE], [0usize; MAX_DEGREE]);
         let (mut nlo, mut nhi) = (0, 0);
         for i in 0..n {
             if !done[i] {
@@ -1052,6 +1069,9 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
                     hi[nhi] = i;
                     nhi += 1;
                 }
+            } else {
+                // a mate released later in this sweep reads this (the zero correction)
+                ratios[i] = Newton::ZERO;
             }
         }
         for (list, cnt, big) in [(&lo, nlo, false), (&hi, nhi, true)] {
@@ -1138,7 +1158,7 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<bool>) {
             }
         }
     }
-    (z, done)
+    z
 }
 
 /// Classification of raw iterates (indices kept): close pairs near the real axis decided at
