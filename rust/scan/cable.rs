@@ -67,6 +67,8 @@ pub struct CableMetrics<'a> {
     cols: Vec<CableCol>,
     need_det: bool,
     need_svd: bool,
+    /// The only column is det (the block kernel then writes det and status directly).
+    det_only: bool,
     a6: Option<Anchors<6>>,
     a8: Option<Anchors<8>>,
     /// Evaluate the 6/8-cable path with its AVX2 build.
@@ -86,6 +88,7 @@ impl<'a> CableMetrics<'a> {
         let need_svd = cols.iter().any(|c| matches!(c, CableCol::SigmaMin | CableCol::SigmaMax | CableCol::Cond));
         Ok(CableMetrics {
             model,
+            det_only: cols[..] == [CableCol::Det],
             cols,
             need_det,
             need_svd,
@@ -204,6 +207,26 @@ impl CableMetrics<'_> {
                 }
             }
             match if quad { fixed::ik_rows4(g, &ps) } else { None } {
+                Some(k) if self.det_only && M == 6 => {
+                    // det alone: the values and statuses of `finish` / `unreachable`
+                    // (NaN SINGULAR, ±∞ OUT_OF_BOUNDS, IK failure NaN SINGULAR)
+                    let det = crate::lanes::det6_4(std::array::from_fn(|i| k.rows[i])).to_array();
+                    let vals: [f64; 4] = std::array::from_fn(|lane| if k.ok & (1 << lane) != 0 { det[lane] } else { f64::NAN });
+                    if let (Some(o), Some(st)) = (out.get_mut(r..r + 4), status.get_mut(r..r + 4)) {
+                        o.copy_from_slice(&vals);
+                        for (s, v) in st.iter_mut().zip(&vals) {
+                            *s = if v.is_nan() {
+                                Status::Singular
+                            } else if v.is_infinite() {
+                                Status::OutOfBounds
+                            } else {
+                                Status::Ok
+                            }
+                            .code();
+                        }
+                    }
+                    r += 4;
+                }
                 Some(k) => {
                     let det = if self.need_det && M == 6 {
                         crate::lanes::det6_4(std::array::from_fn(|i| k.rows[i])).to_array()
