@@ -330,6 +330,26 @@ fn transpose4(a: F4, b: F4, c: F4, d: F4) -> [F4; 4] {
     }
 }
 
+/// Four row-major 6-vectors (`s[6k..6k + 6]` = row k) as six lane vectors: element j
+/// of the result holds `s[j]`, `s[6 + j]`, `s[12 + j]`, `s[18 + j]` (loads and shuffles
+/// only, so the lanes carry the input bits).
+///
+/// # Safety
+/// The CPU must support AVX2 (safe to call from AVX2 code).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub fn rows6_to_lanes(s: &[f64; 24]) -> [F4; 6] {
+    // SAFETY: AVX2 (this function's feature); each load reads inside `s` (24 values)
+    unsafe {
+        let ld = |i: usize| F4(_mm256_loadu_pd(s.as_ptr().add(i)));
+        let [c0, c1, c2, c3] = transpose4(ld(0), ld(6), ld(12), ld(18));
+        let ld2 = |i: usize| _mm_loadu_pd(s.as_ptr().add(i));
+        let a = _mm256_set_m128d(ld2(16), ld2(4)); // rows 0 and 2, elements 4 and 5
+        let b = _mm256_set_m128d(ld2(22), ld2(10)); // rows 1 and 3
+        [c0, c1, c2, c3, F4(_mm256_unpacklo_pd(a, b)), F4(_mm256_unpackhi_pd(a, b))]
+    }
+}
+
 /// Write lane k of `v[j]` to `out[k · stride + offset + j]` (four rows of a row-major
 /// output, `W` values each): 4 × 4 transposes, then pairs, then single values.
 /// `out` must hold `3 · stride + offset + W` values at least (else nothing is written;
@@ -437,6 +457,25 @@ mod tests {
             let d = det6_4(a).to_array();
             for k in 0..4 {
                 assert_eq!(d[k].to_bits(), crate::small::det6(four[k]).to_bits(), "{:?}", four[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn rows6_to_lanes_puts_row_k_element_j_in_lane_k_of_vector_j() {
+        if !crate::small::has_avx2() {
+            return;
+        }
+        // distinct values with unusual bits (signed zero, NaN payload, subnormal)
+        let mut s: [f64; 24] = std::array::from_fn(|i| 1.5 + i as f64);
+        s[7] = -0.0;
+        s[16] = f64::from_bits(0x7ff8_0000_0000_1234);
+        s[23] = 5e-324;
+        // SAFETY: AVX2 checked above
+        let v = unsafe { rows6_to_lanes(&s) };
+        for (j, vj) in v.iter().enumerate() {
+            for (k, x) in vj.to_array().iter().enumerate() {
+                assert_eq!(x.to_bits(), s[6 * k + j].to_bits(), "row {k} element {j}");
             }
         }
     }

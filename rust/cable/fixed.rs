@@ -153,6 +153,13 @@ pub struct Ik4<const M: usize> {
 pub unsafe fn ik_rows4<const M: usize>(g: &Anchors<M>, ps: &[[f64; 6]; 4]) -> Option<Ik4<M>> {
     // SAFETY: the caller guarantees AVX2
     let p: [F4; 6] = std::array::from_fn(|j| unsafe { F4::new([ps[0][j], ps[1][j], ps[2][j], ps[3][j]]) });
+    ik_lanes4(g, p)
+}
+
+/// [`ik_rows4`] of the poses whose coordinate j is lane vector `p[j]`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub fn ik_lanes4<const M: usize>(g: &Anchors<M>, p: [F4; 6]) -> Option<Ik4<M>> {
     let c = p[0];
     let inf = c.splat_like(f64::INFINITY);
     let lim = c.splat_like(crate::geometry::SIN_COS_MAX);

@@ -201,12 +201,22 @@ impl CableMetrics<'_> {
         let mut r = 0;
         while r < n {
             let quad = r + 4 <= n;
-            if quad {
+            let explicit = match poses {
+                Poses::Explicit(p) if quad => p.get((first + r) * 6..(first + r + 4) * 6).and_then(|s| <&[f64; 24]>::try_from(s).ok()),
+                _ => None,
+            };
+            if quad && explicit.is_none() {
                 for (k, p) in ps.iter_mut().enumerate() {
                     poses.pose_into(first + r + k, 6, p);
                 }
             }
-            match if quad { fixed::ik_rows4(g, &ps) } else { None } {
+            let ik = match explicit {
+                // four consecutive rows straight into the lanes
+                Some(s) => fixed::ik_lanes4(g, crate::lanes::rows6_to_lanes(s)),
+                None if quad => fixed::ik_rows4(g, &ps),
+                None => None,
+            };
+            match ik {
                 Some(k) if self.det_only && M == 6 => {
                     // det alone: the values and statuses of `finish` / `unreachable`
                     // (NaN SINGULAR, ±∞ OUT_OF_BOUNDS, IK failure NaN SINGULAR)

@@ -360,3 +360,38 @@ fn four_lane_det_scan_is_bitwise_the_portable_kernel_pose_by_pose() {
         }
     }
 }
+
+#[test]
+fn four_lane_det_scan_of_a_grid_is_bitwise_the_portable_kernel_pose_by_pose() {
+    // grid poses take the lanes through pose-by-pose loading (explicit poses load four
+    // rows at once): the same bits and statuses as the portable kernel, every tail
+    let fast = CableModel::fast_2001();
+    let grid = AxesGrid::new(
+        vec![0.0, 0.0, -150.0, 0.0, 0.0, 0.0],
+        vec![0, 3, 5],
+        vec![vec![-40.0, -0.0, 3.0, 25.0, f64::NAN, 1e300, 7.5], vec![0.0, 0.3, std::f64::consts::FRAC_PI_2, -1.0, 3e6], vec![0.1, -0.2, 0.0]],
+    )
+    .unwrap();
+    let n = 7 * 5 * 3;
+    for cols in [&["det"][..], &["det", "det_j2", "reachable"]] {
+        let mut k = CableMetrics::from_names(&fast, &names(cols)).unwrap();
+        let w = cols.len();
+        k.avx2 = false;
+        let (mut want, mut want_st) = (vec![0.0; n * w], vec![0u8; n]);
+        let mut scratch = k.scratch();
+        let mut p = [0.0; 6];
+        for i in 0..n {
+            grid.pose_into(i, &mut p);
+            want_st[i] = k.eval(&mut scratch, &p, &mut want[w * i..w * (i + 1)]).code();
+        }
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        for avx2 in [false, crate::small::has_avx2()] {
+            k.avx2 = avx2;
+            for (start, stop) in [(0, n), (1, n - 2), (3, 10), (6, 7)] {
+                let (v, st) = scan_full(&k, Poses::Grid(&grid), start, stop, Threads::Exactly(2)).unwrap();
+                assert_eq!(bits(&v), bits(&want[start * w..stop * w]), "{cols:?} {start}..{stop}");
+                assert_eq!(&st[..], &want_st[start..stop]);
+            }
+        }
+    }
+}
