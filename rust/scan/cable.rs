@@ -183,6 +183,52 @@ impl CableMetrics<'_> {
         status
     }
 
+    /// [`PoseMetric::eval_block`] of six cables when det is the only column: IK + J and
+    /// det J of four poses per register as [`Self::eval_block_avx2`], det and status
+    /// written directly (the values and statuses of [`Self::finish`] /
+    /// [`Self::unreachable`]: NaN SINGULAR, ±∞ OUT_OF_BOUNDS, IK failure NaN SINGULAR).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn eval_block_det_avx2(&self, g: &Anchors<6>, poses: Poses<'_>, first: usize, out: &mut [f64], status: &mut [u8]) {
+        let n = status.len();
+        let mut ps = [[0.0; 6]; 4];
+        let mut r = 0;
+        while r < n {
+            let quad = r + 4 <= n;
+            match quad_ik(g, poses, first + r, quad, &mut ps) {
+                Some(k) => {
+                    let det = crate::lanes::det6_4(k.rows).to_array();
+                    let vals: [f64; 4] = std::array::from_fn(|lane| if k.ok & (1 << lane) != 0 { det[lane] } else { f64::NAN });
+                    if let (Some(o), Some(st)) = (out.get_mut(r..r + 4), status.get_mut(r..r + 4)) {
+                        o.copy_from_slice(&vals);
+                        for (s, v) in st.iter_mut().zip(&vals) {
+                            *s = if v.is_nan() {
+                                Status::Singular
+                            } else if v.is_infinite() {
+                                Status::OutOfBounds
+                            } else {
+                                Status::Ok
+                            }
+                            .code();
+                        }
+                    }
+                    r += 4;
+                }
+                None => {
+                    let m = if quad { 4 } else { n - r };
+                    for i in r..r + m {
+                        poses.pose_into(first + i, 6, &mut ps[0]);
+                        status[i] = self.eval_fixed(g, &ps[0], &mut out[i..i + 1]).code();
+                    }
+                    r += m;
+                }
+            }
+        }
+    }
+
     /// [`PoseMetric::eval_block`] of six or eight cables on AVX2: IK + J, det J and the
     /// singular values of four poses per register ([`fixed::ik_rows4`],
     /// [`crate::lanes::det6_4`], [`super::sigma::jacobi_sv_rows4`]; each bitwise its
@@ -201,42 +247,7 @@ impl CableMetrics<'_> {
         let mut r = 0;
         while r < n {
             let quad = r + 4 <= n;
-            let explicit = match poses {
-                Poses::Explicit(p) if quad => p.get((first + r) * 6..(first + r + 4) * 6).and_then(|s| <&[f64; 24]>::try_from(s).ok()),
-                _ => None,
-            };
-            if quad && explicit.is_none() {
-                for (k, p) in ps.iter_mut().enumerate() {
-                    poses.pose_into(first + r + k, 6, p);
-                }
-            }
-            let ik = match explicit {
-                // four consecutive rows straight into the lanes
-                Some(s) => fixed::ik_lanes4(g, crate::lanes::rows6_to_lanes(s)),
-                None if quad => fixed::ik_rows4(g, &ps),
-                None => None,
-            };
-            match ik {
-                Some(k) if self.det_only && M == 6 => {
-                    // det alone: the values and statuses of `finish` / `unreachable`
-                    // (NaN SINGULAR, ±∞ OUT_OF_BOUNDS, IK failure NaN SINGULAR)
-                    let det = crate::lanes::det6_4(std::array::from_fn(|i| k.rows[i])).to_array();
-                    let vals: [f64; 4] = std::array::from_fn(|lane| if k.ok & (1 << lane) != 0 { det[lane] } else { f64::NAN });
-                    if let (Some(o), Some(st)) = (out.get_mut(r..r + 4), status.get_mut(r..r + 4)) {
-                        o.copy_from_slice(&vals);
-                        for (s, v) in st.iter_mut().zip(&vals) {
-                            *s = if v.is_nan() {
-                                Status::Singular
-                            } else if v.is_infinite() {
-                                Status::OutOfBounds
-                            } else {
-                                Status::Ok
-                            }
-                            .code();
-                        }
-                    }
-                    r += 4;
-                }
+            match quad_ik(g, poses, first + r, quad, &mut ps) {
                 Some(k) => {
                     let det = if self.need_det && M == 6 {
                         crate::lanes::det6_4(std::array::from_fn(|i| k.rows[i])).to_array()
@@ -286,6 +297,30 @@ impl CableMetrics<'_> {
             }
         }
     }
+}
+
+/// IK + J of the four poses `at..at + 4` in lanes ([`fixed::ik_rows4`]; explicit poses
+/// loaded four rows at once); `None` unless `quad` and the lanes take every pose.
+///
+/// # Safety
+/// The CPU must support AVX2 (safe to call from AVX2 code).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn quad_ik<const M: usize>(g: &Anchors<M>, poses: Poses<'_>, at: usize, quad: bool, ps: &mut [[f64; 6]; 4]) -> Option<fixed::Ik4<M>> {
+    if !quad {
+        return None;
+    }
+    if let Poses::Explicit(p) = poses {
+        if let Some(s) = p.get(at * 6..(at + 4) * 6).and_then(|s| <&[f64; 24]>::try_from(s).ok()) {
+            // SAFETY: the caller guarantees AVX2
+            return fixed::ik_lanes4(g, unsafe { crate::lanes::rows6_to_lanes(s) });
+        }
+    }
+    for (k, p) in ps.iter_mut().enumerate() {
+        poses.pose_into(at + k, 6, p);
+    }
+    // SAFETY: the caller guarantees AVX2
+    unsafe { fixed::ik_rows4(g, ps) }
 }
 
 /// `(σ_min, σ_max)` of the Jacobi singular values `sv`; where the Jacobi did not converge
@@ -384,6 +419,9 @@ impl PoseMetric for CableMetrics<'_> {
         if self.avx2 {
             // SAFETY: `avx2` is the run-time detection result (`small::has_avx2`)
             if let Some(g) = &self.a6 {
+                if self.det_only {
+                    return unsafe { self.eval_block_det_avx2(g, poses, first, out, status) };
+                }
                 return unsafe { self.eval_block_avx2(g, poses, first, out, status) };
             }
             if let Some(g) = &self.a8 {
