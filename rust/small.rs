@@ -44,48 +44,15 @@ pub fn det<const N: usize>(mut a: [[f64; N]; N]) -> f64 {
 /// Solve `a x = b` (`N × N`, rows) by LU with partial pivoting, in the arithmetic of
 /// nalgebra's `lu().solve()` (first largest |pivot|, multipliers `a_rk · (1/pivot)`,
 /// column-oriented substitutions) but on the stack. `None` when a pivot is exactly zero.
+/// [`solve_multi`] with one right-hand side (its operations for that column).
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
-pub fn solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
-    for k in 0..N {
-        let mut p = k;
-        let mut best = a[k][k].abs();
-        for i in (k + 1)..N {
-            let v = a[i][k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 {
-            return None;
-        }
-        if p != k {
-            a.swap(p, k);
-            b.swap(p, k);
-        }
-        let inv = 1.0 / a[k][k];
-        for i in (k + 1)..N {
-            let f = a[i][k] * inv;
-            for j in (k + 1)..N {
-                a[i][j] += -a[k][j] * f;
-            }
-            // forward substitution with the unit lower factor, column by column
-            b[i] += -b[k] * f;
-        }
-    }
-    for i in (0..N).rev() {
-        let c = b[i] / a[i][i];
-        b[i] = c;
-        for r in 0..i {
-            b[r] += -c * a[r][i];
-        }
-    }
-    Some(b)
+pub fn solve<const N: usize>(a: [[f64; N]; N], b: [f64; N]) -> Option<[f64; N]> {
+    solve_multi(a, b.map(|v| [v])).map(|x| x.map(|[v]| v))
 }
 
-/// [`solve`] for `M` right-hand sides at once (the columns of `b`, each solved with
-/// exactly the arithmetic of [`solve`]: one factorisation, bitwise the same solutions).
+/// [`solve`] for `M` right-hand sides at once: one factorisation (the pivoting and
+/// multipliers of [`solve`]), each column of `b` carried through the same substitutions,
+/// so each solution is bitwise the one-column solve.
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 pub fn solve_multi<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {

@@ -142,7 +142,7 @@ impl CableMetrics<'_> {
         };
         let (smin, smax) = if self.need_svd {
             let mut cols: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| rows[i][j]));
-            sv_extremes(jacobi_singular_values(&mut cols), &rows)
+            extremes(&jacobi_singular_values(&mut cols).unwrap_or_else(|| svd_fallback(&rows)))
         } else {
             (f64::NAN, f64::NAN)
         };
@@ -270,11 +270,7 @@ impl CableMetrics<'_> {
                             let len: [f64; M] = std::array::from_fn(|i| lens[i][lane]);
                             let (smin, smax) = if self.need_svd {
                                 // the lane's rows only for the rare fallback SVD
-                                let rows = || -> [[f64; 6]; M] { std::array::from_fn(|i| std::array::from_fn(|j| k.rows[i][j].to_array()[lane])) };
-                                match sv[lane] {
-                                    Some(v) => sv_extremes(Some(v), &[[0.0; 6]; M]),
-                                    None => sv_extremes(None, &rows()),
-                                }
+                                extremes(&sv[lane].unwrap_or_else(|| svd_fallback::<M>(&std::array::from_fn(|i| std::array::from_fn(|j| k.rows[i][j].to_array()[lane])))))
                             } else {
                                 (f64::NAN, f64::NAN)
                             };
@@ -323,20 +319,19 @@ unsafe fn quad_ik<const M: usize>(g: &Anchors<M>, poses: Poses<'_>, at: usize, q
     unsafe { fixed::ik_rows4(g, ps) }
 }
 
-/// `(σ_min, σ_max)` of the Jacobi singular values `sv`; where the Jacobi did not converge
-/// (`None`, rare: 40 sweeps) the general SVD of the `M × 6` `rows`.
+/// The singular values of the `M × 6` `rows` by the general SVD: the fallback where the
+/// Jacobi has not converged (rare: 40 sweeps).
+fn svd_fallback<const M: usize>(rows: &[[f64; 6]; M]) -> [f64; 6] {
+    let flat: Vec<f64> = rows.iter().flatten().copied().collect();
+    match DMatrix::from_row_slice(M, 6, &flat).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
+        Some(d) => std::array::from_fn(|i| d.singular_values.get(i).copied().unwrap_or(f64::NAN)),
+        None => [f64::NAN; 6],
+    }
+}
+
+/// `(σ_min, σ_max)` of singular values `sv`.
 #[inline(always)]
-fn sv_extremes<const M: usize>(sv: Option<[f64; 6]>, rows: &[[f64; 6]; M]) -> (f64, f64) {
-    let sv: [f64; 6] = match sv {
-        Some(v) => v,
-        None => {
-            let flat: Vec<f64> = rows.iter().flatten().copied().collect();
-            match DMatrix::from_row_slice(M, 6, &flat).try_svd(false, false, f64::EPSILON, crate::small::SVD_MAX_ITER) {
-                Some(d) => std::array::from_fn(|i| d.singular_values.get(i).copied().unwrap_or(f64::NAN)),
-                None => [f64::NAN; 6],
-            }
-        }
-    };
+fn extremes(sv: &[f64; 6]) -> (f64, f64) {
     (sv.iter().copied().fold(f64::INFINITY, f64::min), sv.iter().copied().fold(0.0f64, f64::max))
 }
 
