@@ -99,7 +99,7 @@ fn cinv(b: C) -> C {
     }
 }
 
-/// Largest supported degree.
+/// Largest supported degree (a multiple of four: the Aberth sums run over blocks of four).
 pub const MAX_DEGREE: usize = 32;
 /// Cap on Aberth sweeps.
 pub const MAX_ITER: usize = 400;
@@ -281,6 +281,73 @@ fn horner_c2(c: &[f64], ac: &[f64], a: C, b: C) -> ((C, C, f64), (C, C, f64)) {
     }
 }
 
+/// [`horner_c`] at four points at once with AVX (bitwise the scalar results, lane by
+/// lane), `ac` = `|c|`.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn horner_c4_avx(c: &[f64], ac: &[f64], z: [C; 4]) -> [(C, C, f64); 4] {
+    use std::arch::x86_64::*;
+    let m = c.len().min(ac.len());
+    let x = _mm256_set_pd(z[3].re, z[2].re, z[1].re, z[0].re);
+    let y = _mm256_set_pd(z[3].im, z[2].im, z[1].im, z[0].im);
+    let az = _mm256_set_pd(md(z[3]), md(z[2]), md(z[1]), md(z[0]));
+    let mut pr = _mm256_set1_pd(c[0]);
+    let mut pi = _mm256_setzero_pd();
+    let mut dr = _mm256_setzero_pd();
+    let mut di = _mm256_setzero_pd();
+    let mut ab = _mm256_set1_pd(ac[0]);
+    for k in 1..m {
+        // d = d z + p; p = p z + c_k; abs = abs |z| + |c_k|  (the scalar order)
+        let ndr = _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(dr, x), _mm256_mul_pd(di, y)), pr);
+        let ndi = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(dr, y), _mm256_mul_pd(di, x)), pi);
+        let npr = _mm256_add_pd(_mm256_sub_pd(_mm256_mul_pd(pr, x), _mm256_mul_pd(pi, y)), _mm256_set1_pd(*c.get_unchecked(k)));
+        let npi = _mm256_add_pd(_mm256_mul_pd(pr, y), _mm256_mul_pd(pi, x));
+        ab = _mm256_add_pd(_mm256_mul_pd(ab, az), _mm256_set1_pd(*ac.get_unchecked(k)));
+        dr = ndr;
+        di = ndi;
+        pr = npr;
+        pi = npi;
+    }
+    let mut o = [[0.0f64; 4]; 5];
+    _mm256_storeu_pd(o[0].as_mut_ptr(), pr);
+    _mm256_storeu_pd(o[1].as_mut_ptr(), pi);
+    _mm256_storeu_pd(o[2].as_mut_ptr(), dr);
+    _mm256_storeu_pd(o[3].as_mut_ptr(), di);
+    _mm256_storeu_pd(o[4].as_mut_ptr(), ab);
+    std::array::from_fn(|l| (C::new(o[0][l], o[1][l]), C::new(o[2][l], o[3][l]), o[4][l]))
+}
+
+/// [`horner_c`] at four points (AVX when `avx`, else two [`horner_c2`] passes: bitwise the
+/// same results either way).
+#[inline(always)]
+fn horner_c4(c: &[f64], ac: &[f64], z: [C; 4], avx: bool) -> [(C, C, f64); 4] {
+    #[cfg(target_arch = "x86_64")]
+    if avx {
+        // SAFETY: the caller detected AVX
+        return unsafe { horner_c4_avx(c, ac, z) };
+    }
+    let _ = avx;
+    let (a, b) = horner_c2(c, ac, z[0], z[1]);
+    let (e, f) = horner_c2(c, ac, z[2], z[3]);
+    [a, b, e, f]
+}
+
+/// Whether the CPU has AVX (detected once per polynomial; the results do not depend on it).
+#[inline(always)]
+fn has_avx() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::is_x86_feature_detected!("avx")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// Bini's starting points from the upper convex hull of `(i, log|a_i|)`, `a_i` the
 /// coefficient of `z^i`.
 fn initial_points(c: &[f64], out: &mut [C]) {
@@ -419,9 +486,8 @@ fn mul_pow2(x: f64, e: i32) -> f64 {
 
 /// Exact power-of-two scaling (see the module doc): returns the coefficients of
 /// `2^−e0 p(2^e_ρ w)`, `e_ρ`, and whether the scaling was exact (no coefficient fell into
-/// the subnormal range).
-fn scale_coeffs(c: &[f64]) -> (Vec<f64>, i32, bool) {
-    let n = c.len() - 1;
+/// the subnormal range); the first `c.len()` entries of the array are the coefficients.
+fn scale_coeffs(c: &[f64]) -> ([f64; MAX_DEGREE + 1], i32, bool) {
     let l0 = c[0].abs().log2();
     // Fujiwara exponent, and the exponents that keep every scaled coefficient
     // 2^(L_k − k e) (L_k = log2|a_k/a_0|) inside the normal range
@@ -446,14 +512,14 @@ fn scale_coeffs(c: &[f64]) -> (Vec<f64>, i32, bool) {
     }
     let e_rho = e.clamp(-1100.0, 1100.0) as i32;
     let e0 = l0.round() as i32;
-    let mut out = Vec::with_capacity(n + 1);
+    let mut out = [0.0f64; MAX_DEGREE + 1];
     let mut exact = true;
-    for (k, &ck) in c.iter().enumerate() {
+    for (k, (&ck, o)) in c.iter().zip(out.iter_mut()).enumerate() {
         let v = mul_pow2(mul_pow2(ck, -e0), -e_rho * k as i32);
         if ck != 0.0 && !(v.abs() >= f64::MIN_POSITIVE && v.is_finite()) {
             exact = false;
         }
-        out.push(v);
+        *o = v;
     }
     (out, e_rho, exact)
 }
@@ -655,8 +721,9 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     }
 }
 
-/// Certify the classified roots `z` (see the module doc); returns per-root flags.
-fn certify(c: &[f64], rev: &[f64], z: &[C]) -> Vec<u8> {
+/// Certify the classified roots `z` (see the module doc); returns per-root flags (the
+/// first `z.len()` entries).
+fn certify(c: &[f64], rev: &[f64], z: &[C]) -> [u8; MAX_DEGREE] {
     let n = z.len().min(MAX_DEGREE);
     let mut r = [f64::INFINITY; MAX_DEGREE];
     for i in 0..n {
@@ -718,7 +785,7 @@ fn certify(c: &[f64], rev: &[f64], z: &[C]) -> Vec<u8> {
         root[i] = if any_overlap { find(&mut comp, i) } else { i };
         size[root[i]] += 1;
     }
-    let mut flags = vec![FLAG_CLOSE_PAIR; z.len()];
+    let mut flags = [FLAG_CLOSE_PAIR; MAX_DEGREE];
     for i in 0..n {
         let accurate = |k: usize| r[k] <= CERT_RTOL * md(z[k]);
         let sz = size[root[i]];
@@ -824,18 +891,23 @@ fn refine(c: &[f64], z: &mut [C], active: &[bool], sweeps: usize) {
 
 /// Roots and flags of a scaled polynomial (degree ≥ 2): Aberth, classification,
 /// certification, and compensated refinement of what is not certified.
-fn solve_scaled(c: &[f64], rev: &[f64]) -> (Vec<C>, Vec<u8>) {
+/// The first `c.len() − 1` entries of the arrays are the roots and their flags.
+fn solve_scaled(c: &[f64], rev: &[f64]) -> ([C; MAX_DEGREE], [u8; MAX_DEGREE]) {
+    let n = (c.len() - 1).min(MAX_DEGREE);
     let mut zr = aberth_raw(c, rev);
-    let mut z = classify(c, rev, &zr);
-    let mut flags = certify(c, rev, &z);
+    let mut z = classify(c, rev, &zr[..n]);
+    let mut flags = certify(c, rev, &z[..n]);
     for _ in 0..REFINE_ROUNDS {
-        if flags.iter().all(|&f| f == FLAG_OK) {
+        if flags[..n].iter().all(|&f| f == FLAG_OK) {
             break;
         }
-        let active: Vec<bool> = flags.iter().map(|&f| f != FLAG_OK).collect();
-        refine(c, &mut zr, &active, 8);
-        z = classify(c, rev, &zr);
-        flags = certify(c, rev, &z);
+        let mut active = [false; MAX_DEGREE];
+        for (a, &f) in active.iter_mut().zip(&flags[..n]) {
+            *a = f != FLAG_OK;
+        }
+        refine(c, &mut zr[..n], &active[..n], 8);
+        z = classify(c, rev, &zr[..n]);
+        flags = certify(c, rev, &z[..n]);
     }
     (z, flags)
 }
@@ -865,13 +937,14 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
         flags.push(FLAG_OK);
     } else if n >= 2 {
         let (cn, e_rho, exact) = scale_coeffs(c);
+        let cn = &cn[..c.len()];
         // reversed coefficients on the stack (n ≤ MAX_DEGREE checked above)
         let mut rev = [0.0f64; MAX_DEGREE + 1];
         for (r, &v) in rev.iter_mut().zip(cn.iter().rev()) {
             *r = v;
         }
-        let (zz, ff) = solve_scaled(&cn, &rev[..cn.len()]);
-        for (w, f) in zz.iter().zip(ff) {
+        let (zz, ff) = solve_scaled(cn, &rev[..cn.len()]);
+        for (w, &f) in zz.iter().zip(&ff).take(n) {
             let back = C::new(mul_pow2(w.re, e_rho), mul_pow2(w.im, e_rho));
             let ok = back.re.is_finite() && back.im.is_finite() && exact;
             z.push(back);
@@ -902,91 +975,104 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     Ok(Roots { z, flags })
 }
 
-/// One Aberth term pair-lane: `s += 1/(z − (xr, xi))` in lane `l`, tracking the range of
-/// `|z − x|²`.
-#[inline(always)]
-fn sum_term(zr: f64, zi: f64, xr: f64, xi: f64, l: usize, acc: &mut [[f64; 2]; 4]) {
-    let dr = zr - xr;
-    let di = zi - xi;
-    let d = dr * dr + di * di;
-    let inv = 1.0 / d;
-    acc[0][l] += dr * inv;
-    acc[1][l] -= di * inv;
-    acc[2][l] = if d < acc[2][l] { d } else { acc[2][l] };
-    acc[3][l] = if d > acc[3][l] { d } else { acc[3][l] };
+/// Aberth-sum accumulators, four lanes (lane `l` takes the `j ≡ l (mod 4)`):
+/// `[Σ re, Σ im, min |z − x|², max |z − x|²]`.
+type Acc4 = [[f64; 4]; 4];
+
+/// The Aberth terms of the blocks of four roots `4k .. 4k + 3` (`4k < n`) into the four
+/// lanes, AVX: a lane with `j = i` or `j ≥ n` adds `d·0 = 0` (its reciprocal masked to 0)
+/// and leaves min/max alone.
+///
+/// # Safety
+/// The CPU must support AVX; `re`, `im` hold at least `4⌈n/4⌉` finite entries.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn aberth_lanes_avx(re: &[f64], im: &[f64], i: usize, n: usize) -> Acc4 {
+    use std::arch::x86_64::*;
+    let vzr = _mm256_set1_pd(*re.get_unchecked(i));
+    let vzi = _mm256_set1_pd(*im.get_unchecked(i));
+    let one = _mm256_set1_pd(1.0);
+    let inf = _mm256_set1_pd(f64::INFINITY);
+    let vn = _mm256_set1_pd(n as f64);
+    let vi = _mm256_set1_pd(i as f64);
+    let four = _mm256_set1_pd(4.0);
+    let mut idx = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+    let mut sr = _mm256_setzero_pd();
+    let mut si = _mm256_setzero_pd();
+    let mut mn = inf;
+    let mut mx = _mm256_setzero_pd();
+    let mut j = 0;
+    while j < n {
+        let valid = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(idx, vn), _mm256_cmp_pd::<_CMP_NEQ_OQ>(idx, vi));
+        let dr = _mm256_sub_pd(vzr, _mm256_loadu_pd(re.as_ptr().add(j)));
+        let di = _mm256_sub_pd(vzi, _mm256_loadu_pd(im.as_ptr().add(j)));
+        let d = _mm256_add_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(di, di));
+        let inv = _mm256_and_pd(_mm256_div_pd(one, d), valid);
+        sr = _mm256_add_pd(sr, _mm256_mul_pd(dr, inv));
+        si = _mm256_sub_pd(si, _mm256_mul_pd(di, inv));
+        // (d < m ? d : m) lane-wise: minpd(d, m) returns m when either is NaN
+        mn = _mm256_min_pd(_mm256_blendv_pd(inf, d, valid), mn);
+        mx = _mm256_max_pd(_mm256_and_pd(d, valid), mx);
+        idx = _mm256_add_pd(idx, four);
+        j += 4;
+    }
+    let mut acc: Acc4 = [[0.0; 4]; 4];
+    _mm256_storeu_pd(acc[0].as_mut_ptr(), sr);
+    _mm256_storeu_pd(acc[1].as_mut_ptr(), si);
+    _mm256_storeu_pd(acc[2].as_mut_ptr(), mn);
+    _mm256_storeu_pd(acc[3].as_mut_ptr(), mx);
+    acc
 }
 
-/// Aberth sum `Σ_{j≠i} 1/(z_i − z_j)` over the roots in SoA form, two lanes (even / odd j,
-/// SSE2 on x86-64, the same arithmetic in scalar code elsewhere). `None` when some
-/// `|z_i − z_j|²` leaves `(1e-290, 1e290)` (the caller then takes the guarded path).
+/// [`aberth_lanes_avx`] in portable code, lane by lane bitwise the same operations.
 #[inline(always)]
-fn aberth_sum(re: &[f64], im: &[f64], i: usize) -> Option<C> {
-    let n = re.len().min(im.len());
+fn aberth_lanes_scalar(re: &[f64], im: &[f64], i: usize, n: usize) -> Acc4 {
     let (zr, zi) = (re[i], im[i]);
-    // acc = [Σ re, Σ im, min d, max d] per lane
-    let mut acc = [[0.0f64; 2], [0.0; 2], [f64::INFINITY; 2], [0.0; 2]];
-    let pairs = n / 2;
+    let mut acc: Acc4 = [[0.0; 4], [0.0; 4], [f64::INFINITY; 4], [0.0; 4]];
+    let mut j0 = 0;
+    while j0 < n {
+        for l in 0..4 {
+            let j = j0 + l;
+            let valid = j < n && j != i;
+            let (xr, xi) = if j < re.len().min(im.len()) { (re[j], im[j]) } else { (0.0, 0.0) };
+            let dr = zr - xr;
+            let di = zi - xi;
+            let d = dr * dr + di * di;
+            let inv = if valid { 1.0 / d } else { 0.0 };
+            acc[0][l] += dr * inv;
+            acc[1][l] -= di * inv;
+            let dm = if valid { d } else { f64::INFINITY };
+            acc[2][l] = if dm < acc[2][l] { dm } else { acc[2][l] };
+            let dx = if valid { d } else { 0.0 };
+            acc[3][l] = if dx > acc[3][l] { dx } else { acc[3][l] };
+        }
+        j0 += 4;
+    }
+    acc
+}
+
+/// Aberth sum `Σ_{j≠i} 1/(z_i − z_j)` over the first `n` roots in SoA form (`re`, `im`
+/// padded with finite entries to a multiple of four), four lanes `j mod 4` (AVX when
+/// `avx`, else portable code with bitwise the same lane arithmetic), reduced as
+/// `(l0 + l1) + (l2 + l3)`. `None` when some `|z_i − z_j|²` leaves `(1e-290, 1e290)`
+/// (the caller then takes the guarded path).
+#[inline(always)]
+fn aberth_sum(re: &[f64; MAX_DEGREE], im: &[f64; MAX_DEGREE], n: usize, i: usize, avx: bool) -> Option<C> {
+    let n = n.min(MAX_DEGREE);
     #[cfg(target_arch = "x86_64")]
-    {
-        use std::arch::x86_64::*;
-        // SAFETY: SSE2 is part of the x86-64 baseline; every load reads re[j], re[j + 1]
-        // (im likewise) with j + 1 < n ≤ len.
-        unsafe {
-            let vzr = _mm_set1_pd(zr);
-            let vzi = _mm_set1_pd(zi);
-            let one = _mm_set1_pd(1.0);
-            let mut sr = _mm_setzero_pd();
-            let mut si = _mm_setzero_pd();
-            let mut mn = _mm_set1_pd(f64::INFINITY);
-            let mut mx = _mm_setzero_pd();
-            let mut term = |k: usize| {
-                let j = 2 * k;
-                let dr = _mm_sub_pd(vzr, _mm_loadu_pd(re.as_ptr().add(j)));
-                let di = _mm_sub_pd(vzi, _mm_loadu_pd(im.as_ptr().add(j)));
-                let d = _mm_add_pd(_mm_mul_pd(dr, dr), _mm_mul_pd(di, di));
-                let inv = _mm_div_pd(one, d);
-                sr = _mm_add_pd(sr, _mm_mul_pd(dr, inv));
-                si = _mm_sub_pd(si, _mm_mul_pd(di, inv));
-                // (d < m ? d : m) lane-wise, as the scalar code: minpd(d, m) returns m
-                // when either is NaN; the finite-sum check below catches a NaN d
-                mn = _mm_min_pd(d, mn);
-                mx = _mm_max_pd(d, mx);
-            };
-            // the pairs before and after the one holding i (the same order as one loop
-            // skipping it, without the test in the loop)
-            let own = i >> 1;
-            for k in 0..own.min(pairs) {
-                term(k);
-            }
-            for k in (own + 1)..pairs {
-                term(k);
-            }
-            _mm_storeu_pd(acc[0].as_mut_ptr(), sr);
-            _mm_storeu_pd(acc[1].as_mut_ptr(), si);
-            _mm_storeu_pd(acc[2].as_mut_ptr(), mn);
-            _mm_storeu_pd(acc[3].as_mut_ptr(), mx);
-        }
-    }
+    // SAFETY: AVX only when the caller detected it; MAX_DEGREE is a multiple of four, so
+    // the blocks up to 4⌈n/4⌉ ≤ MAX_DEGREE are inside the arrays
+    let acc = if avx { unsafe { aberth_lanes_avx(re, im, i, n) } } else { aberth_lanes_scalar(re, im, i, n) };
     #[cfg(not(target_arch = "x86_64"))]
-    for k in 0..pairs {
-        let j = 2 * k;
-        if i >> 1 == k {
-            continue;
-        }
-        sum_term(zr, zi, re[j], im[j], 0, &mut acc);
-        sum_term(zr, zi, re[j + 1], im[j + 1], 1, &mut acc);
-    }
-    // the partner of i in its pair, and the odd last root
-    let p = i ^ 1;
-    if p < 2 * pairs {
-        sum_term(zr, zi, re[p], im[p], p & 1, &mut acc);
-    }
-    if n % 2 == 1 && i != n - 1 {
-        sum_term(zr, zi, re[n - 1], im[n - 1], 0, &mut acc);
-    }
-    let s = C::new(acc[0][0] + acc[0][1], acc[1][0] + acc[1][1]);
-    let dmin = if acc[2][0] < acc[2][1] { acc[2][0] } else { acc[2][1] };
-    let dmax = if acc[3][0] > acc[3][1] { acc[3][0] } else { acc[3][1] };
+    let acc = {
+        let _ = avx;
+        aberth_lanes_scalar(re, im, i, n)
+    };
+    let s = C::new((acc[0][0] + acc[0][1]) + (acc[0][2] + acc[0][3]), (acc[1][0] + acc[1][1]) + (acc[1][2] + acc[1][3]));
+    let lmin = |a: f64, b: f64| if a < b { a } else { b };
+    let lmax = |a: f64, b: f64| if a > b { a } else { b };
+    let dmin = lmin(lmin(acc[2][0], acc[2][1]), lmin(acc[2][2], acc[2][3]));
+    let dmax = lmax(lmax(acc[3][0], acc[3][1]), lmax(acc[3][2], acc[3][3]));
     (dmin > 1e-290 && dmax < 1e290 && s.re.is_finite() && s.im.is_finite()).then_some(s)
 }
 
@@ -1023,11 +1109,13 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
     (best < n && !done[best] && d1 <= 1e-2 * dim * dim && 16.0 * d1 <= d2).then_some(best)
 }
 
-/// Aberth–Ehrlich iteration from Bini's starting points: the raw iterates.
-fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
-    let n = c.len() - 1;
-    let mut z = vec![C::new(0.0, 0.0); n];
-    initial_points(c, &mut z);
+/// Aberth–Ehrlich iteration from Bini's starting points: the raw iterates (the first
+/// `c.len() − 1` entries).
+fn aberth_raw(c: &[f64], rev: &[f64]) -> [C; MAX_DEGREE] {
+    let n = (c.len() - 1).min(MAX_DEGREE);
+    let mut zbuf = [C::new(0.0, 0.0); MAX_DEGREE];
+    let z = &mut zbuf[..n];
+    initial_points(c, z);
     // SoA copy of the iterates for the vectorised Aberth sums
     let mut re = [0.0f64; MAX_DEGREE];
     let mut im = [0.0f64; MAX_DEGREE];
@@ -1037,6 +1125,7 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
     }
     let n = n.min(MAX_DEGREE);
     let nf = (c.len() - 1) as f64;
+    let avx = has_avx();
     let mut ac = [0.0f64; MAX_DEGREE + 1];
     let mut arev = [0.0f64; MAX_DEGREE + 1];
     for (k, (a, r)) in c.iter().zip(rev).enumerate().take(MAX_DEGREE + 1) {
@@ -1078,6 +1167,15 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
             let (poly, ap) = if big { (rev, &arev[..=n]) } else { (c, &ac[..=n]) };
             let pt = |i: usize| if big { cinv(z[i]) } else { z[i] };
             let mut k = 0;
+            while k + 3 < cnt {
+                let ix = [list[k], list[k + 1], list[k + 2], list[k + 3]];
+                let ys = ix.map(pt);
+                let hs = horner_c4(poly, ap, ys, avx);
+                for l in 0..4 {
+                    ratios[ix[l]] = ratio_from(nf, z[ix[l]], ys[l], big, hs[l]);
+                }
+                k += 4;
+            }
             while k + 1 < cnt {
                 let (a, b) = (list[k], list[k + 1]);
                 let (ya, yb) = (pt(a), pt(b));
@@ -1102,7 +1200,7 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
                 left -= 1;
                 continue;
             }
-            let s = match aberth_sum(&re[..n], &im[..n], i) {
+            let s = match aberth_sum(&re, &im, n, i, avx) {
                 Some(s) => s,
                 None => {
                     // some |z_i − z_j|² out of range: the over/underflow-safe reciprocals
@@ -1158,14 +1256,16 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> Vec<C> {
             }
         }
     }
-    z
+    zbuf
 }
 
 /// Classification of raw iterates (indices kept): close pairs near the real axis decided at
 /// the critical point, conjugate pairing, real roots snapped to the axis and polished.
-fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> Vec<C> {
-    let n = raw.len();
-    let mut z = raw.to_vec();
+fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> [C; MAX_DEGREE] {
+    let n = raw.len().min(MAX_DEGREE);
+    let mut zbuf = [C::new(0.0, 0.0); MAX_DEGREE];
+    zbuf[..n].copy_from_slice(&raw[..n]);
+    let z = &mut zbuf[..n];
     // close clusters of two roots near the real axis: decide real pair / complex pair /
     // undecidable at the critical point (compensated evaluation)
     let mut handled = [false; MAX_DEGREE];
@@ -1298,7 +1398,7 @@ fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> Vec<C> {
             Some(_) => {}
         }
     }
-    z
+    zbuf
 }
 
 crate::row_outputs! {
@@ -1584,5 +1684,52 @@ mod tests {
         assert_eq!(bits(&a.im), bits(&b.im));
         assert_eq!(a.status, b.status);
         assert!(a.degree.iter().all(|&d| d == 16));
+    }
+
+    /// The AVX Aberth sums and four-point Horner are bitwise the portable code (so results
+    /// do not depend on the CPU), including the masked lanes (j = i, j ≥ n).
+    #[test]
+    fn avx_lanes_match_portable_code() {
+        let mut s = 13u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) * 4.0 - 2.0
+        };
+        let c: Vec<f64> = (0..17).map(|_| rnd()).collect();
+        let ac: Vec<f64> = c.iter().map(|v| v.abs()).collect();
+        for n in [2usize, 3, 5, 8, 13, 16, 31, 32] {
+            let mut re = [0.0f64; MAX_DEGREE];
+            let mut im = [0.0f64; MAX_DEGREE];
+            for k in 0..n {
+                re[k] = rnd();
+                im[k] = rnd();
+            }
+            for i in 0..n {
+                let a = aberth_lanes_scalar(&re, &im, i, n);
+                // the plain sum as the reference for the value (not the bits)
+                let mut e = C::new(0.0, 0.0);
+                for j in (0..n).filter(|&j| j != i) {
+                    e += C::new(1.0, 0.0) / (C::new(re[i], im[i]) - C::new(re[j], im[j]));
+                }
+                let g = aberth_sum(&re, &im, n, i, false).unwrap();
+                assert!((g - e).norm() <= 1e-12 * (1.0 + e.norm()), "{g} vs {e}");
+                #[cfg(target_arch = "x86_64")]
+                if has_avx() {
+                    // SAFETY: AVX detected; the arrays hold MAX_DEGREE ≥ 4⌈n/4⌉ entries
+                    let b = unsafe { aberth_lanes_avx(&re, &im, i, n) };
+                    let bits = |x: &Acc4| x.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "n {n} i {i}");
+                }
+            }
+        }
+        let z = [C::new(0.3, -0.7), C::new(-1.1, 0.2), C::new(0.0, 0.9), C::new(1.7, 0.0)];
+        for avx in [false, has_avx()] {
+            let h = horner_c4(&c, &ac, z, avx);
+            for l in 0..4 {
+                let (p, d, a) = horner_c(&c, z[l]);
+                let bits = |t: (C, C, f64)| [t.0.re, t.0.im, t.1.re, t.1.im, t.2].map(f64::to_bits);
+                assert_eq!(bits(h[l]), bits((p, d, a)));
+            }
+        }
     }
 }
