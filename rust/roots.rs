@@ -473,7 +473,12 @@ fn resolve_cluster(c: &[f64], x0: f64, half: f64) -> (C, C, u8) {
 }
 
 /// `x · 2^e`, exact whenever the result is a normal number.
+#[inline]
 fn mul_pow2(x: f64, e: i32) -> f64 {
+    if (-1000..=1000).contains(&e) {
+        // the loop's single step (bitwise the same), without the loop tests
+        return x * f64::from_bits(((e + 1023) as u64) << 52);
+    }
     let mut x = x;
     let mut e = e;
     while e != 0 && x != 0.0 && x.is_finite() {
@@ -680,14 +685,34 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     let dzi = zi.re * zi.re + zi.im * zi.im;
     let inv_ok = dzi > 1e-290 && dzi < 1e290;
     let izi = if inv_ok { cinv(zi) } else { C::new(0.0, 0.0) };
+    let factor = |j: usize| {
+        if big {
+            let q = if inv_ok { z[j] * izi } else { cdiv(z[j], zi) };
+            C::new(1.0, 0.0) - q
+        } else {
+            zi - z[j]
+        }
+    };
+    // fast path: every factor in [1e-8, 1e8] (n ≤ 32: four lane products of at most 8
+    // factors each stay in [1e-64, 1e64], their product in the normal range) without
+    // range tests per factor; the tracked loop below otherwise
+    let mut lanes = [1.0f64; 4];
+    let mut in_range = n <= MAX_DEGREE;
     for j in 0..n {
         if j != i {
-            let d = if big {
-                let q = if inv_ok { z[j] * izi } else { cdiv(z[j], zi) };
-                C::new(1.0, 0.0) - q
-            } else {
-                zi - z[j]
-            };
+            let d = factor(j);
+            let q = d.re * d.re + d.im * d.im;
+            in_range &= (1e-8..=1e8).contains(&q);
+            lanes[j & 3] *= q;
+        }
+    }
+    if in_range {
+        prod = (lanes[0] * lanes[1]) * (lanes[2] * lanes[3]);
+    }
+    let tracked = if in_range { 0 } else { n };
+    for j in 0..tracked {
+        if j != i {
+            let d = factor(j);
             let mut q = d.re * d.re + d.im * d.im;
             if !(q > 1e-250 && q < 1e250) {
                 let m = d.re.abs().max(d.im.abs());
@@ -727,13 +752,12 @@ fn certify(c: &[f64], rev: &[f64], z: &[C]) -> [u8; MAX_DEGREE] {
     let n = z.len().min(MAX_DEGREE);
     let mut r = [f64::INFINITY; MAX_DEGREE];
     for i in 0..n {
-        if z[i].im < 0.0 {
-            // conjugate partner (classification makes pairs exact conjugates): same radius
-            if let Some(j) = (0..n).find(|&j| z[j].im > 0.0 && z[j] == z[i].conj()) {
-                if j < i {
-                    r[i] = r[j];
-                    continue;
-                }
+        if z[i].im != 0.0 {
+            // conjugate partner met before (classification makes pairs exact conjugates),
+            // whichever of the two comes first: the same radius
+            if let Some(j) = (0..i).find(|&j| z[j] == z[i].conj()) {
+                r[i] = r[j];
+                continue;
             }
         }
         // plain evaluation with a running bound first, compensated where that is not enough
@@ -742,13 +766,6 @@ fn certify(c: &[f64], rev: &[f64], z: &[C]) -> [u8; MAX_DEGREE] {
             ri = ri.min(inclusion_radius(c, rev, &z[..n], i, true));
         }
         r[i] = ri;
-        if z[i].im > 0.0 {
-            if let Some(j) = (0..n).find(|&j| z[j] == z[i].conj()) {
-                if j > i {
-                    r[j] = ri;
-                }
-            }
-        }
     }
     // connected components of overlapping disks (union-find)
     let mut comp = [0usize; MAX_DEGREE];
@@ -1093,18 +1110,23 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
     // makes the test fail)
     let (mut best, mut d1, mut d2) = (usize::MAX, f64::INFINITY, 4.0 * dim * dim);
     for (j, w) in z.iter().enumerate().take(n) {
-        if j == i {
-            continue;
-        }
+        // selects, no branches: j = i enters as +∞ (changes nothing); d1, d2 are never NaN
         let d = *w - zc;
-        let q = d.re * d.re + d.im * d.im;
-        if q < d1 {
-            d2 = d2.min(d1);
-            d1 = q;
-            best = j;
-        } else if q < d2 {
-            d2 = q;
-        }
+        let q = if j == i { f64::INFINITY } else { d.re * d.re + d.im * d.im };
+        let (lt1, lt2) = (q < d1, q < d2);
+        d2 = if lt1 {
+            if d1 < d2 {
+                d1
+            } else {
+                d2
+            }
+        } else if lt2 {
+            q
+        } else {
+            d2
+        };
+        best = if lt1 { j } else { best };
+        d1 = if lt1 { q } else { d1 };
     }
     (best < n && !done[best] && d1 <= 1e-2 * dim * dim && 16.0 * d1 <= d2).then_some(best)
 }
@@ -1363,6 +1385,14 @@ fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> [C; MAX_DEGREE] {
     let mut partner: [Option<usize>; MAX_DEGREE] = [None; MAX_DEGREE];
     for i in 0..n {
         if handled[i] || partner[i].is_some() || !(z[i].im > 0.0) {
+            continue;
+        }
+        let free = |j: usize, partner: &[Option<usize>]| j != i && !handled[j] && partner[j].is_none() && z[j].im < 0.0;
+        // an exact conjugate (the iteration's conjugate mates) is the nearest (distance 0;
+        // md is 0 only for 0), and the first one is the one the search below keeps
+        if let Some(j) = (0..n).find(|&j| z[j] == z[i].conj() && free(j, &partner)) {
+            partner[i] = Some(j);
+            partner[j] = Some(i);
             continue;
         }
         let mut best: Option<(usize, f64)> = None;
