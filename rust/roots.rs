@@ -1169,7 +1169,7 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> [C; MAX_DEGREE] {
             break;
         }
         // Newton corrections of all active roots first (z_i does not move before its own
-        // update in the Gauss–Seidel sweep), two roots per Horner pass
+        // update in the Gauss–Seidel sweep), four roots per Horner pass (then two, one)
         let (mut nlo, mut nhi) = (0, 0);
         for i in 0..n {
             if !done[i] {
