@@ -685,14 +685,16 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     let dzi = zi.re * zi.re + zi.im * zi.im;
     let inv_ok = dzi > 1e-290 && dzi < 1e290;
     let izi = if inv_ok { cinv(zi) } else { C::new(0.0, 0.0) };
-    let factor = |j: usize| {
+    // z_i − z_j, or 1 − z_j/z_i for |z_i| > 1
+    #[inline(always)]
+    fn factor(zi: C, zj: C, izi: C, big: bool, inv_ok: bool) -> C {
         if big {
-            let q = if inv_ok { z[j] * izi } else { cdiv(z[j], zi) };
+            let q = if inv_ok { zj * izi } else { cdiv(zj, zi) };
             C::new(1.0, 0.0) - q
         } else {
-            zi - z[j]
+            zi - zj
         }
-    };
+    }
     // fast path: every factor in [1e-8, 1e8] (n ≤ 32: four lane products of at most 8
     // factors each stay in [1e-64, 1e64], their product in the normal range) without
     // range tests per factor; the tracked loop below otherwise
@@ -700,7 +702,7 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     let mut in_range = n <= MAX_DEGREE;
     for j in 0..n {
         if j != i {
-            let d = factor(j);
+            let d = factor(zi, z[j], izi, big, inv_ok);
             let q = d.re * d.re + d.im * d.im;
             in_range &= (1e-8..=1e8).contains(&q);
             lanes[j & 3] *= q;
@@ -712,7 +714,7 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     let tracked = if in_range { 0 } else { n };
     for j in 0..tracked {
         if j != i {
-            let d = factor(j);
+            let d = factor(zi, z[j], izi, big, inv_ok);
             let mut q = d.re * d.re + d.im * d.im;
             if !(q > 1e-250 && q < 1e250) {
                 let m = d.re.abs().max(d.im.abs());
@@ -998,13 +1000,13 @@ type Acc4 = [[f64; 4]; 4];
 
 /// The Aberth terms of the blocks of four roots `4k .. 4k + 3` (`4k < n`) into the four
 /// lanes, AVX: a lane with `j = i` or `j ≥ n` adds `d·0 = 0` (its reciprocal masked to 0)
-/// and leaves min/max alone.
+/// and leaves min/max alone; returned reduced as [`reduce`] does (bitwise).
 ///
 /// # Safety
 /// The CPU must support AVX; `re`, `im` hold at least `4⌈n/4⌉` finite entries.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
-unsafe fn aberth_lanes_avx(re: &[f64], im: &[f64], i: usize, n: usize) -> Acc4 {
+unsafe fn aberth_lanes_avx(re: &[f64], im: &[f64], i: usize, n: usize) -> (C, f64, f64) {
     use std::arch::x86_64::*;
     let vzr = _mm256_set1_pd(*re.get_unchecked(i));
     let vzi = _mm256_set1_pd(*im.get_unchecked(i));
@@ -1033,12 +1035,27 @@ unsafe fn aberth_lanes_avx(re: &[f64], im: &[f64], i: usize, n: usize) -> Acc4 {
         idx = _mm256_add_pd(idx, four);
         j += 4;
     }
-    let mut acc: Acc4 = [[0.0; 4]; 4];
-    _mm256_storeu_pd(acc[0].as_mut_ptr(), sr);
-    _mm256_storeu_pd(acc[1].as_mut_ptr(), si);
-    _mm256_storeu_pd(acc[2].as_mut_ptr(), mn);
-    _mm256_storeu_pd(acc[3].as_mut_ptr(), mx);
-    acc
+    // the reduction of `reduce` in registers, the same operations in the same order:
+    // (l0 + l1) + (l2 + l3) for the sums, lmin(lmin(l0, l1), lmin(l2, l3)) with minpd's
+    // (a < b ? a : b), likewise max
+    let h = _mm256_hadd_pd(sr, si); // [sr0 + sr1, si0 + si1, sr2 + sr3, si2 + si3]
+    let s2 = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd::<1>(h));
+    let m = _mm256_min_pd(mn, _mm256_permute_pd::<0b0101>(mn)); // [min(l0,l1), ·, min(l2,l3), ·]
+    let x = _mm256_max_pd(mx, _mm256_permute_pd::<0b0101>(mx));
+    let m1 = _mm_min_sd(_mm256_castpd256_pd128(m), _mm256_extractf128_pd::<1>(m));
+    let x1 = _mm_max_sd(_mm256_castpd256_pd128(x), _mm256_extractf128_pd::<1>(x));
+    let mut o = [0.0f64; 2];
+    _mm_storeu_pd(o.as_mut_ptr(), s2);
+    (C::new(o[0], o[1]), _mm_cvtsd_f64(m1), _mm_cvtsd_f64(x1))
+}
+
+/// The lane reduction of the Aberth sums: `(Σ, min, max)`.
+#[inline(always)]
+fn reduce(acc: &Acc4) -> (C, f64, f64) {
+    let s = C::new((acc[0][0] + acc[0][1]) + (acc[0][2] + acc[0][3]), (acc[1][0] + acc[1][1]) + (acc[1][2] + acc[1][3]));
+    let lmin = |a: f64, b: f64| if a < b { a } else { b };
+    let lmax = |a: f64, b: f64| if a > b { a } else { b };
+    (s, lmin(lmin(acc[2][0], acc[2][1]), lmin(acc[2][2], acc[2][3])), lmax(lmax(acc[3][0], acc[3][1]), lmax(acc[3][2], acc[3][3])))
 }
 
 /// [`aberth_lanes_avx`] in portable code, lane by lane bitwise the same operations.
@@ -1079,17 +1096,12 @@ fn aberth_sum(re: &[f64; MAX_DEGREE], im: &[f64; MAX_DEGREE], n: usize, i: usize
     #[cfg(target_arch = "x86_64")]
     // SAFETY: AVX only when the caller detected it; MAX_DEGREE is a multiple of four, so
     // the blocks up to 4⌈n/4⌉ ≤ MAX_DEGREE are inside the arrays
-    let acc = if avx { unsafe { aberth_lanes_avx(re, im, i, n) } } else { aberth_lanes_scalar(re, im, i, n) };
+    let (s, dmin, dmax) = if avx { unsafe { aberth_lanes_avx(re, im, i, n) } } else { reduce(&aberth_lanes_scalar(re, im, i, n)) };
     #[cfg(not(target_arch = "x86_64"))]
-    let acc = {
+    let (s, dmin, dmax) = {
         let _ = avx;
-        aberth_lanes_scalar(re, im, i, n)
+        reduce(&aberth_lanes_scalar(re, im, i, n))
     };
-    let s = C::new((acc[0][0] + acc[0][1]) + (acc[0][2] + acc[0][3]), (acc[1][0] + acc[1][1]) + (acc[1][2] + acc[1][3]));
-    let lmin = |a: f64, b: f64| if a < b { a } else { b };
-    let lmax = |a: f64, b: f64| if a > b { a } else { b };
-    let dmin = lmin(lmin(acc[2][0], acc[2][1]), lmin(acc[2][2], acc[2][3]));
-    let dmax = lmax(lmax(acc[3][0], acc[3][1]), lmax(acc[3][2], acc[3][3]));
     (dmin > 1e-290 && dmax < 1e290 && s.re.is_finite() && s.im.is_finite()).then_some(s)
 }
 
@@ -1106,29 +1118,27 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
     if !(dim > 1e-3 * md(zc)) {
         return None; // near the real axis: left to the iteration and the classification
     }
-    // nearest and second nearest approximation to conj(z_i) by |Δ|² (an overflow only
-    // makes the test fail)
-    let (mut best, mut d1, mut d2) = (usize::MAX, f64::INFINITY, 4.0 * dim * dim);
+    // the nearest approximation to conj(z_i) by |Δ|² (the first of equals; an overflow only
+    // makes the test fail), selects without branches; j = i enters as +∞
+    let n = n.min(MAX_DEGREE);
+    let mut q = [f64::INFINITY; MAX_DEGREE];
+    let (mut best, mut d1) = (usize::MAX, f64::INFINITY);
     for (j, w) in z.iter().enumerate().take(n) {
-        // selects, no branches: j = i enters as +∞ (changes nothing); d1, d2 are never NaN
         let d = *w - zc;
-        let q = if j == i { f64::INFINITY } else { d.re * d.re + d.im * d.im };
-        let (lt1, lt2) = (q < d1, q < d2);
-        d2 = if lt1 {
-            if d1 < d2 {
-                d1
-            } else {
-                d2
-            }
-        } else if lt2 {
-            q
-        } else {
-            d2
-        };
-        best = if lt1 { j } else { best };
-        d1 = if lt1 { q } else { d1 };
+        let qj = if j == i { f64::INFINITY } else { d.re * d.re + d.im * d.im };
+        q[j] = qj;
+        let lt = qj < d1;
+        best = if lt { j } else { best };
+        d1 = if lt { qj } else { d1 };
     }
-    (best < n && !done[best] && d1 <= 1e-2 * dim * dim && 16.0 * d1 <= d2).then_some(best)
+    if !(best < n && !done[best] && d1 <= 1e-2 * dim * dim) {
+        return None;
+    }
+    // clear: every other approximation at least 4× farther (|Δ|² ≥ 16 d1; z_i itself is at
+    // |Δ|² = 4 dim² ≥ 16 d1 by the test above)
+    let lim = 16.0 * d1;
+    let crowded = q[..n].iter().enumerate().any(|(j, &qj)| j != best && qj < lim);
+    (!crowded).then_some(best)
 }
 
 /// Aberth–Ehrlich iteration from Bini's starting points: the raw iterates (the first
@@ -1747,8 +1757,8 @@ mod tests {
                 if has_avx() {
                     // SAFETY: AVX detected; the arrays hold MAX_DEGREE ≥ 4⌈n/4⌉ entries
                     let b = unsafe { aberth_lanes_avx(&re, &im, i, n) };
-                    let bits = |x: &Acc4| x.iter().flatten().map(|v| v.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&a), bits(&b), "n {n} i {i}");
+                    let bits = |x: (C, f64, f64)| [x.0.re, x.0.im, x.1, x.2].map(f64::to_bits);
+                    assert_eq!(bits(reduce(&a)), bits(b), "n {n} i {i}");
                 }
             }
         }
