@@ -421,10 +421,11 @@ pub fn nnls_row_major(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], m
 #[allow(clippy::too_many_arguments)]
 fn nnls_layout(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
     let sized = a.len() >= m * n && b.len() >= m && x.len() >= n;
+    let avx2 = crate::small::has_avx2();
     match (m, n) {
-        (6, 6) if sized => nnls_fixed::<6, 6>(a, row_major, b, x, maxiter, tol),
-        (6, 7) if sized => nnls_fixed::<6, 7>(a, row_major, b, x, maxiter, tol),
-        (6, 8) if sized => nnls_fixed::<6, 8>(a, row_major, b, x, maxiter, tol),
+        (6, 6) if sized => nnls_fixed::<6, 6>(avx2, a, row_major, b, x, maxiter, tol),
+        (6, 7) if sized => nnls_fixed::<6, 7>(avx2, a, row_major, b, x, maxiter, tol),
+        (6, 8) if sized => nnls_fixed::<6, 8>(avx2, a, row_major, b, x, maxiter, tol),
         _ => nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws),
     }
 }
@@ -437,44 +438,119 @@ fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter
     nnls_core(a, m, n, false, b, x, maxiter, tol, ws)
 }
 
-/// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
-/// same order (so the same results, bitwise), on fixed-size arrays (no workspace, no
-/// slice bounds checks in the loops of constant length). Requires `a.len() ≥ M N`,
-/// `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
+/// [`nnls_fixed_body`] compiled for AVX2 (the same IEEE operations, no FMA contraction:
+/// bitwise the same values; the lane loops over the columns in wider registers).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
 #[inline(never)]
-fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
-    let a = &a[..M * N];
-    // scaling (as `scale_problem_layout`)
-    let mut sa = [[0.0f64; M]; N];
-    let mut cs = [0.0f64; N];
-    let mut cn = [0.0f64; N];
-    for j in 0..N {
-        let dst = &mut sa[j];
-        if row_major {
-            for i in 0..M {
-                dst[i] = a[i * N + j];
-            }
-        } else {
-            dst.copy_from_slice(&a[j * M..(j + 1) * M]);
-        }
-        let e = pow2_exponent(scaled_norm(dst));
-        cs[j] = e as f64;
-        scale_pow2_in_place(dst, -e);
-        cn[j] = scaled_norm(dst);
+unsafe fn nnls_fixed_avx2<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol)
+}
+
+/// [`nnls_fixed_body`] for the baseline target.
+#[inline(never)]
+fn nnls_fixed_base<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol)
+}
+
+/// [`nnls_fixed_body`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+#[inline(always)]
+fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { nnls_fixed_avx2::<M, N>(a, row_major, b, x, maxiter, tol) };
     }
+    let _ = avx2;
+    nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol)
+}
+
+/// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
+/// same order on every column (so the same results, bitwise), on fixed-size arrays (no
+/// workspace, no slice bounds checks in the loops of constant length). `Ã` is stored by
+/// rows (`q[i][j]` = Ã[i, j]), so the column operations (scaling norms, the dual, the
+/// entering reflection, the Givens rotations) run as lane loops across the N columns,
+/// each lane doing the scalar operation sequence of its column. The reflection is also
+/// applied to the passive columns, which are exactly zero in the rows it touches (they
+/// stay zero, at most with the sign of a zero changed, which no later step can see).
+/// Requires `a.len() ≥ M N`, `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
+#[inline(always)]
+fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    let a = &a[..M * N];
+    // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
+    // the order of `scaled_norm`
+    let mut q = [[0.0f64; N]; M];
+    if row_major {
+        for (i, row) in q.iter_mut().enumerate() {
+            row.copy_from_slice(&a[i * N..(i + 1) * N]);
+        }
+    } else {
+        for (i, row) in q.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[j * M + i];
+            }
+        }
+    }
+    let col_norms = |q: &[[f64; N]; M]| -> [f64; N] {
+        let mut s = [0.0f64; N];
+        for row in q {
+            for j in 0..N {
+                s[j] += row[j] * row[j];
+            }
+        }
+        let mut nrm = [0.0f64; N];
+        for j in 0..N {
+            nrm[j] = if s[j] > 1e-290 && s[j] < 1e290 { s[j].sqrt() } else { scaled_norm_slow(&std::array::from_fn::<f64, M, _>(|i| q[i][j])) };
+        }
+        nrm
+    };
+    let mut cs = [0.0f64; N];
+    let mut fac = [1.0f64; N];
+    let mut wide = false;
+    let n0 = col_norms(&q);
+    for j in 0..N {
+        let e = pow2_exponent(n0[j]);
+        cs[j] = e as f64;
+        // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
+        if e != 0 && (-1000..=1000).contains(&-e) {
+            fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
+        } else if e != 0 {
+            wide = true;
+        }
+    }
+    for row in q.iter_mut() {
+        for j in 0..N {
+            row[j] *= fac[j];
+        }
+    }
+    if wide {
+        for j in 0..N {
+            let e = cs[j] as i32;
+            if e != 0 && !(-1000..=1000).contains(&-e) {
+                for row in q.iter_mut() {
+                    row[j] = mul_pow2(row[j], -e);
+                }
+            }
+        }
+    }
+    let cn = col_norms(&q);
+    let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
     let eb = pow2_exponent(scaled_norm(&sb));
     scale_pow2_in_place(&mut sb, -eb);
     let maxiter = maxiter.unwrap_or(3 * N);
+    // per-column dual thresholds of a user tolerance (fixed for the whole solve)
+    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
     let mut passive = [false; N];
     let mut xs = [0.0f64; N];
     let mut z = [0.0f64; N];
     let mut zs = [0.0f64; M];
-    let mut w = [0.0f64; N];
     let mut cand = [false; N];
     // Ã = A, c = b (Q = I); the passive order in `cols[..k]`
-    let mut q = sa;
     let mut c = sb;
     let mut cols = [0usize; M];
     let mut k = 0usize;
@@ -484,14 +560,14 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
     let mut status = LsqStatus::Converged;
     let kmax = M.min(N);
     // `z` from `R z_P = c[..k]` (as `solve_passive`)
-    let solve = |q: &[[f64; M]; N], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]| {
+    let solve = |q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]| {
         *z = [0.0; N];
         for p in (0..k.min(M)).rev() {
             let mut sum = c[p];
             for d in (p + 1)..k.min(M) {
-                sum -= q[cols[d]][p] * zs[d];
+                sum -= q[p][cols[d]] * zs[d];
             }
-            let dgl = q[cols[p]][p];
+            let dgl = q[p][cols[p]];
             let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
             if !zp.is_finite() {
                 zp = 0.0;
@@ -508,38 +584,52 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
             let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
+        // the dual w_j = Ã[k.., j]·c[k..] of every column, row by row
+        let mut w = [0.0f64; N];
+        for i in k..M {
+            let ci = c[i];
+            for j in 0..N {
+                w[j] += q[i][j] * ci;
+            }
+        }
         for j in 0..N {
-            cand[j] = false;
-            if passive[j] {
-                continue;
-            }
-            let mut s = 0.0;
-            for i in k..M {
-                s += q[j][i] * c[i];
-            }
-            w[j] = s;
-            cand[j] = s > if tol.is_none() { td } else { col_tol(tol, td, eb, cs[j]) };
+            cand[j] = !passive[j] && w[j] > if tol.is_none() { td } else { tolc[j] };
         }
         let mut accepted = None;
         while let Some(t) = argmax_masked(&w, &cand) {
             cand[t] = false;
-            if let Some(refl) = entering_reflector(&q[t], &c, k) {
-                accepted = Some((t, refl));
+            let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
+            if let Some(refl) = entering_reflector(&u, &c, k) {
+                accepted = Some((t, u, refl));
                 break;
             }
         }
-        let Some((t, refl)) = accepted else { break };
-        // bring column t in (as `apply_entering`)
-        let vt = q[t];
+        let Some((t, vt, refl)) = accepted else { break };
+        // bring column t in (as `apply_entering`, on every column, then column t set)
+        let mut tau = [0.0f64; N];
         for j in 0..N {
-            if j != t && !passive[j] {
-                reflect(&mut q[j], &vt, k, M, &refl);
+            tau[j] = refl.v0 * q[k][j];
+        }
+        for i in (k + 1)..M {
+            for j in 0..N {
+                tau[j] += vt[i] * q[i][j];
+            }
+        }
+        for tj in tau.iter_mut() {
+            *tj = 2.0 * *tj / refl.vn2;
+        }
+        for j in 0..N {
+            q[k][j] -= tau[j] * refl.v0;
+        }
+        for i in (k + 1)..M {
+            for j in 0..N {
+                q[i][j] -= tau[j] * vt[i];
             }
         }
         reflect(&mut c, &vt, k, M, &refl);
-        q[t][k] = refl.alpha;
-        for v in q[t][k + 1..].iter_mut() {
-            *v = 0.0;
+        q[k][t] = refl.alpha;
+        for row in q[k + 1..].iter_mut() {
+            row[t] = 0.0;
         }
         passive[t] = true;
         cols[k] = t;
@@ -592,7 +682,7 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
                 k -= 1;
                 for i in p..k {
                     let jc = cols[i];
-                    let (ai, bi) = (q[jc][i], q[jc][i + 1]);
+                    let (ai, bi) = (q[i][jc], q[i + 1][jc]);
                     if bi == 0.0 {
                         continue;
                     }
@@ -604,16 +694,18 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
                         continue;
                     }
                     let (gc, gs) = (ai / r, bi / r);
-                    for y in q.iter_mut() {
-                        let (u, v) = (y[i], y[i + 1]);
-                        y[i] = gc * u + gs * v;
-                        y[i + 1] = gc * v - gs * u;
+                    let (lo, hi) = q.split_at_mut(i + 1);
+                    let (yi, yn) = (&mut lo[i], &mut hi[0]);
+                    for j in 0..N {
+                        let (u, v) = (yi[j], yn[j]);
+                        yi[j] = gc * u + gs * v;
+                        yn[j] = gc * v - gs * u;
                     }
                     let (u, v) = (c[i], c[i + 1]);
                     c[i] = gc * u + gs * v;
                     c[i + 1] = gc * v - gs * u;
-                    q[jc][i] = r;
-                    q[jc][i + 1] = 0.0;
+                    q[i][jc] = r;
+                    q[i + 1][jc] = 0.0;
                 }
             }
             solve(&q, &c, &cols, k, &mut z, &mut zs);
@@ -632,7 +724,7 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
     for j in 0..N {
         if xs[j] != 0.0 {
             for i in 0..M {
-                r[i] -= sa[j][i] * xs[j];
+                r[i] -= sa[i][j] * xs[j];
             }
         }
     }
@@ -1502,6 +1594,18 @@ mod tests {
                 let mut x3 = vec![0.0; n];
                 let i3 = nnls_row_major(&rm, 6, n, &b, &mut x3, maxiter, tol, &mut ws);
                 assert_eq!((bits(&x3), i3), (bits(&x1), i1), "n {n} trial {trial} row-major");
+                // both builds of the fixed path (baseline and AVX2 where the CPU has it)
+                for avx2 in [false, crate::small::has_avx2()] {
+                    for (row_major, aa) in [(false, &a), (true, &rm)] {
+                        let mut x4 = vec![0.0; n];
+                        let i4 = match n {
+                            6 => nnls_fixed::<6, 6>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                            7 => nnls_fixed::<6, 7>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                            _ => nnls_fixed::<6, 8>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                        };
+                        assert_eq!((bits(&x4), i4), (bits(&x1), i1), "n {n} trial {trial} avx2 {avx2} row-major {row_major}");
+                    }
+                }
             }
         }
         assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
