@@ -311,14 +311,10 @@ fn pow2_exponent(v: f64) -> i32 {
     if !(f64::MIN_POSITIVE..=f64::MAX).contains(&v) {
         return if v > 0.0 && v.is_finite() { v.log2().round() as i32 } else { 0 };
     }
-    let bits = v.to_bits();
-    let ex = ((bits >> 52) & 0x7ff) as i32 - 1023;
-    let f = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    if f >= std::f64::consts::SQRT_2 {
-        ex + 1
-    } else {
-        ex
-    }
+    // f ≥ √2 exactly when the mantissa bits are ≥ those of `SQRT_2`: adding their
+    // complement to 2^52 then carries into the exponent field (no branch)
+    const ROUND: u64 = (1 << 52) - (std::f64::consts::SQRT_2.to_bits() & 0x000f_ffff_ffff_ffff);
+    ((v.to_bits() + ROUND) >> 52) as i32 - 1023
 }
 
 /// Scale the problem into the workspace by powers of two (exact): `ws.a` = A with
@@ -420,14 +416,41 @@ pub fn nnls_row_major(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], m
 /// same order as the general case, hence the same results bitwise.
 #[allow(clippy::too_many_arguments)]
 fn nnls_layout(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    let info = nnls_layout_checked(a, m, n, row_major, b, x, maxiter, tol, ws, false);
+    // never `None` without the check
+    info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
+}
+
+/// [`nnls_layout`]; with `check_finite`, `None` (and `x` unspecified) when an entry of
+/// `a` or `b` is not finite. The fixed sizes look at the entries only when a column's
+/// sum of squares is not finite.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn nnls_layout_checked(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork, check_finite: bool) -> Option<LsqInfo> {
     let sized = a.len() >= m * n && b.len() >= m && x.len() >= n;
     let avx2 = crate::small::has_avx2();
     match (m, n) {
-        (6, 6) if sized => nnls_fixed::<6, 6>(avx2, a, row_major, b, x, maxiter, tol),
-        (6, 7) if sized => nnls_fixed::<6, 7>(avx2, a, row_major, b, x, maxiter, tol),
-        (6, 8) if sized => nnls_fixed::<6, 8>(avx2, a, row_major, b, x, maxiter, tol),
-        _ => nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws),
+        (6, 6) if sized => nnls_fixed_checked::<6, 6>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        (6, 7) if sized => nnls_fixed_checked::<6, 7>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        (6, 8) if sized => nnls_fixed_checked::<6, 8>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        _ if check_finite && (any_non_finite(&a[..(m * n).min(a.len())]) || any_non_finite(&b[..m.min(b.len())])) => None,
+        _ => Some(nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws)),
     }
+}
+
+/// [`nnls_row_major`], or `None` (and `x` unspecified) when an entry of `a` (its first
+/// `m n`) or `b` (its first `m`) is not finite.
+#[allow(clippy::too_many_arguments)]
+pub fn nnls_row_major_finite(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> Option<LsqInfo> {
+    nnls_layout_checked(a, m, n, true, b, x, maxiter, tol, ws, true)
+}
+
+/// Any non-finite value (no short circuit, integer lanes, so the test vectorises): the
+/// exponent field is all ones exactly when `(bits & EXP) + 2^52` carries into bit 63.
+#[inline]
+pub(crate) fn any_non_finite(v: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    v.iter().fold(0u64, |acc, x| acc | ((x.to_bits() & EXP) + (1 << 52))) >> 63 != 0
 }
 
 /// [`nnls`] through the general, workspace-based path whatever the size (the reference of
@@ -438,6 +461,120 @@ fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter
     nnls_core(a, m, n, false, b, x, maxiter, tol, ws)
 }
 
+/// `f::<…, K>(args)` with the run-time `k` as the constant `K` (0..=7; the loops over the
+/// rows `K..M` then have constant bounds and unroll), else `f::<…, { usize::MAX }>`, the
+/// run-time form.
+macro_rules! with_k {
+    ($k:expr, $f:ident::<$($g:ident),*>($($a:expr),*)) => {
+        match $k {
+            0 => $f::<$($g,)* 0>($k, $($a),*),
+            1 => $f::<$($g,)* 1>($k, $($a),*),
+            2 => $f::<$($g,)* 2>($k, $($a),*),
+            3 => $f::<$($g,)* 3>($k, $($a),*),
+            4 => $f::<$($g,)* 4>($k, $($a),*),
+            5 => $f::<$($g,)* 5>($k, $($a),*),
+            6 => $f::<$($g,)* 6>($k, $($a),*),
+            7 => $f::<$($g,)* 7>($k, $($a),*),
+            _ => $f::<$($g,)* { usize::MAX }>($k, $($a),*),
+        }
+    };
+}
+
+/// The first row `K` of a lane loop (`k` itself when `K` is `usize::MAX`).
+#[inline(always)]
+fn row0<const K: usize>(k: usize) -> usize {
+    if K == usize::MAX {
+        k
+    } else {
+        K
+    }
+}
+
+/// The dual `w_j = Σ_{i ≥ k} Ã[i, j] c_i` of every column, row by row (each lane in the
+/// order of the scalar dot product, from 0).
+#[inline(always)]
+fn dual_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M]) -> [f64; N] {
+    let k = row0::<K>(k);
+    let mut w = [0.0f64; N];
+    for i in k..M {
+        let ci = c[i];
+        for j in 0..N {
+            w[j] += q[i][j] * ci;
+        }
+    }
+    w
+}
+
+/// [`reflect`] on every column of the row-stored `Ã` (rows k..M), lane by lane.
+#[inline(always)]
+fn reflect_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut [[f64; N]; M], vt: &[f64; M], h: &Reflector) {
+    let k = row0::<K>(k);
+    if k >= M {
+        return;
+    }
+    let mut tau = [0.0f64; N];
+    for j in 0..N {
+        tau[j] = h.v0 * q[k][j];
+    }
+    for i in (k + 1)..M {
+        for j in 0..N {
+            tau[j] += vt[i] * q[i][j];
+        }
+    }
+    for tj in tau.iter_mut() {
+        *tj = 2.0 * *tj / h.vn2;
+    }
+    for j in 0..N {
+        q[k][j] -= tau[j] * h.v0;
+    }
+    for i in (k + 1)..M {
+        for j in 0..N {
+            q[i][j] -= tau[j] * vt[i];
+        }
+    }
+}
+
+/// The Euclidean norms of the columns of a row-stored `M × N` matrix (each as
+/// [`scaled_norm`], the sums of squares lane by lane), and whether every sum of squares
+/// is finite (false when an entry is not).
+#[inline(always)]
+fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bool) {
+    let mut s = [0.0f64; N];
+    for row in q {
+        for j in 0..N {
+            s[j] += row[j] * row[j];
+        }
+    }
+    let mut nrm = s.map(f64::sqrt);
+    if !s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290)) {
+        for j in 0..N {
+            if !(s[j] > 1e-290 && s[j] < 1e290) {
+                nrm[j] = scaled_norm_slow(&std::array::from_fn::<f64, M, _>(|i| q[i][j]));
+            }
+        }
+    }
+    (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
+}
+
+/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]).
+#[inline(always)]
+fn solve_rows<const M: usize, const N: usize>(q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]) {
+    *z = [0.0; N];
+    for p in (0..k.min(M)).rev() {
+        let mut sum = c[p];
+        for d in (p + 1)..k.min(M) {
+            sum -= q[p][cols[d]] * zs[d];
+        }
+        let dgl = q[p][cols[p]];
+        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
+        if !zp.is_finite() {
+            zp = 0.0;
+        }
+        zs[p] = zp;
+        z[cols[p]] = zp;
+    }
+}
+
 /// [`nnls_fixed_body`] compiled for AVX2 (the same IEEE operations, no FMA contraction:
 /// bitwise the same values; the lane loops over the columns in wider registers).
 ///
@@ -446,26 +583,36 @@ fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 #[inline(never)]
-unsafe fn nnls_fixed_avx2<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
-    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol)
+unsafe fn nnls_fixed_avx2<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
 }
 
 /// [`nnls_fixed_body`] for the baseline target.
 #[inline(never)]
-fn nnls_fixed_base<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
-    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol)
+fn nnls_fixed_base<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
 }
 
 /// [`nnls_fixed_body`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+/// With `check_finite`, `None` when an entry of `a` or `b` is not finite (else always
+/// `Some`).
 #[inline(always)]
-fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+#[allow(clippy::too_many_arguments)]
+fn nnls_fixed_checked<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
     #[cfg(target_arch = "x86_64")]
     if avx2 {
         // SAFETY: `avx2` is the run-time detection result
-        return unsafe { nnls_fixed_avx2::<M, N>(a, row_major, b, x, maxiter, tol) };
+        return unsafe { nnls_fixed_avx2::<M, N>(a, row_major, b, x, maxiter, tol, check_finite) };
     }
     let _ = avx2;
-    nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol)
+    nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
+}
+
+/// [`nnls_fixed_checked`] without the check.
+#[cfg(test)]
+fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    let info = nnls_fixed_checked::<M, N>(avx2, a, row_major, b, x, maxiter, tol, false);
+    info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
 }
 
 /// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
@@ -478,7 +625,7 @@ fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: 
 /// stay zero, at most with the sign of a zero changed, which no later step can see).
 /// Requires `a.len() ≥ M N`, `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
 #[inline(always)]
-fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
     let a = &a[..M * N];
     // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
     // the order of `scaled_norm`
@@ -494,23 +641,10 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             }
         }
     }
-    let col_norms = |q: &[[f64; N]; M]| -> [f64; N] {
-        let mut s = [0.0f64; N];
-        for row in q {
-            for j in 0..N {
-                s[j] += row[j] * row[j];
-            }
-        }
-        let mut nrm = [0.0f64; N];
-        for j in 0..N {
-            nrm[j] = if s[j] > 1e-290 && s[j] < 1e290 { s[j].sqrt() } else { scaled_norm_slow(&std::array::from_fn::<f64, M, _>(|i| q[i][j])) };
-        }
-        nrm
-    };
     let mut cs = [0.0f64; N];
     let mut fac = [1.0f64; N];
     let mut wide = false;
-    let n0 = col_norms(&q);
+    let (n0, finite_a) = col_norms::<M, N>(&q);
     for j in 0..N {
         let e = pow2_exponent(n0[j]);
         cs[j] = e as f64;
@@ -536,10 +670,18 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             }
         }
     }
-    let cn = col_norms(&q);
+    let (cn, _) = col_norms::<M, N>(&q);
     let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
+    if check_finite {
+        // a non-finite entry makes its column's (or b's) sum of squares non-finite; only
+        // then (or on overflow) the entries themselves are looked at
+        let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
+        if !(finite_a && sbb.is_finite()) && (any_non_finite(a) || any_non_finite(&sb)) {
+            return None;
+        }
+    }
     let eb = pow2_exponent(scaled_norm(&sb));
     scale_pow2_in_place(&mut sb, -eb);
     let maxiter = maxiter.unwrap_or(3 * N);
@@ -549,7 +691,6 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut xs = [0.0f64; N];
     let mut z = [0.0f64; N];
     let mut zs = [0.0f64; M];
-    let mut cand = [false; N];
     // Ã = A, c = b (Q = I); the passive order in `cols[..k]`
     let mut c = sb;
     let mut cols = [0usize; M];
@@ -559,23 +700,6 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut it = 0usize;
     let mut status = LsqStatus::Converged;
     let kmax = M.min(N);
-    // `z` from `R z_P = c[..k]` (as `solve_passive`)
-    let solve = |q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]| {
-        *z = [0.0; N];
-        for p in (0..k.min(M)).rev() {
-            let mut sum = c[p];
-            for d in (p + 1)..k.min(M) {
-                sum -= q[p][cols[d]] * zs[d];
-            }
-            let dgl = q[p][cols[p]];
-            let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-            if !zp.is_finite() {
-                zp = 0.0;
-            }
-            zs[p] = zp;
-            z[cols[p]] = zp;
-        }
-    };
     for _outer in 0..(maxiter + N + 1) {
         if k >= kmax {
             break;
@@ -585,19 +709,24 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
         // the dual w_j = Ã[k.., j]·c[k..] of every column, row by row
-        let mut w = [0.0f64; N];
-        for i in k..M {
-            let ci = c[i];
-            for j in 0..N {
-                w[j] += q[i][j] * ci;
-            }
-        }
+        let w = with_k!(k, dual_rows::<M, N>(&q, &c));
+        // the candidates' duals (−∞ elsewhere: a candidate's dual exceeds its threshold,
+        // so it is > −∞ and not NaN); tried by decreasing dual, the first index of a tie
+        // first (as `argmax_masked`)
+        let thr = if tol.is_none() { [td; N] } else { tolc };
+        let mut key = [f64::NEG_INFINITY; N];
         for j in 0..N {
-            cand[j] = !passive[j] && w[j] > if tol.is_none() { td } else { tolc[j] };
+            key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
         }
         let mut accepted = None;
-        while let Some(t) = argmax_masked(&w, &cand) {
-            cand[t] = false;
+        loop {
+            // the largest key, then the first index holding it
+            let best = key.iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+            if !(best > f64::NEG_INFINITY) {
+                break;
+            }
+            let t = key.iter().position(|&v| v == best).unwrap_or(N - 1);
+            key[t] = f64::NEG_INFINITY;
             let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
             if let Some(refl) = entering_reflector(&u, &c, k) {
                 accepted = Some((t, u, refl));
@@ -606,26 +735,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
         let Some((t, vt, refl)) = accepted else { break };
         // bring column t in (as `apply_entering`, on every column, then column t set)
-        let mut tau = [0.0f64; N];
-        for j in 0..N {
-            tau[j] = refl.v0 * q[k][j];
-        }
-        for i in (k + 1)..M {
-            for j in 0..N {
-                tau[j] += vt[i] * q[i][j];
-            }
-        }
-        for tj in tau.iter_mut() {
-            *tj = 2.0 * *tj / refl.vn2;
-        }
-        for j in 0..N {
-            q[k][j] -= tau[j] * refl.v0;
-        }
-        for i in (k + 1)..M {
-            for j in 0..N {
-                q[i][j] -= tau[j] * vt[i];
-            }
-        }
+        with_k!(k, reflect_rows::<M, N>(&mut q, &vt, &refl));
         reflect(&mut c, &vt, k, M, &refl);
         q[k][t] = refl.alpha;
         for row in q[k + 1..].iter_mut() {
@@ -634,7 +744,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         passive[t] = true;
         cols[k] = t;
         k += 1;
-        solve(&q, &c, &cols, k, &mut z, &mut zs);
+        solve_rows::<M, N>(&q, &c, &cols, k, &mut z, &mut zs);
         loop {
             it += 1;
             if it > maxiter {
@@ -708,7 +818,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                     q[i + 1][jc] = 0.0;
                 }
             }
-            solve(&q, &c, &cols, k, &mut z, &mut zs);
+            solve_rows::<M, N>(&q, &c, &cols, k, &mut z, &mut zs);
         }
         if status == LsqStatus::MaxIter {
             break;
@@ -732,7 +842,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     for j in 0..N {
         x[j] = unscale(xs[j], eb, cs[j]).max(0.0);
     }
-    LsqInfo { rnorm, iterations: it, status }
+    Some(LsqInfo { rnorm, iterations: it, status })
 }
 
 #[inline(always)]
@@ -1617,6 +1727,14 @@ mod tests {
             assert_eq!(pow2_exponent(v), v.log2().round() as i32, "{v}");
         }
         assert_eq!((pow2_exponent(0.0), pow2_exponent(f64::INFINITY), pow2_exponent(f64::NAN)), (0, 0, 0));
+        // the rule itself: v = f 2^E (f ∈ [1, 2)) → E, or E + 1 from f = √2 (rounded) on
+        let r2 = std::f64::consts::SQRT_2;
+        let below = f64::from_bits(r2.to_bits() - 1);
+        for e in [-1022, -1000, -1, 0, 1, 500, 1023] {
+            let p = |f: f64| f * 2f64.powi(e);
+            assert_eq!((pow2_exponent(p(1.0)), pow2_exponent(p(below)), pow2_exponent(p(r2)), pow2_exponent(p(f64::from_bits(2f64.to_bits() - 1)))), (e, e, e + 1, e + 1), "{e}");
+        }
+        assert_eq!((pow2_exponent(f64::MAX), pow2_exponent(f64::MIN_POSITIVE)), (1024, -1022));
     }
 
     #[test]

@@ -16,7 +16,7 @@ use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
 use crate::error::{Error, Result};
 use crate::status::Status;
-use lsq::{bvls, bvls_row_major, nnls, nnls_row_major, LsqInfo, LsqStatus, LsqWork, EPS};
+use lsq::{any_non_finite, bvls, bvls_row_major, nnls, nnls_row_major_finite, LsqInfo, LsqStatus, LsqWork, EPS};
 use nalgebra::{DMatrix, DVector, Matrix6, Vector3, Vector6};
 
 /// Default relative tolerance of the equilibrium residual.
@@ -72,11 +72,6 @@ fn lsq_row_status(info: &LsqInfo, x: &[f64]) -> Status {
     }
 }
 
-/// Any non-finite value (no short circuit, so the test vectorises).
-#[inline]
-fn any_non_finite(v: &[f64]) -> bool {
-    v.iter().fold(false, |acc, x| acc | !x.is_finite())
-}
 
 /// NNLS of `N` problems into caller buffers: `a` row-major `(N, m, n)`, `b` `(N, m)`.
 #[allow(clippy::too_many_arguments)]
@@ -84,12 +79,11 @@ pub fn nnls_into(exec: &Exec<'_>, a: &[f64], b: &[f64], m: usize, n: usize, maxi
     let nb = check_batch(a, b, m, n)?;
     let input = (Flat::with_rows("A", a, nb, m * n)?, Flat::with_rows("b", b, nb, m)?);
     batch::run(exec, &input, out, status, LsqWork::default, |ws, (ar, br), mut o| {
-        if any_non_finite(ar) || any_non_finite(br) {
+        let Some(info) = nnls_row_major_finite(ar, m, n, br, &mut o.x, maxiter, tol, ws) else {
             o.x.fill(f64::NAN);
             o.rnorm[0] = f64::NAN;
             return Status::InvalidInput;
-        }
-        let info = nnls_row_major(ar, m, n, br, &mut o.x, maxiter, tol, ws);
+        };
         o.rnorm[0] = info.rnorm;
         lsq_row_status(&info, &o.x)
     })
@@ -1069,6 +1063,20 @@ mod tests {
     use super::*;
 
     #[test]
+    fn any_non_finite_is_the_finiteness_test() {
+        let sub = f64::from_bits(1);
+        let finite = [0.0, -0.0, 1.0, -1.0, f64::MAX, f64::MIN, f64::MIN_POSITIVE, sub, -sub, 1e300, -1e-300];
+        assert!(!any_non_finite(&finite) && !any_non_finite(&[]));
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN, -f64::NAN, f64::from_bits(0x7ff0_0000_0000_0001), f64::from_bits(u64::MAX)] {
+            for at in 0..finite.len() {
+                let mut v = finite.to_vec();
+                v.insert(at, bad);
+                assert!(any_non_finite(&v), "{bad:?} at {at}");
+            }
+        }
+    }
+
+    #[test]
     fn fast_home_tensions_are_equal() {
         // Home pose: all six tensions m g |l| / (6 · 150 m) = 63 108.1 N (forces.md §5).
         let model = CableModel::fast_2001();
@@ -1338,5 +1346,38 @@ mod tests {
         let b = feasibility_batch(&model, &[f64::NAN, 0.0, -150.0, 0.0, 0.0, 0.0], None, &[0.0; 6], &[f64::INFINITY; 6], FeasibilityOptions::default(), Threads::All).unwrap();
         assert_eq!(b.status[0], Status::InvalidInput.code());
         assert!(nnls_batch(&[1.0; 5], &[1.0; 2], 2, 3, None, None, Threads::All).is_err());
+    }
+
+    #[test]
+    fn nnls_batch_non_finite_rows_are_invalid_and_huge_finite_ones_are_not() {
+        // the fixed-size paths (6 × 6, 6 × 8) and the general one (3 × 2): a non-finite
+        // entry anywhere in A or b → INVALID_INPUT with NaN outputs; entries whose squares
+        // overflow are finite input
+        for (m, n) in [(6usize, 6usize), (6, 8), (3, 2)] {
+            let base_a: Vec<f64> = (0..m * n).map(|k| if k % (n + 1) == 0 { 1.0 } else { 0.1 * (k % 3) as f64 }).collect();
+            let base_b: Vec<f64> = (0..m).map(|i| 1.0 + i as f64).collect();
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                for at in [0, m * n / 2, m * n - 1, m * n, m * n + m - 1] {
+                    let (mut a, mut b) = (base_a.clone(), base_b.clone());
+                    if at < m * n {
+                        a[at] = bad;
+                    } else {
+                        b[at - m * n] = bad;
+                    }
+                    let r = nnls_batch(&a, &b, m, n, None, None, Threads::Exactly(1)).unwrap();
+                    assert_eq!(r.status[0], Status::InvalidInput.code(), "{m}x{n} {bad} at {at}");
+                    assert!(r.x.iter().all(|v| v.is_nan()) && r.rnorm[0].is_nan());
+                }
+            }
+            let a: Vec<f64> = base_a.iter().map(|v| v * 1e300).collect();
+            let b: Vec<f64> = base_b.iter().map(|v| v * 1e300).collect();
+            let r = nnls_batch(&a, &b, m, n, None, None, Threads::Exactly(1)).unwrap();
+            let r1 = nnls_batch(&base_a, &base_b, m, n, None, None, Threads::Exactly(1)).unwrap();
+            assert_eq!(r.status[0], Status::Ok.code(), "{m}x{n} huge");
+            // A → αA, b → αb leaves x unchanged (α a power of two times 1e300: compare loosely)
+            for (u, v) in r.x.iter().zip(&r1.x) {
+                assert!((u - v).abs() <= 1e-12 * (1.0 + v.abs()), "{m}x{n}: {u} vs {v}");
+            }
+        }
     }
 }
