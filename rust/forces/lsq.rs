@@ -505,6 +505,18 @@ fn dual_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64
     w
 }
 
+/// [`entering_reflector`] at step `k` (as the constant `K`).
+#[inline(always)]
+fn enter_rows<const M: usize, const K: usize>(k: usize, u: &[f64; M], c: &[f64; M]) -> Option<Reflector> {
+    entering_reflector(u, c, row0::<K>(k))
+}
+
+/// [`reflect`] of the right-hand side at step `k` (as the constant `K`).
+#[inline(always)]
+fn reflect_rhs<const M: usize, const K: usize>(k: usize, c: &mut [f64; M], vt: &[f64; M], h: &Reflector) {
+    reflect(c, vt, row0::<K>(k), M, h)
+}
+
 /// [`reflect`] on every column of the row-stored `Ã` (rows k..M), lane by lane.
 #[inline(always)]
 fn reflect_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut [[f64; N]; M], vt: &[f64; M], h: &Reflector) {
@@ -558,7 +570,8 @@ fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bo
 
 /// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]).
 #[inline(always)]
-fn solve_rows<const M: usize, const N: usize>(q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]) {
+fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) {
+    let k = row0::<K>(k);
     *z = [0.0; N];
     for p in (0..k.min(M)).rev() {
         let mut sum = c[p];
@@ -728,7 +741,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             let t = key.iter().position(|&v| v == best).unwrap_or(N - 1);
             key[t] = f64::NEG_INFINITY;
             let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
-            if let Some(refl) = entering_reflector(&u, &c, k) {
+            if let Some(refl) = with_k!(k, enter_rows::<M>(&u, &c)) {
                 accepted = Some((t, u, refl));
                 break;
             }
@@ -736,7 +749,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         let Some((t, vt, refl)) = accepted else { break };
         // bring column t in (as `apply_entering`, on every column, then column t set)
         with_k!(k, reflect_rows::<M, N>(&mut q, &vt, &refl));
-        reflect(&mut c, &vt, k, M, &refl);
+        with_k!(k, reflect_rhs::<M>(&mut c, &vt, &refl));
         q[k][t] = refl.alpha;
         for row in q[k + 1..].iter_mut() {
             row[t] = 0.0;
@@ -744,14 +757,15 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         passive[t] = true;
         cols[k] = t;
         k += 1;
-        solve_rows::<M, N>(&q, &c, &cols, k, &mut z, &mut zs);
+        with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         loop {
             it += 1;
             if it > maxiter {
                 status = LsqStatus::MaxIter;
                 break;
             }
-            if cols[..k].iter().all(|&j| z[j] > 0.0) {
+            // every passive z_j > 0 (the passive set is `cols[..k]`)
+            if (0..N).fold(true, |ok, j| ok & (!passive[j] | (z[j] > 0.0))) {
                 xs = z;
                 break;
             }
@@ -818,7 +832,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                     q[i + 1][jc] = 0.0;
                 }
             }
-            solve_rows::<M, N>(&q, &c, &cols, k, &mut z, &mut zs);
+            with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         }
         if status == LsqStatus::MaxIter {
             break;
