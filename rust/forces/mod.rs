@@ -818,6 +818,191 @@ fn tree_facets<const NV: usize>(src0: &[[f64; 6]], levels: &mut [[f64; 6]], args
     Ok(())
 }
 
+/// [`tree_level`] on vectors stored by rows (`src[r][i]` = row r of vector i), every
+/// vector at once: lane i does the operations of [`tree_level`] on vector i, in its order
+/// (the members of the prefix too — their results are never read, except the last level's
+/// rows 4, 5, which the caller zeroes).
+#[inline(always)]
+fn tree_level_rows<const L: usize, const NV: usize>(src: &[[f64; NV]; 6], dst: &mut [[f64; NV]; 6], p: usize, v: &mut [f64; 6], beta: &mut f64) -> Option<f64> {
+    let x: [f64; 6] = std::array::from_fn(|r| src[r][p]);
+    let mut nx2 = 0.0;
+    for i in L..6 {
+        nx2 += x[i] * x[i];
+    }
+    let nx = nx2.sqrt();
+    if !(nx > 0.0) {
+        return None;
+    }
+    let alpha = if x[L] > 0.0 { -nx } else { nx };
+    *v = [0.0; 6];
+    v[L..6].copy_from_slice(&x[L..6]);
+    v[L] -= alpha;
+    let vv: f64 = (L..6).map(|i| v[i] * v[i]).sum();
+    let b = if vv > 0.0 { 2.0 / vv } else { 0.0 };
+    *beta = b;
+    let mut f = [0.0f64; NV];
+    for r in L..6 {
+        for i in 0..NV {
+            f[i] += v[r] * src[r][i];
+        }
+    }
+    for fi in f.iter_mut() {
+        *fi *= b;
+    }
+    for r in (L + 1)..6 {
+        for i in 0..NV {
+            dst[r][i] = src[r][i] - f[i] * v[r];
+        }
+    }
+    Some(nx)
+}
+
+/// [`tree_facets`] for a constant `NV = m + 1` with the vectors stored by rows on the
+/// stack (the level updates as lane loops across the vectors): the same operations on
+/// every vector, hence the same facets and margin, bitwise.
+#[inline(always)]
+fn tree_facets_rows<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    let m = NV - 1;
+    let src0 = &src0[..NV];
+    let FacetArgs { combos, norms, halfw, rho, full_rank, s } = args;
+    let (norms, halfw) = (&norms[..m], &halfw[..m]);
+    let mut s0 = [[0.0f64; NV]; 6];
+    for (i, a) in src0.iter().enumerate() {
+        for r in 0..6 {
+            s0[r][i] = a[r];
+        }
+    }
+    let mut lv = [[[0.0f64; NV]; 6]; 4];
+    let mut leaf = [[0.0f64; 3]; NV];
+    let mut cache = [usize::MAX; 4];
+    let mut valid = 0usize;
+    let mut vs = [[0.0f64; 6]; 4];
+    let mut betas = [0.0f64; 4];
+    let mut vols = [1.0f64; 5];
+    let mut g4 = 0.0f64;
+    let mut nleaf = 0usize;
+    // as in `tree_facets`
+    let spread_bound = 1.001 * lsq::scaled_norm(rho);
+    for comb in combos {
+        let pre = [comb[0], comb[1], comb[2], comb[3]];
+        let mut l0 = 0;
+        while l0 < valid && cache[l0] == pre[l0] {
+            l0 += 1;
+        }
+        if l0 < 4 {
+            valid = l0;
+            let mut mask = 0u64;
+            for &p in &pre[..l0] {
+                mask |= 1u64.checked_shl(p as u32).unwrap_or(0);
+            }
+            for l in l0..4 {
+                cache[l] = pre[l];
+                if pre[..l].contains(&pre[l]) {
+                    break; // a repeated generator: zero volume
+                }
+                mask |= 1u64.checked_shl(pre[l] as u32).unwrap_or(0);
+                let (done, rest) = lv.split_at_mut(l);
+                let src = if l == 0 { &s0 } else { &done[l - 1] };
+                let dst = &mut rest[0];
+                let (v, b) = (&mut vs[l], &mut betas[l]);
+                let nx = match l {
+                    0 => tree_level_rows::<0, NV>(src, dst, pre[0], v, b),
+                    1 => tree_level_rows::<1, NV>(src, dst, pre[1], v, b),
+                    2 => tree_level_rows::<2, NV>(src, dst, pre[2], v, b),
+                    _ => tree_level_rows::<3, NV>(src, dst, pre[3], v, b),
+                };
+                let Some(nx) = nx else { break };
+                vols[l + 1] = vols[l] * nx;
+                valid = l + 1;
+            }
+            if valid < 4 {
+                continue; // a zero pivot: the prefix spans less than 4 dimensions
+            }
+            let y = &mut lv[3];
+            nleaf = 0;
+            for i in 0..m {
+                let member = if NV <= 64 { (mask >> i) & 1 != 0 } else { pre.contains(&i) };
+                if member {
+                    y[4][i] = 0.0;
+                    y[5][i] = 0.0;
+                } else {
+                    leaf[nleaf] = [y[4][i], y[5][i], halfw[i]];
+                    nleaf += 1;
+                }
+            }
+            g4 = norms[pre[0]] * norms[pre[1]] * norms[pre[2]] * norms[pre[3]];
+        }
+        let c5 = comb[4];
+        if pre.contains(&c5) {
+            continue;
+        }
+        let y = &lv[3];
+        let (ta, tb) = (y[4][c5], y[5][c5]);
+        let tn = crate::cable::catenary::hyp(ta, tb);
+        let en = vols[4] * tn;
+        let gn = g4 * norms[c5];
+        if !(en > RANK_RTOL * gn) {
+            continue;
+        }
+        let (ca, cb) = (tb / tn, -ta / tn);
+        let mut h = 0.0;
+        for g in &leaf[..nleaf] {
+            let eai = ca * g[0] + cb * g[1];
+            h += g[2] * eai.abs();
+        }
+        if !*full_rank {
+            *full_rank = (0..m).any(|i| {
+                let eai = ca * y[4][i] + cb * y[5][i];
+                eai.abs() > 1e-8 * norms[i] && !comb.contains(&i)
+            });
+        }
+        let dc = ca * y[4][m] + cb * y[5][m];
+        let hd = h - dc.abs();
+        if hd - spread_bound > *s {
+            continue;
+        }
+        let mut e = [0.0, 0.0, 0.0, 0.0, ca, cb];
+        apply_q6(&vs, &betas, &mut e);
+        let spread: f64 = (0..6).map(|k| e[k].abs() * rho[k]).sum();
+        let v = hd - spread;
+        if v.is_nan() {
+            return Err(Status::OutOfBounds);
+        }
+        *s = s.min(v);
+    }
+    Ok(())
+}
+
+/// [`tree_facets_rows`] compiled for AVX2 (the same IEEE operations, no FMA: bitwise the
+/// same values, four vectors per register).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn tree_facets_rows_avx2<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    tree_facets_rows::<NV>(src0, args)
+}
+
+/// [`tree_facets_rows`] for the baseline target.
+#[inline(never)]
+fn tree_facets_rows_base<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    tree_facets_rows::<NV>(src0, args)
+}
+
+/// [`tree_facets_rows`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+#[inline(always)]
+fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { tree_facets_rows_avx2::<NV>(src0, args) };
+    }
+    let _ = avx2;
+    tree_facets_rows_base::<NV>(src0, args)
+}
+
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
 /// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
 /// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
@@ -848,7 +1033,7 @@ pub fn capacity_margin_checked(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_
     } else {
         (*weights, 1.0)
     };
-    let s = capacity_margin_scaled(jac, m, lo, hi, w_lo, w_hi, &w, combos, arows)? * scale;
+    let s = capacity_margin_scaled(jac, m, lo, hi, w_lo, w_hi, &w, combos, arows, FacetPath::Auto)? * scale;
     if s.is_finite() {
         Ok(s)
     } else {
@@ -856,12 +1041,27 @@ pub fn capacity_margin_checked(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_
     }
 }
 
+/// Which facet enumeration [`capacity_margin_scaled`] runs (all give the same margin,
+/// bitwise; the choice exists for the tests).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FacetPath {
+    /// The row-stored constant-size path for m = 6..8 (AVX2 where available), else the
+    /// general one.
+    Auto,
+    /// The row-stored path (m = 6..8), on AVX2 when asked and available.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Rows { avx2: bool },
+    /// The general vector-by-vector path.
+    #[cfg_attr(not(test), allow(dead_code))]
+    General,
+}
+
 /// Iteration cap of the SVDs of the force kernels (nalgebra's default is unbounded, and
 /// its implicit-shift iteration can cycle forever on non-finite or extreme input).
 const SVD_MAX_ITER: usize = 10_000;
 
 #[allow(clippy::too_many_arguments)]
-fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>) -> std::result::Result<f64, Status> {
+fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &[f64; 6], w_hi: &[f64; 6], weights: &[f64; 6], combos: &[[usize; 5]], arows: &mut Vec<[f64; 6]>, path: FacetPath) -> std::result::Result<f64, Status> {
     // the generators, c − w_mid, then room for the four levels and the leaf list of the
     // prefix tree (sized once per workspace; every entry is written before it is read)
     let nv = m + 1;
@@ -927,10 +1127,16 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         let args = FacetArgs { combos, norms, halfw, rho: &rho, full_rank: &mut full_rank, s: &mut s };
         let (src0, levels) = arows.split_at_mut(nv);
         // the common sizes with constant lengths (loops unrolled, no bounds checks)
+        let avx2 = match path {
+            FacetPath::Auto => crate::small::has_avx2(),
+            FacetPath::Rows { avx2 } => avx2 && crate::small::has_avx2(),
+            FacetPath::General => false,
+        };
         match m {
-            6 => tree_facets::<7>(src0, levels, args)?,
-            7 => tree_facets::<8>(src0, levels, args)?,
-            8 => tree_facets::<9>(src0, levels, args)?,
+            _ if path == FacetPath::General => tree_facets::<0>(src0, levels, args)?,
+            6 => tree_facets_fixed::<7>(avx2, src0, args)?,
+            7 => tree_facets_fixed::<8>(avx2, src0, args)?,
+            8 => tree_facets_fixed::<9>(avx2, src0, args)?,
             _ => tree_facets::<0>(src0, levels, args)?,
         }
     }
@@ -1260,6 +1466,46 @@ mod tests {
         }
         assert!(pos > 100 && neg > 100, "{pos} inside, {neg} outside");
         eprintln!("prefix tree vs minors: max error {worst:.2e} of the generator scale");
+    }
+
+    #[test]
+    fn capacity_margin_row_stored_paths_are_the_general_one_bitwise() {
+        // m = 6, 7, 8: the row-stored facet enumeration (baseline and AVX2 builds) against
+        // the general vector-by-vector one, on random, rank-deficient (repeated or zero
+        // generators: the SVD branch) and outside-the-zonotope cases
+        let mut seed = 41u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut rows = Vec::new();
+        let mut deficient = 0;
+        for trial in 0..900 {
+            let m = 6 + trial % 3;
+            let mut jac: Vec<f64> = (0..6 * m).map(|_| rnd()).collect();
+            match trial % 5 {
+                1 => jac.copy_within(0..6, 6),                                  // repeated generator
+                2 => jac[12..18].iter_mut().for_each(|v| *v = 0.0),             // zero generator
+                3 => (0..m).for_each(|i| jac[i * 6 + 5] = 0.0),                 // rank 5
+                _ => {}
+            }
+            let lo: Vec<f64> = (0..m).map(|_| 1.0 + rnd()).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 3.0 + 2.0 * rnd()).collect();
+            let c: [f64; 6] = std::array::from_fn(|_| 3.0 * rnd());
+            let r: [f64; 6] = std::array::from_fn(|_| 0.3 * (1.0 + rnd()));
+            let wl: [f64; 6] = std::array::from_fn(|k| c[k] - r[k]);
+            let wh: [f64; 6] = std::array::from_fn(|k| c[k] + r[k]);
+            let w: [f64; 6] = std::array::from_fn(|_| 10f64.powf(0.5 * rnd()));
+            let combos = combos5(m);
+            let run = |path, rows: &mut Vec<[f64; 6]>| capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, rows, path).map(f64::to_bits);
+            let want = run(FacetPath::General, &mut rows);
+            deficient += (trial % 5 == 3) as usize;
+            for avx2 in [false, true] {
+                assert_eq!(run(FacetPath::Rows { avx2 }, &mut rows), want, "trial {trial} m {m} avx2 {avx2}");
+            }
+            assert_eq!(run(FacetPath::Auto, &mut rows), want, "trial {trial} m {m}");
+        }
+        assert!(deficient > 100);
     }
 
     #[test]
