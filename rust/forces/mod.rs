@@ -862,6 +862,7 @@ fn tree_level_rows<const L: usize, const NV: usize>(src: &[[f64; NV]; 6], dst: &
 /// every vector, hence the same facets and margin, bitwise.
 #[inline(always)]
 fn tree_facets_rows<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> std::result::Result<(), Status> {
+    const { assert!(NV >= 6 && NV <= 64) };
     let m = NV - 1;
     let src0 = &src0[..NV];
     let FacetArgs { combos, norms, halfw, rho, full_rank, s } = args;
@@ -873,7 +874,9 @@ fn tree_facets_rows<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> 
         }
     }
     let mut lv = [[[0.0f64; NV]; 6]; 4];
-    let mut leaf = [[0.0f64; 3]; NV];
+    // the leaves by rows: projections (p_a, p_b) and half-widths; exactly m − 4 of them
+    // for a prefix of four distinct generators (the only kind that reaches the facets)
+    let mut leaf = [[0.0f64; NV]; 3];
     let mut cache = [usize::MAX; 4];
     let mut valid = 0usize;
     let mut vs = [[0.0f64; 6]; 4];
@@ -918,17 +921,25 @@ fn tree_facets_rows<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> 
             if valid < 4 {
                 continue; // a zero pivot: the prefix spans less than 4 dimensions
             }
+            // members and the others by their bits (NV ≤ 9), in increasing order
             let y = &mut lv[3];
+            let all = (1u64 << m) - 1;
+            let mut bits = mask & all;
+            while bits != 0 {
+                let i = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                y[4][i] = 0.0;
+                y[5][i] = 0.0;
+            }
             nleaf = 0;
-            for i in 0..m {
-                let member = if NV <= 64 { (mask >> i) & 1 != 0 } else { pre.contains(&i) };
-                if member {
-                    y[4][i] = 0.0;
-                    y[5][i] = 0.0;
-                } else {
-                    leaf[nleaf] = [y[4][i], y[5][i], halfw[i]];
-                    nleaf += 1;
-                }
+            let mut bits = !mask & all;
+            while bits != 0 && nleaf < NV {
+                let i = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                leaf[0][nleaf] = y[4][i];
+                leaf[1][nleaf] = y[5][i];
+                leaf[2][nleaf] = halfw[i];
+                nleaf += 1;
             }
             g4 = norms[pre[0]] * norms[pre[1]] * norms[pre[2]] * norms[pre[3]];
         }
@@ -945,10 +956,21 @@ fn tree_facets_rows<const NV: usize>(src0: &[[f64; 6]], args: FacetArgs<'_>) -> 
             continue;
         }
         let (ca, cb) = (tb / tn, -ta / tn);
+        // the terms lane by lane (the m − 4 leaves as a constant count), summed in order
+        // (as `tree_facets`)
         let mut h = 0.0;
-        for g in &leaf[..nleaf] {
-            let eai = ca * g[0] + cb * g[1];
-            h += g[2] * eai.abs();
+        if nleaf == NV - 5 {
+            let mut t = [0.0f64; NV];
+            for l in 0..NV - 5 {
+                t[l] = leaf[2][l] * (ca * leaf[0][l] + cb * leaf[1][l]).abs();
+            }
+            for &tl in &t[..NV - 5] {
+                h += tl;
+            }
+        } else {
+            for l in 0..nleaf.min(NV) {
+                h += leaf[2][l] * (ca * leaf[0][l] + cb * leaf[1][l]).abs();
+            }
         }
         if !*full_rank {
             *full_rank = (0..m).any(|i| {
