@@ -311,14 +311,10 @@ fn pow2_exponent(v: f64) -> i32 {
     if !(f64::MIN_POSITIVE..=f64::MAX).contains(&v) {
         return if v > 0.0 && v.is_finite() { v.log2().round() as i32 } else { 0 };
     }
-    let bits = v.to_bits();
-    let ex = ((bits >> 52) & 0x7ff) as i32 - 1023;
-    let f = f64::from_bits((bits & 0x000f_ffff_ffff_ffff) | 0x3ff0_0000_0000_0000);
-    if f >= std::f64::consts::SQRT_2 {
-        ex + 1
-    } else {
-        ex
-    }
+    // f ≥ √2 exactly when the mantissa bits are ≥ those of `SQRT_2`: adding their
+    // complement to 2^52 then carries into the exponent field (no branch)
+    const ROUND: u64 = (1 << 52) - (std::f64::consts::SQRT_2.to_bits() & 0x000f_ffff_ffff_ffff);
+    ((v.to_bits() + ROUND) >> 52) as i32 - 1023
 }
 
 /// Scale the problem into the workspace by powers of two (exact): `ws.a` = A with
@@ -420,13 +416,41 @@ pub fn nnls_row_major(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], m
 /// same order as the general case, hence the same results bitwise.
 #[allow(clippy::too_many_arguments)]
 fn nnls_layout(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> LsqInfo {
+    let info = nnls_layout_checked(a, m, n, row_major, b, x, maxiter, tol, ws, false);
+    // never `None` without the check
+    info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
+}
+
+/// [`nnls_layout`]; with `check_finite`, `None` (and `x` unspecified) when an entry of
+/// `a` or `b` is not finite. The fixed sizes look at the entries only when a column's
+/// sum of squares is not finite.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn nnls_layout_checked(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork, check_finite: bool) -> Option<LsqInfo> {
     let sized = a.len() >= m * n && b.len() >= m && x.len() >= n;
+    let avx2 = crate::small::has_avx2();
     match (m, n) {
-        (6, 6) if sized => nnls_fixed::<6, 6>(a, row_major, b, x, maxiter, tol),
-        (6, 7) if sized => nnls_fixed::<6, 7>(a, row_major, b, x, maxiter, tol),
-        (6, 8) if sized => nnls_fixed::<6, 8>(a, row_major, b, x, maxiter, tol),
-        _ => nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws),
+        (6, 6) if sized => nnls_fixed_checked::<6, 6>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        (6, 7) if sized => nnls_fixed_checked::<6, 7>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        (6, 8) if sized => nnls_fixed_checked::<6, 8>(avx2, a, row_major, b, x, maxiter, tol, check_finite),
+        _ if check_finite && (any_non_finite(&a[..(m * n).min(a.len())]) || any_non_finite(&b[..m.min(b.len())])) => None,
+        _ => Some(nnls_core(a, m, n, row_major, b, x, maxiter, tol, ws)),
     }
+}
+
+/// [`nnls_row_major`], or `None` (and `x` unspecified) when an entry of `a` (its first
+/// `m n`) or `b` (its first `m`) is not finite.
+#[allow(clippy::too_many_arguments)]
+pub fn nnls_row_major_finite(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, ws: &mut LsqWork) -> Option<LsqInfo> {
+    nnls_layout_checked(a, m, n, true, b, x, maxiter, tol, ws, true)
+}
+
+/// Any non-finite value (no short circuit, integer lanes, so the test vectorises): the
+/// exponent field is all ones exactly when `(bits & EXP) + 2^52` carries into bit 63.
+#[inline]
+pub(crate) fn any_non_finite(v: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    v.iter().fold(0u64, |acc, x| acc | ((x.to_bits() & EXP) + (1 << 52))) >> 63 != 0
 }
 
 /// [`nnls`] through the general, workspace-based path whatever the size (the reference of
@@ -437,44 +461,250 @@ fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter
     nnls_core(a, m, n, false, b, x, maxiter, tol, ws)
 }
 
-/// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
-/// same order (so the same results, bitwise), on fixed-size arrays (no workspace, no
-/// slice bounds checks in the loops of constant length). Requires `a.len() ≥ M N`,
-/// `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
-#[inline(never)]
-fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
-    let a = &a[..M * N];
-    // scaling (as `scale_problem_layout`)
-    let mut sa = [[0.0f64; M]; N];
-    let mut cs = [0.0f64; N];
-    let mut cn = [0.0f64; N];
-    for j in 0..N {
-        let dst = &mut sa[j];
-        if row_major {
-            for i in 0..M {
-                dst[i] = a[i * N + j];
-            }
-        } else {
-            dst.copy_from_slice(&a[j * M..(j + 1) * M]);
+/// `f::<…, K>(args)` with the run-time `k` as the constant `K` (0..=7; the loops over the
+/// rows `K..M` then have constant bounds and unroll), else `f::<…, { usize::MAX }>`, the
+/// run-time form.
+macro_rules! with_k {
+    ($k:expr, $f:ident::<$($g:ident),*>($($a:expr),*)) => {
+        match $k {
+            0 => $f::<$($g,)* 0>($k, $($a),*),
+            1 => $f::<$($g,)* 1>($k, $($a),*),
+            2 => $f::<$($g,)* 2>($k, $($a),*),
+            3 => $f::<$($g,)* 3>($k, $($a),*),
+            4 => $f::<$($g,)* 4>($k, $($a),*),
+            5 => $f::<$($g,)* 5>($k, $($a),*),
+            6 => $f::<$($g,)* 6>($k, $($a),*),
+            7 => $f::<$($g,)* 7>($k, $($a),*),
+            _ => $f::<$($g,)* { usize::MAX }>($k, $($a),*),
         }
-        let e = pow2_exponent(scaled_norm(dst));
-        cs[j] = e as f64;
-        scale_pow2_in_place(dst, -e);
-        cn[j] = scaled_norm(dst);
+    };
+}
+
+/// The first row `K` of a lane loop (`k` itself when `K` is `usize::MAX`).
+#[inline(always)]
+fn row0<const K: usize>(k: usize) -> usize {
+    if K == usize::MAX {
+        k
+    } else {
+        K
     }
+}
+
+/// The dual `w_j = Σ_{i ≥ k} Ã[i, j] c_i` of every column, row by row (each lane in the
+/// order of the scalar dot product, from 0).
+#[inline(always)]
+fn dual_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M]) -> [f64; N] {
+    let k = row0::<K>(k);
+    let mut w = [0.0f64; N];
+    for i in k..M {
+        let ci = c[i];
+        for j in 0..N {
+            w[j] += q[i][j] * ci;
+        }
+    }
+    w
+}
+
+/// [`entering_reflector`] at step `k` (as the constant `K`).
+#[inline(always)]
+fn enter_rows<const M: usize, const K: usize>(k: usize, u: &[f64; M], c: &[f64; M]) -> Option<Reflector> {
+    entering_reflector(u, c, row0::<K>(k))
+}
+
+/// [`reflect`] of the right-hand side at step `k` (as the constant `K`).
+#[inline(always)]
+fn reflect_rhs<const M: usize, const K: usize>(k: usize, c: &mut [f64; M], vt: &[f64; M], h: &Reflector) {
+    reflect(c, vt, row0::<K>(k), M, h)
+}
+
+/// [`reflect`] on every column of the row-stored `Ã` (rows k..M), lane by lane.
+#[inline(always)]
+fn reflect_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut [[f64; N]; M], vt: &[f64; M], h: &Reflector) {
+    let k = row0::<K>(k);
+    if k >= M {
+        return;
+    }
+    let mut tau = [0.0f64; N];
+    for j in 0..N {
+        tau[j] = h.v0 * q[k][j];
+    }
+    for i in (k + 1)..M {
+        for j in 0..N {
+            tau[j] += vt[i] * q[i][j];
+        }
+    }
+    for tj in tau.iter_mut() {
+        *tj = 2.0 * *tj / h.vn2;
+    }
+    for j in 0..N {
+        q[k][j] -= tau[j] * h.v0;
+    }
+    for i in (k + 1)..M {
+        for j in 0..N {
+            q[i][j] -= tau[j] * vt[i];
+        }
+    }
+}
+
+/// The Euclidean norms of the columns of a row-stored `M × N` matrix (each as
+/// [`scaled_norm`], the sums of squares lane by lane), and whether every sum of squares
+/// is finite (false when an entry is not).
+#[inline(always)]
+fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bool) {
+    let mut s = [0.0f64; N];
+    for row in q {
+        for j in 0..N {
+            s[j] += row[j] * row[j];
+        }
+    }
+    let mut nrm = s.map(f64::sqrt);
+    if !s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290)) {
+        for j in 0..N {
+            if !(s[j] > 1e-290 && s[j] < 1e290) {
+                nrm[j] = scaled_norm_slow(&std::array::from_fn::<f64, M, _>(|i| q[i][j]));
+            }
+        }
+    }
+    (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
+}
+
+/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]).
+#[inline(always)]
+fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) {
+    let k = row0::<K>(k);
+    *z = [0.0; N];
+    for p in (0..k.min(M)).rev() {
+        let mut sum = c[p];
+        for d in (p + 1)..k.min(M) {
+            sum -= q[p][cols[d]] * zs[d];
+        }
+        let dgl = q[p][cols[p]];
+        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
+        if !zp.is_finite() {
+            zp = 0.0;
+        }
+        zs[p] = zp;
+        z[cols[p]] = zp;
+    }
+}
+
+/// [`nnls_fixed_body`] compiled for AVX2 (the same IEEE operations, no FMA contraction:
+/// bitwise the same values; the lane loops over the columns in wider registers).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn nnls_fixed_avx2<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
+}
+
+/// [`nnls_fixed_body`] for the baseline target.
+#[inline(never)]
+fn nnls_fixed_base<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    nnls_fixed_body::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
+}
+
+/// [`nnls_fixed_body`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+/// With `check_finite`, `None` when an entry of `a` or `b` is not finite (else always
+/// `Some`).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn nnls_fixed_checked<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { nnls_fixed_avx2::<M, N>(a, row_major, b, x, maxiter, tol, check_finite) };
+    }
+    let _ = avx2;
+    nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
+}
+
+/// [`nnls_fixed_checked`] without the check.
+#[cfg(test)]
+fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
+    let info = nnls_fixed_checked::<M, N>(avx2, a, row_major, b, x, maxiter, tol, false);
+    info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
+}
+
+/// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
+/// same order on every column (so the same results, bitwise), on fixed-size arrays (no
+/// workspace, no slice bounds checks in the loops of constant length). `Ã` is stored by
+/// rows (`q[i][j]` = Ã[i, j]), so the column operations (scaling norms, the dual, the
+/// entering reflection, the Givens rotations) run as lane loops across the N columns,
+/// each lane doing the scalar operation sequence of its column. The reflection is also
+/// applied to the passive columns, which are exactly zero in the rows it touches (they
+/// stay zero, at most with the sign of a zero changed, which no later step can see).
+/// Requires `a.len() ≥ M N`, `b.len() ≥ M`, `x.len() ≥ N` and `M, N ≥ 1`.
+#[inline(always)]
+fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>, check_finite: bool) -> Option<LsqInfo> {
+    let a = &a[..M * N];
+    // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
+    // the order of `scaled_norm`
+    let mut q = [[0.0f64; N]; M];
+    if row_major {
+        for (i, row) in q.iter_mut().enumerate() {
+            row.copy_from_slice(&a[i * N..(i + 1) * N]);
+        }
+    } else {
+        for (i, row) in q.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[j * M + i];
+            }
+        }
+    }
+    let mut cs = [0.0f64; N];
+    let mut fac = [1.0f64; N];
+    let mut wide = false;
+    let (n0, finite_a) = col_norms::<M, N>(&q);
+    for j in 0..N {
+        let e = pow2_exponent(n0[j]);
+        cs[j] = e as f64;
+        // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
+        if e != 0 && (-1000..=1000).contains(&-e) {
+            fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
+        } else if e != 0 {
+            wide = true;
+        }
+    }
+    for row in q.iter_mut() {
+        for j in 0..N {
+            row[j] *= fac[j];
+        }
+    }
+    if wide {
+        for j in 0..N {
+            let e = cs[j] as i32;
+            if e != 0 && !(-1000..=1000).contains(&-e) {
+                for row in q.iter_mut() {
+                    row[j] = mul_pow2(row[j], -e);
+                }
+            }
+        }
+    }
+    let (cn, _) = col_norms::<M, N>(&q);
+    let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
+    if check_finite {
+        // a non-finite entry makes its column's (or b's) sum of squares non-finite; only
+        // then (or on overflow) the entries themselves are looked at
+        let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
+        if !(finite_a && sbb.is_finite()) && (any_non_finite(a) || any_non_finite(&sb)) {
+            return None;
+        }
+    }
     let eb = pow2_exponent(scaled_norm(&sb));
     scale_pow2_in_place(&mut sb, -eb);
     let maxiter = maxiter.unwrap_or(3 * N);
+    // per-column dual thresholds of a user tolerance (fixed for the whole solve)
+    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
     let mut passive = [false; N];
     let mut xs = [0.0f64; N];
     let mut z = [0.0f64; N];
     let mut zs = [0.0f64; M];
-    let mut w = [0.0f64; N];
-    let mut cand = [false; N];
     // Ã = A, c = b (Q = I); the passive order in `cols[..k]`
-    let mut q = sa;
     let mut c = sb;
     let mut cols = [0usize; M];
     let mut k = 0usize;
@@ -483,23 +713,6 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
     let mut it = 0usize;
     let mut status = LsqStatus::Converged;
     let kmax = M.min(N);
-    // `z` from `R z_P = c[..k]` (as `solve_passive`)
-    let solve = |q: &[[f64; M]; N], c: &[f64; M], cols: &[usize; M], k: usize, z: &mut [f64; N], zs: &mut [f64; M]| {
-        *z = [0.0; N];
-        for p in (0..k.min(M)).rev() {
-            let mut sum = c[p];
-            for d in (p + 1)..k.min(M) {
-                sum -= q[cols[d]][p] * zs[d];
-            }
-            let dgl = q[cols[p]][p];
-            let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-            if !zp.is_finite() {
-                zp = 0.0;
-            }
-            zs[p] = zp;
-            z[cols[p]] = zp;
-        }
-    };
     for _outer in 0..(maxiter + N + 1) {
         if k >= kmax {
             break;
@@ -508,50 +721,51 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
             let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
+        // the dual w_j = Ã[k.., j]·c[k..] of every column, row by row
+        let w = with_k!(k, dual_rows::<M, N>(&q, &c));
+        // the candidates' duals (−∞ elsewhere: a candidate's dual exceeds its threshold,
+        // so it is > −∞ and not NaN); tried by decreasing dual, the first index of a tie
+        // first (as `argmax_masked`)
+        let thr = if tol.is_none() { [td; N] } else { tolc };
+        let mut key = [f64::NEG_INFINITY; N];
         for j in 0..N {
-            cand[j] = false;
-            if passive[j] {
-                continue;
-            }
-            let mut s = 0.0;
-            for i in k..M {
-                s += q[j][i] * c[i];
-            }
-            w[j] = s;
-            cand[j] = s > if tol.is_none() { td } else { col_tol(tol, td, eb, cs[j]) };
+            key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
         }
         let mut accepted = None;
-        while let Some(t) = argmax_masked(&w, &cand) {
-            cand[t] = false;
-            if let Some(refl) = entering_reflector(&q[t], &c, k) {
-                accepted = Some((t, refl));
+        loop {
+            // the largest key, then the first index holding it
+            let best = key.iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
+            if !(best > f64::NEG_INFINITY) {
+                break;
+            }
+            let t = key.iter().position(|&v| v == best).unwrap_or(N - 1);
+            key[t] = f64::NEG_INFINITY;
+            let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
+            if let Some(refl) = with_k!(k, enter_rows::<M>(&u, &c)) {
+                accepted = Some((t, u, refl));
                 break;
             }
         }
-        let Some((t, refl)) = accepted else { break };
-        // bring column t in (as `apply_entering`)
-        let vt = q[t];
-        for j in 0..N {
-            if j != t && !passive[j] {
-                reflect(&mut q[j], &vt, k, M, &refl);
-            }
-        }
-        reflect(&mut c, &vt, k, M, &refl);
-        q[t][k] = refl.alpha;
-        for v in q[t][k + 1..].iter_mut() {
-            *v = 0.0;
+        let Some((t, vt, refl)) = accepted else { break };
+        // bring column t in (as `apply_entering`, on every column, then column t set)
+        with_k!(k, reflect_rows::<M, N>(&mut q, &vt, &refl));
+        with_k!(k, reflect_rhs::<M>(&mut c, &vt, &refl));
+        q[k][t] = refl.alpha;
+        for row in q[k + 1..].iter_mut() {
+            row[t] = 0.0;
         }
         passive[t] = true;
         cols[k] = t;
         k += 1;
-        solve(&q, &c, &cols, k, &mut z, &mut zs);
+        with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         loop {
             it += 1;
             if it > maxiter {
                 status = LsqStatus::MaxIter;
                 break;
             }
-            if cols[..k].iter().all(|&j| z[j] > 0.0) {
+            // every passive z_j > 0 (the passive set is `cols[..k]`)
+            if (0..N).fold(true, |ok, j| ok & (!passive[j] | (z[j] > 0.0))) {
                 xs = z;
                 break;
             }
@@ -592,7 +806,7 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
                 k -= 1;
                 for i in p..k {
                     let jc = cols[i];
-                    let (ai, bi) = (q[jc][i], q[jc][i + 1]);
+                    let (ai, bi) = (q[i][jc], q[i + 1][jc]);
                     if bi == 0.0 {
                         continue;
                     }
@@ -604,19 +818,21 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
                         continue;
                     }
                     let (gc, gs) = (ai / r, bi / r);
-                    for y in q.iter_mut() {
-                        let (u, v) = (y[i], y[i + 1]);
-                        y[i] = gc * u + gs * v;
-                        y[i + 1] = gc * v - gs * u;
+                    let (lo, hi) = q.split_at_mut(i + 1);
+                    let (yi, yn) = (&mut lo[i], &mut hi[0]);
+                    for j in 0..N {
+                        let (u, v) = (yi[j], yn[j]);
+                        yi[j] = gc * u + gs * v;
+                        yn[j] = gc * v - gs * u;
                     }
                     let (u, v) = (c[i], c[i + 1]);
                     c[i] = gc * u + gs * v;
                     c[i + 1] = gc * v - gs * u;
-                    q[jc][i] = r;
-                    q[jc][i + 1] = 0.0;
+                    q[i][jc] = r;
+                    q[i + 1][jc] = 0.0;
                 }
             }
-            solve(&q, &c, &cols, k, &mut z, &mut zs);
+            with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         }
         if status == LsqStatus::MaxIter {
             break;
@@ -632,7 +848,7 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
     for j in 0..N {
         if xs[j] != 0.0 {
             for i in 0..M {
-                r[i] -= sa[j][i] * xs[j];
+                r[i] -= sa[i][j] * xs[j];
             }
         }
     }
@@ -640,7 +856,7 @@ fn nnls_fixed<const M: usize, const N: usize>(a: &[f64], row_major: bool, b: &[f
     for j in 0..N {
         x[j] = unscale(xs[j], eb, cs[j]).max(0.0);
     }
-    LsqInfo { rnorm, iterations: it, status }
+    Some(LsqInfo { rnorm, iterations: it, status })
 }
 
 #[inline(always)]
@@ -1502,6 +1718,18 @@ mod tests {
                 let mut x3 = vec![0.0; n];
                 let i3 = nnls_row_major(&rm, 6, n, &b, &mut x3, maxiter, tol, &mut ws);
                 assert_eq!((bits(&x3), i3), (bits(&x1), i1), "n {n} trial {trial} row-major");
+                // both builds of the fixed path (baseline and AVX2 where the CPU has it)
+                for avx2 in [false, crate::small::has_avx2()] {
+                    for (row_major, aa) in [(false, &a), (true, &rm)] {
+                        let mut x4 = vec![0.0; n];
+                        let i4 = match n {
+                            6 => nnls_fixed::<6, 6>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                            7 => nnls_fixed::<6, 7>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                            _ => nnls_fixed::<6, 8>(avx2, aa, row_major, &b, &mut x4, maxiter, tol),
+                        };
+                        assert_eq!((bits(&x4), i4), (bits(&x1), i1), "n {n} trial {trial} avx2 {avx2} row-major {row_major}");
+                    }
+                }
             }
         }
         assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
@@ -1513,6 +1741,14 @@ mod tests {
             assert_eq!(pow2_exponent(v), v.log2().round() as i32, "{v}");
         }
         assert_eq!((pow2_exponent(0.0), pow2_exponent(f64::INFINITY), pow2_exponent(f64::NAN)), (0, 0, 0));
+        // the rule itself: v = f 2^E (f ∈ [1, 2)) → E, or E + 1 from f = √2 (rounded) on
+        let r2 = std::f64::consts::SQRT_2;
+        let below = f64::from_bits(r2.to_bits() - 1);
+        for e in [-1022, -1000, -1, 0, 1, 500, 1023] {
+            let p = |f: f64| f * 2f64.powi(e);
+            assert_eq!((pow2_exponent(p(1.0)), pow2_exponent(p(below)), pow2_exponent(p(r2)), pow2_exponent(p(f64::from_bits(2f64.to_bits() - 1)))), (e, e, e + 1, e + 1), "{e}");
+        }
+        assert_eq!((pow2_exponent(f64::MAX), pow2_exponent(f64::MIN_POSITIVE)), (1024, -1022));
     }
 
     #[test]
