@@ -287,10 +287,23 @@ pub fn jacobi_rotate<const R: usize, const C: usize>(
     q: usize,
     tol: f64,
 ) -> bool {
+    jacobi_rotation(cols, nrm, p, q, tol).is_some()
+}
+
+/// [`jacobi_rotate`], returning `(t, g)` of the rotation made (`t` its tangent, `g` the
+/// dot product it zeroed), `None` when the pair is already orthogonal to `tol`.
+#[inline(always)]
+pub fn jacobi_rotation<const R: usize, const C: usize>(
+    cols: &mut [[f64; R]; C],
+    nrm: &mut [f64; C],
+    p: usize,
+    q: usize,
+    tol: f64,
+) -> Option<(f64, f64)> {
     let g = dot(&cols[p], &cols[q]);
     let (al, be) = (nrm[p], nrm[q]);
     if g == 0.0 || g.abs() <= tol * (al * be).sqrt() {
-        return false;
+        return None;
     }
     let zeta = (be - al) / (2.0 * g);
     let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
@@ -303,7 +316,7 @@ pub fn jacobi_rotate<const R: usize, const C: usize>(
     }
     nrm[p] = (al - t * g).max(0.0);
     nrm[q] = (be + t * g).max(0.0);
-    true
+    Some((t, g))
 }
 
 #[cfg(test)]

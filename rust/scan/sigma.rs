@@ -18,22 +18,39 @@
 //! the singular values are the column norms. `None` for non-finite input or no
 //! convergence in 40 sweeps (the caller falls back to a general SVD).
 //!
-//! Accuracy guarantee: at exit every pair of columns has `|cos ∠(c_p, c_q)| ≤ TOL`, i.e.
-//! the Gram matrix is `D^½ (I + E) D^½` with `D` the squared column norms and
-//! `‖E‖₂ ≤ 5 TOL`; so the returned σ_i (the column norms) differ from the singular values
-//! of the rotated matrix by at most `≈ 2.5 TOL ≈ 6e-14` relative each (relative
+//! Tiny-rotation stop (from the fifth sweep on, [`TINY_FROM`]): a sweep whose rotations
+//! are all tiny — each rotated pair had `|g| ≤ 2^-30 √(α β)` and its rotation
+//! `ρ = |t| √(max(α, β) / min(α, β)) ≤ 2^-30` — also ends the sweeps, the singular values
+//! being the refreshed column norms; the checking sweep that would follow (a sweep without
+//! a rotation, or with rotations at the rounding level) is not run. Why the columns are
+//! then orthogonal to `TOL` up to rounding: every cosine measured in that sweep is at most
+//! `C = 2^-30` (the rotated pairs by the test, the others by `TOL`), and a cosine moves
+//! only when one of its two columns is rotated, at most 8 times in a sweep; a rotation of
+//! `(p, r)` replaces `c_p` by `cs c_p − sn c_r`, which moves `cos ∠(c_p, c_q)` by at most
+//! `|t| |cos ∠(c_r, c_q)| √(α_r / α_p) + t² ≤ ρ · 2C + 2^-60` (so every cosine stays
+//! below `2C` within the sweep; `α_p` itself moves by `|t g| ≤ ρ C α_p`) plus the rounding
+//! of the new column, `2ε`. At exit a pair skipped at its visit therefore has
+//! `|cos| ≤ TOL + γ_M + 8 (2^-59 + 2^-60 + 2ε) < TOL + 6e-15` (`γ_M ≈ M ε`: the rounding
+//! of the measured cosine) and a pair rotated there less (its rotation leaves the
+//! rounding `γ_M + 2ε` only) — against `TOL + γ_M` after a checking sweep.
+//!
+//! Accuracy guarantee: at exit every pair of columns has `|cos ∠(c_p, c_q)| ≤ TOL + 6e-15
+//! < 1.25 TOL`, i.e. the Gram matrix is `D^½ (I + E) D^½` with `D` the squared column norms
+//! and `‖E‖₂ ≤ 6.25 TOL`; so the returned σ_i (the column norms) differ from the singular
+//! values of the rotated matrix by at most `≈ 3.1 TOL ≈ 7.5e-14` relative each (relative
 //! perturbation theory of `D^½ H D^½`, Demmel–Veselić 1992). The rotations' rounding adds
 //! `O(ε κ(B))` relative, `B` the matrix with unit columns (one-sided Jacobi is accurate
 //! in that sense, unlike bidiagonalisation): relative accuracy for every matrix well
 //! conditioned up to a column scaling, and in all cases an absolute error of a few
-//! `ε σ_max` + `6e-14 σ_i` — what the tests demand against LAPACK's SVD (numpy):
+//! `ε σ_max` + `7.5e-14 σ_i` — what the tests demand against LAPACK's SVD (numpy):
 //! `rtol 1e-12` where `σ_max / σ_min < 1e3`, `1e-13 σ_max` absolute near singular poses.
 //!
 //! Four lanes: each lane keeps its own rotations and convergence test; a lane that has
-//! converged (a sweep without a rotation) is frozen — its result is taken at that sweep,
-//! exactly when [`jacobi_sv`] returns — and the register keeps sweeping until every lane
-//! has converged. A lane that does not rotate a pair gets the identity rotation
-//! (`cs = 1, sn = 0, t = 0`), which leaves every non-zero entry and norm unchanged
+//! converged (a sweep without a rotation, or with tiny rotations only) is frozen — its
+//! result is taken at that sweep, exactly when [`jacobi_sv`] returns — and the register
+//! keeps sweeping until every lane has converged. A lane that does not rotate a pair gets
+//! the identity rotation (`cs = 1, sn = 0, t = 0`), which leaves every non-zero entry and
+//! norm unchanged
 //! (`1·x − 0·y = x`, `α − 0·g = α`) and can at most flip the sign of a zero entry; zero
 //! signs never reach a decision (the tests compare `g` with 0 and `|g|` with a norm) nor a
 //! singular value (sums of squares). Matrices that [`jacobi_sv`] rescales (largest entry
@@ -152,28 +169,62 @@ fn mul_pow2(mut x: f64, mut k: i32) -> f64 {
 /// The sweeps of [`jacobi_sv`] on a finite matrix with entries in range.
 #[inline(always)]
 fn jacobi_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<[f64; 6]> {
-    use crate::small::jacobi_rotate;
+    sweeps_in_range(c).map(|(sv, _)| sv)
+}
+
+/// [`jacobi_in_range`] with the way it ended: `Some(true)` the tiny-rotation stop,
+/// `Some(false)` a sweep without a rotation.
+#[inline(always)]
+fn sweeps_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<([f64; 6], bool)> {
     let mut nrm = [0.0f64; 6];
     for j in 0..6 {
         nrm[j] = dot(&c[j], &c[j]);
     }
-    for _sweep in 0..MAX_SWEEPS {
+    for sweep in 0..MAX_SWEEPS {
         let mut rotated = false;
+        // every rotation of this sweep tiny (module docs; tested from sweep TINY_FROM on)
+        let mut tiny = true;
         for round in &ROUNDS6 {
             for &(p, q) in round {
-                rotated |= jacobi_rotate(c, &mut nrm, p, q, TOL);
+                let (al, be) = (nrm[p], nrm[q]);
+                if let Some((t, g)) = crate::small::jacobi_rotation(c, &mut nrm, p, q, TOL) {
+                    rotated = true;
+                    tiny &= is_tiny(g, t, al, be);
+                }
             }
         }
         if !rotated {
             // no rotation in this sweep: the norms are still the columns' dot products
-            return Some(nrm.map(f64::sqrt));
+            return Some((nrm.map(f64::sqrt), false));
         }
         // refresh the norms once per sweep (no drift from the updates)
         for j in 0..6 {
             nrm[j] = dot(&c[j], &c[j]);
         }
+        if sweep >= TINY_FROM && tiny {
+            // only tiny rotations: every pair is orthogonal to TOL + 6e-15 (module docs)
+            return Some((nrm.map(f64::sqrt), true));
+        }
     }
     None
+}
+
+/// First sweep (0-based) whose rotations are tested for the tiny-rotation stop: in the
+/// first four sweeps of the scan's Jacobians the rotations are large (cosines of about
+/// 0.7, 0.4, 0.04, 1e-6 at the FAST benchmark poses), so the four-lane build spends no
+/// test there.
+const TINY_FROM: usize = 4;
+/// Bound on a tiny rotation's measured cosine `|g| / √(α β)` (2^-30).
+const TINY_COS: f64 = 9.313225746154785e-10;
+/// Bound on a tiny rotation's `ρ² = t² max(α, β) / min(α, β)` (2^-60).
+const TINY_RHO2: f64 = 8.673617379884035e-19;
+
+/// A rotation by `t` of a pair with dot product `g` and squared norms `α`, `β` is tiny:
+/// `|g| ≤ 2^-30 √(α β)` and `t² max(α, β) ≤ 2^-60 min(α, β)` (the operations of the
+/// four-lane build, in the same order).
+#[inline(always)]
+fn is_tiny(g: f64, t: f64, al: f64, be: f64) -> bool {
+    g.abs() <= TINY_COS * (al * be).sqrt() && (t * t) * al.max(be) <= TINY_RHO2 * al.min(be)
 }
 
 /// [`jacobi_sv`] of four matrices at once: `c[j][i][l]` is entry `(i, j)` of matrix `l`.
@@ -229,6 +280,18 @@ pub unsafe fn jacobi_sv_rows4<const M: usize>(
     x4_cols::<M>(std::array::from_fn(|j| std::array::from_fn(|i| rows[i][j])))
 }
 
+/// A compiler barrier on `v`: its value is in memory before this point and read from
+/// memory after it (an empty `asm!` that receives the address and may read or write
+/// memory). No instruction is emitted; it keeps the sweeps from holding all 36 column
+/// entries in registers across pairs (more than the 16 AVX registers: spilled twice
+/// over) — each pair loads its two columns and stores them back.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn spill<T>(v: &mut T) {
+    // SAFETY: the assembly is empty (it only names the register holding the address)
+    unsafe { std::arch::asm!("/* {0} */", in(reg) v as *mut T, options(nostack, preserves_flags)) };
+}
+
 /// The four-lane sweeps on columns in lanes (`col[j][i]` = entry `(i, j)`).
 ///
 /// # Safety
@@ -257,9 +320,14 @@ unsafe fn x4_cols<const M: usize>(
         _mm256_cmp_pd::<_CMP_GE_OQ>(mx, _mm256_set1_pd(LO)),
         _mm256_cmp_pd::<_CMP_EQ_OQ>(mx, _mm256_setzero_pd()),
     );
-    let input = col;
     let inside_bits = _mm256_movemask_pd(_mm256_and_pd(inside, in_lo));
     let inside = _mm256_and_pd(inside, in_lo);
+    // non-finite, huge or tiny entries (rare): the one-matrix path decides those lanes,
+    // on the input (before the sweeps rotate it)
+    let mut out: [Option<[f64; 6]>; 4] = [None; 4];
+    if inside_bits != 0b1111 {
+        outside_lanes(&col, inside_bits, &mut out);
+    }
     #[inline(always)]
     unsafe fn vdot<const M: usize>(x: &[__m256d; M], y: &[__m256d; M]) -> __m256d {
         // started at the first product, not at 0 + it (as `dot`): the sums differ at most
@@ -274,6 +342,8 @@ unsafe fn x4_cols<const M: usize>(
     let one = _mm256_set1_pd(1.0);
     let two = _mm256_set1_pd(2.0);
     let tol = _mm256_set1_pd(TOL);
+    let tiny_cos = _mm256_set1_pd(TINY_COS);
+    let tiny_rho2 = _mm256_set1_pd(TINY_RHO2);
     let mut nrm = [zero; 6];
     for j in 0..6 {
         nrm[j] = vdot(&col[j], &col[j]);
@@ -282,76 +352,101 @@ unsafe fn x4_cols<const M: usize>(
     let mut act = inside; // lanes still sweeping
     let mut done = 0i32; // lanes converged
     if inside_bits != 0 {
-        for _sweep in 0..MAX_SWEEPS {
-            let mut rot = zero;
-            // the 15 pairs unrolled (constant column indices: no index arithmetic or
-            // bounds checks per pair)
-            macro_rules! pair {
-                ($k:expr) => {{
-                    let (p, q) = PAIRS[$k];
-                    let g = vdot(&col[p], &col[q]);
-                    let (al, be) = (nrm[p], nrm[q]);
-                    // rotate where |g| > TOL √(αβ): the complement of `jacobi_sv`'s skip test
-                    // `g == 0 || |g| ≤ TOL √(αβ)` (g = 0 passes the second clause anyway, as
-                    // α, β ≥ 0 are finite; g, α, β are finite inside the range, so no NaN)
-                    let doit = _mm256_and_pd(
-                        _mm256_cmp_pd::<_CMP_GT_OQ>(
-                            _mm256_and_pd(g, absmask),
-                            _mm256_mul_pd(tol, _mm256_sqrt_pd(_mm256_mul_pd(al, be))),
+        // lanes that rotated / made a rotation that is not tiny, in the current sweep
+        let (mut rot, mut bad);
+        macro_rules! pair {
+            ($k:expr, $tiny:expr) => {{
+                let (p, q) = PAIRS[$k];
+                let g = vdot(&col[p], &col[q]);
+                let (al, be) = (nrm[p], nrm[q]);
+                // rotate where |g| > TOL √(αβ): the complement of `jacobi_sv`'s skip test
+                // `g == 0 || |g| ≤ TOL √(αβ)` (g = 0 passes the second clause anyway, as
+                // α, β ≥ 0 are finite; g, α, β are finite inside the range, so no NaN)
+                let sab = _mm256_sqrt_pd(_mm256_mul_pd(al, be));
+                let absg = _mm256_and_pd(g, absmask);
+                let doit = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GT_OQ>(absg, _mm256_mul_pd(tol, sab)), act);
+                if _mm256_movemask_pd(doit) != 0 {
+                    rot = _mm256_or_pd(rot, doit);
+                    let zeta = _mm256_div_pd(_mm256_sub_pd(be, al), _mm256_mul_pd(two, g));
+                    // f64::signum: ±1 by the sign bit (ζ is finite where the lane rotates:
+                    // g is a finite nonzero and β − α finite inside the range)
+                    let sgn = _mm256_or_pd(_mm256_and_pd(zeta, signmask), one);
+                    let t = _mm256_div_pd(
+                        sgn,
+                        _mm256_add_pd(
+                            _mm256_and_pd(zeta, absmask),
+                            _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
                         ),
-                        act,
                     );
-                    if _mm256_movemask_pd(doit) != 0 {
-                        rot = _mm256_or_pd(rot, doit);
-                        let zeta = _mm256_div_pd(_mm256_sub_pd(be, al), _mm256_mul_pd(two, g));
-                        // f64::signum: ±1 by the sign bit (ζ is finite where the lane rotates:
-                        // g is a finite nonzero and β − α finite inside the range)
-                        let sgn = _mm256_or_pd(_mm256_and_pd(zeta, signmask), one);
-                        let t = _mm256_div_pd(
-                            sgn,
-                            _mm256_add_pd(
-                                _mm256_and_pd(zeta, absmask),
-                                _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(zeta, zeta))),
+                    // the identity rotation in the lanes that do not rotate this pair: t = +0
+                    // gives cs = 1/√(1 + 0) = 1 and sn = 1 · 0 = +0 exactly
+                    let t = _mm256_and_pd(t, doit);
+                    let cs = _mm256_div_pd(
+                        one,
+                        _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))),
+                    );
+                    let sn = _mm256_mul_pd(cs, t);
+                    if $tiny {
+                        // `is_tiny`, the lanes rotating here that fail it marked in `bad`
+                        let ok = _mm256_and_pd(
+                            _mm256_cmp_pd::<_CMP_LE_OQ>(absg, _mm256_mul_pd(tiny_cos, sab)),
+                            _mm256_cmp_pd::<_CMP_LE_OQ>(
+                                _mm256_mul_pd(_mm256_mul_pd(t, t), _mm256_max_pd(al, be)),
+                                _mm256_mul_pd(tiny_rho2, _mm256_min_pd(al, be)),
                             ),
                         );
-                        // the identity rotation in the lanes that do not rotate this pair: t = +0
-                        // gives cs = 1/√(1 + 0) = 1 and sn = 1 · 0 = +0 exactly
-                        let t = _mm256_and_pd(t, doit);
-                        let cs = _mm256_div_pd(
-                            one,
-                            _mm256_sqrt_pd(_mm256_add_pd(one, _mm256_mul_pd(t, t))),
-                        );
-                        let sn = _mm256_mul_pd(cs, t);
-                        for k in 0..M {
-                            let (x, y) = (col[p][k], col[q][k]);
-                            col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
-                            col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
-                        }
-                        let tg = _mm256_mul_pd(t, g);
-                        let np = _mm256_sub_pd(al, tg);
-                        let nq = _mm256_add_pd(be, tg);
-                        // max(x, 0) as f64::max: x where x > 0, else +0 (also for NaN; a norm is
-                        // never −0, so the two agree)
-                        nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
-                        nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
+                        bad = _mm256_or_pd(bad, _mm256_andnot_pd(ok, doit));
                     }
-                }};
+                    // the two columns reloaded from memory for the rotation (as
+                    // operands, instead of held from the dot product and spilled)
+                    spill(&mut col);
+                    for k in 0..M {
+                        let (x, y) = (col[p][k], col[q][k]);
+                        col[p][k] = _mm256_sub_pd(_mm256_mul_pd(cs, x), _mm256_mul_pd(sn, y));
+                        col[q][k] = _mm256_add_pd(_mm256_mul_pd(sn, x), _mm256_mul_pd(cs, y));
+                    }
+                    let tg = _mm256_mul_pd(t, g);
+                    let np = _mm256_sub_pd(al, tg);
+                    let nq = _mm256_add_pd(be, tg);
+                    // max(x, 0) as f64::max: x where x > 0, else +0 (also for NaN; a norm is
+                    // never −0, so the two agree)
+                    nrm[p] = _mm256_and_pd(np, _mm256_cmp_pd::<_CMP_GT_OQ>(np, zero));
+                    nrm[q] = _mm256_and_pd(nq, _mm256_cmp_pd::<_CMP_GT_OQ>(nq, zero));
+                }
+                // the columns and norms back in memory between pairs (see `spill`)
+                spill(&mut col);
+                spill(&mut nrm);
+            }};
+        }
+        // one sweep (the 15 pairs unrolled: constant column indices, no index arithmetic
+        // or bounds checks per pair); `$tiny`: mark the lanes with a rotation that is not
+        // tiny in `bad`
+        macro_rules! sweep {
+            ($tiny:expr) => {{
+                pair!(0, $tiny);
+                pair!(1, $tiny);
+                pair!(2, $tiny);
+                pair!(3, $tiny);
+                pair!(4, $tiny);
+                pair!(5, $tiny);
+                pair!(6, $tiny);
+                pair!(7, $tiny);
+                pair!(8, $tiny);
+                pair!(9, $tiny);
+                pair!(10, $tiny);
+                pair!(11, $tiny);
+                pair!(12, $tiny);
+                pair!(13, $tiny);
+                pair!(14, $tiny);
+            }};
+        }
+        for sweep in 0..MAX_SWEEPS {
+            (rot, bad) = (zero, zero);
+            if sweep < TINY_FROM {
+                sweep!(false);
+            } else {
+                sweep!(true);
             }
-            pair!(0);
-            pair!(1);
-            pair!(2);
-            pair!(3);
-            pair!(4);
-            pair!(5);
-            pair!(6);
-            pair!(7);
-            pair!(8);
-            pair!(9);
-            pair!(10);
-            pair!(11);
-            pair!(12);
-            pair!(13);
-            pair!(14);
             // lanes without a rotation in this sweep have converged: take their values now
             let conv = _mm256_andnot_pd(rot, act);
             if _mm256_movemask_pd(conv) != 0 {
@@ -369,31 +464,61 @@ unsafe fn x4_cols<const M: usize>(
             for j in 0..6 {
                 nrm[j] = vdot(&col[j], &col[j]);
             }
+            if sweep >= TINY_FROM {
+                // lanes whose rotations in this sweep were all tiny have converged too:
+                // their values from the refreshed norms (as `jacobi_sv`)
+                let stop = _mm256_andnot_pd(bad, act);
+                if _mm256_movemask_pd(stop) != 0 {
+                    for j in 0..6 {
+                        sv[j] = _mm256_blendv_pd(sv[j], _mm256_sqrt_pd(nrm[j]), stop);
+                    }
+                    done |= _mm256_movemask_pd(stop);
+                    act = _mm256_and_pd(act, bad);
+                    if _mm256_movemask_pd(act) == 0 {
+                        break;
+                    }
+                }
+            }
         }
     }
     let mut lanes = [[0.0f64; 4]; 6];
     for j in 0..6 {
         _mm256_storeu_pd(lanes[j].as_mut_ptr(), sv[j]);
     }
-    std::array::from_fn(|l| {
-        if inside_bits & (1 << l) == 0 {
-            // non-finite, huge or tiny entries: the one-matrix path decides
-            let mut one = [[0.0f64; M]; 6];
-            for j in 0..6 {
-                for i in 0..M {
-                    let mut v = [0.0f64; 4];
-                    // SAFETY: AVX2 (this function's precondition); `v` holds 4 f64
-                    unsafe { _mm256_storeu_pd(v.as_mut_ptr(), input[j][i]) };
-                    one[j][i] = v[l];
-                }
-            }
-            jacobi_sv::<M>(&mut one)
-        } else if done & (1 << l) != 0 {
-            Some(std::array::from_fn(|j| lanes[j][l]))
-        } else {
-            None
+    for (l, o) in out.iter_mut().enumerate() {
+        if inside_bits & done & (1 << l) != 0 {
+            *o = Some([lanes[0][l], lanes[1][l], lanes[2][l], lanes[3][l], lanes[4][l], lanes[5][l]]);
         }
-    })
+    }
+    out
+}
+
+/// [`jacobi_sv`] of the lanes of `col` not in `inside_bits`, into `out`.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[cold]
+#[inline(never)]
+unsafe fn outside_lanes<const M: usize>(
+    col: &[[std::arch::x86_64::__m256d; M]; 6],
+    inside_bits: i32,
+    out: &mut [Option<[f64; 6]>; 4],
+) {
+    let mut lanes = [[[0.0f64; 4]; M]; 6];
+    for j in 0..6 {
+        for i in 0..M {
+            // SAFETY: AVX2 (this function's precondition); the slot holds 4 f64
+            unsafe { std::arch::x86_64::_mm256_storeu_pd(lanes[j][i].as_mut_ptr(), col[j][i]) };
+        }
+    }
+    for (l, o) in out.iter_mut().enumerate() {
+        if inside_bits & (1 << l) == 0 {
+            let mut one: [[f64; M]; 6] = std::array::from_fn(|j| std::array::from_fn(|i| lanes[j][i][l]));
+            *o = jacobi_sv::<M>(&mut one);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -534,6 +659,46 @@ mod tests {
     #[test]
     fn every_lane_is_bitwise_the_one_matrix_result_8x6() {
         lanes_equal_one_matrix::<8>(4);
+    }
+
+    #[test]
+    fn tiny_rotation_stop_fires_and_keeps_the_columns_orthogonal() {
+        // the stop is taken on a good part of the random and graded matrices; at exit every
+        // pair of the returned columns has |cos| ≤ TOL + 6e-15 (module docs; recomputed
+        // here in f64, ±γ_6 ≈ 1.4e-15, so 1.25 TOL bounds it), and the singular values
+        // agree with nalgebra's bidiagonal SVD (an independent oracle) to 1e-13 σ_max
+        use nalgebra::DMatrix;
+        let mut s = 21u64;
+        let (mut stops, mut n) = (0, 0);
+        for c in zoo::<6>(&mut s, 650) {
+            let fine = c.iter().flatten().all(|v| v.is_finite() && v.abs() <= 1e3);
+            let mx = c.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+            if !fine || mx < 1e-3 {
+                continue;
+            }
+            let mut r = c;
+            let Some((sv, tiny)) = sweeps_in_range(&mut r) else { panic!("{c:?}") };
+            n += 1;
+            stops += tiny as usize;
+            for p in 0..6 {
+                for q in p + 1..6 {
+                    let (a, b) = (dot(&r[p], &r[p]), dot(&r[q], &r[q]));
+                    if a > 0.0 && b > 0.0 {
+                        let cos = dot(&r[p], &r[q]).abs() / (a * b).sqrt();
+                        assert!(cos <= 1.25 * TOL, "{tiny} {p} {q} {cos:e}");
+                    }
+                }
+            }
+            let m = DMatrix::from_fn(6, 6, |i, j| c[j][i]);
+            let mut want = m.try_svd(false, false, f64::EPSILON, 1000).unwrap().singular_values.as_slice().to_vec();
+            let mut got = sv.to_vec();
+            got.sort_by(|x, y| x.total_cmp(y));
+            want.sort_by(|x, y| x.total_cmp(y));
+            for (x, y) in got.iter().zip(&want) {
+                assert!((x - y).abs() <= 1e-13 * want[5], "{got:?} vs {want:?}");
+            }
+        }
+        assert!(n > 300 && stops * 6 > n, "{stops} tiny stops of {n}");
     }
 
     #[test]
