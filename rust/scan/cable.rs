@@ -69,6 +69,8 @@ pub struct CableMetrics<'a> {
     need_svd: bool,
     /// The only column is det (the block kernel then writes det and status directly).
     det_only: bool,
+    /// A column needs the cable lengths (det_j2, min_length, max_length).
+    need_len: bool,
     a6: Option<Anchors<6>>,
     a8: Option<Anchors<8>>,
     /// Evaluate the 6/8-cable path with its AVX2 build.
@@ -89,6 +91,7 @@ impl<'a> CableMetrics<'a> {
         Ok(CableMetrics {
             model,
             det_only: cols[..] == [CableCol::Det],
+            need_len: cols.iter().any(|c| matches!(c, CableCol::DetJ2 | CableCol::MinLength | CableCol::MaxLength)),
             cols,
             need_det,
             need_svd,
@@ -267,14 +270,21 @@ impl CableMetrics<'_> {
                     for lane in 0..4 {
                         let o = &mut out[(r + lane) * w..(r + lane + 1) * w];
                         let st = if k.ok & (1 << lane) != 0 {
-                            let len: [f64; M] = std::array::from_fn(|i| lens[i][lane]);
+                            // the lane's lengths only where a column reads them
+                            let buf: [f64; M];
+                            let len: &[f64] = if self.need_len {
+                                buf = std::array::from_fn(|i| lens[i][lane]);
+                                &buf
+                            } else {
+                                &[]
+                            };
                             let (smin, smax) = if self.need_svd {
                                 // the lane's rows only for the rare fallback SVD
                                 extremes(&sv[lane].unwrap_or_else(|| svd_fallback::<M>(&std::array::from_fn(|i| std::array::from_fn(|j| k.rows[i][j].to_array()[lane])))))
                             } else {
                                 (f64::NAN, f64::NAN)
                             };
-                            self.finish(&len, det[lane], smin, smax, o)
+                            self.finish(len, det[lane], smin, smax, o)
                         } else {
                             self.unreachable(Status::Singular, o)
                         };
