@@ -45,26 +45,16 @@ def test_cable_metrics_match_the_numpy_reference():
     assert res.shape == (300,) and res.complete and res.n_evaluated == 300
 
 
-def test_sigma_min_matches_numpy_svd_on_random_and_near_singular_poses():
-    # oracle: numpy's SVD of the reference Jacobian (shares no code with the Jacobi kernel)
-    P = _wide_poses(2000, seed=5)
-    J = ref.cable_jacobian(CR.base, CR.platform, P)
-    sv = np.linalg.svd(J, compute_uv=False)
-    res = pk.scan(CR, P, metrics=["det", "sigma_min", "sigma_max"], progress=False, threads=1)
-    # numpy's sigma_min carries ~eps*sigma_max absolute error: compare where that is below 1e-13 relative
-    good = sv[:, 0] / sv[:, -1] < 1e3
-    assert good.sum() > 1000
-    np.testing.assert_allclose(res["sigma_min"][good], sv[good, -1], rtol=1e-12)
-    np.testing.assert_allclose(res["sigma_max"], sv[:, 0], rtol=1e-12)
-    # near-singular poses: bisect det (numpy) along alpha in [1.2, 1.9] (det changes sign
-    # near the Fichter-type singularity at alpha = pi/2) from random positions
-    rng = np.random.default_rng(3)
+def _near_singular_poses(count, seed=3):
+    """FAST poses next to the Fichter-type singularity near alpha = pi/2: det (numpy) bisected
+    along alpha in [1.2, 1.9] (det changes sign there) from random positions, to ~1e-9 rad."""
+    rng = np.random.default_rng(seed)
 
     def det(p):
         return np.linalg.det(ref.cable_jacobian(CR.base, CR.platform, p[None])[0])
 
     near = []
-    for _ in range(12):
+    for _ in range(count):
         base = np.r_[rng.uniform(-20, 20, 2), rng.uniform(-170, -130), 0.0, rng.uniform(-0.05, 0.05, 2)]
         a, b = base.copy(), base.copy()
         a[3], b[3] = 1.2, 1.9
@@ -78,7 +68,21 @@ def test_sigma_min_matches_numpy_svd_on_random_and_near_singular_poses():
             else:
                 b = m
         near.append(0.5 * (a + b))
-    near = np.array(near)
+    return np.array(near)
+
+
+def test_sigma_min_matches_numpy_svd_on_random_and_near_singular_poses():
+    # oracle: numpy's SVD of the reference Jacobian (shares no code with the Jacobi kernel)
+    P = _wide_poses(2000, seed=5)
+    J = ref.cable_jacobian(CR.base, CR.platform, P)
+    sv = np.linalg.svd(J, compute_uv=False)
+    res = pk.scan(CR, P, metrics=["det", "sigma_min", "sigma_max"], progress=False, threads=1)
+    # numpy's sigma_min carries ~eps*sigma_max absolute error: compare where that is below 1e-13 relative
+    good = sv[:, 0] / sv[:, -1] < 1e3
+    assert good.sum() > 1000
+    np.testing.assert_allclose(res["sigma_min"][good], sv[good, -1], rtol=1e-12)
+    np.testing.assert_allclose(res["sigma_max"], sv[:, 0], rtol=1e-12)
+    near = _near_singular_poses(12)
     Jn = ref.cable_jacobian(CR.base, CR.platform, near)
     svn = np.linalg.svd(Jn, compute_uv=False)
     rn = pk.scan(CR, near, metrics=["sigma_min"], progress=False, threads=2)
@@ -87,6 +91,45 @@ def test_sigma_min_matches_numpy_svd_on_random_and_near_singular_poses():
     np.testing.assert_allclose(rn["sigma_min"], svn[:, -1], rtol=0, atol=1e-13 * svn[:, 0].max())
     np.testing.assert_array_equal(rn["sigma_min"], pk.scan(CR, near, metrics=["sigma_min"], progress=False,
                                                            threads=1)["sigma_min"])
+
+
+def test_sigma_after_the_tiny_rotation_stop_matches_an_independent_svd():
+    # at most of the benchmark's poses the four-lane Jacobi ends on a sweep of tiny
+    # rotations instead of a checking sweep (rust/scan/sigma.rs): its singular values keep
+    # the accuracy of a converged sweep. Oracles: numpy's SVD (LAPACK) of the reference
+    # Jacobian, and mpmath's SVD at 40 digits where numpy's eps*sigma_max absolute error is
+    # too coarse (badly scaled robot, near-singular poses); neither shares code with the kernel
+    mpmath = pytest.importorskip("mpmath")
+    rng = np.random.default_rng(17)
+    P = rng.uniform([-50, -50, -200, -0.3, -0.3, -0.3], [50, 50, -100, 0.3, 0.3, 0.3], (1000, 6))
+    sv = np.linalg.svd(ref.cable_jacobian(CR.base, CR.platform, P), compute_uv=False)
+    res = pk.scan(CR, P, metrics=["det", "sigma_min", "sigma_max", "cond"], progress=False, threads=1)
+    assert (sv[:, 0] / sv[:, -1]).max() < 1e3
+    np.testing.assert_allclose(res["sigma_min"], sv[:, -1], rtol=1e-12)
+    np.testing.assert_allclose(res["sigma_max"], sv[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(res["cond"], sv[:, 0] / sv[:, -1], rtol=2e-12)
+
+    def mp_sv(j):
+        with mpmath.workdps(40):
+            s = mpmath.svd_r(mpmath.matrix(j.tolist()), compute_uv=False)
+            return np.array([float(s[i]) for i in range(s.rows)])
+
+    # badly scaled: the platform shrunk 1e6 times, the rotation columns ~1e-6 of the
+    # translation ones (cond > 1e5, but well conditioned up to a column scaling: there the
+    # Jacobi is accurate relatively, numpy only to eps*sigma_max)
+    small = pk.CableRobot(CR.base, CR.platform * 1e-6, mass=CR.mass)
+    ps = P[:40]
+    want = np.array([mp_sv(j) for j in ref.cable_jacobian(small.base, small.platform, ps)])
+    assert np.all(want.max(1) / want.min(1) > 1e5)
+    rs = pk.scan(small, ps, metrics=["sigma_min", "sigma_max"], progress=False, threads=1)
+    np.testing.assert_allclose(rs["sigma_min"], want.min(1), rtol=1e-12)
+    np.testing.assert_allclose(rs["sigma_max"], want.max(1), rtol=1e-12)
+    # near singular (sigma_min ~1e-9 sigma_max): to 1e-13 sigma_max absolutely
+    near = _near_singular_poses(8, seed=8)
+    wn = np.array([mp_sv(j) for j in ref.cable_jacobian(CR.base, CR.platform, near)])
+    assert np.all(wn.min(1) < 1e-6 * wn.max(1))
+    rn = pk.scan(CR, near, metrics=["det", "sigma_min"], progress=False, threads=1)
+    np.testing.assert_allclose(rn["sigma_min"], wn.min(1), rtol=0, atol=1e-13 * wn.max())
 
 
 def test_fast_trajectory_det_is_positive_with_the_documented_minimum():
