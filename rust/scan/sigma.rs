@@ -18,7 +18,7 @@
 //! the singular values are the column norms. `None` for non-finite input or no
 //! convergence in 40 sweeps (the caller falls back to a general SVD).
 //!
-//! Tiny-rotation stop (from the fifth sweep on, [`TINY_FROM`]): a sweep whose rotations
+//! Tiny-rotation stop (from the fifth sweep on, `TINY_FROM`): a sweep whose rotations
 //! are all tiny — each rotated pair had `|g| ≤ 2^-30 √(α β)` and its rotation
 //! `ρ = |t| √(max(α, β) / min(α, β)) ≤ 2^-30` — also ends the sweeps, the singular values
 //! being the refreshed column norms; the checking sweep that would follow (a sweep without
