@@ -186,10 +186,14 @@ fn sweeps_in_range<const M: usize>(c: &mut [[f64; M]; 6]) -> Option<([f64; 6], b
         let mut tiny = true;
         for round in &ROUNDS6 {
             for &(p, q) in round {
-                let (al, be) = (nrm[p], nrm[q]);
-                if let Some((t, g)) = crate::small::jacobi_rotation(c, &mut nrm, p, q, TOL) {
-                    rotated = true;
-                    tiny &= is_tiny(g, t, al, be);
+                if sweep < TINY_FROM {
+                    rotated |= crate::small::jacobi_rotate(c, &mut nrm, p, q, TOL);
+                } else {
+                    let (al, be) = (nrm[p], nrm[q]);
+                    if let Some((t, g)) = crate::small::jacobi_rotation(c, &mut nrm, p, q, TOL) {
+                        rotated = true;
+                        tiny &= is_tiny(g, t, al, be);
+                    }
                 }
             }
         }
