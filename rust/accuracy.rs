@@ -31,7 +31,10 @@ use crate::error::{check_finite, Error, Result};
 use crate::geometry::rotation_zyx;
 use crate::h4::kinematics::{ball_joint, ball_joint_dtheta, inverse_kinematics as h4_ik};
 use crate::h4::H4Model;
+use crate::small;
 use crate::status::Status;
+#[cfg(target_arch = "x86_64")]
+use crate::lanes::F4;
 use nalgebra::{DMatrix, Matrix3, Matrix4, Matrix6, Rotation3, Vector3, Vector4, Vector6};
 
 /// Reciprocal-condition threshold (estimated as 1/(‖J‖₁‖J⁻¹‖₁)) under which a Jacobian is
@@ -112,13 +115,50 @@ impl SampleRng {
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let z = zig();
-        loop {
-            let bits = splitmix64(&mut self.state);
-            let i = (bits & (ZIG_C as u64 - 1)) as usize;
-            let u = ((bits >> 11) as f64 + 0.5) * (2.0 / (1u64 << 53) as f64) - 1.0;
-            if u.abs() < z.ratio[i] {
-                return u * z.x[i];
+        let (i, u) = self.layer_and_sign();
+        if u.abs() < z.ratio[i] {
+            return u * z.x[i];
+        }
+        self.normal_rare(z, i, u)
+    }
+
+    /// `out[j] = σ_j · (a draw of dist)` for the standard deviations `sig` (the draws of
+    /// [`Distribution::draw`] in order; the ziggurat's table fetched once).
+    #[inline]
+    pub fn fill(&mut self, dist: Distribution, sig: &[f64], out: &mut [f64]) {
+        match dist {
+            Distribution::Normal => {
+                let z = zig();
+                for (x, s) in out.iter_mut().zip(sig) {
+                    let (i, u) = self.layer_and_sign();
+                    let v = if u.abs() < z.ratio[i] { u * z.x[i] } else { self.normal_rare(z, i, u) };
+                    *x = *s * v;
+                }
             }
+            Distribution::Uniform => {
+                for (x, s) in out.iter_mut().zip(sig) {
+                    *x = dist.draw(self, *s);
+                }
+            }
+        }
+    }
+
+    /// One 64-bit draw split into a ziggurat layer (low 7 bits) and a uniform on (−1, 1)
+    /// (high 53 bits).
+    #[inline(always)]
+    fn layer_and_sign(&mut self) -> (usize, f64) {
+        let bits = splitmix64(&mut self.state);
+        let i = (bits & (ZIG_C as u64 - 1)) as usize;
+        (i, ((bits >> 11) as f64 + 0.5) * (2.0 / (1u64 << 53) as f64) - 1.0)
+    }
+
+    /// The rest of [`SampleRng::normal`] after a draw `(i, u)` missed the rectangle of its
+    /// layer (≈ 1.2 % of draws): the tail or wedge test, then new draws until one is
+    /// accepted. Out of line, so that the common path stays a few instructions.
+    #[cold]
+    #[inline(never)]
+    fn normal_rare(&mut self, z: &Zig, mut i: usize, mut u: f64) -> f64 {
+        loop {
             if i == 0 {
                 // the tail beyond R, on the side of u's sign
                 loop {
@@ -135,6 +175,10 @@ impl SampleRng {
             let f1 = (-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x)).exp();
             if f1 + self.uniform() * (f0 - f1) < 1.0 {
                 return x;
+            }
+            (i, u) = self.layer_and_sign();
+            if u.abs() < z.ratio[i] {
+                return u * z.x[i];
             }
         }
     }
@@ -432,14 +476,19 @@ pub fn cable_fk_newton(
     FkOut { p, rot, residual: rmax, iterations: it, status }
 }
 
+/// A 3 × 3 matrix as rows (stack, no nalgebra wrapper).
+type Rows3 = [[f64; 3]; 3];
+
+#[inline(always)]
+fn rows_of_matrix(m: &Matrix3<f64>) -> Rows3 {
+    std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]))
+}
+
 /// Straight-line FK of a 6-cable robot near a pose whose Jacobian inverse `jinv` (6 × 6,
-/// row-major, world-frame rotation coordinates as in [`cable_fk_newton`]) is known: the
-/// chord method `x ← x − J₀⁻¹ r(x)` from `(p0, r0)`, then [`cable_fk_newton`] from where
-/// it stopped if it has not met the stopping test in `max_chord` steps (or a step is not
-/// finite). For the small perturbations of a Monte Carlo run the chord contracts by
-/// ‖I − J₀⁻¹J(x)‖ ≈ (size of the perturbation / size of the robot) per step: one or two
-/// residual evaluations (no Jacobian, no factorisation) reach the tolerance of
-/// [`cable_fk_newton`], whose stopping and convergence tests it shares.
+/// row-major, world-frame rotation coordinates as in [`cable_fk_newton`]) is known: one
+/// chord step `x₁ = x₀ − J₀⁻¹ r(x₀)` from `(p0, r0)`, then [`cable_fk6_newton`] (at most
+/// `max_newton` bounded Newton steps, then [`cable_fk_newton`] if they have not met its
+/// stopping test).
 pub fn cable_fk_chord6(
     base: &[Vector3<f64>],
     platform: &[Vector3<f64>],
@@ -447,54 +496,275 @@ pub fn cable_fk_chord6(
     p0: Vector3<f64>,
     r0: Matrix3<f64>,
     jinv: &[f64],
-    max_chord: usize,
+    max_newton: usize,
 ) -> FkOut {
     let m = base.len().min(platform.len()).min(lengths.len());
     if m != 6 || jinv.len() != 36 {
         return cable_fk_newton(base, platform, lengths, p0, r0, 50);
     }
-    let scale = lengths.iter().fold(1.0f64, |s, v| s.max(v.abs()));
-    let (mut p, mut rot) = (p0, r0);
-    for it in 0..=max_chord {
-        let mut r = [0.0f64; 6];
-        let mut rmax = 0.0f64;
-        for i in 0..6 {
-            let nl = (p + rot * platform[i] - base[i]).norm();
-            r[i] = nl - lengths[i];
-            rmax = rmax.max(r[i].abs());
-        }
-        if !rmax.is_finite() {
-            break;
-        }
-        if rmax <= 1e-13 * scale {
-            return FkOut { p, rot, residual: rmax, iterations: it, status: Status::Ok };
-        }
-        if it == max_chord {
-            break;
-        }
-        let d: [f64; 6] = std::array::from_fn(|k| -(0..6).map(|i| jinv[6 * k + i] * r[i]).sum::<f64>());
-        if !d.iter().all(|v| v.is_finite()) {
-            break;
-        }
-        p += Vector3::new(d[0], d[1], d[2]);
-        rot = exp_so3(Vector3::new(d[3], d[4], d[5])) * rot;
-    }
-    cable_fk_newton(base, platform, lengths, p, rot, 50)
+    let a: [[f64; 3]; 6] = std::array::from_fn(|i| base[i].into());
+    let b: [[f64; 3]; 6] = std::array::from_fn(|i| platform[i].into());
+    let len: [f64; 6] = std::array::from_fn(|i| lengths[i]);
+    let rot = rows_of_matrix(&r0);
+    let p = [p0.x, p0.y, p0.z];
+    let r: [f64; 6] = std::array::from_fn(|i| {
+        let rb = mat_vec(&rot, &b[i]);
+        norm3(&[p[0] + rb[0] - a[i][0], p[1] + rb[1] - a[i][1], p[2] + rb[2] - a[i][2]]) - len[i]
+    });
+    let d: [f64; 6] = std::array::from_fn(|k| -(0..6).map(|i| jinv[6 * k + i] * r[i]).sum::<f64>());
+    let p = [p[0] + d[0], p[1] + d[1], p[2] + d[2]];
+    let rot = mat_mul(&exp_so3(&[d[3], d[4], d[5]]), &rot);
+    cable_fk6_newton(&a, &b, &len, &p, &rot, max_newton)
 }
 
-/// `exp([φ]×)` by Rodrigues' formula `I + a K + b K²` (`K = [φ]×`, `a = sin θ/θ`,
-/// `b = (1 − cos θ)/θ²`, θ = |φ|); for θ < 0.01 (the chord's correction steps) `a` and `b`
-/// from their Taylor series to θ⁸ (truncation below 1e-21), without sine and cosine.
-#[inline]
-fn exp_so3(phi: Vector3<f64>) -> Matrix3<f64> {
-    let t2 = phi.norm_squared();
-    if !(t2 < 1e-4) {
-        return Rotation3::new(phi).into_inner();
+/// Straight-line FK `|p + R b_i − a_i| = L_i` of a 6-cable robot by Newton steps (exact
+/// Jacobian, stack LU with partial pivoting) from `(p, R)`, each stopped by a bound rather
+/// than by another residual evaluation: along the step `t ↦ (p + t δp, exp(t[φ]×) R)` the
+/// cable vector `l_i(t)` has `|l_i'| ≤ |δp| + |φ| s`, `|l_i''| ≤ |φ|² s` (`s = max |b_i|`),
+/// so Taylor's remainder gives, for the new pose,
+/// `|r_i| ≤ |r + J d|_i + ½ (|φ|² s + (|δp| + |φ| s)² / (min_i |l_i| − |δp| − |φ| s))`
+/// ([`step_bound`]); the step is accepted as converged when that bound is ≤ the stopping
+/// tolerance `1e-13 · scale` of [`cable_fk_newton`] (scale = max(1, max L)), and
+/// [`FkOut::residual`] is then the bound. A pose whose evaluated residual already meets
+/// the tolerance is returned as is. After `max_newton` steps without that (or a singular /
+/// non-finite step), [`cable_fk_newton`] continues from the last pose.
+#[allow(clippy::needless_range_loop)]
+pub fn cable_fk6_newton(a: &[[f64; 3]; 6], b: &[[f64; 3]; 6], len: &[f64; 6], p: &[f64; 3], rot: &Rows3, max_newton: usize) -> FkOut {
+    let tol = 1e-13 * len.iter().fold(1.0f64, |s, v| s.max(v.abs()));
+    let s = anchor_reach(b);
+    let (mut p, mut rot) = (*p, *rot);
+    for it in 0..max_newton {
+        let ev = residual_rows(a, b, len, &p, &rot);
+        let rmax = ev.r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !(rmax.is_finite() && ev.lmin > 0.0) {
+            break;
+        }
+        if rmax <= tol {
+            return fk_out(&p, &rot, rmax, it, Status::Ok);
+        }
+        let step = match small::solve6(ev.j, ev.r) {
+            Some(x) if x.iter().all(|v| v.is_finite()) => x,
+            _ => break,
+        };
+        let bound = step_bound(&ev, &step, s, f64::INFINITY);
+        p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
+        rot = mat_mul(&exp_so3(&[step[3], step[4], step[5]]), &rot);
+        if bound <= tol {
+            return fk_out(&p, &rot, bound, it + 1, Status::Ok);
+        }
     }
-    let a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0 * (1.0 - t2 / 72.0)));
-    let b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0 * (1.0 - t2 / 90.0))));
-    let k = phi.cross_matrix();
-    Matrix3::identity() + k * a + (k * k) * b
+    let base: [Vector3<f64>; 6] = std::array::from_fn(|i| a[i].into());
+    let plat: [Vector3<f64>; 6] = std::array::from_fn(|i| b[i].into());
+    let start = fk_out(&p, &rot, 0.0, 0, Status::Ok);
+    cable_fk_newton(&base, &plat, len, start.p, start.rot, 50)
+}
+
+fn fk_out(p: &[f64; 3], rot: &Rows3, residual: f64, iterations: usize, status: Status) -> FkOut {
+    FkOut {
+        p: Vector3::new(p[0], p[1], p[2]),
+        rot: Matrix3::new(rot[0][0], rot[0][1], rot[0][2], rot[1][0], rot[1][1], rot[1][2], rot[2][0], rot[2][1], rot[2][2]),
+        residual,
+        iterations,
+        status,
+    }
+}
+
+/// The arithmetic of the 6-cable FK kernels, for one sample (`f64`) or four (`F4`, one
+/// sample per lane): the same IEEE operations in the same order (no FMA), so a lane is
+/// bitwise the scalar sample; branches are selects.
+trait Num: Copy + std::ops::Add<Output = Self> + std::ops::Sub<Output = Self> + std::ops::Mul<Output = Self> + std::ops::Div<Output = Self> {
+    /// The constant `v` (in every lane).
+    fn k(self, v: f64) -> Self;
+    fn sqrt(self) -> Self;
+    fn abs(self) -> Self;
+    /// `if self > o { self } else { o }`.
+    fn max_(self, o: Self) -> Self;
+    /// `if self < o { self } else { o }`.
+    fn min_(self, o: Self) -> Self;
+    /// `if self < lim { x } else { y }`.
+    fn if_lt(self, lim: Self, x: Self, y: Self) -> Self;
+}
+
+impl Num for f64 {
+    #[inline(always)]
+    fn k(self, v: f64) -> f64 {
+        v
+    }
+    #[inline(always)]
+    fn sqrt(self) -> f64 {
+        f64::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> f64 {
+        f64::abs(self)
+    }
+    #[inline(always)]
+    fn max_(self, o: f64) -> f64 {
+        if self > o { self } else { o }
+    }
+    #[inline(always)]
+    fn min_(self, o: f64) -> f64 {
+        if self < o { self } else { o }
+    }
+    #[inline(always)]
+    fn if_lt(self, lim: f64, x: f64, y: f64) -> f64 {
+        if self < lim { x } else { y }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Num for F4 {
+    #[inline(always)]
+    fn k(self, v: f64) -> F4 {
+        self.splat_like(v)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> F4 {
+        F4::sqrt(self)
+    }
+    #[inline(always)]
+    fn abs(self) -> F4 {
+        F4::abs(self)
+    }
+    #[inline(always)]
+    fn max_(self, o: F4) -> F4 {
+        self.gt(o).select(self, o)
+    }
+    #[inline(always)]
+    fn min_(self, o: F4) -> F4 {
+        self.lt(o).select(self, o)
+    }
+    #[inline(always)]
+    fn if_lt(self, lim: F4, x: F4, y: F4) -> F4 {
+        self.lt(lim).select(x, y)
+    }
+}
+
+#[inline(always)]
+fn dot3<T: Num>(x: &[T; 3], y: &[T; 3]) -> T {
+    x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+}
+
+// The generic kernels below use loops, not closures: a closure would not inherit the
+// AVX2 target feature of its caller, and the lane operations inside it would be calls.
+
+#[inline(always)]
+fn mat_vec<T: Num>(m: &[[T; 3]; 3], v: &[T; 3]) -> [T; 3] {
+    let mut out = *v;
+    for r in 0..3 {
+        out[r] = m[r][0] * v[0] + m[r][1] * v[1] + m[r][2] * v[2];
+    }
+    out
+}
+
+#[inline(always)]
+fn mat_mul<T: Num>(a: &[[T; 3]; 3], b: &[[T; 3]; 3]) -> [[T; 3]; 3] {
+    let mut out = *b;
+    for r in 0..3 {
+        for c in 0..3 {
+            out[r][c] = a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c];
+        }
+    }
+    out
+}
+
+#[inline(always)]
+fn norm3<T: Num>(v: &[T; 3]) -> T {
+    dot3(v, v).sqrt()
+}
+
+/// `s = max_i |b_i|` of the bound of [`step_bound`].
+#[inline(always)]
+fn anchor_reach<T: Num>(b: &[[T; 3]; 6]) -> T {
+    let mut s = dot3(&b[0], &b[0]);
+    for v in &b[1..] {
+        s = dot3(v, v).max_(s);
+    }
+    s.sqrt()
+}
+
+/// Residuals (negated, `L_i − |l_i|`), Jacobian rows `[u_i, (R b_i) × u_i]` and
+/// `min_i |l_i|` of the straight-line model at `(p, R)`.
+struct Rows6<T> {
+    r: [T; 6],
+    j: [[T; 6]; 6],
+    lmin: T,
+}
+
+#[inline(always)]
+fn residual_rows<T: Num>(a: &[[T; 3]; 6], b: &[[T; 3]; 6], len: &[T; 6], p: &[T; 3], rot: &[[T; 3]; 3]) -> Rows6<T> {
+    let one = p[0].k(1.0);
+    let mut lmin = p[0].k(f64::INFINITY);
+    let mut r = [p[0]; 6];
+    let mut j = [[p[0]; 6]; 6];
+    for i in 0..6 {
+        let rb = mat_vec(rot, &b[i]);
+        let l = [p[0] + rb[0] - a[i][0], p[1] + rb[1] - a[i][1], p[2] + rb[2] - a[i][2]];
+        let nl = norm3(&l);
+        let inv = one / nl;
+        let u = [l[0] * inv, l[1] * inv, l[2] * inv];
+        r[i] = len[i] - nl;
+        lmin = nl.min_(lmin);
+        j[i] = [u[0], u[1], u[2], rb[1] * u[2] - rb[2] * u[1], rb[2] * u[0] - rb[0] * u[2], rb[0] * u[1] - rb[1] * u[0]];
+    }
+    Rows6 { r, j, lmin }
+}
+
+/// Bound of max |residual| after the step `d` (with `J d ≈ r` of `ev`, at the pose of
+/// `ev`) (see [`cable_fk6_newton`]): the solve's defect `|r − J d|` plus Taylor's
+/// remainder; `far` (∞ in lanes' type) when the step may reach a zero-length cable.
+#[inline(always)]
+fn step_bound<T: Num>(ev: &Rows6<T>, d: &[T; 6], s: T, far: T) -> T {
+    let dp = norm3(&[d[0], d[1], d[2]]);
+    let phi = norm3(&[d[3], d[4], d[5]]);
+    let reach = dp + phi * s;
+    let mut defect = d[0].k(0.0);
+    for i in 0..6 {
+        let mut jd = ev.j[i][0] * d[0];
+        for c in 1..6 {
+            jd = jd + ev.j[i][c] * d[c];
+        }
+        defect = (ev.r[i] - jd).abs().max_(defect);
+    }
+    let taylor = d[0].k(0.5) * (phi * phi * s + reach * reach / (ev.lmin - reach));
+    reach.if_lt(ev.lmin, defect + taylor, far)
+}
+
+/// `exp([φ]×)` of a small rotation (θ = |φ| < 0.1) by Rodrigues' formula with the Taylor
+/// series of `a = sin θ/θ`, `b = (1 − cos θ)/θ²` to θ⁸ (truncation below 3e-18): `I + a K
+/// + b (φφᵀ − θ² I)`, `K = [φ]×`. Also returns θ².
+#[inline(always)]
+fn exp_so3_small<T: Num>(phi: &[T; 3]) -> ([[T; 3]; 3], T) {
+    let t2 = dot3(phi, phi);
+    let one = t2.k(1.0);
+    let a = one - t2 / t2.k(6.0) * (one - t2 / t2.k(20.0) * (one - t2 / t2.k(42.0) * (one - t2 / t2.k(72.0))));
+    let b = t2.k(0.5) * (one - t2 / t2.k(12.0) * (one - t2 / t2.k(30.0) * (one - t2 / t2.k(56.0) * (one - t2 / t2.k(90.0)))));
+    let (x, y, z) = (phi[0] * a, phi[1] * a, phi[2] * a);
+    let c = one - b * t2;
+    let mut e = [[c; 3]; 3];
+    for i in 0..3 {
+        for j in 0..3 {
+            e[i][j] = b * phi[i] * phi[j];
+        }
+        e[i][i] = c + e[i][i];
+    }
+    e[0][1] = e[0][1] - z;
+    e[0][2] = e[0][2] + y;
+    e[1][0] = e[1][0] + z;
+    e[1][2] = e[1][2] - x;
+    e[2][0] = e[2][0] - y;
+    e[2][1] = e[2][1] + x;
+    (e, t2)
+}
+
+/// `exp([φ]×)`: [`exp_so3_small`] for θ < 0.1 (the FK's steps), nalgebra's Rodrigues
+/// formula (sine and cosine) beyond.
+#[inline]
+fn exp_so3(phi: &[f64; 3]) -> Rows3 {
+    match exp_so3_small(phi) {
+        (e, t2) if t2 < 1e-2 => e,
+        _ => rows_of_matrix(&Rotation3::new(Vector3::new(phi[0], phi[1], phi[2])).into_inner()),
+    }
 }
 
 /// Rotation vector φ with `exp([φ]×) = ra · rbᵀ` (world frame).
@@ -614,10 +884,17 @@ pub fn cable_monte_carlo_exec(
     }
     let nominal = s0;
     let w = 7 * m;
+    // the standard deviations in draw order (δl, δb, δa), so one loop draws a sample
+    let sigmas: Vec<f64> = sig.dl.iter().chain(&sig.dp_platform).chain(&sig.dp_base).copied().collect();
     let mut out = McBatch::alloc(n, 6, if return_draws { w } else { 0 })?;
     let (v, st) = out.view();
     let p0 = Vector3::new(pose[0], pose[1], pose[2]);
     let r0 = nominal.data.rot;
+    if method == McMethod::Fk && m == 6 {
+        let nom = Nominal6::new(model, &nominal.data, &nominal.jinv, pose);
+        cable_mc_fk6(&nom, n, &sigmas, seed, dist, return_draws, exec, v, st)?;
+        return Ok(out);
+    }
     batch::run(
         exec,
         &Index(n),
@@ -626,15 +903,7 @@ pub fn cable_monte_carlo_exec(
         || (vec![0.0; w], model.base.clone(), model.platform.clone(), vec![0.0; m]),
         |(e, base, plat, lens), g, mut o| {
             let mut rng = SampleRng::new(seed, g as u64);
-            for i in 0..m {
-                e[i] = dist.draw(&mut rng, sig.dl[i]);
-            }
-            for j in 0..3 * m {
-                e[m + j] = dist.draw(&mut rng, sig.dp_platform[j]);
-            }
-            for j in 0..3 * m {
-                e[4 * m + j] = dist.draw(&mut rng, sig.dp_base[j]);
-            }
+            rng.fill(dist, &sigmas, e);
             let (sample, st) = match method {
                 McMethod::Linear => {
                     // δx = J_l⁻¹ (δl − u_i·(R δb_i) + u_i·δa_i)
@@ -652,19 +921,15 @@ pub fn cable_monte_carlo_exec(
                     (x, Status::Ok)
                 }
                 McMethod::Fk => {
+                    // more than 6 cables: Gauss-Newton from the nominal pose (a fixed
+                    // pseudo-inverse would converge to J₀ᵀr = 0, not to the least-squares
+                    // pose)
                     for i in 0..m {
                         base[i] = model.base[i] + Vector3::new(e[4 * m + 3 * i], e[4 * m + 3 * i + 1], e[4 * m + 3 * i + 2]);
                         plat[i] = model.platform[i] + Vector3::new(e[m + 3 * i], e[m + 3 * i + 1], e[m + 3 * i + 2]);
                         lens[i] = nominal.data.lengths[i] + e[i];
                     }
-                    // 6 cables: chord steps with the nominal J_l⁻¹ (Newton only if they
-                    // stall); more cables: Gauss-Newton (a fixed pseudo-inverse would
-                    // converge to J₀ᵀr = 0, not to the least-squares pose)
-                    let fk = if m == 6 {
-                        cable_fk_chord6(base, plat, lens, p0, r0, &nominal.jinv, 8)
-                    } else {
-                        cable_fk_newton(base, plat, lens, p0, r0, 50)
-                    };
+                    let fk = cable_fk_newton(base, plat, lens, p0, r0, 50);
                     let phi = rotation_error(&fk.rot, &r0);
                     let dp = fk.p - p0;
                     let x = [dp.x, dp.y, dp.z, phi.x, phi.y, phi.z];
@@ -683,6 +948,364 @@ pub fn cable_monte_carlo_exec(
         },
     )?;
     Ok(out)
+}
+
+/// The exact-FK Monte Carlo run of a 6-cable robot: per chunk of rows, the draws of each
+/// sample ([`SampleRng::fill`]), [`Nominal6::two_steps`] four samples per AVX2 register
+/// (the rest one by one; bitwise the same), then each sample's bound check, fallback and
+/// pose error.
+#[allow(clippy::too_many_arguments)]
+fn cable_mc_fk6(nom: &Nominal6, n: usize, sigmas: &[f64], seed: u64, dist: Distribution, return_draws: bool, exec: &Exec<'_>, v: McOut<'_>, st: &mut [u8]) -> Result<Done> {
+    let avx2 = small::has_avx2();
+    let zero = Fk6 { p: [0.0; 3], rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 };
+    let init = || (vec![[[0.0f64; 4]; 42]; batch::CHUNK.div_ceil(4)], vec![zero; batch::CHUNK]);
+    let sig: &[f64; 42] = sigmas.try_into().map_err(|_| Error::Invalid("internal: 42 standard deviations".into()))?;
+    batch::run_chunks(exec, &Index(n), v, st, init, |(es, fks), first, mut o, st| {
+        let rows = st.len();
+        // draw j of row 4q + k in es[q][j][k]
+        let lanes = |q: usize| (rows - 4 * q).min(4);
+        let sample = |es: &[[[f64; 4]; 42]], r: usize| -> [f64; 42] { std::array::from_fn(|j| es[r / 4][j][r % 4]) };
+        for (q, e4) in es.iter_mut().enumerate().take(rows.div_ceil(4)) {
+            let r = first + 4 * q;
+            #[cfg(target_arch = "x86_64")]
+            if avx2 && lanes(q) == 4 && dist == Distribution::Normal {
+                let mut states = [0, 1, 2, 3].map(|k| SampleRng::new(seed, (r + k) as u64).state);
+                // SAFETY: `avx2` is the run-time detection result
+                unsafe { fill_normal4(&mut states, sig, e4) };
+                continue;
+            }
+            for k in 0..lanes(q) {
+                let mut e = [0.0; 42];
+                SampleRng::new(seed, (r + k) as u64).fill(dist, sig, &mut e);
+                for (slot, v) in e4.iter_mut().zip(e) {
+                    slot[k] = v;
+                }
+            }
+        }
+        let _ = avx2;
+        for q in 0..rows.div_ceil(4) {
+            let out = &mut fks[4 * q..4 * q + lanes(q)];
+            #[cfg(target_arch = "x86_64")]
+            if avx2 && lanes(q) == 4 {
+                // SAFETY: `avx2` is the run-time detection result
+                unsafe { nom.two_steps_quad(&es[q], out) };
+                continue;
+            }
+            for (k, fk) in out.iter_mut().enumerate() {
+                *fk = nom.two_steps_one(&sample(es, 4 * q + k));
+            }
+        }
+        let samples = o.samples.values();
+        let draws = o.draws.values();
+        for (r, fk) in fks[..rows].iter().enumerate() {
+            let (x, code) = nom.finish(|| sample(es, r), fk);
+            samples[6 * r..6 * r + 6].copy_from_slice(&x);
+            if return_draws {
+                draws[42 * r..42 * r + 42].copy_from_slice(&sample(es, r));
+            }
+            st[r] = code.code();
+        }
+    })
+}
+
+/// [`SampleRng::fill`] (normal draws) of four streams at once, one per AVX2 lane: stream
+/// k starts at `states[k]`, draw j goes to `out[j][k]`; bitwise the scalar draws (the
+/// 64-bit products of SplitMix64 from 32-bit halves, the exact conversion of the 53-bit
+/// integer from its halves); lanes that miss their layer's rectangle finish the draw with
+/// [`SampleRng::normal_rare`] on their own state.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fill_normal4(states: &mut [u64; 4], sig: &[f64; 42], out: &mut [[f64; 4]; 42]) {
+    use std::arch::x86_64::*;
+    #[inline(always)]
+    unsafe fn mul64(a: __m256i, b: __m256i, b_hi: __m256i) -> __m256i {
+        let lo = _mm256_mul_epu32(a, b);
+        let cross = _mm256_add_epi64(_mm256_mul_epu32(_mm256_srli_epi64::<32>(a), b), _mm256_mul_epu32(a, b_hi));
+        _mm256_add_epi64(lo, _mm256_slli_epi64::<32>(cross))
+    }
+    let z = zig();
+    let mut st = _mm256_loadu_si256(states.as_ptr() as *const __m256i);
+    let gamma = _mm256_set1_epi64x(0x9E37_79B9_7F4A_7C15u64 as i64);
+    let m1 = _mm256_set1_epi64x(0xBF58_476D_1CE4_E5B9u64 as i64);
+    let m2 = _mm256_set1_epi64x(0x94D0_49BB_1331_11EBu64 as i64);
+    let (m1_hi, m2_hi) = (_mm256_srli_epi64::<32>(m1), _mm256_srli_epi64::<32>(m2));
+    let low7 = _mm256_set1_epi64x(ZIG_C as i64 - 1);
+    let low32 = _mm256_set1_epi64x(0xFFFF_FFFF);
+    let magic = _mm256_set1_epi64x(0x4330_0000_0000_0000);
+    let two52 = _mm256_set1_pd(4503599627370496.0);
+    let two32 = _mm256_set1_pd(4294967296.0);
+    let (half, scale, one) = (_mm256_set1_pd(0.5), _mm256_set1_pd(2.0 / (1u64 << 53) as f64), _mm256_set1_pd(1.0));
+    let sign = _mm256_set1_pd(-0.0);
+    for (s, o) in sig.iter().zip(out.iter_mut()) {
+        st = _mm256_add_epi64(st, gamma);
+        let mut x = mul64(_mm256_xor_si256(st, _mm256_srli_epi64::<30>(st)), m1, m1_hi);
+        x = mul64(_mm256_xor_si256(x, _mm256_srli_epi64::<27>(x)), m2, m2_hi);
+        x = _mm256_xor_si256(x, _mm256_srli_epi64::<31>(x));
+        let idx = _mm256_and_si256(x, low7);
+        let h = _mm256_srli_epi64::<11>(x);
+        let lo = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(h, low32), magic)), two52);
+        let hi = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<32>(h), magic)), two52);
+        let f = _mm256_add_pd(_mm256_mul_pd(hi, two32), lo);
+        let u = _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(f, half), scale), one);
+        let ratio = _mm256_i64gather_pd::<8>(z.ratio.as_ptr(), idx);
+        let xs = _mm256_i64gather_pd::<8>(z.x.as_ptr(), idx);
+        let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, u), ratio));
+        let vals = _mm256_mul_pd(_mm256_set1_pd(*s), _mm256_mul_pd(u, xs));
+        _mm256_storeu_pd(o.as_mut_ptr(), vals);
+        if hit != 0xF {
+            let (mut sts, mut us, mut is) = ([0u64; 4], [0.0f64; 4], [0u64; 4]);
+            _mm256_storeu_si256(sts.as_mut_ptr() as *mut __m256i, st);
+            _mm256_storeu_pd(us.as_mut_ptr(), u);
+            _mm256_storeu_si256(is.as_mut_ptr() as *mut __m256i, idx);
+            for k in 0..4 {
+                if hit & (1 << k) == 0 {
+                    let mut rng = SampleRng { state: sts[k] };
+                    o[k] = *s * rng.normal_rare(z, is[k] as usize, us[k]);
+                    sts[k] = rng.state;
+                }
+            }
+            st = _mm256_loadu_si256(sts.as_ptr() as *const __m256i);
+        }
+    }
+    _mm256_storeu_si256(states.as_mut_ptr() as *mut __m256i, st);
+}
+
+/// The nominal 6-cable robot of a Monte Carlo run with the exact FK, on the stack.
+struct Nominal6 {
+    /// Base anchors (world), platform anchors (platform frame), straight lengths.
+    a: [[f64; 3]; 6],
+    b: [[f64; 3]; 6],
+    len: [f64; 6],
+    /// Unit cable vectors and `R₀ᵀ u_i`.
+    u: [[f64; 3]; 6],
+    w: [[f64; 3]; 6],
+    /// `J_l⁻¹` (rows).
+    jinv: [[f64; 6]; 6],
+    /// Row order of the partial pivoting of `J_l` (used for the perturbed Jacobians).
+    perm: [usize; 6],
+    p: [f64; 3],
+    rot: Rows3,
+}
+
+/// A pose from [`Nominal6::two_steps`] and the bound of its residual.
+#[derive(Clone, Copy)]
+struct Fk6 {
+    p: [f64; 3],
+    rot: Rows3,
+    bound: f64,
+    /// The stopping tolerance `1e-13 · max(1, max L)`.
+    tol: f64,
+}
+
+/// Row order `P` of LU with partial pivoting of `j` (the pivot choice of
+/// [`small::solve6`]): `P j` factors without pivoting.
+fn pivot_order(mut j: [[f64; 6]; 6]) -> [usize; 6] {
+    let mut perm = [0, 1, 2, 3, 4, 5];
+    for k in 0..6 {
+        let mut p = k;
+        for i in (k + 1)..6 {
+            if j[i][k].abs() > j[p][k].abs() {
+                p = i;
+            }
+        }
+        j.swap(p, k);
+        perm.swap(p, k);
+        if j[k][k] != 0.0 {
+            for i in (k + 1)..6 {
+                let f = j[i][k] / j[k][k];
+                for c in k..6 {
+                    j[i][c] = j[i][c] - f * j[k][c];
+                }
+            }
+        }
+    }
+    perm
+}
+
+/// `j d = r` by LU without pivoting on the rows in the order `perm` (straight-line code,
+/// the same in lanes); a zero pivot gives non-finite values.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn solve6_in_order<T: Num>(j: &[[T; 6]; 6], r: &[T; 6], perm: &[usize; 6]) -> [T; 6] {
+    let mut a = *j;
+    let mut b = *r;
+    for i in 0..6 {
+        a[i] = j[perm[i]];
+        b[i] = r[perm[i]];
+    }
+    let one = b[0].k(1.0);
+    for k in 0..6 {
+        let inv = one / a[k][k];
+        for i in (k + 1)..6 {
+            let f = a[i][k] * inv;
+            for c in (k + 1)..6 {
+                a[i][c] = a[i][c] - a[k][c] * f;
+            }
+            b[i] = b[i] - b[k] * f;
+        }
+    }
+    for i in (0..6).rev() {
+        let x = b[i] / a[i][i];
+        b[i] = x;
+        for r in 0..i {
+            b[r] = b[r] - x * a[r][i];
+        }
+    }
+    b
+}
+
+impl Nominal6 {
+    fn new(model: &CableModel, data: &CableData, jinv: &[f64], pose: &[f64; 6]) -> Self {
+        let r0 = data.rot;
+        let mut j = [[0.0f64; 6]; 6];
+        let mut flat = vec![0.0; 36];
+        jacobian_into(data, &mut flat);
+        for (i, row) in j.iter_mut().enumerate() {
+            row.copy_from_slice(&flat[6 * i..6 * i + 6]);
+        }
+        Nominal6 {
+            a: std::array::from_fn(|i| model.base[i].into()),
+            b: std::array::from_fn(|i| model.platform[i].into()),
+            len: std::array::from_fn(|i| data.lengths[i]),
+            u: std::array::from_fn(|i| data.u[i].into()),
+            w: std::array::from_fn(|i| (r0.transpose() * data.u[i]).into()),
+            jinv: std::array::from_fn(|k| std::array::from_fn(|i| jinv[6 * k + i])),
+            perm: pivot_order(j),
+            p: [pose[0], pose[1], pose[2]],
+            rot: rows_of_matrix(&r0),
+        }
+    }
+
+    /// The exact FK of the robot perturbed by the draws `e = [δl (6), δb (18), δa (18)]`
+    /// (one sample per lane), as a fixed sequence of operations: the first-order solution
+    /// `J_l⁻¹ (δl − (R₀ᵀu_i)·δb_i + u_i·δa_i)` (the linear model, no residual evaluation),
+    /// then two Newton steps (exact Jacobian, LU in the nominal pivot order) and the bound
+    /// of [`step_bound`] after the second. The bound is ∞ / NaN where a step was too large
+    /// for the series of [`exp_so3_small`] or not finite; such samples take
+    /// [`Nominal6::fk_fallback`].
+    #[inline(always)]
+    fn two_steps<T: Num>(&self, e: &[T; 42]) -> ([T; 3], [[T; 3]; 3], T, T) {
+        let z = e[0];
+        let (mut a, mut b, mut len, mut mis) = ([[z; 3]; 6], [[z; 3]; 6], [z; 6], [z; 6]);
+        for i in 0..6 {
+            let mut w_db = z.k(self.w[i][0]) * e[6 + 3 * i];
+            let mut u_da = z.k(self.u[i][0]) * e[24 + 3 * i];
+            for k in 0..3 {
+                a[i][k] = z.k(self.a[i][k]) + e[24 + 3 * i + k];
+                b[i][k] = z.k(self.b[i][k]) + e[6 + 3 * i + k];
+                if k > 0 {
+                    w_db = w_db + z.k(self.w[i][k]) * e[6 + 3 * i + k];
+                    u_da = u_da + z.k(self.u[i][k]) * e[24 + 3 * i + k];
+                }
+            }
+            len[i] = z.k(self.len[i]) + e[i];
+            mis[i] = e[i] - w_db + u_da;
+        }
+        let mut d = [z; 6];
+        for k in 0..6 {
+            d[k] = z.k(self.jinv[k][0]) * mis[0];
+            for i in 1..6 {
+                d[k] = d[k] + z.k(self.jinv[k][i]) * mis[i];
+            }
+        }
+        let mut rot0 = [[z; 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                rot0[r][c] = z.k(self.rot[r][c]);
+            }
+        }
+        let lim = z.k(1e-2);
+        let inf = z.k(f64::INFINITY);
+        let (e1, t2) = exp_so3_small(&[d[3], d[4], d[5]]);
+        let mut valid = t2.if_lt(lim, z.k(0.0), inf);
+        let mut p = [z.k(self.p[0]) + d[0], z.k(self.p[1]) + d[1], z.k(self.p[2]) + d[2]];
+        let mut rot = mat_mul(&e1, &rot0);
+        let s = anchor_reach(&b);
+        let mut bound = inf;
+        for _ in 0..2 {
+            let ev = residual_rows(&a, &b, &len, &p, &rot);
+            let step = solve6_in_order(&ev.j, &ev.r, &self.perm);
+            bound = step_bound(&ev, &step, s, inf);
+            let (e, t2) = exp_so3_small(&[step[3], step[4], step[5]]);
+            valid = t2.if_lt(lim, valid, inf);
+            p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
+            rot = mat_mul(&e, &rot);
+        }
+        let mut scale = z.k(1.0);
+        for l in len {
+            scale = l.abs().max_(scale);
+        }
+        (p, rot, bound + valid, z.k(1e-13) * scale)
+    }
+
+    /// [`Nominal6::two_steps`] of one sample.
+    #[inline]
+    fn two_steps_one(&self, e: &[f64; 42]) -> Fk6 {
+        let (p, rot, bound, tol) = self.two_steps(e);
+        Fk6 { p, rot, bound, tol }
+    }
+
+    /// [`Nominal6::two_steps`] of four samples in one AVX2 register (draw j of lane k in
+    /// `e4[j][k]`; each lane bitwise [`Nominal6::two_steps_one`]).
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn two_steps_quad(&self, e4: &[[f64; 4]; 42], o4: &mut [Fk6]) {
+        {
+            let mut x = [F4::splat(0.0); 42];
+            for (xj, ej) in x.iter_mut().zip(e4) {
+                *xj = F4::new(*ej);
+            }
+            let (p, rot, bound, tol) = self.two_steps(&x);
+            let (bound, tol) = (bound.to_array(), tol.to_array());
+            for (lane, o) in o4.iter_mut().enumerate() {
+                o.bound = bound[lane];
+                o.tol = tol[lane];
+            }
+            for c in 0..3 {
+                let pc = p[c].to_array();
+                for (lane, o) in o4.iter_mut().enumerate() {
+                    o.p[c] = pc[lane];
+                }
+                for k in 0..3 {
+                    let rk = rot[c][k].to_array();
+                    for (lane, o) in o4.iter_mut().enumerate() {
+                        o.rot[c][k] = rk[lane];
+                    }
+                }
+            }
+        }
+    }
+
+    /// The FK of a sample whose [`Nominal6::two_steps`] bound misses the tolerance (large
+    /// errors): [`cable_fk_newton`] from the nominal pose.
+    #[cold]
+    fn fk_fallback(&self, e: &[f64; 42]) -> FkOut {
+        let base: [Vector3<f64>; 6] = std::array::from_fn(|i| Vector3::new(self.a[i][0] + e[24 + 3 * i], self.a[i][1] + e[25 + 3 * i], self.a[i][2] + e[26 + 3 * i]));
+        let plat: [Vector3<f64>; 6] = std::array::from_fn(|i| Vector3::new(self.b[i][0] + e[6 + 3 * i], self.b[i][1] + e[7 + 3 * i], self.b[i][2] + e[8 + 3 * i]));
+        let len: [f64; 6] = std::array::from_fn(|i| self.len[i] + e[i]);
+        let r0 = fk_out(&self.p, &self.rot, 0.0, 0, Status::Ok);
+        cable_fk_newton(&base, &plat, &len, r0.p, r0.rot, 50)
+    }
+
+    /// The pose error `[δp, φ]` and status of a sample from its [`Fk6`].
+    #[inline]
+    fn finish(&self, e: impl Fn() -> [f64; 42], fk: &Fk6) -> ([f64; 6], Status) {
+        let out = if fk.bound <= fk.tol { fk_out(&fk.p, &fk.rot, fk.bound, 2, Status::Ok) } else { self.fk_fallback(&e()) };
+        let r0 = fk_out(&self.p, &self.rot, 0.0, 0, Status::Ok).rot;
+        let phi = rotation_error(&out.rot, &r0);
+        let dp = [out.p.x - self.p[0], out.p.y - self.p[1], out.p.z - self.p[2]];
+        if out.status == Status::Singular {
+            ([f64::NAN; 6], out.status)
+        } else {
+            ([dp[0], dp[1], dp[2], phi.x, phi.y, phi.z], out.status)
+        }
+    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1287,9 +1910,9 @@ mod tests {
 
     #[test]
     fn exp_so3_matches_rodrigues_on_both_branches() {
-        for &t in &[0.0, 1e-12, 1e-6, 1e-3, 0.0099, 0.0101, 0.3, 2.0] {
+        for &t in &[0.0, 1e-12, 1e-6, 1e-3, 0.0099, 0.0101, 0.05, 0.0999, 0.1001, 0.3, 2.0] {
             let phi = Vector3::new(0.48, -0.6, 0.64) * t; // unit direction
-            let r = exp_so3(phi);
+            let r = Matrix3::from_fn(|i, j| exp_so3(&[phi.x, phi.y, phi.z])[i][j]);
             let want = Rotation3::new(phi).into_inner();
             assert!((r - want).abs().max() < 4e-16, "θ = {t}: {}", (r - want).abs().max());
             assert!((r.transpose() * r - Matrix3::identity()).abs().max() < 4e-16);
@@ -1380,6 +2003,138 @@ mod tests {
         for k in 0..6 {
             assert!((p[k] - pose[k]).abs() < 1e-9);
         }
+    }
+
+    #[test]
+    fn fill_draws_what_draw_draws() {
+        let sig: Vec<f64> = (0..5000).map(|k| 0.5 + (k % 7) as f64).collect();
+        for dist in [Distribution::Normal, Distribution::Uniform] {
+            let (mut a, mut b) = (SampleRng::new(3, 9), SampleRng::new(3, 9));
+            let mut got = vec![0.0; sig.len()];
+            a.fill(dist, &sig, &mut got);
+            let want: Vec<f64> = sig.iter().map(|s| dist.draw(&mut b, *s)).collect();
+            assert_eq!(got.iter().map(|v| v.to_bits()).collect::<Vec<_>>(), want.iter().map(|v| v.to_bits()).collect::<Vec<_>>());
+            assert_eq!(a.uniform().to_bits(), b.uniform().to_bits());
+        }
+        // four streams per AVX2 register: bitwise the scalar streams (2000 quads × 42
+        // draws: about a thousand lanes take the wedge / tail path)
+        #[cfg(target_arch = "x86_64")]
+        if small::has_avx2() {
+            let sig: [f64; 42] = std::array::from_fn(|j| 0.01 + j as f64);
+            let mut rare = 0;
+            for q in 0..2000u64 {
+                let mut states = [0, 1, 2, 3].map(|k| SampleRng::new(5, 4 * q + k).state);
+                let mut out = [[0.0; 4]; 42];
+                unsafe { fill_normal4(&mut states, &sig, &mut out) };
+                for k in 0..4 {
+                    let mut rng = SampleRng::new(5, 4 * q + k as u64);
+                    let mut want = [0.0; 42];
+                    rng.fill(Distribution::Normal, &sig, &mut want);
+                    for j in 0..42 {
+                        assert_eq!(out[j][k].to_bits(), want[j].to_bits(), "quad {q} lane {k} draw {j}");
+                        rare += usize::from((out[j][k] / sig[j]).abs() > 3.0);
+                    }
+                    assert_eq!(states[k], rng.state);
+                }
+            }
+            assert!(rare > 500, "{rare}");
+        }
+    }
+
+    /// The exact-FK Monte Carlo samples (6 cables: first-order start, bounded Newton in
+    /// lanes, fallback) against Gauss-Newton of the same perturbed robot from the nominal
+    /// pose, and the residual of the perturbed robot at the returned pose (recomputed
+    /// with nalgebra from the sample itself).
+    #[test]
+    fn monte_carlo_fk6_matches_newton_on_the_same_draws() {
+        let model = CableModel::fast_2001();
+        let pose = [1.0, -2.0, -148.0, 0.02, -0.01, 0.03];
+        let mut data = CableData::new(&model);
+        assert_eq!(inverse_kinematics(&model, &mut data, &pose), Status::Ok);
+        let (mut jac, mut jinv) = (vec![0.0; 36], vec![0.0; 36]);
+        assert_eq!(jl_inverse(&data, 6, &mut jac, &mut jinv), Status::Ok);
+        let nom = Nominal6::new(&model, &data, &jinv, &pose);
+        let p0 = Vector3::new(pose[0], pose[1], pose[2]);
+        let r0 = data.rot;
+        // Su's tolerances as 3 sigma, then errors 9 × larger (some samples take the
+        // fallback); 403 samples: the last 3 go one by one
+        for (dl, dp) in [(0.1 / 3.0, 0.01 / 3.0), (0.3, 0.03)] {
+            let mc = cable_monte_carlo(&model, &pose, 403, &fast_tol(dl, dp), 7, Distribution::Normal, McMethod::Fk, true, Threads::Exactly(1)).unwrap();
+            let mut compared = 0;
+            for k in 0..403 {
+                let e = &mc.draws[42 * k..42 * k + 42];
+                let base: Vec<Vector3<f64>> = (0..6).map(|i| model.base[i] + Vector3::new(e[24 + 3 * i], e[25 + 3 * i], e[26 + 3 * i])).collect();
+                let plat: Vec<Vector3<f64>> = (0..6).map(|i| model.platform[i] + Vector3::new(e[6 + 3 * i], e[7 + 3 * i], e[8 + 3 * i])).collect();
+                let lens: Vec<f64> = (0..6).map(|i| data.lengths[i] + e[i]).collect();
+                let newton = cable_fk_newton(&base, &plat, &lens, p0, r0, 50);
+                let x = &mc.samples[6 * k..6 * k + 6];
+                // where Newton from the nominal pose converges, the same pose (Newton can
+                // fail to converge on the largest errors; then the sample's residual is
+                // checked alone)
+                if newton.status == Status::Ok {
+                    assert_eq!(mc.status[k], 0, "sample {k} ({dl})");
+                    compared += 1;
+                    let phi = rotation_error(&newton.rot, &r0);
+                    let want = [newton.p.x - p0.x, newton.p.y - p0.y, newton.p.z - p0.z, phi.x, phi.y, phi.z];
+                    for c in 0..6 {
+                        assert!((x[c] - want[c]).abs() < 1e-9, "sample {k}: {x:?} vs {want:?}");
+                    }
+                }
+                if mc.status[k] != 0 {
+                    continue;
+                }
+                let p = p0 + Vector3::new(x[0], x[1], x[2]);
+                let rot = Rotation3::new(Vector3::new(x[3], x[4], x[5])).into_inner() * r0;
+                let scale = lens.iter().fold(1.0f64, |s, v| s.max(*v));
+                let res = (0..6).map(|i| ((p + rot * plat[i] - base[i]).norm() - lens[i]).abs()).fold(0.0, f64::max);
+                assert!(res <= 2e-13 * scale, "sample {k}: residual {res}");
+            }
+            assert!(compared > 300, "{compared}");
+            // the large errors exercise the fallback: some samples miss the two-step bound
+            if dl > 0.1 {
+                let fb = (0..403).filter(|&k| {
+                    let e: [f64; 42] = mc.draws[42 * k..42 * k + 42].try_into().unwrap();
+                    let f = nom.two_steps_one(&e);
+                    !(f.bound <= f.tol)
+                });
+                assert!(fb.count() > 0);
+            }
+        }
+    }
+
+    #[test]
+    fn fk6_lanes_are_bitwise_the_scalar_path() {
+        if !small::has_avx2() {
+            return;
+        }
+        let model = CableModel::fast_2001();
+        let pose = [0.5, 1.0, -149.0, -0.01, 0.02, 0.0];
+        let mut s0 = CableScratch::new(&model);
+        assert_eq!(inverse_kinematics(&model, &mut s0.data, &pose), Status::Ok);
+        assert_eq!(jl_inverse(&s0.data, 6, &mut s0.jac, &mut s0.jinv), Status::Ok);
+        let nom = Nominal6::new(&model, &s0.data, &s0.jinv, &pose);
+        // small, large and huge errors (the last give non-finite or infinite bounds)
+        let sig: Vec<f64> = [0.03; 6].into_iter().chain([0.003; 36]).collect();
+        let es: Vec<[f64; 42]> = (0..96)
+            .map(|k| {
+                let mut e = [0.0; 42];
+                SampleRng::new(1, k).fill(Distribution::Normal, &sig, &mut e);
+                e.map(|v| v * [1.0, 30.0, 1e4][k as usize % 3])
+            })
+            .collect();
+        let mut quads = vec![Fk6 { p: [0.0; 3], rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 }; 96];
+        for (e, o) in es.chunks_exact(4).zip(quads.chunks_exact_mut(4)) {
+            let e4: [[f64; 4]; 42] = std::array::from_fn(|j| std::array::from_fn(|k| e[k][j]));
+            unsafe { nom.two_steps_quad(&e4, o) };
+        }
+        let bits = |f: &Fk6| (f.p.map(f64::to_bits), f.rot.map(|r| r.map(f64::to_bits)), f.bound.to_bits(), f.tol.to_bits());
+        let mut ok = 0;
+        for (e, q) in es.iter().zip(&quads) {
+            let one = nom.two_steps_one(e);
+            assert_eq!(bits(q), bits(&one));
+            ok += usize::from(one.bound <= 3e-11);
+        }
+        assert!(ok >= 32, "{ok}");
     }
 
     #[test]
