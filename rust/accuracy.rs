@@ -957,7 +957,7 @@ pub fn cable_monte_carlo_exec(
 #[allow(clippy::too_many_arguments)]
 fn cable_mc_fk6(nom: &Nominal6, n: usize, sigmas: &[f64], seed: u64, dist: Distribution, return_draws: bool, exec: &Exec<'_>, v: McOut<'_>, st: &mut [u8]) -> Result<Done> {
     let avx2 = small::has_avx2();
-    let zero = Fk6 { p: [0.0; 3], rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 };
+    let zero = Fk6 { x: [0.0; 6], log_ok: 0.0, rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 };
     let init = || (vec![[[0.0f64; 4]; 42]; batch::CHUNK.div_ceil(4)], vec![zero; batch::CHUNK]);
     let sig: &[f64; 42] = sigmas.try_into().map_err(|_| Error::Invalid("internal: 42 standard deviations".into()))?;
     batch::run_chunks(exec, &Index(n), v, st, init, |(es, fks), first, mut o, st| {
@@ -1090,10 +1090,48 @@ struct Nominal6 {
     rot: Rows3,
 }
 
+/// [`Fk6`] in lanes.
+struct Fk6Lanes<T> {
+    x: [T; 6],
+    log_ok: T,
+    rot: [[T; 3]; 3],
+    bound: T,
+    tol: T,
+}
+
+/// `φ` with `exp([φ]×) = R R₀ᵀ` for a rotation by less than about 0.1 rad: with
+/// `E = R R₀ᵀ`, `v = vee(E − Eᵀ)/2 = sin θ · axis` and `φ = v · asin(s)/s`, `s = |v|`, from
+/// the series of `asin(s)/s` to s¹⁴ (truncation below 2e-18 for s < 0.1). Also returns 1
+/// where that holds (s² < 0.01 and trace E > 2, i.e. θ < 60°), else 0 (then φ is not used).
+#[inline(always)]
+fn small_log<T: Num>(rot: &[[T; 3]; 3], rot0: &[[T; 3]; 3]) -> ([T; 3], T) {
+    let mut e = *rot;
+    for i in 0..3 {
+        for j in 0..3 {
+            e[i][j] = rot[i][0] * rot0[j][0] + rot[i][1] * rot0[j][1] + rot[i][2] * rot0[j][2];
+        }
+    }
+    let h = e[0][0].k(0.5);
+    let v = [(e[2][1] - e[1][2]) * h, (e[0][2] - e[2][0]) * h, (e[1][0] - e[0][1]) * h];
+    let s2 = dot3(&v, &v);
+    // asin(s)/s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ, by Horner from the s¹⁴ term
+    let coef = [1.0, 1.0 / 6.0, 3.0 / 40.0, 5.0 / 112.0, 35.0 / 1152.0, 63.0 / 2816.0, 231.0 / 13312.0, 143.0 / 10240.0];
+    let mut f = s2.k(coef[7]);
+    for c in coef[..7].iter().rev() {
+        f = s2.k(*c) + s2 * f;
+    }
+    let trace = e[0][0] + e[1][1] + e[2][2];
+    let (one, zero) = (s2.k(1.0), s2.k(0.0));
+    let ok = s2.if_lt(s2.k(1e-2), s2.k(2.0).if_lt(trace, one, zero), zero);
+    ([v[0] * f, v[1] * f, v[2] * f], ok)
+}
+
 /// A pose from [`Nominal6::two_steps`] and the bound of its residual.
 #[derive(Clone, Copy)]
 struct Fk6 {
-    p: [f64; 3],
+    /// `[p − p₀, φ]` (φ from [`small_log`], valid where `log_ok` is 1).
+    x: [f64; 6],
+    log_ok: f64,
     rot: Rows3,
     bound: f64,
     /// The stopping tolerance `1e-13 · max(1, max L)`.
@@ -1187,7 +1225,7 @@ impl Nominal6 {
     /// for the series of [`exp_so3_small`] or not finite; such samples take
     /// [`Nominal6::fk_fallback`].
     #[inline(always)]
-    fn two_steps<T: Num>(&self, e: &[T; 42]) -> ([T; 3], [[T; 3]; 3], T, T) {
+    fn two_steps<T: Num>(&self, e: &[T; 42]) -> Fk6Lanes<T> {
         let z = e[0];
         let (mut a, mut b, mut len, mut mis) = ([[z; 3]; 6], [[z; 3]; 6], [z; 6], [z; 6]);
         for i in 0..6 {
@@ -1238,14 +1276,16 @@ impl Nominal6 {
         for l in len {
             scale = l.abs().max_(scale);
         }
-        (p, rot, bound + valid, z.k(1e-13) * scale)
+        let (phi, log_ok) = small_log(&rot, &rot0);
+        let x = [p[0] - z.k(self.p[0]), p[1] - z.k(self.p[1]), p[2] - z.k(self.p[2]), phi[0], phi[1], phi[2]];
+        Fk6Lanes { x, log_ok, rot, bound: bound + valid, tol: z.k(1e-13) * scale }
     }
 
     /// [`Nominal6::two_steps`] of one sample.
     #[inline]
     fn two_steps_one(&self, e: &[f64; 42]) -> Fk6 {
-        let (p, rot, bound, tol) = self.two_steps(e);
-        Fk6 { p, rot, bound, tol }
+        let f = self.two_steps(e);
+        Fk6 { x: f.x, log_ok: f.log_ok, rot: f.rot, bound: f.bound, tol: f.tol }
     }
 
     /// [`Nominal6::two_steps`] of four samples in one AVX2 register (draw j of lane k in
@@ -1261,19 +1301,22 @@ impl Nominal6 {
             for (xj, ej) in x.iter_mut().zip(e4) {
                 *xj = F4::new(*ej);
             }
-            let (p, rot, bound, tol) = self.two_steps(&x);
-            let (bound, tol) = (bound.to_array(), tol.to_array());
+            let f = self.two_steps(&x);
+            let (bound, tol, ok) = (f.bound.to_array(), f.tol.to_array(), f.log_ok.to_array());
             for (lane, o) in o4.iter_mut().enumerate() {
                 o.bound = bound[lane];
                 o.tol = tol[lane];
+                o.log_ok = ok[lane];
+            }
+            for c in 0..6 {
+                let xc = f.x[c].to_array();
+                for (lane, o) in o4.iter_mut().enumerate() {
+                    o.x[c] = xc[lane];
+                }
             }
             for c in 0..3 {
-                let pc = p[c].to_array();
-                for (lane, o) in o4.iter_mut().enumerate() {
-                    o.p[c] = pc[lane];
-                }
                 for k in 0..3 {
-                    let rk = rot[c][k].to_array();
+                    let rk = f.rot[c][k].to_array();
                     for (lane, o) in o4.iter_mut().enumerate() {
                         o.rot[c][k] = rk[lane];
                     }
@@ -1296,8 +1339,16 @@ impl Nominal6 {
     /// The pose error `[δp, φ]` and status of a sample from its [`Fk6`].
     #[inline]
     fn finish(&self, e: impl Fn() -> [f64; 42], fk: &Fk6) -> ([f64; 6], Status) {
-        let out = if fk.bound <= fk.tol { fk_out(&fk.p, &fk.rot, fk.bound, 2, Status::Ok) } else { self.fk_fallback(&e()) };
         let r0 = fk_out(&self.p, &self.rot, 0.0, 0, Status::Ok).rot;
+        if fk.bound <= fk.tol {
+            let mut x = fk.x;
+            if fk.log_ok != 1.0 {
+                let phi = rotation_error(&fk_out(&self.p, &fk.rot, 0.0, 0, Status::Ok).rot, &r0);
+                x[3..].copy_from_slice(phi.as_slice());
+            }
+            return (x, Status::Ok);
+        }
+        let out = self.fk_fallback(&e());
         let phi = rotation_error(&out.rot, &r0);
         let dp = [out.p.x - self.p[0], out.p.y - self.p[1], out.p.z - self.p[2]];
         if out.status == Status::Singular {
@@ -2122,12 +2173,12 @@ mod tests {
                 e.map(|v| v * [1.0, 30.0, 1e4][k as usize % 3])
             })
             .collect();
-        let mut quads = vec![Fk6 { p: [0.0; 3], rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 }; 96];
+        let mut quads = vec![Fk6 { x: [0.0; 6], log_ok: 0.0, rot: [[0.0; 3]; 3], bound: 0.0, tol: 0.0 }; 96];
         for (e, o) in es.chunks_exact(4).zip(quads.chunks_exact_mut(4)) {
             let e4: [[f64; 4]; 42] = std::array::from_fn(|j| std::array::from_fn(|k| e[k][j]));
             unsafe { nom.two_steps_quad(&e4, o) };
         }
-        let bits = |f: &Fk6| (f.p.map(f64::to_bits), f.rot.map(|r| r.map(f64::to_bits)), f.bound.to_bits(), f.tol.to_bits());
+        let bits = |f: &Fk6| (f.x.map(f64::to_bits), f.log_ok.to_bits(), f.rot.map(|r| r.map(f64::to_bits)), f.bound.to_bits(), f.tol.to_bits());
         let mut ok = 0;
         for (e, q) in es.iter().zip(&quads) {
             let one = nom.two_steps_one(e);
@@ -2135,6 +2186,23 @@ mod tests {
             ok += usize::from(one.bound <= 3e-11);
         }
         assert!(ok >= 32, "{ok}");
+    }
+
+    #[test]
+    fn small_log_inverts_exp_and_flags_large_angles() {
+        let r0 = rotation_zyx(0.3, -0.2, 0.1);
+        let r0 = rows_of_matrix(&r0);
+        for &t in &[0.0, 1e-9, 1e-4, 0.02, 0.06, 0.0999, 0.1003, 1.2, 3.0, 3.1] {
+            let phi = Vector3::new(0.48, -0.6, 0.64) * t;
+            // rotation by φ (nalgebra's Rodrigues) after R₀
+            let rot = mat_mul(&rows_of_matrix(&Rotation3::new(phi).into_inner()), &r0);
+            let (got, ok) = small_log(&rot, &r0);
+            assert_eq!(ok == 1.0, t < 0.1002, "θ = {t}"); // sin θ < 0.1
+            if ok == 1.0 {
+                let err = (Vector3::from(got) - phi).abs().max();
+                assert!(err < 2e-16 + 4e-16 * t, "θ = {t}: {err}");
+            }
+        }
     }
 
     #[test]
