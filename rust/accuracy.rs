@@ -22,7 +22,10 @@
 //! **Monte Carlo**: samples are generated here from a seed with a counter-based generator
 //! (SplitMix64 keyed by `(seed, sample index)`), so sample k is the same whatever the
 //! thread count or chunking; method "fk" solves the exact straight-line (resp. closure)
-//! forward kinematics of the perturbed robot by Newton from the nominal pose.
+//! forward kinematics of the perturbed robot by Newton from the nominal pose; for 6 cables
+//! from the first-order solution instead, two Newton steps whose Taylor-remainder bound
+//! replaces a confirming residual evaluation, four samples per AVX2 register (each lane
+//! bitwise the scalar path), Newton from the nominal pose when the bound misses.
 
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Flat, Index, RowInput, Threads};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
@@ -2109,8 +2112,8 @@ mod tests {
         let r0 = data.rot;
         // Su's tolerances as 3 sigma, then errors 9 × larger (some samples take the
         // fallback); 403 samples: the last 3 go one by one
-        for (dl, dp) in [(0.1 / 3.0, 0.01 / 3.0), (0.3, 0.03)] {
-            let mc = cable_monte_carlo(&model, &pose, 403, &fast_tol(dl, dp), 7, Distribution::Normal, McMethod::Fk, true, Threads::Exactly(1)).unwrap();
+        for (dl, dp, dist) in [(0.1 / 3.0, 0.01 / 3.0, Distribution::Normal), (0.3, 0.03, Distribution::Normal), (0.1 / 3.0, 0.01 / 3.0, Distribution::Uniform)] {
+            let mc = cable_monte_carlo(&model, &pose, 403, &fast_tol(dl, dp), 7, dist, McMethod::Fk, true, Threads::Exactly(1)).unwrap();
             let mut compared = 0;
             for k in 0..403 {
                 let e = &mc.draws[42 * k..42 * k + 42];
