@@ -717,6 +717,7 @@ fn residual_rows<T: Num>(a: &[[T; 3]; 6], b: &[[T; 3]; 6], len: &[T; 6], p: &[T;
 /// `ev`) (see [`cable_fk6_newton`]): the solve's defect `|r − J d|` plus Taylor's
 /// remainder; `far` (∞ in lanes' type) when the step may reach a zero-length cable.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)]
 fn step_bound<T: Num>(ev: &Rows6<T>, d: &[T; 6], s: T, far: T) -> T {
     let dp = norm3(&[d[0], d[1], d[2]]);
     let phi = norm3(&[d[3], d[4], d[5]]);
@@ -1143,6 +1144,7 @@ struct Fk6 {
 
 /// Row order `P` of LU with partial pivoting of `j` (the pivot choice of
 /// [`small::solve6`]): `P j` factors without pivoting.
+#[allow(clippy::needless_range_loop)]
 fn pivot_order(mut j: [[f64; 6]; 6]) -> [usize; 6] {
     let mut perm = [0, 1, 2, 3, 4, 5];
     for k in 0..6 {
@@ -1158,7 +1160,7 @@ fn pivot_order(mut j: [[f64; 6]; 6]) -> [usize; 6] {
             for i in (k + 1)..6 {
                 let f = j[i][k] / j[k][k];
                 for c in k..6 {
-                    j[i][c] = j[i][c] - f * j[k][c];
+                    j[i][c] -= f * j[k][c];
                 }
             }
         }
@@ -1228,6 +1230,7 @@ impl Nominal6 {
     /// for the series of [`exp_so3_small`] or not finite; such samples take
     /// [`Nominal6::fk_fallback`].
     #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
     fn two_steps<T: Num>(&self, e: &[T; 42]) -> Fk6Lanes<T> {
         let z = e[0];
         let (mut a, mut b, mut len, mut mis) = ([[z; 3]; 6], [[z; 3]; 6], [z; 6], [z; 6]);
