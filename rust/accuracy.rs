@@ -1692,52 +1692,41 @@ fn pairwise_sum(a: &[f64]) -> f64 {
 
 /// Percentiles `qs` (in [0, 100]) of `v` by numpy's default (`method="linear"`, Hyndman &
 /// Fan type 7), with numpy's interpolation formula, so the values match `np.percentile`
-/// bit for bit; NaN if `v` holds a NaN. `v` is reordered (selection, O(n) per percentile).
+/// bit for bit; NaN if `v` holds a NaN. `v` is reordered.
+///
+/// The floor positions of all `qs` are placed by one multi-selection ([`multi_select`]:
+/// the position nearest the middle first, then each side with its own, so the 50/95/99 %
+/// of a Monte Carlo summary cost ≈ 1.55 n element visits instead of three full
+/// selections); the next order statistic above a floor position is the minimum of the
+/// block up to the next placed position, that position included. Order statistics do not
+/// depend on how they are found, so the values are the same as before, bit for bit.
 fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
     let n = v.len();
-    if v.iter().any(|x| x.is_nan()) {
+    if n == 0 || v.iter().any(|x| x.is_nan()) {
         out.fill(f64::NAN);
         return;
     }
-    // (q index, floor index) by decreasing floor index: each selection works in the part
-    // left of the previous one (everything right of it is >= it)
-    let mut order: Vec<(usize, usize, f64)> = qs
-        .iter()
-        .enumerate()
-        .map(|(i, &q)| {
-            let virt = (n as f64 - 1.0) * (q / 100.0);
-            let lo = if virt >= n as f64 - 1.0 { n - 1 } else if virt < 0.0 { 0 } else { virt.floor() as usize };
-            (i, lo, virt)
-        })
-        .collect();
-    order.sort_by(|a, b| b.1.cmp(&a.1));
-    let mut bound = n;
-    let mut right_min = f64::INFINITY; // min of v[bound..]
-    let mut last: Option<(usize, f64, f64)> = None; // (lo, v[lo], v[lo + 1])
-    for &(i, lo, virt) in &order {
-        let (a, b) = match last {
-            Some((l, a, b)) if l == lo => (a, b),
-            _ => {
-                let part = &mut v[..bound];
-                let (_, nth, right) = part.select_nth_unstable_by(lo, |x, y| x.total_cmp(y));
-                let a = *nth;
-                let mut b = right_min;
-                for &x in right.iter() {
-                    if x < b {
-                        b = x;
-                    }
-                }
-                right_min = a;
-                bound = lo;
-                (a, b)
-            }
-        };
-        last = Some((lo, a, b));
+    let floor_of = |q: f64| {
+        let virt = (n as f64 - 1.0) * (q / 100.0);
+        let lo = if virt >= n as f64 - 1.0 { n - 1 } else if virt < 0.0 { 0 } else { virt.floor() as usize };
+        (lo, virt)
+    };
+    let mut pos: Vec<usize> = qs.iter().map(|&q| floor_of(q).0).collect();
+    pos.sort_unstable();
+    pos.dedup();
+    multi_select(v, &pos);
+    for (o, &q) in out.iter_mut().zip(qs) {
+        let (lo, virt) = floor_of(q);
+        let a = v[lo];
         // above the end (and the unreachable below-zero case) numpy takes one order
         // statistic for both neighbours: the interpolation returns it unchanged
-        out[i] = if virt >= n as f64 - 1.0 || virt < 0.0 {
+        *o = if virt >= n as f64 - 1.0 || virt < 0.0 {
             a
         } else {
+            // v[lo + 1 ..= next placed position] holds the next order statistic (its minimum)
+            let k = pos.partition_point(|&p| p <= lo);
+            let end = pos.get(k).map_or(n, |&p| p + 1);
+            let b = v[lo + 1..end].iter().fold(f64::INFINITY, |m, &x| if x < m { x } else { m });
             let t = virt - lo as f64;
             let d = b - a;
             if t >= 0.5 {
@@ -1746,6 +1735,29 @@ fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
                 a + d * t
             }
         };
+    }
+}
+
+/// Places the order statistics at the sorted, distinct positions `pos`: `v[p]` is then the
+/// `p`-th smallest, everything left of it is ≤ it and everything right of it ≥ it. The
+/// position nearest the middle of a block is selected first and each side is then done
+/// with its own positions (a work list, not recursion: a caller's long list of
+/// percentiles cannot exhaust the stack).
+fn multi_select(v: &mut [f64], pos: &[usize]) {
+    // (block start, block end, first position, end of positions)
+    let mut work = vec![(0, v.len(), 0, pos.len())];
+    while let Some((s, e, p0, p1)) = work.pop() {
+        if p0 == p1 {
+            continue;
+        }
+        let ps = &pos[p0..p1];
+        let centre = s + (e - s) / 2;
+        let m = ps.partition_point(|&p| p < centre);
+        let m = if m == ps.len() || (m > 0 && centre - ps[m - 1] < ps[m] - centre) { m - 1 } else { m };
+        let at = ps[m];
+        v[s..e].select_nth_unstable_by(at - s, |x, y| x.total_cmp(y));
+        work.push((s, at, p0, p0 + m));
+        work.push((at + 1, e, p0 + m + 1, p1));
     }
 }
 
@@ -1876,6 +1888,50 @@ fn nan_max0(v: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn percentiles_by_multi_selection_match_a_full_sort() {
+        // order statistics from a full sort (an independent way), numpy's type-7 formula
+        let mut st = 7u64;
+        let mut next = || {
+            st = st.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (st >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for n in [1usize, 2, 3, 5, 17, 100, 1000, 1001, 4000] {
+            let qsets: Vec<Vec<f64>> = vec![
+                vec![50.0, 95.0, 99.0],
+                vec![99.0, 0.0, 100.0, 50.0, 50.0],
+                (0..=200).map(|i| i as f64 * 0.5).collect(),
+                (0..40).map(|_| 100.0 * next()).collect(),
+            ];
+            for qs in qsets {
+                // with ties (a coarse grid) and without
+                let grid = n % 2 == 1;
+                let v: Vec<f64> = (0..n).map(|_| if grid { (next() * 20.0).floor() * 0.25 } else { next() }).collect();
+                let mut sorted = v.clone();
+                sorted.sort_by(|a, b| a.total_cmp(b));
+                let mut work = v.clone();
+                let mut got = vec![0.0; qs.len()];
+                percentiles_linear(&mut work, &qs, &mut got);
+                for (g, &q) in got.iter().zip(&qs) {
+                    let virt = (n as f64 - 1.0) * (q / 100.0);
+                    let lo = (virt.floor() as usize).min(n - 1);
+                    let a = sorted[lo];
+                    let want = if lo + 1 >= n {
+                        a
+                    } else {
+                        let (b, t) = (sorted[lo + 1], virt - lo as f64);
+                        if t >= 0.5 { b - (b - a) * (1.0 - t) } else { a + (b - a) * t }
+                    };
+                    assert_eq!(g.to_bits(), want.to_bits(), "n {n} q {q}: {g} vs {want}");
+                }
+            }
+        }
+        let mut v = vec![1.0, f64::NAN, 2.0];
+        let mut out = [0.0; 2];
+        percentiles_linear(&mut v, &[10.0, 90.0], &mut out);
+        assert!(out.iter().all(|x| x.is_nan()));
+    }
 
     #[test]
     fn mc_summary_order_statistics_and_moments() {
