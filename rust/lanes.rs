@@ -330,6 +330,22 @@ fn transpose4(a: F4, b: F4, c: F4, d: F4) -> [F4; 4] {
     }
 }
 
+/// Four row-major 4-vectors (`s[4k..4k + 4]` = row k) as four lane vectors: element j
+/// of the result holds `s[j]`, `s[4 + j]`, `s[8 + j]`, `s[12 + j]` (loads and shuffles
+/// only, so the lanes carry the input bits).
+///
+/// # Safety
+/// The CPU must support AVX2 (safe to call from AVX2 code).
+#[target_feature(enable = "avx2")]
+#[inline]
+pub fn rows4_to_lanes(s: &[f64; 16]) -> [F4; 4] {
+    // SAFETY: AVX2 (this function's feature); each load reads inside `s` (16 values)
+    unsafe {
+        let ld = |i: usize| F4(_mm256_loadu_pd(s.as_ptr().add(i)));
+        transpose4(ld(0), ld(4), ld(8), ld(12))
+    }
+}
+
 /// Four row-major 6-vectors (`s[6k..6k + 6]` = row k) as six lane vectors: element j
 /// of the result holds `s[j]`, `s[6 + j]`, `s[12 + j]`, `s[18 + j]` (loads and shuffles
 /// only, so the lanes carry the input bits).

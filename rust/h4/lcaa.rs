@@ -18,6 +18,7 @@
 //! the residuals (accurate to ~ε² near a singularity, where `χᵀMχ` would carry ~ε|M|);
 //! `σ = √(λ / (k − 5))` with k lines (k = 6 for the H4, σ = √λ).
 
+use super::lcaa_fused::{kernel, Ctx};
 use super::lines::{line_geometry, H4LineGeometry};
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
@@ -292,6 +293,141 @@ crate::row_outputs! {
     }
 }
 
+/// LCAA of the six governing lines of one pose: the fused kernel
+/// ([`super::lcaa_fused`]: IK, line geometry and the H4 Schur complement in the nacelle
+/// frame, closed-form eigenvalues) where its fast path applies, else
+/// [`line_geometry`] and the Gram LCAA (pseudo-inverse, iterative eigen-solver). Errors
+/// as [`line_geometry`] ([`Status::Singular`] also when the LCAA is undefined).
+pub fn lcaa_pose(model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    lcaa_pose_ctx(&Ctx::new(model, u, branch), model, u, pose, branch)
+}
+
+#[inline(always)]
+fn lcaa_pose_ctx(
+    k: &Ctx,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    pose: &[f64; 4],
+    branch: &[f64; 4],
+) -> std::result::Result<Lcaa, Status> {
+    let o = kernel::<f64>(k, *pose);
+    if o.ok {
+        return Ok(Lcaa {
+            complex: o.complex,
+            axis: o.axis,
+            pitch: o.pitch,
+            eigenvalue: o.eigenvalue,
+            sigma: o.sigma,
+            eigenvalues: o.eigenvalues,
+            degenerate: false,
+        });
+    }
+    general_pose(model, u, pose, branch)
+}
+
+#[inline(never)]
+fn general_pose(model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    let g = line_geometry(model, u, pose, branch)?;
+    lcaa_h4(&governing_line_columns(&g)).ok_or(Status::Singular)
+}
+
+/// Write row `r` of a chunk's outputs.
+fn write_row(o: &mut LcaaOut<'_>, r: usize, res: &std::result::Result<Lcaa, Status>) -> u8 {
+    match res {
+        Ok(l) => {
+            o.complex[6 * r..6 * r + 6].copy_from_slice(&l.complex);
+            o.axis[6 * r..6 * r + 6].copy_from_slice(&l.axis);
+            o.pitch[r] = l.pitch;
+            o.eigenvalue[r] = l.eigenvalue;
+            o.sigma[r] = l.sigma;
+            o.eigenvalues[3 * r..3 * r + 3].copy_from_slice(&l.eigenvalues);
+            o.degenerate[r] = l.degenerate;
+            Status::Ok.code()
+        }
+        Err(st) => {
+            o.complex[6 * r..6 * r + 6].fill(f64::NAN);
+            o.axis[6 * r..6 * r + 6].fill(f64::NAN);
+            o.pitch[r] = f64::NAN;
+            o.eigenvalue[r] = f64::NAN;
+            o.sigma[r] = f64::NAN;
+            o.eigenvalues[3 * r..3 * r + 3].fill(f64::NAN);
+            o.degenerate[r] = false;
+            st.code()
+        }
+    }
+}
+
+/// The LCAA of a chunk of poses (`o` and `status` its rows): [`lcaa_pose`] pose by pose,
+/// or on AVX2 (`avx2` = [`crate::small::has_avx2`]) four poses per register, the poses
+/// the kernel does not accept and the last `n mod 4` by [`lcaa_pose`] — bitwise the same
+/// values.
+#[allow(clippy::too_many_arguments)]
+fn lcaa_block(
+    avx2: bool,
+    k: &Ctx,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    branch: &[f64; 4],
+    poses: &[[f64; 4]],
+    mut o: LcaaOut<'_>,
+    status: &mut [u8],
+) {
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        done = unsafe { lcaa_quads_avx2(k, model, u, branch, poses, &mut o, status) };
+    }
+    let _ = avx2;
+    for r in done..poses.len().min(status.len()) {
+        status[r] = write_row(&mut o, r, &lcaa_pose_ctx(k, model, u, &poses[r], branch));
+    }
+}
+
+/// The groups of four of [`lcaa_block`]; returns the rows done.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lcaa_quads_avx2(
+    k: &Ctx,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    branch: &[f64; 4],
+    poses: &[[f64; 4]],
+    o: &mut LcaaOut<'_>,
+    status: &mut [u8],
+) -> usize {
+    use crate::lanes::{rows4_to_lanes, scatter_rows};
+    let n = poses.len().min(status.len()) / 4 * 4;
+    for base in (0..n).step_by(4) {
+        let quad: &[[f64; 4]; 4] = match poses[base..base + 4].try_into() {
+            Ok(q) => q,
+            Err(_) => return base,
+        };
+        let v = kernel(k, rows4_to_lanes(quad.as_flattened().try_into().unwrap_or(&[f64::NAN; 16])));
+        let okb = v.ok.bits();
+        scatter_rows(&v.complex, &mut o.complex[6 * base..], 6, 0);
+        scatter_rows(&v.axis, &mut o.axis[6 * base..], 6, 0);
+        scatter_rows(&[v.pitch], &mut o.pitch[base..], 1, 0);
+        scatter_rows(&[v.eigenvalue], &mut o.eigenvalue[base..], 1, 0);
+        scatter_rows(&[v.sigma], &mut o.sigma[base..], 1, 0);
+        scatter_rows(&v.eigenvalues, &mut o.eigenvalues[3 * base..], 3, 0);
+        o.degenerate[base..base + 4].fill(false);
+        status[base..base + 4].fill(Status::Ok.code());
+        if okb != 0b1111 {
+            for lane in 0..4 {
+                if okb & (1 << lane) == 0 {
+                    let r = base + lane;
+                    status[r] = write_row(o, r, &lcaa_pose_ctx(k, model, u, &poses[r], branch));
+                }
+            }
+        }
+    }
+    n
+}
+
 /// LCAA of the governing lines at `(N, 4)` poses into caller buffers (see [`lcaa_batch`]).
 pub fn lcaa_into(
     exec: &Exec<'_>,
@@ -302,31 +438,27 @@ pub fn lcaa_into(
     out: LcaaOut<'_>,
     status: &mut [u8],
 ) -> Result<Done> {
+    lcaa_into_with(exec, crate::small::has_avx2(), model, u, poses, branch, out, status)
+}
+
+/// [`lcaa_into`] with the four-pose path on or off (`avx2` must be false without AVX2).
+#[allow(clippy::too_many_arguments)]
+fn lcaa_into_with(
+    exec: &Exec<'_>,
+    avx2: bool,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    out: LcaaOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
     let input = Fixed::<4>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || (), |_, p, mut o| {
-        let res = match line_geometry(model, u, p, branch) {
-            Ok(g) => lcaa_h4(&governing_line_columns(&g)).ok_or(Status::Singular),
-            Err(st) => Err(st),
-        };
-        match res {
-            Ok(l) => {
-                o.complex.copy_from_slice(&l.complex);
-                o.axis.copy_from_slice(&l.axis);
-                o.pitch[0] = l.pitch;
-                o.eigenvalue[0] = l.eigenvalue;
-                o.sigma[0] = l.sigma;
-                o.eigenvalues.copy_from_slice(&l.eigenvalues);
-                o.degenerate[0] = l.degenerate;
-                Status::Ok
-            }
-            Err(st) => {
-                for c in [&mut o.complex, &mut o.axis, &mut o.pitch, &mut o.eigenvalue, &mut o.sigma, &mut o.eigenvalues] {
-                    c.fill(f64::NAN);
-                }
-                o.degenerate[0] = false;
-                st
-            }
-        }
+    let k = Ctx::new(model, u, branch);
+    let avx2 = avx2 && crate::small::has_avx2();
+    batch::run_chunks(exec, &input, out, status, || (), |_, first, o, st| {
+        let rows = &input.as_rows()[first..first + st.len()];
+        lcaa_block(avx2, &k, model, u, branch, rows, o, st)
     })
 }
 

@@ -8,4 +8,5 @@ pub use model::{H4Model, H4Params};
 
 // --- area: singularity ---
 pub mod lcaa;
+mod lcaa_fused;
 pub mod lines;
