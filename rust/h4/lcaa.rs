@@ -576,4 +576,217 @@ mod tests {
         }
         assert!(out.sigma[0] < 1e-4);
     }
+
+    fn lcg(s: &mut u64) -> f64 {
+        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*s >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+
+    /// The chapter robot and one with the rod pairs split differently (E1 = −1, +1, −1, +1).
+    fn models() -> [H4Model; 2] {
+        let m = H4Model::chapter_example();
+        let mut p = m.params();
+        p.e1 = [-1.0, 1.0, -1.0, 1.0];
+        [m, H4Model::new(p).unwrap()]
+    }
+
+    #[test]
+    fn h4_schur_is_the_general_schur_complement() {
+        // S = C + 4h² [e]× A P⁻¹ B [e]×ᵀ (nacelle frame, module doc of lcaa_fused) against
+        // M11 − M12 M22⁻¹ M21 of the six columns of J_S, rotated back to the world frame
+        use crate::h4::lcaa_fused::{geometry, schur};
+        let mut seed = 21u64;
+        for m in models() {
+            let u = m.u;
+            let k = Ctx::new(&m, &u, &[1.0; 4]);
+            let mut n_ok = 0;
+            for _ in 0..300 {
+                let pose = [-15.0 + 30.0 * lcg(&mut seed), -15.0 + 30.0 * lcg(&mut seed), -50.0 + 20.0 * lcg(&mut seed), -3.0 + 6.0 * lcg(&mut seed)];
+                let Ok(g) = line_geometry(&m, &u, &pose, &[1.0; 4]) else { continue };
+                let cols = governing_line_columns(&g);
+                let (mut m11, mut m12, mut m22) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+                for li in &cols {
+                    let l = Vector3::new(li[0], li[1], li[2]);
+                    let lb = Vector3::new(li[3], li[4], li[5]);
+                    m22 += l * l.transpose();
+                    m11 += lb * lb.transpose();
+                    m12 += lb * l.transpose();
+                }
+                let Some(inv) = m22.try_inverse() else { continue };
+                let general = m11 - m12 * inv * m12.transpose();
+                let geo = geometry::<f64>(&k, pose);
+                let sch = schur::<f64>(&k, &geo);
+                assert!(geo.ok && sch.ok);
+                let [s00, s01, s11, s12, s22] = sch.s;
+                let sn = Matrix3::new(s00, s01, 0.0, s01, s11, s12, 0.0, s12, s22);
+                let r = Matrix3::new(geo.cs, -geo.sn, 0.0, geo.sn, geo.cs, 0.0, 0.0, 0.0, 1.0);
+                let world = r * sn * r.transpose();
+                let scale = general.abs().max();
+                assert!((world - general).abs().max() <= 1e-11 * scale, "{world} vs {general}");
+                // the nacelle-frame rod directions are the world ones turned by −θ
+                for i in 0..4 {
+                    let si = r * Vector3::new(geo.s[i][0], geo.s[i][1], geo.s[i][2]);
+                    assert!((si - g.s[i]).norm() < 1e-14);
+                }
+                n_ok += 1;
+            }
+            assert!(n_ok > 100, "{n_ok}");
+        }
+    }
+
+    #[test]
+    fn fused_kernel_agrees_with_the_general_path() {
+        let mut seed = 5u64;
+        for m in models() {
+            let u = m.u;
+            let (mut n_fast, mut n_gen) = (0, 0);
+            for _ in 0..600 {
+                let pose = [-15.0 + 30.0 * lcg(&mut seed), -15.0 + 30.0 * lcg(&mut seed), -50.0 + 20.0 * lcg(&mut seed), -3.0 + 6.0 * lcg(&mut seed)];
+                let b = general_pose(&m, &u, &pose, &[1.0; 4]);
+                let fast = kernel::<f64>(&Ctx::new(&m, &u, &[1.0; 4]), pose).ok;
+                let a = lcaa_pose(&m, &u, &pose, &[1.0; 4]);
+                if !fast {
+                    // not accepted: the general path itself
+                    assert_eq!(a, b);
+                    n_gen += 1;
+                    continue;
+                }
+                n_fast += 1;
+                // against the iterative eigen-solver of the general path; the closed-form
+                // eigenvector (here and in the general fast path) is accurate to about
+                // ε |S| / gap
+                let (a, b) = (a.unwrap(), b.unwrap());
+                let g = line_geometry(&m, &u, &pose, &[1.0; 4]).unwrap();
+                let it = lcaa_lines_impl(&governing_line_columns(&g), false).unwrap();
+                let gap = (it.eigenvalues[1] - it.eigenvalues[0]) / it.eigenvalues[2];
+                let tol = 1e-12 + 2e-13 / gap;
+                for k in 0..6 {
+                    assert!((a.complex[k] - it.complex[k]).abs() < tol * (1.0 + it.complex[k].abs()), "{a:?} {it:?}");
+                    assert!((a.axis[k] - it.axis[k]).abs() < tol * (1.0 + it.axis[k].abs()), "{a:?} {it:?}");
+                }
+                let cbn = (it.complex[3].powi(2) + it.complex[4].powi(2) + it.complex[5].powi(2)).sqrt();
+                assert!((a.pitch - it.pitch).abs() < tol * (1.0 + cbn), "{gap:e} {} {} {a:?}", a.pitch, it.pitch);
+                assert!((a.eigenvalue - b.eigenvalue).abs() <= 1e-8 * b.eigenvalue + 1e-24, "{a:?} {b:?}");
+                for k in 0..3 {
+                    assert!((a.eigenvalues[k] - it.eigenvalues[k]).abs() <= 1e-10 * it.eigenvalues[2]);
+                }
+                assert!(!a.degenerate && !b.degenerate);
+            }
+            assert!(n_fast > 200 && n_gen > 50, "{n_fast} {n_gen}");
+        }
+    }
+
+    #[test]
+    fn near_singular_eigenvalue_from_the_residuals() {
+        // poses approaching the architecture singularity of the chapter (σ → 0): λ of the
+        // fused kernel and of the general path agree far below ε·|S|
+        let m = H4Model::chapter_example();
+        let u = u_chapter();
+        let k = Ctx::new(&m, &u, &[1.0; 4]);
+        let p0 = [-9.581202, -9.413010, 0.0, -1.507961];
+        let mut n = 0;
+        for j in 0..8 {
+            let d = 10f64.powi(-(j as i32));
+            let pose = [p0[0] + d, p0[1] - 0.5 * d, 0.0, p0[3] + 0.3 * d];
+            let a = kernel::<f64>(&k, pose);
+            let b = general_pose(&m, &u, &pose, &[1.0; 4]).unwrap();
+            if !a.ok {
+                continue;
+            }
+            n += 1;
+            assert!((a.eigenvalue - b.eigenvalue).abs() <= 1e-6 * b.eigenvalue + 1e-26, "{d}: {} {}", a.eigenvalue, b.eigenvalue);
+        }
+        assert!(n >= 4, "{n}");
+    }
+
+    /// Poses in and out of the workspace with bad ones: non-finite, unreachable, huge θ
+    /// (the lanes' sin_cos falls back per lane), x = y = θ = 0 (tied eigenvalues: the
+    /// general path), the near-singular chapter pose.
+    fn mixed_poses(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        let bad: [[f64; 4]; 8] = [
+            [f64::NAN, 0.0, -42.0, 0.0],
+            [0.0, 0.0, -42.0, f64::INFINITY],
+            [500.0, 0.0, -42.0, 0.0],
+            [1.0, 2.0, f64::NEG_INFINITY, 0.1],
+            [1.0, -2.0, -40.0, 3.0e7],
+            [0.0, 0.0, -42.0, 0.0],
+            [-9.581202, -9.413010, 0.0, -1.507961],
+            [2.0, 1.0, -42.0, f64::NAN],
+        ];
+        (0..n)
+            .flat_map(|_| {
+                let r = lcg(&mut s);
+                if r < 0.2 {
+                    bad[(lcg(&mut s) * 8.0) as usize % 8]
+                } else {
+                    [-15.0 + 30.0 * lcg(&mut s), -15.0 + 30.0 * lcg(&mut s), -50.0 + 20.0 * lcg(&mut s), -3.0 + 6.0 * lcg(&mut s)]
+                }
+            })
+            .collect()
+    }
+
+    fn run_with(m: &H4Model, poses: &[f64], avx2: bool, threads: Threads) -> LcaaBatch {
+        let n = poses.len() / 4;
+        let mut b = LcaaBatch::alloc(n).unwrap();
+        let (v, st) = b.view();
+        lcaa_into_with(&threads.into(), avx2, m, &m.u, poses, &[1.0; 4], v, st).unwrap();
+        b
+    }
+
+    fn assert_same(a: &LcaaBatch, b: &LcaaBatch) {
+        let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.degenerate, b.degenerate);
+        for (x, y) in [(&a.complex, &b.complex), (&a.axis, &b.axis), (&a.pitch, &b.pitch), (&a.eigenvalue, &b.eigenvalue), (&a.sigma, &b.sigma), (&a.eigenvalues, &b.eigenvalues)] {
+            assert_eq!(bits(x), bits(y));
+        }
+    }
+
+    #[test]
+    fn four_pose_lanes_are_bitwise_the_scalar_path() {
+        for m in models() {
+            // every tail length, bad poses anywhere in a group of four
+            for n in 0..=13 {
+                for seed in 0..6 {
+                    let poses = mixed_poses(n, 100 * n as u64 + seed);
+                    let a = run_with(&m, &poses, true, Threads::Exactly(1));
+                    let b = run_with(&m, &poses, false, Threads::Exactly(1));
+                    assert_same(&a, &b);
+                    // and the scalar path is lcaa_pose row by row
+                    for r in 0..n {
+                        let p: [f64; 4] = poses[4 * r..4 * r + 4].try_into().unwrap();
+                        match lcaa_pose(&m, &m.u, &p, &[1.0; 4]) {
+                            Ok(l) => {
+                                assert_eq!(b.status[r], 0);
+                                assert_eq!(b.complex[6 * r..6 * r + 6].iter().map(|x| x.to_bits()).collect::<Vec<_>>(), l.complex.map(f64::to_bits));
+                                assert_eq!(b.eigenvalue[r].to_bits(), l.eigenvalue.to_bits());
+                            }
+                            Err(st) => assert_eq!(b.status[r], st.code()),
+                        }
+                    }
+                }
+            }
+            // groups with every pattern of accepted / rejected lanes
+            let good = [3.0, -2.0, -42.0, 0.4];
+            let bad = [500.0, 0.0, -42.0, 0.0];
+            for mask in 0..16u32 {
+                let poses: Vec<f64> = (0..4).flat_map(|l| if mask & (1 << l) != 0 { bad } else { good }).collect();
+                let a = run_with(&m, &poses, true, Threads::Exactly(1));
+                assert_same(&a, &run_with(&m, &poses, false, Threads::Exactly(1)));
+                assert_eq!(a.status.iter().filter(|&&s| s == Status::Unreachable.code()).count(), mask.count_ones() as usize);
+            }
+        }
+    }
+
+    #[test]
+    fn serial_and_parallel_agree_bitwise() {
+        let m = H4Model::chapter_example();
+        let poses = mixed_poses(3 * crate::batch::CHUNK + 7, 9);
+        let a = run_with(&m, &poses, true, Threads::Exactly(1));
+        assert_same(&a, &run_with(&m, &poses, true, Threads::Exactly(2)));
+        assert_same(&a, &lcaa_batch(&m, &m.u, &poses, &[1.0; 4], Threads::All).unwrap());
+        let n_ok = a.status.iter().filter(|&&s| s == 0).count();
+        assert!(n_ok > 300, "{n_ok}");
+    }
 }
