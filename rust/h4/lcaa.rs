@@ -17,6 +17,13 @@
 //! on ties); pitch `p = c·c̄`; axis `(c, c̄ − p c)` (a real line); `λ = F(χ)` evaluated from
 //! the residuals (accurate to ~ε² near a singularity, where `χᵀMχ` would carry ~ε|M|);
 //! `σ = √(λ / (k − 5))` with k lines (k = 6 for the H4, σ = √λ).
+//!
+//! The batched H4 LCAA ([`lcaa_into`], [`lcaa_pose`]) runs a fused kernel
+//! ([`super::lcaa_fused`]: the IK, the line geometry and the H4-specific Schur complement
+//! `S = C + 4h² [e]× A P⁻¹ B [e]×ᵀ` of the two rod pairs, tridiagonal in the nacelle frame),
+//! four poses per AVX2 register, each lane bitwise the single-pose path; poses it does
+//! not accept (unreachable, singular, ill-conditioned `M22`, close eigenvalues) take the
+//! general path below.
 
 use super::lcaa_fused::{kernel, Ctx};
 use super::lines::{line_geometry, H4LineGeometry};
