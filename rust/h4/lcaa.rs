@@ -19,7 +19,7 @@
 //! `σ = √(λ / (k − 5))` with k lines (k = 6 for the H4, σ = √λ).
 //!
 //! The batched H4 LCAA ([`lcaa_into`], [`lcaa_pose`]) runs a fused kernel
-//! ([`super::lcaa_fused`]: the IK, the line geometry and the H4-specific Schur complement
+//! (`h4::lcaa_fused`: the IK, the line geometry and the H4-specific Schur complement
 //! `S = C + 4h² [e]× A P⁻¹ B [e]×ᵀ` of the two rod pairs, tridiagonal in the nacelle frame),
 //! four poses per AVX2 register, each lane bitwise the single-pose path; poses it does
 //! not accept (unreachable, singular, ill-conditioned `M22`, close eigenvalues) take the
@@ -301,7 +301,7 @@ crate::row_outputs! {
 }
 
 /// LCAA of the six governing lines of one pose: the fused kernel
-/// ([`super::lcaa_fused`]: IK, line geometry and the H4 Schur complement in the nacelle
+/// (`h4::lcaa_fused`: IK, line geometry and the H4 Schur complement in the nacelle
 /// frame, closed-form eigenvalues) where its fast path applies, else
 /// [`line_geometry`] and the Gram LCAA (pseudo-inverse, iterative eigen-solver). Errors
 /// as [`line_geometry`] ([`Status::Singular`] also when the LCAA is undefined).
@@ -379,6 +379,7 @@ fn lcaa_block(
     mut o: LcaaOut<'_>,
     status: &mut [u8],
 ) {
+    #[allow(unused_mut)]
     let mut done = 0;
     #[cfg(target_arch = "x86_64")]
     if avx2 {
@@ -644,14 +645,14 @@ mod tests {
     #[test]
     fn fused_kernel_agrees_with_the_general_path() {
         let mut seed = 5u64;
-        for m in models() {
+        for (m, br) in models().into_iter().zip([[1.0; 4], [1.0, -1.0, 1.0, 1.0]]) {
             let u = m.u;
             let (mut n_fast, mut n_gen) = (0, 0);
             for _ in 0..600 {
                 let pose = [-15.0 + 30.0 * lcg(&mut seed), -15.0 + 30.0 * lcg(&mut seed), -50.0 + 20.0 * lcg(&mut seed), -3.0 + 6.0 * lcg(&mut seed)];
-                let b = general_pose(&m, &u, &pose, &[1.0; 4]);
-                let fast = kernel::<f64>(&Ctx::new(&m, &u, &[1.0; 4]), pose).ok;
-                let a = lcaa_pose(&m, &u, &pose, &[1.0; 4]);
+                let b = general_pose(&m, &u, &pose, &br);
+                let fast = kernel::<f64>(&Ctx::new(&m, &u, &br), pose).ok;
+                let a = lcaa_pose(&m, &u, &pose, &br);
                 if !fast {
                     // not accepted: the general path itself
                     assert_eq!(a, b);
@@ -663,7 +664,7 @@ mod tests {
                 // eigenvector (here and in the general fast path) is accurate to about
                 // ε |S| / gap
                 let (a, b) = (a.unwrap(), b.unwrap());
-                let g = line_geometry(&m, &u, &pose, &[1.0; 4]).unwrap();
+                let g = line_geometry(&m, &u, &pose, &br).unwrap();
                 let it = lcaa_lines_impl(&governing_line_columns(&g), false).unwrap();
                 let gap = (it.eigenvalues[1] - it.eigenvalues[0]) / it.eigenvalues[2];
                 let tol = 1e-12 + 2e-13 / gap;
