@@ -365,8 +365,9 @@ fn write_row(o: &mut LcaaOut<'_>, r: usize, res: &std::result::Result<Lcaa, Stat
 }
 
 /// The LCAA of a chunk of poses (`o` and `status` its rows): [`lcaa_pose`] pose by pose,
-/// or on AVX2 (`avx2` = [`crate::small::has_avx2`]) four poses per register, the poses
-/// the kernel does not accept and the last `n mod 4` by [`lcaa_pose`] — bitwise the same
+/// or on AVX2 (`avx2` = [`crate::small::has_avx2`]) eight poses per step in two
+/// registers (then one group of four), the poses the kernel does not accept and the last
+/// `n mod 4` by [`lcaa_pose`] — bitwise the same
 /// values.
 #[allow(clippy::too_many_arguments)]
 fn lcaa_block(
@@ -392,7 +393,7 @@ fn lcaa_block(
     }
 }
 
-/// The groups of four of [`lcaa_block`]; returns the rows done.
+/// The groups of eight and four of [`lcaa_block`]; returns the rows done.
 ///
 /// # Safety
 /// The CPU must support AVX2.
@@ -407,33 +408,69 @@ unsafe fn lcaa_quads_avx2(
     o: &mut LcaaOut<'_>,
     status: &mut [u8],
 ) -> usize {
-    use crate::lanes::{rows4_to_lanes, scatter_rows};
+    use super::lcaa_fused::{half, F8};
+    use crate::lanes::rows4_to_lanes;
+    let lanes = |base: usize| match poses.get(base..base + 4).and_then(|q| q.as_flattened().try_into().ok()) {
+        Some(q) => rows4_to_lanes(q),
+        None => rows4_to_lanes(&[f64::NAN; 16]),
+    };
     let n = poses.len().min(status.len()) / 4 * 4;
-    for base in (0..n).step_by(4) {
-        let quad: &[[f64; 4]; 4] = match poses[base..base + 4].try_into() {
-            Ok(q) => q,
-            Err(_) => return base,
-        };
-        let v = kernel(k, rows4_to_lanes(quad.as_flattened().try_into().unwrap_or(&[f64::NAN; 16])));
-        let okb = v.ok.bits();
-        scatter_rows(&v.complex, &mut o.complex[6 * base..], 6, 0);
-        scatter_rows(&v.axis, &mut o.axis[6 * base..], 6, 0);
-        scatter_rows(&[v.pitch], &mut o.pitch[base..], 1, 0);
-        scatter_rows(&[v.eigenvalue], &mut o.eigenvalue[base..], 1, 0);
-        scatter_rows(&[v.sigma], &mut o.sigma[base..], 1, 0);
-        scatter_rows(&v.eigenvalues, &mut o.eigenvalues[3 * base..], 3, 0);
-        o.degenerate[base..base + 4].fill(false);
-        status[base..base + 4].fill(Status::Ok.code());
-        if okb != 0b1111 {
-            for lane in 0..4 {
-                if okb & (1 << lane) == 0 {
-                    let r = base + lane;
-                    status[r] = write_row(o, r, &lcaa_pose_ctx(k, model, u, &poses[r], branch));
-                }
+    let mut base = 0;
+    // eight poses per step (two registers: two independent dependency chains)
+    while base + 8 <= n {
+        let (lo, hi) = (lanes(base), lanes(base + 4));
+        let v = kernel(k, std::array::from_fn::<F8, 4, _>(|j| F8([lo[j], hi[j]])));
+        store_quad(k, model, u, branch, poses, o, status, base, &half(&v, 0));
+        store_quad(k, model, u, branch, poses, o, status, base + 4, &half(&v, 1));
+        base += 8;
+    }
+    if base < n {
+        store_quad(k, model, u, branch, poses, o, status, base, &kernel(k, lanes(base)));
+        base += 4;
+    }
+    base
+}
+
+/// Write the four results of rows `base .. base + 4`; the lanes the kernel did not
+/// accept by [`lcaa_pose`].
+#[cfg(target_arch = "x86_64")]
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn store_quad(
+    k: &Ctx,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    branch: &[f64; 4],
+    poses: &[[f64; 4]],
+    o: &mut LcaaOut<'_>,
+    status: &mut [u8],
+    base: usize,
+    v: &super::lcaa_fused::Out<crate::lanes::F4>,
+) {
+    use crate::lanes::scatter_rows;
+    scatter_rows(&v.complex, &mut o.complex[6 * base..], 6, 0);
+    scatter_rows(&v.axis, &mut o.axis[6 * base..], 6, 0);
+    scatter_rows(&[v.pitch], &mut o.pitch[base..], 1, 0);
+    scatter_rows(&[v.eigenvalue], &mut o.eigenvalue[base..], 1, 0);
+    scatter_rows(&[v.sigma], &mut o.sigma[base..], 1, 0);
+    scatter_rows(&v.eigenvalues, &mut o.eigenvalues[3 * base..], 3, 0);
+    o.degenerate[base..base + 4].copy_from_slice(&[false; 4]);
+    status[base..base + 4].copy_from_slice(&[Status::Ok.code(); 4]);
+    let okb = v.ok.bits();
+    if okb != 0b1111 {
+        for lane in 0..4 {
+            if okb & (1 << lane) == 0 {
+                let r = base + lane;
+                status[r] = write_row(o, r, &fallback(k, model, u, &poses[r], branch));
             }
         }
     }
-    n
+}
+
+/// [`lcaa_pose`] out of line (the rare rows the lanes hand back).
+#[inline(never)]
+fn fallback(k: &Ctx, model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    lcaa_pose_ctx(k, model, u, pose, branch)
 }
 
 /// LCAA of the governing lines at `(N, 4)` poses into caller buffers (see [`lcaa_batch`]).
@@ -755,7 +792,7 @@ mod tests {
     fn four_pose_lanes_are_bitwise_the_scalar_path() {
         for m in models() {
             // every tail length, bad poses anywhere in a group of four
-            for n in 0..=13 {
+            for n in 0..=21 {
                 for seed in 0..6 {
                     let poses = mixed_poses(n, 100 * n as u64 + seed);
                     let a = run_with(&m, &poses, true, Threads::Exactly(1));
