@@ -306,17 +306,37 @@ crate::row_outputs! {
 /// [`line_geometry`] and the Gram LCAA (pseudo-inverse, iterative eigen-solver). Errors
 /// as [`line_geometry`] ([`Status::Singular`] also when the LCAA is undefined).
 pub fn lcaa_pose(model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
-    lcaa_pose_ctx(&Ctx::new(model, u, branch), model, u, pose, branch)
+    Job::new(model, u, branch).pose(pose)
+}
+
+/// A robot, its rod-pair directions and branch, with the kernel's constants.
+struct Job<'a> {
+    k: Ctx,
+    model: &'a H4Model,
+    u: &'a [Vector3<f64>; 4],
+    branch: &'a [f64; 4],
+}
+
+impl<'a> Job<'a> {
+    fn new(model: &'a H4Model, u: &'a [Vector3<f64>; 4], branch: &'a [f64; 4]) -> Self {
+        Job { k: Ctx::new(model, u, branch), model, u, branch }
+    }
+
+    /// [`lcaa_pose`].
+    #[inline(always)]
+    fn pose(&self, pose: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+        lcaa_pose_ctx(&self.k, self.model, self.u, pose, self.branch)
+    }
+
+    /// [`Self::pose`] out of line (the rare rows the lanes hand back).
+    #[inline(never)]
+    fn fallback(&self, pose: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+        self.pose(pose)
+    }
 }
 
 #[inline(always)]
-fn lcaa_pose_ctx(
-    k: &Ctx,
-    model: &H4Model,
-    u: &[Vector3<f64>; 4],
-    pose: &[f64; 4],
-    branch: &[f64; 4],
-) -> std::result::Result<Lcaa, Status> {
+fn lcaa_pose_ctx(k: &Ctx, model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
     let o = kernel::<f64>(k, *pose);
     if o.ok {
         return Ok(Lcaa {
@@ -367,29 +387,18 @@ fn write_row(o: &mut LcaaOut<'_>, r: usize, res: &std::result::Result<Lcaa, Stat
 /// The LCAA of a chunk of poses (`o` and `status` its rows): [`lcaa_pose`] pose by pose,
 /// or on AVX2 (`avx2` = [`crate::small::has_avx2`]) eight poses per step in two
 /// registers (then one group of four), the poses the kernel does not accept and the last
-/// `n mod 4` by [`lcaa_pose`] — bitwise the same
-/// values.
-#[allow(clippy::too_many_arguments)]
-fn lcaa_block(
-    avx2: bool,
-    k: &Ctx,
-    model: &H4Model,
-    u: &[Vector3<f64>; 4],
-    branch: &[f64; 4],
-    poses: &[[f64; 4]],
-    mut o: LcaaOut<'_>,
-    status: &mut [u8],
-) {
+/// `n mod 4` by [`lcaa_pose`] — bitwise the same values.
+fn lcaa_block(avx2: bool, j: &Job<'_>, poses: &[[f64; 4]], mut o: LcaaOut<'_>, status: &mut [u8]) {
     #[allow(unused_mut)]
     let mut done = 0;
     #[cfg(target_arch = "x86_64")]
     if avx2 {
         // SAFETY: `avx2` is the run-time detection result
-        done = unsafe { lcaa_quads_avx2(k, model, u, branch, poses, &mut o, status) };
+        done = unsafe { lcaa_quads_avx2(j, poses, &mut o, status) };
     }
     let _ = avx2;
     for r in done..poses.len().min(status.len()) {
-        status[r] = write_row(&mut o, r, &lcaa_pose_ctx(k, model, u, &poses[r], branch));
+        status[r] = write_row(&mut o, r, &j.pose(&poses[r]));
     }
 }
 
@@ -399,15 +408,7 @@ fn lcaa_block(
 /// The CPU must support AVX2.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-unsafe fn lcaa_quads_avx2(
-    k: &Ctx,
-    model: &H4Model,
-    u: &[Vector3<f64>; 4],
-    branch: &[f64; 4],
-    poses: &[[f64; 4]],
-    o: &mut LcaaOut<'_>,
-    status: &mut [u8],
-) -> usize {
+unsafe fn lcaa_quads_avx2(j: &Job<'_>, poses: &[[f64; 4]], o: &mut LcaaOut<'_>, status: &mut [u8]) -> usize {
     use super::lcaa_fused::{half, F8};
     use crate::lanes::rows4_to_lanes;
     let lanes = |base: usize| match poses.get(base..base + 4).and_then(|q| q.as_flattened().try_into().ok()) {
@@ -419,13 +420,13 @@ unsafe fn lcaa_quads_avx2(
     // eight poses per step (two registers: two independent dependency chains)
     while base + 8 <= n {
         let (lo, hi) = (lanes(base), lanes(base + 4));
-        let v = kernel(k, std::array::from_fn::<F8, 4, _>(|j| F8([lo[j], hi[j]])));
-        store_quad(k, model, u, branch, poses, o, status, base, &half(&v, 0));
-        store_quad(k, model, u, branch, poses, o, status, base + 4, &half(&v, 1));
+        let v = kernel(&j.k, std::array::from_fn::<F8, 4, _>(|i| F8([lo[i], hi[i]])));
+        store_quad(j, poses, o, status, base, &half(&v, 0));
+        store_quad(j, poses, o, status, base + 4, &half(&v, 1));
         base += 8;
     }
     if base < n {
-        store_quad(k, model, u, branch, poses, o, status, base, &kernel(k, lanes(base)));
+        store_quad(j, poses, o, status, base, &kernel(&j.k, lanes(base)));
         base += 4;
     }
     base
@@ -434,19 +435,8 @@ unsafe fn lcaa_quads_avx2(
 /// Write the four results of rows `base .. base + 4`; the lanes the kernel did not
 /// accept by [`lcaa_pose`].
 #[cfg(target_arch = "x86_64")]
-#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn store_quad(
-    k: &Ctx,
-    model: &H4Model,
-    u: &[Vector3<f64>; 4],
-    branch: &[f64; 4],
-    poses: &[[f64; 4]],
-    o: &mut LcaaOut<'_>,
-    status: &mut [u8],
-    base: usize,
-    v: &super::lcaa_fused::Out<crate::lanes::F4>,
-) {
+fn store_quad(j: &Job<'_>, poses: &[[f64; 4]], o: &mut LcaaOut<'_>, status: &mut [u8], base: usize, v: &super::lcaa_fused::Out<crate::lanes::F4>) {
     use crate::lanes::scatter_rows;
     scatter_rows(&v.complex, &mut o.complex[6 * base..], 6, 0);
     scatter_rows(&v.axis, &mut o.axis[6 * base..], 6, 0);
@@ -461,16 +451,10 @@ fn store_quad(
         for lane in 0..4 {
             if okb & (1 << lane) == 0 {
                 let r = base + lane;
-                status[r] = write_row(o, r, &fallback(k, model, u, &poses[r], branch));
+                status[r] = write_row(o, r, &j.fallback(&poses[r]));
             }
         }
     }
-}
-
-/// [`lcaa_pose`] out of line (the rare rows the lanes hand back).
-#[inline(never)]
-fn fallback(k: &Ctx, model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
-    lcaa_pose_ctx(k, model, u, pose, branch)
 }
 
 /// LCAA of the governing lines at `(N, 4)` poses into caller buffers (see [`lcaa_batch`]).
@@ -499,11 +483,10 @@ fn lcaa_into_with(
     status: &mut [u8],
 ) -> Result<Done> {
     let input = Fixed::<4>::new("poses", poses)?;
-    let k = Ctx::new(model, u, branch);
+    let j = Job::new(model, u, branch);
     let avx2 = avx2 && crate::small::has_avx2();
     batch::run_chunks(exec, &input, out, status, || (), |_, first, o, st| {
-        let rows = &input.as_rows()[first..first + st.len()];
-        lcaa_block(avx2, &k, model, u, branch, rows, o, st)
+        lcaa_block(avx2, &j, &input.as_rows()[first..first + st.len()], o, st)
     })
 }
 
