@@ -17,7 +17,15 @@
 //! on ties); pitch `p = c·c̄`; axis `(c, c̄ − p c)` (a real line); `λ = F(χ)` evaluated from
 //! the residuals (accurate to ~ε² near a singularity, where `χᵀMχ` would carry ~ε|M|);
 //! `σ = √(λ / (k − 5))` with k lines (k = 6 for the H4, σ = √λ).
+//!
+//! The batched H4 LCAA ([`lcaa_into`], [`lcaa_pose`]) runs a fused kernel
+//! (`h4::lcaa_fused`: the IK, the line geometry and the H4-specific Schur complement
+//! `S = C + 4h² [e]× A P⁻¹ B [e]×ᵀ` of the two rod pairs, tridiagonal in the nacelle frame),
+//! four poses per AVX2 register, each lane bitwise the single-pose path; poses it does
+//! not accept (unreachable, singular, ill-conditioned `M22`, close eigenvalues) take the
+//! general path below.
 
+use super::lcaa_fused::{kernel, Ctx};
 use super::lines::{line_geometry, H4LineGeometry};
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
@@ -292,6 +300,163 @@ crate::row_outputs! {
     }
 }
 
+/// LCAA of the six governing lines of one pose: the fused kernel
+/// (`h4::lcaa_fused`: IK, line geometry and the H4 Schur complement in the nacelle
+/// frame, closed-form eigenvalues) where its fast path applies, else
+/// [`line_geometry`] and the Gram LCAA (pseudo-inverse, iterative eigen-solver). Errors
+/// as [`line_geometry`] ([`Status::Singular`] also when the LCAA is undefined).
+pub fn lcaa_pose(model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    Job::new(model, u, branch).pose(pose)
+}
+
+/// A robot, its rod-pair directions and branch, with the kernel's constants.
+struct Job<'a> {
+    k: Ctx,
+    model: &'a H4Model,
+    u: &'a [Vector3<f64>; 4],
+    branch: &'a [f64; 4],
+}
+
+impl<'a> Job<'a> {
+    fn new(model: &'a H4Model, u: &'a [Vector3<f64>; 4], branch: &'a [f64; 4]) -> Self {
+        Job { k: Ctx::new(model, u, branch), model, u, branch }
+    }
+
+    /// [`lcaa_pose`].
+    #[inline(always)]
+    fn pose(&self, pose: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+        lcaa_pose_ctx(&self.k, self.model, self.u, pose, self.branch)
+    }
+
+    /// [`Self::pose`] out of line (the rare rows the lanes hand back).
+    #[inline(never)]
+    fn fallback(&self, pose: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+        self.pose(pose)
+    }
+}
+
+#[inline(always)]
+fn lcaa_pose_ctx(k: &Ctx, model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    let o = kernel::<f64>(k, *pose);
+    if o.ok {
+        return Ok(Lcaa {
+            complex: o.complex,
+            axis: o.axis,
+            pitch: o.pitch,
+            eigenvalue: o.eigenvalue,
+            sigma: o.sigma,
+            eigenvalues: o.eigenvalues,
+            degenerate: false,
+        });
+    }
+    general_pose(model, u, pose, branch)
+}
+
+#[inline(never)]
+fn general_pose(model: &H4Model, u: &[Vector3<f64>; 4], pose: &[f64; 4], branch: &[f64; 4]) -> std::result::Result<Lcaa, Status> {
+    let g = line_geometry(model, u, pose, branch)?;
+    lcaa_h4(&governing_line_columns(&g)).ok_or(Status::Singular)
+}
+
+/// Write row `r` of a chunk's outputs.
+fn write_row(o: &mut LcaaOut<'_>, r: usize, res: &std::result::Result<Lcaa, Status>) -> u8 {
+    match res {
+        Ok(l) => {
+            o.complex[6 * r..6 * r + 6].copy_from_slice(&l.complex);
+            o.axis[6 * r..6 * r + 6].copy_from_slice(&l.axis);
+            o.pitch[r] = l.pitch;
+            o.eigenvalue[r] = l.eigenvalue;
+            o.sigma[r] = l.sigma;
+            o.eigenvalues[3 * r..3 * r + 3].copy_from_slice(&l.eigenvalues);
+            o.degenerate[r] = l.degenerate;
+            Status::Ok.code()
+        }
+        Err(st) => {
+            o.complex[6 * r..6 * r + 6].fill(f64::NAN);
+            o.axis[6 * r..6 * r + 6].fill(f64::NAN);
+            o.pitch[r] = f64::NAN;
+            o.eigenvalue[r] = f64::NAN;
+            o.sigma[r] = f64::NAN;
+            o.eigenvalues[3 * r..3 * r + 3].fill(f64::NAN);
+            o.degenerate[r] = false;
+            st.code()
+        }
+    }
+}
+
+/// The LCAA of a chunk of poses (`o` and `status` its rows): [`lcaa_pose`] pose by pose,
+/// or on AVX2 (`avx2` = [`crate::small::has_avx2`]) eight poses per step in two
+/// registers (then one group of four), the poses the kernel does not accept and the last
+/// `n mod 4` by [`lcaa_pose`] — bitwise the same values.
+fn lcaa_block(avx2: bool, j: &Job<'_>, poses: &[[f64; 4]], mut o: LcaaOut<'_>, status: &mut [u8]) {
+    #[allow(unused_mut)]
+    let mut done = 0;
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        done = unsafe { lcaa_quads_avx2(j, poses, &mut o, status) };
+    }
+    let _ = avx2;
+    for r in done..poses.len().min(status.len()) {
+        status[r] = write_row(&mut o, r, &j.pose(&poses[r]));
+    }
+}
+
+/// The groups of eight and four of [`lcaa_block`]; returns the rows done.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lcaa_quads_avx2(j: &Job<'_>, poses: &[[f64; 4]], o: &mut LcaaOut<'_>, status: &mut [u8]) -> usize {
+    use super::lcaa_fused::{half, F8};
+    use crate::lanes::rows4_to_lanes;
+    let lanes = |base: usize| match poses.get(base..base + 4).and_then(|q| q.as_flattened().try_into().ok()) {
+        Some(q) => rows4_to_lanes(q),
+        None => rows4_to_lanes(&[f64::NAN; 16]),
+    };
+    let n = poses.len().min(status.len()) / 4 * 4;
+    let mut base = 0;
+    // eight poses per step (two registers: two independent dependency chains)
+    while base + 8 <= n {
+        let (lo, hi) = (lanes(base), lanes(base + 4));
+        let v = kernel(&j.k, std::array::from_fn::<F8, 4, _>(|i| F8([lo[i], hi[i]])));
+        store_quad(j, poses, o, status, base, &half(&v, 0));
+        store_quad(j, poses, o, status, base + 4, &half(&v, 1));
+        base += 8;
+    }
+    if base < n {
+        store_quad(j, poses, o, status, base, &kernel(&j.k, lanes(base)));
+        base += 4;
+    }
+    base
+}
+
+/// Write the four results of rows `base .. base + 4`; the lanes the kernel did not
+/// accept by [`lcaa_pose`].
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn store_quad(j: &Job<'_>, poses: &[[f64; 4]], o: &mut LcaaOut<'_>, status: &mut [u8], base: usize, v: &super::lcaa_fused::Out<crate::lanes::F4>) {
+    use crate::lanes::scatter_rows;
+    scatter_rows(&v.complex, &mut o.complex[6 * base..], 6, 0);
+    scatter_rows(&v.axis, &mut o.axis[6 * base..], 6, 0);
+    scatter_rows(&[v.pitch], &mut o.pitch[base..], 1, 0);
+    scatter_rows(&[v.eigenvalue], &mut o.eigenvalue[base..], 1, 0);
+    scatter_rows(&[v.sigma], &mut o.sigma[base..], 1, 0);
+    scatter_rows(&v.eigenvalues, &mut o.eigenvalues[3 * base..], 3, 0);
+    o.degenerate[base..base + 4].copy_from_slice(&[false; 4]);
+    status[base..base + 4].copy_from_slice(&[Status::Ok.code(); 4]);
+    let okb = v.ok.bits();
+    if okb != 0b1111 {
+        for lane in 0..4 {
+            if okb & (1 << lane) == 0 {
+                let r = base + lane;
+                status[r] = write_row(o, r, &j.fallback(&poses[r]));
+            }
+        }
+    }
+}
+
 /// LCAA of the governing lines at `(N, 4)` poses into caller buffers (see [`lcaa_batch`]).
 pub fn lcaa_into(
     exec: &Exec<'_>,
@@ -302,31 +467,26 @@ pub fn lcaa_into(
     out: LcaaOut<'_>,
     status: &mut [u8],
 ) -> Result<Done> {
+    lcaa_into_with(exec, crate::small::has_avx2(), model, u, poses, branch, out, status)
+}
+
+/// [`lcaa_into`] with the four-pose path on or off (`avx2` must be false without AVX2).
+#[allow(clippy::too_many_arguments)]
+fn lcaa_into_with(
+    exec: &Exec<'_>,
+    avx2: bool,
+    model: &H4Model,
+    u: &[Vector3<f64>; 4],
+    poses: &[f64],
+    branch: &[f64; 4],
+    out: LcaaOut<'_>,
+    status: &mut [u8],
+) -> Result<Done> {
     let input = Fixed::<4>::new("poses", poses)?;
-    batch::run(exec, &input, out, status, || (), |_, p, mut o| {
-        let res = match line_geometry(model, u, p, branch) {
-            Ok(g) => lcaa_h4(&governing_line_columns(&g)).ok_or(Status::Singular),
-            Err(st) => Err(st),
-        };
-        match res {
-            Ok(l) => {
-                o.complex.copy_from_slice(&l.complex);
-                o.axis.copy_from_slice(&l.axis);
-                o.pitch[0] = l.pitch;
-                o.eigenvalue[0] = l.eigenvalue;
-                o.sigma[0] = l.sigma;
-                o.eigenvalues.copy_from_slice(&l.eigenvalues);
-                o.degenerate[0] = l.degenerate;
-                Status::Ok
-            }
-            Err(st) => {
-                for c in [&mut o.complex, &mut o.axis, &mut o.pitch, &mut o.eigenvalue, &mut o.sigma, &mut o.eigenvalues] {
-                    c.fill(f64::NAN);
-                }
-                o.degenerate[0] = false;
-                st
-            }
-        }
+    let j = Job::new(model, u, branch);
+    let avx2 = avx2 && crate::small::has_avx2();
+    batch::run_chunks(exec, &input, out, status, || (), |_, first, o, st| {
+        lcaa_block(avx2, &j, &input.as_rows()[first..first + st.len()], o, st)
     })
 }
 
@@ -443,5 +603,218 @@ mod tests {
             assert!((out.axis[k] - printed[k]).abs() < 2e-4, "{k}: {}", out.axis[k]);
         }
         assert!(out.sigma[0] < 1e-4);
+    }
+
+    fn lcg(s: &mut u64) -> f64 {
+        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*s >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+
+    /// The chapter robot and one with the rod pairs split differently (E1 = −1, +1, −1, +1).
+    fn models() -> [H4Model; 2] {
+        let m = H4Model::chapter_example();
+        let mut p = m.params();
+        p.e1 = [-1.0, 1.0, -1.0, 1.0];
+        [m, H4Model::new(p).unwrap()]
+    }
+
+    #[test]
+    fn h4_schur_is_the_general_schur_complement() {
+        // S = C + 4h² [e]× A P⁻¹ B [e]×ᵀ (nacelle frame, module doc of lcaa_fused) against
+        // M11 − M12 M22⁻¹ M21 of the six columns of J_S, rotated back to the world frame
+        use crate::h4::lcaa_fused::{geometry, schur};
+        let mut seed = 21u64;
+        for m in models() {
+            let u = m.u;
+            let k = Ctx::new(&m, &u, &[1.0; 4]);
+            let mut n_ok = 0;
+            for _ in 0..300 {
+                let pose = [-15.0 + 30.0 * lcg(&mut seed), -15.0 + 30.0 * lcg(&mut seed), -50.0 + 20.0 * lcg(&mut seed), -3.0 + 6.0 * lcg(&mut seed)];
+                let Ok(g) = line_geometry(&m, &u, &pose, &[1.0; 4]) else { continue };
+                let cols = governing_line_columns(&g);
+                let (mut m11, mut m12, mut m22) = (Matrix3::zeros(), Matrix3::zeros(), Matrix3::zeros());
+                for li in &cols {
+                    let l = Vector3::new(li[0], li[1], li[2]);
+                    let lb = Vector3::new(li[3], li[4], li[5]);
+                    m22 += l * l.transpose();
+                    m11 += lb * lb.transpose();
+                    m12 += lb * l.transpose();
+                }
+                let Some(inv) = m22.try_inverse() else { continue };
+                let general = m11 - m12 * inv * m12.transpose();
+                let geo = geometry::<f64>(&k, pose);
+                let sch = schur::<f64>(&k, &geo);
+                assert!(geo.ok && sch.ok);
+                let [s00, s01, s11, s12, s22] = sch.s;
+                let sn = Matrix3::new(s00, s01, 0.0, s01, s11, s12, 0.0, s12, s22);
+                let r = Matrix3::new(geo.cs, -geo.sn, 0.0, geo.sn, geo.cs, 0.0, 0.0, 0.0, 1.0);
+                let world = r * sn * r.transpose();
+                let scale = general.abs().max();
+                assert!((world - general).abs().max() <= 1e-11 * scale, "{world} vs {general}");
+                // the nacelle-frame rod directions are the world ones turned by −θ
+                for i in 0..4 {
+                    let si = r * Vector3::new(geo.s[i][0], geo.s[i][1], geo.s[i][2]);
+                    assert!((si - g.s[i]).norm() < 1e-14);
+                }
+                n_ok += 1;
+            }
+            assert!(n_ok > 100, "{n_ok}");
+        }
+    }
+
+    #[test]
+    fn fused_kernel_agrees_with_the_general_path() {
+        let mut seed = 5u64;
+        for (m, br) in models().into_iter().zip([[1.0; 4], [1.0, -1.0, 1.0, 1.0]]) {
+            let u = m.u;
+            let (mut n_fast, mut n_gen) = (0, 0);
+            for _ in 0..600 {
+                let pose = [-15.0 + 30.0 * lcg(&mut seed), -15.0 + 30.0 * lcg(&mut seed), -50.0 + 20.0 * lcg(&mut seed), -3.0 + 6.0 * lcg(&mut seed)];
+                let b = general_pose(&m, &u, &pose, &br);
+                let fast = kernel::<f64>(&Ctx::new(&m, &u, &br), pose).ok;
+                let a = lcaa_pose(&m, &u, &pose, &br);
+                if !fast {
+                    // not accepted: the general path itself
+                    assert_eq!(a, b);
+                    n_gen += 1;
+                    continue;
+                }
+                n_fast += 1;
+                // against the iterative eigen-solver of the general path; the closed-form
+                // eigenvector (here and in the general fast path) is accurate to about
+                // ε |S| / gap
+                let (a, b) = (a.unwrap(), b.unwrap());
+                let g = line_geometry(&m, &u, &pose, &br).unwrap();
+                let it = lcaa_lines_impl(&governing_line_columns(&g), false).unwrap();
+                let gap = (it.eigenvalues[1] - it.eigenvalues[0]) / it.eigenvalues[2];
+                let tol = 1e-12 + 2e-13 / gap;
+                for k in 0..6 {
+                    assert!((a.complex[k] - it.complex[k]).abs() < tol * (1.0 + it.complex[k].abs()), "{a:?} {it:?}");
+                    assert!((a.axis[k] - it.axis[k]).abs() < tol * (1.0 + it.axis[k].abs()), "{a:?} {it:?}");
+                }
+                let cbn = (it.complex[3].powi(2) + it.complex[4].powi(2) + it.complex[5].powi(2)).sqrt();
+                assert!((a.pitch - it.pitch).abs() < tol * (1.0 + cbn), "{gap:e} {} {} {a:?}", a.pitch, it.pitch);
+                assert!((a.eigenvalue - b.eigenvalue).abs() <= 1e-8 * b.eigenvalue + 1e-24, "{a:?} {b:?}");
+                for k in 0..3 {
+                    assert!((a.eigenvalues[k] - it.eigenvalues[k]).abs() <= 1e-10 * it.eigenvalues[2]);
+                }
+                assert!(!a.degenerate && !b.degenerate);
+            }
+            assert!(n_fast > 200 && n_gen > 50, "{n_fast} {n_gen}");
+        }
+    }
+
+    #[test]
+    fn near_singular_eigenvalue_from_the_residuals() {
+        // poses approaching the architecture singularity of the chapter (σ → 0): λ of the
+        // fused kernel and of the general path agree far below ε·|S|
+        let m = H4Model::chapter_example();
+        let u = u_chapter();
+        let k = Ctx::new(&m, &u, &[1.0; 4]);
+        let p0 = [-9.581202, -9.413010, 0.0, -1.507961];
+        let mut n = 0;
+        for j in 0..8 {
+            let d = 10f64.powi(-(j as i32));
+            let pose = [p0[0] + d, p0[1] - 0.5 * d, 0.0, p0[3] + 0.3 * d];
+            let a = kernel::<f64>(&k, pose);
+            let b = general_pose(&m, &u, &pose, &[1.0; 4]).unwrap();
+            if !a.ok {
+                continue;
+            }
+            n += 1;
+            assert!((a.eigenvalue - b.eigenvalue).abs() <= 1e-6 * b.eigenvalue + 1e-26, "{d}: {} {}", a.eigenvalue, b.eigenvalue);
+        }
+        assert!(n >= 4, "{n}");
+    }
+
+    /// Poses in and out of the workspace with bad ones: non-finite, unreachable, huge θ
+    /// (the lanes' sin_cos falls back per lane), x = y = θ = 0 (tied eigenvalues: the
+    /// general path), the near-singular chapter pose.
+    fn mixed_poses(n: usize, seed: u64) -> Vec<f64> {
+        let mut s = seed;
+        let bad: [[f64; 4]; 8] = [
+            [f64::NAN, 0.0, -42.0, 0.0],
+            [0.0, 0.0, -42.0, f64::INFINITY],
+            [500.0, 0.0, -42.0, 0.0],
+            [1.0, 2.0, f64::NEG_INFINITY, 0.1],
+            [1.0, -2.0, -40.0, 3.0e7],
+            [0.0, 0.0, -42.0, 0.0],
+            [-9.581202, -9.413010, 0.0, -1.507961],
+            [2.0, 1.0, -42.0, f64::NAN],
+        ];
+        (0..n)
+            .flat_map(|_| {
+                let r = lcg(&mut s);
+                if r < 0.2 {
+                    bad[(lcg(&mut s) * 8.0) as usize % 8]
+                } else {
+                    [-15.0 + 30.0 * lcg(&mut s), -15.0 + 30.0 * lcg(&mut s), -50.0 + 20.0 * lcg(&mut s), -3.0 + 6.0 * lcg(&mut s)]
+                }
+            })
+            .collect()
+    }
+
+    fn run_with(m: &H4Model, poses: &[f64], avx2: bool, threads: Threads) -> LcaaBatch {
+        let n = poses.len() / 4;
+        let mut b = LcaaBatch::alloc(n).unwrap();
+        let (v, st) = b.view();
+        lcaa_into_with(&threads.into(), avx2, m, &m.u, poses, &[1.0; 4], v, st).unwrap();
+        b
+    }
+
+    fn assert_same(a: &LcaaBatch, b: &LcaaBatch) {
+        let bits = |v: &Vec<f64>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(a.status, b.status);
+        assert_eq!(a.degenerate, b.degenerate);
+        for (x, y) in [(&a.complex, &b.complex), (&a.axis, &b.axis), (&a.pitch, &b.pitch), (&a.eigenvalue, &b.eigenvalue), (&a.sigma, &b.sigma), (&a.eigenvalues, &b.eigenvalues)] {
+            assert_eq!(bits(x), bits(y));
+        }
+    }
+
+    #[test]
+    fn four_pose_lanes_are_bitwise_the_scalar_path() {
+        for m in models() {
+            // every tail length, bad poses anywhere in a group of four
+            for n in 0..=21 {
+                for seed in 0..6 {
+                    let poses = mixed_poses(n, 100 * n as u64 + seed);
+                    let a = run_with(&m, &poses, true, Threads::Exactly(1));
+                    let b = run_with(&m, &poses, false, Threads::Exactly(1));
+                    assert_same(&a, &b);
+                    // and the scalar path is lcaa_pose row by row
+                    for r in 0..n {
+                        let p: [f64; 4] = poses[4 * r..4 * r + 4].try_into().unwrap();
+                        match lcaa_pose(&m, &m.u, &p, &[1.0; 4]) {
+                            Ok(l) => {
+                                assert_eq!(b.status[r], 0);
+                                assert_eq!(b.complex[6 * r..6 * r + 6].iter().map(|x| x.to_bits()).collect::<Vec<_>>(), l.complex.map(f64::to_bits));
+                                assert_eq!(b.eigenvalue[r].to_bits(), l.eigenvalue.to_bits());
+                            }
+                            Err(st) => assert_eq!(b.status[r], st.code()),
+                        }
+                    }
+                }
+            }
+            // groups with every pattern of accepted / rejected lanes
+            let good = [3.0, -2.0, -42.0, 0.4];
+            let bad = [500.0, 0.0, -42.0, 0.0];
+            for mask in 0..16u32 {
+                let poses: Vec<f64> = (0..4).flat_map(|l| if mask & (1 << l) != 0 { bad } else { good }).collect();
+                let a = run_with(&m, &poses, true, Threads::Exactly(1));
+                assert_same(&a, &run_with(&m, &poses, false, Threads::Exactly(1)));
+                assert_eq!(a.status.iter().filter(|&&s| s == Status::Unreachable.code()).count(), mask.count_ones() as usize);
+            }
+        }
+    }
+
+    #[test]
+    fn serial_and_parallel_agree_bitwise() {
+        let m = H4Model::chapter_example();
+        let poses = mixed_poses(3 * crate::batch::CHUNK + 7, 9);
+        let a = run_with(&m, &poses, true, Threads::Exactly(1));
+        assert_same(&a, &run_with(&m, &poses, true, Threads::Exactly(2)));
+        assert_same(&a, &lcaa_batch(&m, &m.u, &poses, &[1.0; 4], Threads::All).unwrap());
+        let n_ok = a.status.iter().filter(|&&s| s == 0).count();
+        assert!(n_ok > 300, "{n_ok}");
     }
 }
