@@ -216,6 +216,16 @@ def test_reductions_match_numpy_on_the_full_output(chunk):
     np.testing.assert_array_equal(red.status_counts, np.bincount(full.status.ravel(), minlength=8)[:8])
 
 
+@pytest.mark.parametrize("chunk", [997, 1 << 20])
+def test_status_counts_of_a_full_scan_count_every_code(chunk):
+    # a grid reaching outside the H4's workspace: OK and failed poses in every chunk
+    g = pk.grid(H4, x=np.linspace(-400, 400, 61), y=np.linspace(-400, 400, 41), theta=[-0.8, 0.3])
+    full = pk.scan(H4, g, metrics=["det"], chunk_size=chunk, progress=False)
+    want = np.bincount(full.status.ravel().astype(np.int64), minlength=8)
+    assert want[0] > 0 and want[1:].sum() > 0
+    np.testing.assert_array_equal(full.status_counts, want)
+
+
 def test_python_metrics_inline_and_registered():
     P = _wide_poses(700, seed=5)
 

@@ -194,7 +194,9 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     ``sigma_base`` override, scalar, (m,) or (m, 3)); ``distribution`` "normal" or
     "uniform" (same std). Defaults read Su's tolerances (10 cm, 1 cm) as 3σ.
     ``method="linear"``: through ``J_l⁻¹``, ``J_p``; ``"fk"``: exact straight-line FK of
-    the perturbed robot by Newton from the nominal pose. ``requirement_rms`` [m] is checked
+    the perturbed robot (six cables: from the first-order solution, two Newton steps
+    accepted by a Taylor-remainder bound on the residual, else Newton from the nominal
+    pose; more cables: Gauss-Newton from the nominal pose). ``requirement_rms`` [m] is checked
     against the RMS position error (FAST: 0.010). Returns :class:`MonteCarloAccuracy`; the
     draws (n, 7m) ``[δl, δb (m×3), δa (m×3)]`` with ``return_draws=True``.
     """

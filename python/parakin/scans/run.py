@@ -198,8 +198,19 @@ def _chunk_out(robot, plan: _Plan, vals, status, start: int, stop: int, poses):
             fill = (status == 0) & (st != 0)
             status[fill] = st[fill]
     acc = {name: _acc_from_values(out.pop(name), start, plan.reduce[name]) for name in list(out) if name in plan.reduce}
-    counts = np.bincount(status, minlength=256)[:8].astype(np.int64)
-    return {"values": out, "status": status, "acc": acc, "status_counts": counts}
+    return {"values": out, "status": status, "acc": acc, "status_counts": _status_counts(status)}
+
+
+def _status_counts(status):
+    """Counts of the status codes 0..7 of a chunk (one pass when every pose is OK, the
+    common case; ``np.bincount`` would first widen the codes to 64-bit integers)."""
+    counts = np.zeros(8, np.int64)
+    bad = np.count_nonzero(status)
+    counts[0] = status.size - bad
+    if bad:
+        for code in range(1, 8):
+            counts[code] = np.count_nonzero(status == code)
+    return counts
 
 
 def _rust_owner(plan, col):
