@@ -50,6 +50,30 @@ poses = st.tuples(st.floats(-15, 15), st.floats(-15, 15), st.floats(-165, -135),
 
 # --- single cable -------------------------------------------------------------------------
 
+def test_heavy_cable_dv_dh_does_not_overflow_where_it_is_finite():
+    # regression (a thorough fuzz run): s ψ (u ch u − sh u) overflowed before the division
+    # by the arc length, so dV/dH read −inf on an "ok" row; the oracle is V(H) of Su
+    # Eqs. 3-7 differentiated by mpmath at 60 digits
+    mpmath = pytest.importorskip("mpmath")
+    mpmath.mp.dps = 60
+
+    def V(s, h, H, q):
+        u = q * s / (2 * H)
+        L = mpmath.sqrt(h * h + (s * mpmath.sinh(u) / u) ** 2)
+        return -H * h / s * u * mpmath.coth(u) - q * L / 2
+
+    for s, h, H, q in [(1e16, -54.78255955, 1e14, -8.23314065), (1.0, 0.0, 1e-3, -1.3), (1.0, 0.3, 1e-3, 1.0)]:
+        got = S.catenary_cable(s, h, H, q)
+        want = mpmath.diff(lambda x: V(mpmath.mpf(s), mpmath.mpf(h), x, mpmath.mpf(q)), mpmath.mpf(H))
+        assert got["state"] in ("ok", "drooping")
+        assert np.isfinite(got["dV_dH"]) and got["dV_dH"] == pytest.approx(float(want), rel=1e-9)
+    # |u| = 705: dV/dH itself is beyond the float range — no answer in doubles (all NaN,
+    # slack) rather than an infinite derivative on a usable row
+    for q in (-1.41, 1.41):
+        got = S.catenary_cable(1.0, 0.0, 1e-3, q)
+        assert got["state"] == "slack" and np.isnan(got["dV_dH"]) and np.isnan(got["V"])
+
+
 @given(cable_cases)
 def test_catenary_cable_matches_reference(case):
     s, hs, u, q = case

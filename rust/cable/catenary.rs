@@ -309,6 +309,23 @@ pub struct Catenary {
 }
 
 impl Catenary {
+    /// This catenary reported with its `dV/dH` = `dv` ([`catenary_dv_dh`] at its point).
+    /// Where the derivative itself lies beyond the float range (a cable so heavy against
+    /// its tension that `u ch u` overflows, |u| ≳ 705) while the catenary reads OK or
+    /// DROOPING, there is no answer in doubles: the row becomes NaN SLACK, the rule of
+    /// [`catenary_from_h`] for overflowing forces or length. A SLACK row (all NaN) reports
+    /// a NaN derivative too.
+    pub fn with_dv_dh(self, dv: f64) -> (Catenary, f64) {
+        let Catenary { s, h, big_h, q, .. } = self;
+        if self.state == CableState::Slack {
+            return (self, f64::NAN);
+        }
+        if !dv.is_finite() && matches!(self.state, CableState::Ok | CableState::Drooping) {
+            return (Catenary::nan(s, h, big_h, q, CableState::Slack), f64::NAN);
+        }
+        (self, dv)
+    }
+
     fn nan(s: f64, h: f64, big_h: f64, q: f64, state: CableState) -> Self {
         let n = f64::NAN;
         Catenary {
@@ -416,7 +433,6 @@ pub fn catenary_from_h(s: f64, h: f64, big_h: f64, q: f64) -> Catenary {
     // a straight cable (q = 0), or one so nearly straight that the vertex and the Eq. 5-6
     // parameters lie beyond the float range (tiny q: k = H/q, c1 = −k ch c2 overflow), is
     // taut: its length is the chord (to rounding) and it has no finite catenary
-    // parameters, which OK / DROOPING promise
     // parameters, which OK / DROOPING promise. If the forces or the length themselves
     // overflow (spans or tensions near the float limit) there is no answer in doubles.
     let physical = [c.length, c.v, c.v_base, c.t_platform, c.t_base, c.slope_base, c.slope_platform];
@@ -554,7 +570,10 @@ impl Core {
     fn dv_dh(&self, s: f64, h: f64) -> f64 {
         let u = self.u;
         let w = if u.abs() < SMALL { ucosh_minus_sinh(u) } else { u * self.ch - self.sh };
-        -(h / s) / (self.psi * self.psi) + self.dd * w / self.len
+        let t = self.dd * w / self.len;
+        // dd w overflows before dd w / S does (heavy cables, |u| ≳ 350): 0 < dd/S ≤ 1
+        let t = if t.is_finite() { t } else { w * (self.dd / self.len) };
+        -(h / s) / (self.psi * self.psi) + t
     }
 
     /// The finiteness test of [`catenary_from_h`] on the physical outputs (length, end

@@ -80,8 +80,8 @@ pub fn catenary_from_h_into(exec: &Exec<'_>, s: &[f64], h: &[f64], big_h: &[f64]
     let input = four(["s", "h", "H", "q"], [s, h, big_h, q])?;
     batch::run(exec, &input, out, status, || (), |_, (s, h, hh, q), mut o| {
         let (s, h, hh, q) = (s[0], h[0], hh[0], q[0]);
-        let c = catenary_from_h(s, h, hh, q);
         let dv = if hh > 0.0 && s > 0.0 { catenary_dv_dh(s, h, hh, q) } else { f64::NAN };
+        let (c, dv) = catenary_from_h(s, h, hh, q).with_dv_dh(dv);
         write(&c, dv, &mut o)
     })
 }
@@ -92,6 +92,7 @@ pub fn catenary_from_length_into(exec: &Exec<'_>, s: &[f64], h: &[f64], l: &[f64
     batch::run(exec, &input, out, status, || (), |_, (s, h, l, q), mut o| {
         let c = catenary_from_length(s[0], h[0], l[0], q[0]);
         let dv = if c.big_h > 0.0 && c.big_h.is_finite() && c.s > 0.0 { catenary_dv_dh(c.s, c.h, c.big_h, c.q) } else { f64::NAN };
+        let (c, dv) = c.with_dv_dh(dv);
         write(&c, dv, &mut o)
     })
 }
