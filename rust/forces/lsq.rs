@@ -568,11 +568,13 @@ fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bo
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
-/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]).
+/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]); whether every
+/// passive `z_j` (the only entries not set to 0) is > 0.
 #[inline(always)]
-fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) {
+fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) -> bool {
     let k = row0::<K>(k);
     *z = [0.0; N];
+    let mut pos = true;
     for p in (0..k.min(M)).rev() {
         let mut sum = c[p];
         for d in (p + 1)..k.min(M) {
@@ -585,7 +587,9 @@ fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f6
         }
         zs[p] = zp;
         z[cols[p]] = zp;
+        pos &= zp > 0.0;
     }
+    pos
 }
 
 /// [`nnls_fixed_body`] compiled for AVX2 (the same IEEE operations, no FMA contraction:
@@ -757,7 +761,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         passive[t] = true;
         cols[k] = t;
         k += 1;
-        with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
+        let mut pos = with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         loop {
             it += 1;
             if it > maxiter {
@@ -765,7 +769,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                 break;
             }
             // every passive z_j > 0 (the passive set is `cols[..k]`)
-            if (0..N).fold(true, |ok, j| ok & (!passive[j] | (z[j] > 0.0))) {
+            if pos {
                 xs = z;
                 break;
             }
@@ -832,7 +836,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                     q[i + 1][jc] = 0.0;
                 }
             }
-            with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
+            pos = with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         }
         if status == LsqStatus::MaxIter {
             break;
