@@ -704,6 +704,8 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let maxiter = maxiter.unwrap_or(3 * N);
     // per-column dual thresholds of a user tolerance (fixed for the whole solve)
     let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
+    // the default threshold is ≥ 0, and so is a user one scaled from `tol ≥ 0` (or NaN)
+    let thr_nonneg = !tol.is_some_and(|t| t < 0.0);
     let mut passive = [false; N];
     let mut xs = [0.0f64; N];
     let mut z = [0.0f64; N];
@@ -732,8 +734,16 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         // first (as `argmax_masked`)
         let thr = if tol.is_none() { [td; N] } else { tolc };
         let mut key = [f64::NEG_INFINITY; N];
-        for j in 0..N {
-            key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
+        if thr_nonneg {
+            // a passive column is zero in rows k.. (see above), so its dual is ±0 and
+            // never exceeds a threshold ≥ 0 (nor a NaN one)
+            for j in 0..N {
+                key[j] = if w[j] > thr[j] { w[j] } else { f64::NEG_INFINITY };
+            }
+        } else {
+            for j in 0..N {
+                key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
+            }
         }
         let mut accepted = None;
         loop {
@@ -1698,7 +1708,12 @@ mod tests {
                     _ => {}
                 }
                 let maxiter = if trial % 5 == 0 { Some(1 + trial % 3) } else { None };
-                let tol = if trial % 7 == 0 { Some(1e-3 * (rnd() + 1.0)) } else { None };
+                let tol = match (trial % 7, trial % 11) {
+                    (0, _) => Some(1e-3 * (rnd() + 1.0)),
+                    (_, 3) => Some(-1e-3 * (rnd() + 1.0)), // negative: every non-passive column is a candidate
+                    (_, 5) => Some(0.0),
+                    _ => None,
+                };
                 (a, b, maxiter, tol)
             })
             .collect()
