@@ -659,12 +659,14 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
     }
     let mut cs = [0.0f64; N];
+    let mut csi = [0i32; N];
     let mut fac = [1.0f64; N];
     let mut wide = false;
     let (n0, finite_a) = col_norms::<M, N>(&q);
     for j in 0..N {
         let e = pow2_exponent(n0[j]);
         cs[j] = e as f64;
+        csi[j] = e;
         // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
         if e != 0 && (-1000..=1000).contains(&-e) {
             fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
@@ -748,11 +750,17 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         let mut accepted = None;
         loop {
             // the largest key, then the first index holding it
-            let best = key.iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-            if !(best > f64::NEG_INFINITY) {
+            let mut best = f64::NEG_INFINITY;
+            let mut t = N;
+            for (j, &v) in key.iter().enumerate() {
+                if v > best {
+                    best = v;
+                    t = j;
+                }
+            }
+            if t >= N {
                 break;
             }
-            let t = key.iter().position(|&v| v == best).unwrap_or(N - 1);
             key[t] = f64::NEG_INFINITY;
             let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
             if let Some(refl) = with_k!(k, enter_rows::<M>(&u, &c)) {
@@ -867,8 +875,22 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
     }
     let rnorm = mul_pow2(scaled_norm(&r), eb);
+    // x_j = x̃_j 2^(e_b − e_j) (as `unscale`: one multiplication when every exponent is
+    // in range)
+    let mut xo = [0.0f64; N];
+    let mut in_range = true;
     for j in 0..N {
-        x[j] = unscale(xs[j], eb, cs[j]).max(0.0);
+        let e = eb - csi[j];
+        in_range &= (-1000..=1000).contains(&e);
+        xo[j] = xs[j] * f64::from_bits(((e + 1023) as u64) << 52);
+    }
+    if !in_range {
+        for j in 0..N {
+            xo[j] = unscale(xs[j], eb, cs[j]);
+        }
+    }
+    for j in 0..N {
+        x[j] = xo[j].max(0.0);
     }
     Some(LsqInfo { rnorm, iterations: it, status })
 }
