@@ -105,7 +105,17 @@ def roots(coeffs, *, threads=None) -> np.ndarray:
     return roots_full(coeffs, threads=threads).roots
 
 
-def _ab(A, b):
+def _check_finite(A, b):
+    for name, a in (("A", A), ("b", b)):
+        if not np.all(np.isfinite(a)):
+            raise NonFiniteError(f"{name}: contains NaN or infinity", name=name,
+                                 index=int(np.flatnonzero(~np.isfinite(a.ravel()))[0]))
+
+
+def _ab(A, b, check=True):
+    """Validated ``(A (N, m, n), b (N, m), batch, m, n)``. With ``check=False`` non-finite
+    entries are left to the caller: the Rust batch marks their rows INVALID_INPUT, and the
+    caller then raises what :func:`_check_finite` raises (this saves a pass over A)."""
     A = V.as_float_array(A, "A")
     b = V.as_float_array(b, "b")
     if A.ndim < 2 or b.ndim < 1 or A.shape[-2] != b.shape[-1]:
@@ -113,13 +123,12 @@ def _ab(A, b):
                          name="A", expected="A (..., m, n), b (..., m)", got=(A.shape, b.shape))
     if A.shape[-1] == 0 or A.shape[-2] == 0:
         raise ShapeError(f"nnls: A must have m, n >= 1, got {A.shape}", name="A", expected="m, n >= 1", got=A.shape)
-    for name, a in (("A", A), ("b", b)):
-        if not np.all(np.isfinite(a)):
-            raise NonFiniteError(f"{name}: contains NaN or infinity", name=name,
-                                 index=int(np.flatnonzero(~np.isfinite(a.ravel()))[0]))
+    if check:
+        _check_finite(A, b)
     try:
         batch = np.broadcast_shapes(A.shape[:-2], b.shape[:-1])
     except ValueError:
+        _check_finite(A, b)  # a non-finite entry is reported first, as with check
         raise ShapeError(f"nnls: batch axes of A {A.shape} and b {b.shape} do not broadcast",
                          name="A", expected="broadcastable leading axes", got=(A.shape, b.shape)) from None
     m, n = A.shape[-2:]
@@ -162,10 +171,19 @@ def nnls(A, b, *, maxiter=None, tol=None, threads=None):
     a solution beyond the float range (e.g. ``nnls([[1e-200]], [1e200])``, x = 1e400)
     raises :class:`~parakin.errors.InputError`, never returns ``inf``.
     """
-    A3, b2, batch, m, n = _ab(A, b)
-    mi = None if maxiter is None else V.integer(maxiter, "maxiter", 1, 10**9)
-    tl = None if tol is None else V.real(tol, "tol", 0.0, open_lo=True)
-    x, rn, st = _core.nnls_batch(A3, b2, mi, tl, V.threads(threads))
+    A0 = V.as_float_array(A, "A")
+    b0 = V.as_float_array(b, "b")
+    A3, b2, batch, m, n = _ab(A0, b0, check=False)
+    try:
+        mi = None if maxiter is None else V.integer(maxiter, "maxiter", 1, 10**9)
+        tl = None if tol is None else V.real(tol, "tol", 0.0, open_lo=True)
+        th = V.threads(threads)
+    except Exception:
+        _check_finite(A0, b0)  # a non-finite entry is reported first
+        raise
+    x, rn, st = _core.nnls_batch(A3, b2, mi, tl, th)
+    if np.any(st == Status.INVALID_INPUT):
+        _check_finite(A0, b0)
     return _finish(x, rn, st, batch, n, "nnls")
 
 
