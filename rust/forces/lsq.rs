@@ -860,11 +860,8 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             break;
         }
     }
-    for j in 0..N {
-        if !passive[j] {
-            xs[j] = 0.0;
-        }
-    }
+    // (x̃_j = +0 for every non-passive j already: it is so from the start, a column leaves
+    // with x̃_j set to 0, and `xs = z` and the step keep it)
     // ‖b − A x‖ (as `residual_norm`)
     let mut r = sb;
     for j in 0..N {
