@@ -557,6 +557,12 @@ fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bo
             s[j] += row[j] * row[j];
         }
     }
+    norms_from_sums::<M, N>(q, s)
+}
+
+/// [`col_norms`] from the sums of squares `s` of the columns of `q`.
+#[inline(always)]
+fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N]) -> ([f64; N], bool) {
     let mut nrm = s.map(f64::sqrt);
     if !s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290)) {
         for j in 0..N {
@@ -674,9 +680,15 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             wide = true;
         }
     }
+    // scaled (for N > M with the sums of squares of the scaled columns on the way: fewer
+    // instructions there, more for N = M)
+    let mut s2 = [0.0f64; N];
     for row in q.iter_mut() {
         for j in 0..N {
             row[j] *= fac[j];
+            if N > M {
+                s2[j] += row[j] * row[j];
+            }
         }
     }
     if wide {
@@ -689,7 +701,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             }
         }
     }
-    let (cn, _) = col_norms::<M, N>(&q);
+    let (cn, _) = if wide || N <= M { col_norms::<M, N>(&q) } else { norms_from_sums::<M, N>(&q, s2) };
     let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
