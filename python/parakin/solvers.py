@@ -132,6 +132,8 @@ def _ab(A, b, check=True):
         raise ShapeError(f"nnls: batch axes of A {A.shape} and b {b.shape} do not broadcast",
                          name="A", expected="broadcastable leading axes", got=(A.shape, b.shape)) from None
     m, n = A.shape[-2:]
+    if A.ndim == 3 and b.ndim == 2 and A.shape[0] == b.shape[0]:
+        return A, b, batch, m, n  # already (N, m, n), (N, m) and contiguous
     N = int(np.prod(batch)) if batch else 1
     A3 = np.ascontiguousarray(np.broadcast_to(A, batch + (m, n)).reshape(N, m, n))
     b2 = np.ascontiguousarray(np.broadcast_to(b, batch + (m,)).reshape(N, m))
@@ -139,6 +141,10 @@ def _ab(A, b, check=True):
 
 
 def _finish(x, rnorm, status, batch, n, what):
+    if not status.any():  # every row OK (0): nothing to raise
+        if batch == ():
+            return x[0], float(rnorm[0])
+        return x.reshape(batch + (n,)), rnorm.reshape(batch)
     bad = status == Status.NOT_CONVERGED
     if np.any(bad):
         raise ConvergenceError(f"{what}: maximum number of iterations reached in {int(bad.sum())} problem(s)",
@@ -182,7 +188,7 @@ def nnls(A, b, *, maxiter=None, tol=None, threads=None):
         _check_finite(A0, b0)  # a non-finite entry is reported first
         raise
     x, rn, st = _core.nnls_batch(A3, b2, mi, tl, th)
-    if np.any(st == Status.INVALID_INPUT):
+    if st.any() and np.any(st == Status.INVALID_INPUT):  # (OK is 0)
         _check_finite(A0, b0)
     return _finish(x, rn, st, batch, n, "nnls")
 
