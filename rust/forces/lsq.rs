@@ -557,6 +557,12 @@ fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bo
             s[j] += row[j] * row[j];
         }
     }
+    norms_from_sums::<M, N>(q, s)
+}
+
+/// [`col_norms`] from the sums of squares `s` of the columns of `q`.
+#[inline(always)]
+fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N]) -> ([f64; N], bool) {
     let mut nrm = s.map(f64::sqrt);
     if !s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290)) {
         for j in 0..N {
@@ -568,11 +574,13 @@ fn col_norms<const M: usize, const N: usize>(q: &[[f64; N]; M]) -> ([f64; N], bo
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
-/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]).
+/// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]); whether every
+/// passive `z_j` (the only entries not set to 0) is > 0.
 #[inline(always)]
-fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) {
+fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) -> bool {
     let k = row0::<K>(k);
     *z = [0.0; N];
+    let mut pos = true;
     for p in (0..k.min(M)).rev() {
         let mut sum = c[p];
         for d in (p + 1)..k.min(M) {
@@ -585,7 +593,9 @@ fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f6
         }
         zs[p] = zp;
         z[cols[p]] = zp;
+        pos &= zp > 0.0;
     }
+    pos
 }
 
 /// [`nnls_fixed_body`] compiled for AVX2 (the same IEEE operations, no FMA contraction:
@@ -655,12 +665,14 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
     }
     let mut cs = [0.0f64; N];
+    let mut csi = [0i32; N];
     let mut fac = [1.0f64; N];
     let mut wide = false;
     let (n0, finite_a) = col_norms::<M, N>(&q);
     for j in 0..N {
         let e = pow2_exponent(n0[j]);
         cs[j] = e as f64;
+        csi[j] = e;
         // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
         if e != 0 && (-1000..=1000).contains(&-e) {
             fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
@@ -668,9 +680,15 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             wide = true;
         }
     }
+    // scaled (for N > M with the sums of squares of the scaled columns on the way: fewer
+    // instructions there, more for N = M)
+    let mut s2 = [0.0f64; N];
     for row in q.iter_mut() {
         for j in 0..N {
             row[j] *= fac[j];
+            if N > M {
+                s2[j] += row[j] * row[j];
+            }
         }
     }
     if wide {
@@ -683,7 +701,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             }
         }
     }
-    let (cn, _) = col_norms::<M, N>(&q);
+    let (cn, _) = if wide || N <= M { col_norms::<M, N>(&q) } else { norms_from_sums::<M, N>(&q, s2) };
     let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
@@ -700,6 +718,8 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let maxiter = maxiter.unwrap_or(3 * N);
     // per-column dual thresholds of a user tolerance (fixed for the whole solve)
     let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
+    // the default threshold is ≥ 0, and so is a user one scaled from `tol ≥ 0` (or NaN)
+    let thr_nonneg = !tol.is_some_and(|t| t < 0.0);
     let mut passive = [false; N];
     let mut xs = [0.0f64; N];
     let mut z = [0.0f64; N];
@@ -728,17 +748,31 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         // first (as `argmax_masked`)
         let thr = if tol.is_none() { [td; N] } else { tolc };
         let mut key = [f64::NEG_INFINITY; N];
-        for j in 0..N {
-            key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
+        if thr_nonneg {
+            // a passive column is zero in rows k.. (see above), so its dual is ±0 and
+            // never exceeds a threshold ≥ 0 (nor a NaN one)
+            for j in 0..N {
+                key[j] = if w[j] > thr[j] { w[j] } else { f64::NEG_INFINITY };
+            }
+        } else {
+            for j in 0..N {
+                key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
+            }
         }
         let mut accepted = None;
         loop {
             // the largest key, then the first index holding it
-            let best = key.iter().fold(f64::NEG_INFINITY, |m, &v| if v > m { v } else { m });
-            if !(best > f64::NEG_INFINITY) {
+            let mut best = f64::NEG_INFINITY;
+            let mut t = N;
+            for (j, &v) in key.iter().enumerate() {
+                if v > best {
+                    best = v;
+                    t = j;
+                }
+            }
+            if t >= N {
                 break;
             }
-            let t = key.iter().position(|&v| v == best).unwrap_or(N - 1);
             key[t] = f64::NEG_INFINITY;
             let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
             if let Some(refl) = with_k!(k, enter_rows::<M>(&u, &c)) {
@@ -757,7 +791,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         passive[t] = true;
         cols[k] = t;
         k += 1;
-        with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
+        let mut pos = with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         loop {
             it += 1;
             if it > maxiter {
@@ -765,7 +799,7 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                 break;
             }
             // every passive z_j > 0 (the passive set is `cols[..k]`)
-            if (0..N).fold(true, |ok, j| ok & (!passive[j] | (z[j] > 0.0))) {
+            if pos {
                 xs = z;
                 break;
             }
@@ -832,17 +866,14 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                     q[i + 1][jc] = 0.0;
                 }
             }
-            with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
+            pos = with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         }
         if status == LsqStatus::MaxIter {
             break;
         }
     }
-    for j in 0..N {
-        if !passive[j] {
-            xs[j] = 0.0;
-        }
-    }
+    // (x̃_j = +0 for every non-passive j already: it is so from the start, a column leaves
+    // with x̃_j set to 0, and `xs = z` and the step keep it)
     // ‖b − A x‖ (as `residual_norm`)
     let mut r = sb;
     for j in 0..N {
@@ -853,8 +884,22 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
     }
     let rnorm = mul_pow2(scaled_norm(&r), eb);
+    // x_j = x̃_j 2^(e_b − e_j) (as `unscale`: one multiplication when every exponent is
+    // in range)
+    let mut xo = [0.0f64; N];
+    let mut in_range = true;
     for j in 0..N {
-        x[j] = unscale(xs[j], eb, cs[j]).max(0.0);
+        let e = eb - csi[j];
+        in_range &= (-1000..=1000).contains(&e);
+        xo[j] = xs[j] * f64::from_bits(((e + 1023) as u64) << 52);
+    }
+    if !in_range {
+        for j in 0..N {
+            xo[j] = unscale(xs[j], eb, cs[j]);
+        }
+    }
+    for j in 0..N {
+        x[j] = xo[j].max(0.0);
     }
     Some(LsqInfo { rnorm, iterations: it, status })
 }
@@ -1694,7 +1739,12 @@ mod tests {
                     _ => {}
                 }
                 let maxiter = if trial % 5 == 0 { Some(1 + trial % 3) } else { None };
-                let tol = if trial % 7 == 0 { Some(1e-3 * (rnd() + 1.0)) } else { None };
+                let tol = match (trial % 7, trial % 11) {
+                    (0, _) => Some(1e-3 * (rnd() + 1.0)),
+                    (_, 3) => Some(-1e-3 * (rnd() + 1.0)), // negative: every non-passive column is a candidate
+                    (_, 5) => Some(0.0),
+                    _ => None,
+                };
                 (a, b, maxiter, tol)
             })
             .collect()
