@@ -27,6 +27,7 @@
 //! replaces a confirming residual evaluation, four samples per AVX2 register (each lane
 //! bitwise the scalar path), Newton from the nominal pose when the bound misses.
 
+use crate::lane_num::{dot3, Num};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Flat, Index, RowInput, Threads};
 use crate::cable::kinematics::{inverse_kinematics, jacobian_into, CableData};
 use crate::cable::CableModel;
@@ -572,81 +573,8 @@ fn fk_out(p: &[f64; 3], rot: &Rows3, residual: f64, iterations: usize, status: S
     }
 }
 
-/// The arithmetic of the 6-cable FK kernels, for one sample (`f64`) or four (`F4`, one
-/// sample per lane): the same IEEE operations in the same order (no FMA), so a lane is
-/// bitwise the scalar sample; branches are selects.
-trait Num: Copy + std::ops::Add<Output = Self> + std::ops::Sub<Output = Self> + std::ops::Mul<Output = Self> + std::ops::Div<Output = Self> {
-    /// The constant `v` (in every lane).
-    fn k(self, v: f64) -> Self;
-    fn sqrt(self) -> Self;
-    fn abs(self) -> Self;
-    /// `if self > o { self } else { o }`.
-    fn max_(self, o: Self) -> Self;
-    /// `if self < o { self } else { o }`.
-    fn min_(self, o: Self) -> Self;
-    /// `if self < lim { x } else { y }`.
-    fn if_lt(self, lim: Self, x: Self, y: Self) -> Self;
-}
-
-impl Num for f64 {
-    #[inline(always)]
-    fn k(self, v: f64) -> f64 {
-        v
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f64 {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn max_(self, o: f64) -> f64 {
-        if self > o { self } else { o }
-    }
-    #[inline(always)]
-    fn min_(self, o: f64) -> f64 {
-        if self < o { self } else { o }
-    }
-    #[inline(always)]
-    fn if_lt(self, lim: f64, x: f64, y: f64) -> f64 {
-        if self < lim { x } else { y }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-impl Num for F4 {
-    #[inline(always)]
-    fn k(self, v: f64) -> F4 {
-        self.splat_like(v)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> F4 {
-        F4::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> F4 {
-        F4::abs(self)
-    }
-    #[inline(always)]
-    fn max_(self, o: F4) -> F4 {
-        self.gt(o).select(self, o)
-    }
-    #[inline(always)]
-    fn min_(self, o: F4) -> F4 {
-        self.lt(o).select(self, o)
-    }
-    #[inline(always)]
-    fn if_lt(self, lim: F4, x: F4, y: F4) -> F4 {
-        self.lt(lim).select(x, y)
-    }
-}
-
-#[inline(always)]
-fn dot3<T: Num>(x: &[T; 3], y: &[T; 3]) -> T {
-    x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
-}
+// The 6-cable FK kernels below are written once for one sample (`f64`) and four (`F4`,
+// one sample per lane) over `crate::lane_num::Num`.
 
 // The generic kernels below use loops, not closures: a closure would not inherit the
 // AVX2 target feature of its caller, and the lane operations inside it would be calls.
@@ -696,8 +624,8 @@ struct Rows6<T> {
 
 #[inline(always)]
 fn residual_rows<T: Num>(a: &[[T; 3]; 6], b: &[[T; 3]; 6], len: &[T; 6], p: &[T; 3], rot: &[[T; 3]; 3]) -> Rows6<T> {
-    let one = p[0].k(1.0);
-    let mut lmin = p[0].k(f64::INFINITY);
+    let one = p[0].c(1.0);
+    let mut lmin = p[0].c(f64::INFINITY);
     let mut r = [p[0]; 6];
     let mut j = [[p[0]; 6]; 6];
     for i in 0..6 {
@@ -722,7 +650,7 @@ fn step_bound<T: Num>(ev: &Rows6<T>, d: &[T; 6], s: T, far: T) -> T {
     let dp = norm3(&[d[0], d[1], d[2]]);
     let phi = norm3(&[d[3], d[4], d[5]]);
     let reach = dp + phi * s;
-    let mut defect = d[0].k(0.0);
+    let mut defect = d[0].c(0.0);
     for i in 0..6 {
         let mut jd = ev.j[i][0] * d[0];
         for c in 1..6 {
@@ -730,7 +658,7 @@ fn step_bound<T: Num>(ev: &Rows6<T>, d: &[T; 6], s: T, far: T) -> T {
         }
         defect = (ev.r[i] - jd).abs().max_(defect);
     }
-    let taylor = d[0].k(0.5) * (phi * phi * s + reach * reach / (ev.lmin - reach));
+    let taylor = d[0].c(0.5) * (phi * phi * s + reach * reach / (ev.lmin - reach));
     reach.if_lt(ev.lmin, defect + taylor, far)
 }
 
@@ -740,9 +668,9 @@ fn step_bound<T: Num>(ev: &Rows6<T>, d: &[T; 6], s: T, far: T) -> T {
 #[inline(always)]
 fn exp_so3_small<T: Num>(phi: &[T; 3]) -> ([[T; 3]; 3], T) {
     let t2 = dot3(phi, phi);
-    let one = t2.k(1.0);
-    let a = one - t2 / t2.k(6.0) * (one - t2 / t2.k(20.0) * (one - t2 / t2.k(42.0) * (one - t2 / t2.k(72.0))));
-    let b = t2.k(0.5) * (one - t2 / t2.k(12.0) * (one - t2 / t2.k(30.0) * (one - t2 / t2.k(56.0) * (one - t2 / t2.k(90.0)))));
+    let one = t2.c(1.0);
+    let a = one - t2 / t2.c(6.0) * (one - t2 / t2.c(20.0) * (one - t2 / t2.c(42.0) * (one - t2 / t2.c(72.0))));
+    let b = t2.c(0.5) * (one - t2 / t2.c(12.0) * (one - t2 / t2.c(30.0) * (one - t2 / t2.c(56.0) * (one - t2 / t2.c(90.0)))));
     let (x, y, z) = (phi[0] * a, phi[1] * a, phi[2] * a);
     let c = one - b * t2;
     let mut e = [[c; 3]; 3];
@@ -1115,18 +1043,18 @@ fn small_log<T: Num>(rot: &[[T; 3]; 3], rot0: &[[T; 3]; 3]) -> ([T; 3], T) {
             e[i][j] = rot[i][0] * rot0[j][0] + rot[i][1] * rot0[j][1] + rot[i][2] * rot0[j][2];
         }
     }
-    let h = e[0][0].k(0.5);
+    let h = e[0][0].c(0.5);
     let v = [(e[2][1] - e[1][2]) * h, (e[0][2] - e[2][0]) * h, (e[1][0] - e[0][1]) * h];
     let s2 = dot3(&v, &v);
     // asin(s)/s = Σ (2n)! / (4ⁿ (n!)² (2n + 1)) s²ⁿ, by Horner from the s¹⁴ term
     let coef = [1.0, 1.0 / 6.0, 3.0 / 40.0, 5.0 / 112.0, 35.0 / 1152.0, 63.0 / 2816.0, 231.0 / 13312.0, 143.0 / 10240.0];
-    let mut f = s2.k(coef[7]);
+    let mut f = s2.c(coef[7]);
     for c in coef[..7].iter().rev() {
-        f = s2.k(*c) + s2 * f;
+        f = s2.c(*c) + s2 * f;
     }
     let trace = e[0][0] + e[1][1] + e[2][2];
-    let (one, zero) = (s2.k(1.0), s2.k(0.0));
-    let ok = s2.if_lt(s2.k(1e-2), s2.k(2.0).if_lt(trace, one, zero), zero);
+    let (one, zero) = (s2.c(1.0), s2.c(0.0));
+    let ok = s2.if_lt(s2.c(1e-2), s2.c(2.0).if_lt(trace, one, zero), zero);
     ([v[0] * f, v[1] * f, v[2] * f], ok)
 }
 
@@ -1179,7 +1107,7 @@ fn solve6_in_order<T: Num>(j: &[[T; 6]; 6], r: &[T; 6], perm: &[usize; 6]) -> [T
         a[i] = j[perm[i]];
         b[i] = r[perm[i]];
     }
-    let one = b[0].k(1.0);
+    let one = b[0].c(1.0);
     for k in 0..6 {
         let inv = one / a[k][k];
         for i in (k + 1)..6 {
@@ -1235,37 +1163,37 @@ impl Nominal6 {
         let z = e[0];
         let (mut a, mut b, mut len, mut mis) = ([[z; 3]; 6], [[z; 3]; 6], [z; 6], [z; 6]);
         for i in 0..6 {
-            let mut w_db = z.k(self.w[i][0]) * e[6 + 3 * i];
-            let mut u_da = z.k(self.u[i][0]) * e[24 + 3 * i];
+            let mut w_db = z.c(self.w[i][0]) * e[6 + 3 * i];
+            let mut u_da = z.c(self.u[i][0]) * e[24 + 3 * i];
             for k in 0..3 {
-                a[i][k] = z.k(self.a[i][k]) + e[24 + 3 * i + k];
-                b[i][k] = z.k(self.b[i][k]) + e[6 + 3 * i + k];
+                a[i][k] = z.c(self.a[i][k]) + e[24 + 3 * i + k];
+                b[i][k] = z.c(self.b[i][k]) + e[6 + 3 * i + k];
                 if k > 0 {
-                    w_db = w_db + z.k(self.w[i][k]) * e[6 + 3 * i + k];
-                    u_da = u_da + z.k(self.u[i][k]) * e[24 + 3 * i + k];
+                    w_db = w_db + z.c(self.w[i][k]) * e[6 + 3 * i + k];
+                    u_da = u_da + z.c(self.u[i][k]) * e[24 + 3 * i + k];
                 }
             }
-            len[i] = z.k(self.len[i]) + e[i];
+            len[i] = z.c(self.len[i]) + e[i];
             mis[i] = e[i] - w_db + u_da;
         }
         let mut d = [z; 6];
         for k in 0..6 {
-            d[k] = z.k(self.jinv[k][0]) * mis[0];
+            d[k] = z.c(self.jinv[k][0]) * mis[0];
             for i in 1..6 {
-                d[k] = d[k] + z.k(self.jinv[k][i]) * mis[i];
+                d[k] = d[k] + z.c(self.jinv[k][i]) * mis[i];
             }
         }
         let mut rot0 = [[z; 3]; 3];
         for r in 0..3 {
             for c in 0..3 {
-                rot0[r][c] = z.k(self.rot[r][c]);
+                rot0[r][c] = z.c(self.rot[r][c]);
             }
         }
-        let lim = z.k(1e-2);
-        let inf = z.k(f64::INFINITY);
+        let lim = z.c(1e-2);
+        let inf = z.c(f64::INFINITY);
         let (e1, t2) = exp_so3_small(&[d[3], d[4], d[5]]);
-        let mut valid = t2.if_lt(lim, z.k(0.0), inf);
-        let mut p = [z.k(self.p[0]) + d[0], z.k(self.p[1]) + d[1], z.k(self.p[2]) + d[2]];
+        let mut valid = t2.if_lt(lim, z.c(0.0), inf);
+        let mut p = [z.c(self.p[0]) + d[0], z.c(self.p[1]) + d[1], z.c(self.p[2]) + d[2]];
         let mut rot = mat_mul(&e1, &rot0);
         let s = anchor_reach(&b);
         let mut bound = inf;
@@ -1278,13 +1206,13 @@ impl Nominal6 {
             p = [p[0] + step[0], p[1] + step[1], p[2] + step[2]];
             rot = mat_mul(&e, &rot);
         }
-        let mut scale = z.k(1.0);
+        let mut scale = z.c(1.0);
         for l in len {
             scale = l.abs().max_(scale);
         }
         let (phi, log_ok) = small_log(&rot, &rot0);
-        let x = [p[0] - z.k(self.p[0]), p[1] - z.k(self.p[1]), p[2] - z.k(self.p[2]), phi[0], phi[1], phi[2]];
-        Fk6Lanes { x, log_ok, rot, bound: bound + valid, tol: z.k(1e-13) * scale }
+        let x = [p[0] - z.c(self.p[0]), p[1] - z.c(self.p[1]), p[2] - z.c(self.p[2]), phi[0], phi[1], phi[2]];
+        Fk6Lanes { x, log_ok, rot, bound: bound + valid, tol: z.c(1e-13) * scale }
     }
 
     /// [`Nominal6::two_steps`] of one sample.

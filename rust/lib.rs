@@ -26,6 +26,7 @@ pub mod conventions;
 pub mod error;
 pub mod geometry;
 pub mod lanes;
+pub(crate) mod lane_num;
 pub mod interval;
 pub mod h4;
 pub mod small;

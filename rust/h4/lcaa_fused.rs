@@ -44,120 +44,9 @@
 
 #[cfg(target_arch = "x86_64")]
 use crate::lanes::{M4, F4};
+pub(crate) use crate::lane_num::Num;
+use crate::lane_num::dot3 as dot;
 use std::ops::{Add, Div, Mul, Neg, Sub};
-
-/// The operations the kernel uses, on one pose or four.
-pub(crate) trait Num:
-    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Div<Output = Self> + Neg<Output = Self>
-{
-    /// A per-pose condition.
-    type M: Copy;
-    /// The constant `v` (as many lanes as `self`).
-    fn c(self, v: f64) -> Self;
-    fn sqrt(self) -> Self;
-    fn abs(self) -> Self;
-    fn gt(self, o: Self) -> Self::M;
-    fn lt(self, o: Self) -> Self::M;
-    fn le(self, o: Self) -> Self::M;
-    fn sel(m: Self::M, a: Self, b: Self) -> Self;
-    fn and(a: Self::M, b: Self::M) -> Self::M;
-    fn any(m: Self::M) -> bool;
-    /// [`crate::geometry::sin_cos`] (lanes: its bitwise twin).
-    fn sin_cos(self) -> (Self, Self);
-}
-
-impl Num for f64 {
-    type M = bool;
-    #[inline(always)]
-    fn c(self, v: f64) -> f64 {
-        v
-    }
-    #[inline(always)]
-    fn sqrt(self) -> f64 {
-        f64::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> f64 {
-        f64::abs(self)
-    }
-    #[inline(always)]
-    fn gt(self, o: f64) -> bool {
-        self > o
-    }
-    #[inline(always)]
-    fn lt(self, o: f64) -> bool {
-        self < o
-    }
-    #[inline(always)]
-    fn le(self, o: f64) -> bool {
-        self <= o
-    }
-    #[inline(always)]
-    fn sel(m: bool, a: f64, b: f64) -> f64 {
-        if m {
-            a
-        } else {
-            b
-        }
-    }
-    #[inline(always)]
-    fn and(a: bool, b: bool) -> bool {
-        a & b
-    }
-    #[inline(always)]
-    fn any(m: bool) -> bool {
-        m
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (f64, f64) {
-        crate::geometry::sin_cos(self)
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
-impl Num for F4 {
-    type M = M4;
-    #[inline(always)]
-    fn c(self, v: f64) -> F4 {
-        self.splat_like(v)
-    }
-    #[inline(always)]
-    fn sqrt(self) -> F4 {
-        F4::sqrt(self)
-    }
-    #[inline(always)]
-    fn abs(self) -> F4 {
-        F4::abs(self)
-    }
-    #[inline(always)]
-    fn gt(self, o: F4) -> M4 {
-        F4::gt(self, o)
-    }
-    #[inline(always)]
-    fn lt(self, o: F4) -> M4 {
-        F4::lt(self, o)
-    }
-    #[inline(always)]
-    fn le(self, o: F4) -> M4 {
-        F4::le(self, o)
-    }
-    #[inline(always)]
-    fn sel(m: M4, a: F4, b: F4) -> F4 {
-        m.select(a, b)
-    }
-    #[inline(always)]
-    fn and(a: M4, b: M4) -> M4 {
-        a.and(b)
-    }
-    #[inline(always)]
-    fn any(m: M4) -> bool {
-        m.bits() != 0
-    }
-    #[inline(always)]
-    fn sin_cos(self) -> (F4, F4) {
-        crate::lanes::sin_cos4(self)
-    }
-}
 
 /// The constants of one robot and branch.
 #[derive(Debug, Clone, Copy)]
@@ -347,20 +236,10 @@ pub(crate) struct Out<T: Num> {
     pub ok: T::M,
 }
 
-#[inline(always)]
-fn dot<T: Num>(a: &[T; 3], b: &[T; 3]) -> T {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-
 /// A nacelle-frame vector in the world frame (turned by θ about z).
 #[inline(always)]
 fn world<T: Num>(sn: T, cs: T, v: [T; 3]) -> [T; 3] {
     [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]]
-}
-
-#[inline(always)]
-fn max<T: Num>(a: T, b: T) -> T {
-    T::sel(a.gt(b), a, b)
 }
 
 /// The fused LCAA of `pose`; `ok` false where the pose needs the general path.
@@ -402,11 +281,11 @@ pub(crate) fn kernel<T: Num>(k: &Ctx, pose: [T; 4]) -> Out<T> {
             break;
         }
     }
-    let disc = max(c!(12.0) - c!(3.0) * beta * beta, c!(0.0)).sqrt();
+    let disc = (c!(12.0) - c!(3.0) * beta * beta).max_(c!(0.0)).sqrt();
     let l_min = q + p * beta;
     let l_max = q + p * (c!(0.5) * (disc - beta));
     let l_mid = c!(3.0) * q - l_max - l_min;
-    let scale = max(max(l_max.abs(), l_min.abs()), c!(f64::MIN_POSITIVE));
+    let scale = l_max.abs().max_(l_min.abs()).max_(c!(f64::MIN_POSITIVE));
     ok = T::and(ok, (l_mid - l_min).gt(c!(1e-4) * scale));
     // eigenvector: the longest cross product of two rows of S − λ_min I
     let (a00, a11, a22) = (s00 - l_min, s11 - l_min, s22 - l_min);
