@@ -327,7 +327,8 @@ def goal(name, t_base, t_1, t_2, n, *, ratio=None, per_item=None, absolute=None,
 
 def bench_goals(n, repeat):
     """Every row of the performance table of the Rust-core issue, in its order (per-item
-    times; ratios on 1 thread decide the verdict)."""
+    times; ratios on 1 thread decide the verdict). Baseline and parakin are both the best
+    of ``repeat`` runs: a baseline timed once would flatter the ratio."""
     import itertools
 
     from scipy.optimize import linprog
@@ -367,7 +368,7 @@ def bench_goals(n, repeat):
 
     nr = min(N, 20000)
     C = rng.standard_normal((nr, 17))
-    goal("pk.roots degree 16, batched", best(lambda: [np.roots(c) for c in C], 1),
+    goal("pk.roots degree 16, batched", best(lambda: [np.roots(c) for c in C], repeat),
          best(lambda: pk.roots(C, threads=1), repeat), best(lambda: pk.roots(C, threads=2), repeat), nr, ratio=20,
          base_name="np.roots")
 
@@ -378,7 +379,7 @@ def bench_goals(n, repeat):
     Q = Q[np.all(np.isfinite(Q), axis=1)]
     g = (h4.h, h4.d, h4.rail_origins, h4.rail_dirs, h4.rod_lengths)
     nref = 100
-    t_ref = best(lambda: [rfk.fk(*g, q) for q in Q[:nref]], 1) / nref * len(Q)
+    t_ref = best(lambda: [rfk.fk(*g, q) for q in Q[:nref]], repeat) / nref * len(Q)
     goal("h4.fk all modes, batched", t_ref, best(lambda: h4.fk(Q, threads=1), repeat),
          best(lambda: h4.fk(Q, threads=2), repeat), len(Q), ratio=1000, per_item=5e-6)
 
@@ -393,7 +394,7 @@ def bench_goals(n, repeat):
             p, _ = rfk.polish(g[0], g[1], g[2], g[3], g[4], q, p)
         return p
 
-    t_ref = best(lambda: ref_track(200), 1) / 200 * steps
+    t_ref = best(lambda: ref_track(200), repeat) / 200 * steps
     t_pk = best(lambda: h4.fk_track(QT, XT[0]), repeat)
     goal("h4.fk_track per step", t_ref, t_pk, t_pk, steps, ratio=1000, per_item=0.5e-6)
 
@@ -447,7 +448,7 @@ def bench_goals(n, repeat):
     bq, pq, mass, qw = cref.fast_2001_geometry()
     nc = min(N, 200)
     PC = pk.fast_2001_trajectory(np.linspace(0.0, 200.0, nc))
-    goal("catenary equilibrium m = 6, cold", best(lambda: cref.catenary_statics(bq, pq, mass, qw, PC), 1),
+    goal("catenary equilibrium m = 6, cold", best(lambda: cref.catenary_statics(bq, pq, mass, qw, PC), repeat),
          best(lambda: cr.catenary_statics(PC, threads=1), repeat), best(lambda: cr.catenary_statics(PC, threads=2), repeat),
          nc, ratio=150, per_item=3e-6)
 
@@ -465,19 +466,19 @@ def bench_goals(n, repeat):
                                method="highs").x)
         return out
 
-    goal("tension distribution, m = 8", best(lp_loop, 1),
+    goal("tension distribution, m = 8", best(lp_loop, repeat),
          best(lambda: c8.tension_distribution(PT, W, threads=1), repeat),
          best(lambda: c8.tension_distribution(PT, W, threads=2), repeat), kt, ratio=50, base_name="linprog")
     del mid
 
     motion = pk.fast_2001_motion(200.0, 0.01)
     t_sim = best(lambda: pk.simulate_tracking(cr, motion, winch=pk.control.FAST_WINCH, laser=pk.control.FAST_LASER,
-                                              seed=0), 1)
+                                              seed=0), repeat)
     goal("simulate_tracking FAST 200 s @ 100 Hz", 0.0, t_sim, t_sim, 1, absolute=1.0)
 
     ns = max(1000, min(N, 20000) // 2)
     home = cr.home
-    goal("Monte Carlo accuracy, exact FK", best(lambda: ra.monte_carlo_accuracy(base, plat, home, n=ns, method="fk"), 1),
+    goal("Monte Carlo accuracy, exact FK", best(lambda: ra.monte_carlo_accuracy(base, plat, home, n=ns, method="fk"), repeat),
          best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=1), repeat),
          best(lambda: cr.monte_carlo_accuracy(home, n=ns, method="fk", threads=2), repeat), ns, ratio=30)
 
