@@ -23,6 +23,10 @@ fn lcg(seed: &mut u64) -> f64 {
 }
 
 fn cube8() -> CableModel {
+    cube8_with(0.0)
+}
+
+fn cube8_with(cable_mass: f64) -> CableModel {
     let mut base = Vec::new();
     let mut platform = Vec::new();
     for sx in [-1.0, 1.0] {
@@ -38,7 +42,7 @@ fn cube8() -> CableModel {
         platform,
         mass: 5.0,
         com: [0.0; 3],
-        cable_mass: vec![0.0; 8],
+        cable_mass: vec![cable_mass; 8],
         ea: None,
         f_min: vec![10.0; 8],
         f_max: vec![1000.0; 8],
@@ -132,6 +136,13 @@ fn case_feasibility(m: &CableModel, p: &[f64]) {
 #[inline(never)]
 fn case_capacity(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
     black_box(parakin::forces::capacity_margin_batch(m, p, wlo, whi, &[10.0; 8], &[1000.0; 8], &[1.0; 6], T1).ok());
+}
+/// The sag-aware (catenary) capacity margin of the benchmark's m = 8 cube with 0.1 kg/m
+/// cables, on the same poses and box as `capacity_m8`.
+#[inline(never)]
+fn case_sag_capacity(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
+    use parakin::forces::sag::{sag_capacity_margin_batch, Cables, SagOptions};
+    black_box(sag_capacity_margin_batch(m, p, wlo, whi, &[10.0; 8], &[1000.0; 8], &[1.0; 6], Cables::Catenary, SagOptions::default(), T1).ok());
 }
 #[inline(never)]
 fn case_roots(c: &[f64]) {
@@ -309,6 +320,7 @@ fn main() {
     let case = std::env::args().nth(1).unwrap_or_else(|| "list".into());
     let fast = CableModel::fast_2001();
     let cube = cube8();
+    let cube_sag = cube8_with(0.1);
     let h4 = H4Model::chapter_example();
     let fp = fast_poses(N);
     let cp = cube_poses(N);
@@ -352,7 +364,7 @@ fn main() {
     let all = [
         "sigma_x4", "sigma_one", "sigma_x4_m8", "sigma_one_m8",
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
-        "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "roots16",
+        "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "sag_capacity_m8", "roots16",
         "roots_one", "h4_fk_one",
         "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik", "mc_fk",
         "mc_linear", "mc_summary", "sag_fk_cold", "sag_fk_track", "statics_traj",
@@ -377,6 +389,7 @@ fn main() {
         "nnls_6x8" => case_nnls(&a8, &b6, 8),
         "feasibility" => case_feasibility(&fast, &fp[..6000]),
         "capacity_m8" => case_capacity(&cube, &cp[..6000], &wlo, &whi),
+        "sag_capacity_m8" => case_sag_capacity(&cube_sag, &cp[..6000], &wlo, &whi),
         "mc_fk" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Fk),
         "mc_linear" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Linear),
         "mc_summary" => case_mc_summary(&a6[..6 * N], &vec![0u8; N]),

@@ -1025,6 +1025,242 @@ fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: Facet
     tree_facets_rows_base::<NV>(src0, args)
 }
 
+/// The facets of m = 8 generators by their complements: the 3-subsets `C` (lexicographic)
+/// and the 5-subsets `S = {0..8} ∖ C` spanning the facets.
+const GALE8: [([usize; 3], [usize; 5]); 56] = {
+    let mut t = [([0usize; 3], [0usize; 5]); 56];
+    let mut n = 0;
+    let mut a = 0;
+    while a < 8 {
+        let mut b = a + 1;
+        while b < 8 {
+            let mut c = b + 1;
+            while c < 8 {
+                let mut s = [0usize; 5];
+                let (mut i, mut k) = (0, 0);
+                while i < 8 {
+                    if i != a && i != b && i != c {
+                        s[k] = i;
+                        k += 1;
+                    }
+                    i += 1;
+                }
+                t[n] = ([a, b, c], s);
+                n += 1;
+                c += 1;
+            }
+            b += 1;
+        }
+        a += 1;
+    }
+    t
+};
+
+/// Step `K` of the Householder QR of [`gale_facets8`] (columns of `Aᵀ`, m = 8 rows): the
+/// reflector of column K (rows K..8) into `vs[K]`, `betas[K]`, the row K of R into `r[K]`.
+/// `false` when the column's remaining part vanishes (or is not finite).
+#[inline(always)]
+#[allow(non_upper_case_globals)]
+fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
+    let mut nx2 = 0.0;
+    for i in K..8 {
+        nx2 += a[K][i] * a[K][i];
+    }
+    let nx = nx2.sqrt();
+    if !(nx > 0.0 && nx < f64::INFINITY) {
+        return false;
+    }
+    let alpha = if a[K][K] > 0.0 { -nx } else { nx };
+    let mut v = [0.0f64; 8];
+    v[K..8].copy_from_slice(&a[K][K..8]);
+    v[K] -= alpha;
+    let mut vv = 0.0;
+    for i in K..8 {
+        vv += v[i] * v[i];
+    }
+    let beta = 2.0 / vv;
+    r[K][K] = alpha;
+    for j in K + 1..6 {
+        let mut d = 0.0;
+        for i in K..8 {
+            d += v[i] * a[j][i];
+        }
+        let f = beta * d;
+        for i in K..8 {
+            a[j][i] -= f * v[i];
+        }
+        r[K][j] = a[j][K];
+    }
+    vs[K] = v;
+    betas[K] = beta;
+    true
+}
+
+/// `z ← H_K z` (reflector K of [`gale_qr_step`]).
+#[inline(always)]
+#[allow(non_upper_case_globals)]
+fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
+    let mut d = 0.0;
+    for i in K..8 {
+        d += vs[K][i] * z[i];
+    }
+    let f = betas[K] * d;
+    for i in K..8 {
+        z[i] -= f * vs[K][i];
+    }
+}
+
+/// Largest `cond_F(R) = |R|_F |R⁻¹|_F` (an upper bound of the 2-norm condition number of
+/// the m = 8 generators, within a factor 6) for which [`gale_facets8`] runs.
+const GALE_COND_MAX: f64 = 1e4;
+/// Safety factor of [`gale_facets8`]'s degeneracy guard over the first-order rounding
+/// bound `ε cond_F |det R| |R⁻¹|_F` of a facet's 5-volume.
+const GALE_ERR_FACTOR: f64 = 256.0;
+
+/// The facets of the capacity margin for m = 8 by the null space of `W = Aᵀ` (6 × 8; the
+/// Gale dual), instead of one QR per facet: with the Householder QR `A = Q R` and
+/// `(z₁, z₂)` the orthonormal basis of the null space of W (the last two columns of the
+/// full Q), the row vector `ρ = Wᵀ n` of a facet normal n vanishes on the facet's five
+/// generators S, so on the other three, C, it is orthogonal to the rows C of `(z₁, z₂)`:
+/// `ρ_C = z₁,C × z₂,C` (a 3-D cross product). Then `n = P_C ρ_C` with `P = R⁻¹ Qᵀ`
+/// (`p_j = R⁻¹ R⁻ᵀ a_j`), `e·a_j = ρ_j/|n|` for j in C, `e·(c − w_mid) = Σ_C ρ_j (p_j ·
+/// (c − w_mid))/|n|`, and the facet's 5-volume (the norm of the generalised cross product,
+/// by Jacobi's complementary-minor identity for the orthogonal `[Q z₁ z₂]`) is
+/// `|det R| |n|`.
+///
+/// It runs only where its rounding cannot change which facets are degenerate: no zero
+/// generator, `cond_F(R) ≤` [`GALE_COND_MAX`], and the first-order error bound of a
+/// facet's 5-volume (× [`GALE_ERR_FACTOR`]) below `RANK_RTOL ×` the smallest product of
+/// five generator norms — so an exactly degenerate facet (repeated or parallel
+/// generators) is skipped as by the prefix tree. Otherwise (rank-deficient, ill-
+/// conditioned or badly scaled generators) it returns `None` without touching `args`,
+/// and the caller runs the prefix tree. The margin agrees with the prefix tree's to
+/// rounding (≈ ε cond of the margin's scale), not bitwise.
+#[inline(always)]
+fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    const M: usize = 8;
+    if src0.len() < M + 1 || args.norms.len() < M || args.halfw.len() < M {
+        return None;
+    }
+    let (norms, halfw) = (&args.norms[..M], &args.halfw[..M]);
+    let mut a = [[0.0f64; M]; 6];
+    for i in 0..M {
+        for k in 0..6 {
+            a[k][i] = src0[i][k];
+        }
+    }
+    let mut vs = [[0.0f64; M]; 6];
+    let mut betas = [0.0f64; 6];
+    let mut r = [[0.0f64; 6]; 6];
+    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
+    if !ok {
+        return None;
+    }
+    // R⁻¹ (upper triangular) by columns
+    let mut ri = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        ri[j][j] = 1.0 / r[j][j];
+        for i in (0..j).rev() {
+            let mut t = 0.0;
+            for k in i + 1..=j {
+                t += r[i][k] * ri[k][j];
+            }
+            ri[i][j] = -t * ri[i][i];
+        }
+    }
+    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
+    for i in 0..6 {
+        det *= r[i][i].abs();
+        for j in i..6 {
+            fr += r[i][j] * r[i][j];
+            fi += ri[i][j] * ri[i][j];
+        }
+    }
+    let (fr, fi) = (fr.sqrt(), fi.sqrt());
+    let cond = fr * fi;
+    // the smallest product of five generator norms: all but the three largest
+    let mut sorted = [0.0f64; M];
+    sorted.copy_from_slice(norms);
+    sorted.sort_unstable_by(f64::total_cmp);
+    let g5min = sorted[0] * sorted[1] * sorted[2] * sorted[3] * sorted[4];
+    let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi;
+    if !(cond <= GALE_COND_MAX && sorted[0] > 0.0 && err < RANK_RTOL * g5min) {
+        return None;
+    }
+    // the null space of W: Q e_6, Q e_7 (Q = H_0 ⋯ H_5)
+    let mut z = [[0.0f64; M]; 2];
+    z[0][6] = 1.0;
+    z[1][7] = 1.0;
+    for zc in z.iter_mut() {
+        gale_reflect::<5>(&vs, &betas, zc);
+        gale_reflect::<4>(&vs, &betas, zc);
+        gale_reflect::<3>(&vs, &betas, zc);
+        gale_reflect::<2>(&vs, &betas, zc);
+        gale_reflect::<1>(&vs, &betas, zc);
+        gale_reflect::<0>(&vs, &betas, zc);
+    }
+    // p_j = R⁻¹ R⁻ᵀ a_j and p_j · (c − w_mid)
+    let dcm = &src0[M];
+    let mut p = [[0.0f64; 6]; M];
+    let mut pd = [0.0f64; M];
+    for j in 0..M {
+        let aj = &src0[j];
+        let mut q = [0.0f64; 6];
+        for k in 0..6 {
+            let mut t = 0.0;
+            for i in 0..=k {
+                t += ri[i][k] * aj[i];
+            }
+            q[k] = t;
+        }
+        for i in 0..6 {
+            let mut t = 0.0;
+            for k in i..6 {
+                t += ri[i][k] * q[k];
+            }
+            p[j][i] = t;
+        }
+        pd[j] = (0..6).map(|k| p[j][k] * dcm[k]).sum();
+    }
+    let FacetArgs { rho, full_rank, s, .. } = args;
+    let rho = *rho;
+    for (c, sub) in &GALE8 {
+        let [ia, ib, ic] = *c;
+        let (z1, z2) = (&z[0], &z[1]);
+        let ra = z1[ib] * z2[ic] - z1[ic] * z2[ib];
+        let rb = z1[ic] * z2[ia] - z1[ia] * z2[ic];
+        let rc = z1[ia] * z2[ib] - z1[ib] * z2[ia];
+        let n: [f64; 6] = std::array::from_fn(|k| ra * p[ia][k] + rb * p[ib][k] + rc * p[ic][k]);
+        let nn = n.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let en = det * nn;
+        let gn = norms[sub[0]] * norms[sub[1]] * norms[sub[2]] * norms[sub[3]] * norms[sub[4]];
+        if !(en > RANK_RTOL * gn) {
+            continue;
+        }
+        let inv = 1.0 / nn;
+        let (ta, tb, tc) = (ra * inv, rb * inv, rc * inv);
+        let h = halfw[ia] * ta.abs() + halfw[ib] * tb.abs() + halfw[ic] * tc.abs();
+        if !**full_rank {
+            // a generator off the facet's span: Aᵀ has rank 6
+            **full_rank = ta.abs() > 1e-8 * norms[ia] || tb.abs() > 1e-8 * norms[ib] || tc.abs() > 1e-8 * norms[ic];
+        }
+        let dc = ta * pd[ia] + tb * pd[ib] + tc * pd[ic];
+        let hd = h - dc.abs();
+        let spread: f64 = (0..6).map(|k| (n[k] * inv).abs() * rho[k]).sum();
+        let v = hd - spread;
+        if v.is_nan() {
+            return Some(Err(Status::OutOfBounds)); // inf − inf: f64::min would skip the facet
+        }
+        **s = s.min(v);
+    }
+    Some(Ok(()))
+}
+
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
 /// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
 /// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
@@ -1063,16 +1299,21 @@ pub fn capacity_margin_checked(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_
     }
 }
 
-/// Which facet enumeration [`capacity_margin_scaled`] runs (all give the same margin,
-/// bitwise; the choice exists for the tests).
+/// Which facet enumeration [`capacity_margin_scaled`] runs (the prefix-tree paths give
+/// the same margin bitwise, the null-space one the same to rounding; the choice exists
+/// for the tests).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum FacetPath {
-    /// The row-stored constant-size path for m = 6..8 (AVX2 where available), else the
+    /// For m = 8 the null-space path ([`gale_facets8`]) where it applies; else the
+    /// row-stored constant-size path for m = 6..8 (AVX2 where available), else the
     /// general one.
     Auto,
     /// The row-stored path (m = 6..8), on AVX2 when asked and available.
     #[cfg_attr(not(test), allow(dead_code))]
     Rows { avx2: bool },
+    /// The null-space path for m = 8 where it applies, else the row-stored one.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Gale,
     /// The general vector-by-vector path.
     #[cfg_attr(not(test), allow(dead_code))]
     General,
@@ -1150,7 +1391,7 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         let (src0, levels) = arows.split_at_mut(nv);
         // the common sizes with constant lengths (loops unrolled, no bounds checks)
         let avx2 = match path {
-            FacetPath::Auto => crate::small::has_avx2(),
+            FacetPath::Auto | FacetPath::Gale => crate::small::has_avx2(),
             FacetPath::Rows { avx2 } => avx2 && crate::small::has_avx2(),
             FacetPath::General => false,
         };
@@ -1158,7 +1399,14 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
             _ if path == FacetPath::General => tree_facets::<0>(src0, levels, args)?,
             6 => tree_facets_fixed::<7>(avx2, src0, args)?,
             7 => tree_facets_fixed::<8>(avx2, src0, args)?,
-            8 => tree_facets_fixed::<9>(avx2, src0, args)?,
+            8 => {
+                let mut args = args;
+                let gale = if matches!(path, FacetPath::Auto | FacetPath::Gale) { gale_facets8(src0, &mut args) } else { None };
+                match gale {
+                    Some(r) => r?,
+                    None => tree_facets_fixed::<9>(avx2, src0, args)?,
+                }
+            }
             _ => tree_facets::<0>(src0, levels, args)?,
         }
     }
@@ -1525,9 +1773,83 @@ mod tests {
             for avx2 in [false, true] {
                 assert_eq!(run(FacetPath::Rows { avx2 }, &mut rows), want, "trial {trial} m {m} avx2 {avx2}");
             }
-            assert_eq!(run(FacetPath::Auto, &mut rows), want, "trial {trial} m {m}");
+            if m != 8 {
+                assert_eq!(run(FacetPath::Auto, &mut rows), want, "trial {trial} m {m}");
+            }
         }
         assert!(deficient > 100);
+    }
+
+    #[test]
+    fn capacity_margin_null_space_path_matches_the_prefix_tree() {
+        // m = 8: the null-space facets against the general prefix tree (an independent
+        // facet computation: one QR per prefix), to rounding, on random, badly scaled,
+        // near-parallel and degenerate generators (repeated, zero, rank 5: those must fall
+        // back, keeping their statuses and margins bitwise); the degenerate-facet test must
+        // skip exactly parallel (repeated, scaled) pairs and keep pairs 1e-6 apart
+        let mut seed = 97u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let m = 8;
+        let combos = combos5(m);
+        let mut rows = Vec::new();
+        let (mut taken, mut fallback, mut worst) = (0, 0, 0.0f64);
+        for trial in 0..1400 {
+            let mut jac: Vec<f64> = (0..6 * m).map(|_| rnd()).collect();
+            let kind = trial % 7;
+            match kind {
+                1 => jac.copy_within(0..6, 6),                                  // repeated generator
+                2 => jac[12..18].iter_mut().for_each(|v| *v = 0.0),             // zero generator
+                3 => (0..m).for_each(|i| jac[i * 6 + 5] = 0.0),                 // rank 5
+                4 => {
+                    // parallel (scaled) and near-parallel pairs
+                    for k in 0..6 {
+                        jac[6 + k] = -2.5 * jac[k];
+                        jac[24 + k] = jac[18 + k] * (1.0 + 1e-6 * rnd());
+                    }
+                }
+                5 => (0..m).for_each(|i| (3..6).for_each(|k| jac[i * 6 + k] *= 1e-3)), // badly scaled
+                _ => {}
+            }
+            let lo: Vec<f64> = (0..m).map(|_| 1.0 + rnd()).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 3.0 + 2.0 * rnd()).collect();
+            let c: [f64; 6] = std::array::from_fn(|k| (0..m).map(|i| jac[i * 6 + k] * 0.5 * (lo[i] + hi[i])).sum::<f64>() + 1.5 * rnd());
+            let r: [f64; 6] = std::array::from_fn(|_| if trial % 3 == 0 { 0.0 } else { 0.3 * (1.0 + rnd()) });
+            let wl: [f64; 6] = std::array::from_fn(|k| c[k] - r[k]);
+            let wh: [f64; 6] = std::array::from_fn(|k| c[k] + r[k]);
+            let w: [f64; 6] = if trial % 4 == 1 { std::array::from_fn(|_| 10f64.powf(0.5 * rnd())) } else { [1.0; 6] };
+            let want = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::General);
+            let got = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale);
+            // did the null-space path run? (`rows` holds the scaled generators and c − w_mid)
+            let (mut full, mut s) = (false, f64::INFINITY);
+            let norms: Vec<f64> = rows[..m].iter().map(|a| a.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
+            let halfw: Vec<f64> = (0..m).map(|i| 0.5 * (hi[i] - lo[i])).collect();
+            let mut args = FacetArgs { combos: &combos, norms: &norms, halfw: &halfw, rho: &[0.0; 6], full_rank: &mut full, s: &mut s };
+            let ran = gale_facets8(&rows[..m + 1], &mut args).is_some();
+            if kind == 2 || kind == 3 {
+                assert!(!ran, "trial {trial}: a zero generator or rank 5 must fall back");
+            }
+            if !ran {
+                fallback += 1;
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "trial {trial} (fallback)");
+                continue;
+            }
+            taken += 1;
+            let (Ok(g), Ok(wv)) = (got, want) else { panic!("trial {trial}: {got:?} vs {want:?}") };
+            let scale = jac.iter().fold(0.0f64, |a, v| a.max(v.abs())) * w.iter().fold(0.0f64, |a, v| a.max(*v)) * hi.iter().fold(0.0f64, |a, v| a.max(*v)) * m as f64;
+            let err = (g - wv).abs() / scale;
+            // a pair 1e-6 apart spans its facets with condition ≈ 1e6 (for either method)
+            let tol = if kind == 4 { 1e-8 } else { 1e-12 };
+            assert!(err <= tol, "trial {trial} kind {kind}: {g} vs {wv}");
+            if kind != 4 {
+                worst = worst.max(err);
+            }
+        }
+        // the random, repeated, parallel-pair and scaled kinds run the null-space path
+        assert!(taken > 800 && fallback >= 400, "{taken} null-space, {fallback} fallback");
+        eprintln!("null space vs prefix tree: max error {worst:.2e} of the generator scale (well-separated generators), {taken} of 1400");
     }
 
     #[test]
