@@ -1025,37 +1025,6 @@ fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: Facet
     tree_facets_rows_base::<NV>(src0, args)
 }
 
-/// The facets of m = 8 generators by their complements: the 3-subsets `C` (lexicographic)
-/// and the 5-subsets `S = {0..8} ∖ C` spanning the facets.
-const GALE8: [([usize; 3], [usize; 5]); 56] = {
-    let mut t = [([0usize; 3], [0usize; 5]); 56];
-    let mut n = 0;
-    let mut a = 0;
-    while a < 8 {
-        let mut b = a + 1;
-        while b < 8 {
-            let mut c = b + 1;
-            while c < 8 {
-                let mut s = [0usize; 5];
-                let (mut i, mut k) = (0, 0);
-                while i < 8 {
-                    if i != a && i != b && i != c {
-                        s[k] = i;
-                        k += 1;
-                    }
-                    i += 1;
-                }
-                t[n] = ([a, b, c], s);
-                n += 1;
-                c += 1;
-            }
-            b += 1;
-        }
-        a += 1;
-    }
-    t
-};
-
 /// Step `K` of the Householder QR of [`gale_facets8`] (columns of `Aᵀ`, m = 8 rows): the
 /// reflector of column K (rows K..8) into `vs[K]`, `betas[K]`, the row K of R into `r[K]`.
 /// `false` when the column's remaining part vanishes (or is not finite).
@@ -1183,13 +1152,17 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
     }
     let (fr, fi) = (fr.sqrt(), fi.sqrt());
     let cond = fr * fi;
-    // the smallest product of five generator norms: all but the three largest
-    let mut sorted = [0.0f64; M];
-    sorted.copy_from_slice(norms);
-    sorted.sort_unstable_by(f64::total_cmp);
-    let g5min = sorted[0] * sorted[1] * sorted[2] * sorted[3] * sorted[4];
+    // a lower bound of the smallest product of five generator norms: their product over
+    // the cube of the largest
+    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
+    for &g in norms {
+        gall *= g;
+        gmax = gmax.max(g);
+        gmin = gmin.min(g);
+    }
+    let g5min = gall / (gmax * gmax * gmax);
     let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi;
-    if !(cond <= GALE_COND_MAX && sorted[0] > 0.0 && err < RANK_RTOL * g5min) {
+    if !(cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
         return None;
     }
     // the null space of W: Q e_6, Q e_7 (Q = H_0 ⋯ H_5)
@@ -1204,9 +1177,9 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
         gale_reflect::<1>(&vs, &betas, zc);
         gale_reflect::<0>(&vs, &betas, zc);
     }
-    // p_j = R⁻¹ R⁻ᵀ a_j and p_j · (c − w_mid)
+    // p_j = R⁻¹ R⁻ᵀ a_j (by rows: p[k][j]) and p_j · (c − w_mid)
     let dcm = &src0[M];
-    let mut p = [[0.0f64; 6]; M];
+    let mut p = [[0.0f64; M]; 6];
     let mut pd = [0.0f64; M];
     for j in 0..M {
         let aj = &src0[j];
@@ -1218,47 +1191,137 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
             }
             q[k] = t;
         }
+        let mut d = 0.0;
         for i in 0..6 {
             let mut t = 0.0;
             for k in i..6 {
                 t += ri[i][k] * q[k];
             }
-            p[j][i] = t;
+            p[i][j] = t;
+            d += t * dcm[i];
         }
-        pd[j] = (0..6).map(|k| p[j][k] * dcm[k]).sum();
+        pd[j] = d;
     }
-    let FacetArgs { rho, full_rank, s, .. } = args;
-    let rho = *rho;
-    for (c, sub) in &GALE8 {
-        let [ia, ib, ic] = *c;
-        let (z1, z2) = (&z[0], &z[1]);
-        let ra = z1[ib] * z2[ic] - z1[ic] * z2[ib];
-        let rb = z1[ic] * z2[ia] - z1[ia] * z2[ic];
-        let rc = z1[ia] * z2[ib] - z1[ib] * z2[ia];
-        let n: [f64; 6] = std::array::from_fn(|k| ra * p[ia][k] + rb * p[ib][k] + rc * p[ic][k]);
-        let nn = n.iter().map(|v| v * v).sum::<f64>().sqrt();
-        let en = det * nn;
-        let gn = norms[sub[0]] * norms[sub[1]] * norms[sub[2]] * norms[sub[3]] * norms[sub[4]];
-        if !(en > RANK_RTOL * gn) {
-            continue;
+    let mut hw = [0.0f64; M];
+    hw.copy_from_slice(halfw);
+    let mut gn = [0.0f64; M];
+    gn.copy_from_slice(norms);
+    let g = Gale8 { z, p, pd, halfw: hw, norms: gn, det, gthr: RANK_RTOL * gall, rho: *args.rho };
+    let (mut sv, mut nan, mut full) = (*args.s, false, *args.full_rank);
+    // the facets C = {a, b, c}, c > b, four c at a time: c in 4..8 for every pair with
+    // b ≤ 6, and c in 0..4 for the pairs with b ≤ 2
+    for a in 0..6 {
+        for b in a + 1..7 {
+            if b <= 2 {
+                gale_lanes(&g, a, b, 0, &mut sv, &mut nan, &mut full);
+            }
+            gale_lanes(&g, a, b, 4, &mut sv, &mut nan, &mut full);
         }
-        let inv = 1.0 / nn;
-        let (ta, tb, tc) = (ra * inv, rb * inv, rc * inv);
-        let h = halfw[ia] * ta.abs() + halfw[ib] * tb.abs() + halfw[ic] * tc.abs();
-        if !**full_rank {
-            // a generator off the facet's span: Aᵀ has rank 6
-            **full_rank = ta.abs() > 1e-8 * norms[ia] || tb.abs() > 1e-8 * norms[ib] || tc.abs() > 1e-8 * norms[ic];
-        }
-        let dc = ta * pd[ia] + tb * pd[ib] + tc * pd[ic];
-        let hd = h - dc.abs();
-        let spread: f64 = (0..6).map(|k| (n[k] * inv).abs() * rho[k]).sum();
-        let v = hd - spread;
-        if v.is_nan() {
-            return Some(Err(Status::OutOfBounds)); // inf − inf: f64::min would skip the facet
-        }
-        **s = s.min(v);
     }
+    if nan {
+        return Some(Err(Status::OutOfBounds)); // inf − inf: f64::min would skip the facet
+    }
+    *args.s = sv;
+    *args.full_rank = full;
     Some(Ok(()))
+}
+
+/// [`gale_facets8`] compiled for AVX2 (the same IEEE operations, no FMA: bitwise the
+/// same values, four facets per register).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn gale_facets8_avx2(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    gale_facets8(src0, args)
+}
+
+/// [`gale_facets8`] for the baseline target.
+#[inline(never)]
+fn gale_facets8_base(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    gale_facets8(src0, args)
+}
+
+/// [`gale_facets8`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+#[inline(always)]
+fn gale_facets8_fixed(avx2: bool, src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { gale_facets8_avx2(src0, args) };
+    }
+    let _ = avx2;
+    gale_facets8_base(src0, args)
+}
+
+/// The per-pose data of [`gale_facets8`]'s facet passes.
+struct Gale8 {
+    z: [[f64; 8]; 2],
+    p: [[f64; 8]; 6],
+    pd: [f64; 8],
+    halfw: [f64; 8],
+    norms: [f64; 8],
+    det: f64,
+    /// `RANK_RTOL ×` the product of all eight generator norms.
+    gthr: f64,
+    rho: [f64; 6],
+}
+
+/// Four facets `C = {a, b, c}` of [`gale_facets8`], `c = lo..lo + 4` (those with `c ≤ b`
+/// are not facets: masked out), as lane loops: the normal `n = Σ_C ρ_j p_j`, the
+/// degeneracy test `|det R| |n| > RANK_RTOL Π_S |a_i|` (as `… |n| Π_C |a_i| > RANK_RTOL
+/// Π |a_i|`), the shifted facet value `h − |e·(c − w_mid)| − Σ_k |e_k| ρ_k` into the
+/// minimum `s`, `nan` when one is NaN, `full` when a generator is off a facet's span.
+#[inline(always)]
+fn gale_lanes(g: &Gale8, a: usize, b: usize, lo: usize, s: &mut f64, nan: &mut bool, full: &mut bool) {
+    const L: usize = 4;
+    let (z1, z2) = (&g.z[0], &g.z[1]);
+    let (z1a, z1b, z2a, z2b) = (z1[a], z1[b], z2[a], z2[b]);
+    let z1c: [f64; L] = std::array::from_fn(|l| z1[lo + l]);
+    let z2c: [f64; L] = std::array::from_fn(|l| z2[lo + l]);
+    // ρ_C = z₁,C × z₂,C
+    let ra: [f64; L] = std::array::from_fn(|l| z1b * z2c[l] - z1c[l] * z2b);
+    let rb: [f64; L] = std::array::from_fn(|l| z1c[l] * z2a - z1a * z2c[l]);
+    let rc = z1a * z2b - z1b * z2a;
+    let mut n = [[0.0f64; L]; 6];
+    let mut nn = [0.0f64; L];
+    for k in 0..6 {
+        let (pa, pb) = (g.p[k][a], g.p[k][b]);
+        for l in 0..L {
+            n[k][l] = ra[l] * pa + rb[l] * pb + rc * g.p[k][lo + l];
+            nn[l] += n[k][l] * n[k][l];
+        }
+    }
+    let (na, nb) = (g.norms[a], g.norms[b]);
+    let (ha, hb) = (g.halfw[a], g.halfw[b]);
+    let (pda, pdb) = (g.pd[a], g.pd[b]);
+    let mut v = [0.0f64; L];
+    let mut ok = [false; L];
+    let mut off = [false; L];
+    for l in 0..L {
+        let c = lo + l;
+        let nl = nn[l].sqrt();
+        ok[l] = c > b && g.det * nl * (na * nb * g.norms[c]) > g.gthr;
+        let inv = 1.0 / nl;
+        let (ta, tb, tc) = (ra[l] * inv, rb[l] * inv, rc * inv);
+        let h = ha * ta.abs() + hb * tb.abs() + g.halfw[c] * tc.abs();
+        off[l] = ta.abs() > 1e-8 * na || tb.abs() > 1e-8 * nb || tc.abs() > 1e-8 * g.norms[c];
+        let dc = ta * pda + tb * pdb + tc * g.pd[c];
+        let mut spread = 0.0;
+        for k in 0..6 {
+            spread += (n[k][l] * inv).abs() * g.rho[k];
+        }
+        v[l] = h - dc.abs() - spread;
+    }
+    for l in 0..L {
+        if ok[l] {
+            *nan |= v[l].is_nan();
+            *full |= off[l];
+            *s = s.min(v[l]);
+        }
+    }
 }
 
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
@@ -1311,9 +1374,10 @@ enum FacetPath {
     /// The row-stored path (m = 6..8), on AVX2 when asked and available.
     #[cfg_attr(not(test), allow(dead_code))]
     Rows { avx2: bool },
-    /// The null-space path for m = 8 where it applies, else the row-stored one.
+    /// The null-space path for m = 8 where it applies, else the row-stored one, on AVX2
+    /// when asked and available.
     #[cfg_attr(not(test), allow(dead_code))]
-    Gale,
+    Gale { avx2: bool },
     /// The general vector-by-vector path.
     #[cfg_attr(not(test), allow(dead_code))]
     General,
@@ -1391,7 +1455,8 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         let (src0, levels) = arows.split_at_mut(nv);
         // the common sizes with constant lengths (loops unrolled, no bounds checks)
         let avx2 = match path {
-            FacetPath::Auto | FacetPath::Gale => crate::small::has_avx2(),
+            FacetPath::Auto => crate::small::has_avx2(),
+            FacetPath::Gale { avx2 } => avx2 && crate::small::has_avx2(),
             FacetPath::Rows { avx2 } => avx2 && crate::small::has_avx2(),
             FacetPath::General => false,
         };
@@ -1401,7 +1466,7 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
             7 => tree_facets_fixed::<8>(avx2, src0, args)?,
             8 => {
                 let mut args = args;
-                let gale = if matches!(path, FacetPath::Auto | FacetPath::Gale) { gale_facets8(src0, &mut args) } else { None };
+                let gale = if matches!(path, FacetPath::Auto | FacetPath::Gale { .. }) { gale_facets8_fixed(avx2, src0, &mut args) } else { None };
                 match gale {
                     Some(r) => r?,
                     None => tree_facets_fixed::<9>(avx2, src0, args)?,
@@ -1821,7 +1886,11 @@ mod tests {
             let wh: [f64; 6] = std::array::from_fn(|k| c[k] + r[k]);
             let w: [f64; 6] = if trial % 4 == 1 { std::array::from_fn(|_| 10f64.powf(0.5 * rnd())) } else { [1.0; 6] };
             let want = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::General);
-            let got = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale);
+            let got = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale { avx2: false });
+            // the AVX2 build: the same bits
+            let got2 = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale { avx2: true });
+            assert_eq!(got.map(f64::to_bits), got2.map(f64::to_bits), "trial {trial}: AVX2");
+            assert_eq!(capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Auto).map(f64::to_bits), got2.map(f64::to_bits));
             // did the null-space path run? (`rows` holds the scaled generators and c − w_mid)
             let (mut full, mut s) = (false, f64::INFINITY);
             let norms: Vec<f64> = rows[..m].iter().map(|a| a.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
