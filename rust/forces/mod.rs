@@ -1025,6 +1025,305 @@ fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: Facet
     tree_facets_rows_base::<NV>(src0, args)
 }
 
+/// Step `K` of the Householder QR of [`gale_facets8`] (columns of `Aᵀ`, m = 8 rows): the
+/// reflector of column K (rows K..8) into `vs[K]`, `betas[K]`, the row K of R into `r[K]`.
+/// `false` when the column's remaining part vanishes (or is not finite).
+#[inline(always)]
+#[allow(non_upper_case_globals)]
+fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
+    let mut nx2 = 0.0;
+    for i in K..8 {
+        nx2 += a[K][i] * a[K][i];
+    }
+    let nx = nx2.sqrt();
+    if !(nx > 0.0 && nx < f64::INFINITY) {
+        return false;
+    }
+    let alpha = if a[K][K] > 0.0 { -nx } else { nx };
+    let mut v = [0.0f64; 8];
+    v[K..8].copy_from_slice(&a[K][K..8]);
+    v[K] -= alpha;
+    let mut vv = 0.0;
+    for i in K..8 {
+        vv += v[i] * v[i];
+    }
+    let beta = 2.0 / vv;
+    r[K][K] = alpha;
+    for j in K + 1..6 {
+        let mut d = 0.0;
+        for i in K..8 {
+            d += v[i] * a[j][i];
+        }
+        let f = beta * d;
+        for i in K..8 {
+            a[j][i] -= f * v[i];
+        }
+        r[K][j] = a[j][K];
+    }
+    vs[K] = v;
+    betas[K] = beta;
+    true
+}
+
+/// `z ← H_K z` (reflector K of [`gale_qr_step`]).
+#[inline(always)]
+#[allow(non_upper_case_globals)]
+fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
+    let mut d = 0.0;
+    for i in K..8 {
+        d += vs[K][i] * z[i];
+    }
+    let f = betas[K] * d;
+    for i in K..8 {
+        z[i] -= f * vs[K][i];
+    }
+}
+
+/// Largest `cond_F(R) = |R|_F |R⁻¹|_F` (an upper bound of the 2-norm condition number of
+/// the m = 8 generators, within a factor 6) for which [`gale_facets8`] runs.
+const GALE_COND_MAX: f64 = 1e4;
+/// Safety factor of [`gale_facets8`]'s degeneracy guard over the first-order rounding
+/// bound `ε cond_F |det R| |R⁻¹|_F` of a facet's 5-volume.
+const GALE_ERR_FACTOR: f64 = 256.0;
+
+/// The facets of the capacity margin for m = 8 by the null space of `W = Aᵀ` (6 × 8; the
+/// Gale dual), instead of one QR per facet: with the Householder QR `A = Q R` and
+/// `(z₁, z₂)` the orthonormal basis of the null space of W (the last two columns of the
+/// full Q), the row vector `ρ = Wᵀ n` of a facet normal n vanishes on the facet's five
+/// generators S, so on the other three, C, it is orthogonal to the rows C of `(z₁, z₂)`:
+/// `ρ_C = z₁,C × z₂,C` (a 3-D cross product). Then `n = P_C ρ_C` with `P = R⁻¹ Qᵀ`
+/// (`p_j = R⁻¹ R⁻ᵀ a_j`), `e·a_j = ρ_j/|n|` for j in C, `e·(c − w_mid) = Σ_C ρ_j (p_j ·
+/// (c − w_mid))/|n|`, and the facet's 5-volume (the norm of the generalised cross product,
+/// by Jacobi's complementary-minor identity for the orthogonal `[Q z₁ z₂]`) is
+/// `|det R| |n|`.
+///
+/// It runs only where its rounding cannot change which facets are degenerate: no zero
+/// generator, `cond_F(R) ≤` [`GALE_COND_MAX`], and the first-order error bound of a
+/// facet's 5-volume (× [`GALE_ERR_FACTOR`]) below `RANK_RTOL ×` the smallest product of
+/// five generator norms — so an exactly degenerate facet (repeated or parallel
+/// generators) is skipped as by the prefix tree. Otherwise (rank-deficient, ill-
+/// conditioned or badly scaled generators) it returns `None` without touching `args`,
+/// and the caller runs the prefix tree. The margin agrees with the prefix tree's to
+/// rounding (≈ ε cond of the margin's scale), not bitwise.
+#[inline(always)]
+fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    const M: usize = 8;
+    if src0.len() < M + 1 || args.norms.len() < M || args.halfw.len() < M {
+        return None;
+    }
+    let (norms, halfw) = (&args.norms[..M], &args.halfw[..M]);
+    let mut a = [[0.0f64; M]; 6];
+    for i in 0..M {
+        for k in 0..6 {
+            a[k][i] = src0[i][k];
+        }
+    }
+    let mut vs = [[0.0f64; M]; 6];
+    let mut betas = [0.0f64; 6];
+    let mut r = [[0.0f64; 6]; 6];
+    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
+    if !ok {
+        return None;
+    }
+    // R⁻¹ (upper triangular) by columns
+    let mut ri = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        ri[j][j] = 1.0 / r[j][j];
+        for i in (0..j).rev() {
+            let mut t = 0.0;
+            for k in i + 1..=j {
+                t += r[i][k] * ri[k][j];
+            }
+            ri[i][j] = -t * ri[i][i];
+        }
+    }
+    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
+    for i in 0..6 {
+        det *= r[i][i].abs();
+        for j in i..6 {
+            fr += r[i][j] * r[i][j];
+            fi += ri[i][j] * ri[i][j];
+        }
+    }
+    let (fr, fi) = (fr.sqrt(), fi.sqrt());
+    let cond = fr * fi;
+    // a lower bound of the smallest product of five generator norms: their product over
+    // the cube of the largest
+    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
+    for &g in norms {
+        gall *= g;
+        gmax = gmax.max(g);
+        gmin = gmin.min(g);
+    }
+    let g5min = gall / (gmax * gmax * gmax);
+    let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi;
+    if !(cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
+        return None;
+    }
+    // the null space of W: Q e_6, Q e_7 (Q = H_0 ⋯ H_5)
+    let mut z = [[0.0f64; M]; 2];
+    z[0][6] = 1.0;
+    z[1][7] = 1.0;
+    for zc in z.iter_mut() {
+        gale_reflect::<5>(&vs, &betas, zc);
+        gale_reflect::<4>(&vs, &betas, zc);
+        gale_reflect::<3>(&vs, &betas, zc);
+        gale_reflect::<2>(&vs, &betas, zc);
+        gale_reflect::<1>(&vs, &betas, zc);
+        gale_reflect::<0>(&vs, &betas, zc);
+    }
+    // p_j = R⁻¹ R⁻ᵀ a_j (by rows: p[k][j]) and p_j · (c − w_mid)
+    let dcm = &src0[M];
+    let mut p = [[0.0f64; M]; 6];
+    let mut pd = [0.0f64; M];
+    for j in 0..M {
+        let aj = &src0[j];
+        let mut q = [0.0f64; 6];
+        for k in 0..6 {
+            let mut t = 0.0;
+            for i in 0..=k {
+                t += ri[i][k] * aj[i];
+            }
+            q[k] = t;
+        }
+        let mut d = 0.0;
+        for i in 0..6 {
+            let mut t = 0.0;
+            for k in i..6 {
+                t += ri[i][k] * q[k];
+            }
+            p[i][j] = t;
+            d += t * dcm[i];
+        }
+        pd[j] = d;
+    }
+    let mut hw = [0.0f64; M];
+    hw.copy_from_slice(halfw);
+    let mut gn = [0.0f64; M];
+    gn.copy_from_slice(norms);
+    let g = Gale8 { z, p, pd, halfw: hw, norms: gn, det, gthr: RANK_RTOL * gall, rho: *args.rho };
+    let (mut sv, mut nan, mut full) = (*args.s, false, *args.full_rank);
+    // the facets C = {a, b, c}, c > b, four c at a time: c in 4..8 for every pair with
+    // b ≤ 6, and c in 0..4 for the pairs with b ≤ 2
+    for a in 0..6 {
+        for b in a + 1..7 {
+            if b <= 2 {
+                gale_lanes(&g, a, b, 0, &mut sv, &mut nan, &mut full);
+            }
+            gale_lanes(&g, a, b, 4, &mut sv, &mut nan, &mut full);
+        }
+    }
+    if nan {
+        return Some(Err(Status::OutOfBounds)); // inf − inf: f64::min would skip the facet
+    }
+    *args.s = sv;
+    *args.full_rank = full;
+    Some(Ok(()))
+}
+
+/// [`gale_facets8`] compiled for AVX2 (the same IEEE operations, no FMA: bitwise the
+/// same values, four facets per register).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn gale_facets8_avx2(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    gale_facets8(src0, args)
+}
+
+/// [`gale_facets8`] for the baseline target.
+#[inline(never)]
+fn gale_facets8_base(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    gale_facets8(src0, args)
+}
+
+/// [`gale_facets8`], on AVX2 when `avx2` (the result of [`crate::small::has_avx2`]).
+#[inline(always)]
+fn gale_facets8_fixed(avx2: bool, src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::result::Result<(), Status>> {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { gale_facets8_avx2(src0, args) };
+    }
+    let _ = avx2;
+    gale_facets8_base(src0, args)
+}
+
+/// The per-pose data of [`gale_facets8`]'s facet passes.
+struct Gale8 {
+    z: [[f64; 8]; 2],
+    p: [[f64; 8]; 6],
+    pd: [f64; 8],
+    halfw: [f64; 8],
+    norms: [f64; 8],
+    det: f64,
+    /// `RANK_RTOL ×` the product of all eight generator norms.
+    gthr: f64,
+    rho: [f64; 6],
+}
+
+/// Four facets `C = {a, b, c}` of [`gale_facets8`], `c = lo..lo + 4` (those with `c ≤ b`
+/// are not facets: masked out), as lane loops: the normal `n = Σ_C ρ_j p_j`, the
+/// degeneracy test `|det R| |n| > RANK_RTOL Π_S |a_i|` (as `… |n| Π_C |a_i| > RANK_RTOL
+/// Π |a_i|`), the shifted facet value `h − |e·(c − w_mid)| − Σ_k |e_k| ρ_k` into the
+/// minimum `s`, `nan` when one is NaN, `full` when a generator is off a facet's span.
+#[inline(always)]
+fn gale_lanes(g: &Gale8, a: usize, b: usize, lo: usize, s: &mut f64, nan: &mut bool, full: &mut bool) {
+    const L: usize = 4;
+    let (z1, z2) = (&g.z[0], &g.z[1]);
+    let (z1a, z1b, z2a, z2b) = (z1[a], z1[b], z2[a], z2[b]);
+    let z1c: [f64; L] = std::array::from_fn(|l| z1[lo + l]);
+    let z2c: [f64; L] = std::array::from_fn(|l| z2[lo + l]);
+    // ρ_C = z₁,C × z₂,C
+    let ra: [f64; L] = std::array::from_fn(|l| z1b * z2c[l] - z1c[l] * z2b);
+    let rb: [f64; L] = std::array::from_fn(|l| z1c[l] * z2a - z1a * z2c[l]);
+    let rc = z1a * z2b - z1b * z2a;
+    let mut n = [[0.0f64; L]; 6];
+    let mut nn = [0.0f64; L];
+    for k in 0..6 {
+        let (pa, pb) = (g.p[k][a], g.p[k][b]);
+        for l in 0..L {
+            n[k][l] = ra[l] * pa + rb[l] * pb + rc * g.p[k][lo + l];
+            nn[l] += n[k][l] * n[k][l];
+        }
+    }
+    let (na, nb) = (g.norms[a], g.norms[b]);
+    let (ha, hb) = (g.halfw[a], g.halfw[b]);
+    let (pda, pdb) = (g.pd[a], g.pd[b]);
+    let mut v = [0.0f64; L];
+    let mut ok = [false; L];
+    let mut off = [false; L];
+    for l in 0..L {
+        let c = lo + l;
+        let nl = nn[l].sqrt();
+        ok[l] = c > b && g.det * nl * (na * nb * g.norms[c]) > g.gthr;
+        let inv = 1.0 / nl;
+        let (ta, tb, tc) = (ra[l] * inv, rb[l] * inv, rc * inv);
+        let h = ha * ta.abs() + hb * tb.abs() + g.halfw[c] * tc.abs();
+        off[l] = ta.abs() > 1e-8 * na || tb.abs() > 1e-8 * nb || tc.abs() > 1e-8 * g.norms[c];
+        let dc = ta * pda + tb * pdb + tc * g.pd[c];
+        let mut spread = 0.0;
+        for k in 0..6 {
+            spread += (n[k][l] * inv).abs() * g.rho[k];
+        }
+        v[l] = h - dc.abs() - spread;
+    }
+    for l in 0..L {
+        if ok[l] {
+            *nan |= v[l].is_nan();
+            *full |= off[l];
+            *s = s.min(v[l]);
+        }
+    }
+}
+
 /// Capacity margin of one pose (Guay et al. 2014; hyperplane shifting, Gouttefarde et al.
 /// 2011): `s = min_S (h_S − |e_Sᵀ (c − w_mid)| − Σ_k |e_S,k| ρ_k)` over the facet pairs
 /// of the available wrench zonotope `{Jᵀ f : lo ≤ f ≤ hi}` (finite bounds), for the box
@@ -1063,16 +1362,22 @@ pub fn capacity_margin_checked(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_
     }
 }
 
-/// Which facet enumeration [`capacity_margin_scaled`] runs (all give the same margin,
-/// bitwise; the choice exists for the tests).
+/// Which facet enumeration [`capacity_margin_scaled`] runs (the prefix-tree paths give
+/// the same margin bitwise, the null-space one the same to rounding; the choice exists
+/// for the tests).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum FacetPath {
-    /// The row-stored constant-size path for m = 6..8 (AVX2 where available), else the
+    /// For m = 8 the null-space path ([`gale_facets8`]) where it applies; else the
+    /// row-stored constant-size path for m = 6..8 (AVX2 where available), else the
     /// general one.
     Auto,
     /// The row-stored path (m = 6..8), on AVX2 when asked and available.
     #[cfg_attr(not(test), allow(dead_code))]
     Rows { avx2: bool },
+    /// The null-space path for m = 8 where it applies, else the row-stored one, on AVX2
+    /// when asked and available.
+    #[cfg_attr(not(test), allow(dead_code))]
+    Gale { avx2: bool },
     /// The general vector-by-vector path.
     #[cfg_attr(not(test), allow(dead_code))]
     General,
@@ -1151,6 +1456,7 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
         // the common sizes with constant lengths (loops unrolled, no bounds checks)
         let avx2 = match path {
             FacetPath::Auto => crate::small::has_avx2(),
+            FacetPath::Gale { avx2 } => avx2 && crate::small::has_avx2(),
             FacetPath::Rows { avx2 } => avx2 && crate::small::has_avx2(),
             FacetPath::General => false,
         };
@@ -1158,7 +1464,14 @@ fn capacity_margin_scaled(jac: &[f64], m: usize, lo: &[f64], hi: &[f64], w_lo: &
             _ if path == FacetPath::General => tree_facets::<0>(src0, levels, args)?,
             6 => tree_facets_fixed::<7>(avx2, src0, args)?,
             7 => tree_facets_fixed::<8>(avx2, src0, args)?,
-            8 => tree_facets_fixed::<9>(avx2, src0, args)?,
+            8 => {
+                let mut args = args;
+                let gale = if matches!(path, FacetPath::Auto | FacetPath::Gale { .. }) { gale_facets8_fixed(avx2, src0, &mut args) } else { None };
+                match gale {
+                    Some(r) => r?,
+                    None => tree_facets_fixed::<9>(avx2, src0, args)?,
+                }
+            }
             _ => tree_facets::<0>(src0, levels, args)?,
         }
     }
@@ -1525,9 +1838,87 @@ mod tests {
             for avx2 in [false, true] {
                 assert_eq!(run(FacetPath::Rows { avx2 }, &mut rows), want, "trial {trial} m {m} avx2 {avx2}");
             }
-            assert_eq!(run(FacetPath::Auto, &mut rows), want, "trial {trial} m {m}");
+            if m != 8 {
+                assert_eq!(run(FacetPath::Auto, &mut rows), want, "trial {trial} m {m}");
+            }
         }
         assert!(deficient > 100);
+    }
+
+    #[test]
+    fn capacity_margin_null_space_path_matches_the_prefix_tree() {
+        // m = 8: the null-space facets against the general prefix tree (an independent
+        // facet computation: one QR per prefix), to rounding, on random, badly scaled,
+        // near-parallel and degenerate generators (repeated, zero, rank 5: those must fall
+        // back, keeping their statuses and margins bitwise); the degenerate-facet test must
+        // skip exactly parallel (repeated, scaled) pairs and keep pairs 1e-6 apart
+        let mut seed = 97u64;
+        let mut rnd = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let m = 8;
+        let combos = combos5(m);
+        let mut rows = Vec::new();
+        let (mut taken, mut fallback, mut worst) = (0, 0, 0.0f64);
+        for trial in 0..1400 {
+            let mut jac: Vec<f64> = (0..6 * m).map(|_| rnd()).collect();
+            let kind = trial % 7;
+            match kind {
+                1 => jac.copy_within(0..6, 6),                                  // repeated generator
+                2 => jac[12..18].iter_mut().for_each(|v| *v = 0.0),             // zero generator
+                3 => (0..m).for_each(|i| jac[i * 6 + 5] = 0.0),                 // rank 5
+                4 => {
+                    // parallel (scaled) and near-parallel pairs
+                    for k in 0..6 {
+                        jac[6 + k] = -2.5 * jac[k];
+                        jac[24 + k] = jac[18 + k] * (1.0 + 1e-6 * rnd());
+                    }
+                }
+                5 => (0..m).for_each(|i| (3..6).for_each(|k| jac[i * 6 + k] *= 1e-3)), // badly scaled
+                _ => {}
+            }
+            let lo: Vec<f64> = (0..m).map(|_| 1.0 + rnd()).collect();
+            let hi: Vec<f64> = lo.iter().map(|l| l + 3.0 + 2.0 * rnd()).collect();
+            let c: [f64; 6] = std::array::from_fn(|k| (0..m).map(|i| jac[i * 6 + k] * 0.5 * (lo[i] + hi[i])).sum::<f64>() + 1.5 * rnd());
+            let r: [f64; 6] = std::array::from_fn(|_| if trial % 3 == 0 { 0.0 } else { 0.3 * (1.0 + rnd()) });
+            let wl: [f64; 6] = std::array::from_fn(|k| c[k] - r[k]);
+            let wh: [f64; 6] = std::array::from_fn(|k| c[k] + r[k]);
+            let w: [f64; 6] = if trial % 4 == 1 { std::array::from_fn(|_| 10f64.powf(0.5 * rnd())) } else { [1.0; 6] };
+            let want = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::General);
+            let got = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale { avx2: false });
+            // the AVX2 build: the same bits
+            let got2 = capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Gale { avx2: true });
+            assert_eq!(got.map(f64::to_bits), got2.map(f64::to_bits), "trial {trial}: AVX2");
+            assert_eq!(capacity_margin_scaled(&jac, m, &lo, &hi, &wl, &wh, &w, &combos, &mut rows, FacetPath::Auto).map(f64::to_bits), got2.map(f64::to_bits));
+            // did the null-space path run? (`rows` holds the scaled generators and c − w_mid)
+            let (mut full, mut s) = (false, f64::INFINITY);
+            let norms: Vec<f64> = rows[..m].iter().map(|a| a.iter().map(|v| v * v).sum::<f64>().sqrt()).collect();
+            let halfw: Vec<f64> = (0..m).map(|i| 0.5 * (hi[i] - lo[i])).collect();
+            let mut args = FacetArgs { combos: &combos, norms: &norms, halfw: &halfw, rho: &[0.0; 6], full_rank: &mut full, s: &mut s };
+            let ran = gale_facets8(&rows[..m + 1], &mut args).is_some();
+            if kind == 2 || kind == 3 {
+                assert!(!ran, "trial {trial}: a zero generator or rank 5 must fall back");
+            }
+            if !ran {
+                fallback += 1;
+                assert_eq!(got.map(f64::to_bits), want.map(f64::to_bits), "trial {trial} (fallback)");
+                continue;
+            }
+            taken += 1;
+            let (Ok(g), Ok(wv)) = (got, want) else { panic!("trial {trial}: {got:?} vs {want:?}") };
+            let scale = jac.iter().fold(0.0f64, |a, v| a.max(v.abs())) * w.iter().fold(0.0f64, |a, v| a.max(*v)) * hi.iter().fold(0.0f64, |a, v| a.max(*v)) * m as f64;
+            let err = (g - wv).abs() / scale;
+            // a pair 1e-6 apart spans its facets with condition ≈ 1e6 (for either method)
+            let tol = if kind == 4 { 1e-8 } else { 1e-12 };
+            assert!(err <= tol, "trial {trial} kind {kind}: {g} vs {wv}");
+            if kind != 4 {
+                worst = worst.max(err);
+            }
+        }
+        // the random, repeated, parallel-pair and scaled kinds run the null-space path
+        assert!(taken > 800 && fallback >= 400, "{taken} null-space, {fallback} fallback");
+        eprintln!("null space vs prefix tree: max error {worst:.2e} of the generator scale (well-separated generators), {taken} of 1400");
     }
 
     #[test]
