@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 /// Largest weight of a homogenised trigonometric polynomial handled here (degree 14 in T):
 /// the entries of the elimination have weight ≤ 1, so its 3×3 determinants ≤ 3 and `F`
-/// ≤ 7 for every E-pattern (a 128-byte `Tp`, copied without a `memcpy` call).
+/// ≤ 7 for every E-pattern.
 const KMAX: usize = 7;
 /// Maximum number of real assembly modes returned per input (padding width of batches).
 pub const MAX_MODES: usize = 16;
@@ -41,46 +41,41 @@ pub const NEAR_SINGULAR_RCOND: f64 = 1e-6;
 // homogenised trigonometric polynomials  p(θ) = c(T) / (1 + T²)^k  (Eq. 32)
 // ---------------------------------------------------------------------------------------
 
-/// `c` low power first, `deg c ≤ 2k`.
+/// `c` low power first, `deg c ≤ 2k < N`. The capacity `N` is fixed per stage of the
+/// elimination (entries 3, 2×2 minors 5, determinants 7, `F` 2 KMAX + 1): a product's
+/// capacity covers the sum of the operands' weights by a compile-time check, so the
+/// weight bound of [`KMAX`] is proven by the types and no operation can fail.
 #[derive(Clone, Copy, Debug)]
-struct Tp {
-    c: [f64; 2 * KMAX + 1],
+struct Tp<const N: usize> {
+    c: [f64; N],
     k: usize,
 }
 
-impl Tp {
+impl<const N: usize> Tp<N> {
     #[inline(always)]
-    fn konst(v: f64) -> Tp {
-        let mut c = [0.0; 2 * KMAX + 1];
+    fn konst(v: f64) -> Tp<N> {
+        let mut c = [0.0; N];
         c[0] = v;
         Tp { c, k: 0 }
     }
-    /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first);
-    /// `sc0 = θ0.sin_cos()`.
+    /// The same polynomial in a wider capacity.
     #[inline(always)]
-    fn lin(alpha: f64, beta: f64, gamma: f64, sc0: (f64, f64)) -> Tp {
-        if alpha == 0.0 && beta == 0.0 {
-            return Tp::konst(gamma);
-        }
-        let (s0, c0) = sc0;
-        let a = alpha * c0 + beta * s0;
-        let b = -alpha * s0 + beta * c0;
-        let mut c = [0.0; 2 * KMAX + 1];
-        c[0] = gamma + a;
-        c[1] = 2.0 * b;
-        c[2] = gamma - a;
-        Tp { c, k: 1 }
+    fn widen<const M: usize>(&self) -> Tp<M> {
+        const { assert!(M >= N) };
+        let mut c = [0.0; M];
+        c[..N].copy_from_slice(&self.c);
+        Tp { c, k: self.k }
     }
+    /// Times `(1 + T²)^(k − self.k)`, one factor at a time: `n_i = c_i + c_{i−2}`
+    /// (`k ≤ (N − 1)/2`; a larger `k` stops at the capacity).
     #[inline(always)]
-    fn lift(&self, k: usize) -> Tp {
+    fn lift(&self, k: usize) -> Tp<N> {
         let mut out = *self;
-        while out.k < k {
-            let mut n = [0.0; 2 * KMAX + 1];
+        while out.k < k && 2 * out.k + 2 < N {
+            let mut n = [0.0; N];
             for i in 0..=2 * out.k {
                 n[i] += out.c[i];
-                if i + 2 <= 2 * KMAX {
-                    n[i + 2] += out.c[i];
-                }
+                n[i + 2] += out.c[i];
             }
             out.c = n;
             out.k += 1;
@@ -88,59 +83,79 @@ impl Tp {
         out
     }
     #[inline(always)]
-    fn add(&self, o: &Tp) -> Tp {
+    fn add(&self, o: &Tp<N>) -> Tp<N> {
         let k = self.k.max(o.k);
-        let mut c = [0.0; 2 * KMAX + 1];
+        let mut c = [0.0; N];
         if self.k == k && o.k == k {
             // no lifting (the common case): no copies
-            for i in 0..=2 * k {
+            for i in 0..=(2 * k).min(N - 1) {
                 c[i] = self.c[i] + o.c[i];
             }
             return Tp { c, k };
         }
         let (a, b) = (self.lift(k), o.lift(k));
-        for i in 0..=2 * k {
+        for i in 0..=(2 * k).min(N - 1) {
             c[i] = a.c[i] + b.c[i];
         }
         Tp { c, k }
     }
+    /// `a − b` (lifting as [`add`](Self::add); `a + (−1·b)` is `a − b` exactly).
     #[inline(always)]
-    fn sub(&self, o: &Tp) -> Tp {
-        if self.k == o.k {
-            // a + (−1·b) is a − b exactly
-            let k = self.k;
-            let mut c = [0.0; 2 * KMAX + 1];
-            for i in 0..=2 * k {
+    fn sub(&self, o: &Tp<N>) -> Tp<N> {
+        let k = self.k.max(o.k);
+        let mut c = [0.0; N];
+        if self.k == k && o.k == k {
+            for i in 0..=(2 * k).min(N - 1) {
                 c[i] = self.c[i] - o.c[i];
             }
             return Tp { c, k };
         }
-        self.add(&o.scale(-1.0))
+        let (a, b) = (self.lift(k), o.lift(k));
+        for i in 0..=(2 * k).min(N - 1) {
+            c[i] = a.c[i] - b.c[i];
+        }
+        Tp { c, k }
     }
     #[inline(always)]
-    fn scale(&self, s: f64) -> Tp {
+    fn scale(&self, s: f64) -> Tp<N> {
         let mut out = *self;
         for v in out.c.iter_mut() {
             *v *= s;
         }
         out
     }
+    /// Product (coefficient convolution, zero coefficients of `self` skipped); `C ≥ N + B − 1`
+    /// is checked at compile time, so `2 (k_a + k_b) < C`.
     #[inline(always)]
-    fn mul(&self, o: &Tp) -> Result<Tp> {
-        let k = self.k + o.k;
-        if k > KMAX {
-            return Err(Error::Invalid(format!("internal: trigonometric weight {k} exceeds {KMAX}")));
-        }
-        let mut c = [0.0; 2 * KMAX + 1];
-        for i in 0..=2 * self.k {
-            if self.c[i] == 0.0 {
+    fn mul<const B: usize, const C: usize>(&self, o: &Tp<B>) -> Tp<C> {
+        const { assert!(C + 1 >= N + B) };
+        let mut c = [0.0; C];
+        let (na, nb) = ((2 * self.k + 1).min(N), (2 * o.k + 1).min(B));
+        for i in 0..na {
+            let ai = self.c[i];
+            if ai == 0.0 {
                 continue;
             }
-            for j in 0..=2 * o.k {
-                c[i + j] += self.c[i] * o.c[j];
+            for j in 0..nb {
+                c[i + j] += ai * o.c[j];
             }
         }
-        Ok(Tp { c, k })
+        Tp { c, k: self.k + o.k }
+    }
+}
+
+impl Tp<3> {
+    /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first);
+    /// `sc0 = θ0.sin_cos()`.
+    #[inline(always)]
+    fn lin(alpha: f64, beta: f64, gamma: f64, sc0: (f64, f64)) -> Tp<3> {
+        if alpha == 0.0 && beta == 0.0 {
+            return Tp::konst(gamma);
+        }
+        let (s0, c0) = sc0;
+        let a = alpha * c0 + beta * s0;
+        let b = -alpha * s0 + beta * c0;
+        Tp { c: [gamma + a, 2.0 * b, gamma - a], k: 1 }
     }
 }
 
@@ -150,25 +165,26 @@ impl Tp {
 /// are formed once (24 products instead of 36); every product keeps its operand order and
 /// every difference its operands, so the results are bitwise those of four separate
 /// expansions.
-fn cramer3(r: &[[Tp; 3]; 3], v: &[Tp; 3]) -> Result<(Tp, [Tp; 3])> {
-    let m = |a: &Tp, b: &Tp| a.mul(b);
+fn cramer3(r: &[[Tp<3>; 3]; 3], v: &[Tp<3>; 3]) -> (Tp<7>, [Tp<7>; 3]) {
+    let m = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let m2 = |a: &Tp<3>, b: &Tp<5>| -> Tp<7> { a.mul(b) };
     // minors of r (columns 12, 02, 01 of rows 1-2)
-    let t0 = m(&r[1][1], &r[2][2])?.sub(&m(&r[1][2], &r[2][1])?);
-    let t1 = m(&r[1][0], &r[2][2])?.sub(&m(&r[1][2], &r[2][0])?);
-    let t2 = m(&r[1][0], &r[2][1])?.sub(&m(&r[1][1], &r[2][0])?);
+    let t0 = m(&r[1][1], &r[2][2]).sub(&m(&r[1][2], &r[2][1]));
+    let t1 = m(&r[1][0], &r[2][2]).sub(&m(&r[1][2], &r[2][0]));
+    let t2 = m(&r[1][0], &r[2][1]).sub(&m(&r[1][1], &r[2][0]));
     // minors with a column replaced by v: a is t1 with column 0 replaced and t0 with
     // column 1 replaced; c is t2 with column 1 and t1 with column 2 replaced; p − q is t2
     // with column 0 replaced, q − p t0 with column 2 replaced
-    let a = m(&v[1], &r[2][2])?.sub(&m(&r[1][2], &v[2])?);
-    let c = m(&r[1][0], &v[2])?.sub(&m(&v[1], &r[2][0])?);
-    let (p, q) = (m(&v[1], &r[2][1])?, m(&r[1][1], &v[2])?);
+    let a = m(&v[1], &r[2][2]).sub(&m(&r[1][2], &v[2]));
+    let c = m(&r[1][0], &v[2]).sub(&m(&v[1], &r[2][0]));
+    let (p, q) = (m(&v[1], &r[2][1]), m(&r[1][1], &v[2]));
     let (b, b_sw) = (p.sub(&q), q.sub(&p));
     let (e00, e01, e02) = (&r[0][0], &r[0][1], &r[0][2]);
-    let d = m(e00, &t0)?.sub(&m(e01, &t1)?).add(&m(e02, &t2)?);
-    let n0 = m(&v[0], &t0)?.sub(&m(e01, &a)?).add(&m(e02, &b)?);
-    let n1 = m(e00, &a)?.sub(&m(&v[0], &t1)?).add(&m(e02, &c)?);
-    let n2 = m(e00, &b_sw)?.sub(&m(e01, &c)?).add(&m(&v[0], &t2)?);
-    Ok((d, [n0, n1, n2]))
+    let d = m2(e00, &t0).sub(&m2(e01, &t1)).add(&m2(e02, &t2));
+    let n0 = m2(&v[0], &t0).sub(&m2(e01, &a)).add(&m2(e02, &b));
+    let n1 = m2(e00, &a).sub(&m2(&v[0], &t1)).add(&m2(e02, &c));
+    let n2 = m2(e00, &b_sw).sub(&m2(e01, &c)).add(&m2(&v[0], &t2));
+    (d, [n0, n1, n2])
 }
 
 /// Trig-linear coefficients `(α, β, γ)` of `g_i` (three components) and `K_i`.
@@ -206,8 +222,8 @@ const DIRECT_PAIRS: [(usize, usize); 3] = [(0, 1), (2, 3), (0, 2)];
 pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f64>> {
     let a = actuator_points(model, q);
     let (g, k) = closure_terms(model, &a);
-    // one sin_cos of θ0 for all the trigonometric-linear entries
-    let sc0 = theta0.sin_cos();
+    // one sin_cos of θ0 for all the trigonometric-linear entries (θ0 = 0: exactly (0, 1))
+    let sc0 = if theta0 == 0.0 { (theta0, 1.0) } else { theta0.sin_cos() };
     let lin = |u: &[f64; 3], v: &[f64; 3], s: f64| Tp::lin(s * (u[0] - v[0]), s * (u[1] - v[1]), s * (u[2] - v[2]), sc0);
     let mut r = [[Tp::konst(0.0); 3]; 3];
     let mut rhs = [Tp::konst(0.0); 3];
@@ -217,12 +233,17 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let (d3, nn) = cramer3(&r, &rhs)?;
+    let (d3, nn) = cramer3(&r, &rhs);
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
-    let nsq = nn[0].mul(&nn[0])?.add(&nn[1].mul(&nn[1])?).add(&nn[2].mul(&nn[2])?);
-    let ng = nn[0].mul(&g1[0])?.add(&nn[1].mul(&g1[1])?).add(&nn[2].mul(&g1[2])?);
-    let f = nsq.add(&d3.mul(&ng)?.scale(2.0)).add(&d3.mul(&d3)?.mul(&k1)?);
+    const W: usize = 2 * KMAX + 1;
+    let sq = |u: &Tp<7>| -> Tp<W> { u.mul::<7, 13>(u).widen() };
+    let ngt = |u: &Tp<7>, v: &Tp<3>| -> Tp<9> { u.mul(v) };
+    let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
+    let ng = ngt(&nn[0], &g1[0]).add(&ngt(&nn[1], &g1[1])).add(&ngt(&nn[2], &g1[2]));
+    let d3ng: Tp<W> = d3.mul::<9, W>(&ng).scale(2.0);
+    let d3sq: Tp<13> = d3.mul(&d3);
+    let f = nsq.add(&d3ng).add(&d3sq.mul::<3, W>(&k1));
     let w = f.k.max(4);
     let f = f.lift(w);
     Ok((0..=2 * w).rev().map(|i| f.c[i]).collect())
