@@ -313,11 +313,6 @@ fn closure_residuals_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], 
 
 /// The four ball joints `B_i` (the formula of [`ball_joint`](super::kinematics::ball_joint), bitwise) with one `sin_cos`.
 #[inline]
-fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
-    joints_c(model, pose, &mut SinCos::new())
-}
-
-#[inline]
 fn joints_c(model: &H4Model, pose: &[f64; 4], sc: &mut SinCos) -> [Vector3<f64>; 4] {
     let (s, c) = sc.get(pose[3]);
     std::array::from_fn(|i| {
@@ -370,12 +365,12 @@ fn closure_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], s
 /// (1,3), (1,4); the (pseudo-)solution when σ3 > 1e-12 σ1 and, when σ3 ≤ 1e-4 σ1 (Cramer
 /// determinant vanishing, e.g. equal q), also the two intersections of the solution line
 /// with closure 1. Up to 3 candidates.
-fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>) {
+fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>, sc: &mut SinCos) {
     out.clear();
     let p0 = [0.0, 0.0, 0.0, theta];
     let mut g = [Vector3::zeros(); 4];
     let mut k = [0.0; 4];
-    let b = joints(model, &p0);
+    let b = joints_c(model, &p0, sc);
     for i in 0..4 {
         g[i] = b[i] - a[i];
         k[i] = g[i].norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
@@ -434,21 +429,11 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
 }
 
 /// Least-squares-safe Newton step `J Δ = −F`: LU when well conditioned, else the SVD
-/// pseudo-inverse with numpy's lstsq cutoff. Also returns an rcond estimate.
+/// pseudo-inverse with numpy's lstsq cutoff.
 fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
-    let lu = j.lu();
-    let uu = lu.u();
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for i in 0..4 {
-        lo = lo.min(uu[(i, i)].abs());
-        hi = hi.max(uu[(i, i)].abs());
-    }
-    if hi > 0.0 && lo > 1e-10 * hi {
-        if let Some(x) = lu.solve(&(-f)) {
-            if x.iter().all(|v| v.is_finite()) {
-                return Some(x);
-            }
-        }
+    let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)]));
+    if let Some(x) = lu_step(a, [-f[0], -f[1], -f[2], -f[3]]) {
+        return Some(Vector4::new(x[0], x[1], x[2], x[3]));
     }
     let svd = j.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER)?;
     let smax = svd.singular_values.max();
@@ -456,15 +441,69 @@ fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
     svd.solve(&(-f), eps).ok().filter(|x| x.iter().all(|v| v.is_finite()))
 }
 
+/// `a x = b` on the stack by LU with partial pivoting in the arithmetic of nalgebra's
+/// `lu()` / `solve()` (that of [`crate::small::solve`]), accepted when the pivots satisfy
+/// `min|u_kk| > 1e-10 max|u_kk|` and `x` is finite; `None` sends the caller to the SVD.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn lu_step(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+    for k in 0..4 {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..4 {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in (k + 1)..4 {
+            let f = a[i][k] * inv;
+            for j in (k + 1)..4 {
+                a[i][j] += -a[k][j] * f;
+            }
+            b[i] += -b[k] * f;
+        }
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..4 {
+        lo = lo.min(a[i][i].abs());
+        hi = hi.max(a[i][i].abs());
+    }
+    if !(hi > 0.0 && lo > 1e-10 * hi) {
+        return None;
+    }
+    for i in (0..4).rev() {
+        let x = b[i] / a[i][i];
+        b[i] = x;
+        for r in 0..i {
+            b[r] += -x * a[r][i];
+        }
+    }
+    b.iter().all(|v| v.is_finite()).then_some(b)
+}
+
 /// Newton polishing on Eq. (14) (≤ 50 iterations, stop when `max|Δ| < 1e-13 (1 + max|X|)`);
 /// converged when `max|Φ| < 1e-9 max M²`.
 pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 4], bool) {
+    polish_c(model, a, pose, &mut SinCos::new())
+}
+
+/// [`polish`] with the caller's `sin_cos` cache (left at the returned θ).
+fn polish_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4], sc: &mut SinCos) -> ([f64; 4], bool) {
     let mut p = pose;
-    let mut sc = SinCos::new();
     let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
     for _ in 0..50 {
-        let f = closure_residuals_c(model, a, &p, &mut sc);
-        let j = closure_jacobian_c(model, a, &p, &mut sc);
+        let f = closure_residuals_c(model, a, &p, sc);
+        let j = closure_jacobian_c(model, a, &p, sc);
         let step = match newton_step(&j, &f) {
             Some(s) => s,
             None => break,
@@ -480,7 +519,7 @@ pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 
             break;
         }
     }
-    let f = closure_residuals_c(model, a, &p, &mut sc);
+    let f = closure_residuals_c(model, a, &p, sc);
     (p, f.amax() < 1e-9 * scale)
 }
 
@@ -550,13 +589,70 @@ fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], 
 /// Same decision as `rcond4(j) < thr`.
 #[inline]
 fn rcond_below(j: &Matrix4<f64>, thr: f64) -> bool {
-    if let Some(inv) = j.try_inverse() {
-        let lb = 1.0 / (j.norm() * inv.norm());
+    let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)]));
+    if let Some(ninv) = inv_norm_frobenius4(a) {
+        let lb = 1.0 / (j.norm() * ninv);
         if lb.is_finite() && lb >= 2.0 * thr && thr <= 1e-4 {
             return false;
         }
     }
     super::kinematics::rcond4(j) < thr
+}
+
+/// `‖A⁻¹‖_F` of a 4×4 matrix (rows) from its LU factors with partial pivoting,
+/// `P A = L U`: `A⁻¹ = U⁻¹ L⁻¹ P` and the row permutation leaves the Frobenius norm
+/// unchanged, so the sum of squares runs over the columns `U⁻¹ (L⁻¹ e_c)` (backward stable:
+/// relative error ~ κ ε). `None` for an exactly zero pivot.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn inv_norm_frobenius4(mut a: [[f64; 4]; 4]) -> Option<f64> {
+    let mut rinv = [0.0; 4];
+    for k in 0..4 {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..4 {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        a.swap(p, k);
+        let inv = 1.0 / a[k][k];
+        rinv[k] = inv;
+        for i in (k + 1)..4 {
+            let l = a[i][k] * inv;
+            a[i][k] = l;
+            for j in (k + 1)..4 {
+                a[i][j] -= l * a[k][j];
+            }
+        }
+    }
+    let mut s = 0.0;
+    for c in 0..4 {
+        // y = L⁻¹ e_c (unit lower triangular), then x = U⁻¹ y
+        let mut y = [0.0; 4];
+        y[c] = 1.0;
+        for i in (c + 1)..4 {
+            let mut t = 0.0;
+            for j in c..i {
+                t -= a[i][j] * y[j];
+            }
+            y[i] = t;
+        }
+        for i in (0..4).rev() {
+            let mut t = y[i];
+            for j in (i + 1)..4 {
+                t -= a[i][j] * y[j];
+            }
+            y[i] = t * rinv[i];
+            s += y[i] * y[i];
+        }
+    }
+    Some(s.sqrt())
 }
 
 /// Forward kinematics: every real assembly mode (chapter §3.2).
@@ -596,9 +692,12 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             continue;
         }
         let th = theta0 + 2.0 * t.re.atan();
-        positions_from_theta(model, &a, th, &mut cand);
+        // one sin_cos cache for the back-substitution, the polishing (which starts at th)
+        // and the mode's branches and rcond (at the polished θ)
+        let mut sc = SinCos::new();
+        positions_from_theta(model, &a, th, &mut cand, &mut sc);
         for x in cand.iter() {
-            let (mut p, ok) = polish(model, &a, [x.x, x.y, x.z, th]);
+            let (mut p, ok) = polish_c(model, &a, [x.x, x.y, x.z, th], &mut sc);
             if !ok {
                 continue;
             }
@@ -610,7 +709,6 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             if dup || found.len() >= MAX_MODES {
                 continue;
             }
-            let mut sc = SinCos::new();
             let (res, br) = mode_info_c(model, &a, &p, &mut sc);
             let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND, &mut sc);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
