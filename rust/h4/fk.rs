@@ -44,7 +44,9 @@ pub const NEAR_SINGULAR_RCOND: f64 = 1e-6;
 /// `c` low power first, `deg c ≤ 2k < N`. The capacity `N` is fixed per stage of the
 /// elimination (entries 3, 2×2 minors 5, determinants 7, `F` 2 KMAX + 1): a product's
 /// capacity covers the sum of the operands' weights by a compile-time check, so the
-/// weight bound of [`KMAX`] is proven by the types and no operation can fail.
+/// weight bound of [`KMAX`] is proven by the types and no operation can fail. The
+/// coefficients above `2k` are zero, so the loops run over the whole capacity (constant
+/// bounds, unrolled): the extra terms are exact zeros.
 #[derive(Clone, Copy, Debug)]
 struct Tp<const N: usize> {
     c: [f64; N],
@@ -73,10 +75,12 @@ impl<const N: usize> Tp<N> {
         let mut out = *self;
         while out.k < k && 2 * out.k + 2 < N {
             let mut n = [0.0; N];
-            for i in 0..=2 * out.k {
+            for i in 0..N - 2 {
                 n[i] += out.c[i];
                 n[i + 2] += out.c[i];
             }
+            n[N - 2] += out.c[N - 2];
+            n[N - 1] += out.c[N - 1];
             out.c = n;
             out.k += 1;
         }
@@ -88,13 +92,13 @@ impl<const N: usize> Tp<N> {
         let mut c = [0.0; N];
         if self.k == k && o.k == k {
             // no lifting (the common case): no copies
-            for i in 0..=(2 * k).min(N - 1) {
+            for i in 0..N {
                 c[i] = self.c[i] + o.c[i];
             }
             return Tp { c, k };
         }
         let (a, b) = (self.lift(k), o.lift(k));
-        for i in 0..=(2 * k).min(N - 1) {
+        for i in 0..N {
             c[i] = a.c[i] + b.c[i];
         }
         Tp { c, k }
@@ -105,13 +109,13 @@ impl<const N: usize> Tp<N> {
         let k = self.k.max(o.k);
         let mut c = [0.0; N];
         if self.k == k && o.k == k {
-            for i in 0..=(2 * k).min(N - 1) {
+            for i in 0..N {
                 c[i] = self.c[i] - o.c[i];
             }
             return Tp { c, k };
         }
         let (a, b) = (self.lift(k), o.lift(k));
-        for i in 0..=(2 * k).min(N - 1) {
+        for i in 0..N {
             c[i] = a.c[i] - b.c[i];
         }
         Tp { c, k }
@@ -130,13 +134,12 @@ impl<const N: usize> Tp<N> {
     fn mul<const B: usize, const C: usize>(&self, o: &Tp<B>) -> Tp<C> {
         const { assert!(C + 1 >= N + B) };
         let mut c = [0.0; C];
-        let (na, nb) = ((2 * self.k + 1).min(N), (2 * o.k + 1).min(B));
-        for i in 0..na {
+        for i in 0..N {
             let ai = self.c[i];
             if ai == 0.0 {
                 continue;
             }
-            for j in 0..nb {
+            for j in 0..B {
                 c[i + j] += ai * o.c[j];
             }
         }
@@ -1162,6 +1165,147 @@ mod tests {
             let got = [tr.poses[4 * k], tr.poses[4 * k + 1], tr.poses[4 * k + 2], tr.poses[4 * k + 3]];
             assert!(pose_dist(&m, &got, p) < 1e-8, "step {k}: {got:?} vs {p:?}");
         }
+    }
+
+    #[test]
+    fn single_call_equals_the_batch_row() {
+        let m = H4Model::chapter_example();
+        let mut q = Vec::new();
+        for i in 0..40 {
+            let t = i as f64 * 0.37;
+            q.extend(inverse_kinematics(&m, &[6.0 * t.sin(), 5.0 * t.cos(), -45.0 + 8.0 * t.sin(), 3.0 * (0.7 * t).sin()], &[1.0; 4]).q);
+        }
+        q.extend([0.0; 4]);
+        q.extend([0.0, 0.0, 0.0, 1e4]);
+        let b = fk_batch(&m, &q, Threads::Exactly(1)).unwrap();
+        for r in 0..q.len() / 4 {
+            let sol = forward_kinematics(&m, &[q[4 * r], q[4 * r + 1], q[4 * r + 2], q[4 * r + 3]]);
+            assert_eq!(sol.status as u8, b.status[r]);
+            assert_eq!(sol.modes.len(), b.count[r] as usize);
+            assert_eq!(sol.theta0.to_bits(), b.theta0[r].to_bits());
+            for (k, md) in sol.modes.iter().enumerate() {
+                let o = r * MAX_MODES * 4 + 4 * k;
+                for c in 0..4 {
+                    assert_eq!(md.pose[c].to_bits(), b.poses[o + c].to_bits());
+                    assert_eq!(md.residuals[c].to_bits(), b.residuals[o + c].to_bits());
+                    assert_eq!(md.branches[c].to_bits(), b.branches[o + c].to_bits());
+                }
+                assert_eq!(md.near_singular, b.near_singular[r * MAX_MODES + k]);
+            }
+            for (k, z) in sol.roots.iter().enumerate() {
+                let o = r * MAX_ROOTS * 2 + 2 * k;
+                assert_eq!((z.re.to_bits(), z.im.to_bits()), (b.roots[o].to_bits(), b.roots[o + 1].to_bits()));
+            }
+        }
+    }
+
+    /// Matrices for the small dense kernels: random, graded, nearly singular, needing pivots.
+    fn test_matrices() -> Vec<Matrix4<f64>> {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut out = Vec::new();
+        for i in 0..200 {
+            let mut m = Matrix4::from_fn(|_, _| rnd());
+            if i % 4 == 1 {
+                // graded columns
+                for c in 0..4 {
+                    let f = 10f64.powi(3 * c as i32 - 4);
+                    for r in 0..4 {
+                        m[(r, c)] *= f;
+                    }
+                }
+            }
+            if i % 4 == 2 {
+                // nearly dependent last row
+                let e = 10f64.powi(-((i % 13) as i32));
+                for c in 0..4 {
+                    m[(3, c)] = m[(0, c)] + e * m[(3, c)];
+                }
+            }
+            if i % 4 == 3 {
+                // zero leading entry: the first pivot needs a row swap
+                m[(0, 0)] = 0.0;
+            }
+            out.push(m);
+        }
+        out
+    }
+
+    #[test]
+    fn inverse_frobenius_norm_matches_the_explicit_inverse() {
+        for m in test_matrices() {
+            let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+            let got = inv_norm_frobenius4(a).unwrap();
+            // oracle: nalgebra's cofactor inverse (different algorithm), κ ε accuracy
+            let inv = m.try_inverse().unwrap();
+            let kappa = m.norm() * inv.norm();
+            let want = inv.norm();
+            assert!((got - want).abs() <= 1e-13 * kappa * want, "{got} vs {want} (κ_F = {kappa:e})");
+        }
+        let mut z = [[1.0, 2.0, 3.0, 4.0], [2.0, 1.0, 0.0, 1.0], [0.5, 0.0, 1.0, 2.0], [1.0, 1.0, 1.0, 1.0]];
+        for row in z.iter_mut() {
+            row[2] = 0.0;
+        }
+        assert!(inv_norm_frobenius4(z).is_none(), "exactly zero pivot column");
+    }
+
+    #[test]
+    fn stack_newton_step_is_nalgebras_lu_solve() {
+        for (i, m) in test_matrices().into_iter().enumerate() {
+            let b = Vector4::new(1.0, -2.0, 0.5, 3.0 + i as f64);
+            let lu = m.lu();
+            let uu = lu.u();
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for k in 0..4 {
+                lo = lo.min(uu[(k, k)].abs());
+                hi = hi.max(uu[(k, k)].abs());
+            }
+            let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+            let got = lu_step(a, [b[0], b[1], b[2], b[3]]);
+            if hi > 0.0 && lo > 1e-10 * hi {
+                let want = lu.solve(&b).unwrap();
+                let got = got.unwrap();
+                for k in 0..4 {
+                    assert_eq!(got[k].to_bits(), want[k].to_bits(), "matrix {i}");
+                }
+            } else {
+                assert!(got.is_none(), "matrix {i}: pivot ratio {:e}", lo / hi);
+            }
+        }
+    }
+
+    #[test]
+    fn other_e_pattern_polynomial_vanishes_at_known_poses() {
+        // an E-pattern whose rows (1,2) and (3,4) are trigonometric too (weights up to 7):
+        // F(tan(θ/2)) = 0 at the θ of a pose built by inverse kinematics
+        let mut p = H4Model::chapter_example().params();
+        p.e1 = [1.0, -1.0, 1.0, -1.0];
+        let m = H4Model::new(p).unwrap();
+        let mut checked = 0;
+        for pose in [[2.0, -3.0, -40.0, 0.4], [-4.0, 1.0, -35.0, -1.1], [0.5, 0.5, -50.0, 2.0]] {
+            let ik = inverse_kinematics(&m, &pose, &[1.0; 4]);
+            if ik.status != Status::Ok {
+                continue;
+            }
+            checked += 1;
+            let c = fk_polynomial(&m, &ik.q, 0.0).unwrap();
+            let t = (pose[3] / 2.0).tan();
+            let (mut v, mut s) = (0.0, 0.0);
+            for &ci in &c {
+                v = v * t + ci;
+                s = s * t.abs() + ci.abs();
+            }
+            assert!(c.len() > 9, "degree {}", c.len() - 1);
+            assert!(v.abs() <= 1e-10 * s, "{pose:?}: F = {v:e} of {s:e}");
+            let sol = forward_kinematics(&m, &ik.q);
+            assert!(sol.modes.iter().any(|md| pose_dist(&m, &md.pose, &pose) < 1e-8), "{pose:?}: {:?}", sol.modes);
+        }
+        assert!(checked >= 2);
     }
 
     proptest! {
