@@ -658,6 +658,21 @@ fn inv_norm_frobenius4(mut a: [[f64; 4]; 4]) -> Option<f64> {
     Some(s.sqrt())
 }
 
+/// `|Im T| ≤ IMAG_TOL (1 + |T|)`, with `|T|` (a `hypot`) only where the cheap bounds
+/// `|Re T| ≤ |T| ≤ 2 max(|Re T|, |Im T|)` (margins far above the rounding of `hypot`) do
+/// not decide: the same decision.
+#[inline]
+fn nearly_real(t: &nalgebra::Complex<f64>) -> bool {
+    let (re, im) = (t.re.abs(), t.im.abs());
+    if im <= IMAG_TOL * (1.0 + re) {
+        return true;
+    }
+    if im > IMAG_TOL * (1.0 + 2.0 * re.max(im)) {
+        return false;
+    }
+    im <= IMAG_TOL * (1.0 + t.norm())
+}
+
 /// Forward kinematics: every real assembly mode (chapter §3.2).
 ///
 /// 1. θ0 by [`choose_theta0`], direct polynomial (degree 8); 2. all roots
@@ -687,7 +702,7 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
     let mut cand: Vec<Vector3<f64>> = Vec::with_capacity(3);
     for (t, &flag) in rt.z.iter().zip(&rt.flags) {
         let close = flag == FLAG_CLOSE_PAIR;
-        if !(t.im.abs() <= IMAG_TOL * (1.0 + t.norm()) || close) {
+        if !(close || nearly_real(t)) {
             continue;
         }
         // a conjugate pair gives the same real part: skip the second one
