@@ -364,6 +364,24 @@ fn closure_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], s
     j
 }
 
+/// [`closure_residuals_c`] and [`closure_jacobian_c`] at one pose from one set of joints
+/// (bitwise the two separate evaluations).
+#[inline]
+fn closure_residuals_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> (Vector4<f64>, Matrix4<f64>) {
+    let (b, db) = joints_dtheta(model, pose, sc);
+    let mut f = Vector4::zeros();
+    let mut j = Matrix4::zeros();
+    for i in 0..4 {
+        let u = b[i] - a[i];
+        f[i] = u.norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
+        j[(i, 0)] = 2.0 * u.x;
+        j[(i, 1)] = 2.0 * u.y;
+        j[(i, 2)] = 2.0 * u.z;
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
+    }
+    (f, j)
+}
+
 /// Candidate positions X for a given θ (back-substitution): SVD of the differences (1,2),
 /// (1,3), (1,4); the (pseudo-)solution when σ3 > 1e-12 σ1 and, when σ3 ≤ 1e-4 σ1 (Cramer
 /// determinant vanishing, e.g. equal q), also the two intersections of the solution line
@@ -505,8 +523,7 @@ fn polish_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4], sc: &mut Sin
     let mut p = pose;
     let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
     for _ in 0..50 {
-        let f = closure_residuals_c(model, a, &p, sc);
-        let j = closure_jacobian_c(model, a, &p, sc);
+        let (f, j) = closure_residuals_jacobian_c(model, a, &p, sc);
         let step = match newton_step(&j, &f) {
             Some(s) => s,
             None => break,
