@@ -60,14 +60,6 @@ impl<const N: usize> Tp<N> {
         c[0] = v;
         Tp { c, k: 0 }
     }
-    /// The same polynomial in a wider capacity.
-    #[inline(always)]
-    fn widen<const M: usize>(&self) -> Tp<M> {
-        const { assert!(M >= N) };
-        let mut c = [0.0; M];
-        c[..N].copy_from_slice(&self.c);
-        Tp { c, k: self.k }
-    }
     /// Times `(1 + T²)^(k − self.k)`, one factor at a time: `n_i = c_i + c_{i−2}`
     /// (`k ≤ (N − 1)/2`; a larger `k` stops at the capacity).
     #[inline(always)]
@@ -240,7 +232,7 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
     const W: usize = 2 * KMAX + 1;
-    let sq = |u: &Tp<7>| -> Tp<W> { u.mul::<7, 13>(u).widen() };
+    let sq = |u: &Tp<7>| -> Tp<W> { u.mul(u) };
     let ngt = |u: &Tp<7>, v: &Tp<3>| -> Tp<9> { u.mul(v) };
     let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
     let ng = ngt(&nn[0], &g1[0]).add(&ngt(&nn[1], &g1[1])).add(&ngt(&nn[2], &g1[2]));
@@ -593,14 +585,33 @@ fn mode_info_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut
     (res, br)
 }
 
-/// Whether the closure Jacobian with its θ column divided by h (dimensionless) has
+/// Whether the closure Jacobian `j` with its θ column divided by h (dimensionless) has
 /// rcond below `thr`.
-fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64, sc: &mut SinCos) -> bool {
-    let mut j = closure_jacobian_c(model, a, pose, sc);
+fn scaled_rcond_below(model: &H4Model, mut j: Matrix4<f64>, thr: f64) -> bool {
     for i in 0..4 {
         j[(i, 3)] /= model.h;
     }
     rcond_below(&j, thr)
+}
+
+/// [`mode_info_c`] and [`closure_jacobian_c`] at one pose from one set of joints (bitwise
+/// the separate evaluations).
+fn mode_info_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> ([f64; 4], [f64; 4], Matrix4<f64>) {
+    let (b, db) = joints_dtheta(model, pose, sc);
+    let mut res = [0.0; 4];
+    let mut br = [0.0; 4];
+    let mut j = Matrix4::zeros();
+    for i in 0..4 {
+        let u = b[i] - a[i];
+        res[i] = (u.norm() - model.rod_lengths[i]).abs();
+        let s = -u.dot(&model.rail_dirs[i]);
+        br[i] = if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { 0.0 };
+        j[(i, 0)] = 2.0 * u.x;
+        j[(i, 1)] = 2.0 * u.y;
+        j[(i, 2)] = 2.0 * u.z;
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
+    }
+    (res, br, j)
 }
 
 /// `rcond4(j) < thr`, decided without the singular values when the cheap lower bound
@@ -744,8 +755,8 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             if dup || found.len() >= MAX_MODES {
                 continue;
             }
-            let (res, br) = mode_info_c(model, &a, &p, &mut sc);
-            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND, &mut sc);
+            let (res, br, j) = mode_info_jacobian_c(model, &a, &p, &mut sc);
+            let near = close || scaled_rcond_below(model, j, NEAR_SINGULAR_RCOND);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
         }
     }
