@@ -53,6 +53,7 @@ struct Tp<const N: usize> {
     k: usize,
 }
 
+#[allow(clippy::needless_range_loop)]
 impl<const N: usize> Tp<N> {
     #[inline(always)]
     fn konst(v: f64) -> Tp<N> {
