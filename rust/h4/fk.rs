@@ -20,7 +20,7 @@ use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
 
 /// Largest weight of a homogenised trigonometric polynomial handled here (degree 14 in T):
 /// the entries of the elimination have weight ≤ 1, so its 3×3 determinants ≤ 3 and `F`
-/// ≤ 7 for every E-pattern (a 128-byte `Tp`, copied without a `memcpy` call).
+/// ≤ 7 for every E-pattern.
 const KMAX: usize = 7;
 /// Maximum number of real assembly modes returned per input (padding width of batches).
 pub const MAX_MODES: usize = 16;
@@ -41,106 +41,117 @@ pub const NEAR_SINGULAR_RCOND: f64 = 1e-6;
 // homogenised trigonometric polynomials  p(θ) = c(T) / (1 + T²)^k  (Eq. 32)
 // ---------------------------------------------------------------------------------------
 
-/// `c` low power first, `deg c ≤ 2k`.
+/// `c` low power first, `deg c ≤ 2k < N`. The capacity `N` is fixed per stage of the
+/// elimination (entries 3, 2×2 minors 5, determinants 7, `F` 2 KMAX + 1): a product's
+/// capacity covers the sum of the operands' weights by a compile-time check, so the
+/// weight bound of [`KMAX`] is proven by the types and no operation can fail. The
+/// coefficients above `2k` are zero, so the loops run over the whole capacity (constant
+/// bounds, unrolled): the extra terms are exact zeros.
 #[derive(Clone, Copy, Debug)]
-struct Tp {
-    c: [f64; 2 * KMAX + 1],
+struct Tp<const N: usize> {
+    c: [f64; N],
     k: usize,
 }
 
-impl Tp {
+#[allow(clippy::needless_range_loop)]
+impl<const N: usize> Tp<N> {
     #[inline(always)]
-    fn konst(v: f64) -> Tp {
-        let mut c = [0.0; 2 * KMAX + 1];
+    fn konst(v: f64) -> Tp<N> {
+        let mut c = [0.0; N];
         c[0] = v;
         Tp { c, k: 0 }
     }
-    /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first);
-    /// `sc0 = θ0.sin_cos()`.
+    /// Times `(1 + T²)^(k − self.k)`, one factor at a time: `n_i = c_i + c_{i−2}`
+    /// (`k ≤ (N − 1)/2`; a larger `k` stops at the capacity).
     #[inline(always)]
-    fn lin(alpha: f64, beta: f64, gamma: f64, sc0: (f64, f64)) -> Tp {
-        if alpha == 0.0 && beta == 0.0 {
-            return Tp::konst(gamma);
-        }
-        let (s0, c0) = sc0;
-        let a = alpha * c0 + beta * s0;
-        let b = -alpha * s0 + beta * c0;
-        let mut c = [0.0; 2 * KMAX + 1];
-        c[0] = gamma + a;
-        c[1] = 2.0 * b;
-        c[2] = gamma - a;
-        Tp { c, k: 1 }
-    }
-    #[inline(always)]
-    fn lift(&self, k: usize) -> Tp {
+    fn lift(&self, k: usize) -> Tp<N> {
         let mut out = *self;
-        while out.k < k {
-            let mut n = [0.0; 2 * KMAX + 1];
-            for i in 0..=2 * out.k {
+        while out.k < k && 2 * out.k + 2 < N {
+            let mut n = [0.0; N];
+            for i in 0..N - 2 {
                 n[i] += out.c[i];
-                if i + 2 <= 2 * KMAX {
-                    n[i + 2] += out.c[i];
-                }
+                n[i + 2] += out.c[i];
             }
+            n[N - 2] += out.c[N - 2];
+            n[N - 1] += out.c[N - 1];
             out.c = n;
             out.k += 1;
         }
         out
     }
     #[inline(always)]
-    fn add(&self, o: &Tp) -> Tp {
+    fn add(&self, o: &Tp<N>) -> Tp<N> {
         let k = self.k.max(o.k);
-        let mut c = [0.0; 2 * KMAX + 1];
+        let mut c = [0.0; N];
         if self.k == k && o.k == k {
             // no lifting (the common case): no copies
-            for i in 0..=2 * k {
+            for i in 0..N {
                 c[i] = self.c[i] + o.c[i];
             }
             return Tp { c, k };
         }
         let (a, b) = (self.lift(k), o.lift(k));
-        for i in 0..=2 * k {
+        for i in 0..N {
             c[i] = a.c[i] + b.c[i];
         }
         Tp { c, k }
     }
+    /// `a − b` (lifting as [`add`](Self::add); `a + (−1·b)` is `a − b` exactly).
     #[inline(always)]
-    fn sub(&self, o: &Tp) -> Tp {
-        if self.k == o.k {
-            // a + (−1·b) is a − b exactly
-            let k = self.k;
-            let mut c = [0.0; 2 * KMAX + 1];
-            for i in 0..=2 * k {
+    fn sub(&self, o: &Tp<N>) -> Tp<N> {
+        let k = self.k.max(o.k);
+        let mut c = [0.0; N];
+        if self.k == k && o.k == k {
+            for i in 0..N {
                 c[i] = self.c[i] - o.c[i];
             }
             return Tp { c, k };
         }
-        self.add(&o.scale(-1.0))
+        let (a, b) = (self.lift(k), o.lift(k));
+        for i in 0..N {
+            c[i] = a.c[i] - b.c[i];
+        }
+        Tp { c, k }
     }
     #[inline(always)]
-    fn scale(&self, s: f64) -> Tp {
+    fn scale(&self, s: f64) -> Tp<N> {
         let mut out = *self;
         for v in out.c.iter_mut() {
             *v *= s;
         }
         out
     }
+    /// Product (coefficient convolution, zero coefficients of `self` skipped); `C ≥ N + B − 1`
+    /// is checked at compile time, so `2 (k_a + k_b) < C`.
     #[inline(always)]
-    fn mul(&self, o: &Tp) -> Result<Tp> {
-        let k = self.k + o.k;
-        if k > KMAX {
-            return Err(Error::Invalid(format!("internal: trigonometric weight {k} exceeds {KMAX}")));
-        }
-        let mut c = [0.0; 2 * KMAX + 1];
-        for i in 0..=2 * self.k {
-            if self.c[i] == 0.0 {
+    fn mul<const B: usize, const C: usize>(&self, o: &Tp<B>) -> Tp<C> {
+        const { assert!(C + 1 >= N + B) };
+        let mut c = [0.0; C];
+        for i in 0..N {
+            let ai = self.c[i];
+            if ai == 0.0 {
                 continue;
             }
-            for j in 0..=2 * o.k {
-                c[i + j] += self.c[i] * o.c[j];
+            for j in 0..B {
+                c[i + j] += ai * o.c[j];
             }
         }
-        Ok(Tp { c, k })
+        Tp { c, k: self.k + o.k }
+    }
+}
+
+impl Tp<3> {
+    /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first);
+    /// `sc0 = θ0.sin_cos()`.
+    #[inline(always)]
+    fn lin(alpha: f64, beta: f64, gamma: f64, sc0: (f64, f64)) -> Tp<3> {
+        if alpha == 0.0 && beta == 0.0 {
+            return Tp::konst(gamma);
+        }
+        let (s0, c0) = sc0;
+        let a = alpha * c0 + beta * s0;
+        let b = -alpha * s0 + beta * c0;
+        Tp { c: [gamma + a, 2.0 * b, gamma - a], k: 1 }
     }
 }
 
@@ -150,25 +161,26 @@ impl Tp {
 /// are formed once (24 products instead of 36); every product keeps its operand order and
 /// every difference its operands, so the results are bitwise those of four separate
 /// expansions.
-fn cramer3(r: &[[Tp; 3]; 3], v: &[Tp; 3]) -> Result<(Tp, [Tp; 3])> {
-    let m = |a: &Tp, b: &Tp| a.mul(b);
+fn cramer3(r: &[[Tp<3>; 3]; 3], v: &[Tp<3>; 3]) -> (Tp<7>, [Tp<7>; 3]) {
+    let m = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let m2 = |a: &Tp<3>, b: &Tp<5>| -> Tp<7> { a.mul(b) };
     // minors of r (columns 12, 02, 01 of rows 1-2)
-    let t0 = m(&r[1][1], &r[2][2])?.sub(&m(&r[1][2], &r[2][1])?);
-    let t1 = m(&r[1][0], &r[2][2])?.sub(&m(&r[1][2], &r[2][0])?);
-    let t2 = m(&r[1][0], &r[2][1])?.sub(&m(&r[1][1], &r[2][0])?);
+    let t0 = m(&r[1][1], &r[2][2]).sub(&m(&r[1][2], &r[2][1]));
+    let t1 = m(&r[1][0], &r[2][2]).sub(&m(&r[1][2], &r[2][0]));
+    let t2 = m(&r[1][0], &r[2][1]).sub(&m(&r[1][1], &r[2][0]));
     // minors with a column replaced by v: a is t1 with column 0 replaced and t0 with
     // column 1 replaced; c is t2 with column 1 and t1 with column 2 replaced; p − q is t2
     // with column 0 replaced, q − p t0 with column 2 replaced
-    let a = m(&v[1], &r[2][2])?.sub(&m(&r[1][2], &v[2])?);
-    let c = m(&r[1][0], &v[2])?.sub(&m(&v[1], &r[2][0])?);
-    let (p, q) = (m(&v[1], &r[2][1])?, m(&r[1][1], &v[2])?);
+    let a = m(&v[1], &r[2][2]).sub(&m(&r[1][2], &v[2]));
+    let c = m(&r[1][0], &v[2]).sub(&m(&v[1], &r[2][0]));
+    let (p, q) = (m(&v[1], &r[2][1]), m(&r[1][1], &v[2]));
     let (b, b_sw) = (p.sub(&q), q.sub(&p));
     let (e00, e01, e02) = (&r[0][0], &r[0][1], &r[0][2]);
-    let d = m(e00, &t0)?.sub(&m(e01, &t1)?).add(&m(e02, &t2)?);
-    let n0 = m(&v[0], &t0)?.sub(&m(e01, &a)?).add(&m(e02, &b)?);
-    let n1 = m(e00, &a)?.sub(&m(&v[0], &t1)?).add(&m(e02, &c)?);
-    let n2 = m(e00, &b_sw)?.sub(&m(e01, &c)?).add(&m(&v[0], &t2)?);
-    Ok((d, [n0, n1, n2]))
+    let d = m2(e00, &t0).sub(&m2(e01, &t1)).add(&m2(e02, &t2));
+    let n0 = m2(&v[0], &t0).sub(&m2(e01, &a)).add(&m2(e02, &b));
+    let n1 = m2(e00, &a).sub(&m2(&v[0], &t1)).add(&m2(e02, &c));
+    let n2 = m2(e00, &b_sw).sub(&m2(e01, &c)).add(&m2(&v[0], &t2));
+    (d, [n0, n1, n2])
 }
 
 /// Trig-linear coefficients `(α, β, γ)` of `g_i` (three components) and `K_i`.
@@ -206,8 +218,8 @@ const DIRECT_PAIRS: [(usize, usize); 3] = [(0, 1), (2, 3), (0, 2)];
 pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f64>> {
     let a = actuator_points(model, q);
     let (g, k) = closure_terms(model, &a);
-    // one sin_cos of θ0 for all the trigonometric-linear entries
-    let sc0 = theta0.sin_cos();
+    // one sin_cos of θ0 for all the trigonometric-linear entries (θ0 = 0: exactly (0, 1))
+    let sc0 = if theta0 == 0.0 { (theta0, 1.0) } else { theta0.sin_cos() };
     let lin = |u: &[f64; 3], v: &[f64; 3], s: f64| Tp::lin(s * (u[0] - v[0]), s * (u[1] - v[1]), s * (u[2] - v[2]), sc0);
     let mut r = [[Tp::konst(0.0); 3]; 3];
     let mut rhs = [Tp::konst(0.0); 3];
@@ -217,12 +229,17 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let (d3, nn) = cramer3(&r, &rhs)?;
+    let (d3, nn) = cramer3(&r, &rhs);
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
-    let nsq = nn[0].mul(&nn[0])?.add(&nn[1].mul(&nn[1])?).add(&nn[2].mul(&nn[2])?);
-    let ng = nn[0].mul(&g1[0])?.add(&nn[1].mul(&g1[1])?).add(&nn[2].mul(&g1[2])?);
-    let f = nsq.add(&d3.mul(&ng)?.scale(2.0)).add(&d3.mul(&d3)?.mul(&k1)?);
+    const W: usize = 2 * KMAX + 1;
+    let sq = |u: &Tp<7>| -> Tp<W> { u.mul(u) };
+    let ngt = |u: &Tp<7>, v: &Tp<3>| -> Tp<9> { u.mul(v) };
+    let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
+    let ng = ngt(&nn[0], &g1[0]).add(&ngt(&nn[1], &g1[1])).add(&ngt(&nn[2], &g1[2]));
+    let d3ng: Tp<W> = d3.mul::<9, W>(&ng).scale(2.0);
+    let d3sq: Tp<13> = d3.mul(&d3);
+    let f = nsq.add(&d3ng).add(&d3sq.mul::<3, W>(&k1));
     let w = f.k.max(4);
     let f = f.lift(w);
     Ok((0..=2 * w).rev().map(|i| f.c[i]).collect())
@@ -292,11 +309,6 @@ fn closure_residuals_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], 
 
 /// The four ball joints `B_i` (the formula of [`ball_joint`](super::kinematics::ball_joint), bitwise) with one `sin_cos`.
 #[inline]
-fn joints(model: &H4Model, pose: &[f64; 4]) -> [Vector3<f64>; 4] {
-    joints_c(model, pose, &mut SinCos::new())
-}
-
-#[inline]
 fn joints_c(model: &H4Model, pose: &[f64; 4], sc: &mut SinCos) -> [Vector3<f64>; 4] {
     let (s, c) = sc.get(pose[3]);
     std::array::from_fn(|i| {
@@ -345,16 +357,34 @@ fn closure_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], s
     j
 }
 
+/// [`closure_residuals_c`] and [`closure_jacobian_c`] at one pose from one set of joints
+/// (bitwise the two separate evaluations).
+#[inline]
+fn closure_residuals_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> (Vector4<f64>, Matrix4<f64>) {
+    let (b, db) = joints_dtheta(model, pose, sc);
+    let mut f = Vector4::zeros();
+    let mut j = Matrix4::zeros();
+    for i in 0..4 {
+        let u = b[i] - a[i];
+        f[i] = u.norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
+        j[(i, 0)] = 2.0 * u.x;
+        j[(i, 1)] = 2.0 * u.y;
+        j[(i, 2)] = 2.0 * u.z;
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
+    }
+    (f, j)
+}
+
 /// Candidate positions X for a given θ (back-substitution): SVD of the differences (1,2),
 /// (1,3), (1,4); the (pseudo-)solution when σ3 > 1e-12 σ1 and, when σ3 ≤ 1e-4 σ1 (Cramer
 /// determinant vanishing, e.g. equal q), also the two intersections of the solution line
 /// with closure 1. Up to 3 candidates.
-fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>) {
+fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>, sc: &mut SinCos) {
     out.clear();
     let p0 = [0.0, 0.0, 0.0, theta];
     let mut g = [Vector3::zeros(); 4];
     let mut k = [0.0; 4];
-    let b = joints(model, &p0);
+    let b = joints_c(model, &p0, sc);
     for i in 0..4 {
         g[i] = b[i] - a[i];
         k[i] = g[i].norm_squared() - model.rod_lengths[i] * model.rod_lengths[i];
@@ -413,21 +443,11 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
 }
 
 /// Least-squares-safe Newton step `J Δ = −F`: LU when well conditioned, else the SVD
-/// pseudo-inverse with numpy's lstsq cutoff. Also returns an rcond estimate.
+/// pseudo-inverse with numpy's lstsq cutoff.
 fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
-    let lu = j.lu();
-    let uu = lu.u();
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for i in 0..4 {
-        lo = lo.min(uu[(i, i)].abs());
-        hi = hi.max(uu[(i, i)].abs());
-    }
-    if hi > 0.0 && lo > 1e-10 * hi {
-        if let Some(x) = lu.solve(&(-f)) {
-            if x.iter().all(|v| v.is_finite()) {
-                return Some(x);
-            }
-        }
+    let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)]));
+    if let Some(x) = lu_step(a, [-f[0], -f[1], -f[2], -f[3]]) {
+        return Some(Vector4::new(x[0], x[1], x[2], x[3]));
     }
     let svd = j.try_svd(true, true, f64::EPSILON, crate::small::SVD_MAX_ITER)?;
     let smax = svd.singular_values.max();
@@ -435,15 +455,68 @@ fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
     svd.solve(&(-f), eps).ok().filter(|x| x.iter().all(|v| v.is_finite()))
 }
 
+/// `a x = b` on the stack by LU with partial pivoting in the arithmetic of nalgebra's
+/// `lu()` / `solve()` (that of [`crate::small::solve`]), accepted when the pivots satisfy
+/// `min|u_kk| > 1e-10 max|u_kk|` and `x` is finite; `None` sends the caller to the SVD.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn lu_step(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
+    for k in 0..4 {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..4 {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        if p != k {
+            a.swap(p, k);
+            b.swap(p, k);
+        }
+        let inv = 1.0 / a[k][k];
+        for i in (k + 1)..4 {
+            let f = a[i][k] * inv;
+            for j in (k + 1)..4 {
+                a[i][j] += -a[k][j] * f;
+            }
+            b[i] += -b[k] * f;
+        }
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for i in 0..4 {
+        lo = lo.min(a[i][i].abs());
+        hi = hi.max(a[i][i].abs());
+    }
+    if !(hi > 0.0 && lo > 1e-10 * hi) {
+        return None;
+    }
+    for i in (0..4).rev() {
+        let x = b[i] / a[i][i];
+        b[i] = x;
+        for r in 0..i {
+            b[r] += -x * a[r][i];
+        }
+    }
+    b.iter().all(|v| v.is_finite()).then_some(b)
+}
+
 /// Newton polishing on Eq. (14) (≤ 50 iterations, stop when `max|Δ| < 1e-13 (1 + max|X|)`);
 /// converged when `max|Φ| < 1e-9 max M²`.
 pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 4], bool) {
+    polish_c(model, a, pose, &mut SinCos::new())
+}
+
+/// [`polish`] with the caller's `sin_cos` cache (left at the returned θ).
+fn polish_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4], sc: &mut SinCos) -> ([f64; 4], bool) {
     let mut p = pose;
-    let mut sc = SinCos::new();
     let scale = model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(v * v));
     for _ in 0..50 {
-        let f = closure_residuals_c(model, a, &p, &mut sc);
-        let j = closure_jacobian_c(model, a, &p, &mut sc);
+        let (f, j) = closure_residuals_jacobian_c(model, a, &p, sc);
         let step = match newton_step(&j, &f) {
             Some(s) => s,
             None => break,
@@ -459,7 +532,7 @@ pub fn polish(model: &H4Model, a: &[Vector3<f64>; 4], pose: [f64; 4]) -> ([f64; 
             break;
         }
     }
-    let f = closure_residuals_c(model, a, &p, &mut sc);
+    let f = closure_residuals_c(model, a, &p, sc);
     (p, f.amax() < 1e-9 * scale)
 }
 
@@ -513,14 +586,33 @@ fn mode_info_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut
     (res, br)
 }
 
-/// Whether the closure Jacobian with its θ column divided by h (dimensionless) has
+/// Whether the closure Jacobian `j` with its θ column divided by h (dimensionless) has
 /// rcond below `thr`.
-fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], thr: f64, sc: &mut SinCos) -> bool {
-    let mut j = closure_jacobian_c(model, a, pose, sc);
+fn scaled_rcond_below(model: &H4Model, mut j: Matrix4<f64>, thr: f64) -> bool {
     for i in 0..4 {
         j[(i, 3)] /= model.h;
     }
     rcond_below(&j, thr)
+}
+
+/// [`mode_info_c`] and [`closure_jacobian_c`] at one pose from one set of joints (bitwise
+/// the separate evaluations).
+fn mode_info_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], sc: &mut SinCos) -> ([f64; 4], [f64; 4], Matrix4<f64>) {
+    let (b, db) = joints_dtheta(model, pose, sc);
+    let mut res = [0.0; 4];
+    let mut br = [0.0; 4];
+    let mut j = Matrix4::zeros();
+    for i in 0..4 {
+        let u = b[i] - a[i];
+        res[i] = (u.norm() - model.rod_lengths[i]).abs();
+        let s = -u.dot(&model.rail_dirs[i]);
+        br[i] = if s > 0.0 { 1.0 } else if s < 0.0 { -1.0 } else { 0.0 };
+        j[(i, 0)] = 2.0 * u.x;
+        j[(i, 1)] = 2.0 * u.y;
+        j[(i, 2)] = 2.0 * u.z;
+        j[(i, 3)] = 2.0 * u.dot(&db[i]);
+    }
+    (res, br, j)
 }
 
 /// `rcond4(j) < thr`, decided without the singular values when the cheap lower bound
@@ -529,13 +621,85 @@ fn closure_rcond_below(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[f64; 4], 
 /// Same decision as `rcond4(j) < thr`.
 #[inline]
 fn rcond_below(j: &Matrix4<f64>, thr: f64) -> bool {
-    if let Some(inv) = j.try_inverse() {
-        let lb = 1.0 / (j.norm() * inv.norm());
+    let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)]));
+    if let Some(ninv) = inv_norm_frobenius4(a) {
+        let lb = 1.0 / (j.norm() * ninv);
         if lb.is_finite() && lb >= 2.0 * thr && thr <= 1e-4 {
             return false;
         }
     }
     super::kinematics::rcond4(j) < thr
+}
+
+/// `‖A⁻¹‖_F` of a 4×4 matrix (rows) from its LU factors with partial pivoting,
+/// `P A = L U`: `A⁻¹ = U⁻¹ L⁻¹ P` and the row permutation leaves the Frobenius norm
+/// unchanged, so the sum of squares runs over the columns `U⁻¹ (L⁻¹ e_c)` (backward stable:
+/// relative error ~ κ ε). `None` for an exactly zero pivot.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+fn inv_norm_frobenius4(mut a: [[f64; 4]; 4]) -> Option<f64> {
+    let mut rinv = [0.0; 4];
+    for k in 0..4 {
+        let mut p = k;
+        let mut best = a[k][k].abs();
+        for i in (k + 1)..4 {
+            let v = a[i][k].abs();
+            if v > best {
+                best = v;
+                p = i;
+            }
+        }
+        if best == 0.0 {
+            return None;
+        }
+        a.swap(p, k);
+        let inv = 1.0 / a[k][k];
+        rinv[k] = inv;
+        for i in (k + 1)..4 {
+            let l = a[i][k] * inv;
+            a[i][k] = l;
+            for j in (k + 1)..4 {
+                a[i][j] -= l * a[k][j];
+            }
+        }
+    }
+    let mut s = 0.0;
+    for c in 0..4 {
+        // y = L⁻¹ e_c (unit lower triangular), then x = U⁻¹ y
+        let mut y = [0.0; 4];
+        y[c] = 1.0;
+        for i in (c + 1)..4 {
+            let mut t = 0.0;
+            for j in c..i {
+                t -= a[i][j] * y[j];
+            }
+            y[i] = t;
+        }
+        for i in (0..4).rev() {
+            let mut t = y[i];
+            for j in (i + 1)..4 {
+                t -= a[i][j] * y[j];
+            }
+            y[i] = t * rinv[i];
+            s += y[i] * y[i];
+        }
+    }
+    Some(s.sqrt())
+}
+
+/// `|Im T| ≤ IMAG_TOL (1 + |T|)`, with `|T|` (a `hypot`) only where the cheap bounds
+/// `|Re T| ≤ |T| ≤ 2 max(|Re T|, |Im T|)` (margins far above the rounding of `hypot`) do
+/// not decide: the same decision.
+#[inline]
+fn nearly_real(t: &nalgebra::Complex<f64>) -> bool {
+    let (re, im) = (t.re.abs(), t.im.abs());
+    if im <= IMAG_TOL * (1.0 + re) {
+        return true;
+    }
+    if im > IMAG_TOL * (1.0 + 2.0 * re.max(im)) {
+        return false;
+    }
+    im <= IMAG_TOL * (1.0 + t.norm())
 }
 
 /// Forward kinematics: every real assembly mode (chapter §3.2).
@@ -567,7 +731,7 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
     let mut cand: Vec<Vector3<f64>> = Vec::with_capacity(3);
     for (t, &flag) in rt.z.iter().zip(&rt.flags) {
         let close = flag == FLAG_CLOSE_PAIR;
-        if !(t.im.abs() <= IMAG_TOL * (1.0 + t.norm()) || close) {
+        if !(close || nearly_real(t)) {
             continue;
         }
         // a conjugate pair gives the same real part: skip the second one
@@ -575,9 +739,12 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             continue;
         }
         let th = theta0 + 2.0 * t.re.atan();
-        positions_from_theta(model, &a, th, &mut cand);
+        // one sin_cos cache for the back-substitution, the polishing (which starts at th)
+        // and the mode's branches and rcond (at the polished θ)
+        let mut sc = SinCos::new();
+        positions_from_theta(model, &a, th, &mut cand, &mut sc);
         for x in cand.iter() {
-            let (mut p, ok) = polish(model, &a, [x.x, x.y, x.z, th]);
+            let (mut p, ok) = polish_c(model, &a, [x.x, x.y, x.z, th], &mut sc);
             if !ok {
                 continue;
             }
@@ -589,9 +756,8 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
             if dup || found.len() >= MAX_MODES {
                 continue;
             }
-            let mut sc = SinCos::new();
-            let (res, br) = mode_info_c(model, &a, &p, &mut sc);
-            let near = close || closure_rcond_below(model, &a, &p, NEAR_SINGULAR_RCOND, &mut sc);
+            let (res, br, j) = mode_info_jacobian_c(model, &a, &p, &mut sc);
+            let near = close || scaled_rcond_below(model, j, NEAR_SINGULAR_RCOND);
             found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
         }
     }
@@ -1043,6 +1209,147 @@ mod tests {
             let got = [tr.poses[4 * k], tr.poses[4 * k + 1], tr.poses[4 * k + 2], tr.poses[4 * k + 3]];
             assert!(pose_dist(&m, &got, p) < 1e-8, "step {k}: {got:?} vs {p:?}");
         }
+    }
+
+    #[test]
+    fn single_call_equals_the_batch_row() {
+        let m = H4Model::chapter_example();
+        let mut q = Vec::new();
+        for i in 0..40 {
+            let t = i as f64 * 0.37;
+            q.extend(inverse_kinematics(&m, &[6.0 * t.sin(), 5.0 * t.cos(), -45.0 + 8.0 * t.sin(), 3.0 * (0.7 * t).sin()], &[1.0; 4]).q);
+        }
+        q.extend([0.0; 4]);
+        q.extend([0.0, 0.0, 0.0, 1e4]);
+        let b = fk_batch(&m, &q, Threads::Exactly(1)).unwrap();
+        for r in 0..q.len() / 4 {
+            let sol = forward_kinematics(&m, &[q[4 * r], q[4 * r + 1], q[4 * r + 2], q[4 * r + 3]]);
+            assert_eq!(sol.status as u8, b.status[r]);
+            assert_eq!(sol.modes.len(), b.count[r] as usize);
+            assert_eq!(sol.theta0.to_bits(), b.theta0[r].to_bits());
+            for (k, md) in sol.modes.iter().enumerate() {
+                let o = r * MAX_MODES * 4 + 4 * k;
+                for c in 0..4 {
+                    assert_eq!(md.pose[c].to_bits(), b.poses[o + c].to_bits());
+                    assert_eq!(md.residuals[c].to_bits(), b.residuals[o + c].to_bits());
+                    assert_eq!(md.branches[c].to_bits(), b.branches[o + c].to_bits());
+                }
+                assert_eq!(md.near_singular, b.near_singular[r * MAX_MODES + k]);
+            }
+            for (k, z) in sol.roots.iter().enumerate() {
+                let o = r * MAX_ROOTS * 2 + 2 * k;
+                assert_eq!((z.re.to_bits(), z.im.to_bits()), (b.roots[o].to_bits(), b.roots[o + 1].to_bits()));
+            }
+        }
+    }
+
+    /// Matrices for the small dense kernels: random, graded, nearly singular, needing pivots.
+    fn test_matrices() -> Vec<Matrix4<f64>> {
+        let mut s: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut rnd = || {
+            s ^= s << 13;
+            s ^= s >> 7;
+            s ^= s << 17;
+            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut out = Vec::new();
+        for i in 0..200 {
+            let mut m = Matrix4::from_fn(|_, _| rnd());
+            if i % 4 == 1 {
+                // graded columns
+                for c in 0..4 {
+                    let f = 10f64.powi(3 * c as i32 - 4);
+                    for r in 0..4 {
+                        m[(r, c)] *= f;
+                    }
+                }
+            }
+            if i % 4 == 2 {
+                // nearly dependent last row
+                let e = 10f64.powi(-((i % 13) as i32));
+                for c in 0..4 {
+                    m[(3, c)] = m[(0, c)] + e * m[(3, c)];
+                }
+            }
+            if i % 4 == 3 {
+                // zero leading entry: the first pivot needs a row swap
+                m[(0, 0)] = 0.0;
+            }
+            out.push(m);
+        }
+        out
+    }
+
+    #[test]
+    fn inverse_frobenius_norm_matches_the_explicit_inverse() {
+        for m in test_matrices() {
+            let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+            let got = inv_norm_frobenius4(a).unwrap();
+            // oracle: nalgebra's cofactor inverse (different algorithm), κ ε accuracy
+            let inv = m.try_inverse().unwrap();
+            let kappa = m.norm() * inv.norm();
+            let want = inv.norm();
+            assert!((got - want).abs() <= 1e-13 * kappa * want, "{got} vs {want} (κ_F = {kappa:e})");
+        }
+        let mut z = [[1.0, 2.0, 3.0, 4.0], [2.0, 1.0, 0.0, 1.0], [0.5, 0.0, 1.0, 2.0], [1.0, 1.0, 1.0, 1.0]];
+        for row in z.iter_mut() {
+            row[2] = 0.0;
+        }
+        assert!(inv_norm_frobenius4(z).is_none(), "exactly zero pivot column");
+    }
+
+    #[test]
+    fn stack_newton_step_is_nalgebras_lu_solve() {
+        for (i, m) in test_matrices().into_iter().enumerate() {
+            let b = Vector4::new(1.0, -2.0, 0.5, 3.0 + i as f64);
+            let lu = m.lu();
+            let uu = lu.u();
+            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+            for k in 0..4 {
+                lo = lo.min(uu[(k, k)].abs());
+                hi = hi.max(uu[(k, k)].abs());
+            }
+            let a: [[f64; 4]; 4] = std::array::from_fn(|r| std::array::from_fn(|c| m[(r, c)]));
+            let got = lu_step(a, [b[0], b[1], b[2], b[3]]);
+            if hi > 0.0 && lo > 1e-10 * hi {
+                let want = lu.solve(&b).unwrap();
+                let got = got.unwrap();
+                for k in 0..4 {
+                    assert_eq!(got[k].to_bits(), want[k].to_bits(), "matrix {i}");
+                }
+            } else {
+                assert!(got.is_none(), "matrix {i}: pivot ratio {:e}", lo / hi);
+            }
+        }
+    }
+
+    #[test]
+    fn other_e_pattern_polynomial_vanishes_at_known_poses() {
+        // an E-pattern whose rows (1,2) and (3,4) are trigonometric too (weights up to 7):
+        // F(tan(θ/2)) = 0 at the θ of a pose built by inverse kinematics
+        let mut p = H4Model::chapter_example().params();
+        p.e1 = [1.0, -1.0, 1.0, -1.0];
+        let m = H4Model::new(p).unwrap();
+        let mut checked = 0;
+        for pose in [[2.0, -3.0, -40.0, 0.4], [-4.0, 1.0, -35.0, -1.1], [0.5, 0.5, -50.0, 2.0]] {
+            let ik = inverse_kinematics(&m, &pose, &[1.0; 4]);
+            if ik.status != Status::Ok {
+                continue;
+            }
+            checked += 1;
+            let c = fk_polynomial(&m, &ik.q, 0.0).unwrap();
+            let t = (pose[3] / 2.0).tan();
+            let (mut v, mut s) = (0.0, 0.0);
+            for &ci in &c {
+                v = v * t + ci;
+                s = s * t.abs() + ci.abs();
+            }
+            assert!(c.len() > 9, "degree {}", c.len() - 1);
+            assert!(v.abs() <= 1e-10 * s, "{pose:?}: F = {v:e} of {s:e}");
+            let sol = forward_kinematics(&m, &ik.q);
+            assert!(sol.modes.iter().any(|md| pose_dist(&m, &md.pose, &pose) < 1e-8), "{pose:?}: {:?}", sol.modes);
+        }
+        assert!(checked >= 2);
     }
 
     proptest! {
