@@ -1772,4 +1772,98 @@ mod tests {
             }
         }
     }
+
+    /// Row i of the batch is bitwise the single call `roots` of that row, wherever it sits
+    /// in the batch: random, clustered, multiple, near-real-pair, wide-range and badly
+    /// scaled rows, rows with lowered degrees and non-finite rows.
+    #[test]
+    fn batch_rows_equal_single_calls() {
+        let mut s = 29u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64)
+        };
+        let w = 17;
+        let mut rows: Vec<Vec<f64>> = Vec::new();
+        for k in 0..480 {
+            let kind = k % 12;
+            let row: Vec<f64> = match kind {
+                // clusters of close real roots / a double root / near-real complex pairs
+                1 => {
+                    let mut r: Vec<f64> = (0..16).map(|_| 4.0 * rnd() - 2.0).collect();
+                    r[1] = r[0] + 1e-7 * rnd();
+                    r[3] = r[2] * (1.0 + 1e-13);
+                    poly_from_roots(&r)
+                }
+                2 => {
+                    let mut r: Vec<f64> = (0..16).map(|_| 1.0 + 1e-2 * (rnd() - 0.5)).collect();
+                    r[15] = 3.0 * rnd();
+                    poly_from_roots(&r)
+                }
+                3 => {
+                    let r: Vec<f64> = (0..16).map(|_| (10f64).powf(6.0 * rnd() - 3.0) * if rnd() < 0.5 { -1.0 } else { 1.0 }).collect();
+                    poly_from_roots(&r)
+                }
+                4 => (0..w).map(|_| (rnd() - 0.5) * (10f64).powf(16.0 * rnd() - 8.0)).collect(),
+                5 => {
+                    // (x − 1)^4 times a random factor: a fourfold root
+                    let mut r: Vec<f64> = (0..16).map(|_| 2.0 * rnd() - 1.0).collect();
+                    for v in r.iter_mut().take(4) {
+                        *v = 0.75;
+                    }
+                    poly_from_roots(&r)
+                }
+                6 => (0..w).map(|j| if j % 5 == 0 { (rnd() - 0.5) * (10f64).powf(280.0 * rnd() - 140.0) } else { 0.0 }).map(|v| if v == 0.0 { 1e-300 } else { v }).collect(),
+                7 if k % 24 == 7 => {
+                    // a lowered degree (leading zero) or a trailing zero
+                    let mut r: Vec<f64> = (0..w).map(|_| rnd() - 0.5).collect();
+                    if k % 48 == 7 {
+                        r[0] = 0.0;
+                    } else {
+                        r[16] = 0.0;
+                    }
+                    r
+                }
+                8 if k == 8 => {
+                    let mut r: Vec<f64> = (0..w).map(|_| rnd() - 0.5).collect();
+                    r[3] = f64::NAN;
+                    r
+                }
+                9 => {
+                    // x^16 − a: roots on a circle (many conjugate mates)
+                    let mut r = vec![0.0; w];
+                    r[0] = 1.0;
+                    r[16] = -(0.5 + rnd());
+                    r
+                }
+                _ => (0..w).map(|_| rnd() - 0.5).collect(),
+            };
+            rows.push(row);
+        }
+        let flat: Vec<f64> = rows.concat();
+        let b = roots_batch(&flat, w, Threads::Exactly(1)).unwrap();
+        let mut solved = 0;
+        for (r, row) in rows.iter().enumerate() {
+            let (re, im, fl) = (&b.re[r * 16..r * 16 + 16], &b.im[r * 16..r * 16 + 16], &b.flags[r * 16..r * 16 + 16]);
+            match roots(row) {
+                Ok(one) => {
+                    assert_eq!(b.degree[r] as usize, one.z.len(), "row {r}");
+                    for (k, z) in one.z.iter().enumerate() {
+                        assert_eq!((re[k].to_bits(), im[k].to_bits(), fl[k]), (z.re.to_bits(), z.im.to_bits(), one.flags[k]), "row {r} root {k}");
+                    }
+                    solved += 1;
+                }
+                Err(_) => assert_eq!(b.status[r], Status::InvalidInput.code(), "row {r}"),
+            }
+        }
+        assert!(solved >= 470);
+        // the same rows shifted by one: other neighbours, the same bits
+        let b2 = roots_batch(&flat[w..], w, Threads::Exactly(1)).unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&b2.re), bits(&b.re[16..]));
+        assert_eq!(bits(&b2.im), bits(&b.im[16..]));
+        assert_eq!(b2.flags, b.flags[16..].to_vec());
+        // and some flagged rows among them (the close-pair / not-converged paths ran)
+        assert!(b.flags.iter().any(|&f| f != FLAG_OK));
+    }
 }
