@@ -66,17 +66,22 @@ pub struct SampleRng {
 }
 
 /// Layers of the ziggurat ([`SampleRng::normal`]).
-const ZIG_C: usize = 128;
-/// Start of the tail, `x₁ = R`, and the common area `V` of the 128 layers (Doornik 2005,
-/// "An improved ziggurat method to generate normal random samples", ZIGNOR, C = 128).
-const ZIG_R: f64 = 3.442619855899;
-const ZIG_V: f64 = 9.912_563_035_262_17e-3;
+const ZIG_C: usize = 256;
+/// Start of the tail, `x₁ = R`, and the common area `V` of the 256 layers of
+/// `f(x) = exp(−x²/2)` (Marsaglia & Tsang 2000; the layout of Doornik 2005, "An improved
+/// ziggurat method to generate normal random samples", ZIGNOR): `V = R f(R) + ∫_R^∞ f`,
+/// and `R` is the root that makes the top layer's area `x_{C−1}(1 − f(x_{C−1}))` equal
+/// `V` (solved to 40 digits with mpmath: R = 3.6541528853610087716, V =
+/// 4.9286732339746553474e-3; the f64 recursion reproduces the top area to 1e-13).
+const ZIG_R: f64 = 3.654_152_885_361_008_8;
+const ZIG_V: f64 = 4.928_673_233_974_655_3e-3;
 
-/// Layer edges `x_i` (x_0 = V/f(R) for the base strip with the tail, x_1 = R, x_C = 0)
-/// and ratios `x_{i+1}/x_i` of the ziggurat, computed once.
+/// Layer edges `x_i` (x_0 = V/f(R) for the base strip with the tail, x_1 = R, x_C = 0),
+/// ratios `x_{i+1}/x_i` and heights `f(x_i)` of the ziggurat, computed once.
 struct Zig {
     x: [f64; ZIG_C + 1],
     ratio: [f64; ZIG_C],
+    f: [f64; ZIG_C + 1],
 }
 
 fn zig() -> &'static Zig {
@@ -92,9 +97,14 @@ fn zig() -> &'static Zig {
         }
         x[ZIG_C] = 0.0;
         let ratio = std::array::from_fn(|i| x[i + 1] / x[i]);
-        Zig { x, ratio }
+        let f = std::array::from_fn(|i| (-0.5 * x[i] * x[i]).exp());
+        Zig { x, ratio, f }
     })
 }
+
+/// The bits of 1.0 and 2⁻⁵² of [`SampleRng::layer_and_sign`].
+const ONE_BITS: u64 = 0x3FF0_0000_0000_0000;
+const HALF_ULP: f64 = 1.0 / (1u64 << 52) as f64;
 
 impl SampleRng {
     /// Stream of sample `index` for `seed`.
@@ -111,11 +121,12 @@ impl SampleRng {
         ((splitmix64(&mut self.state) >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
     }
     /// Standard normal by the ziggurat method (Marsaglia & Tsang 2000 in Doornik's ZIGNOR
-    /// form, 128 layers): one 64-bit draw gives the layer (its low 7 bits) and a uniform
-    /// on (−1, 1) (its high 53 bits, independent of the layer bits, which ZIGNOR
-    /// requires); ≈ 98.8 % of draws return from the rectangle test with one multiply, the
-    /// wedges and the tail (|z| > R, Marsaglia's exponential method) are exact. About ten
-    /// times cheaper than Box–Muller's logarithm, square root and sine/cosine.
+    /// form, 256 layers): one 64-bit draw gives the layer (its low 8 bits) and a uniform
+    /// on (−1, 1) (its high 52 bits, independent of the layer bits, which ZIGNOR
+    /// requires); ≈ 98.5 % of draws return from the rectangle test with one multiply, the
+    /// wedges (one exponential against the tabulated layer heights) and the tail
+    /// (|z| > R, Marsaglia's exponential method) are exact. About ten times cheaper than
+    /// Box–Muller's logarithm, square root and sine/cosine.
     #[inline(always)]
     pub fn normal(&mut self) -> f64 {
         let z = zig();
@@ -147,13 +158,16 @@ impl SampleRng {
         }
     }
 
-    /// One 64-bit draw split into a ziggurat layer (low 7 bits) and a uniform on (−1, 1)
-    /// (high 53 bits).
+    /// One 64-bit draw split into a ziggurat layer (low 8 bits) and a uniform on (−1, 1)
+    /// (high 52 bits `h`: `v = 1 + h 2⁻⁵²` by the exponent bits of 1, then
+    /// `2 (v − 1.5) + 2⁻⁵² = (2h + 1) 2⁻⁵² − 1`, every operation exact: the 2⁵² values are
+    /// symmetric about 0).
     #[inline(always)]
     fn layer_and_sign(&mut self) -> (usize, f64) {
         let bits = splitmix64(&mut self.state);
         let i = (bits & (ZIG_C as u64 - 1)) as usize;
-        (i, ((bits >> 11) as f64 + 0.5) * (2.0 / (1u64 << 53) as f64) - 1.0)
+        let v = f64::from_bits((bits >> 12) | ONE_BITS);
+        (i, (v - 1.5) * 2.0 + HALF_ULP)
     }
 
     /// The rest of [`SampleRng::normal`] after a draw `(i, u)` missed the rectangle of its
@@ -173,11 +187,11 @@ impl SampleRng {
                     }
                 }
             }
-            // the wedge of layer i: accept under the density
+            // the wedge of layer i: accept a height uniform between the layer's edges
+            // f(x_i) < f(x_{i+1}) under the density f(x)
             let x = u * z.x[i];
-            let f0 = (-0.5 * (z.x[i] * z.x[i] - x * x)).exp();
-            let f1 = (-0.5 * (z.x[i + 1] * z.x[i + 1] - x * x)).exp();
-            if f1 + self.uniform() * (f0 - f1) < 1.0 {
+            let fx = (-0.5 * x * x).exp();
+            if z.f[i + 1] + self.uniform() * (z.f[i] - z.f[i + 1]) < fx {
                 return x;
             }
             (i, u) = self.layer_and_sign();
@@ -942,8 +956,8 @@ fn cable_mc_fk6(nom: &Nominal6, n: usize, sigmas: &[f64], seed: u64, dist: Distr
 
 /// [`SampleRng::fill`] (normal draws) of four streams at once, one per AVX2 lane: stream
 /// k starts at `states[k]`, draw j goes to `out[j][k]`; bitwise the scalar draws (the
-/// 64-bit products of SplitMix64 from 32-bit halves, the exact conversion of the 53-bit
-/// integer from its halves); lanes that miss their layer's rectangle finish the draw with
+/// 64-bit products of SplitMix64 from 32-bit halves, the uniform by the same exact
+/// operations); lanes that miss their layer's rectangle finish the draw with
 /// [`SampleRng::normal_rare`] on their own state.
 ///
 /// # Safety
@@ -964,24 +978,18 @@ unsafe fn fill_normal4(states: &mut [u64; 4], sig: &[f64; 42], out: &mut [[f64; 
     let m1 = _mm256_set1_epi64x(0xBF58_476D_1CE4_E5B9u64 as i64);
     let m2 = _mm256_set1_epi64x(0x94D0_49BB_1331_11EBu64 as i64);
     let (m1_hi, m2_hi) = (_mm256_srli_epi64::<32>(m1), _mm256_srli_epi64::<32>(m2));
-    let low7 = _mm256_set1_epi64x(ZIG_C as i64 - 1);
-    let low32 = _mm256_set1_epi64x(0xFFFF_FFFF);
-    let magic = _mm256_set1_epi64x(0x4330_0000_0000_0000);
-    let two52 = _mm256_set1_pd(4503599627370496.0);
-    let two32 = _mm256_set1_pd(4294967296.0);
-    let (half, scale, one) = (_mm256_set1_pd(0.5), _mm256_set1_pd(2.0 / (1u64 << 53) as f64), _mm256_set1_pd(1.0));
+    let low = _mm256_set1_epi64x(ZIG_C as i64 - 1);
+    let one_bits = _mm256_set1_epi64x(ONE_BITS as i64);
+    let (c15, two, half_ulp) = (_mm256_set1_pd(1.5), _mm256_set1_pd(2.0), _mm256_set1_pd(HALF_ULP));
     let sign = _mm256_set1_pd(-0.0);
     for (s, o) in sig.iter().zip(out.iter_mut()) {
         st = _mm256_add_epi64(st, gamma);
         let mut x = mul64(_mm256_xor_si256(st, _mm256_srli_epi64::<30>(st)), m1, m1_hi);
         x = mul64(_mm256_xor_si256(x, _mm256_srli_epi64::<27>(x)), m2, m2_hi);
         x = _mm256_xor_si256(x, _mm256_srli_epi64::<31>(x));
-        let idx = _mm256_and_si256(x, low7);
-        let h = _mm256_srli_epi64::<11>(x);
-        let lo = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_and_si256(h, low32), magic)), two52);
-        let hi = _mm256_sub_pd(_mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<32>(h), magic)), two52);
-        let f = _mm256_add_pd(_mm256_mul_pd(hi, two32), lo);
-        let u = _mm256_sub_pd(_mm256_mul_pd(_mm256_add_pd(f, half), scale), one);
+        let idx = _mm256_and_si256(x, low);
+        let v = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), one_bits));
+        let u = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(v, c15), two), half_ulp);
         let ratio = _mm256_i64gather_pd::<8>(z.ratio.as_ptr(), idx);
         let xs = _mm256_i64gather_pd::<8>(z.x.as_ptr(), idx);
         let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, u), ratio));
@@ -1101,12 +1109,9 @@ fn pivot_order(mut j: [[f64; 6]; 6]) -> [usize; 6] {
 #[inline(always)]
 #[allow(clippy::needless_range_loop)]
 fn solve6_in_order<T: Num>(j: &[[T; 6]; 6], r: &[T; 6], perm: &[usize; 6]) -> [T; 6] {
-    let mut a = *j;
-    let mut b = *r;
-    for i in 0..6 {
-        a[i] = j[perm[i]];
-        b[i] = r[perm[i]];
-    }
+    // the rows in pivot order, copied once
+    let mut a = [j[perm[0]], j[perm[1]], j[perm[2]], j[perm[3]], j[perm[4]], j[perm[5]]];
+    let mut b = [r[perm[0]], r[perm[1]], r[perm[2]], r[perm[3]], r[perm[4]], r[perm[5]]];
     let one = b[0].c(1.0);
     for k in 0..6 {
         let inv = one / a[k][k];
@@ -1231,10 +1236,13 @@ impl Nominal6 {
     #[target_feature(enable = "avx2")]
     unsafe fn two_steps_quad(&self, e4: &[[f64; 4]; 42], o4: &mut [Fk6]) {
         {
-            let mut x = [F4::splat(0.0); 42];
-            for (xj, ej) in x.iter_mut().zip(e4) {
-                *xj = F4::new(*ej);
+            // the lanes written once (no zeroing of the 42 registers first)
+            let mut lanes = [std::mem::MaybeUninit::<F4>::uninit(); 42];
+            for (xj, ej) in lanes.iter_mut().zip(e4) {
+                xj.write(F4::new(*ej));
             }
+            // SAFETY: all 42 elements were written; MaybeUninit<F4> has F4's layout
+            let x: [F4; 42] = unsafe { std::mem::transmute::<[std::mem::MaybeUninit<F4>; 42], [F4; 42]>(lanes) };
             let f = self.two_steps(&x);
             let (bound, tol, ok) = (f.bound.to_array(), f.tol.to_array(), f.log_ok.to_array());
             for (lane, o) in o4.iter_mut().enumerate() {
@@ -1273,17 +1281,18 @@ impl Nominal6 {
     /// The pose error `[δp, φ]` and status of a sample from its [`Fk6`].
     #[inline]
     fn finish(&self, e: impl Fn() -> [f64; 42], fk: &Fk6) -> ([f64; 6], Status) {
-        let r0 = fk_out(&self.p, &self.rot, 0.0, 0, Status::Ok).rot;
+        let r0 = || fk_out(&self.p, &self.rot, 0.0, 0, Status::Ok).rot;
         if fk.bound <= fk.tol {
             let mut x = fk.x;
             if fk.log_ok != 1.0 {
+                let r0 = r0();
                 let phi = rotation_error(&fk_out(&self.p, &fk.rot, 0.0, 0, Status::Ok).rot, &r0);
                 x[3..].copy_from_slice(phi.as_slice());
             }
             return (x, Status::Ok);
         }
         let out = self.fk_fallback(&e());
-        let phi = rotation_error(&out.rot, &r0);
+        let phi = rotation_error(&out.rot, &r0());
         let dp = [out.p.x - self.p[0], out.p.y - self.p[1], out.p.z - self.p[2]];
         if out.status == Status::Singular {
             ([f64::NAN; 6], out.status)
@@ -1618,22 +1627,34 @@ fn pairwise_sum(a: &[f64]) -> f64 {
     }
 }
 
-/// Percentiles `qs` (in [0, 100]) of `v` by numpy's default (`method="linear"`, Hyndman &
-/// Fan type 7), with numpy's interpolation formula, so the values match `np.percentile`
-/// bit for bit; NaN if `v` holds a NaN. `v` is reordered.
+/// Percentiles `qs` (in [0, 100]) of the non-negative values whose bits are `v`
+/// (`f64::to_bits` of values ≥ 0: their order is the order of the integers) by numpy's
+/// default (`method="linear"`, Hyndman & Fan type 7), with numpy's interpolation formula,
+/// so the values match `np.percentile` bit for bit; NaN if `v` holds a NaN (or a negative
+/// value's bits, which are not accepted). `v` is reordered.
 ///
 /// The floor positions of all `qs` are placed by one multi-selection ([`multi_select`]:
 /// the position nearest the middle first, then each side with its own, so the 50/95/99 %
 /// of a Monte Carlo summary cost ≈ 1.55 n element visits instead of three full
-/// selections); the next order statistic above a floor position is the minimum of the
-/// block up to the next placed position, that position included. Order statistics do not
-/// depend on how they are found, so the values are the same as before, bit for bit.
-fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
-    let n = v.len();
-    if n == 0 || v.iter().any(|x| x.is_nan()) {
+/// selections), on the integer keys (one compare per visit instead of `total_cmp`'s bit
+/// twiddling of two floats); the next order statistic above a floor position is the
+/// minimum of the block up to the next placed position, that position included. Order
+/// statistics do not depend on how they are found, so the values are the same, bit for
+/// bit.
+#[cfg(test)]
+fn percentiles_linear(v: &mut [u64], qs: &[f64], out: &mut [f64]) {
+    let inf = f64::INFINITY.to_bits();
+    if v.is_empty() || v.iter().fold(0u64, |m, &x| m.max(x)) > inf {
         out.fill(f64::NAN);
         return;
     }
+    percentiles_of_keys(v, qs, out);
+}
+
+/// [`percentiles_linear`] of keys known to be the bits of non-negative, non-NaN values
+/// (at least one).
+fn percentiles_of_keys(v: &mut [u64], qs: &[f64], out: &mut [f64]) {
+    let n = v.len();
     let floor_of = |q: f64| {
         let virt = (n as f64 - 1.0) * (q / 100.0);
         let lo = if virt >= n as f64 - 1.0 { n - 1 } else if virt < 0.0 { 0 } else { virt.floor() as usize };
@@ -1645,7 +1666,7 @@ fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
     multi_select(v, &pos);
     for (o, &q) in out.iter_mut().zip(qs) {
         let (lo, virt) = floor_of(q);
-        let a = v[lo];
+        let a = f64::from_bits(v[lo]);
         // above the end (and the unreachable below-zero case) numpy takes one order
         // statistic for both neighbours: the interpolation returns it unchanged
         *o = if virt >= n as f64 - 1.0 || virt < 0.0 {
@@ -1654,7 +1675,7 @@ fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
             // v[lo + 1 ..= next placed position] holds the next order statistic (its minimum)
             let k = pos.partition_point(|&p| p <= lo);
             let end = pos.get(k).map_or(n, |&p| p + 1);
-            let b = v[lo + 1..end].iter().fold(f64::INFINITY, |m, &x| if x < m { x } else { m });
+            let b = f64::from_bits(v[lo + 1..end].iter().fold(u64::MAX, |m, &x| m.min(x)));
             let t = virt - lo as f64;
             let d = b - a;
             if t >= 0.5 {
@@ -1671,7 +1692,7 @@ fn percentiles_linear(v: &mut [f64], qs: &[f64], out: &mut [f64]) {
 /// position nearest the middle of a block is selected first and each side is then done
 /// with its own positions (a work list, not recursion: a caller's long list of
 /// percentiles cannot exhaust the stack).
-fn multi_select(v: &mut [f64], pos: &[usize]) {
+fn multi_select(v: &mut [u64], pos: &[usize]) {
     // (block start, block end, first position, end of positions)
     let mut work = vec![(0, v.len(), 0, pos.len())];
     while let Some((s, e, p0, p1)) = work.pop() {
@@ -1683,10 +1704,120 @@ fn multi_select(v: &mut [f64], pos: &[usize]) {
         let m = ps.partition_point(|&p| p < centre);
         let m = if m == ps.len() || (m > 0 && centre - ps[m - 1] < ps[m] - centre) { m - 1 } else { m };
         let at = ps[m];
-        v[s..e].select_nth_unstable_by(at - s, |x, y| x.total_cmp(y));
+        v[s..e].select_nth_unstable(at - s);
         work.push((s, at, p0, p0 + m));
         work.push((at + 1, e, p0 + m + 1, p1));
     }
+}
+
+/// The running statistics of one summarised quantity (a component, or the position's
+/// squared norm) at the checkpoints: `(rms, stderr)` from the sums of `s` and `s²` over
+/// the first `c` OK samples (`s = x²`, resp. `|δp|²`).
+#[inline]
+fn running_rms(sum: f64, sum2: f64, c: usize) -> (f64, f64) {
+    let kf = c as f64;
+    let sk = kf.sqrt();
+    let ms = sum / kf;
+    let r = ms.sqrt();
+    let se = if c > 1 {
+        let var = (sum2 - kf * (ms * ms)) / (kf - 1.0);
+        nan_max0(var).sqrt() / (2.0 * r * sk)
+    } else {
+        f64::NAN
+    };
+    (r, se)
+}
+
+/// What one task of [`mc_summary_on`] summarises.
+#[derive(Clone, Copy)]
+enum SummaryColumn {
+    /// Component `j` (`x = row[j]`, statistics of `x²` and `|x|`).
+    Component(usize),
+    /// The position (`|δp|² = Σ_{c ∈ pos_cols} row[c]²`).
+    Position,
+}
+
+/// The statistics of one [`SummaryColumn`]: `rms`, the percentiles, the running RMS and
+/// its standard error at the checkpoints.
+struct ColumnSummary {
+    rms: f64,
+    percentiles: Vec<f64>,
+    conv_rms: Vec<f64>,
+    conv_stderr: Vec<f64>,
+}
+
+/// One column of the summary: the keys of the percentiles (`|x|` of the OK rows, in
+/// sample order), the sums of `x²` and `x⁴` in sample order (from `|x|`: the squares are
+/// the same) cut at the checkpoints, then the percentiles. The arithmetic of each value is
+/// the one of the numpy expressions, whichever thread runs the task.
+#[allow(clippy::too_many_arguments)]
+fn summary_column(samples: &[f64], k: usize, status: &[u8], all_ok: bool, pos_cols: &[usize], percentiles: &[f64], checkpoints: &[usize], n_ok: usize, col: SummaryColumn) -> ColumnSummary {
+    let ok = Status::Ok as u8;
+    let nc = checkpoints.len();
+    let mut out = ColumnSummary { rms: 0.0, percentiles: vec![0.0; percentiles.len()], conv_rms: vec![0.0; nc], conv_stderr: vec![0.0; nc] };
+    let nf = n_ok as f64;
+    // the summed quantity `s` of each OK row (x² resp. |δp|²) and the keys of the percentiles
+    let mut keys: Vec<u64> = Vec::with_capacity(n_ok);
+    let mut pos_sq: Vec<f64> = Vec::new();
+    match col {
+        SummaryColumn::Component(j) => {
+            if all_ok {
+                keys.extend(samples.chunks_exact(k).map(|row| row[j].abs().to_bits()));
+            } else {
+                keys.extend(samples.chunks_exact(k).zip(status).filter(|(_, &st)| st == ok).map(|(row, _)| row[j].abs().to_bits()));
+            }
+        }
+        SummaryColumn::Position => {
+            pos_sq.reserve_exact(n_ok);
+            let sq = |row: &[f64]| {
+                let mut ps = 0.0;
+                for &c in pos_cols {
+                    ps += row[c] * row[c];
+                }
+                ps
+            };
+            if all_ok {
+                pos_sq.extend(samples.chunks_exact(k).map(sq));
+            } else {
+                pos_sq.extend(samples.chunks_exact(k).zip(status).filter(|(_, &st)| st == ok).map(|(row, _)| sq(row)));
+            }
+        }
+    }
+    let is_pos = matches!(col, SummaryColumn::Position);
+    let (mut sum, mut sum2) = (0.0f64, 0.0f64);
+    let mut from = 0;
+    for (c, &upto) in checkpoints.iter().chain(std::iter::once(&n_ok)).enumerate() {
+        if is_pos {
+            for &s in &pos_sq[from..upto] {
+                sum += s;
+                sum2 += s * s;
+            }
+        } else {
+            for &key in &keys[from..upto] {
+                let x = f64::from_bits(key);
+                let s = x * x;
+                sum += s;
+                sum2 += s * s;
+            }
+        }
+        from = upto;
+        if c < nc {
+            (out.conv_rms[c], out.conv_stderr[c]) = running_rms(sum, sum2, upto);
+        }
+    }
+    if is_pos {
+        out.rms = (pairwise_sum(&pos_sq) / nf).sqrt();
+        keys.extend(pos_sq.iter().map(|p| p.sqrt().to_bits()));
+    } else {
+        out.rms = (sum / nf).sqrt();
+    }
+    // a NaN value makes the sum of squares NaN (all terms are >= 0), and only then
+    if sum.is_nan() {
+        out.percentiles.fill(f64::NAN);
+    } else {
+        percentiles_of_keys(&mut keys, percentiles, &mut out.percentiles);
+    }
+    out
 }
 
 /// Monte Carlo summary of `samples` (row-major `(n, k)`) over the rows whose `status` is
@@ -1695,7 +1826,8 @@ fn multi_select(v: &mut [f64], pos: &[usize]) {
 /// RMS with its delta-method standard error over the first `checkpoints[j]` OK samples
 /// (`se = sd(x²) / (2 rms √c)`; NaN for c = 1). The same arithmetic, in the same order, as
 /// the numpy expressions it replaces (cumulative sums, `mean(0)`, pairwise `mean()` of the
-/// position, `np.percentile`), so the values are bitwise numpy's.
+/// position, `np.percentile`), so the values are bitwise numpy's. Serial; see
+/// [`mc_summary_on`].
 pub fn mc_summary(
     samples: &[f64],
     k: usize,
@@ -1703,6 +1835,22 @@ pub fn mc_summary(
     pos_cols: &[usize],
     percentiles: &[f64],
     checkpoints: &[usize],
+) -> Result<McSummary> {
+    mc_summary_on(samples, k, status, pos_cols, percentiles, checkpoints, Threads::Exactly(1))
+}
+
+/// [`mc_summary`] on up to `threads` threads: each component and the position are one
+/// task (one pass over the samples for the sums, the running values and the keys of the
+/// percentiles, then one multi-selection), so the values are bitwise the serial ones
+/// whatever the thread count.
+pub fn mc_summary_on(
+    samples: &[f64],
+    k: usize,
+    status: &[u8],
+    pos_cols: &[usize],
+    percentiles: &[f64],
+    checkpoints: &[usize],
+    threads: Threads,
 ) -> Result<McSummary> {
     let n = status.len();
     if k == 0 || samples.len() != n * k {
@@ -1722,85 +1870,58 @@ pub fn mc_summary(
     if checkpoints.iter().any(|&c| c == 0 || c > n_ok) || checkpoints.windows(2).any(|w| w[0] >= w[1]) {
         return Err(Error::Invalid(format!("checkpoints must increase within 1..={n_ok}")));
     }
+    // the position first: the longest task
+    let cols: Vec<SummaryColumn> = std::iter::once(SummaryColumn::Position).chain((0..k).map(SummaryColumn::Component)).collect();
+    let all_ok = n_ok == n;
+    let task = |c: SummaryColumn| summary_column(samples, k, status, all_ok, pos_cols, percentiles, checkpoints, n_ok, c);
+    let workers = threads.workers(cols.len());
+    let done: Vec<ColumnSummary> = if workers <= 1 {
+        cols.iter().map(|&c| task(c)).collect()
+    } else {
+        let slots: Vec<std::sync::Mutex<Option<ColumnSummary>>> = cols.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        let next = std::sync::atomic::AtomicUsize::new(0);
+        rayon::scope(|sc| {
+            for _ in 0..workers {
+                sc.spawn(|_| loop {
+                    let t = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&c) = cols.get(t) else { break };
+                    let r = task(c);
+                    *slots[t].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                });
+            }
+        });
+        let mut done = Vec::with_capacity(cols.len());
+        for s in slots {
+            match s.into_inner().unwrap_or_else(|e| e.into_inner()) {
+                Some(r) => done.push(r),
+                None => return Err(Error::Invalid("internal: a summary task did not finish".into())),
+            }
+        }
+        done
+    };
     let nc = checkpoints.len();
-    let mut abs_cols = vec![0.0; n_ok * k]; // column-major |x|
-    let mut pos_sq = vec![0.0; n_ok];
-    let (mut csum, mut csum2) = (vec![0.0; k], vec![0.0; k]);
-    let (mut psum, mut psum2) = (0.0, 0.0);
+    let nq = percentiles.len();
     let mut out = McSummary {
         n_ok,
         rms: vec![0.0; k],
-        rms_position: 0.0,
-        percentiles: vec![0.0; percentiles.len() * k],
-        percentiles_position: vec![0.0; percentiles.len()],
+        rms_position: done[0].rms,
+        percentiles: vec![0.0; nq * k],
+        percentiles_position: done[0].percentiles.clone(),
         conv_rms: vec![0.0; nc * k],
         conv_stderr: vec![0.0; nc * k],
-        conv_rms_position: vec![0.0; nc],
-        conv_stderr_position: vec![0.0; nc],
+        conv_rms_position: done[0].conv_rms.clone(),
+        conv_stderr_position: done[0].conv_stderr.clone(),
     };
-    let mut next = 0; // next checkpoint
-    let mut i = 0; // OK samples seen
-    for (row, &st) in samples.chunks_exact(k).zip(status) {
-        if st != ok {
-            continue;
+    for (j, c) in done[1..].iter().enumerate() {
+        out.rms[j] = c.rms;
+        for q in 0..nq {
+            out.percentiles[q * k + j] = c.percentiles[q];
         }
-        let mut ps = 0.0;
-        for &c in pos_cols {
-            ps += row[c] * row[c];
-        }
-        for (j, &x) in row.iter().enumerate() {
-            let s = x * x;
-            csum[j] += s;
-            csum2[j] += s * s;
-            abs_cols[j * n_ok + i] = x.abs();
-        }
-        psum += ps;
-        psum2 += ps * ps;
-        pos_sq[i] = ps;
-        i += 1;
-        while next < nc && checkpoints[next] == i {
-            let kf = i as f64;
-            let sk = kf.sqrt();
-            for j in 0..k {
-                let ms = csum[j] / kf;
-                let r = ms.sqrt();
-                let se = if i > 1 {
-                    let var = (csum2[j] - kf * (ms * ms)) / (kf - 1.0);
-                    nan_max0(var).sqrt() / (2.0 * r * sk)
-                } else {
-                    f64::NAN
-                };
-                out.conv_rms[next * k + j] = r;
-                out.conv_stderr[next * k + j] = se;
-            }
-            let pm = psum / kf;
-            out.conv_rms_position[next] = pm.sqrt();
-            out.conv_stderr_position[next] = if i > 1 {
-                let pv = (psum2 - kf * (pm * pm)) / (kf - 1.0);
-                nan_max0(pv).sqrt() / (2.0 * pm.sqrt() * sk)
-            } else {
-                f64::NAN
-            };
-            next += 1;
+        for i in 0..nc {
+            out.conv_rms[i * k + j] = c.conv_rms[i];
+            out.conv_stderr[i * k + j] = c.conv_stderr[i];
         }
     }
-    let nf = n_ok as f64;
-    for j in 0..k {
-        out.rms[j] = (csum[j] / nf).sqrt();
-    }
-    out.rms_position = (pairwise_sum(&pos_sq) / nf).sqrt();
-    let nq = percentiles.len();
-    let mut col_out = vec![0.0; nq];
-    for j in 0..k {
-        percentiles_linear(&mut abs_cols[j * n_ok..(j + 1) * n_ok], percentiles, &mut col_out);
-        for (q, v) in col_out.iter().enumerate() {
-            out.percentiles[q * k + j] = *v;
-        }
-    }
-    for p in pos_sq.iter_mut() {
-        *p = p.sqrt();
-    }
-    percentiles_linear(&mut pos_sq, percentiles, &mut out.percentiles_position);
     Ok(out)
 }
 
@@ -1838,7 +1959,7 @@ mod tests {
                 let v: Vec<f64> = (0..n).map(|_| if grid { (next() * 20.0).floor() * 0.25 } else { next() }).collect();
                 let mut sorted = v.clone();
                 sorted.sort_by(|a, b| a.total_cmp(b));
-                let mut work = v.clone();
+                let mut work: Vec<u64> = v.iter().map(|x| x.to_bits()).collect();
                 let mut got = vec![0.0; qs.len()];
                 percentiles_linear(&mut work, &qs, &mut got);
                 for (g, &q) in got.iter().zip(&qs) {
@@ -1855,10 +1976,56 @@ mod tests {
                 }
             }
         }
-        let mut v = vec![1.0, f64::NAN, 2.0];
-        let mut out = [0.0; 2];
-        percentiles_linear(&mut v, &[10.0, 90.0], &mut out);
-        assert!(out.iter().all(|x| x.is_nan()));
+        for bad in [f64::NAN, -1.0] {
+            let mut v = vec![1f64.to_bits(), bad.to_bits(), 2f64.to_bits()];
+            let mut out = [0.0; 2];
+            percentiles_linear(&mut v, &[10.0, 90.0], &mut out);
+            assert!(out.iter().all(|x| x.is_nan()));
+        }
+    }
+
+    #[test]
+    fn mc_summary_threads_agree_bitwise_and_with_a_sort() {
+        // heavy-tailed values with ties and failed rows; every thread count gives the serial
+        // bits, and the percentiles are those of a full sort of |x| (an independent way)
+        let mut st = 11u64;
+        let mut next = || {
+            st = st.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (st >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (n, k) = (3001, 5);
+        let s: Vec<f64> = (0..n * k).map(|i| if i % 7 == 0 { 0.5 } else { (next() - 0.5) / (next() + 1e-3) }).collect();
+        let status: Vec<u8> = (0..n).map(|r| if r % 13 == 4 { Status::NotConverged as u8 } else { 0 }).collect();
+        let qs = [99.0, 0.0, 50.0, 12.5, 100.0, 95.0];
+        let ck = [1, 2, 10, 100, 2000];
+        let serial = mc_summary(&s, k, &status, &[0, 2, 4], &qs, &ck).unwrap();
+        for t in [Threads::Exactly(2), Threads::Exactly(3), Threads::All] {
+            let par = mc_summary_on(&s, k, &status, &[0, 2, 4], &qs, &ck, t).unwrap();
+            let bits = |v: &McSummary| {
+                let mut b: Vec<u64> = [&v.rms, &v.percentiles, &v.percentiles_position, &v.conv_rms, &v.conv_stderr, &v.conv_rms_position, &v.conv_stderr_position]
+                    .iter()
+                    .flat_map(|x| x.iter().map(|y| y.to_bits()))
+                    .collect();
+                b.push(v.rms_position.to_bits());
+                b
+            };
+            assert_eq!(bits(&serial), bits(&par), "{t:?}");
+        }
+        let okrows: Vec<usize> = (0..n).filter(|&r| status[r] == 0).collect();
+        let m = okrows.len();
+        for j in 0..k {
+            let mut col: Vec<f64> = okrows.iter().map(|&r| s[r * k + j].abs()).collect();
+            col.sort_by(|a, b| a.total_cmp(b));
+            for (qi, &q) in qs.iter().enumerate() {
+                let virt = (m as f64 - 1.0) * (q / 100.0);
+                let lo = (virt.floor() as usize).min(m - 1);
+                let want = if lo + 1 >= m { col[lo] } else { col[lo] + (col[lo + 1] - col[lo]) * (virt - lo as f64) };
+                let got = serial.percentiles[qi * k + j];
+                assert!((got - want).abs() <= 1e-12 * want.abs().max(1.0), "{j} {q}: {got} vs {want}");
+            }
+            let ms: f64 = okrows.iter().map(|&r| s[r * k + j] * s[r * k + j]).sum::<f64>() / m as f64;
+            assert!((serial.rms[j] - ms.sqrt()).abs() <= 1e-12 * ms.sqrt());
+        }
     }
 
     #[test]

@@ -91,9 +91,10 @@ def _anchor_tol(x, m, name):
     return _nonneg(a, (m, 3), name).reshape(-1).copy()
 
 
-def _summarise(samples, status, pos_cols, percentiles, requirement_rms):
+def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=None):
     """Statistics of the OK rows of ``samples`` (n, k), in sample order, computed in Rust
-    in one pass (``_core.mc_summary``): the same arithmetic as the numpy expressions
+    (``_core.mc_summary``, one task per component and one for the position on up to
+    ``threads`` threads, bitwise the same for any count): the same arithmetic as the numpy expressions
     ``sqrt(mean(x**2, 0))``, ``np.percentile(|x|, q, axis=0)`` (linear interpolation) and
     the cumulative sums of ``x**2``, ``x**4`` at the checkpoints, bit for bit."""
     status = np.ascontiguousarray(status, dtype=np.uint8)
@@ -103,7 +104,7 @@ def _summarise(samples, status, pos_cols, percentiles, requirement_rms):
     qs = [float(q) for q in percentiles]
     ns = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
     rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = _core.mc_summary(
-        np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist())
+        np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(), V.threads(threads))
     pct = {q: per[i] for i, q in enumerate(qs)}
     pct["position"] = {q: float(per_pos[i]) for i, q in enumerate(qs)}
     conv = {"n": ns, "rms": c_rms, "stderr": c_se, "rms_position": c_pos, "stderr_position": c_pse}

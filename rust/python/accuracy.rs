@@ -210,7 +210,7 @@ fn h4_monte_carlo<'py>(
 /// percentiles_position (q,), conv_rms (c, k), conv_stderr (c, k), conv_rms_position (c,),
 /// conv_stderr_position (c,))``.
 #[pyfunction]
-#[pyo3(signature = (samples, status, pos_cols, percentiles, checkpoints))]
+#[pyo3(signature = (samples, status, pos_cols, percentiles, checkpoints, threads=ThreadsArg::ALL))]
 fn mc_summary<'py>(
     py: Python<'py>,
     samples: PyReadonlyArray2<'py, f64>,
@@ -218,11 +218,12 @@ fn mc_summary<'py>(
     pos_cols: Vec<usize>,
     percentiles: Vec<f64>,
     checkpoints: Vec<usize>,
+    threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let k = samples.shape()[1];
     let s = samples.as_slice().map_err(|_| Error::Invalid("samples: array must be C-contiguous".into()))?;
     let st = status.as_slice().map_err(|_| Error::Invalid("status: array must be contiguous".into()))?;
-    let r = py.detach(|| accuracy::mc_summary(s, k, st, &pos_cols, &percentiles, &checkpoints))?;
+    let r = py.detach(|| accuracy::mc_summary_on(s, k, st, &pos_cols, &percentiles, &checkpoints, threads.0))?;
     let (nq, nc) = (percentiles.len(), checkpoints.len());
     let items: [Bound<'py, PyAny>; 8] = [
         array(py, r.rms, &[k])?,

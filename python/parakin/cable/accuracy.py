@@ -211,7 +211,7 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     sb = _anchor_tol(sigma_p if sigma_base is None else sigma_base, m, "sigma_base")
     samples, status, draws = _core.cable_monte_carlo(robot._model, pose, n, sl, sp, sb, _seed(seed), distribution,
                                                      method, V.flag(return_draws, "return_draws"), V.threads(threads))
-    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms)
+    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms, threads)
     lin = cable_linear_rms(robot, pose, sl, sp, sb)
     f = V.real(tolerance_factor, "tolerance_factor", 0.0)
     bound = cable_accuracy_bound(robot, pose, f * sl, dp_platform=(f * sp).reshape(m, 3), dp_base=(f * sb).reshape(m, 3))

@@ -104,7 +104,7 @@ def h4_monte_carlo_accuracy(robot, pose, n=5000, sigma_q=0.01 / 3, sigma_M=0.01 
     samples, status, draws = _core.h4_monte_carlo(robot._model, pose, _branch(branch), n, sq, sm, sp, _seed(seed),
                                                   distribution, method, V.flag(return_draws, "return_draws"),
                                                   V.threads(threads))
-    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms)
+    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms, threads)
     lin = h4_linear_rms(robot, pose, sq, sm, sp, branch)
     f = V.real(tolerance_factor, "tolerance_factor", 0.0)
     bound = h4_accuracy_bound(robot, pose, f * sq, f * sm, (f * sp).reshape(4, 3), branch)
