@@ -2173,9 +2173,10 @@ mod tests {
         }).fold(0.0, f64::max);
         // KS critical value at significance 1e-3: 1.95 / √n
         assert!(d < 1.95 / n.sqrt(), "KS distance {d}");
-        // tails: P(|z| > 3.4426) = 5.76e-4 (the tail branch), P(|z| > 4) = 6.33e-5
+        // tails (erfc(t/√2) by mpmath): P(|z| > R = 3.6542) = 2.581e-4 (the tail branch),
+        // P(|z| > 4) = 6.33e-5
         let beyond = |t: f64| z.iter().filter(|v| v.abs() > t).count() as f64 / n;
-        for (t, p) in [(ZIG_R, 5.76e-4), (4.0, 6.334e-5), (2.0, 0.0455)] {
+        for (t, p) in [(ZIG_R, 2.581e-4), (4.0, 6.334e-5), (2.0, 0.0455)] {
             let sd = (p * (1.0 - p) / n).sqrt();
             assert!((beyond(t) - p).abs() < 5.0 * sd, "P(|z| > {t}) = {} vs {p}", beyond(t));
         }

@@ -164,6 +164,13 @@ def test_monte_carlo_deterministic_and_thread_independent():
     c = CR.monte_carlo_accuracy(rt.FAST_HOME, n=500, method="fk", seed=4, threads=2)
     d = CR.monte_carlo_accuracy(rt.FAST_HOME, n=1000, method="fk", seed=5)
     assert a.samples.tobytes() == b.samples.tobytes()
+    # the summary (parallel per column) too, bit for bit
+    assert a.rms.tobytes() == b.rms.tobytes() and a.rms_position == b.rms_position
+    for q in (50.0, 95.0, 99.0):
+        assert a.percentiles[q].tobytes() == b.percentiles[q].tobytes()
+        assert a.percentiles["position"][q] == b.percentiles["position"][q]
+    for key in ("rms", "stderr", "rms_position", "stderr_position"):
+        assert a.convergence[key].tobytes() == b.convergence[key].tobytes(), key
     # counter-based: the first 500 samples do not depend on n
     assert a.samples[:500].tobytes() == c.samples.tobytes()
     assert not np.allclose(a.samples, d.samples)
@@ -263,8 +270,10 @@ def _numpy_summary(samples, qs):
     return np.sqrt(sq.mean(0)), float(np.sqrt(pos_sq.mean())), per, per_pos, conv
 
 
+@pytest.mark.parametrize("threads", [1, 2])
 @pytest.mark.parametrize("n", [1, 2, 7, 129, 1001, 20000])
-def test_monte_carlo_summary_is_numpys_bit_for_bit(n):
+def test_monte_carlo_summary_is_numpys_bit_for_bit(n, threads):
+    # one task per component and one for the position: any thread count gives numpy's bits
     from parakin._accuracy import _summarise
     rng = np.random.default_rng(n)
     samples = rng.standard_normal((n, 6)) * [1e-2, 2e-2, 3e-2, 1e-3, 1e-3, 2e-3]
@@ -273,7 +282,7 @@ def test_monte_carlo_summary_is_numpys_bit_for_bit(n):
     status[0] = 0
     samples[status != 0] = np.nan  # failed samples carry NaN and must be skipped
     qs = (0.0, 12.5, 50.0, 50.0, 95.0, 99.0, 99.99, 100.0)
-    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], qs, 0.01)
+    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], qs, 0.01, threads)
     r_rms, r_pos, r_per, r_per_pos, r_conv = _numpy_summary(samples[status == 0], qs)
     np.testing.assert_array_equal(rms, r_rms)
     assert rms_pos == r_pos
