@@ -113,6 +113,14 @@ fn scaled_norm_slow(v: &[f64]) -> f64 {
     mx * s.sqrt()
 }
 
+/// `x` is finite (`x − x` is 0 exactly then, NaN for ±∞ and NaN): as `f64::is_finite`,
+/// but one subtraction and one comparison, which the compiler does not merge with the
+/// comparisons around it into an integer classification of the bits (longer).
+#[inline(always)]
+fn finite(x: f64) -> bool {
+    x - x == 0.0
+}
+
 /// Dependence threshold of a unit-norm column's remaining part.
 const DEP: f64 = 100.0 * EPS;
 
@@ -587,8 +595,8 @@ fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f6
             sum -= q[p][cols[d]] * zs[d];
         }
         let dgl = q[p][cols[p]];
-        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-        if !zp.is_finite() {
+        let mut zp = if dgl != 0.0 && finite(dgl) { sum / dgl } else { 0.0 };
+        if !finite(zp) {
             zp = 0.0;
         }
         zs[p] = zp;
@@ -1045,7 +1053,7 @@ fn entering_reflector(u: &[f64], c: &[f64], k: usize) -> Option<Reflector> {
         return None;
     }
     let sn = scaled_norm(&u[k..m]);
-    if !(sn > DEP) || !sn.is_finite() {
+    if !(sn > DEP && finite(sn)) {
         return None;
     }
     let xc = u[k];
@@ -1062,7 +1070,7 @@ fn entering_reflector(u: &[f64], c: &[f64], k: usize) -> Option<Reflector> {
     }
     let ck = c[k] - 2.0 * dot / vn2 * v0;
     let zt = ck / alpha;
-    if !(zt > 0.0) || !zt.is_finite() {
+    if !(zt > 0.0 && finite(zt)) {
         return None;
     }
     Some(Reflector { alpha, v0, vn2 })
@@ -1160,8 +1168,8 @@ fn solve_passive(ws: &mut LsqWork, m: usize, n: usize) {
             sum -= ws.q[ws.cols[d] * m + p] * ws.zs[d];
         }
         let dgl = ws.q[ws.cols[p] * m + p];
-        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-        if !zp.is_finite() {
+        let mut zp = if dgl != 0.0 && finite(dgl) { sum / dgl } else { 0.0 };
+        if !finite(zp) {
             zp = 0.0;
         }
         ws.zs[p] = zp;
