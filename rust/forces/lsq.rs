@@ -882,16 +882,22 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     }
     // (x̃_j = +0 for every non-passive j already: it is so from the start, a column leaves
     // with x̃_j set to 0, and `xs = z` and the step keep it)
-    // ‖b − A x‖ (as `residual_norm`)
-    let mut r = sb;
-    for j in 0..N {
-        if xs[j] != 0.0 {
-            for i in 0..M {
-                r[i] -= sa[i][j] * xs[j];
+    // ‖b − A x‖: ‖c[k..]‖ when converged (as `nnls_core`), else directly (as
+    // `residual_norm`)
+    let rs = if status == LsqStatus::Converged {
+        scaled_norm(&c[k.min(M)..])
+    } else {
+        let mut r = sb;
+        for j in 0..N {
+            if xs[j] != 0.0 {
+                for i in 0..M {
+                    r[i] -= sa[i][j] * xs[j];
+                }
             }
         }
-    }
-    let rnorm = mul_pow2(scaled_norm(&r), eb);
+        scaled_norm(&r)
+    };
+    let rnorm = mul_pow2(rs, eb);
     // x_j = x̃_j 2^(e_b − e_j) (as `unscale`: one multiplication when every exponent is
     // in range)
     let mut xo = [0.0f64; N];
@@ -1027,7 +1033,14 @@ fn nnls_core(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut 
             ws.x[j] = 0.0;
         }
     }
-    let rnorm = mul_pow2(residual_norm(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r), eb);
+    // converged: x is the least-squares solution on the passive columns, whose residual
+    // is `Q [0; c[k..]]`, so ‖b − A x‖ = ‖c[k..]‖ (no pass over A); else directly
+    let rs = if status == LsqStatus::Converged {
+        scaled_norm(&ws.rhs[ws.cols.len().min(m)..m])
+    } else {
+        residual_norm(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r)
+    };
+    let rnorm = mul_pow2(rs, eb);
     for j in 0..n {
         x[j] = unscale(ws.x[j], eb, ws.cs[j]).max(0.0);
     }
@@ -1791,6 +1804,52 @@ mod tests {
             }
         }
         assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
+    }
+
+    #[test]
+    fn nnls_rnorm_from_the_factorisation_is_the_residual_norm() {
+        // a converged run reports ‖c[k..]‖ of the factorisation, a capped one the direct
+        // norm: both must be ‖b − A x‖ of the returned x (computed here, in long form),
+        // on the seeded kinds of `fixed_size_cases` (rank-deficient, zero and duplicated
+        // columns, ties, b in the cone, caps, wide scales) and on b = 0
+        let mut ws = LsqWork::default();
+        let (mut conv, mut capped) = (0, 0);
+        for n in [6usize, 7, 8] {
+            let mut cases = fixed_size_cases(n, 400, 91 + n as u64);
+            cases.push((cases[1].0.clone(), vec![0.0; 6], None, None));
+            for (trial, (a, b, maxiter, tol)) in cases.into_iter().enumerate() {
+                for general in [false, true] {
+                    let mut x = vec![0.0; n];
+                    let info = if general { nnls_general(&a, 6, n, &b, &mut x, maxiter, tol, &mut ws) } else { nnls(&a, 6, n, &b, &mut x, maxiter, tol, &mut ws) };
+                    // in units of the largest term, so that wide scales do not overflow
+                    let big = a.iter().chain(&b).fold(0.0f64, |s, v| s.max(v.abs())).max(f64::MIN_POSITIVE);
+                    let xb = x.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1.0);
+                    let mut r2 = 0.0;
+                    for i in 0..6 {
+                        let mut ri = b[i] / big;
+                        for j in 0..n {
+                            ri -= (a[j * 6 + i] / big) * (x[j] / xb) * xb;
+                        }
+                        r2 += ri * ri;
+                    }
+                    let direct = r2.sqrt();
+                    let bn = b.iter().map(|v| (v / big) * (v / big)).sum::<f64>().sqrt();
+                    let scale = bn + a.iter().map(|v| (v / big).abs()).sum::<f64>() * xb;
+                    let rn = info.rnorm / big;
+                    assert!((rn - direct).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE), "n {n} trial {trial} general {general}: {rn} vs {direct}");
+                    if info.status == LsqStatus::Converged {
+                        conv += 1;
+                    } else {
+                        capped += 1;
+                    }
+                }
+            }
+        }
+        assert!(conv > 1000 && capped > 100, "converged {conv}, capped {capped}");
+        // b = 0 exactly: rnorm 0 exactly
+        let mut x = vec![0.0; 8];
+        let a: Vec<f64> = (0..48).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
+        assert_eq!(nnls(&a, 6, 8, &[0.0; 6], &mut x, None, None, &mut ws).rnorm, 0.0);
     }
 
     #[test]
