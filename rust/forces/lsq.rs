@@ -769,16 +769,16 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
         let mut accepted = None;
         loop {
-            // the largest key, then the first index holding it
-            let mut best = f64::NEG_INFINITY;
-            let mut t = N;
-            for (j, &v) in key.iter().enumerate() {
-                if v > best {
-                    best = v;
-                    t = j;
-                }
+            // the largest key, then the first index holding it (selects, no branches;
+            // none when every key is −∞)
+            let mut best = key[0];
+            let mut t = 0;
+            for (j, &v) in key.iter().enumerate().skip(1) {
+                let gt = v > best;
+                best = if gt { v } else { best };
+                t = if gt { j } else { t };
             }
-            if t >= N {
+            if best == f64::NEG_INFINITY {
                 break;
             }
             key[t] = f64::NEG_INFINITY;
@@ -1850,6 +1850,28 @@ mod tests {
         let mut x = vec![0.0; 8];
         let a: Vec<f64> = (0..48).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
         assert_eq!(nnls(&a, 6, 8, &[0.0; 6], &mut x, None, None, &mut ws).rnorm, 0.0);
+    }
+
+    #[test]
+    fn nnls_fixed_size_ties_enter_by_first_index() {
+        // A = [I₆ | e₀ | e₁], b = 1: every dual is 1 (a tie of all eight columns); the
+        // first index of a tie enters, so columns 0..6 enter in order and the duplicates
+        // 6 and 7 are then dependent (x = (1, …, 1, 0, 0), rnorm 0; any split of x₀ + x₆
+        // = 1 would be optimal, the tie rule picks this one), on both builds and layouts
+        let mut a = vec![0.0; 48];
+        for j in 0..8 {
+            a[j * 6 + j % 6] = 1.0;
+        }
+        let rm: Vec<f64> = (0..6).flat_map(|i| (0..8).map(move |j| (i, j))).map(|(i, j)| a[j * 6 + i]).collect();
+        let b = [1.0; 6];
+        for avx2 in [false, crate::small::has_avx2()] {
+            for (row_major, aa) in [(false, &a), (true, &rm)] {
+                let mut x = vec![0.0; 8];
+                let info = nnls_fixed::<6, 8>(avx2, aa, row_major, &b, &mut x, None, None);
+                assert_eq!(x, vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0], "avx2 {avx2} row-major {row_major}");
+                assert_eq!((info.rnorm, info.iterations, info.status), (0.0, 6, LsqStatus::Converged));
+            }
+        }
     }
 
     #[test]
