@@ -113,6 +113,14 @@ fn scaled_norm_slow(v: &[f64]) -> f64 {
     mx * s.sqrt()
 }
 
+/// `x` is finite (`x − x` is 0 exactly then, NaN for ±∞ and NaN): as `f64::is_finite`,
+/// but one subtraction and one comparison, which the compiler does not merge with the
+/// comparisons around it into an integer classification of the bits (longer).
+#[inline(always)]
+fn finite(x: f64) -> bool {
+    x - x == 0.0
+}
+
 /// Dependence threshold of a unit-norm column's remaining part.
 const DEP: f64 = 100.0 * EPS;
 
@@ -587,8 +595,8 @@ fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f6
             sum -= q[p][cols[d]] * zs[d];
         }
         let dgl = q[p][cols[p]];
-        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-        if !zp.is_finite() {
+        let mut zp = if dgl != 0.0 && finite(dgl) { sum / dgl } else { 0.0 };
+        if !finite(zp) {
             zp = 0.0;
         }
         zs[p] = zp;
@@ -761,16 +769,16 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
         }
         let mut accepted = None;
         loop {
-            // the largest key, then the first index holding it
-            let mut best = f64::NEG_INFINITY;
-            let mut t = N;
-            for (j, &v) in key.iter().enumerate() {
-                if v > best {
-                    best = v;
-                    t = j;
-                }
+            // the largest key, then the first index holding it (selects, no branches;
+            // none when every key is −∞)
+            let mut best = key[0];
+            let mut t = 0;
+            for (j, &v) in key.iter().enumerate().skip(1) {
+                let gt = v > best;
+                best = if gt { v } else { best };
+                t = if gt { j } else { t };
             }
-            if t >= N {
+            if best == f64::NEG_INFINITY {
                 break;
             }
             key[t] = f64::NEG_INFINITY;
@@ -874,16 +882,22 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     }
     // (x̃_j = +0 for every non-passive j already: it is so from the start, a column leaves
     // with x̃_j set to 0, and `xs = z` and the step keep it)
-    // ‖b − A x‖ (as `residual_norm`)
-    let mut r = sb;
-    for j in 0..N {
-        if xs[j] != 0.0 {
-            for i in 0..M {
-                r[i] -= sa[i][j] * xs[j];
+    // ‖b − A x‖: ‖c[k..]‖ when converged (as `nnls_core`), else directly (as
+    // `residual_norm`)
+    let rs = if status == LsqStatus::Converged {
+        scaled_norm(&c[k.min(M)..])
+    } else {
+        let mut r = sb;
+        for j in 0..N {
+            if xs[j] != 0.0 {
+                for i in 0..M {
+                    r[i] -= sa[i][j] * xs[j];
+                }
             }
         }
-    }
-    let rnorm = mul_pow2(scaled_norm(&r), eb);
+        scaled_norm(&r)
+    };
+    let rnorm = mul_pow2(rs, eb);
     // x_j = x̃_j 2^(e_b − e_j) (as `unscale`: one multiplication when every exponent is
     // in range)
     let mut xo = [0.0f64; N];
@@ -1019,7 +1033,14 @@ fn nnls_core(a: &[f64], m: usize, n: usize, row_major: bool, b: &[f64], x: &mut 
             ws.x[j] = 0.0;
         }
     }
-    let rnorm = mul_pow2(residual_norm(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r), eb);
+    // converged: x is the least-squares solution on the passive columns, whose residual
+    // is `Q [0; c[k..]]`, so ‖b − A x‖ = ‖c[k..]‖ (no pass over A); else directly
+    let rs = if status == LsqStatus::Converged {
+        scaled_norm(&ws.rhs[ws.cols.len().min(m)..m])
+    } else {
+        residual_norm(&ws.a, m, n, &ws.b, &ws.x, &mut ws.r)
+    };
+    let rnorm = mul_pow2(rs, eb);
     for j in 0..n {
         x[j] = unscale(ws.x[j], eb, ws.cs[j]).max(0.0);
     }
@@ -1045,7 +1066,7 @@ fn entering_reflector(u: &[f64], c: &[f64], k: usize) -> Option<Reflector> {
         return None;
     }
     let sn = scaled_norm(&u[k..m]);
-    if !(sn > DEP) || !sn.is_finite() {
+    if !(sn > DEP && finite(sn)) {
         return None;
     }
     let xc = u[k];
@@ -1062,7 +1083,7 @@ fn entering_reflector(u: &[f64], c: &[f64], k: usize) -> Option<Reflector> {
     }
     let ck = c[k] - 2.0 * dot / vn2 * v0;
     let zt = ck / alpha;
-    if !(zt > 0.0) || !zt.is_finite() {
+    if !(zt > 0.0 && finite(zt)) {
         return None;
     }
     Some(Reflector { alpha, v0, vn2 })
@@ -1160,8 +1181,8 @@ fn solve_passive(ws: &mut LsqWork, m: usize, n: usize) {
             sum -= ws.q[ws.cols[d] * m + p] * ws.zs[d];
         }
         let dgl = ws.q[ws.cols[p] * m + p];
-        let mut zp = if dgl != 0.0 && dgl.is_finite() { sum / dgl } else { 0.0 };
-        if !zp.is_finite() {
+        let mut zp = if dgl != 0.0 && finite(dgl) { sum / dgl } else { 0.0 };
+        if !finite(zp) {
             zp = 0.0;
         }
         ws.zs[p] = zp;
@@ -1783,6 +1804,74 @@ mod tests {
             }
         }
         assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
+    }
+
+    #[test]
+    fn nnls_rnorm_from_the_factorisation_is_the_residual_norm() {
+        // a converged run reports ‖c[k..]‖ of the factorisation, a capped one the direct
+        // norm: both must be ‖b − A x‖ of the returned x (computed here, in long form),
+        // on the seeded kinds of `fixed_size_cases` (rank-deficient, zero and duplicated
+        // columns, ties, b in the cone, caps, wide scales) and on b = 0
+        let mut ws = LsqWork::default();
+        let (mut conv, mut capped) = (0, 0);
+        for n in [6usize, 7, 8] {
+            let mut cases = fixed_size_cases(n, 400, 91 + n as u64);
+            cases.push((cases[1].0.clone(), vec![0.0; 6], None, None));
+            for (trial, (a, b, maxiter, tol)) in cases.into_iter().enumerate() {
+                for general in [false, true] {
+                    let mut x = vec![0.0; n];
+                    let info = if general { nnls_general(&a, 6, n, &b, &mut x, maxiter, tol, &mut ws) } else { nnls(&a, 6, n, &b, &mut x, maxiter, tol, &mut ws) };
+                    // in units of the largest term, so that wide scales do not overflow
+                    let big = a.iter().chain(&b).fold(0.0f64, |s, v| s.max(v.abs())).max(f64::MIN_POSITIVE);
+                    let xb = x.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1.0);
+                    let mut r2 = 0.0;
+                    for i in 0..6 {
+                        let mut ri = b[i] / big;
+                        for j in 0..n {
+                            ri -= (a[j * 6 + i] / big) * (x[j] / xb) * xb;
+                        }
+                        r2 += ri * ri;
+                    }
+                    let direct = r2.sqrt();
+                    let bn = b.iter().map(|v| (v / big) * (v / big)).sum::<f64>().sqrt();
+                    let scale = bn + a.iter().map(|v| (v / big).abs()).sum::<f64>() * xb;
+                    let rn = info.rnorm / big;
+                    assert!((rn - direct).abs() <= 1e-12 * scale.max(f64::MIN_POSITIVE), "n {n} trial {trial} general {general}: {rn} vs {direct}");
+                    if info.status == LsqStatus::Converged {
+                        conv += 1;
+                    } else {
+                        capped += 1;
+                    }
+                }
+            }
+        }
+        assert!(conv > 1000 && capped > 100, "converged {conv}, capped {capped}");
+        // b = 0 exactly: rnorm 0 exactly
+        let mut x = vec![0.0; 8];
+        let a: Vec<f64> = (0..48).map(|i| ((i * 7) % 11) as f64 - 5.0).collect();
+        assert_eq!(nnls(&a, 6, 8, &[0.0; 6], &mut x, None, None, &mut ws).rnorm, 0.0);
+    }
+
+    #[test]
+    fn nnls_fixed_size_ties_enter_by_first_index() {
+        // A = [I₆ | e₀ | e₁], b = 1: every dual is 1 (a tie of all eight columns); the
+        // first index of a tie enters, so columns 0..6 enter in order and the duplicates
+        // 6 and 7 are then dependent (x = (1, …, 1, 0, 0), rnorm 0; any split of x₀ + x₆
+        // = 1 would be optimal, the tie rule picks this one), on both builds and layouts
+        let mut a = vec![0.0; 48];
+        for j in 0..8 {
+            a[j * 6 + j % 6] = 1.0;
+        }
+        let rm: Vec<f64> = (0..6).flat_map(|i| (0..8).map(move |j| (i, j))).map(|(i, j)| a[j * 6 + i]).collect();
+        let b = [1.0; 6];
+        for avx2 in [false, crate::small::has_avx2()] {
+            for (row_major, aa) in [(false, &a), (true, &rm)] {
+                let mut x = vec![0.0; 8];
+                let info = nnls_fixed::<6, 8>(avx2, aa, row_major, &b, &mut x, None, None);
+                assert_eq!(x, vec![1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0], "avx2 {avx2} row-major {row_major}");
+                assert_eq!((info.rnorm, info.iterations, info.status), (0.0, 6, LsqStatus::Converged));
+            }
+        }
     }
 
     #[test]
