@@ -306,3 +306,30 @@ def test_monte_carlo_summary_rejects_bad_input():
         _core.mc_summary(np.zeros((3, 6)), np.zeros(3, np.uint8), [0], [101.0], [3])
     with pytest.raises(Exception, match="samples"):
         _core.mc_summary(np.zeros((3, 6)), np.zeros(4, np.uint8), [0], [50.0], [3])
+
+
+def test_monte_carlo_checkpoints_are_numpys_geomspace_rounded():
+    # the running-estimate checkpoints in plain floats against numpy's geomspace (the
+    # expression they replace), on every n up to 3000 and on 2000 seeded larger ones
+    from parakin._accuracy import _checkpoints
+
+    rng = np.random.default_rng(5)
+    for n in [*range(1, 3001), *rng.integers(3001, 10_000_001, 2000).tolist(), 10_000_000]:
+        want = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
+        got = _checkpoints(int(n))
+        assert got.tolist() == want.tolist(), n
+
+
+def test_monte_carlo_bound_records_the_anchor_tolerances_it_used():
+    from parakin.cable.accuracy import cable_accuracy_bound
+
+    cr = pk.CableRobot.fast_2001()
+    mc = cr.monte_carlo_accuracy(cr.home, n=50, sigma_l=0.02, sigma_p=0.004, tolerance_factor=2.0)
+    want = cable_accuracy_bound(cr, cr.home, 0.04, dp_platform=0.008, dp_base=0.008)
+    np.testing.assert_array_equal(mc.bound.worst, want.worst)
+    np.testing.assert_array_equal(mc.bound.dp, np.full((6, 3), 0.008))
+    mc2 = cr.monte_carlo_accuracy(cr.home, n=50, sigma_platform=0.001, sigma_base=0.003)
+    want2 = cable_accuracy_bound(cr, cr.home, 0.1, dp_platform=0.003, dp_base=0.009)
+    np.testing.assert_allclose(mc2.bound.worst, want2.worst, rtol=1e-15)
+    assert mc2.bound.dp.shape == (2, 6, 3)
+    np.testing.assert_allclose(mc2.bound.dp[1], 0.009, rtol=1e-15)

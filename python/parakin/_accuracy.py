@@ -4,6 +4,7 @@ Monte Carlo summary statistics. A leaf module: it knows no robot class."""
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -91,6 +92,18 @@ def _anchor_tol(x, m, name):
     return _nonneg(a, (m, 3), name).reshape(-1).copy()
 
 
+def _checkpoints(n: int) -> np.ndarray:
+    """The running-estimate checkpoints: ``np.unique(np.clip(np.round(np.geomspace(min(10,
+    n), n, 16)).astype(int), 1, n))``, in plain floats (numpy's geomspace costs ≈ 30 µs a
+    call): ``10 ** (log10 a + k (log10 n − log10 a) / 15)`` with the end points exact, as
+    numpy's ``linspace`` / ``logspace`` compute them."""
+    a = min(10, n)
+    la, ln = math.log10(a), math.log10(n)
+    step = (ln - la) / 15
+    vals = [float(a)] + [10.0 ** (k * step + la) for k in range(1, 15)] + [float(n)]
+    return np.array(sorted({min(max(int(round(v)), 1), n) for v in vals}), dtype=int)
+
+
 def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=None):
     """Statistics of the OK rows of ``samples`` (n, k), in sample order, computed in Rust
     (``_core.mc_summary``, one task per component and one for the position on up to
@@ -102,7 +115,7 @@ def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=
     if n == 0:
         raise InputError("no converged Monte Carlo sample to summarise")
     qs = [float(q) for q in percentiles]
-    ns = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
+    ns = _checkpoints(n)
     rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = _core.mc_summary(
         np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(), V.threads(threads))
     pct = {q: per[i] for i, q in enumerate(qs)}

@@ -111,7 +111,13 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
     _anchor_tol(dp, m, "dp")  # validated even when both ends override it
     dpp = _anchor_tol(dp if dp_platform is None else dp_platform, m, "dp_platform")
     dpb = _anchor_tol(dp if dp_base is None else dp_base, m, "dp_base")
-    w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, V.threads(threads))
+    return _straight_bound(robot, P, single, dlv, dpp, dpb, V.as_float_array(dp, "dp"), V.threads(threads))
+
+
+def _straight_bound(robot, P, single, dlv, dpp, dpb, dp, threads):
+    """Su's bound from validated tolerances: ``dlv`` (m,), ``dpp``/``dpb`` (3m,); ``dp``
+    the tolerance recorded in the result."""
+    w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, threads)
     if single:
         s = int(st[0])
         if s == Status.OUT_OF_BOUNDS:
@@ -119,8 +125,8 @@ def cable_accuracy_bound(robot, pose, dl=0.10, dp=0.01, *, dp_platform=None, dp_
                              "floating-point range (the bound is linear in them)", what="dl/dp")
         raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
                                                      f"{P[0].tolist()}"})
-        return AccuracyBound(w[0], fl[0], fa[0], s, dlv, V.as_float_array(dp, "dp"))
-    return AccuracyBound(w, fl, fa, st, dlv, V.as_float_array(dp, "dp"))
+        return AccuracyBound(w[0], fl[0], fa[0], s, dlv, dp)
+    return AccuracyBound(w, fl, fa, st, dlv, dp)
 
 
 def _sag_bound(robot, pose, dl, dp, dp_platform, dp_base, cables, unstretched, threads):
@@ -163,21 +169,17 @@ def cable_accuracy_along(robot, trajectory, dl=0.10, dp=0.01, *, threads=None, *
     return _along(b.worst, b.status, P, times, {"from_lengths": b.from_lengths, "from_anchors": b.from_anchors})
 
 
-def _jl_inv(robot, pose):
-    J = robot.jacobian(pose)
-    return np.linalg.inv(J) if J.shape[0] == 6 else np.linalg.pinv(J)
-
-
 def cable_linear_rms(robot, pose, sigma_l, sigma_platform, sigma_base):
     """Analytic RMS (k,) of the linear error model for independent zero-mean errors:
     ``Cov = J_l⁻¹ diag(σ_l,i² + Σ_c (Rᵀu_i)_c² σ_b,ic² + Σ_c u_ic² σ_a,ic²) J_l⁻ᵀ``."""
     pose = np.asarray(pose, dtype=float)
-    ik = robot.ik_full(pose)
+    J = robot.jacobian(pose)
+    units = J[:, :3]  # the rows of J_l are [u_iᵀ, ((R b_i) × u_i)ᵀ] (Su Eq. 50)
     R = rotation_zyx(*pose[3:])
-    uR = ik.units @ R
+    uR = units @ R
     var = (sigma_l**2 + np.sum(uR**2 * sigma_platform.reshape(-1, 3) ** 2, 1)
-           + np.sum(ik.units**2 * sigma_base.reshape(-1, 3) ** 2, 1))
-    Ji = _jl_inv(robot, pose)
+           + np.sum(units**2 * sigma_base.reshape(-1, 3) ** 2, 1))
+    Ji = np.linalg.inv(J) if J.shape[0] == 6 else np.linalg.pinv(J)
     return np.sqrt(np.einsum("ki,i,ki->k", Ji, var, Ji))
 
 
@@ -198,7 +200,9 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     accepted by a Taylor-remainder bound on the residual, else Newton from the nominal
     pose; more cables: Gauss-Newton from the nominal pose). ``requirement_rms`` [m] is checked
     against the RMS position error (FAST: 0.010). Returns :class:`MonteCarloAccuracy`; the
-    draws (n, 7m) ``[δl, δb (m×3), δa (m×3)]`` with ``return_draws=True``.
+    draws (n, 7m) ``[δl, δb (m×3), δa (m×3)]`` with ``return_draws=True``. The result's
+    ``bound`` is Su's bound at ``tolerance_factor`` × σ; its ``dp`` holds the anchor
+    tolerances used, (m, 3), or (2, m, 3) ``[platform, base]`` when they differ.
     """
     _check_choice(method, ("linear", "fk"), "method")
     _check_choice(distribution, ("normal", "uniform"), "distribution")
@@ -213,8 +217,11 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
                                                      method, V.flag(return_draws, "return_draws"), V.threads(threads))
     rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms, threads)
     lin = cable_linear_rms(robot, pose, sl, sp, sb)
-    f = V.real(tolerance_factor, "tolerance_factor", 0.0)
-    bound = cable_accuracy_bound(robot, pose, f * sl, dp_platform=(f * sp).reshape(m, 3), dp_base=(f * sb).reshape(m, 3))
+    f = tolerance_factor
+    # the anchor tolerances used, as the bound's dp: (m, 3), or (2, m, 3) platform / base
+    dp_used = (f * sp).reshape(m, 3) if np.array_equal(sp, sb) else np.stack([(f * sp).reshape(m, 3),
+                                                                              (f * sb).reshape(m, 3)])
+    bound = _straight_bound(robot, pose[None, :], True, f * sl, f * sp, f * sb, dp_used, 1)
     return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, _seed(seed), requirement_rms,
                               meets, scale, draws if return_draws else None)
 
