@@ -144,6 +144,14 @@ fn case_sag_capacity(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
     use parakin::forces::sag::{sag_capacity_margin_batch, Cables, SagOptions};
     black_box(sag_capacity_margin_batch(m, p, wlo, whi, &[10.0; 8], &[1000.0; 8], &[1.0; 6], Cables::Catenary, SagOptions::default(), T1).ok());
 }
+/// The sag-aware (catenary) capacity margin of FAST as the Python benchmark's "sag
+/// capacity margin, FAST" row: 1000 poses about home (±30 m, ±0.03 rad), the box
+/// ±(2e3, 2e3, 1e4, 1e4, 1e4, 1e4) about minus the weight, tensions in [1e3, 3e5] N.
+#[inline(never)]
+fn case_sag_capacity_fast(m: &CableModel, p: &[f64], wlo: &[f64], whi: &[f64]) {
+    use parakin::forces::sag::{sag_capacity_margin_batch, Cables, SagOptions};
+    black_box(sag_capacity_margin_batch(m, p, wlo, whi, &[1e3; 6], &[3e5; 6], &[1.0; 6], Cables::Catenary, SagOptions::default(), T1).ok());
+}
 #[inline(never)]
 fn case_roots(c: &[f64]) {
     black_box(parakin::roots::roots_batch(c, 17, T1).ok());
@@ -364,7 +372,7 @@ fn main() {
     let all = [
         "sigma_x4", "sigma_one", "sigma_x4_m8", "sigma_one_m8",
         "cable_ik", "cable_lengths", "cable_ik_jacobian", "cable_jacobian", "cable_ik_jacobian_m8", "det_j2", "scan_det",
-        "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "sag_capacity_m8", "roots16",
+        "scan_det_sigma_min", "scan_sigma_min_m8", "nnls_6x6", "nnls_6x8", "feasibility", "capacity_m8", "sag_capacity_m8", "sag_capacity_fast", "roots16",
         "roots_one", "h4_fk_one",
         "h4_ik", "h4_jacobian", "h4_fk", "h4_fk_track", "h4_lcaa", "statics", "accuracy_bound", "single_ik", "mc_fk",
         "mc_linear", "mc_summary", "sag_fk_cold", "sag_fk_track", "statics_traj",
@@ -390,6 +398,31 @@ fn main() {
         "feasibility" => case_feasibility(&fast, &fp[..6000]),
         "capacity_m8" => case_capacity(&cube, &cp[..6000], &wlo, &whi),
         "sag_capacity_m8" => case_sag_capacity(&cube_sag, &cp[..6000], &wlo, &whi),
+        "sag_capacity_m8_stats" => {
+            use parakin::forces::sag::{sag_capacity_margin_batch, Cables, SagOptions};
+            if let Ok(b) = sag_capacity_margin_batch(&cube_sag, &cp[..6000], &wlo, &whi, &[10.0; 8], &[1000.0; 8], &[1.0; 6], Cables::Catenary, SagOptions::default(), T1) {
+                let mut hist = std::collections::BTreeMap::new();
+                for (k, &it) in b.iterations.iter().enumerate() {
+                    *hist.entry((b.status[k], it)).or_insert(0usize) += 1;
+                }
+                println!("(status, iterations): count {hist:?}");
+                let fin: Vec<f64> = b.margin.iter().copied().filter(|v| v.is_finite()).collect();
+                println!("finite margins {} sum {:.17e}", fin.len(), fin.iter().sum::<f64>());
+            }
+        }
+        "sag_capacity_fast" => {
+            let mut s = 13u64;
+            let pf: Vec<f64> = (0..1000)
+                .flat_map(|_| {
+                    let mut r = |a: f64| a * lcg(&mut s);
+                    [r(30.0), r(30.0), -150.0 + r(30.0), r(0.03), r(0.03), r(0.03)]
+                })
+                .collect();
+            let mg = fast.mass * fast.g;
+            let flo: Vec<f64> = (0..1000).flat_map(|_| [-2e3, -2e3, -mg - 1e4, -1e4, -1e4, -1e4]).collect();
+            let fhi: Vec<f64> = (0..1000).flat_map(|_| [2e3, 2e3, -mg + 1e4, 1e4, 1e4, 1e4]).collect();
+            case_sag_capacity_fast(&fast, &pf, &flo, &fhi)
+        }
         "mc_fk" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Fk),
         "mc_linear" => case_monte_carlo(&fast, parakin::accuracy::McMethod::Linear),
         "mc_summary" => case_mc_summary(&a6[..6 * N], &vec![0u8; N]),

@@ -28,7 +28,7 @@
 mod cert;
 
 use super::lsq::{bvls, LsqWork};
-use super::tension::{min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
+use super::tension::{min_norm_direct, min_norm_tensions, tension_row, TdInputs, TdMethod, TdOptions, TdOutcome, TdRow, TensionWork};
 use super::{capacity_margin_checked, check_bounds, combos5, force_feasibility, poses_and_wrenches, row_wrench, FeasWork, Feasibility, FeasibilityOptions, Verdict, NO_VERDICT};
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::cable::catenary::{catenary_from_h, elastic_endpoint, elastic_jacobian, hyp, CableState};
@@ -482,7 +482,16 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6], last: bool) -> (Op
             match direct {
                 Some(x) => ws.t[..6].copy_from_slice(&x),
                 None => {
-                    min_norm_tensions(&ws.jac, m, &rhs, &mut ws.t, &mut ws.tw);
+                    // seven / eight cables: the same QR on stack arrays where it solves
+                    // directly (bitwise the general path), else the general path
+                    let done = match m {
+                        7 => min_norm_direct::<7>(&ws.jac, &rhs, &mut ws.t),
+                        8 => min_norm_direct::<8>(&ws.jac, &rhs, &mut ws.t),
+                        _ => false,
+                    };
+                    if !done {
+                        min_norm_tensions(&ws.jac, m, &rhs, &mut ws.t, &mut ws.tw);
+                    }
                 }
             }
             for i in 0..m {

@@ -1186,6 +1186,114 @@ pub fn min_norm_tensions(jac: &[f64], m: usize, w: &[f64; 6], f: &mut [f64], ws:
     ws.qr.min_norm(w, &mut f[..m])
 }
 
+/// [`min_norm_tensions`] of all `K ≥ 6` rows on stack arrays (the same operations in the
+/// same order as [`Qr6::factor`] / [`Qr6::min_norm`]: bitwise the same tensions) when
+/// that path solves directly (R invertible, 1-norm condition estimate below
+/// `COND_DIRECT`); `false` (nothing written) otherwise: the caller takes the general path.
+pub fn min_norm_direct<const K: usize>(jac: &[f64], w: &[f64; 6], x: &mut [f64]) -> bool {
+    if K < 6 || jac.len() < 6 * K || x.len() < K {
+        return false;
+    }
+    // column-major K × 6
+    let mut a = [[0.0f64; K]; 6];
+    for i in 0..K {
+        for c in 0..6 {
+            a[c][i] = jac[i * 6 + c];
+        }
+    }
+    let mut v0s = [0.0f64; 6];
+    let mut taus = [0.0f64; 6];
+    let mut diag = [0.0f64; 6];
+    for c in 0..6 {
+        let (left, right) = a.split_at_mut(c + 1);
+        let col = &left[c];
+        let x0 = col[c];
+        let v = &col[c + 1..];
+        let tail: f64 = v.iter().map(|x| x * x).sum();
+        let s = (x0 * x0 + tail).sqrt();
+        if s == 0.0 || !s.is_finite() {
+            return false; // a zero or non-finite diagonal of R: not the direct path
+        }
+        let alpha = if x0 >= 0.0 { -s } else { s };
+        let v0 = x0 - alpha;
+        let tau = 2.0 / (tail + v0 * v0);
+        v0s[c] = v0;
+        taus[c] = tau;
+        diag[c] = alpha;
+        for y in right.iter_mut() {
+            let (yh, yt) = y[c..].split_at_mut(1);
+            let dot = v0 * yh[0] + v.iter().zip(yt.iter()).map(|(p, q)| p * q).sum::<f64>();
+            let t = tau * dot;
+            yh[0] -= t * v0;
+            for (yi, vi) in yt.iter_mut().zip(v) {
+                *yi -= t * vi;
+            }
+        }
+    }
+    let mut r = [[0.0f64; 6]; 6];
+    for i in 0..6 {
+        r[i][i] = diag[i];
+        for d in (i + 1)..6 {
+            r[i][d] = a[d][i];
+        }
+    }
+    if !(0..6).all(|i| r[i][i] != 0.0 && r[i][i].is_finite()) {
+        return false;
+    }
+    let mut inv = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        inv[j][j] = 1.0 / r[j][j];
+        for i in (0..j).rev() {
+            let mut s = 0.0;
+            for l in (i + 1)..=j {
+                s += r[i][l] * inv[l][j];
+            }
+            inv[i][j] = -s / r[i][i];
+        }
+    }
+    let mut n1 = 0.0f64;
+    let mut ni = 0.0f64;
+    for j in 0..6 {
+        let (mut c1, mut ci) = (0.0, 0.0);
+        for i in 0..=j {
+            c1 += r[i][j].abs();
+            ci += inv[i][j].abs();
+        }
+        n1 = n1.max(c1);
+        ni = ni.max(ci);
+    }
+    let cond = n1 * ni;
+    if !(cond.is_finite() && cond < COND_DIRECT) {
+        return false;
+    }
+    // Rᵀ y = w  ⇔  y = R⁻ᵀ w, then x = Q [y; 0]
+    let mut y = [0.0f64; K];
+    for i in 0..6 {
+        let mut s = 0.0;
+        for l in 0..=i {
+            s += inv[l][i] * w[l];
+        }
+        y[i] = s;
+    }
+    for c in (0..6).rev() {
+        let tau = taus[c];
+        if tau == 0.0 {
+            continue;
+        }
+        let v0 = v0s[c];
+        let v = &a[c][c + 1..];
+        let (yh, yt) = y[c..].split_at_mut(1);
+        let dot = v0 * yh[0] + v.iter().zip(yt.iter()).map(|(p, q)| p * q).sum::<f64>();
+        let t = tau * dot;
+        yh[0] -= t * v0;
+        for (yi, vi) in yt.iter_mut().zip(v) {
+            *yi -= t * vi;
+        }
+    }
+    x[..K].copy_from_slice(&y);
+    true
+}
+
 // ---------------------------------------------------------------------------------------
 // batched drivers
 // ---------------------------------------------------------------------------------------
@@ -1320,6 +1428,53 @@ mod tests {
     fn lcg(seed: &mut u64) -> f64 {
         *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    /// The stack-array minimum-norm solve is bitwise the general QR path where it
+    /// answers, declines the rank-deficient and non-finite cases, and its tensions solve
+    /// `Jᵀ x = w` (checked against nalgebra's SVD pseudo-inverse, an independent solver).
+    #[test]
+    fn min_norm_direct_is_bitwise_the_general_path() {
+        fn check<const K: usize>(seed: u64) {
+            let mut s = seed;
+            let mut ws = TensionWork::new(K);
+            let mut answered = 0;
+            for trial in 0..200 {
+                let mut jac: Vec<f64> = (0..6 * K).map(|_| lcg(&mut s)).collect();
+                let w: [f64; 6] = std::array::from_fn(|_| 10.0 * lcg(&mut s));
+                if trial % 20 == 7 {
+                    // rank deficient: two equal rows of the 6 × K Jᵀ
+                    for i in 0..K {
+                        jac[6 * i + 5] = jac[6 * i + 4];
+                    }
+                }
+                if trial % 20 == 11 {
+                    jac[3] = f64::NAN;
+                }
+                let mut a = vec![0.0; K];
+                let mut b = vec![0.0; K];
+                min_norm_tensions(&jac, K, &w, &mut a, &mut ws);
+                if min_norm_direct::<K>(&jac, &w, &mut b) {
+                    answered += 1;
+                    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()), "{a:?} vs {b:?}");
+                    if trial % 20 == 7 {
+                        continue;
+                    }
+                    let jt = DMatrix::from_fn(6, K, |r, c| jac[6 * c + r]);
+                    let x = jt.clone().pseudo_inverse(1e-14).map(|p| p * DVector::from_column_slice(&w));
+                    let x = x.expect("pseudo-inverse");
+                    for i in 0..K {
+                        assert!((x[i] - b[i]).abs() <= 1e-9 * (1.0 + x.amax()), "{i}: {} vs {}", x[i], b[i]);
+                    }
+                } else {
+                    assert!(trial % 20 == 7 || trial % 20 == 11, "declined a generic matrix (trial {trial})");
+                }
+            }
+            assert!(answered >= 180);
+        }
+        check::<6>(3);
+        check::<7>(5);
+        check::<8>(7);
     }
 
     /// 8-cable cube robot (base at the corners of [−2, 2]³, crossed box platform) —

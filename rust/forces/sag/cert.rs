@@ -343,7 +343,8 @@ fn certify_direction(ws: &SagWork, cw: &mut CertWork, y: &[f64; 6], wref: &[f64;
 /// normals with a positive violation, best first, appended to `cw.cand`.
 #[allow(clippy::too_many_arguments)]
 fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
-    let row = |i: usize| -> [f64; 6] { std::array::from_fn(|k| rows[6 * i + k]) };
+    let rr: Vec<[f64; 6]> = (0..m).map(|i| std::array::from_fn(|k| rows[6 * i + k])).collect();
+    let row = |i: usize| -> [f64; 6] { rr[i] };
     let dot = |a: &[f64; 6], b: &[f64; 6]| (0..6).map(|k| a[k] * b[k]).sum::<f64>();
     let mut prefix = [usize::MAX; 4];
     let mut qab = [[0.0f64; 6]; 2];
@@ -364,14 +365,19 @@ fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 
             continue;
         }
         let e: [f64; 6] = std::array::from_fn(|k| (tb * qab[0][k] - ta * qab[1][k]) / tn);
+        // the two signs share their products: rounding is odd-symmetric, so the
+        // products, sums and dots of −e are exactly the negated ones of e (the sign of
+        // a zero aside, which changes no comparison below)
+        let ke: [f64; 8] = std::array::from_fn(|i| if i < m { dot(&e, &row(i)) } else { 0.0 });
+        let (de, ae) = (dot(&e, wref), (0..6).map(|k| e[k].abs() * half[k]).sum::<f64>());
         for sgn in [1.0, -1.0] {
             let n: [f64; 6] = std::array::from_fn(|k| sgn * e[k]);
             let mut sup = 0.0;
             for i in 0..m {
-                let k = dot(&n, &row(i));
+                let k = if m <= 8 { sgn * ke[i] } else { dot(&n, &row(i)) };
                 sup += if k >= 0.0 { k * hi[i] } else { k * lo[i] };
             }
-            let reach = dot(&n, wref) + (0..6).map(|k| n[k].abs() * half[k]).sum::<f64>();
+            let reach = sgn * de + ae;
             let v = reach - sup;
             if v > 0.0 && v.is_finite() {
                 cand.push((n, v));
