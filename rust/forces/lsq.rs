@@ -473,6 +473,9 @@ fn nnls_general(a: &[f64], m: usize, n: usize, b: &[f64], x: &mut [f64], maxiter
 /// rows `K..M` then have constant bounds and unroll), else `f::<…, { usize::MAX }>`, the
 /// run-time form.
 macro_rules! with_k {
+    (rt $k:expr, $f:ident::<$($g:ident),*>($($a:expr),*)) => {
+        $f::<$($g,)* { usize::MAX }>($k, $($a),*)
+    };
     ($k:expr, $f:ident::<$($g:ident),*>($($a:expr),*)) => {
         match $k {
             0 => $f::<$($g,)* 0>($k, $($a),*),
@@ -582,11 +585,72 @@ fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
+/// One outer pass of [`nnls_fixed_body`] at step `k` (as the constant `K`): the duals,
+/// the entering column (by decreasing dual, the first index of a tie first), its
+/// reflection on every column and the right-hand side, and the passive solution with it
+/// (as [`solve_rows`] at `k + 1`). `None` when no column enters.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn outer_step<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut [[f64; N]; M], c: &mut [f64; M], thr: &[f64; N], thr_nonneg: bool, passive: &mut [bool; N], cols: &mut [usize; M], z: &mut [f64; N], zs: &mut [f64; M]) -> Option<bool> {
+    // the dual w_j = Ã[k.., j]·c[k..] of every column, row by row
+    let w = dual_rows::<M, N, K>(k, q, c);
+    // the candidates' duals (−∞ elsewhere: a candidate's dual exceeds its threshold, so
+    // it is > −∞ and not NaN); tried by decreasing dual, the first index of a tie first
+    // (as `argmax_masked`)
+    let mut key = [f64::NEG_INFINITY; N];
+    if thr_nonneg {
+        // a passive column is zero in rows k.. (see `nnls_fixed_body`), so its dual is ±0
+        // and never exceeds a threshold ≥ 0 (nor a NaN one)
+        for j in 0..N {
+            key[j] = if w[j] > thr[j] { w[j] } else { f64::NEG_INFINITY };
+        }
+    } else {
+        for j in 0..N {
+            key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
+        }
+    }
+    let (t, vt, refl) = loop {
+        // the largest key, then the first index holding it (selects, no branches; none
+        // when every key is −∞)
+        let mut best = key[0];
+        let mut t = 0;
+        for (j, &v) in key.iter().enumerate().skip(1) {
+            let gt = v > best;
+            best = if gt { v } else { best };
+            t = if gt { j } else { t };
+        }
+        if best == f64::NEG_INFINITY {
+            return None;
+        }
+        key[t] = f64::NEG_INFINITY;
+        let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
+        if let Some(refl) = enter_rows::<M, K>(k, &u, c) {
+            break (t, u, refl);
+        }
+    };
+    // bring column t in (as `apply_entering`, on every column, then column t set)
+    reflect_rows::<M, N, K>(k, q, &vt, &refl);
+    reflect_rhs::<M, K>(k, c, &vt, &refl);
+    let k = row0::<K>(k);
+    q[k][t] = refl.alpha;
+    for row in q[k + 1..].iter_mut() {
+        row[t] = 0.0;
+    }
+    passive[t] = true;
+    cols[k] = t;
+    Some(solve_at(k + 1, q, c, cols, z, zs))
+}
+
 /// `z` from `R z_P = c[..k]` on the row-stored `Ã` (as [`solve_passive`]); whether every
 /// passive `z_j` (the only entries not set to 0) is > 0.
 #[inline(always)]
 fn solve_rows<const M: usize, const N: usize, const K: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) -> bool {
-    let k = row0::<K>(k);
+    solve_at(row0::<K>(k), q, c, cols, z, zs)
+}
+
+/// [`solve_rows`] at the run-time `k` (constant where it is inlined with one).
+#[inline(always)]
+fn solve_at<const M: usize, const N: usize>(k: usize, q: &[[f64; N]; M], c: &[f64; M], cols: &[usize; M], z: &mut [f64; N], zs: &mut [f64; M]) -> bool {
     *z = [0.0; N];
     let mut pos = true;
     for p in (0..k.min(M)).rev() {
@@ -749,57 +813,11 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
-        // the dual w_j = Ã[k.., j]·c[k..] of every column, row by row
-        let w = with_k!(k, dual_rows::<M, N>(&q, &c));
-        // the candidates' duals (−∞ elsewhere: a candidate's dual exceeds its threshold,
-        // so it is > −∞ and not NaN); tried by decreasing dual, the first index of a tie
-        // first (as `argmax_masked`)
         let thr = if tol.is_none() { [td; N] } else { tolc };
-        let mut key = [f64::NEG_INFINITY; N];
-        if thr_nonneg {
-            // a passive column is zero in rows k.. (see above), so its dual is ±0 and
-            // never exceeds a threshold ≥ 0 (nor a NaN one)
-            for j in 0..N {
-                key[j] = if w[j] > thr[j] { w[j] } else { f64::NEG_INFINITY };
-            }
-        } else {
-            for j in 0..N {
-                key[j] = if !passive[j] & (w[j] > thr[j]) { w[j] } else { f64::NEG_INFINITY };
-            }
-        }
-        let mut accepted = None;
-        loop {
-            // the largest key, then the first index holding it (selects, no branches;
-            // none when every key is −∞)
-            let mut best = key[0];
-            let mut t = 0;
-            for (j, &v) in key.iter().enumerate().skip(1) {
-                let gt = v > best;
-                best = if gt { v } else { best };
-                t = if gt { j } else { t };
-            }
-            if best == f64::NEG_INFINITY {
-                break;
-            }
-            key[t] = f64::NEG_INFINITY;
-            let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
-            if let Some(refl) = with_k!(k, enter_rows::<M>(&u, &c)) {
-                accepted = Some((t, u, refl));
-                break;
-            }
-        }
-        let Some((t, vt, refl)) = accepted else { break };
-        // bring column t in (as `apply_entering`, on every column, then column t set)
-        with_k!(k, reflect_rows::<M, N>(&mut q, &vt, &refl));
-        with_k!(k, reflect_rhs::<M>(&mut c, &vt, &refl));
-        q[k][t] = refl.alpha;
-        for row in q[k + 1..].iter_mut() {
-            row[t] = 0.0;
-        }
-        passive[t] = true;
-        cols[k] = t;
+        // one pass at step k (as the constant K): the dual, the entering column, its
+        // reflection and the new passive solution
+        let Some(mut pos) = with_k!(k, outer_step::<M, N>(&mut q, &mut c, &thr, thr_nonneg, &mut passive, &mut cols, &mut z, &mut zs)) else { break };
         k += 1;
-        let mut pos = with_k!(k, solve_rows::<M, N>(&q, &c, &cols, &mut z, &mut zs));
         loop {
             it += 1;
             if it > maxiter {
