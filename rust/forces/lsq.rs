@@ -659,10 +659,10 @@ fn solve_at<const M: usize, const N: usize>(k: usize, q: &[[f64; N]; M], c: &[f6
             sum -= q[p][cols[d]] * zs[d];
         }
         let dgl = q[p][cols[p]];
-        let mut zp = if dgl != 0.0 && finite(dgl) { sum / dgl } else { 0.0 };
-        if !finite(zp) {
-            zp = 0.0;
-        }
+        // sum / dgl when dgl ≠ 0 is finite and so is the quotient, else 0 (a zero dgl
+        // makes the quotient ±∞ or NaN)
+        let zq = sum / dgl;
+        let zp = if finite(dgl) & finite(zq) { zq } else { 0.0 };
         zs[p] = zp;
         z[cols[p]] = zp;
         pos &= zp > 0.0;
