@@ -5,20 +5,29 @@
 Prints, per workload, the best-of-``repeat`` wall time of each implementation and the
 ratio. The first two groups (``goals``, ``latency``) are the rows of the performance table
 of the Rust-core issue with their goals and verdicts; the others are per-area details. Threads: "1 thread" runs parakin with ``threads=1``; "2 threads" with ``threads=2``.
-numpy runs as it is configured (vectorised; BLAS threads do not matter for these kernels).
+numpy runs vectorised with one BLAS thread (set before numpy is imported, unless the
+environment sets it): BLAS does not thread these batches of small matrices, and idle BLAS
+workers spinning after a baseline would take the second core from parakin's 2-thread runs.
 Other benchmark groups register themselves in ``BENCHES`` (see the bottom of the file).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
+# BLAS worker threads (numpy's and scipy's OpenBLAS) spin for a while after each call of a
+# baseline and then compete with parakin's second thread on a 2-core machine: the
+# baselines here are batches of small matrices that BLAS does not thread anyway
+for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
 
-import parakin as pk
+import numpy as np  # noqa: E402
+
+import parakin as pk  # noqa: E402
 
 # the numpy baselines are the test oracles (tests/reference), not shipped with the package
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
