@@ -54,8 +54,17 @@ pub fn solve<const N: usize>(a: [[f64; N]; N], b: [f64; N]) -> Option<[f64; N]> 
 /// multipliers of [`solve`]), each column of `b` carried through the same substitutions,
 /// so each solution is bitwise the one-column solve.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)]
-pub fn solve_multi<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {
+pub fn solve_multi<const N: usize, const M: usize>(a: [[f64; N]; N], b: [[f64; M]; N]) -> Option<[[f64; M]; N]> {
+    let (u, y) = lu_eliminate(a, b)?;
+    Some(lu_back_substitute(&u, y))
+}
+
+/// The elimination of [`solve_multi`]: `U` in the upper triangle of the returned matrix
+/// (the part below it is left as it was) and the right-hand sides carried through the
+/// same row operations. `None` when a pivot is exactly zero.
+#[inline(always)]
+#[allow(clippy::needless_range_loop, clippy::type_complexity)]
+pub(crate) fn lu_eliminate<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: [[f64; M]; N]) -> Option<([[f64; N]; N], [[f64; M]; N])> {
     for k in 0..N {
         let mut p = k;
         let mut best = a[k][k].abs();
@@ -84,16 +93,23 @@ pub fn solve_multi<const N: usize, const M: usize>(mut a: [[f64; N]; N], mut b: 
             }
         }
     }
+    Some((a, b))
+}
+
+/// The back substitution of [`solve_multi`] with the `U` of [`lu_eliminate`].
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+pub(crate) fn lu_back_substitute<const N: usize, const M: usize>(u: &[[f64; N]; N], mut b: [[f64; M]; N]) -> [[f64; M]; N] {
     for i in (0..N).rev() {
         for c in 0..M {
-            let x = b[i][c] / a[i][i];
+            let x = b[i][c] / u[i][i];
             b[i][c] = x;
             for r in 0..i {
-                b[r][c] += -x * a[r][i];
+                b[r][c] += -x * u[r][i];
             }
         }
     }
-    Some(b)
+    b
 }
 
 /// One elimination step of [`solve6`] (constant loop bounds: fully unrolled).

@@ -455,54 +455,18 @@ fn newton_step(j: &Matrix4<f64>, f: &Vector4<f64>) -> Option<Vector4<f64>> {
     svd.solve(&(-f), eps).ok().filter(|x| x.iter().all(|v| v.is_finite()))
 }
 
-/// `a x = b` on the stack by LU with partial pivoting in the arithmetic of nalgebra's
-/// `lu()` / `solve()` (that of [`crate::small::solve`]), accepted when the pivots satisfy
+/// `a x = b` by [`crate::small::solve`]'s elimination and back substitution (the arithmetic
+/// of nalgebra's `lu()` / `solve()`), accepted when the pivots satisfy
 /// `min|u_kk| > 1e-10 max|u_kk|` and `x` is finite; `None` sends the caller to the SVD.
 #[inline]
-#[allow(clippy::needless_range_loop)]
-fn lu_step(mut a: [[f64; 4]; 4], mut b: [f64; 4]) -> Option<[f64; 4]> {
-    for k in 0..4 {
-        let mut p = k;
-        let mut best = a[k][k].abs();
-        for i in (k + 1)..4 {
-            let v = a[i][k].abs();
-            if v > best {
-                best = v;
-                p = i;
-            }
-        }
-        if best == 0.0 {
-            return None;
-        }
-        if p != k {
-            a.swap(p, k);
-            b.swap(p, k);
-        }
-        let inv = 1.0 / a[k][k];
-        for i in (k + 1)..4 {
-            let f = a[i][k] * inv;
-            for j in (k + 1)..4 {
-                a[i][j] += -a[k][j] * f;
-            }
-            b[i] += -b[k] * f;
-        }
-    }
-    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-    for i in 0..4 {
-        lo = lo.min(a[i][i].abs());
-        hi = hi.max(a[i][i].abs());
-    }
+fn lu_step(a: [[f64; 4]; 4], b: [f64; 4]) -> Option<[f64; 4]> {
+    let (u, y) = crate::small::lu_eliminate(a, b.map(|v| [v]))?;
+    let (lo, hi) = (0..4).fold((f64::INFINITY, 0.0f64), |(lo, hi), i| (lo.min(u[i][i].abs()), hi.max(u[i][i].abs())));
     if !(hi > 0.0 && lo > 1e-10 * hi) {
         return None;
     }
-    for i in (0..4).rev() {
-        let x = b[i] / a[i][i];
-        b[i] = x;
-        for r in 0..i {
-            b[r] += -x * a[r][i];
-        }
-    }
-    b.iter().all(|v| v.is_finite()).then_some(b)
+    let x = crate::small::lu_back_substitute(&u, y).map(|[v]| v);
+    x.iter().all(|v| v.is_finite()).then_some(x)
 }
 
 /// Newton polishing on Eq. (14) (≤ 50 iterations, stop when `max|Δ| < 1e-13 (1 + max|X|)`);
