@@ -107,16 +107,19 @@ def interrupt_after(seconds):
 
 @pytest.mark.parametrize("threads", [1, 2])
 def test_ctrl_c_stops_a_long_call_quickly_and_keeps_finished_rows(fast, threads):
-    # ~ 30 µs per pose cold: 2e5 poses take seconds on one core
-    P = fast_poses(200_000, seed=1)
-    timer = interrupt_after(0.3)
+    # ≈ 1.5 µs per pose cold on two threads (2026-12): 4e5 poses take ≈ 0.6 s there,
+    # six times the timer (2e5 poses against 0.3 s once raced: the call had finished and
+    # the interrupt hit the timer's join instead)
+    P = fast_poses(400_000, seed=1)
+    timer = interrupt_after(0.1)
     t0 = time.perf_counter()
     with pytest.raises(KeyboardInterrupt) as info:
         _core.catenary_statics(fast, P, threads=threads)
         timer.join()
     elapsed = time.perf_counter() - t0
     timer.join()
-    assert elapsed < 0.3 + 2.0, elapsed  # stops well within 0.5 s of the signal, with margin for load
+    assert elapsed < 0.1 + 2.0, elapsed  # stops well within 0.5 s of the signal, with margin for load
+    assert hasattr(info.value, "partial"), "the call finished before the interrupt: give it more poses"
     d = info.value.partial
     k = info.value.rows_evaluated
     assert 0 < k < len(P)
