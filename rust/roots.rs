@@ -288,6 +288,7 @@ fn horner_c2(c: &[f64], ac: &[f64], a: C, b: C) -> ((C, C, f64), (C, C, f64)) {
 /// The CPU must support AVX.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 unsafe fn horner_c4_avx(c: &[f64], ac: &[f64], z: [C; 4]) -> [(C, C, f64); 4] {
     use std::arch::x86_64::*;
     let m = c.len().min(ac.len());
@@ -633,10 +634,77 @@ fn horner_r_bound(c: &[f64], x: f64) -> (f64, f64) {
     (s, 1.01 * EPS * mu)
 }
 
+/// The roots of [`certify`] in SoA form (zero-padded to [`MAX_DEGREE`]) for the AVX lane
+/// products of [`inclusion_radius`], and whether the CPU has AVX.
+struct Soa {
+    re: [f64; MAX_DEGREE],
+    im: [f64; MAX_DEGREE],
+    avx: bool,
+}
+
+impl Soa {
+    fn new(z: &[C]) -> Soa {
+        let mut s = Soa { re: [0.0; MAX_DEGREE], im: [0.0; MAX_DEGREE], avx: has_avx() };
+        for (k, w) in z.iter().enumerate().take(MAX_DEGREE) {
+            s.re[k] = w.re;
+            s.im[k] = w.im;
+        }
+        s
+    }
+}
+
+/// The lane products of [`inclusion_radius`]'s fast path with AVX: lane `l` multiplies the
+/// `|f_j|²` of the `j ≡ l (mod 4)`, `j ≠ i`, `j < n`, in increasing `j` (bitwise the
+/// scalar loop: a masked lane multiplies by 1), `f_j = z_i − z_j` or (`big`)
+/// `1 − z_j · izi`; and whether every such `|f_j|²` is in `[1e-8, 1e8]`.
+///
+/// # Safety
+/// The CPU must support AVX; `n ≤ MAX_DEGREE`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn factor_lanes_avx(soa: &Soa, n: usize, i: usize, zi: C, izi: C, big: bool) -> ([f64; 4], bool) {
+    use std::arch::x86_64::*;
+    let one = _mm256_set1_pd(1.0);
+    let zero = _mm256_setzero_pd();
+    let lo = _mm256_set1_pd(1e-8);
+    let hi = _mm256_set1_pd(1e8);
+    let vn = _mm256_set1_pd(n as f64);
+    let vi = _mm256_set1_pd(i as f64);
+    let four = _mm256_set1_pd(4.0);
+    let (zr, zim) = (_mm256_set1_pd(zi.re), _mm256_set1_pd(zi.im));
+    let (ir, ii) = (_mm256_set1_pd(izi.re), _mm256_set1_pd(izi.im));
+    let mut idx = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+    let mut acc = one;
+    let mut bad = zero;
+    let mut j = 0;
+    while j < n {
+        let valid = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(idx, vn), _mm256_cmp_pd::<_CMP_NEQ_OQ>(idx, vi));
+        let xr = _mm256_loadu_pd(soa.re.as_ptr().add(j));
+        let xi = _mm256_loadu_pd(soa.im.as_ptr().add(j));
+        let (dr, di) = if big {
+            // q = z_j · izi (num-complex's operation order), f = (1 − Re q, 0 − Im q)
+            let qr = _mm256_sub_pd(_mm256_mul_pd(xr, ir), _mm256_mul_pd(xi, ii));
+            let qi = _mm256_add_pd(_mm256_mul_pd(xr, ii), _mm256_mul_pd(xi, ir));
+            (_mm256_sub_pd(one, qr), _mm256_sub_pd(zero, qi))
+        } else {
+            (_mm256_sub_pd(zr, xr), _mm256_sub_pd(zim, xi))
+        };
+        let q = _mm256_add_pd(_mm256_mul_pd(dr, dr), _mm256_mul_pd(di, di));
+        let inr = _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(q, lo), _mm256_cmp_pd::<_CMP_LE_OQ>(q, hi));
+        bad = _mm256_or_pd(bad, _mm256_andnot_pd(inr, valid));
+        acc = _mm256_mul_pd(acc, _mm256_blendv_pd(one, q, valid));
+        idx = _mm256_add_pd(idx, four);
+        j += 4;
+    }
+    let mut o = [0.0f64; 4];
+    _mm256_storeu_pd(o.as_mut_ptr(), acc);
+    (o, _mm256_movemask_pd(bad) == 0)
+}
+
 /// Inclusion radius of root `i`: `n (|p(z_i)| + bound)/|a_0 ∏_{j≠i}(z_i − z_j)|`, with p
 /// evaluated plainly or (`comp`) by compensated Horner; the product is kept in range by
 /// exponent tracking. Slightly inflated for the rounding of the radius itself.
-fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f64 {
+fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], soa: &Soa, i: usize, comp: bool) -> f64 {
     let n = z.len();
     let zi = z[i];
     let big = md(zi) > 1.0;
@@ -700,7 +768,19 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
     // range tests per factor; the tracked loop below otherwise
     let mut lanes = [1.0f64; 4];
     let mut in_range = n <= MAX_DEGREE;
-    for j in 0..n {
+    #[cfg(target_arch = "x86_64")]
+    let lanes_done = if soa.avx && in_range && (inv_ok || !big) {
+        // SAFETY: AVX detected; n ≤ MAX_DEGREE (a multiple of four) checked just above
+        let (l, ok) = unsafe { factor_lanes_avx(soa, n, i, zi, izi, big) };
+        lanes = l;
+        in_range = ok;
+        true
+    } else {
+        false
+    };
+    #[cfg(not(target_arch = "x86_64"))]
+    let lanes_done = false;
+    for j in 0..if lanes_done { 0 } else { n } {
         if j != i {
             let d = factor(zi, z[j], izi, big, inv_ok);
             let q = d.re * d.re + d.im * d.im;
@@ -753,6 +833,7 @@ fn inclusion_radius(c: &[f64], rev: &[f64], z: &[C], i: usize, comp: bool) -> f6
 fn certify(c: &[f64], rev: &[f64], z: &[C]) -> [u8; MAX_DEGREE] {
     let n = z.len().min(MAX_DEGREE);
     let mut r = [f64::INFINITY; MAX_DEGREE];
+    let soa = Soa::new(&z[..n]);
     for i in 0..n {
         if z[i].im != 0.0 {
             // conjugate partner met before (classification makes pairs exact conjugates),
@@ -763,9 +844,9 @@ fn certify(c: &[f64], rev: &[f64], z: &[C]) -> [u8; MAX_DEGREE] {
             }
         }
         // plain evaluation with a running bound first, compensated where that is not enough
-        let mut ri = inclusion_radius(c, rev, &z[..n], i, false);
+        let mut ri = inclusion_radius(c, rev, &z[..n], &soa, i, false);
         if !(ri <= CERT_RTOL * md(z[i])) {
-            ri = ri.min(inclusion_radius(c, rev, &z[..n], i, true));
+            ri = ri.min(inclusion_radius(c, rev, &z[..n], &soa, i, true));
         }
         r[i] = ri;
     }
@@ -976,9 +1057,15 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     }
     // sort: ascending real part, then imaginary part (stable insertion sort in place: the
     // order of the small-slice stable sort, without the index vector and two copies)
+    // (re, then im, an unordered NaN part counting as equal: partial_cmp's order)
     let greater = |a: C, b: C| {
-        a.re.partial_cmp(&b.re).unwrap_or(std::cmp::Ordering::Equal).then(a.im.partial_cmp(&b.im).unwrap_or(std::cmp::Ordering::Equal))
-            == std::cmp::Ordering::Greater
+        if a.re > b.re {
+            true
+        } else if a.re < b.re {
+            false
+        } else {
+            a.im > b.im
+        }
     };
     for k in 1..z.len() {
         let (zk, fk) = (z[k], flags[k]);
@@ -1006,6 +1093,7 @@ type Acc4 = [[f64; 4]; 4];
 /// The CPU must support AVX; `re`, `im` hold at least `4⌈n/4⌉` finite entries.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx")]
+#[inline]
 unsafe fn aberth_lanes_avx(re: &[f64], im: &[f64], i: usize, n: usize) -> (C, f64, f64) {
     use std::arch::x86_64::*;
     let vzr = _mm256_set1_pd(*re.get_unchecked(i));
@@ -1119,31 +1207,56 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
         return None; // near the real axis: left to the iteration and the classification
     }
     // the nearest approximation to conj(z_i) by |Δ|² (the first of equals; an overflow only
-    // makes the test fail), selects without branches; j = i enters as +∞
+    // makes the test fail) and the smallest |Δ|² of the others, in one pass; j = i enters
+    // as +∞
     let n = n.min(MAX_DEGREE);
-    let mut q = [f64::INFINITY; MAX_DEGREE];
-    let (mut best, mut d1) = (usize::MAX, f64::INFINITY);
+    let (mut best, mut d1, mut d2) = (usize::MAX, f64::INFINITY, f64::INFINITY);
     for (j, w) in z.iter().enumerate().take(n) {
         let d = *w - zc;
         let qj = if j == i { f64::INFINITY } else { d.re * d.re + d.im * d.im };
-        q[j] = qj;
-        let lt = qj < d1;
-        best = if lt { j } else { best };
-        d1 = if lt { qj } else { d1 };
+        if qj < d1 {
+            best = j;
+            d2 = d1;
+            d1 = qj;
+        } else if qj < d2 {
+            d2 = qj;
+        }
     }
     if !(best < n && !done[best] && d1 <= 1e-2 * dim * dim) {
         return None;
     }
     // clear: every other approximation at least 4× farther (|Δ|² ≥ 16 d1; z_i itself is at
-    // |Δ|² = 4 dim² ≥ 16 d1 by the test above)
-    let lim = 16.0 * d1;
-    let crowded = q[..n].iter().enumerate().any(|(j, &qj)| j != best && qj < lim);
-    (!crowded).then_some(best)
+    // |Δ|² = 4 dim² ≥ 16 d1 by the test above); d2 is the least |Δ|² of j ≠ best (a NaN
+    // |Δ|² is never below a limit, as before)
+    (!(d2 < 16.0 * d1)).then_some(best)
 }
 
 /// Aberth–Ehrlich iteration from Bini's starting points: the raw iterates (the first
-/// `c.len() − 1` entries).
+/// `c.len() − 1` entries). With AVX the whole iteration is compiled for AVX, so the
+/// four-lane Horner and Aberth sums inline into it (the same operations: bitwise the
+/// portable results).
 fn aberth_raw(c: &[f64], rev: &[f64]) -> [C; MAX_DEGREE] {
+    #[cfg(target_arch = "x86_64")]
+    if has_avx() {
+        // SAFETY: AVX detected
+        return unsafe { aberth_raw_avx(c, rev) };
+    }
+    aberth_raw_body(c, rev, false)
+}
+
+/// [`aberth_raw_body`] compiled for AVX.
+///
+/// # Safety
+/// The CPU must support AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn aberth_raw_avx(c: &[f64], rev: &[f64]) -> [C; MAX_DEGREE] {
+    aberth_raw_body(c, rev, true)
+}
+
+/// The iteration of [`aberth_raw`]; `avx`: the CPU has AVX.
+#[inline(always)]
+fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
     let n = (c.len() - 1).min(MAX_DEGREE);
     let mut zbuf = [C::new(0.0, 0.0); MAX_DEGREE];
     let z = &mut zbuf[..n];
@@ -1157,7 +1270,6 @@ fn aberth_raw(c: &[f64], rev: &[f64]) -> [C; MAX_DEGREE] {
     }
     let n = n.min(MAX_DEGREE);
     let nf = (c.len() - 1) as f64;
-    let avx = has_avx();
     let mut ac = [0.0f64; MAX_DEGREE + 1];
     let mut arev = [0.0f64; MAX_DEGREE + 1];
     for (k, (a, r)) in c.iter().zip(rev).enumerate().take(MAX_DEGREE + 1) {
@@ -1311,19 +1423,35 @@ fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> [C; MAX_DEGREE] {
         if z[i].im.abs() > 2e-3 * md(z[i]) {
             continue;
         }
-        let mut best: Option<(usize, f64)> = None;
-        for j in 0..n {
-            if j != i {
-                let dd = md(z[j] - z[i]);
-                if best.is_none_or(|(_, b)| dd < b) {
-                    best = Some((j, dd));
+        // the nearest neighbour by |Δ|² (md is √ of it, monotone, when that is in range;
+        // md's guarded path otherwise)
+        let (mut j, mut q1) = (usize::MAX, f64::INFINITY);
+        for k in 0..n {
+            if k != i {
+                let d = z[k] - z[i];
+                let q = d.re * d.re + d.im * d.im;
+                if j == usize::MAX || q < q1 {
+                    (j, q1) = (k, q);
                 }
             }
         }
-        let Some((j, dij)) = best else { continue };
-        if handled[j] {
+        if !(q1 > 1e-290 && q1 < 1e290) {
+            let mut best: Option<(usize, f64)> = None;
+            for k in 0..n {
+                if k != i {
+                    let dd = md(z[k] - z[i]);
+                    if best.is_none_or(|(_, b)| dd < b) {
+                        best = Some((k, dd));
+                    }
+                }
+            }
+            let Some((k, _)) = best else { continue };
+            j = k;
+        }
+        if j >= n || handled[j] {
             continue;
         }
+        let dij = md(z[j] - z[i]);
         // relative to the cluster's modulus (the scaled polynomial has roots of all
         // magnitudes below 2: absolute thresholds would merge every small root)
         let scale = 0.5 * (md(z[i]) + md(z[j]));
@@ -1331,10 +1459,23 @@ fn classify(c: &[f64], rev: &[f64], raw: &[C]) -> [C; MAX_DEGREE] {
         if !near_axis || dij > 1e-3 * scale {
             continue;
         }
-        let mut iso = f64::INFINITY;
+        // the least distance of the others to z_i, z_j: √ of the least |Δ|² (the same
+        // number, md being √ in range), md per term when that is out of range
+        let mut iq = f64::INFINITY;
         for k in 0..n {
             if k != i && k != j {
-                iso = iso.min(md(z[k] - z[i])).min(md(z[k] - z[j]));
+                let (a, b) = (z[k] - z[i], z[k] - z[j]);
+                iq = iq.min(a.re * a.re + a.im * a.im).min(b.re * b.re + b.im * b.im);
+            }
+        }
+        let mut iso = f64::INFINITY;
+        if iq > 1e-290 && iq < 1e290 {
+            iso = iq.sqrt();
+        } else {
+            for k in 0..n {
+                if k != i && k != j {
+                    iso = iso.min(md(z[k] - z[i])).min(md(z[k] - z[j]));
+                }
             }
         }
         if dij >= 0.25 * iso {
