@@ -1199,21 +1199,28 @@ fn aberth_sum(re: &[f64; MAX_DEGREE], im: &[f64; MAX_DEGREE], n: usize, i: usize
 /// (`z_i` included) is at least 4× farther. `None` when there is no such clear partner or
 /// it has stopped already.
 #[inline(never)]
-fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
-    let n = z.len().min(done.len());
-    let zc = z[i].conj();
+fn conj_partner(re: &[f64; MAX_DEGREE], im: &[f64; MAX_DEGREE], n: usize, done: &[bool], i: usize) -> Option<usize> {
+    let n = n.min(done.len()).min(MAX_DEGREE);
+    if i >= n {
+        return None;
+    }
+    let zc = C::new(re[i], -im[i]);
     let dim = -zc.im;
     if !(dim > 1e-3 * md(zc)) {
         return None; // near the real axis: left to the iteration and the classification
     }
-    // the nearest approximation to conj(z_i) by |Δ|² (the first of equals; an overflow only
-    // makes the test fail) and the smallest |Δ|² of the others, in one pass; j = i enters
-    // as +∞
-    let n = n.min(MAX_DEGREE);
+    // |Δ|² to conj(z_i) of every approximation (a loop the compiler vectorises; the
+    // operations of z_j − conj(z_i)), j = i as +∞
+    let mut q = [f64::INFINITY; MAX_DEGREE];
+    for ((qj, &x), &y) in q.iter_mut().zip(re).zip(im).take(n) {
+        let (dr, di) = (x - zc.re, y - zc.im);
+        *qj = dr * dr + di * di;
+    }
+    q[i] = f64::INFINITY;
+    // the nearest (the first of equals; an overflow only makes the test fail) and the
+    // smallest |Δ|² of the others, in one pass
     let (mut best, mut d1, mut d2) = (usize::MAX, f64::INFINITY, f64::INFINITY);
-    for (j, w) in z.iter().enumerate().take(n) {
-        let d = *w - zc;
-        let qj = if j == i { f64::INFINITY } else { d.re * d.re + d.im * d.im };
+    for (j, &qj) in q.iter().enumerate().take(n) {
         if qj < d1 {
             best = j;
             d2 = d1;
@@ -1227,7 +1234,7 @@ fn conj_partner(z: &[C], done: &[bool], i: usize) -> Option<usize> {
     }
     // clear: every other approximation at least 4× farther (|Δ|² ≥ 16 d1; z_i itself is at
     // |Δ|² = 4 dim² ≥ 16 d1 by the test above); d2 is the least |Δ|² of j ≠ best (a NaN
-    // |Δ|² is never below a limit, as before)
+    // |Δ|² is never below a limit)
     (!(d2 < 16.0 * d1)).then_some(best)
 }
 
@@ -1378,7 +1385,7 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
                     }
                 } else if !tried[i] && z[i].im > 0.0 && wn <= 5e-2 * zn {
                     tried[i] = true;
-                    if let Some(j) = conj_partner(&z[..n], &done[..n], i) {
+                    if let Some(j) = conj_partner(&re, &im, n, &done[..n], i) {
                         mate[i] = Some(j);
                         done[j] = true;
                         left -= 1;
@@ -1808,6 +1815,14 @@ mod tests {
     #[test]
     fn conj_partner_only_for_a_clear_partner() {
         let done = [false; 4];
+        let conj_partner = |z: &[C; 4], done: &[bool], i: usize| {
+            let (mut re, mut im) = ([0.0; MAX_DEGREE], [0.0; MAX_DEGREE]);
+            for (k, w) in z.iter().enumerate() {
+                re[k] = w.re;
+                im[k] = w.im;
+            }
+            conj_partner(&re, &im, 4, done, i)
+        };
         // the approximation near conj(z_0) is its partner
         let z = [C::new(1.0, 1.0), C::new(1.02, -0.99), C::new(3.0, 0.0), C::new(-1.0, 0.5)];
         assert_eq!(conj_partner(&z, &done, 0), Some(1));
