@@ -1728,94 +1728,102 @@ fn running_rms(sum: f64, sum2: f64, c: usize) -> (f64, f64) {
     (r, se)
 }
 
-/// What one task of [`mc_summary_on`] summarises.
-#[derive(Clone, Copy)]
-enum SummaryColumn {
-    /// Component `j` (`x = row[j]`, statistics of `x²` and `|x|`).
-    Component(usize),
-    /// The position (`|δp|² = Σ_{c ∈ pos_cols} row[c]²`).
-    Position,
-}
-
-/// The statistics of one [`SummaryColumn`]: `rms`, the percentiles, the running RMS and
-/// its standard error at the checkpoints.
+/// The statistics of one summarised column (a component or the position): `rms`, the
+/// keys of its percentiles (`f64::to_bits` of `|x|` resp. `|δp|` of the OK rows, in sample
+/// order), whether its sum of squares is NaN, the running RMS and its standard error at
+/// the checkpoints.
 struct ColumnSummary {
     rms: f64,
-    percentiles: Vec<f64>,
+    keys: Vec<u64>,
+    nan: bool,
     conv_rms: Vec<f64>,
     conv_stderr: Vec<f64>,
 }
 
-/// One column of the summary: the keys of the percentiles (`|x|` of the OK rows, in
-/// sample order), the sums of `x²` and `x⁴` in sample order (from `|x|`: the squares are
-/// the same) cut at the checkpoints, then the percentiles. The arithmetic of each value is
-/// the one of the numpy expressions, whichever thread runs the task.
-#[allow(clippy::too_many_arguments)]
-fn summary_column(samples: &[f64], k: usize, status: &[u8], all_ok: bool, pos_cols: &[usize], percentiles: &[f64], checkpoints: &[usize], n_ok: usize, col: SummaryColumn) -> ColumnSummary {
+/// One pass over the OK rows of `samples` (row-major, `k` components) for the `K` columns
+/// `cols` and (when `with_pos`) the position: per column the keys of the percentiles and
+/// the sums of `s` and `s²` in sample order (`s = x²` from `|x|`: the same square; the
+/// position's `s = Σ_{c ∈ pos_cols} x_c²`), cut at the checkpoints. The `K` columns' sums
+/// are independent chains of one loop (each in the order of numpy's cumulative sum), so
+/// the pass is not bound by the latency of one addition chain. The position's RMS is from
+/// numpy's pairwise sum of `s` (its `mean()` of a 1-D array). Returns the position first
+/// (when asked for), then the columns.
+#[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+fn summary_pass<const K: usize>(samples: &[f64], k: usize, status: &[u8], cols: [usize; K], with_pos: bool, pos_cols: &[usize], checkpoints: &[usize], n_ok: usize) -> Vec<ColumnSummary> {
     let ok = Status::Ok as u8;
     let nc = checkpoints.len();
-    let mut out = ColumnSummary { rms: 0.0, percentiles: vec![0.0; percentiles.len()], conv_rms: vec![0.0; nc], conv_stderr: vec![0.0; nc] };
     let nf = n_ok as f64;
-    // the summed quantity `s` of each OK row (x² resp. |δp|²) and the keys of the percentiles
-    let mut keys: Vec<u64> = Vec::with_capacity(n_ok);
-    let mut pos_sq: Vec<f64> = Vec::new();
-    match col {
-        SummaryColumn::Component(j) => {
-            if all_ok {
-                keys.extend(samples.chunks_exact(k).map(|row| row[j].abs().to_bits()));
-            } else {
-                keys.extend(samples.chunks_exact(k).zip(status).filter(|(_, &st)| st == ok).map(|(row, _)| row[j].abs().to_bits()));
+    let np = if with_pos { n_ok } else { 0 };
+    // the outputs written through plain slices (no length bookkeeping in the loop)
+    let mut keys: [Vec<u64>; K] = std::array::from_fn(|_| vec![0u64; n_ok]);
+    let (mut pos_keys, mut pos_sq) = (vec![0u64; np], vec![0.0f64; np]);
+    let (mut conv, mut pos_conv) = (vec![[(0.0, 0.0); K]; nc], vec![(0.0, 0.0); nc]);
+    {
+        let ks: [&mut [u64]; K] = keys.each_mut().map(|v| v.as_mut_slice());
+        let (mut sum, mut sum2) = ([0.0f64; K], [0.0f64; K]);
+        let (mut psum, mut psum2) = (0.0f64, 0.0f64);
+        let (mut seen, mut next) = (0usize, 0usize);
+        let mut at = checkpoints.first().copied().unwrap_or(usize::MAX);
+        for (row, &st) in samples.chunks_exact(k).zip(status) {
+            if st != ok || seen >= n_ok {
+                continue;
             }
-        }
-        SummaryColumn::Position => {
-            pos_sq.reserve_exact(n_ok);
-            let sq = |row: &[f64]| {
+            for j in 0..K {
+                let x = row[cols[j]].abs();
+                ks[j][seen] = x.to_bits();
+                let s = x * x;
+                sum[j] += s;
+                sum2[j] += s * s;
+            }
+            if with_pos {
                 let mut ps = 0.0;
                 for &c in pos_cols {
                     ps += row[c] * row[c];
                 }
-                ps
-            };
-            if all_ok {
-                pos_sq.extend(samples.chunks_exact(k).map(sq));
-            } else {
-                pos_sq.extend(samples.chunks_exact(k).zip(status).filter(|(_, &st)| st == ok).map(|(row, _)| sq(row)));
+                pos_sq[seen] = ps;
+                pos_keys[seen] = ps.sqrt().to_bits();
+                psum += ps;
+                psum2 += ps * ps;
+            }
+            seen += 1;
+            if seen == at {
+                for j in 0..K {
+                    conv[next][j] = running_rms(sum[j], sum2[j], seen);
+                }
+                pos_conv[next] = running_rms(psum, psum2, seen);
+                next += 1;
+                at = checkpoints.get(next).copied().unwrap_or(usize::MAX);
             }
         }
-    }
-    let is_pos = matches!(col, SummaryColumn::Position);
-    let (mut sum, mut sum2) = (0.0f64, 0.0f64);
-    let mut from = 0;
-    for (c, &upto) in checkpoints.iter().chain(std::iter::once(&n_ok)).enumerate() {
-        if is_pos {
-            for &s in &pos_sq[from..upto] {
-                sum += s;
-                sum2 += s * s;
-            }
-        } else {
-            for &key in &keys[from..upto] {
-                let x = f64::from_bits(key);
-                let s = x * x;
-                sum += s;
-                sum2 += s * s;
-            }
+        let mut out: Vec<ColumnSummary> = Vec::with_capacity(K + 1);
+        if with_pos {
+            out.push(ColumnSummary {
+                rms: (pairwise_sum(&pos_sq) / nf).sqrt(),
+                keys: pos_keys,
+                // a NaN value makes the sum of squares NaN (all terms are >= 0), and only then
+                nan: psum.is_nan(),
+                conv_rms: pos_conv.iter().map(|c| c.0).collect(),
+                conv_stderr: pos_conv.iter().map(|c| c.1).collect(),
+            });
         }
-        from = upto;
-        if c < nc {
-            (out.conv_rms[c], out.conv_stderr[c]) = running_rms(sum, sum2, upto);
+        for (j, key) in keys.into_iter().enumerate() {
+            out.push(ColumnSummary {
+                rms: (sum[j] / nf).sqrt(),
+                keys: key,
+                nan: sum[j].is_nan(),
+                conv_rms: conv.iter().map(|c| c[j].0).collect(),
+                conv_stderr: conv.iter().map(|c| c[j].1).collect(),
+            });
         }
+        out
     }
-    if is_pos {
-        out.rms = (pairwise_sum(&pos_sq) / nf).sqrt();
-        keys.extend(pos_sq.iter().map(|p| p.sqrt().to_bits()));
-    } else {
-        out.rms = (sum / nf).sqrt();
-    }
-    // a NaN value makes the sum of squares NaN (all terms are >= 0), and only then
-    if sum.is_nan() {
-        out.percentiles.fill(f64::NAN);
-    } else {
-        percentiles_of_keys(&mut keys, percentiles, &mut out.percentiles);
+}
+
+/// The percentiles of one column from its keys (NaN where its values hold a NaN).
+fn column_percentiles(c: &mut ColumnSummary, percentiles: &[f64]) -> Vec<f64> {
+    let mut out = vec![f64::NAN; percentiles.len()];
+    if !c.nan {
+        percentiles_of_keys(&mut c.keys, percentiles, &mut out);
     }
     out
 }
@@ -1839,9 +1847,10 @@ pub fn mc_summary(
     mc_summary_on(samples, k, status, pos_cols, percentiles, checkpoints, Threads::Exactly(1))
 }
 
-/// [`mc_summary`] on up to `threads` threads: each component and the position are one
-/// task (one pass over the samples for the sums, the running values and the keys of the
-/// percentiles, then one multi-selection), so the values are bitwise the serial ones
+/// [`mc_summary`] on up to `threads` threads: one pass over the samples for the sums,
+/// the running values and the keys of the percentiles of every column (the columns'
+/// sums as independent chains; components in groups of six), then one multi-selection
+/// per column and the position, one task each; the values are bitwise the serial ones
 /// whatever the thread count.
 pub fn mc_summary_on(
     samples: &[f64],
@@ -1870,34 +1879,39 @@ pub fn mc_summary_on(
     if checkpoints.iter().any(|&c| c == 0 || c > n_ok) || checkpoints.windows(2).any(|w| w[0] >= w[1]) {
         return Err(Error::Invalid(format!("checkpoints must increase within 1..={n_ok}")));
     }
-    // the position first: the longest task
-    let cols: Vec<SummaryColumn> = std::iter::once(SummaryColumn::Position).chain((0..k).map(SummaryColumn::Component)).collect();
-    let all_ok = n_ok == n;
-    let task = |c: SummaryColumn| summary_column(samples, k, status, all_ok, pos_cols, percentiles, checkpoints, n_ok, c);
-    let workers = threads.workers(cols.len());
-    let done: Vec<ColumnSummary> = if workers <= 1 {
-        cols.iter().map(|&c| task(c)).collect()
+    // the position first, then the components in order
+    let pass = |first: usize, with_pos: bool| -> Vec<ColumnSummary> {
+        let left = k - first;
+        let p = |c| summary_pass::<1>(samples, k, status, [c], with_pos, pos_cols, checkpoints, n_ok);
+        match left {
+            l if l >= 6 => summary_pass::<6>(samples, k, status, std::array::from_fn(|j| first + j), with_pos, pos_cols, checkpoints, n_ok),
+            4 => summary_pass::<4>(samples, k, status, std::array::from_fn(|j| first + j), with_pos, pos_cols, checkpoints, n_ok),
+            _ => p(first),
+        }
+    };
+    let mut done: Vec<ColumnSummary> = Vec::with_capacity(k + 1);
+    while done.len() < k + 1 {
+        let first = done.len().saturating_sub(1);
+        done.extend(pass(first, done.is_empty()));
+    }
+    let workers = threads.workers(done.len());
+    let pct: Vec<Vec<f64>> = if workers <= 1 {
+        done.iter_mut().map(|c| column_percentiles(c, percentiles)).collect()
     } else {
-        let slots: Vec<std::sync::Mutex<Option<ColumnSummary>>> = cols.iter().map(|_| std::sync::Mutex::new(None)).collect();
+        let cells: Vec<std::sync::Mutex<(&mut ColumnSummary, Vec<f64>)>> = done.iter_mut().map(|c| std::sync::Mutex::new((c, Vec::new()))).collect();
         let next = std::sync::atomic::AtomicUsize::new(0);
         rayon::scope(|sc| {
             for _ in 0..workers {
                 sc.spawn(|_| loop {
                     let t = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&c) = cols.get(t) else { break };
-                    let r = task(c);
-                    *slots[t].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+                    let Some(cell) = cells.get(t) else { break };
+                    let mut g = cell.lock().unwrap_or_else(|e| e.into_inner());
+                    let (c, out) = &mut *g;
+                    *out = column_percentiles(c, percentiles);
                 });
             }
         });
-        let mut done = Vec::with_capacity(cols.len());
-        for s in slots {
-            match s.into_inner().unwrap_or_else(|e| e.into_inner()) {
-                Some(r) => done.push(r),
-                None => return Err(Error::Invalid("internal: a summary task did not finish".into())),
-            }
-        }
-        done
+        cells.into_iter().map(|c| c.into_inner().unwrap_or_else(|e| e.into_inner()).1).collect()
     };
     let nc = checkpoints.len();
     let nq = percentiles.len();
@@ -1906,16 +1920,16 @@ pub fn mc_summary_on(
         rms: vec![0.0; k],
         rms_position: done[0].rms,
         percentiles: vec![0.0; nq * k],
-        percentiles_position: done[0].percentiles.clone(),
+        percentiles_position: pct[0].clone(),
         conv_rms: vec![0.0; nc * k],
         conv_stderr: vec![0.0; nc * k],
         conv_rms_position: done[0].conv_rms.clone(),
         conv_stderr_position: done[0].conv_stderr.clone(),
     };
-    for (j, c) in done[1..].iter().enumerate() {
+    for (j, (c, p)) in done[1..].iter().zip(&pct[1..]).enumerate() {
         out.rms[j] = c.rms;
         for q in 0..nq {
-            out.percentiles[q * k + j] = c.percentiles[q];
+            out.percentiles[q * k + j] = p[q];
         }
         for i in 0..nc {
             out.conv_rms[i * k + j] = c.conv_rms[i];
@@ -1923,6 +1937,95 @@ pub fn mc_summary_on(
         }
     }
     Ok(out)
+}
+
+/// The checkpoints of the running estimates of `n` OK samples: the distinct values of
+/// `clip(round(geomspace(min(10, n), n, 16)), 1, n)` with numpy's end points (exact) and
+/// inner points `10^(log10 a + k (log10 n − log10 a) / 15)`, rounded half to even as
+/// Python's `round` (the same libm `log10` / `pow` as CPython's `math.log10` and `**`).
+pub fn mc_checkpoints(n: usize) -> Vec<usize> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let a = n.min(10);
+    let (la, ln) = ((a as f64).log10(), (n as f64).log10());
+    let step = (ln - la) / 15.0;
+    let mut v: Vec<usize> = std::iter::once(a as f64)
+        .chain((1..15).map(|k| 10f64.powf(k as f64 * step + la)))
+        .chain(std::iter::once(n as f64))
+        .map(|x| (x.round_ties_even() as usize).clamp(1, n))
+        .collect();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
+
+/// Everything a cable Monte Carlo call returns besides the samples (see
+/// [`cable_monte_carlo_summary`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CableMcExtras {
+    /// The summary of the OK samples.
+    pub summary: McSummary,
+    /// Its checkpoints ([`mc_checkpoints`] of the OK count).
+    pub checkpoints: Vec<usize>,
+    /// Analytic RMS (6,) of the linear error model.
+    pub linear_rms: [f64; 6],
+    /// Su's bound at `factor` × σ: worst, from the lengths, from the anchors (6 each).
+    pub bound: CableBound,
+}
+
+/// Analytic RMS of the linear error model for independent zero-mean errors with standard
+/// deviations `sig` at the pose last passed to IK in `s` (`J_l⁻¹` in `s.jinv`):
+/// `√diag(J_l⁻¹ diag(σ_l,i² + Σ_c (Rᵀu_i)_c² σ_b,ic² + Σ_c u_ic² σ_a,ic²) J_l⁻ᵀ)`.
+fn cable_linear_rms(s: &CableScratch, m: usize, sig: &CableSigmas) -> [f64; 6] {
+    let rt = s.data.rot.transpose();
+    let var: Vec<f64> = (0..m)
+        .map(|i| {
+            let u = s.data.u[i];
+            let w = rt * u;
+            let (mut vp, mut vb) = (0.0, 0.0);
+            for c in 0..3 {
+                vp += w[c] * w[c] * (sig.dp_platform[3 * i + c] * sig.dp_platform[3 * i + c]);
+                vb += u[c] * u[c] * (sig.dp_base[3 * i + c] * sig.dp_base[3 * i + c]);
+            }
+            sig.dl[i] * sig.dl[i] + vp + vb
+        })
+        .collect();
+    std::array::from_fn(|k| (0..m).map(|i| s.jinv[k * m + i] * var[i] * s.jinv[k * m + i]).sum::<f64>().sqrt())
+}
+
+/// The rest of a cable Monte Carlo call after its samples: the summary of the OK samples
+/// (`pos_cols` 0..3, [`mc_checkpoints`]; [`mc_summary_on`]), the analytic RMS of the linear
+/// model at `pose` and Su's bound at `factor` × σ ([`cable_bound_batch`] of the pose), so
+/// that a caller crosses into Rust once. No OK sample is an error (that of
+/// [`mc_summary_on`]); errors of the bound's tolerances (`factor` × σ
+/// beyond the float range) are those of [`cable_bound_batch`].
+#[allow(clippy::too_many_arguments)]
+pub fn cable_monte_carlo_summary(
+    model: &CableModel,
+    pose: &[f64; 6],
+    sig: &CableSigmas,
+    mc: &McBatch,
+    percentiles: &[f64],
+    factor: f64,
+    threads: Threads,
+) -> Result<CableMcExtras> {
+    let m = model.n_cables();
+    sig.check(m)?;
+    let ok = Status::Ok as u8;
+    let n_ok = mc.status.iter().filter(|&&s| s == ok).count();
+    let checkpoints = mc_checkpoints(n_ok);
+    // no OK sample: the error of mc_summary_on, before the bound's
+    let summary = mc_summary_on(&mc.samples, 6, &mc.status, &[0, 1, 2], percentiles, &checkpoints, threads)?;
+    let mut s = CableScratch::new(model);
+    let mut linear_rms = [f64::NAN; 6];
+    if inverse_kinematics(model, &mut s.data, pose) == Status::Ok && jl_inverse(&s.data, m, &mut s.jac, &mut s.jinv) == Status::Ok {
+        linear_rms = cable_linear_rms(&s, m, sig);
+    }
+    let scaled = |v: &[f64]| v.iter().map(|x| factor * x).collect::<Vec<f64>>();
+    let tol = CableTolerances { dl: scaled(&sig.dl), dp_platform: scaled(&sig.dp_platform), dp_base: scaled(&sig.dp_base) };
+    let bound = cable_bound_batch(model, pose, &tol, Threads::Exactly(1))?;
+    Ok(CableMcExtras { summary, checkpoints, linear_rms, bound })
 }
 
 /// `max(v, 0)` propagating NaN (numpy's `np.maximum`, Python's `max(v, 0.0)`).

@@ -294,6 +294,38 @@ def test_monte_carlo_summary_is_numpys_bit_for_bit(n, threads):
     assert meets is (r_pos <= 0.01)
 
 
+@pytest.mark.parametrize("threads", [1, 2])
+@pytest.mark.parametrize("n", [1, 2, 10, 11, 999, 4000])
+@pytest.mark.parametrize("method", ["linear", "fk"])
+def test_monte_carlo_result_from_one_rust_call_is_numpys(n, method, threads):
+    # the summary, the linear RMS and the bound come from the same Rust call as the
+    # samples: the statistics are numpy's on the OK samples bit for bit (the checkpoints
+    # included), the linear RMS the analytic covariance of the linear map, the bound Su's
+    # at 3 sigma of the same robot and pose
+    pose = CR.home + np.array([0.4, -0.3, 1.0, 0.01, -0.02, 0.015])
+    sl, sp = 0.3, 0.03  # 9x Su's tolerances: the FK takes its fallback on some samples
+    qs = (50.0, 95.0, 99.0, 0.0, 100.0)
+    mc = CR.monte_carlo_accuracy(pose, n=n, sigma_l=sl, sigma_p=sp, seed=5, method=method, requirement_rms=0.05,
+                                 percentiles=qs, threads=threads)
+    ok = mc.status == 0
+    r_rms, r_pos, r_per, r_per_pos, r_conv = _numpy_summary(mc.samples[ok], qs)
+    np.testing.assert_array_equal(mc.rms, r_rms)
+    assert mc.rms_position == r_pos
+    for i, q in enumerate(qs):
+        np.testing.assert_array_equal(mc.percentiles[q], r_per[i])
+        assert mc.percentiles["position"][q] == r_per_pos[i]
+    for key in ("n", "rms", "stderr", "rms_position", "stderr_position"):
+        np.testing.assert_array_equal(mc.convergence[key], r_conv[key], err_msg=key)
+        assert mc.convergence[key].dtype == r_conv[key].dtype, key
+    assert mc.meets_requirement is (r_pos <= 0.05) and mc.sigma_scale_for_requirement == 0.05 / r_pos
+    np.testing.assert_allclose(mc.linear_rms, np.sqrt(np.diag(ra.linear_covariance(BASE, PLAT, pose, sl, sp))),
+                               rtol=1e-12)
+    b = CR.accuracy_bound(pose, 3 * sl, 3 * sp)
+    for a, w in ((mc.bound.worst, b.worst), (mc.bound.from_lengths, b.from_lengths),
+                 (mc.bound.from_anchors, b.from_anchors)):
+        np.testing.assert_array_equal(a, w)
+
+
 def test_monte_carlo_summary_rejects_bad_input():
     from parakin._accuracy import _summarise
     with pytest.raises(InputError, match="no converged"):

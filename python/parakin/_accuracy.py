@@ -76,6 +76,8 @@ class MonteCarloAccuracy:
 
 
 def _nonneg(x, shape, name):
+    if type(x) is float and x >= 0.0 and x != math.inf:  # the common case, without numpy's checks (NaN fails >=)
+        return np.full(shape, x)
     a = V.fixed(x, shape, name)
     if np.any(a < 0):
         raise InputError(f"{name}: tolerances must be >= 0", name=name)
@@ -84,6 +86,8 @@ def _nonneg(x, shape, name):
 
 def _anchor_tol(x, m, name):
     """Scalar, (m,) or (m, 3) → (3m,)."""
+    if type(x) is float and x >= 0.0 and x != math.inf:  # as _nonneg
+        return np.full(3 * m, x)
     a = V.as_float_array(x, name)
     if a.ndim == 1 and a.shape == (m,):
         a = np.repeat(a[:, None], 3, axis=1)
@@ -116,8 +120,16 @@ def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=
         raise InputError("no converged Monte Carlo sample to summarise")
     qs = [float(q) for q in percentiles]
     ns = _checkpoints(n)
-    rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = _core.mc_summary(
-        np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(), V.threads(threads))
+    summary = _core.mc_summary(np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(),
+                               V.threads(threads))
+    return _summary_result(summary, ns, qs, requirement_rms)
+
+
+def _summary_result(summary, ns, percentiles, requirement_rms):
+    """``(rms, rms_position, percentiles, convergence, meets, scale)`` of a
+    ``_core.mc_summary`` tuple with checkpoints ``ns``."""
+    rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = summary
+    qs = [float(q) for q in percentiles]
     pct = {q: per[i] for i, q in enumerate(qs)}
     pct["position"] = {q: float(per_pos[i]) for i, q in enumerate(qs)}
     conv = {"n": ns, "rms": c_rms, "stderr": c_se, "rms_position": c_pos, "stderr_position": c_pse}

@@ -224,8 +224,13 @@ fn mc_summary<'py>(
     let s = samples.as_slice().map_err(|_| Error::Invalid("samples: array must be C-contiguous".into()))?;
     let st = status.as_slice().map_err(|_| Error::Invalid("status: array must be contiguous".into()))?;
     let r = py.detach(|| accuracy::mc_summary_on(s, k, st, &pos_cols, &percentiles, &checkpoints, threads.0))?;
-    let (nq, nc) = (percentiles.len(), checkpoints.len());
-    let items: [Bound<'py, PyAny>; 8] = [
+    summary_tuple(py, r, k, percentiles.len(), checkpoints.len())
+}
+
+/// The tuple of [`mc_summary`] from a summary of `k` components, `nq` percentiles and
+/// `nc` checkpoints.
+fn summary_tuple(py: Python<'_>, r: accuracy::McSummary, k: usize, nq: usize, nc: usize) -> PyResult<Bound<'_, PyTuple>> {
+    let items: [Bound<'_, PyAny>; 8] = [
         array(py, r.rms, &[k])?,
         r.rms_position.into_pyobject(py)?.into_any(),
         array(py, r.percentiles, &[nq, k])?,
@@ -238,6 +243,72 @@ fn mc_summary<'py>(
     PyTuple::new(py, items)
 }
 
+/// [`cable_monte_carlo`] and everything the Python result needs in one call: ``(samples
+/// (n, 6), status (n,), draws (n, 7m) or (n, 0), summary, checkpoints (c,) int64,
+/// linear_rms (6,), (worst (6,), from_lengths (6,), from_anchors (6,), bound status))``
+/// with ``summary`` the tuple of [`mc_summary`] of the OK samples (position columns
+/// 0..3, ``checkpoints`` = ``accuracy::mc_checkpoints`` of the OK count) and the bound
+/// Su's at ``tolerance_factor`` × σ. No OK sample: ``InputError``. An interrupt raises
+/// with ``(samples, status, draws)`` as ``partial``, as [`cable_monte_carlo`].
+#[pyfunction]
+#[pyo3(signature = (model, pose, n, sigma_l, sigma_platform, sigma_base, seed=0, distribution="normal", method="linear", return_draws=false, percentiles=vec![50.0, 95.0, 99.0], tolerance_factor=3.0, threads=ThreadsArg::ALL))]
+#[allow(clippy::too_many_arguments)]
+fn cable_monte_carlo_full<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    pose: PyReadonlyArray1<'py, f64>,
+    n: usize,
+    sigma_l: PyReadonlyArray1<'py, f64>,
+    sigma_platform: PyReadonlyArray1<'py, f64>,
+    sigma_base: PyReadonlyArray1<'py, f64>,
+    seed: u64,
+    distribution: &str,
+    method: &str,
+    return_draws: bool,
+    percentiles: Vec<f64>,
+    tolerance_factor: f64,
+    threads: ThreadsArg,
+) -> PyResult<Bound<'py, PyTuple>> {
+    let m = &*model.inner;
+    let mc = m.n_cables();
+    let p: [f64; 6] = fixed("pose", &pose)?;
+    let sig = CableTolerances {
+        dl: flat1("sigma_l", &sigma_l, mc)?,
+        dp_platform: flat1("sigma_platform", &sigma_platform, 3 * mc)?,
+        dp_base: flat1("sigma_base", &sigma_base, 3 * mc)?,
+    };
+    let d = parse_dist(distribution)?;
+    let me = parse_method(method)?;
+    let w = if return_draws { 7 * mc } else { 0 };
+    batch_check(n, accuracy::McOut::layout(6, w))?;
+    let (r, caught) = run_detached(py, threads.0, |exec| accuracy::cable_monte_carlo_exec(m, &p, n, &sig, seed, d, me, return_draws, exec));
+    let o = r?;
+    if caught.is_some() {
+        return mc_result(py, o, caught, &[6, w]);
+    }
+    let x = py.detach(|| accuracy::cable_monte_carlo_summary(m, &p, &sig, &o, &percentiles, tolerance_factor, threads.0))?;
+    let nc = x.checkpoints.len();
+    let ck: Vec<i64> = x.checkpoints.iter().map(|&c| c as i64).collect();
+    let b = x.bound;
+    let bound: [Bound<'py, PyAny>; 4] = [
+        array(py, b.worst, &[6])?,
+        array(py, b.from_lengths, &[6])?,
+        array(py, b.from_anchors, &[6])?,
+        b.status[0].into_pyobject(py)?.into_any(),
+    ];
+    let kernel = mc_result(py, o, None, &[6, w])?;
+    let items: [Bound<'py, PyAny>; 7] = [
+        kernel.get_item(0)?,
+        kernel.get_item(1)?,
+        kernel.get_item(2)?,
+        summary_tuple(py, x.summary, 6, percentiles.len(), nc)?.into_any(),
+        array(py, ck, &[nc])?,
+        array(py, x.linear_rms.to_vec(), &[6])?,
+        PyTuple::new(py, bound)?.into_any(),
+    ];
+    PyTuple::new(py, items)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(cable_accuracy_bound, m)?)?;
     m.add_function(wrap_pyfunction!(cable_monte_carlo, m)?)?;
@@ -245,5 +316,6 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(h4_accuracy_bound, m)?)?;
     m.add_function(wrap_pyfunction!(h4_monte_carlo, m)?)?;
     m.add_function(wrap_pyfunction!(mc_summary, m)?)?;
+    m.add_function(wrap_pyfunction!(cable_monte_carlo_full, m)?)?;
     Ok(())
 }

@@ -30,7 +30,7 @@ import numpy as np
 import parakin._core as _core
 import parakin._validate as V
 from .._accuracy import (AccuracyAlong, MonteCarloAccuracy, _along, _anchor_tol, _check_choice, _mc_options,
-                         _nonneg, _poses_times, _seed, _summarise)
+                         _nonneg, _poses_times, _seed, _summary_result)
 from .._display import result_display
 from ..errors import InputError
 from ..geometry import pose_error, rotation_zyx
@@ -119,14 +119,19 @@ def _straight_bound(robot, P, single, dlv, dpp, dpb, dp, threads):
     the tolerance recorded in the result."""
     w, fl, fa, st = _core.cable_accuracy_bound(robot._model, P, dlv, dpp, dpb, threads)
     if single:
-        s = int(st[0])
-        if s == Status.OUT_OF_BOUNDS:
-            raise InputError("accuracy_bound: the worst-case bound for these tolerances (dl, dp) is beyond the "
-                             "floating-point range (the bound is linear in them)", what="dl/dp")
-        raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
-                                                     f"{P[0].tolist()}"})
-        return AccuracyBound(w[0], fl[0], fa[0], s, dlv, dp)
+        return _bound_result(P, w[0], fl[0], fa[0], int(st[0]), dlv, dp)
     return AccuracyBound(w, fl, fa, st, dlv, dp)
+
+
+def _bound_result(P, w, fl, fa, s, dlv, dp):
+    """The :class:`AccuracyBound` of one pose ``P`` (1, 6) from the kernel's (6,) rows and
+    status ``s`` (OUT_OF_BOUNDS and SINGULAR raise)."""
+    if s == Status.OUT_OF_BOUNDS:
+        raise InputError("accuracy_bound: the worst-case bound for these tolerances (dl, dp) is beyond the "
+                         "floating-point range (the bound is linear in them)", what="dl/dp")
+    raise_for_status(s, "J_l", {Status.SINGULAR: f"the Jacobian J_l (Su Eq. 50) is singular at pose "
+                                                 f"{P[0].tolist()}"})
+    return AccuracyBound(w, fl, fa, s, dlv, dp)
 
 
 def _sag_bound(robot, pose, dl, dp, dp_platform, dp_base, cables, unstretched, threads):
@@ -213,16 +218,20 @@ def cable_monte_carlo_accuracy(robot, pose, n=10000, sigma_l=0.10 / 3, sigma_p=0
     sl = _nonneg(sigma_l, (m,), "sigma_l")
     sp = _anchor_tol(sigma_p if sigma_platform is None else sigma_platform, m, "sigma_platform")
     sb = _anchor_tol(sigma_p if sigma_base is None else sigma_base, m, "sigma_base")
-    samples, status, draws = _core.cable_monte_carlo(robot._model, pose, n, sl, sp, sb, _seed(seed), distribution,
-                                                     method, V.flag(return_draws, "return_draws"), V.threads(threads))
-    rms, rms_pos, pct, conv, meets, scale = _summarise(samples, status, [0, 1, 2], percentiles, requirement_rms, threads)
-    lin = cable_linear_rms(robot, pose, sl, sp, sb)
+    seed = _seed(seed)
+    return_draws = V.flag(return_draws, "return_draws")
+    # one call: the samples, their summary, the linear RMS and the bound (all in Rust)
+    samples, status, draws, summary, checkpoints, lin, (w, fl, fa, st) = _core.cable_monte_carlo_full(
+        robot._model, pose, n, sl, sp, sb, seed, distribution, method, return_draws, [float(q) for q in percentiles],
+        tolerance_factor, V.threads(threads))
+    rms, rms_pos, pct, conv, meets, scale = _summary_result(summary, checkpoints, percentiles, requirement_rms)
     f = tolerance_factor
     # the anchor tolerances used, as the bound's dp: (m, 3), or (2, m, 3) platform / base
-    dp_used = (f * sp).reshape(m, 3) if np.array_equal(sp, sb) else np.stack([(f * sp).reshape(m, 3),
+    same = (sigma_platform is None and sigma_base is None) or np.array_equal(sp, sb)
+    dp_used = (f * sp).reshape(m, 3) if same else np.stack([(f * sp).reshape(m, 3),
                                                                               (f * sb).reshape(m, 3)])
-    bound = _straight_bound(robot, pose[None, :], True, f * sl, f * sp, f * sb, dp_used, 1)
-    return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, _seed(seed), requirement_rms,
+    bound = _bound_result(np.asarray(pose)[None, :], w, fl, fa, st, f * sl, dp_used)
+    return MonteCarloAccuracy(samples, status, rms, rms_pos, pct, conv, lin, bound, method, seed, requirement_rms,
                               meets, scale, draws if return_draws else None)
 
 
