@@ -82,6 +82,8 @@ struct Zig {
     x: [f64; ZIG_C + 1],
     ratio: [f64; ZIG_C],
     f: [f64; ZIG_C + 1],
+    /// `[x_i, ratio_i]` side by side: one 16-byte load per lane in [`fill_normal4`].
+    x_ratio: [[f64; 2]; ZIG_C],
 }
 
 fn zig() -> &'static Zig {
@@ -98,7 +100,8 @@ fn zig() -> &'static Zig {
         x[ZIG_C] = 0.0;
         let ratio = std::array::from_fn(|i| x[i + 1] / x[i]);
         let f = std::array::from_fn(|i| (-0.5 * x[i] * x[i]).exp());
-        Zig { x, ratio, f }
+        let x_ratio = std::array::from_fn(|i| [x[i], ratio[i]]);
+        Zig { x, ratio, f, x_ratio }
     })
 }
 
@@ -990,8 +993,17 @@ unsafe fn fill_normal4(states: &mut [u64; 4], sig: &[f64; 42], out: &mut [[f64; 
         let idx = _mm256_and_si256(x, low);
         let v = _mm256_castsi256_pd(_mm256_or_si256(_mm256_srli_epi64::<12>(x), one_bits));
         let u = _mm256_add_pd(_mm256_mul_pd(_mm256_sub_pd(v, c15), two), half_ulp);
-        let ratio = _mm256_i64gather_pd::<8>(z.ratio.as_ptr(), idx);
-        let xs = _mm256_i64gather_pd::<8>(z.x.as_ptr(), idx);
+        // the layer's edge and ratio of each lane: one 16-byte load per lane (cheaper than
+        // two gathers), lanes 0/2 and 1/3 paired, then split into [x₀..x₃] and [r₀..r₃]
+        let (lo, hi) = (_mm256_castsi256_si128(idx), _mm256_extracti128_si256::<1>(idx));
+        let at = |i: i64| z.x_ratio[i as usize & (ZIG_C - 1)].as_ptr();
+        let p0 = _mm_loadu_pd(at(_mm_cvtsi128_si64(lo)));
+        let p1 = _mm_loadu_pd(at(_mm_extract_epi64::<1>(lo)));
+        let p2 = _mm_loadu_pd(at(_mm_cvtsi128_si64(hi)));
+        let p3 = _mm_loadu_pd(at(_mm_extract_epi64::<1>(hi)));
+        let (even, odd) = (_mm256_set_m128d(p2, p0), _mm256_set_m128d(p3, p1));
+        let xs = _mm256_unpacklo_pd(even, odd);
+        let ratio = _mm256_unpackhi_pd(even, odd);
         let hit = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_andnot_pd(sign, u), ratio));
         let vals = _mm256_mul_pd(_mm256_set1_pd(*s), _mm256_mul_pd(u, xs));
         _mm256_storeu_pd(o.as_mut_ptr(), vals);
