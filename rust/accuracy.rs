@@ -1766,14 +1766,17 @@ fn summary_pass<const K: usize>(samples: &[f64], k: usize, status: &[u8], cols: 
     let nc = checkpoints.len();
     let nf = n_ok as f64;
     let np = if with_pos { n_ok } else { 0 };
-    // the outputs written through plain slices (no length bookkeeping in the loop)
-    let mut keys: [Vec<u64>; K] = std::array::from_fn(|_| vec![0u64; n_ok]);
-    let (mut pos_keys, mut pos_sq) = (vec![0u64; np], vec![0.0f64; np]);
+    // the outputs written into their spare capacity (no zeroing first, no length
+    // bookkeeping in the loop); their lengths are set to the rows written after it
+    let mut keys: [Vec<u64>; K] = std::array::from_fn(|_| Vec::with_capacity(n_ok));
+    let (mut pos_keys, mut pos_sq) = (Vec::<u64>::with_capacity(np), Vec::<f64>::with_capacity(np));
     let (mut conv, mut pos_conv) = (vec![[(0.0, 0.0); K]; nc], vec![(0.0, 0.0); nc]);
+    let written;
+    let (mut sum, mut sum2) = ([0.0f64; K], [0.0f64; K]);
+    let (mut psum, mut psum2) = (0.0f64, 0.0f64);
     {
-        let ks: [&mut [u64]; K] = keys.each_mut().map(|v| v.as_mut_slice());
-        let (mut sum, mut sum2) = ([0.0f64; K], [0.0f64; K]);
-        let (mut psum, mut psum2) = (0.0f64, 0.0f64);
+        let ks: [&mut [std::mem::MaybeUninit<u64>]; K] = keys.each_mut().map(|v| v.spare_capacity_mut());
+        let (pk, psq) = (pos_keys.spare_capacity_mut(), pos_sq.spare_capacity_mut());
         let (mut seen, mut next) = (0usize, 0usize);
         let mut at = checkpoints.first().copied().unwrap_or(usize::MAX);
         for (row, &st) in samples.chunks_exact(k).zip(status) {
@@ -1782,7 +1785,7 @@ fn summary_pass<const K: usize>(samples: &[f64], k: usize, status: &[u8], cols: 
             }
             for j in 0..K {
                 let x = row[cols[j]].abs();
-                ks[j][seen] = x.to_bits();
+                ks[j][seen].write(x.to_bits());
                 let s = x * x;
                 sum[j] += s;
                 sum2[j] += s * s;
@@ -1792,8 +1795,8 @@ fn summary_pass<const K: usize>(samples: &[f64], k: usize, status: &[u8], cols: 
                 for &c in pos_cols {
                     ps += row[c] * row[c];
                 }
-                pos_sq[seen] = ps;
-                pos_keys[seen] = ps.sqrt().to_bits();
+                psq[seen].write(ps);
+                pk[seen].write(ps.sqrt().to_bits());
                 psum += ps;
                 psum2 += ps * ps;
             }
@@ -1807,28 +1810,41 @@ fn summary_pass<const K: usize>(samples: &[f64], k: usize, status: &[u8], cols: 
                 at = checkpoints.get(next).copied().unwrap_or(usize::MAX);
             }
         }
-        let mut out: Vec<ColumnSummary> = Vec::with_capacity(K + 1);
-        if with_pos {
-            out.push(ColumnSummary {
-                rms: (pairwise_sum(&pos_sq) / nf).sqrt(),
-                keys: pos_keys,
-                // a NaN value makes the sum of squares NaN (all terms are >= 0), and only then
-                nan: psum.is_nan(),
-                conv_rms: pos_conv.iter().map(|c| c.0).collect(),
-                conv_stderr: pos_conv.iter().map(|c| c.1).collect(),
-            });
-        }
-        for (j, key) in keys.into_iter().enumerate() {
-            out.push(ColumnSummary {
-                rms: (sum[j] / nf).sqrt(),
-                keys: key,
-                nan: sum[j].is_nan(),
-                conv_rms: conv.iter().map(|c| c[j].0).collect(),
-                conv_stderr: conv.iter().map(|c| c[j].1).collect(),
-            });
-        }
-        out
+        written = seen;
     }
+    // SAFETY: the first `written` elements of each vector's spare capacity were written
+    // above (`seen` counts the rows written; `written` ≤ n_ok, the capacity; the position's
+    // vectors only when `with_pos`, else `np` = 0 and nothing is claimed)
+    unsafe {
+        for v in keys.iter_mut() {
+            v.set_len(written);
+        }
+        if with_pos {
+            pos_keys.set_len(written);
+            pos_sq.set_len(written);
+        }
+    }
+    let mut out: Vec<ColumnSummary> = Vec::with_capacity(K + 1);
+    if with_pos {
+        out.push(ColumnSummary {
+            rms: (pairwise_sum(&pos_sq) / nf).sqrt(),
+            keys: pos_keys,
+            // a NaN value makes the sum of squares NaN (all terms are >= 0), and only then
+            nan: psum.is_nan(),
+            conv_rms: pos_conv.iter().map(|c| c.0).collect(),
+            conv_stderr: pos_conv.iter().map(|c| c.1).collect(),
+        });
+    }
+    for (j, key) in keys.into_iter().enumerate() {
+        out.push(ColumnSummary {
+            rms: (sum[j] / nf).sqrt(),
+            keys: key,
+            nan: sum[j].is_nan(),
+            conv_rms: conv.iter().map(|c| c[j].0).collect(),
+            conv_stderr: conv.iter().map(|c| c[j].1).collect(),
+        });
+    }
+    out
 }
 
 /// The percentiles of one column from its keys (NaN where its values hold a NaN).

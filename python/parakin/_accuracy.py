@@ -143,6 +143,21 @@ def _summary_result(summary, ns, percentiles, requirement_rms):
 def _mc_options(percentiles, requirement_rms, tolerance_factor):
     """Validated Monte Carlo summary options: percentiles in [0, 100], a requirement
     (RMS, >= 0) or None, a tolerance factor >= 0."""
+    if (type(percentiles) is tuple and percentiles == _DEFAULT_PERCENTILES
+            and all(type(q) is float for q in percentiles)):
+        pcts = _DEFAULT_PERCENTILES  # the default (plain floats), already valid
+    else:
+        pcts = _percentiles(percentiles)
+    req = None if requirement_rms is None else V.real(requirement_rms, "requirement_rms", 0.0)
+    return pcts, req, V.real(tolerance_factor, "tolerance_factor", 0.0)
+
+
+#: The default percentiles of a Monte Carlo summary.
+_DEFAULT_PERCENTILES = (50.0, 95.0, 99.0)
+
+
+def _percentiles(percentiles):
+    """Percentiles validated: a sequence of numbers in [0, 100], as floats."""
     if isinstance(percentiles, (str, bytes)):
         raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
                          name="percentiles")
@@ -151,8 +166,7 @@ def _mc_options(percentiles, requirement_rms, tolerance_factor):
     except TypeError:  # not iterable
         raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
                          name="percentiles") from None
-    req = None if requirement_rms is None else V.real(requirement_rms, "requirement_rms", 0.0)
-    return pcts, req, V.real(tolerance_factor, "tolerance_factor", 0.0)
+    return pcts
 
 
 def _seed(seed) -> int:
