@@ -326,6 +326,16 @@ def test_monte_carlo_result_from_one_rust_call_is_numpys(n, method, threads):
         np.testing.assert_array_equal(a, w)
 
 
+def test_monte_carlo_checkpoints_are_numpys_geomspace():
+    # the running-estimate checkpoints are computed in Rust from the OK count: numpy's
+    # geomspace, rounded half to even, clipped and made unique, for every small count and
+    # a few large ones
+    for n in [*range(1, 400), 999, 1000, 1001, 4095, 10000, 31623, 100000]:
+        mc = CR.monte_carlo_accuracy(CR.home, n=n, seed=n, threads=1)
+        want = np.unique(np.clip(np.round(np.geomspace(min(10, n), n, 16)).astype(int), 1, n))
+        np.testing.assert_array_equal(mc.convergence["n"], want, err_msg=str(n))
+
+
 def test_monte_carlo_summary_rejects_bad_input():
     from parakin._accuracy import _summarise
     with pytest.raises(InputError, match="no converged"):
