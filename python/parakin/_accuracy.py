@@ -110,8 +110,10 @@ def _checkpoints(n: int) -> np.ndarray:
 
 def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=None):
     """Statistics of the OK rows of ``samples`` (n, k), in sample order, computed in Rust
-    (``_core.mc_summary``, one task per component and one for the position on up to
-    ``threads`` threads, bitwise the same for any count): the same arithmetic as the numpy expressions
+    (``_core.mc_summary``: one pass over the samples, then one selection task per component
+    and one for the position on up to ``threads`` threads, bitwise the same for any count;
+    the cable Monte Carlo gets the same summary from ``_core.cable_monte_carlo_full``
+    directly): the same arithmetic as the numpy expressions
     ``sqrt(mean(x**2, 0))``, ``np.percentile(|x|, q, axis=0)`` (linear interpolation) and
     the cumulative sums of ``x**2``, ``x**4`` at the checkpoints, bit for bit."""
     status = np.ascontiguousarray(status, dtype=np.uint8)
