@@ -76,6 +76,8 @@ class MonteCarloAccuracy:
 
 
 def _nonneg(x, shape, name):
+    if type(x) is float and x >= 0.0 and x != math.inf:  # the common case, without numpy's checks (NaN fails >=)
+        return np.full(shape, x)
     a = V.fixed(x, shape, name)
     if np.any(a < 0):
         raise InputError(f"{name}: tolerances must be >= 0", name=name)
@@ -84,6 +86,8 @@ def _nonneg(x, shape, name):
 
 def _anchor_tol(x, m, name):
     """Scalar, (m,) or (m, 3) → (3m,)."""
+    if type(x) is float and x >= 0.0 and x != math.inf:  # as _nonneg
+        return np.full(3 * m, x)
     a = V.as_float_array(x, name)
     if a.ndim == 1 and a.shape == (m,):
         a = np.repeat(a[:, None], 3, axis=1)
@@ -106,8 +110,10 @@ def _checkpoints(n: int) -> np.ndarray:
 
 def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=None):
     """Statistics of the OK rows of ``samples`` (n, k), in sample order, computed in Rust
-    (``_core.mc_summary``, one task per component and one for the position on up to
-    ``threads`` threads, bitwise the same for any count): the same arithmetic as the numpy expressions
+    (``_core.mc_summary``: one pass over the samples, then one selection task per component
+    and one for the position on up to ``threads`` threads, bitwise the same for any count;
+    the cable Monte Carlo gets the same summary from ``_core.cable_monte_carlo_full``
+    directly): the same arithmetic as the numpy expressions
     ``sqrt(mean(x**2, 0))``, ``np.percentile(|x|, q, axis=0)`` (linear interpolation) and
     the cumulative sums of ``x**2``, ``x**4`` at the checkpoints, bit for bit."""
     status = np.ascontiguousarray(status, dtype=np.uint8)
@@ -116,8 +122,16 @@ def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=
         raise InputError("no converged Monte Carlo sample to summarise")
     qs = [float(q) for q in percentiles]
     ns = _checkpoints(n)
-    rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = _core.mc_summary(
-        np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(), V.threads(threads))
+    summary = _core.mc_summary(np.ascontiguousarray(samples, dtype=float), status, list(pos_cols), qs, ns.tolist(),
+                               V.threads(threads))
+    return _summary_result(summary, ns, qs, requirement_rms)
+
+
+def _summary_result(summary, ns, percentiles, requirement_rms):
+    """``(rms, rms_position, percentiles, convergence, meets, scale)`` of a
+    ``_core.mc_summary`` tuple with checkpoints ``ns``."""
+    rms, rms_pos, per, per_pos, c_rms, c_se, c_pos, c_pse = summary
+    qs = [float(q) for q in percentiles]
     pct = {q: per[i] for i, q in enumerate(qs)}
     pct["position"] = {q: float(per_pos[i]) for i, q in enumerate(qs)}
     conv = {"n": ns, "rms": c_rms, "stderr": c_se, "rms_position": c_pos, "stderr_position": c_pse}
@@ -131,6 +145,21 @@ def _summarise(samples, status, pos_cols, percentiles, requirement_rms, threads=
 def _mc_options(percentiles, requirement_rms, tolerance_factor):
     """Validated Monte Carlo summary options: percentiles in [0, 100], a requirement
     (RMS, >= 0) or None, a tolerance factor >= 0."""
+    if (type(percentiles) is tuple and percentiles == _DEFAULT_PERCENTILES
+            and all(type(q) is float for q in percentiles)):
+        pcts = _DEFAULT_PERCENTILES  # the default (plain floats), already valid
+    else:
+        pcts = _percentiles(percentiles)
+    req = None if requirement_rms is None else V.real(requirement_rms, "requirement_rms", 0.0)
+    return pcts, req, V.real(tolerance_factor, "tolerance_factor", 0.0)
+
+
+#: The default percentiles of a Monte Carlo summary.
+_DEFAULT_PERCENTILES = (50.0, 95.0, 99.0)
+
+
+def _percentiles(percentiles):
+    """Percentiles validated: a sequence of numbers in [0, 100], as floats."""
     if isinstance(percentiles, (str, bytes)):
         raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
                          name="percentiles")
@@ -139,8 +168,7 @@ def _mc_options(percentiles, requirement_rms, tolerance_factor):
     except TypeError:  # not iterable
         raise InputError(f"percentiles must be a sequence of numbers in [0, 100], got {percentiles!r}",
                          name="percentiles") from None
-    req = None if requirement_rms is None else V.real(requirement_rms, "requirement_rms", 0.0)
-    return pcts, req, V.real(tolerance_factor, "tolerance_factor", 0.0)
+    return pcts
 
 
 def _seed(seed) -> int:
