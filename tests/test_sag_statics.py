@@ -273,6 +273,38 @@ def test_m8_certificate_for_feasibility_and_tension_distribution():
     assert np.all(td.iterations == 20)  # decided by the certificate
 
 
+def test_m8_certificate_after_the_accelerated_pass_and_the_stall_test():
+    # the cube's seeded poses (as above): where the accelerated fixed point of the operating
+    # point stalls (it cannot reach the tolerance within its budget at its observed rate,
+    # tested from iteration 120 on) or runs out, the certificate is tried once more on its
+    # last iterate before the under-relaxed pass. Rows it proves end INFEASIBLE with a NaN
+    # margin after those 120 iterations (they ended NOT_CONVERGED after 400 before): the
+    # oracle's sampled catenary curves cannot reach some wrench of the box there, and the
+    # straight cables are infeasible too. Rows it cannot prove run the relaxed pass, whose
+    # own stall test ends them NOT_CONVERGED (no number) before its 200 iterations.
+    robot = _cube8()
+    rng = np.random.default_rng(0)
+    P = np.c_[rng.uniform(-0.4, 0.4, (400, 3)), rng.uniform(-0.2, 0.2, (400, 3))]
+    lo = np.tile([-20.0, -20, -80, -2, -2, -2], (400, 1))
+    args = (robot._model, P, lo, -lo, np.full(8, 10.0), np.full(8, 1000.0), np.ones(6), "catenary", 1e-10, 200)
+    s, it, stt = _core.cable_capacity_margin_sag(*args, 1)
+    s2, it2, st2 = _core.cable_capacity_margin_sag(*args, 2)
+    assert np.array_equal(s.view(np.int64), s2.view(np.int64)) and np.array_equal(stt, st2) and np.array_equal(it, it2)
+    late = np.flatnonzero((stt == Status.INFEASIBLE) & np.isnan(s) & (it > 20))
+    assert len(late) >= 2 and np.all(it[late] == 120)
+    q = _q(robot)
+    for r in late:
+        assert ref.box_unreachable(robot.base, robot.platform, q, P[r], lo[r], -lo[r], 10.0, 1000.0), r
+    ss, sst = robot.capacity_margin(P[late], lo[0], -lo[0], threads=1, return_status=True)
+    assert np.all(sst == Status.INFEASIBLE)
+    nc = np.flatnonzero(stt == Status.NOT_CONVERGED)
+    assert len(nc) >= 1 and np.all(np.isnan(s[nc]))
+    # stalled in both passes: fewer than the 400 iterations of two full passes
+    assert np.all((it[nc] >= 120 + 40) & (it[nc] < 400))
+    # a finite number only at converged rows: OK rows s >= 0, INFEASIBLE rows s < 0
+    assert np.all(s[stt == Status.OK] >= 0) and np.all(s[(stt == Status.INFEASIBLE) & ~np.isnan(s)] < 0)
+
+
 # --- limits ----------------------------------------------------------------------------------
 
 

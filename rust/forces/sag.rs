@@ -545,18 +545,57 @@ fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
 #[allow(clippy::too_many_arguments)]
 fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, cert: Option<&[f64; 6]>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
     let cert = cert.filter(|_| cables == Cables::Catenary);
-    let first = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, None, cert);
-    if first.0.converged || first.0.certified || first.0.iterations < opt.max_iter as u32 {
+    // the stall test may end the accelerated pass early only where the relaxed pass does not
+    // depend on where it ended (the inextensible catenary; the elastic shapes warm-start
+    // their Newton from the last unstretched lengths)
+    let stall = if cables == Cables::Catenary { Some(STALL_ACCELERATED) } else { None };
+    let (first, exhausted) = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, None, cert, stall);
+    if first.0.converged || first.0.certified || !exhausted {
         return first;
+    }
+    let it0 = first.0.iterations;
+    if let Some(half) = cert {
+        // the accelerated pass ended without a fixed point (budget or stall): the
+        // certificate once more, on the directions of its last iterate (those of the
+        // straight start failed at CERT_AT and do not depend on the iterate)
+        if cert::certify(ws, w, half, flo, fhi, false) {
+            return (SagPoint { status: Status::Infeasible, converged: false, iterations: it0, consistency: f64::NAN, certified: true }, None, None);
+        }
     }
     // the accelerated / half-damped map oscillates where the fixed point is repelling
     // (an 8-cable pose near the feasibility boundary: a cable's tension swings through
     // zero from one iterate to the next); the same fixed point by an under-relaxed map
     // `H ← H + ω (g(H) − H)`, ω = 0.2, from the straight start again
-    let it0 = first.0.iterations;
-    let mut second = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, Some(RELAX), None);
+    let (mut second, _) = fixed_point_relaxed(model, ws, cables, step, w, flo, fhi, opt, Some(RELAX), None, Some(STALL_RELAXED));
     second.0.iterations += it0;
     second
+}
+
+/// Window (iterations) of the stall test of the fixed point.
+const STALL_WINDOW: usize = 20;
+
+/// First iteration of the stall test in the accelerated pass: 80 iterations into its
+/// half-damped phase (which starts after [`DAMP_AFTER`]); a pass of the test corpora
+/// plateaued for 60 of them (three windows) before it converged.
+const STALL_ACCELERATED: usize = 120;
+
+/// First iteration of the stall test in the relaxed pass (its first two windows).
+const STALL_RELAXED: usize = 40;
+
+/// Factor over the tolerance by which the extrapolated change must miss it for a stall.
+const STALL_SAFETY: f64 = 100.0;
+
+/// Stall test at the end of a window of [`STALL_WINDOW`] iterations (iteration `k`):
+/// `b` the smallest relative change of H in this window, `a` in the previous one. A stall
+/// when the change did not shrink (`b ≥ a`), or when shrinking by `b/a` per window for the
+/// remaining `max_iter − k` iterations still leaves it above `STALL_SAFETY · tol`: at its
+/// observed rate the pass cannot converge within its budget.
+fn stalls(a: f64, b: f64, k: usize, opt: &SagOptions) -> bool {
+    if !(b < a) {
+        return true;
+    }
+    let left = opt.max_iter.saturating_sub(k) as f64 / STALL_WINDOW as f64;
+    b * (b / a).powf(left) > STALL_SAFETY * opt.tol
 }
 
 /// Iterations without convergence after which the infeasibility certificate is tried.
@@ -567,8 +606,11 @@ const RELAX: f64 = 0.2;
 
 /// The fixed point from the straight start: Anderson-accelerated, then half-damped after
 /// [`DAMP_AFTER`] iterations (`relax` None), or under-relaxed by `relax` throughout.
+/// `stall`: end the pass early (from that iteration on, at the ends of the windows of
+/// [`STALL_WINDOW`] iterations) when [`stalls`] says it cannot converge within its budget. The flag returned: the pass ran out of
+/// iterations or stalled (not converged, not certified, no failed shape or step).
 #[allow(clippy::too_many_arguments)]
-fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, relax: Option<f64>, cert: Option<&[f64; 6]>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
+fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, relax: Option<f64>, cert: Option<&[f64; 6]>, stall: Option<usize>) -> ((SagPoint, Option<Feasibility>, Option<TdRow>), bool) {
     let m = ws.m();
     // straight start: tensions of the straight kernel, H = t s/|l|
     ws.jac.copy_from_slice(&ws.straight);
@@ -605,6 +647,10 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
     let mut gx = std::mem::take(&mut ws.aa.gx);
     let mut nx = std::mem::take(&mut ws.aa.nx);
     let mut shaped = true;
+    let mut failed = false;
+    let mut stalled = false;
+    // smallest relative change of H in the current / previous stall window
+    let (mut win, mut prev) = (f64::INFINITY, f64::INFINITY);
     for k in 1..=opt.max_iter {
         it = k as u32;
         if !shapes(model, ws, cables, flo, fhi) {
@@ -636,6 +682,7 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
             gx[i] = hn;
         }
         if bad {
+            failed = true;
             break;
         }
         if dh <= opt.tol * hmax {
@@ -648,12 +695,22 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
                 // not converged after CERT_AT iterations: try to prove that no admissible
                 // tensions exist (reads the current shapes only; on failure the fixed point
                 // goes on unchanged)
-                if cert::certify(ws, w, half, flo, fhi) {
+                if cert::certify(ws, w, half, flo, fhi, true) {
                     ws.aa.gx = gx;
                     ws.aa.nx = nx;
-                    return (SagPoint { status: Status::Infeasible, converged: false, iterations: it, consistency: f64::NAN, certified: true }, None, None);
+                    return ((SagPoint { status: Status::Infeasible, converged: false, iterations: it, consistency: f64::NAN, certified: true }, None, None), false);
                 }
             }
+        }
+        win = win.min(dh / hmax);
+        if k % STALL_WINDOW == 0 {
+            if stall.is_some_and(|from| k >= from.max(2 * STALL_WINDOW)) && k < opt.max_iter && stalls(prev, win, k, opt) {
+                // the shapes in `ws` are those of this iterate (H not yet updated)
+                stalled = true;
+                break;
+            }
+            prev = win;
+            win = f64::INFINITY;
         }
         if k <= DAMP_AFTER && relax.is_none() {
             // Anderson acceleration of H ← g(H) (the plain map contracts linearly)
@@ -668,14 +725,17 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
     ws.aa.gx = gx;
     ws.aa.nx = nx;
     if !shaped {
-        return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None);
+        return ((SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None), false);
     }
     if converged {
         // final shapes at the converged H, and the kernel on them
         if !shapes(model, ws, cables, flo, fhi) {
-            return (SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None);
+            return ((SagPoint { status: Status::NotConverged, converged: false, iterations: it, consistency: f64::NAN, certified: false }, None, None), false);
         }
         collapse(ws);
+        last = solve_step(ws, step, w, true);
+    } else if stalled {
+        // the kernel's full answer on the shapes of the last iterate (as at max_iter)
         last = solve_step(ws, step, w, true);
     }
     let mut cons = 0.0f64;
@@ -684,7 +744,7 @@ fn fixed_point_relaxed(model: &CableModel, ws: &mut SagWork, cables: Cables, ste
         cons = if d.is_nan() { f64::NAN } else { cons.max(d) };
     }
     let status = if converged { Status::Ok } else { Status::NotConverged };
-    (SagPoint { status, converged, iterations: it, consistency: cons, certified: false }, last.0, last.1)
+    ((SagPoint { status, converged, iterations: it, consistency: cons, certified: false }, last.0, last.1), !converged && !failed)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -1166,6 +1226,19 @@ mod tests {
     }
 
     #[test]
+    fn stall_test_extrapolates_the_observed_rate() {
+        let opt = SagOptions::default(); // tol 1e-10, 200 iterations
+        // no decrease (or no number): a stall
+        assert!(stalls(1e-3, 1e-3, 120, &opt) && stalls(1e-3, 2e-3, 120, &opt) && stalls(f64::NAN, 1e-3, 120, &opt));
+        // ten times smaller per window: 1e-5 · 0.1⁴ = 1e-9 ≤ 100 tol in the 4 windows left
+        assert!(!stalls(1e-4, 1e-5, 120, &opt));
+        // halving per window: 1e-3 · 0.5⁴ ≫ 100 tol, a stall; with 500 iterations the same
+        // rate gets there (1e-3 · 0.5¹⁹ ≈ 1.9e-9)
+        assert!(stalls(2e-3, 1e-3, 120, &opt));
+        assert!(!stalls(2e-3, 1e-3, 120, &SagOptions { tol: 1e-10, max_iter: 500 }));
+    }
+
+    #[test]
     fn bad_options_are_typed_errors() {
         let model = fast();
         let p = [0.0, 0.0, -150.0, 0.0, 0.0, 0.0];
@@ -1218,5 +1291,30 @@ mod cert_tests {
         el.ea = Some(vec![1e5; 8]);
         let e = run(Threads::Exactly(1), &el, Cables::Elastic);
         assert_eq!(&e.status[..2], &[Status::NotConverged.code(); 2]);
+    }
+
+    #[test]
+    fn certificate_after_a_stalled_accelerated_pass() {
+        // seeded cube poses (tests/test_sag_statics.py, rows 94, 370, 22 of its 400) whose
+        // accelerated fixed point neither converges nor is certified at CERT_AT: the first two
+        // stall at STALL_ACCELERATED and are certified there (they ran both passes to
+        // NOT_CONVERGED before; the oracle's sampled curves cannot reach the box there); the
+        // third is not certified, stalls in the relaxed pass too: NOT_CONVERGED early, NaN
+        let mut model = super::cert_tests::cube8();
+        model.g = 9.80665;
+        let poses = [
+            0.33107013413853037, -0.019082342424997567, 0.2910289928776679, -0.022714704934930163, -0.17781506867371122, -0.0718872305960856,
+            0.26444185322305236, -0.08225374323667173, 0.2923800608573901, -0.17381111807865246, 0.04699423859592047, 0.12579425793015875,
+            -0.24038764482542938, 0.35369048840519823, -0.10791186540413716, 0.01782969708872023, 0.06300104205990148, -0.054721510378983096,
+        ];
+        let wl = [-20.0, -20.0, -80.0, -2.0, -2.0, -2.0].repeat(3);
+        let wh: Vec<f64> = wl.iter().map(|v| -v).collect();
+        let run = |threads| sag_capacity_margin_batch(&model, &poses, &wl, &wh, &[10.0; 8], &[1000.0; 8], &[1.0; 6], Cables::Catenary, SagOptions::default(), threads).unwrap();
+        let (a, b) = (run(Threads::Exactly(1)), run(Threads::Exactly(2)));
+        assert_eq!(a.status, vec![Status::Infeasible.code(), Status::Infeasible.code(), Status::NotConverged.code()]);
+        assert_eq!(&a.iterations[..2], &[STALL_ACCELERATED as u32; 2]);
+        assert!(a.iterations[2] >= (STALL_ACCELERATED + STALL_RELAXED) as u32 && a.iterations[2] < 2 * SagOptions::default().max_iter as u32);
+        assert!(a.margin.iter().all(|v| v.is_nan()));
+        assert!(a.status == b.status && a.iterations == b.iterations);
     }
 }

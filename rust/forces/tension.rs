@@ -1190,7 +1190,31 @@ pub fn min_norm_tensions(jac: &[f64], m: usize, w: &[f64; 6], f: &mut [f64], ws:
 /// same order as [`Qr6::factor`] / [`Qr6::min_norm`]: bitwise the same tensions) when
 /// that path solves directly (R invertible, 1-norm condition estimate below
 /// `COND_DIRECT`); `false` (nothing written) otherwise: the caller takes the general path.
+/// On AVX2 the same code compiled for it (the same IEEE operations, no FMA: bitwise the
+/// same tensions).
 pub fn min_norm_direct<const K: usize>(jac: &[f64], w: &[f64; 6], x: &mut [f64]) -> bool {
+    #[cfg(target_arch = "x86_64")]
+    if crate::small::has_avx2() {
+        // SAFETY: AVX2 is supported (run-time detection)
+        return unsafe { min_norm_direct_avx2::<K>(jac, w, x) };
+    }
+    min_norm_direct_body::<K>(jac, w, x)
+}
+
+/// [`min_norm_direct_body`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn min_norm_direct_avx2<const K: usize>(jac: &[f64], w: &[f64; 6], x: &mut [f64]) -> bool {
+    min_norm_direct_body::<K>(jac, w, x)
+}
+
+/// The body of [`min_norm_direct`].
+#[inline(always)]
+fn min_norm_direct_body<const K: usize>(jac: &[f64], w: &[f64; 6], x: &mut [f64]) -> bool {
     if K < 6 || jac.len() < 6 * K || x.len() < K {
         return false;
     }

@@ -151,6 +151,8 @@ pub(super) struct Bb {
     upper: f64,
     /// Exact (no boxes to refine).
     fixed: bool,
+    /// The start's point lower bounds are not computed yet ([`Bb::start_lower`]).
+    pending: bool,
 }
 
 impl Bb {
@@ -159,6 +161,7 @@ impl Bb {
         self.lower = f64::NEG_INFINITY;
         self.upper = f64::NEG_INFINITY;
         self.fixed = false;
+        self.pending = false;
     }
 
     fn settle(&mut self) {
@@ -183,6 +186,22 @@ impl Bb {
         if let Some(u) = box_upper(c, a, b) {
             self.boxes.push([a, b, u]);
         }
+        // the point lower bounds only matter once the upper bounds fail to certify (most
+        // certified directions certify on the start's boxes): computed then, by
+        // `start_lower`; a single box is never pruned by them (its enclosure contains the
+        // values at its points), so `upper` is already final here
+        self.pending = true;
+        self.settle();
+    }
+
+    /// The start's lower bound: y·g at the geometric mean and the ends of the range where
+    /// certainly admissible (after [`Bb::start`]; nothing to do otherwise).
+    fn start_lower(&mut self, c: &Cable) {
+        if !self.pending {
+            return;
+        }
+        self.pending = false;
+        let (a, b) = (c.h_floor, c.fhi);
         self.lower = point_lower(c, (a * b).sqrt()).max(point_lower(c, b)).max(point_lower(c, a));
         self.settle();
     }
@@ -225,6 +244,9 @@ pub(super) struct CertWork {
     /// Linear (q = 0) cables: their exact upper bound (None: a catenary cable).
     linear: Vec<Option<f64>>,
     cand: Vec<([f64; 6], f64)>,
+    cur: Vec<([f64; 6], f64)>,
+    slo: Vec<f64>,
+    shi: Vec<f64>,
 }
 
 /// Interval `y·x`.
@@ -308,6 +330,7 @@ fn certify_direction(ws: &SagWork, cw: &mut CertWork, y: &[f64; 6], wref: &[f64;
         }
     }
     let mut budget = BUDGET;
+    let mut lowers = false;
     loop {
         let mut su = Interval::ZERO;
         let mut sl = 0.0f64;
@@ -325,6 +348,15 @@ fn certify_direction(ws: &SagWork, cw: &mut CertWork, y: &[f64; 6], wref: &[f64;
         if su.hi < target {
             return true;
         }
+        if !lowers {
+            // the uppers of the start do not certify: the lower bounds, then the sums again
+            lowers = true;
+            for i in 0..m {
+                let c = cw.cables[i];
+                cw.bbs[i].start_lower(&c);
+            }
+            continue;
+        }
         // the attained values already reach the target: y cannot certify
         if sl >= target || budget == 0 {
             return false;
@@ -341,10 +373,35 @@ fn certify_direction(ws: &SagWork, cw: &mut CertWork, y: &[f64; 6], wref: &[f64;
 /// Most violated facet directions of the linearised problem `{rowsᵀ t : lo ≤ t ≤ hi}`
 /// against the box `w_ref ± half` (hyperplane shifting): up to [`CANDIDATES`] unit
 /// normals with a positive violation, best first, appended to `cw.cand`.
+/// On AVX2 the same code compiled for it (the same IEEE operations, no FMA: bitwise the
+/// same candidates).
 #[allow(clippy::too_many_arguments)]
 fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
-    let rr: Vec<[f64; 6]> = (0..m).map(|i| std::array::from_fn(|k| rows[6 * i + k])).collect();
-    let row = |i: usize| -> [f64; 6] { rr[i] };
+    #[cfg(target_arch = "x86_64")]
+    if crate::small::has_avx2() {
+        // SAFETY: AVX2 is supported (run-time detection)
+        return unsafe { violated_facets_avx2(rows, m, lo, hi, wref, half, combos, cand) };
+    }
+    violated_facets_body(rows, m, lo, hi, wref, half, combos, cand)
+}
+
+/// [`violated_facets_body`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+#[allow(clippy::too_many_arguments)]
+unsafe fn violated_facets_avx2(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
+    violated_facets_body(rows, m, lo, hi, wref, half, combos, cand)
+}
+
+/// The body of [`violated_facets`].
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn violated_facets_body(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
+    let row = |i: usize| -> [f64; 6] { std::array::from_fn(|k| rows[6 * i + k]) };
     let dot = |a: &[f64; 6], b: &[f64; 6]| (0..6).map(|k| a[k] * b[k]).sum::<f64>();
     let mut prefix = [usize::MAX; 4];
     let mut qab = [[0.0f64; 6]; 2];
@@ -387,9 +444,10 @@ fn violated_facets(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 
 }
 
 /// Try to certify infeasibility at the current iterate of the fixed point: candidate
-/// directions from the violated facets of the straight start and of the current
-/// structure matrix, each checked by [`certify_direction`] on the catenary curves.
-pub(super) fn certify(ws: &mut SagWork, wref: &[f64; 6], half: &[f64; 6], flo: &[f64], fhi: &[f64]) -> bool {
+/// directions from the violated facets of the straight start (`straight`) and of the
+/// current structure matrix, each checked by [`certify_direction`] on the catenary curves
+/// (which depends on the pose and the direction only, not on the iterate).
+pub(super) fn certify(ws: &mut SagWork, wref: &[f64; 6], half: &[f64; 6], flo: &[f64], fhi: &[f64], straight: bool) -> bool {
     let m = ws.m();
     if ws.combos.is_empty() {
         // the facet combinations, made on the first attempt of this workspace only
@@ -397,16 +455,19 @@ pub(super) fn certify(ws: &mut SagWork, wref: &[f64; 6], half: &[f64; 6], flo: &
     }
     let mut cw = std::mem::take(&mut ws.cert);
     cw.cand.clear();
-    let mut cur = Vec::new();
-    {
-        let (slo, shi): (Vec<f64>, Vec<f64>) = (0..m).map(|i| {
+    cw.cur.clear();
+    if straight {
+        cw.slo.clear();
+        cw.shi.clear();
+        for i in 0..m {
             let l = flo[i].max(ws.t_floor[i]);
-            (l, fhi[i].max(l))
-        }).unzip();
-        violated_facets(&ws.straight, m, &slo, &shi, wref, half, &ws.combos, &mut cw.cand);
-        violated_facets(&ws.jac, m, &ws.lo, &ws.hi, wref, half, &ws.combos, &mut cur);
+            cw.slo.push(l);
+            cw.shi.push(fhi[i].max(l));
+        }
+        violated_facets(&ws.straight, m, &cw.slo, &cw.shi, wref, half, &ws.combos, &mut cw.cand);
     }
-    cw.cand.append(&mut cur);
+    violated_facets(&ws.jac, m, &ws.lo, &ws.hi, wref, half, &ws.combos, &mut cw.cur);
+    cw.cand.append(&mut cw.cur);
     cw.cand.sort_by(|a, b| b.1.total_cmp(&a.1));
     let mut ok = false;
     let n = cw.cand.len().min(2 * CANDIDATES);
