@@ -20,9 +20,10 @@
 //! straight-cable kernel (feasibility BVLS/direct, tension distribution, or the
 //! minimum-distance closed form for the capacity margin's operating point) is re-solved
 //! with them and `H ← t · H/T_p`. Stops when the relative change of H is ≤ `tol`;
-//! `max_iter` iterates without that: NOT_CONVERGED, unless the infeasibility certificate
-//! (`sag/cert.rs`, inextensible catenary, tried after `CERT_AT` (20) iterations) proves that
-//! no admissible tensions exist: INFEASIBLE. `Cables::Straight` never enters this
+//! `max_iter` iterates without that (or a stall, [`stalls`]): NOT_CONVERGED, unless the
+//! infeasibility certificate (`sag/cert.rs`, inextensible catenary, tried after `CERT_AT`
+//! (20) iterations and again where the accelerated pass ends without a fixed point) proves
+//! that no admissible tensions exist: INFEASIBLE. `Cables::Straight` never enters this
 //! module (the callers keep the straight kernels, bitwise unchanged).
 
 mod cert;
@@ -540,8 +541,9 @@ fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
 /// The fixed point of one pose (after [`setup`]); leaves the converged shapes in `ws`.
 ///
 /// `cert`: the half-widths of the wrench box about `w` for the infeasibility certificate
-/// (zeros: the wrench `w` itself), tried once after `CERT_AT` (20) iterations without
-/// convergence (inextensible catenary only); None: no certificate.
+/// (zeros: the wrench `w` itself), tried after `CERT_AT` (20) iterations without
+/// convergence and again where the accelerated pass ends without a fixed point (its budget
+/// or a stall), before the relaxed pass (inextensible catenary only); None: no certificate.
 #[allow(clippy::too_many_arguments)]
 fn fixed_point(model: &CableModel, ws: &mut SagWork, cables: Cables, step: Step<'_>, w: &[f64; 6], flo: &[f64], fhi: &[f64], opt: &SagOptions, cert: Option<&[f64; 6]>) -> (SagPoint, Option<Feasibility>, Option<TdRow>) {
     let cert = cert.filter(|_| cables == Cables::Catenary);
@@ -905,7 +907,8 @@ crate::row_outputs! {
     /// Outputs of [`sag_capacity_margin_into`]. Status as
     /// [`super::capacity_margin_into`], plus NOT_CONVERGED for the fixed point of the
     /// operating point (margin NaN), and INFEASIBLE with a NaN margin where that fixed
-    /// point had not converged after `CERT_AT` (20) iterations and the certificate of
+    /// point had not converged after `CERT_AT` (20) iterations (or at the end of its
+    /// accelerated pass) and the certificate of
     /// `cert.rs` proved that some wrench of the box has no admissible tensions (a finite
     /// negative margin is always the linearised margin of a converged operating point).
     pub struct SagCapOut / SagCapBatch () {

@@ -108,8 +108,9 @@ class SagForceFeasibility(ForceFeasibility):
     branch); plus ``horizontal`` (m,) H_i [N], ``tensions_base`` (m,) base-end tensions [N],
     ``iterations`` of the fixed point, ``consistency`` ``max |t − T_p(H)|`` [N] and
     ``cables``. ``status`` NOT_CONVERGED: the fixed point did not converge (``feasible``
-    False). INFEASIBLE with NaN tensions (inextensible catenary, finite ``f_max``): not
-    converged after 20 iterations and certified infeasible (``exact`` True): no admissible
+    False; a pass that stalls ends early, §3 there). INFEASIBLE with NaN tensions
+    (inextensible catenary, finite ``f_max``): not converged after 20 iterations, or at the
+    end of the accelerated pass, and certified infeasible (``exact`` True): no admissible
     tensions balance the wrench whatever the sag shapes (``sag_statics.md`` §6)."""
 
     horizontal: np.ndarray = None
@@ -365,8 +366,8 @@ def tension_distribution(robot, pose, wrench=None, method="auto", bounds=None, *
     horizontal tensions converge; ``tensions`` are the platform-end tensions (a
     :class:`SagTensionDistribution`, with ``horizontal`` and ``iterations``; status
     "not-converged" when the fixed point did not converge; "infeasible" with NaN tensions
-    when it had not converged after 20 iterations and the infeasibility certificate of
-    ``sag_statics.md`` §6 decided).
+    when it had not converged after 20 iterations (or at the end of the accelerated pass)
+    and the infeasibility certificate of ``sag_statics.md`` §6 decided).
     """
     kind = _cables(robot, cables)
     if not isinstance(method, str) or method not in _TD_METHODS:
@@ -476,9 +477,10 @@ def capacity_margin(robot, pose, w_lo, w_hi, bounds=None, *, weights=None, cable
     tensions of ``min ‖t − t_m‖`` with ``W(t)ᵀ t = (w_lo + w_hi)/2``, found by a fixed point
     on the horizontal tensions), and the margin is the hyperplane-shifting margin of that
     zonotope: a linearisation of the load-dependent wrench set about the operating load
-    (``docs/derivations/sag_statics.md``). NOT_CONVERGED: the fixed point did not converge.
-    INFEASIBLE with a NaN margin (inextensible catenary): the fixed point had not converged
-    after 20 iterations and the infeasibility certificate (§6 there) proved that some wrench
+    (``docs/derivations/sag_statics.md``). NOT_CONVERGED: the fixed point did not converge
+    (margin NaN; a pass that stalls, §3 there, ends early). INFEASIBLE with a NaN margin
+    (inextensible catenary): the fixed point had not converged after 20 iterations, or at
+    the end of its accelerated pass, and the infeasibility certificate (§6 there) proved that some wrench
     of the box is balanced by no admissible tensions, whatever the sag shapes: no margin
     value (there is no operating point to linearise about); a finite negative margin is the
     linearised margin of a converged operating point.
