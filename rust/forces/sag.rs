@@ -197,6 +197,9 @@ pub struct SagWork {
 struct Anderson {
     x: Vec<Vec<f64>>,
     g: Vec<Vec<f64>>,
+    /// Residuals `f_j = g(x_j) − x_j` and their max-norms.
+    f: Vec<Vec<f64>>,
+    fnorm: Vec<f64>,
     len: usize,
     /// Scratch of the fixed point: g(H) and the next iterate.
     gx: Vec<f64>,
@@ -208,7 +211,8 @@ const AA_DEPTH: usize = 2;
 
 impl Anderson {
     fn new(m: usize) -> Self {
-        Anderson { x: vec![vec![0.0; m]; AA_DEPTH + 1], g: vec![vec![0.0; m]; AA_DEPTH + 1], len: 0, gx: vec![0.0; m], nx: vec![0.0; m] }
+        let h = || vec![vec![0.0; m]; AA_DEPTH + 1];
+        Anderson { x: h(), g: h(), f: h(), fnorm: vec![0.0; AA_DEPTH + 1], len: 0, gx: vec![0.0; m], nx: vec![0.0; m] }
     }
 
     /// Push `(x, g(x))` and return in `out` the next iterate: Anderson's
@@ -217,15 +221,23 @@ impl Anderson {
     /// history restarts) or the small least-squares system is ill-conditioned.
     fn next(&mut self, x: &[f64], g: &[f64], out: &mut [f64]) {
         let m = x.len();
-        let fnorm = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |s, (g, x)| s.max((g - x).abs()));
-        if self.len > 0 && fnorm(g, x) > fnorm(&self.g[0], &self.x[0]) {
+        let fnorm = g.iter().zip(x).fold(0.0f64, |s, (g, x)| s.max((g - x).abs()));
+        if self.len > 0 && fnorm > self.fnorm[0] {
             self.len = 0;
         }
-        // shift the history, newest at 0
-        self.x.rotate_right(1);
-        self.g.rotate_right(1);
+        // shift the history, newest at 0 (a rotation by adjacent swaps)
+        for j in (1..=AA_DEPTH).rev() {
+            self.x.swap(j - 1, j);
+            self.g.swap(j - 1, j);
+            self.f.swap(j - 1, j);
+            self.fnorm.swap(j - 1, j);
+        }
         self.x[0].copy_from_slice(x);
         self.g[0].copy_from_slice(g);
+        for ((f, g), x) in self.f[0].iter_mut().zip(g).zip(x) {
+            *f = g - x;
+        }
+        self.fnorm[0] = fnorm;
         self.len = (self.len + 1).min(AA_DEPTH + 1);
         out.copy_from_slice(g);
         let n = self.len - 1;
@@ -233,15 +245,20 @@ impl Anderson {
             return;
         }
         // normal equations of min ‖f_0 − Σ_j γ_j (f_0 − f_j)‖ (n ≤ 2 unknowns)
-        let f = |j: usize, i: usize| self.g[j][i] - self.x[j][i];
-        let d = |j: usize, i: usize| f(0, i) - f(j, i);
+        // (the residuals as stored: the same differences `g − x` as computed afresh)
         let mut a = [[0.0f64; AA_DEPTH]; AA_DEPTH];
         let mut b = [0.0f64; AA_DEPTH];
+        let f = &self.f;
         for i in 0..m {
+            let f0 = f[0][i];
+            let mut d = [0.0f64; AA_DEPTH];
+            for (r, dr) in d.iter_mut().enumerate().take(n) {
+                *dr = f0 - f[r + 1][i];
+            }
             for r in 0..n {
-                b[r] += d(r + 1, i) * f(0, i);
+                b[r] += d[r] * f0;
                 for c in 0..n {
-                    a[r][c] += d(r + 1, i) * d(c + 1, i);
+                    a[r][c] += d[r] * d[c];
                 }
             }
         }
