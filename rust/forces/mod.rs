@@ -634,7 +634,7 @@ pub fn facet_normal(cols: [[f64; 6]; 5]) -> ([f64; 6], f64) {
 /// Orthonormal basis `(q_a, q_b)` of the orthogonal complement of four vectors of R⁶ and
 /// their 4-volume `Π |r_kk|`, from one Householder QR (`q_a, q_b` = the last two columns of
 /// Q). A zero-volume set gives a volume of 0 (the basis is then meaningless).
-#[inline]
+#[inline(always)]
 pub fn complement2(cols: [[f64; 6]; 4]) -> ([[f64; 6]; 2], f64) {
     let Some((vs, betas, vol)) = householder6(cols) else {
         return ([[f64::NAN; 6]; 2], 0.0);
