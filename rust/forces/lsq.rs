@@ -585,6 +585,28 @@ fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
+/// The largest of `key` (none of them NaN), as a tree of lane maxima over the keys
+/// padded with −∞ to 8 lanes (N ≤ 8), else by a scan.
+#[inline(always)]
+fn max_key<const N: usize>(key: &[f64; N]) -> f64 {
+    #[inline(always)]
+    fn mx(a: f64, b: f64) -> f64 {
+        if a > b {
+            a
+        } else {
+            b
+        }
+    }
+    if N <= 8 {
+        let p: [f64; 8] = std::array::from_fn(|j| if j < N { key[j] } else { f64::NEG_INFINITY });
+        let h: [f64; 4] = std::array::from_fn(|j| mx(p[j], p[j + 4]));
+        let g: [f64; 2] = std::array::from_fn(|j| mx(h[j], h[j + 2]));
+        mx(g[0], g[1])
+    } else {
+        key.iter().fold(f64::NEG_INFINITY, |b, &v| mx(v, b))
+    }
+}
+
 /// One outer pass of [`nnls_fixed_body`] at step `k` (as the constant `K`): the duals,
 /// the entering column (by decreasing dual, the first index of a tie first), its
 /// reflection on every column and the right-hand side, and the passive solution with it
@@ -610,18 +632,21 @@ fn outer_step<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut 
         }
     }
     let (t, vt, refl) = loop {
-        // the largest key, then the first index holding it (selects, no branches; none
-        // when every key is −∞)
-        let mut best = key[0];
-        let mut t = 0;
-        for (j, &v) in key.iter().enumerate().skip(1) {
-            let gt = v > best;
-            best = if gt { v } else { best };
-            t = if gt { j } else { t };
-        }
+        // the largest key, then the first index holding it (none when every key is −∞):
+        // no key is NaN, so the maximum does not depend on the order it is taken in (a
+        // tree of lane maxima), and the first index equal to it is the one the scan
+        // `if v > best` from index 0 keeps (±0 compare equal)
+        let best = max_key::<N>(&key);
         if best == f64::NEG_INFINITY {
             return None;
         }
+        let mut hit = 0u64;
+        for (j, &v) in key.iter().enumerate().take(64) {
+            hit |= ((v == best) as u64) << j;
+        }
+        // (the fixed sizes have N ≤ 8; a wider N would find its maximum past index 63
+        // by the scan)
+        let t = if hit != 0 { hit.trailing_zeros() as usize } else { key.iter().position(|&v| v == best).unwrap_or(0) };
         key[t] = f64::NEG_INFINITY;
         let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
         if let Some(refl) = enter_rows::<M, K>(k, &u, c) {
@@ -703,11 +728,144 @@ fn nnls_fixed_checked<const M: usize, const N: usize>(avx2: bool, a: &[f64], row
     nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
 }
 
+/// Whether `m × n` has a fixed-size kernel ([`nnls_rows_fixed`]).
+pub(crate) fn has_fixed_size(m: usize, n: usize) -> bool {
+    matches!((m, n), (6, 6) | (6, 7) | (6, 8))
+}
+
+/// [`nnls_row_major_finite`] on consecutive row-major problems of a size with a
+/// fixed-size kernel ([`has_fixed_size`]), in one call (the size and the CPU dispatch
+/// once, not per problem): `a` holds `m n` values per problem, `b` m, `x` n, `rnorm`
+/// and `status` one; `finish(info, x, rnorm)` gives each problem's status code (`None`:
+/// an entry is not finite). The same results as per problem, bitwise. False (nothing
+/// written) for another size or buffers of mismatched sizes.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn nnls_rows_fixed<F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(
+    avx2: bool,
+    a: &[f64],
+    m: usize,
+    n: usize,
+    b: &[f64],
+    x: &mut [f64],
+    rnorm: &mut [f64],
+    status: &mut [u8],
+    maxiter: Option<usize>,
+    tol: Option<f64>,
+    finish: F,
+) -> bool {
+    let rows = status.len();
+    let sized = Some(a.len()) == rows.checked_mul(m * n) && Some(b.len()) == rows.checked_mul(m) && Some(x.len()) == rows.checked_mul(n) && rnorm.len() == rows;
+    if !sized {
+        return false;
+    }
+    let args = RowsArgs { a, b, x, rnorm, status, maxiter, tol };
+    match (m, n) {
+        (6, 6) => rows_checked::<6, 6, F>(avx2, args, finish),
+        (6, 7) => rows_checked::<6, 7, F>(avx2, args, finish),
+        (6, 8) => rows_checked::<6, 8, F>(avx2, args, finish),
+        _ => return false,
+    }
+    true
+}
+
+/// The buffers and options of [`nnls_rows_fixed`].
+struct RowsArgs<'a> {
+    a: &'a [f64],
+    b: &'a [f64],
+    x: &'a mut [f64],
+    rnorm: &'a mut [f64],
+    status: &'a mut [u8],
+    maxiter: Option<usize>,
+    tol: Option<f64>,
+}
+
+/// [`rows_body`] on AVX2 when `avx2`.
+#[inline(always)]
+fn rows_checked<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(avx2: bool, args: RowsArgs<'_>, finish: F) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { rows_avx2::<M, N, F>(args, finish) };
+    }
+    let _ = avx2;
+    rows_base::<M, N, F>(args, finish)
+}
+
+/// [`rows_body`] compiled for AVX2 (as [`nnls_fixed_avx2`]).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn rows_avx2<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    rows_body::<M, N, F>(args, finish)
+}
+
+/// [`rows_body`] for the baseline target.
+#[inline(never)]
+fn rows_base<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    rows_body::<M, N, F>(args, finish)
+}
+
+/// [`nnls_fixed_body`] (row-major, checked) on every problem of `args`.
+#[inline(always)]
+fn rows_body<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    let RowsArgs { a, b, x, rnorm, status, maxiter, tol } = args;
+    let it = a.chunks_exact(M * N).zip(b.chunks_exact(M)).zip(x.chunks_exact_mut(N)).zip(rnorm.iter_mut()).zip(status.iter_mut());
+    for ((((ar, br), xr), rn), st) in it {
+        let info = nnls_fixed_body::<M, N>(ar, true, br, xr, maxiter, tol, true);
+        *st = finish(info, xr, rn);
+    }
+}
+
 /// [`nnls_fixed_checked`] without the check.
 #[cfg(test)]
 fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
     let info = nnls_fixed_checked::<M, N>(avx2, a, row_major, b, x, maxiter, tol, false);
     info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
+}
+
+/// The `M × N` matrix `a` (column-major, or row-major with `row_major`) into `q`, by rows.
+#[inline(always)]
+fn load_rows<const M: usize, const N: usize>(q: &mut [[f64; N]; M], a: &[f64], row_major: bool) {
+    if row_major {
+        for (i, row) in q.iter_mut().enumerate() {
+            row.copy_from_slice(&a[i * N..(i + 1) * N]);
+        }
+    } else {
+        for (i, row) in q.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[j * M + i];
+            }
+        }
+    }
+}
+
+/// Column j of the row-stored `q` times `fac[j]`, then (when `wide`) the columns whose
+/// exponent `e[j]` is beyond ±1000 by [`mul_pow2`] (as `scale_pow2_in_place`); the
+/// sums of squares of the columns after the multiplication (in the order of
+/// [`col_norms`]; not of the `wide` columns' final values).
+#[inline(always)]
+fn scale_rows<const M: usize, const N: usize>(q: &mut [[f64; N]; M], fac: &[f64; N], wide: bool, e: &[i64; N]) -> [f64; N] {
+    let mut s2 = [0.0f64; N];
+    for row in q.iter_mut() {
+        for j in 0..N {
+            row[j] *= fac[j];
+            s2[j] += row[j] * row[j];
+        }
+    }
+    if wide {
+        for j in 0..N {
+            let e = e[j] as i32;
+            if e != 0 && !(-1000..=1000).contains(&-e) {
+                for row in q.iter_mut() {
+                    row[j] = mul_pow2(row[j], -e);
+                }
+            }
+        }
+    }
+    s2
 }
 
 /// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
@@ -725,71 +883,65 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
     // the order of `scaled_norm`
     let mut q = [[0.0f64; N]; M];
-    if row_major {
-        for (i, row) in q.iter_mut().enumerate() {
-            row.copy_from_slice(&a[i * N..(i + 1) * N]);
-        }
-    } else {
-        for (i, row) in q.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = a[j * M + i];
-            }
+    load_rows::<M, N>(&mut q, a, row_major);
+    let mut s = [0.0f64; N];
+    for row in &q {
+        for j in 0..N {
+            s[j] += row[j] * row[j];
         }
     }
-    let mut cs = [0.0f64; N];
-    let mut csi = [0i32; N];
+    // every sum of squares in the range of `scaled_norm`'s plain path (the common case):
+    // the norms are normal numbers, their exponents in ±482, read off the bits lane by
+    // lane (as `pow2_exponent`); else column by column, as `scale_problem_layout`
+    let plain = s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290));
+    let mut csi = [0i64; N];
     let mut fac = [1.0f64; N];
     let mut wide = false;
-    let (n0, finite_a) = col_norms::<M, N>(&q);
-    for j in 0..N {
-        let e = pow2_exponent(n0[j]);
-        cs[j] = e as f64;
-        csi[j] = e;
-        // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
-        if e != 0 && (-1000..=1000).contains(&-e) {
-            fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
-        } else if e != 0 {
-            wide = true;
-        }
-    }
-    // scaled (for N > M with the sums of squares of the scaled columns on the way: fewer
-    // instructions there, more for N = M)
-    let mut s2 = [0.0f64; N];
-    for row in q.iter_mut() {
+    let finite_a;
+    if plain {
+        finite_a = true;
+        const ROUND: u64 = (1 << 52) - (std::f64::consts::SQRT_2.to_bits() & 0x000f_ffff_ffff_ffff);
         for j in 0..N {
-            row[j] *= fac[j];
-            if N > M {
-                s2[j] += row[j] * row[j];
+            let be = (s[j].sqrt().to_bits() + ROUND) >> 52;
+            csi[j] = be as i64 - 1023;
+            // 2^−e (1 for e = 0: x · 1 = x, as `scale_pow2_in_place` leaving it alone)
+            fac[j] = f64::from_bits((2046 - be) << 52);
+        }
+    } else {
+        let (n0, fin) = norms_from_sums::<M, N>(&q, s);
+        finite_a = fin;
+        for j in 0..N {
+            let e = pow2_exponent(n0[j]);
+            csi[j] = e as i64;
+            if e != 0 && (-1000..=1000).contains(&-e) {
+                fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
+            } else if e != 0 {
+                wide = true;
             }
         }
     }
-    if wide {
-        for j in 0..N {
-            let e = cs[j] as i32;
-            if e != 0 && !(-1000..=1000).contains(&-e) {
-                for row in q.iter_mut() {
-                    row[j] = mul_pow2(row[j], -e);
-                }
-            }
-        }
-    }
-    let (cn, _) = if wide || N <= M { col_norms::<M, N>(&q) } else { norms_from_sums::<M, N>(&q, s2) };
-    let sa = q;
+    // scaled, with the sums of squares of the scaled columns on the way (in the order of
+    // `col_norms`)
+    let s2 = scale_rows::<M, N>(&mut q, &fac, wide, &csi);
+    // with every sum in range, the scaled columns' norms are in [0.5, 2): their sums of
+    // squares are in range too
+    let cn = if plain { s2.map(f64::sqrt) } else if wide { col_norms::<M, N>(&q).0 } else { norms_from_sums::<M, N>(&q, s2).0 };
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
+    // b's sum of squares, in the order of `scaled_norm`
+    let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
     if check_finite {
         // a non-finite entry makes its column's (or b's) sum of squares non-finite; only
         // then (or on overflow) the entries themselves are looked at
-        let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
         if !(finite_a && sbb.is_finite()) && (any_non_finite(a) || any_non_finite(&sb)) {
             return None;
         }
     }
-    let eb = pow2_exponent(scaled_norm(&sb));
+    let eb = pow2_exponent(if sbb > 1e-290 && sbb < 1e290 { sbb.sqrt() } else { scaled_norm_slow(&sb) });
     scale_pow2_in_place(&mut sb, -eb);
     let maxiter = maxiter.unwrap_or(3 * N);
     // per-column dual thresholds of a user tolerance (fixed for the whole solve)
-    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
+    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, csi[j] as f64));
     // the default threshold is ≥ 0, and so is a user one scaled from `tol ≥ 0` (or NaN)
     let thr_nonneg = !tol.is_some_and(|t| t < 0.0);
     let mut passive = [false; N];
@@ -905,6 +1057,10 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let rs = if status == LsqStatus::Converged {
         scaled_norm(&c[k.min(M)..])
     } else {
+        // the scaled A again (as it was scaled above)
+        let mut sa = [[0.0f64; N]; M];
+        load_rows::<M, N>(&mut sa, a, row_major);
+        scale_rows::<M, N>(&mut sa, &fac, wide, &csi);
         let mut r = sb;
         for j in 0..N {
             if xs[j] != 0.0 {
@@ -921,13 +1077,13 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut xo = [0.0f64; N];
     let mut in_range = true;
     for j in 0..N {
-        let e = eb - csi[j];
+        let e = eb as i64 - csi[j];
         in_range &= (-1000..=1000).contains(&e);
         xo[j] = xs[j] * f64::from_bits(((e + 1023) as u64) << 52);
     }
     if !in_range {
         for j in 0..N {
-            xo[j] = unscale(xs[j], eb, cs[j]);
+            xo[j] = unscale(xs[j], eb, csi[j] as f64);
         }
     }
     for j in 0..N {

@@ -65,7 +65,7 @@ fn lsq_status(s: LsqStatus) -> Status {
 /// range (e.g. `min |1e-200 x − 1e200|`, whose exact solution 1e400 is not a double)
 /// is OUT_OF_BOUNDS, never OK with an infinite x.
 fn lsq_row_status(info: &LsqInfo, x: &[f64]) -> Status {
-    if !info.rnorm.is_finite() || x.iter().any(|v| !v.is_finite()) {
+    if !info.rnorm.is_finite() || any_non_finite(x) {
         Status::OutOfBounds
     } else {
         lsq_status(info.status)
@@ -78,15 +78,42 @@ fn lsq_row_status(info: &LsqInfo, x: &[f64]) -> Status {
 pub fn nnls_into(exec: &Exec<'_>, a: &[f64], b: &[f64], m: usize, n: usize, maxiter: Option<usize>, tol: Option<f64>, out: LsqOut<'_>, status: &mut [u8]) -> Result<Done> {
     let nb = check_batch(a, b, m, n)?;
     let input = (Flat::with_rows("A", a, nb, m * n)?, Flat::with_rows("b", b, nb, m)?);
+    if lsq::has_fixed_size(m, n) {
+        // the fixed-size kernels take a whole chunk of problems (one dispatch per chunk)
+        let avx2 = crate::small::has_avx2();
+        return batch::run_chunks(exec, &input, out, status, || (), |_, first, mut o, st| {
+            let rows = first..first + st.len();
+            let (ac, bc) = (a.get(rows.start * m * n..rows.end * m * n), b.get(rows.start * m..rows.end * m));
+            let done = match (ac, bc) {
+                (Some(ac), Some(bc)) => lsq::nnls_rows_fixed(avx2, ac, m, n, bc, o.x.values(), o.rnorm.values(), st, maxiter, tol, |info, x, rnorm| {
+                    nnls_row_finish(info, x, rnorm).code()
+                }),
+                _ => false,
+            };
+            if !done {
+                // (never: the buffers were checked) every row invalid rather than a panic
+                o.x.values().fill(f64::NAN);
+                o.rnorm.values().fill(f64::NAN);
+                st.fill(Status::InvalidInput.code());
+            }
+        });
+    }
     batch::run(exec, &input, out, status, LsqWork::default, |ws, (ar, br), mut o| {
-        let Some(info) = nnls_row_major_finite(ar, m, n, br, &mut o.x, maxiter, tol, ws) else {
-            o.x.fill(f64::NAN);
-            o.rnorm[0] = f64::NAN;
-            return Status::InvalidInput;
-        };
-        o.rnorm[0] = info.rnorm;
-        lsq_row_status(&info, &o.x)
+        nnls_row_finish(nnls_row_major_finite(ar, m, n, br, &mut o.x, maxiter, tol, ws), &mut o.x, &mut o.rnorm[0])
     })
+}
+
+/// One row of [`nnls_into`] from the solver's outcome (`None`: non-finite input, then NaN
+/// outputs and INVALID_INPUT): its residual norm and status.
+#[inline(always)]
+fn nnls_row_finish(info: Option<LsqInfo>, x: &mut [f64], rnorm: &mut f64) -> Status {
+    let Some(info) = info else {
+        x.fill(f64::NAN);
+        *rnorm = f64::NAN;
+        return Status::InvalidInput;
+    };
+    *rnorm = info.rnorm;
+    lsq_row_status(&info, x)
 }
 
 /// NNLS for `N` problems: `a` row-major `(N, m, n)`, `b` `(N, m)`.
