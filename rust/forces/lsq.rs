@@ -585,25 +585,45 @@ fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
-/// The largest of `key` (none of them NaN), as a tree of lane maxima over the keys
-/// padded with −∞ to 8 lanes (N ≤ 8), else by a scan.
+/// The first index of the largest of `key` (none of them NaN; ±0 compare equal), none
+/// when every key is −∞: the index the scan `if v > best` from index 0 keeps. On
+/// x86-64 with N ≤ 8: the maximum as a tree of lane maxima (no key is NaN, so it does
+/// not depend on the order it is taken in; it is one of the keys), then the first lane
+/// equal to it from the comparison mask.
 #[inline(always)]
-fn max_key<const N: usize>(key: &[f64; N]) -> f64 {
-    #[inline(always)]
-    fn mx(a: f64, b: f64) -> f64 {
-        if a > b {
-            a
-        } else {
-            b
+fn first_argmax<const N: usize>(key: &[f64; N]) -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    if N <= 8 {
+        use std::arch::x86_64::*;
+        let p: [f64; 8] = std::array::from_fn(|j| if j < N { key[j] } else { f64::NEG_INFINITY });
+        // SAFETY: SSE2 is part of the x86-64 baseline; the loads read p[0..8]
+        let (best, hit) = unsafe {
+            let pp = p.as_ptr();
+            let (a0, a1, a2, a3) = (_mm_loadu_pd(pp), _mm_loadu_pd(pp.add(2)), _mm_loadu_pd(pp.add(4)), _mm_loadu_pd(pp.add(6)));
+            let m = _mm_max_pd(_mm_max_pd(a0, a2), _mm_max_pd(a1, a3));
+            let m = _mm_max_pd(m, _mm_unpackhi_pd(m, m));
+            let b = _mm_unpacklo_pd(m, m);
+            let hit = _mm_movemask_pd(_mm_cmpeq_pd(a0, b))
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a1, b)) << 2)
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a2, b)) << 4)
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a3, b)) << 6);
+            (_mm_cvtsd_f64(b), hit as u32)
+        };
+        let t = (hit | (1 << 8)).trailing_zeros() as usize;
+        return if best == f64::NEG_INFINITY || t >= N { None } else { Some(t) };
+    }
+    let mut best = key[0];
+    let mut t = 0;
+    for (j, &v) in key.iter().enumerate().skip(1) {
+        if v > best {
+            best = v;
+            t = j;
         }
     }
-    if N <= 8 {
-        let p: [f64; 8] = std::array::from_fn(|j| if j < N { key[j] } else { f64::NEG_INFINITY });
-        let h: [f64; 4] = std::array::from_fn(|j| mx(p[j], p[j + 4]));
-        let g: [f64; 2] = std::array::from_fn(|j| mx(h[j], h[j + 2]));
-        mx(g[0], g[1])
+    if best == f64::NEG_INFINITY {
+        None
     } else {
-        key.iter().fold(f64::NEG_INFINITY, |b, &v| mx(v, b))
+        Some(t)
     }
 }
 
@@ -632,21 +652,8 @@ fn outer_step<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut 
         }
     }
     let (t, vt, refl) = loop {
-        // the largest key, then the first index holding it (none when every key is −∞):
-        // no key is NaN, so the maximum does not depend on the order it is taken in (a
-        // tree of lane maxima), and the first index equal to it is the one the scan
-        // `if v > best` from index 0 keeps (±0 compare equal)
-        let best = max_key::<N>(&key);
-        if best == f64::NEG_INFINITY {
-            return None;
-        }
-        let mut hit = 0u64;
-        for (j, &v) in key.iter().enumerate().take(64) {
-            hit |= ((v == best) as u64) << j;
-        }
-        // (the fixed sizes have N ≤ 8; a wider N would find its maximum past index 63
-        // by the scan)
-        let t = if hit != 0 { hit.trailing_zeros() as usize } else { key.iter().position(|&v| v == best).unwrap_or(0) };
+        // the largest key, then the first index holding it (none when every key is −∞)
+        let t = first_argmax::<N>(&key)?;
         key[t] = f64::NEG_INFINITY;
         let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
         if let Some(refl) = enter_rows::<M, K>(k, &u, c) {
@@ -957,12 +964,14 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut it = 0usize;
     let mut status = LsqStatus::Converged;
     let kmax = M.min(N);
-    for _outer in 0..(maxiter + N + 1) {
+    for outer in 0..(maxiter + N + 1) {
         if k >= kmax {
             break;
         }
         let td = {
-            let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
+            // x̃ = +0 in the first pass: every term cn_j |x̃_j| is +0 when the norms are
+            // finite, and the sum adds nothing to ‖b‖
+            let mag = if outer == 0 && finite_a { bn } else { bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>() };
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
         let thr = if tol.is_none() { [td; N] } else { tolc };
