@@ -1990,6 +1990,66 @@ mod tests {
     }
 
     #[test]
+    fn nnls_rows_fixed_is_the_per_problem_entry_bitwise() {
+        // the chunk entry of the batched NNLS (one size and CPU dispatch for many
+        // problems) against the per-problem entry, on both builds, with non-finite
+        // problems mixed in and the options of `fixed_size_cases` (caps, tolerances)
+        let mut ws = LsqWork::default();
+        let code = |info: Option<LsqInfo>| info.map_or(0u8, |i| 1 + 2 * i.iterations as u8 + (i.status == LsqStatus::MaxIter) as u8);
+        let (mut invalid, mut capped) = (0, 0);
+        for n in [6usize, 7, 8] {
+            let cases = fixed_size_cases(n, 600, 5 + n as u64);
+            let rows = cases.len();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (k, (ac, bc, _, _)) in cases.iter().enumerate() {
+                let mut rm: Vec<f64> = (0..6).flat_map(|i| (0..n).map(move |j| ac[j * 6 + i])).collect();
+                let mut bb = bc.clone();
+                if k % 97 == 5 {
+                    rm[k % (6 * n)] = f64::NAN;
+                }
+                if k % 101 == 7 {
+                    bb[k % 6] = f64::NEG_INFINITY;
+                }
+                a.extend(rm);
+                b.extend(bb);
+            }
+            assert!(!has_fixed_size(6, n + 3) && has_fixed_size(6, n));
+            for (maxiter, tol) in [(None, None), (Some(2), None), (None, Some(1e-3))] {
+                let mut want_x = vec![0.0; rows * n];
+                let mut want = Vec::new();
+                for r in 0..rows {
+                    let info = nnls_row_major_finite(&a[r * 6 * n..(r + 1) * 6 * n], 6, n, &b[r * 6..(r + 1) * 6], &mut want_x[r * n..(r + 1) * n], maxiter, tol, &mut ws);
+                    want.push((code(info), info.map(|i| i.rnorm.to_bits())));
+                }
+                invalid += want.iter().filter(|w| w.0 == 0).count();
+                capped += want.iter().filter(|w| w.0 > 0 && w.0 % 2 == 0).count();
+                for avx2 in [false, crate::small::has_avx2()] {
+                    let (mut x, mut rn, mut st) = (vec![0.0; rows * n], vec![0.0; rows], vec![9u8; rows]);
+                    let finish = |info: Option<LsqInfo>, _: &mut [f64], rnorm: &mut f64| {
+                        *rnorm = info.map_or(f64::NAN, |i| i.rnorm);
+                        code(info)
+                    };
+                    assert!(nnls_rows_fixed(avx2, &a, 6, n, &b, &mut x, &mut rn, &mut st, maxiter, tol, finish));
+                    for r in 0..rows {
+                        assert_eq!(st[r], want[r].0, "n {n} row {r} avx2 {avx2}");
+                        if let Some(bits) = want[r].1 {
+                            assert_eq!(rn[r].to_bits(), bits, "n {n} row {r} avx2 {avx2}");
+                            let xb = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                            assert_eq!(xb(&x[r * n..(r + 1) * n]), xb(&want_x[r * n..(r + 1) * n]), "n {n} row {r} avx2 {avx2}");
+                        }
+                    }
+                }
+                // another size, or buffers that do not match the row count: nothing done
+                let (mut x, mut rn, mut st) = (vec![0.0; rows * n], vec![0.0; rows], vec![9u8; rows]);
+                assert!(!nnls_rows_fixed(true, &a, 6, n + 3, &b, &mut x, &mut rn, &mut st, maxiter, tol, |_, _, _| 0));
+                assert!(!nnls_rows_fixed(true, &a[1..], 6, n, &b, &mut x, &mut rn, &mut st, maxiter, tol, |_, _, _| 0));
+                assert!(st.iter().all(|&s| s == 9));
+            }
+        }
+        assert!(invalid > 30 && capped > 100, "invalid {invalid}, capped {capped}");
+    }
+
+    #[test]
     fn nnls_rnorm_from_the_factorisation_is_the_residual_norm() {
         // a converged run reports ‖c[k..]‖ of the factorisation, a capped one the direct
         // norm: both must be ‖b − A x‖ of the returned x (computed here, in long form),

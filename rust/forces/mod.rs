@@ -2035,6 +2035,29 @@ mod tests {
     }
 
     #[test]
+    fn nnls_batch_fixed_sizes_serial_is_parallel_bitwise() {
+        // the fixed sizes run chunk by chunk: more than one chunk on two threads gives the
+        // serial answer bitwise, non-finite rows included
+        let mut s = 3u64;
+        let mut rnd = move || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 11) as f64) / ((1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        for n in [6usize, 7, 8] {
+            let rows = 3 * batch::CHUNK + 17;
+            let mut a: Vec<f64> = (0..rows * 6 * n).map(|_| rnd()).collect();
+            let b: Vec<f64> = (0..rows * 6).map(|_| rnd()).collect();
+            a[400 * 6 * n + 3] = f64::NAN;
+            let r1 = nnls_batch(&a, &b, 6, n, None, None, Threads::Exactly(1)).unwrap();
+            let r2 = nnls_batch(&a, &b, 6, n, None, None, Threads::Exactly(2)).unwrap();
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+            assert_eq!((bits(&r1.x), bits(&r1.rnorm), &r1.status), (bits(&r2.x), bits(&r2.rnorm), &r2.status), "{n}");
+            assert_eq!(r1.status[400], Status::InvalidInput.code());
+            assert!(r1.status.iter().filter(|&&c| c == Status::Ok.code()).count() == rows - 1, "{n}");
+        }
+    }
+
+    #[test]
     fn nnls_batch_non_finite_rows_are_invalid_and_huge_finite_ones_are_not() {
         // the fixed-size paths (6 × 6, 6 × 8) and the general one (3 × 2): a non-finite
         // entry anywhere in A or b → INVALID_INPUT with NaN outputs; entries whose squares
