@@ -889,8 +889,11 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let a = &a[..M * N];
     // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
     // the order of `scaled_norm`
-    let mut q = [[0.0f64; N]; M];
-    load_rows::<M, N>(&mut q, a, row_major);
+    let mut q: [[f64; N]; M] = if row_major {
+        std::array::from_fn(|i| std::array::from_fn(|j| a[i * N + j]))
+    } else {
+        std::array::from_fn(|i| std::array::from_fn(|j| a[j * M + i]))
+    };
     let mut s = [0.0f64; N];
     for row in &q {
         for j in 0..N {
