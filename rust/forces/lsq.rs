@@ -908,6 +908,10 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut fac = [1.0f64; N];
     let mut wide = false;
     let finite_a;
+    // scaled, with the sums of squares of the scaled columns on the way (in the order of
+    // `col_norms`), then their norms (each branch scales by itself: the lane loops of
+    // the common one stay full width)
+    let cn;
     if plain {
         finite_a = true;
         const ROUND: u64 = (1 << 52) - (std::f64::consts::SQRT_2.to_bits() & 0x000f_ffff_ffff_ffff);
@@ -917,6 +921,9 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
             // 2^−e (1 for e = 0: x · 1 = x, as `scale_pow2_in_place` leaving it alone)
             fac[j] = f64::from_bits((2046 - be) << 52);
         }
+        // with every sum in range, the scaled columns' norms are in [0.5, 2): their sums
+        // of squares are in range too
+        cn = scale_rows::<M, N>(&mut q, &fac, false, &csi).map(f64::sqrt);
     } else {
         let (n0, fin) = norms_from_sums::<M, N>(&q, s);
         finite_a = fin;
@@ -929,13 +936,9 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
                 wide = true;
             }
         }
+        let s2 = scale_rows::<M, N>(&mut q, &fac, wide, &csi);
+        cn = if wide { col_norms::<M, N>(&q).0 } else { norms_from_sums::<M, N>(&q, s2).0 };
     }
-    // scaled, with the sums of squares of the scaled columns on the way (in the order of
-    // `col_norms`)
-    let s2 = scale_rows::<M, N>(&mut q, &fac, wide, &csi);
-    // with every sum in range, the scaled columns' norms are in [0.5, 2): their sums of
-    // squares are in range too
-    let cn = if plain { s2.map(f64::sqrt) } else if wide { col_norms::<M, N>(&q).0 } else { norms_from_sums::<M, N>(&q, s2).0 };
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
     // b's sum of squares, in the order of `scaled_norm`
