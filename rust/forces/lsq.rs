@@ -585,6 +585,48 @@ fn norms_from_sums<const M: usize, const N: usize>(q: &[[f64; N]; M], s: [f64; N
     (nrm, s.iter().fold(true, |ok, &v| ok & v.is_finite()))
 }
 
+/// The first index of the largest of `key` (none of them NaN; ±0 compare equal), none
+/// when every key is −∞: the index the scan `if v > best` from index 0 keeps. On
+/// x86-64 with N ≤ 8: the maximum as a tree of lane maxima (no key is NaN, so it does
+/// not depend on the order it is taken in; it is one of the keys), then the first lane
+/// equal to it from the comparison mask.
+#[inline(always)]
+fn first_argmax<const N: usize>(key: &[f64; N]) -> Option<usize> {
+    #[cfg(target_arch = "x86_64")]
+    if N <= 8 {
+        use std::arch::x86_64::*;
+        let p: [f64; 8] = std::array::from_fn(|j| if j < N { key[j] } else { f64::NEG_INFINITY });
+        // SAFETY: SSE2 is part of the x86-64 baseline; the loads read p[0..8]
+        let (best, hit) = unsafe {
+            let pp = p.as_ptr();
+            let (a0, a1, a2, a3) = (_mm_loadu_pd(pp), _mm_loadu_pd(pp.add(2)), _mm_loadu_pd(pp.add(4)), _mm_loadu_pd(pp.add(6)));
+            let m = _mm_max_pd(_mm_max_pd(a0, a2), _mm_max_pd(a1, a3));
+            let m = _mm_max_pd(m, _mm_unpackhi_pd(m, m));
+            let b = _mm_unpacklo_pd(m, m);
+            let hit = _mm_movemask_pd(_mm_cmpeq_pd(a0, b))
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a1, b)) << 2)
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a2, b)) << 4)
+                | (_mm_movemask_pd(_mm_cmpeq_pd(a3, b)) << 6);
+            (_mm_cvtsd_f64(b), hit as u32)
+        };
+        let t = (hit | (1 << 8)).trailing_zeros() as usize;
+        return if best == f64::NEG_INFINITY || t >= N { None } else { Some(t) };
+    }
+    let mut best = key[0];
+    let mut t = 0;
+    for (j, &v) in key.iter().enumerate().skip(1) {
+        if v > best {
+            best = v;
+            t = j;
+        }
+    }
+    if best == f64::NEG_INFINITY {
+        None
+    } else {
+        Some(t)
+    }
+}
+
 /// One outer pass of [`nnls_fixed_body`] at step `k` (as the constant `K`): the duals,
 /// the entering column (by decreasing dual, the first index of a tie first), its
 /// reflection on every column and the right-hand side, and the passive solution with it
@@ -610,18 +652,8 @@ fn outer_step<const M: usize, const N: usize, const K: usize>(k: usize, q: &mut 
         }
     }
     let (t, vt, refl) = loop {
-        // the largest key, then the first index holding it (selects, no branches; none
-        // when every key is −∞)
-        let mut best = key[0];
-        let mut t = 0;
-        for (j, &v) in key.iter().enumerate().skip(1) {
-            let gt = v > best;
-            best = if gt { v } else { best };
-            t = if gt { j } else { t };
-        }
-        if best == f64::NEG_INFINITY {
-            return None;
-        }
+        // the largest key, then the first index holding it (none when every key is −∞)
+        let t = first_argmax::<N>(&key)?;
         key[t] = f64::NEG_INFINITY;
         let u: [f64; M] = std::array::from_fn(|i| q[i][t]);
         if let Some(refl) = enter_rows::<M, K>(k, &u, c) {
@@ -703,11 +735,144 @@ fn nnls_fixed_checked<const M: usize, const N: usize>(avx2: bool, a: &[f64], row
     nnls_fixed_base::<M, N>(a, row_major, b, x, maxiter, tol, check_finite)
 }
 
+/// Whether `m × n` has a fixed-size kernel ([`nnls_rows_fixed`]).
+pub(crate) fn has_fixed_size(m: usize, n: usize) -> bool {
+    matches!((m, n), (6, 6) | (6, 7) | (6, 8))
+}
+
+/// [`nnls_row_major_finite`] on consecutive row-major problems of a size with a
+/// fixed-size kernel ([`has_fixed_size`]), in one call (the size and the CPU dispatch
+/// once, not per problem): `a` holds `m n` values per problem, `b` m, `x` n, `rnorm`
+/// and `status` one; `finish(info, x, rnorm)` gives each problem's status code (`None`:
+/// an entry is not finite). The same results as per problem, bitwise. False (nothing
+/// written) for another size or buffers of mismatched sizes.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn nnls_rows_fixed<F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(
+    avx2: bool,
+    a: &[f64],
+    m: usize,
+    n: usize,
+    b: &[f64],
+    x: &mut [f64],
+    rnorm: &mut [f64],
+    status: &mut [u8],
+    maxiter: Option<usize>,
+    tol: Option<f64>,
+    finish: F,
+) -> bool {
+    let rows = status.len();
+    let sized = Some(a.len()) == rows.checked_mul(m * n) && Some(b.len()) == rows.checked_mul(m) && Some(x.len()) == rows.checked_mul(n) && rnorm.len() == rows;
+    if !sized {
+        return false;
+    }
+    let args = RowsArgs { a, b, x, rnorm, status, maxiter, tol };
+    match (m, n) {
+        (6, 6) => rows_checked::<6, 6, F>(avx2, args, finish),
+        (6, 7) => rows_checked::<6, 7, F>(avx2, args, finish),
+        (6, 8) => rows_checked::<6, 8, F>(avx2, args, finish),
+        _ => return false,
+    }
+    true
+}
+
+/// The buffers and options of [`nnls_rows_fixed`].
+struct RowsArgs<'a> {
+    a: &'a [f64],
+    b: &'a [f64],
+    x: &'a mut [f64],
+    rnorm: &'a mut [f64],
+    status: &'a mut [u8],
+    maxiter: Option<usize>,
+    tol: Option<f64>,
+}
+
+/// [`rows_body`] on AVX2 when `avx2`.
+#[inline(always)]
+fn rows_checked<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(avx2: bool, args: RowsArgs<'_>, finish: F) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is the run-time detection result
+        return unsafe { rows_avx2::<M, N, F>(args, finish) };
+    }
+    let _ = avx2;
+    rows_base::<M, N, F>(args, finish)
+}
+
+/// [`rows_body`] compiled for AVX2 (as [`nnls_fixed_avx2`]).
+///
+/// # Safety
+/// The CPU must support AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline(never)]
+unsafe fn rows_avx2<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    rows_body::<M, N, F>(args, finish)
+}
+
+/// [`rows_body`] for the baseline target.
+#[inline(never)]
+fn rows_base<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    rows_body::<M, N, F>(args, finish)
+}
+
+/// [`nnls_fixed_body`] (row-major, checked) on every problem of `args`.
+#[inline(always)]
+fn rows_body<const M: usize, const N: usize, F: Fn(Option<LsqInfo>, &mut [f64], &mut f64) -> u8>(args: RowsArgs<'_>, finish: F) {
+    let RowsArgs { a, b, x, rnorm, status, maxiter, tol } = args;
+    let it = a.chunks_exact(M * N).zip(b.chunks_exact(M)).zip(x.chunks_exact_mut(N)).zip(rnorm.iter_mut()).zip(status.iter_mut());
+    for ((((ar, br), xr), rn), st) in it {
+        let info = nnls_fixed_body::<M, N>(ar, true, br, xr, maxiter, tol, true);
+        *st = finish(info, xr, rn);
+    }
+}
+
 /// [`nnls_fixed_checked`] without the check.
 #[cfg(test)]
 fn nnls_fixed<const M: usize, const N: usize>(avx2: bool, a: &[f64], row_major: bool, b: &[f64], x: &mut [f64], maxiter: Option<usize>, tol: Option<f64>) -> LsqInfo {
     let info = nnls_fixed_checked::<M, N>(avx2, a, row_major, b, x, maxiter, tol, false);
     info.unwrap_or(LsqInfo { rnorm: f64::NAN, iterations: 0, status: LsqStatus::Converged })
+}
+
+/// The `M × N` matrix `a` (column-major, or row-major with `row_major`) into `q`, by rows.
+#[inline(always)]
+fn load_rows<const M: usize, const N: usize>(q: &mut [[f64; N]; M], a: &[f64], row_major: bool) {
+    if row_major {
+        for (i, row) in q.iter_mut().enumerate() {
+            row.copy_from_slice(&a[i * N..(i + 1) * N]);
+        }
+    } else {
+        for (i, row) in q.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                *v = a[j * M + i];
+            }
+        }
+    }
+}
+
+/// Column j of the row-stored `q` times `fac[j]`, then (when `wide`) the columns whose
+/// exponent `e[j]` is beyond ±1000 by [`mul_pow2`] (as `scale_pow2_in_place`); the
+/// sums of squares of the columns after the multiplication (in the order of
+/// [`col_norms`]; not of the `wide` columns' final values).
+#[inline(always)]
+fn scale_rows<const M: usize, const N: usize>(q: &mut [[f64; N]; M], fac: &[f64; N], wide: bool, e: &[i64; N]) -> [f64; N] {
+    let mut s2 = [0.0f64; N];
+    for row in q.iter_mut() {
+        for j in 0..N {
+            row[j] *= fac[j];
+            s2[j] += row[j] * row[j];
+        }
+    }
+    if wide {
+        for j in 0..N {
+            let e = e[j] as i32;
+            if e != 0 && !(-1000..=1000).contains(&-e) {
+                for row in q.iter_mut() {
+                    row[j] = mul_pow2(row[j], -e);
+                }
+            }
+        }
+    }
+    s2
 }
 
 /// [`nnls_core`] for a constant size `M × N` on the stack: the same operations in the
@@ -724,72 +889,72 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let a = &a[..M * N];
     // scaling (as `scale_problem_layout`): the columns' sums of squares lane by lane, in
     // the order of `scaled_norm`
-    let mut q = [[0.0f64; N]; M];
-    if row_major {
-        for (i, row) in q.iter_mut().enumerate() {
-            row.copy_from_slice(&a[i * N..(i + 1) * N]);
-        }
+    let mut q: [[f64; N]; M] = if row_major {
+        std::array::from_fn(|i| std::array::from_fn(|j| a[i * N + j]))
     } else {
-        for (i, row) in q.iter_mut().enumerate() {
-            for (j, v) in row.iter_mut().enumerate() {
-                *v = a[j * M + i];
-            }
+        std::array::from_fn(|i| std::array::from_fn(|j| a[j * M + i]))
+    };
+    let mut s = [0.0f64; N];
+    for row in &q {
+        for j in 0..N {
+            s[j] += row[j] * row[j];
         }
     }
-    let mut cs = [0.0f64; N];
-    let mut csi = [0i32; N];
+    // every sum of squares in the range of `scaled_norm`'s plain path (the common case):
+    // the norms are normal numbers, their exponents in ±482, read off the bits lane by
+    // lane (as `pow2_exponent`); else column by column, as `scale_problem_layout`
+    let plain = s.iter().fold(true, |ok, &v| ok & (v > 1e-290) & (v < 1e290));
+    let mut csi = [0i64; N];
     let mut fac = [1.0f64; N];
     let mut wide = false;
-    let (n0, finite_a) = col_norms::<M, N>(&q);
-    for j in 0..N {
-        let e = pow2_exponent(n0[j]);
-        cs[j] = e as f64;
-        csi[j] = e;
-        // x · 1 = x: a column with e = 0 is left as it is (as `scale_pow2_in_place`)
-        if e != 0 && (-1000..=1000).contains(&-e) {
-            fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
-        } else if e != 0 {
-            wide = true;
-        }
-    }
-    // scaled (for N > M with the sums of squares of the scaled columns on the way: fewer
-    // instructions there, more for N = M)
-    let mut s2 = [0.0f64; N];
-    for row in q.iter_mut() {
+    let finite_a;
+    // scaled, with the sums of squares of the scaled columns on the way (in the order of
+    // `col_norms`), then their norms (each branch scales by itself: the lane loops of
+    // the common one stay full width)
+    let cn;
+    if plain {
+        finite_a = true;
+        const ROUND: u64 = (1 << 52) - (std::f64::consts::SQRT_2.to_bits() & 0x000f_ffff_ffff_ffff);
         for j in 0..N {
-            row[j] *= fac[j];
-            if N > M {
-                s2[j] += row[j] * row[j];
+            let be = (s[j].sqrt().to_bits() + ROUND) >> 52;
+            csi[j] = be as i64 - 1023;
+            // 2^−e (1 for e = 0: x · 1 = x, as `scale_pow2_in_place` leaving it alone)
+            fac[j] = f64::from_bits((2046 - be) << 52);
+        }
+        // with every sum in range, the scaled columns' norms are in [0.5, 2): their sums
+        // of squares are in range too
+        cn = scale_rows::<M, N>(&mut q, &fac, false, &csi).map(f64::sqrt);
+    } else {
+        let (n0, fin) = norms_from_sums::<M, N>(&q, s);
+        finite_a = fin;
+        for j in 0..N {
+            let e = pow2_exponent(n0[j]);
+            csi[j] = e as i64;
+            if e != 0 && (-1000..=1000).contains(&-e) {
+                fac[j] = f64::from_bits(((-e + 1023) as u64) << 52);
+            } else if e != 0 {
+                wide = true;
             }
         }
+        let s2 = scale_rows::<M, N>(&mut q, &fac, wide, &csi);
+        cn = if wide { col_norms::<M, N>(&q).0 } else { norms_from_sums::<M, N>(&q, s2).0 };
     }
-    if wide {
-        for j in 0..N {
-            let e = cs[j] as i32;
-            if e != 0 && !(-1000..=1000).contains(&-e) {
-                for row in q.iter_mut() {
-                    row[j] = mul_pow2(row[j], -e);
-                }
-            }
-        }
-    }
-    let (cn, _) = if wide || N <= M { col_norms::<M, N>(&q) } else { norms_from_sums::<M, N>(&q, s2) };
-    let sa = q;
     let mut sb = [0.0f64; M];
     sb.copy_from_slice(&b[..M]);
+    // b's sum of squares, in the order of `scaled_norm`
+    let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
     if check_finite {
         // a non-finite entry makes its column's (or b's) sum of squares non-finite; only
         // then (or on overflow) the entries themselves are looked at
-        let sbb = sb.iter().fold(0.0f64, |s, &v| s + v * v);
         if !(finite_a && sbb.is_finite()) && (any_non_finite(a) || any_non_finite(&sb)) {
             return None;
         }
     }
-    let eb = pow2_exponent(scaled_norm(&sb));
+    let eb = pow2_exponent(if sbb > 1e-290 && sbb < 1e290 { sbb.sqrt() } else { scaled_norm_slow(&sb) });
     scale_pow2_in_place(&mut sb, -eb);
     let maxiter = maxiter.unwrap_or(3 * N);
     // per-column dual thresholds of a user tolerance (fixed for the whole solve)
-    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, cs[j]));
+    let tolc: [f64; N] = std::array::from_fn(|j| col_tol(tol, 0.0, eb, csi[j] as f64));
     // the default threshold is ≥ 0, and so is a user one scaled from `tol ≥ 0` (or NaN)
     let thr_nonneg = !tol.is_some_and(|t| t < 0.0);
     let mut passive = [false; N];
@@ -805,12 +970,14 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut it = 0usize;
     let mut status = LsqStatus::Converged;
     let kmax = M.min(N);
-    for _outer in 0..(maxiter + N + 1) {
+    for outer in 0..(maxiter + N + 1) {
         if k >= kmax {
             break;
         }
         let td = {
-            let mag = bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>();
+            // x̃ = +0 in the first pass: every term cn_j |x̃_j| is +0 when the norms are
+            // finite, and the sum adds nothing to ‖b‖
+            let mag = if outer == 0 && finite_a { bn } else { bn + (0..N).map(|j| cn[j] * xs[j].abs()).sum::<f64>() };
             10.0 * (M.max(N) as f64) * EPS * amax * mag
         };
         let thr = if tol.is_none() { [td; N] } else { tolc };
@@ -905,6 +1072,10 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let rs = if status == LsqStatus::Converged {
         scaled_norm(&c[k.min(M)..])
     } else {
+        // the scaled A again (as it was scaled above)
+        let mut sa = [[0.0f64; N]; M];
+        load_rows::<M, N>(&mut sa, a, row_major);
+        scale_rows::<M, N>(&mut sa, &fac, wide, &csi);
         let mut r = sb;
         for j in 0..N {
             if xs[j] != 0.0 {
@@ -921,13 +1092,13 @@ fn nnls_fixed_body<const M: usize, const N: usize>(a: &[f64], row_major: bool, b
     let mut xo = [0.0f64; N];
     let mut in_range = true;
     for j in 0..N {
-        let e = eb - csi[j];
+        let e = eb as i64 - csi[j];
         in_range &= (-1000..=1000).contains(&e);
         xo[j] = xs[j] * f64::from_bits(((e + 1023) as u64) << 52);
     }
     if !in_range {
         for j in 0..N {
-            xo[j] = unscale(xs[j], eb, cs[j]);
+            xo[j] = unscale(xs[j], eb, csi[j] as f64);
         }
     }
     for j in 0..N {
@@ -1822,6 +1993,66 @@ mod tests {
             }
         }
         assert!(caps > 100 && leaving > 100, "caps {caps}, leaving {leaving}");
+    }
+
+    #[test]
+    fn nnls_rows_fixed_is_the_per_problem_entry_bitwise() {
+        // the chunk entry of the batched NNLS (one size and CPU dispatch for many
+        // problems) against the per-problem entry, on both builds, with non-finite
+        // problems mixed in and the options of `fixed_size_cases` (caps, tolerances)
+        let mut ws = LsqWork::default();
+        let code = |info: Option<LsqInfo>| info.map_or(0u8, |i| 1 + 2 * i.iterations as u8 + (i.status == LsqStatus::MaxIter) as u8);
+        let (mut invalid, mut capped) = (0, 0);
+        for n in [6usize, 7, 8] {
+            let cases = fixed_size_cases(n, 600, 5 + n as u64);
+            let rows = cases.len();
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            for (k, (ac, bc, _, _)) in cases.iter().enumerate() {
+                let mut rm: Vec<f64> = (0..6).flat_map(|i| (0..n).map(move |j| ac[j * 6 + i])).collect();
+                let mut bb = bc.clone();
+                if k % 97 == 5 {
+                    rm[k % (6 * n)] = f64::NAN;
+                }
+                if k % 101 == 7 {
+                    bb[k % 6] = f64::NEG_INFINITY;
+                }
+                a.extend(rm);
+                b.extend(bb);
+            }
+            assert!(!has_fixed_size(6, n + 3) && has_fixed_size(6, n));
+            for (maxiter, tol) in [(None, None), (Some(2), None), (None, Some(1e-3))] {
+                let mut want_x = vec![0.0; rows * n];
+                let mut want = Vec::new();
+                for r in 0..rows {
+                    let info = nnls_row_major_finite(&a[r * 6 * n..(r + 1) * 6 * n], 6, n, &b[r * 6..(r + 1) * 6], &mut want_x[r * n..(r + 1) * n], maxiter, tol, &mut ws);
+                    want.push((code(info), info.map(|i| i.rnorm.to_bits())));
+                }
+                invalid += want.iter().filter(|w| w.0 == 0).count();
+                capped += want.iter().filter(|w| w.0 > 0 && w.0 % 2 == 0).count();
+                for avx2 in [false, crate::small::has_avx2()] {
+                    let (mut x, mut rn, mut st) = (vec![0.0; rows * n], vec![0.0; rows], vec![9u8; rows]);
+                    let finish = |info: Option<LsqInfo>, _: &mut [f64], rnorm: &mut f64| {
+                        *rnorm = info.map_or(f64::NAN, |i| i.rnorm);
+                        code(info)
+                    };
+                    assert!(nnls_rows_fixed(avx2, &a, 6, n, &b, &mut x, &mut rn, &mut st, maxiter, tol, finish));
+                    for r in 0..rows {
+                        assert_eq!(st[r], want[r].0, "n {n} row {r} avx2 {avx2}");
+                        if let Some(bits) = want[r].1 {
+                            assert_eq!(rn[r].to_bits(), bits, "n {n} row {r} avx2 {avx2}");
+                            let xb = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<u64>>();
+                            assert_eq!(xb(&x[r * n..(r + 1) * n]), xb(&want_x[r * n..(r + 1) * n]), "n {n} row {r} avx2 {avx2}");
+                        }
+                    }
+                }
+                // another size, or buffers that do not match the row count: nothing done
+                let (mut x, mut rn, mut st) = (vec![0.0; rows * n], vec![0.0; rows], vec![9u8; rows]);
+                assert!(!nnls_rows_fixed(true, &a, 6, n + 3, &b, &mut x, &mut rn, &mut st, maxiter, tol, |_, _, _| 0));
+                assert!(!nnls_rows_fixed(true, &a[1..], 6, n, &b, &mut x, &mut rn, &mut st, maxiter, tol, |_, _, _| 0));
+                assert!(st.iter().all(|&s| s == 9));
+            }
+        }
+        assert!(invalid > 30 && capped > 100, "invalid {invalid}, capped {capped}");
     }
 
     #[test]
