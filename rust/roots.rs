@@ -1320,7 +1320,8 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
             let mut k = 0;
             while k + 3 < cnt {
                 let ix = [list[k], list[k + 1], list[k + 2], list[k + 3]];
-                let ys = ix.map(pt);
+                // (element by element: `ix.map(pt)` stays an out-of-line call here)
+                let ys = [pt(ix[0]), pt(ix[1]), pt(ix[2]), pt(ix[3])];
                 let hs = horner_c4(poly, ap, ys, avx);
                 for l in 0..4 {
                     ratios[ix[l]] = ratio_from(nf, z[ix[l]], ys[l], big, hs[l]);
