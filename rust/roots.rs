@@ -1316,12 +1316,21 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
         }
         for (list, cnt, big) in [(&lo, nlo, false), (&hi, nhi, true)] {
             let (poly, ap) = if big { (rev, &arev[..=n]) } else { (c, &ac[..=n]) };
-            let pt = |i: usize| if big { cinv(z[i]) } else { z[i] };
+            // the evaluation point: z, or 1/z on the reversed polynomial (a function forced
+            // inline: as a closure it stayed an out-of-line call in the AVX iteration)
+            #[inline(always)]
+            fn point(w: C, big: bool) -> C {
+                if big {
+                    cinv(w)
+                } else {
+                    w
+                }
+            }
             let mut k = 0;
             while k + 3 < cnt {
                 let ix = [list[k], list[k + 1], list[k + 2], list[k + 3]];
                 // (element by element: `ix.map(pt)` stays an out-of-line call here)
-                let ys = [pt(ix[0]), pt(ix[1]), pt(ix[2]), pt(ix[3])];
+                let ys = [point(z[ix[0]], big), point(z[ix[1]], big), point(z[ix[2]], big), point(z[ix[3]], big)];
                 let hs = horner_c4(poly, ap, ys, avx);
                 for l in 0..4 {
                     ratios[ix[l]] = ratio_from(nf, z[ix[l]], ys[l], big, hs[l]);
@@ -1330,7 +1339,7 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
             }
             while k + 1 < cnt {
                 let (a, b) = (list[k], list[k + 1]);
-                let (ya, yb) = (pt(a), pt(b));
+                let (ya, yb) = (point(z[a], big), point(z[b], big));
                 let (ha, hb) = horner_c2(poly, ap, ya, yb);
                 ratios[a] = ratio_from(nf, z[a], ya, big, ha);
                 ratios[b] = ratio_from(nf, z[b], yb, big, hb);
@@ -1338,7 +1347,7 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
             }
             if k < cnt {
                 let a = list[k];
-                let ya = pt(a);
+                let ya = point(z[a], big);
                 ratios[a] = ratio_from(nf, z[a], ya, big, horner_c(poly, ya));
             }
         }
