@@ -1030,11 +1030,13 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     if n + zeros > MAX_DEGREE {
         return Err(Error::Invalid(format!("roots: degree {} exceeds the maximum {}", n + zeros, MAX_DEGREE)));
     }
-    let mut z: Vec<C> = Vec::with_capacity(n + zeros);
-    let mut flags: Vec<u8> = Vec::with_capacity(n + zeros);
+    // roots and flags on the stack (n + zeros ≤ MAX_DEGREE checked above), sorted there,
+    // then one copy into the result vectors
+    let mut z = [C::new(0.0, 0.0); MAX_DEGREE];
+    let mut flags = [FLAG_OK; MAX_DEGREE];
+    let total = (n + zeros).min(MAX_DEGREE);
     if n == 1 {
-        z.push(C::new(-c[1] / c[0], 0.0));
-        flags.push(FLAG_OK);
+        z[0] = C::new(-c[1] / c[0], 0.0);
     } else if n >= 2 {
         let (cn, e_rho, exact) = scale_coeffs(c);
         let cn = &cn[..c.len()];
@@ -1044,17 +1046,14 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
             *r = v;
         }
         let (zz, ff) = solve_scaled(cn, &rev[..cn.len()]);
-        for (w, &f) in zz.iter().zip(&ff).take(n) {
+        for (((w, &f), zo), fo) in zz.iter().zip(&ff).zip(z.iter_mut()).zip(flags.iter_mut()).take(n) {
             let back = C::new(mul_pow2(w.re, e_rho), mul_pow2(w.im, e_rho));
             let ok = back.re.is_finite() && back.im.is_finite() && exact;
-            z.push(back);
-            flags.push(if ok { f } else { f.max(FLAG_NOT_CONVERGED) });
+            *zo = back;
+            *fo = if ok { f } else { f.max(FLAG_NOT_CONVERGED) };
         }
     }
-    for _ in 0..zeros {
-        z.push(C::new(0.0, 0.0));
-        flags.push(FLAG_OK);
-    }
+    // the trailing zeros' exact zero roots (flag OK) are the arrays' initial entries
     // sort: ascending real part, then imaginary part (stable insertion sort in place: the
     // order of the small-slice stable sort, without the index vector and two copies)
     // (re, then im, an unordered NaN part counting as equal: partial_cmp's order)
@@ -1067,6 +1066,7 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
             a.im > b.im
         }
     };
+    let (z, flags) = (&mut z[..total], &mut flags[..total]);
     for k in 1..z.len() {
         let (zk, fk) = (z[k], flags[k]);
         let mut m = k;
@@ -1078,7 +1078,7 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
         z[m] = zk;
         flags[m] = fk;
     }
-    Ok(Roots { z, flags })
+    Ok(Roots { z: z.to_vec(), flags: flags.to_vec() })
 }
 
 /// Aberth-sum accumulators, four lanes (lane `l` takes the `j ≡ l (mod 4)`):
