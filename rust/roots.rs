@@ -1015,10 +1015,17 @@ fn solve_scaled(c: &[f64], rev: &[f64]) -> ([C; MAX_DEGREE], [u8; MAX_DEGREE]) {
 /// All roots of one real polynomial (highest power first). Errors: non-finite
 /// coefficients, degree > [`MAX_DEGREE`].
 pub fn roots(coeffs: &[f64]) -> Result<Roots> {
+    let (z, flags, len) = roots_stack(coeffs)?;
+    Ok(Roots { z: z[..len].to_vec(), flags: flags[..len].to_vec() })
+}
+
+/// [`roots`] into stack arrays: `(roots, flags, count)`, the first `count` entries (no
+/// allocation: the batched driver's per-row path).
+fn roots_stack(coeffs: &[f64]) -> Result<([C; MAX_DEGREE], [u8; MAX_DEGREE], usize)> {
     crate::error::check_finite("coeffs", coeffs)?;
     let first = match coeffs.iter().position(|&v| v != 0.0) {
         Some(f) => f,
-        None => return Ok(Roots { z: vec![], flags: vec![] }),
+        None => return Ok(([C::new(0.0, 0.0); MAX_DEGREE], [FLAG_OK; MAX_DEGREE], 0)),
     };
     let mut c = &coeffs[first..];
     let mut zeros = 0;
@@ -1066,19 +1073,21 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
             a.im > b.im
         }
     };
-    let (z, flags) = (&mut z[..total], &mut flags[..total]);
-    for k in 1..z.len() {
-        let (zk, fk) = (z[k], flags[k]);
-        let mut m = k;
-        while m > 0 && greater(z[m - 1], zk) {
-            z[m] = z[m - 1];
-            flags[m] = flags[m - 1];
-            m -= 1;
+    {
+        let (z, flags) = (&mut z[..total], &mut flags[..total]);
+        for k in 1..z.len() {
+            let (zk, fk) = (z[k], flags[k]);
+            let mut m = k;
+            while m > 0 && greater(z[m - 1], zk) {
+                z[m] = z[m - 1];
+                flags[m] = flags[m - 1];
+                m -= 1;
+            }
+            z[m] = zk;
+            flags[m] = fk;
         }
-        z[m] = zk;
-        flags[m] = fk;
     }
-    Ok(Roots { z: z.to_vec(), flags: flags.to_vec() })
+    Ok((z, flags, total))
 }
 
 /// Aberth-sum accumulators, four lanes (lane `l` takes the `j ≡ l (mod 4)`):
@@ -1630,15 +1639,16 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
         o.re.fill(f64::NAN);
         o.im.fill(f64::NAN);
         o.flags.fill(FLAG_OK);
-        match roots(row) {
-            Ok(rt) => {
-                for (k, (zz, f)) in rt.z.iter().zip(&rt.flags).enumerate().take(o.re.len()) {
+        match roots_stack(row) {
+            Ok((z, flags, len)) => {
+                let z = &z[..len.min(MAX_DEGREE)];
+                for (k, (zz, f)) in z.iter().zip(&flags).enumerate().take(o.re.len()) {
                     o.re[k] = zz.re;
                     o.im[k] = zz.im;
                     o.flags[k] = *f;
                 }
-                o.degree[0] = rt.z.len() as u32;
-                roots_status(&rt)
+                o.degree[0] = z.len() as u32;
+                finite_status(z)
             }
             Err(_) => {
                 o.degree[0] = 0;
@@ -1651,7 +1661,12 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
 /// Row status of a computed root set: [`Status::OutOfBounds`] when a root lies beyond the
 /// double range (e.g. `[5e-324, 1e308]`: the root 2e631 overflows to infinity), else OK.
 pub fn roots_status(r: &Roots) -> Status {
-    if r.z.iter().all(|w| w.re.is_finite() && w.im.is_finite()) {
+    finite_status(&r.z)
+}
+
+/// [`roots_status`] of a slice of roots.
+fn finite_status(z: &[C]) -> Status {
+    if z.iter().all(|w| w.re.is_finite() && w.im.is_finite()) {
         Status::Ok
     } else {
         Status::OutOfBounds
