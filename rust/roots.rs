@@ -349,6 +349,21 @@ fn has_avx() -> bool {
     }
 }
 
+/// Unit vectors of [`initial_points`]: `e^{iσ}` (σ = 0.7) and `e^{2πi/m}`, `m = 1..=MAX_DEGREE`,
+/// as `C::from_polar(1.0, θ)` computes them.
+struct Trig {
+    sigma: C,
+    step: [C; MAX_DEGREE + 1],
+}
+
+fn trig() -> &'static Trig {
+    static T: std::sync::OnceLock<Trig> = std::sync::OnceLock::new();
+    T.get_or_init(|| Trig {
+        sigma: C::from_polar(1.0, 0.7),
+        step: std::array::from_fn(|m| if m == 0 { C::new(1.0, 0.0) } else { C::from_polar(1.0, 2.0 * std::f64::consts::PI / m as f64) }),
+    })
+}
+
 /// Bini's starting points from the upper convex hull of `(i, log|a_i|)`, `a_i` the
 /// coefficient of `z^i`.
 fn initial_points(c: &[f64], out: &mut [C]) {
@@ -387,8 +402,13 @@ fn initial_points(c: &[f64], out: &mut [C]) {
         let r = ((lg[k] - lg[l]) / m as f64).exp();
         // r e^{i(2π (j/m + k/n) + σ)}, j = 0..m: one sin_cos for the first point and one for
         // the rotation step (the points move by rounding only; Aberth does not care)
-        let mut p = C::from_polar(r, 2.0 * std::f64::consts::PI * (k as f64 / n as f64) + sigma);
-        let step = C::from_polar(1.0, 2.0 * std::f64::consts::PI / m as f64);
+        // the unit vectors are computed once per process (the very from_polar values, so
+        // the points are bitwise those of from_polar per call): e^{iσ} for the first
+        // segment (k = 0: its angle is σ exactly) and the steps e^{2πi/m}
+        let t = trig();
+        let p0 = if k == 0 { t.sigma } else { C::from_polar(1.0, 2.0 * std::f64::consts::PI * (k as f64 / n as f64) + sigma) };
+        let mut p = C::new(r * p0.re, r * p0.im);
+        let step = t.step[m.min(MAX_DEGREE)];
         for _ in 0..m {
             if idx < out.len() {
                 out[idx] = p;
