@@ -349,6 +349,21 @@ fn has_avx() -> bool {
     }
 }
 
+/// Unit vectors of [`initial_points`]: `e^{iσ}` (σ = 0.7) and `e^{2πi/m}`, `m = 1..=MAX_DEGREE`,
+/// as `C::from_polar(1.0, θ)` computes them.
+struct Trig {
+    sigma: C,
+    step: [C; MAX_DEGREE + 1],
+}
+
+fn trig() -> &'static Trig {
+    static T: std::sync::OnceLock<Trig> = std::sync::OnceLock::new();
+    T.get_or_init(|| Trig {
+        sigma: C::from_polar(1.0, 0.7),
+        step: std::array::from_fn(|m| if m == 0 { C::new(1.0, 0.0) } else { C::from_polar(1.0, 2.0 * std::f64::consts::PI / m as f64) }),
+    })
+}
+
 /// Bini's starting points from the upper convex hull of `(i, log|a_i|)`, `a_i` the
 /// coefficient of `z^i`.
 fn initial_points(c: &[f64], out: &mut [C]) {
@@ -387,8 +402,13 @@ fn initial_points(c: &[f64], out: &mut [C]) {
         let r = ((lg[k] - lg[l]) / m as f64).exp();
         // r e^{i(2π (j/m + k/n) + σ)}, j = 0..m: one sin_cos for the first point and one for
         // the rotation step (the points move by rounding only; Aberth does not care)
-        let mut p = C::from_polar(r, 2.0 * std::f64::consts::PI * (k as f64 / n as f64) + sigma);
-        let step = C::from_polar(1.0, 2.0 * std::f64::consts::PI / m as f64);
+        // the unit vectors are computed once per process (the very from_polar values, so
+        // the points are bitwise those of from_polar per call): e^{iσ} for the first
+        // segment (k = 0: its angle is σ exactly) and the steps e^{2πi/m}
+        let t = trig();
+        let p0 = if k == 0 { t.sigma } else { C::from_polar(1.0, 2.0 * std::f64::consts::PI * (k as f64 / n as f64) + sigma) };
+        let mut p = C::new(r * p0.re, r * p0.im);
+        let step = t.step[m.min(MAX_DEGREE)];
         for _ in 0..m {
             if idx < out.len() {
                 out[idx] = p;
@@ -1015,10 +1035,17 @@ fn solve_scaled(c: &[f64], rev: &[f64]) -> ([C; MAX_DEGREE], [u8; MAX_DEGREE]) {
 /// All roots of one real polynomial (highest power first). Errors: non-finite
 /// coefficients, degree > [`MAX_DEGREE`].
 pub fn roots(coeffs: &[f64]) -> Result<Roots> {
+    let (z, flags, len) = roots_stack(coeffs)?;
+    Ok(Roots { z: z[..len].to_vec(), flags: flags[..len].to_vec() })
+}
+
+/// [`roots`] into stack arrays: `(roots, flags, count)`, the first `count` entries (no
+/// allocation: the batched driver's per-row path).
+fn roots_stack(coeffs: &[f64]) -> Result<([C; MAX_DEGREE], [u8; MAX_DEGREE], usize)> {
     crate::error::check_finite("coeffs", coeffs)?;
     let first = match coeffs.iter().position(|&v| v != 0.0) {
         Some(f) => f,
-        None => return Ok(Roots { z: vec![], flags: vec![] }),
+        None => return Ok(([C::new(0.0, 0.0); MAX_DEGREE], [FLAG_OK; MAX_DEGREE], 0)),
     };
     let mut c = &coeffs[first..];
     let mut zeros = 0;
@@ -1030,11 +1057,13 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
     if n + zeros > MAX_DEGREE {
         return Err(Error::Invalid(format!("roots: degree {} exceeds the maximum {}", n + zeros, MAX_DEGREE)));
     }
-    let mut z: Vec<C> = Vec::with_capacity(n + zeros);
-    let mut flags: Vec<u8> = Vec::with_capacity(n + zeros);
+    // roots and flags on the stack (n + zeros ≤ MAX_DEGREE checked above), sorted there,
+    // then one copy into the result vectors
+    let mut z = [C::new(0.0, 0.0); MAX_DEGREE];
+    let mut flags = [FLAG_OK; MAX_DEGREE];
+    let total = (n + zeros).min(MAX_DEGREE);
     if n == 1 {
-        z.push(C::new(-c[1] / c[0], 0.0));
-        flags.push(FLAG_OK);
+        z[0] = C::new(-c[1] / c[0], 0.0);
     } else if n >= 2 {
         let (cn, e_rho, exact) = scale_coeffs(c);
         let cn = &cn[..c.len()];
@@ -1044,17 +1073,14 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
             *r = v;
         }
         let (zz, ff) = solve_scaled(cn, &rev[..cn.len()]);
-        for (w, &f) in zz.iter().zip(&ff).take(n) {
+        for (((w, &f), zo), fo) in zz.iter().zip(&ff).zip(z.iter_mut()).zip(flags.iter_mut()).take(n) {
             let back = C::new(mul_pow2(w.re, e_rho), mul_pow2(w.im, e_rho));
             let ok = back.re.is_finite() && back.im.is_finite() && exact;
-            z.push(back);
-            flags.push(if ok { f } else { f.max(FLAG_NOT_CONVERGED) });
+            *zo = back;
+            *fo = if ok { f } else { f.max(FLAG_NOT_CONVERGED) };
         }
     }
-    for _ in 0..zeros {
-        z.push(C::new(0.0, 0.0));
-        flags.push(FLAG_OK);
-    }
+    // the trailing zeros' exact zero roots (flag OK) are the arrays' initial entries
     // sort: ascending real part, then imaginary part (stable insertion sort in place: the
     // order of the small-slice stable sort, without the index vector and two copies)
     // (re, then im, an unordered NaN part counting as equal: partial_cmp's order)
@@ -1067,18 +1093,21 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
             a.im > b.im
         }
     };
-    for k in 1..z.len() {
-        let (zk, fk) = (z[k], flags[k]);
-        let mut m = k;
-        while m > 0 && greater(z[m - 1], zk) {
-            z[m] = z[m - 1];
-            flags[m] = flags[m - 1];
-            m -= 1;
+    {
+        let (z, flags) = (&mut z[..total], &mut flags[..total]);
+        for k in 1..z.len() {
+            let (zk, fk) = (z[k], flags[k]);
+            let mut m = k;
+            while m > 0 && greater(z[m - 1], zk) {
+                z[m] = z[m - 1];
+                flags[m] = flags[m - 1];
+                m -= 1;
+            }
+            z[m] = zk;
+            flags[m] = fk;
         }
-        z[m] = zk;
-        flags[m] = fk;
     }
-    Ok(Roots { z, flags })
+    Ok((z, flags, total))
 }
 
 /// Aberth-sum accumulators, four lanes (lane `l` takes the `j ≡ l (mod 4)`):
@@ -1316,11 +1345,21 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
         }
         for (list, cnt, big) in [(&lo, nlo, false), (&hi, nhi, true)] {
             let (poly, ap) = if big { (rev, &arev[..=n]) } else { (c, &ac[..=n]) };
-            let pt = |i: usize| if big { cinv(z[i]) } else { z[i] };
+            // the evaluation point: z, or 1/z on the reversed polynomial (a function forced
+            // inline: as a closure it stayed an out-of-line call in the AVX iteration)
+            #[inline(always)]
+            fn point(w: C, big: bool) -> C {
+                if big {
+                    cinv(w)
+                } else {
+                    w
+                }
+            }
             let mut k = 0;
             while k + 3 < cnt {
                 let ix = [list[k], list[k + 1], list[k + 2], list[k + 3]];
-                let ys = ix.map(pt);
+                // (element by element: `ix.map(pt)` stays an out-of-line call here)
+                let ys = [point(z[ix[0]], big), point(z[ix[1]], big), point(z[ix[2]], big), point(z[ix[3]], big)];
                 let hs = horner_c4(poly, ap, ys, avx);
                 for l in 0..4 {
                     ratios[ix[l]] = ratio_from(nf, z[ix[l]], ys[l], big, hs[l]);
@@ -1329,7 +1368,7 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
             }
             while k + 1 < cnt {
                 let (a, b) = (list[k], list[k + 1]);
-                let (ya, yb) = (pt(a), pt(b));
+                let (ya, yb) = (point(z[a], big), point(z[b], big));
                 let (ha, hb) = horner_c2(poly, ap, ya, yb);
                 ratios[a] = ratio_from(nf, z[a], ya, big, ha);
                 ratios[b] = ratio_from(nf, z[b], yb, big, hb);
@@ -1337,7 +1376,7 @@ fn aberth_raw_body(c: &[f64], rev: &[f64], avx: bool) -> [C; MAX_DEGREE] {
             }
             if k < cnt {
                 let a = list[k];
-                let ya = pt(a);
+                let ya = point(z[a], big);
                 ratios[a] = ratio_from(nf, z[a], ya, big, horner_c(poly, ya));
             }
         }
@@ -1620,15 +1659,16 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
         o.re.fill(f64::NAN);
         o.im.fill(f64::NAN);
         o.flags.fill(FLAG_OK);
-        match roots(row) {
-            Ok(rt) => {
-                for (k, (zz, f)) in rt.z.iter().zip(&rt.flags).enumerate().take(o.re.len()) {
+        match roots_stack(row) {
+            Ok((z, flags, len)) => {
+                let z = &z[..len.min(MAX_DEGREE)];
+                for (k, (zz, f)) in z.iter().zip(&flags).enumerate().take(o.re.len()) {
                     o.re[k] = zz.re;
                     o.im[k] = zz.im;
                     o.flags[k] = *f;
                 }
-                o.degree[0] = rt.z.len() as u32;
-                roots_status(&rt)
+                o.degree[0] = z.len() as u32;
+                finite_status(z)
             }
             Err(_) => {
                 o.degree[0] = 0;
@@ -1641,7 +1681,12 @@ pub fn roots_into(exec: &Exec<'_>, coeffs: &[f64], n_coef: usize, out: RootsOut<
 /// Row status of a computed root set: [`Status::OutOfBounds`] when a root lies beyond the
 /// double range (e.g. `[5e-324, 1e308]`: the root 2e631 overflows to infinity), else OK.
 pub fn roots_status(r: &Roots) -> Status {
-    if r.z.iter().all(|w| w.re.is_finite() && w.im.is_finite()) {
+    finite_status(&r.z)
+}
+
+/// [`roots_status`] of a slice of roots.
+fn finite_status(z: &[C]) -> Status {
+    if z.iter().all(|w| w.re.is_finite() && w.im.is_finite()) {
         Status::Ok
     } else {
         Status::OutOfBounds
