@@ -694,6 +694,34 @@ def bench_sag_fk(n, repeat):
 BENCHES["sag_fk"] = bench_sag_fk
 
 
+# --- area: thread scaling ---
+def bench_scaling(n, repeat):
+    """Two-thread scaling of the det scan (the goal's "2 threads >= 1.7x over 1"), measured
+    on its own: rounds of interleaved 1- and 2-thread calls (best of ``repeat`` each), so a
+    moment when the second core is busy elsewhere shows as one bad round instead of
+    deciding the figure; prints every round's ratio and their median."""
+    cr = pk.CableRobot.fast_2001()
+    rng = np.random.default_rng(0)
+    P = rng.uniform([-50, -50, -200, -0.3, -0.3, -0.3], [50, 50, -100, 0.3, 0.3, 0.3], (n, 6))
+
+    def scan(t):
+        return pk.scan(cr, P, metrics=["det"], threads=t, progress=False, chunk_size=1 << 20)
+
+    ratios = []
+    for k in range(5):
+        t1 = best(lambda: scan(1), repeat)
+        t2 = best(lambda: scan(2), repeat)
+        ratios.append(t1 / t2)
+        print(f"{'det scan, round ' + str(k + 1):<34} 1 thread {t1 / n * 1e9:6.1f} ns/pose | 2 threads "
+              f"{t2 / n * 1e9:6.1f} ns/pose | {t1 / t2:4.2f}x over 1   [N={n}]")
+    med = float(np.median(ratios))
+    print(f"{'det scan, median of the rounds':<34} {med:4.2f}x over 1 (range {min(ratios):4.2f}-{max(ratios):4.2f}) | "
+          f"goal >= 1.7x: {'met' if med >= 1.7 else 'NOT met'}")
+
+
+BENCHES["scaling"] = bench_scaling
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=100_000)

@@ -53,3 +53,13 @@ def test_latency_rows_all_printed():
     assert len(rows) == 5
     for ln in rows:
         assert float(re.search(r"([0-9.]+) us \| goal", ln).group(1)) > 0, ln
+
+
+def test_scaling_rounds_and_median_printed():
+    out = _run("--only", "scaling", "--n", "200", "--repeat", "1")
+    rounds = [float(m.group(1)) for m in re.finditer(r"\| ([0-9.]+)x over 1 +\[N=200\]", out)]
+    assert len(rounds) == 5 and all(math.isfinite(r) and r > 0 for r in rounds), out
+    med = re.search(r"median of the rounds +([0-9.]+)x over 1 .*goal >= 1.7x: (met|NOT met)", out)
+    assert med is not None, out
+    # the printed median is the median of the printed rounds (to their 2 printed digits)
+    assert abs(float(med.group(1)) - sorted(rounds)[2]) <= 0.006, out
