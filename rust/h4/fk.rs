@@ -140,6 +140,17 @@ impl<const N: usize> Tp<N> {
     }
 }
 
+impl<const N: usize> Tp<N> {
+    /// Zero-padded (`+0`) to capacity `M ≥ N`, same `k`.
+    #[inline(always)]
+    fn widen<const M: usize>(&self) -> Tp<M> {
+        const { assert!(M >= N) };
+        let mut c = [0.0; M];
+        c[..N].copy_from_slice(&self.c);
+        Tp { c, k: self.k }
+    }
+}
+
 impl Tp<3> {
     /// `α cos θ + β sin θ + γ` with θ = θ0 + φ, T = tan(φ/2): `[γ+a, 2b, γ−a]` (low first);
     /// `sc0 = θ0.sin_cos()`.
@@ -216,6 +227,15 @@ const DIRECT_PAIRS: [(usize, usize); 3] = [(0, 1), (2, 3), (0, 2)];
 /// coefficients) for the chapter's E-pattern; other E-patterns give up to 2·7 + 1.
 /// The leading coefficient equals `F(θ0 + π)`.
 pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f64>> {
+    let (c, n) = fk_polynomial_arr(model, q, theta0);
+    Ok(c[..n].to_vec())
+}
+
+/// Coefficient slots of [`fk_polynomial_arr`].
+const NCOEF: usize = 2 * KMAX + 1;
+
+/// [`fk_polynomial`] into a stack array: `(coefficients highest first, count)`.
+fn fk_polynomial_arr(model: &H4Model, q: &[f64; 4], theta0: f64) -> ([f64; NCOEF], usize) {
     let a = actuator_points(model, q);
     let (g, k) = closure_terms(model, &a);
     // one sin_cos of θ0 for all the trigonometric-linear entries (θ0 = 0: exactly (0, 1))
@@ -229,10 +249,22 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let (d3, nn) = cramer3(&r, &rhs);
     let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
-    const W: usize = 2 * KMAX + 1;
+    // the chapter's E-pattern (rows (1,2) and (3,4) constant, everything else of weight 1)
+    // with every intermediate finite (|entries| < 1e30: products of at most eight of them
+    // in sums of ≤ 15 terms stay below 1e230): the same arithmetic on exact capacities
+    let small = |v: f64| v.abs() < 1e30;
+    let pattern = r[0].iter().chain(r[1].iter()).all(|e| e.k == 0)
+        && r[2][2].k == 0
+        && r[2][..2].iter().chain(rhs.iter()).chain(g1[..2].iter()).all(|e| e.k == 1)
+        && g1[2].k == 0
+        && k1.k == 1;
+    if pattern && theta0.is_finite() && g.iter().flatten().flatten().all(|&v| small(v)) && k.iter().flatten().all(|&v| small(v)) {
+        return fk_polynomial_const_rows(&r, &rhs, &g1, &k1);
+    }
+    let (d3, nn) = cramer3(&r, &rhs);
+    const W: usize = NCOEF;
     let sq = |u: &Tp<7>| -> Tp<W> { u.mul(u) };
     let ngt = |u: &Tp<7>, v: &Tp<3>| -> Tp<9> { u.mul(v) };
     let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
@@ -242,27 +274,89 @@ pub fn fk_polynomial(model: &H4Model, q: &[f64; 4], theta0: f64) -> Result<Vec<f
     let f = nsq.add(&d3ng).add(&d3sq.mul::<3, W>(&k1));
     let w = f.k.max(4);
     let f = f.lift(w);
-    Ok((0..=2 * w).rev().map(|i| f.c[i]).collect())
+    let mut out = [0.0; NCOEF];
+    let n = (2 * w + 1).min(NCOEF);
+    for (o, i) in out.iter_mut().zip((0..n).rev()) {
+        *o = f.c[i];
+    }
+    (out, n)
+}
+
+/// [`cramer3`] and the assembly of `F` of [`fk_polynomial_arr`] for the chapter's
+/// E-pattern: rows 0 and 1 of `r`, `r[2][2]` and `g1[2]` constants (weight 0), every other
+/// entry of weight 1, on capacities `2 k + 1`: bitwise the general path for finite entries. The
+/// general path's products, sums and lifts see the same operands in the same order; the
+/// terms it has in addition multiply or add the exact `+0` above a polynomial's degree,
+/// and an accumulator that starts at `+0` never becomes `−0`, so they change nothing.
+#[inline(never)]
+fn fk_polynomial_const_rows(r: &[[Tp<3>; 3]; 3], v: &[Tp<3>; 3], g1: &[Tp<3>; 3], k1: &Tp<3>) -> ([f64; NCOEF], usize) {
+    let c0 = |e: &Tp<3>| Tp::<1> { c: [e.c[0]], k: 0 };
+    let (r0, r1) = (r[0].each_ref().map(c0), r[1].each_ref().map(c0));
+    let (r20, r21, r22) = (&r[2][0], &r[2][1], c0(&r[2][2]));
+    let cc = |a: &Tp<1>, b: &Tp<1>| -> Tp<3> { a.mul::<1, 1>(b).widen() };
+    let cl = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul(b) };
+    let lc = |a: &Tp<3>, b: &Tp<1>| -> Tp<3> { a.mul(b) };
+    let ll = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let w5 = |a: Tp<3>| -> Tp<5> { a.widen() };
+    // minors (cramer3's names and operand orders)
+    let t0 = cc(&r1[1], &r22).sub(&cl(&r1[2], r21));
+    let t1 = cc(&r1[0], &r22).sub(&cl(&r1[2], r20));
+    let t2 = cl(&r1[0], r21).sub(&cl(&r1[1], r20));
+    let a = lc(&v[1], &r22).sub(&cl(&r1[2], &v[2]));
+    let c = w5(cl(&r1[0], &v[2])).sub(&ll(&v[1], r20));
+    let (p, q) = (ll(&v[1], r21), w5(cl(&r1[1], &v[2])));
+    let (b, b_sw) = (p.sub(&q), q.sub(&p));
+    let (e00, e01, e02) = (&r0[0], &r0[1], &r0[2]);
+    let c3 = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul(b) };
+    let c5 = |a: &Tp<1>, b: &Tp<5>| -> Tp<5> { a.mul(b) };
+    let l5 = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let d = c3(e00, &t0).sub(&c3(e01, &t1)).add(&c3(e02, &t2));
+    let n0 = l5(&v[0], &t0).sub(&c3(e01, &a).widen()).add(&c5(e02, &b));
+    let n1 = c3(e00, &a).widen::<5>().sub(&l5(&v[0], &t1)).add(&c5(e02, &c));
+    let n2 = c5(e00, &b_sw).sub(&c5(e01, &c)).add(&l5(&v[0], &t2));
+    let nn = [n0, n1, n2];
+    // F = N·N + 2 D3 N·g_1 + D3² K_1
+    let sq = |u: &Tp<5>| -> Tp<9> { u.mul(u) };
+    let ngt = |u: &Tp<5>, w: &Tp<3>| -> Tp<7> { u.mul(w) };
+    let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
+    let ng2: Tp<5> = nn[2].mul::<1, 5>(&c0(&g1[2]));
+    let ng = ngt(&nn[0], &g1[0]).add(&ngt(&nn[1], &g1[1])).add(&ng2.widen());
+    let d3ng: Tp<9> = d.mul::<7, 9>(&ng).scale(2.0);
+    let d3sq: Tp<5> = d.mul(&d);
+    let dk: Tp<7> = d3sq.mul::<3, 7>(k1);
+    let f = nsq.add(&d3ng).add(&dk.widen::<9>());
+    let mut out = [0.0; NCOEF];
+    for (o, i) in out.iter_mut().zip((0..9).rev()) {
+        *o = f.c[i];
+    }
+    (out, 9)
 }
 
 /// θ0 of the rotation guard: the first candidate whose `|c_lead|/max|c| > THETA0_REL`,
 /// else the best one. Returns `(θ0, coefficients)`.
 pub fn choose_theta0(model: &H4Model, q: &[f64; 4]) -> Result<(f64, Vec<f64>)> {
-    let mut best: Option<(f64, f64, Vec<f64>)> = None;
+    let (t0, c, n) = choose_theta0_arr(model, q);
+    Ok((t0, c[..n].to_vec()))
+}
+
+/// [`choose_theta0`] on stack arrays: `(θ0, coefficients, count)`.
+fn choose_theta0_arr(model: &H4Model, q: &[f64; 4]) -> (f64, [f64; NCOEF], usize) {
+    let mut best: Option<(f64, f64, [f64; NCOEF], usize)> = None;
     for &t0 in THETA0_CANDIDATES.iter() {
-        let c = fk_polynomial(model, q, t0)?;
-        let mx = c.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let (c, n) = fk_polynomial_arr(model, q, t0);
+        let mx = c[..n].iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
         let r = c[0].abs() / mx;
         if r > THETA0_REL {
-            return Ok((t0, c));
+            return (t0, c, n);
         }
         if best.as_ref().is_none_or(|b| r > b.1) {
-            best = Some((t0, r, c));
+            best = Some((t0, r, c, n));
         }
     }
     match best {
-        Some((t0, _, c)) => Ok((t0, c)),
-        None => Err(Error::Invalid("internal: no theta0 candidate".into())),
+        Some((t0, _, c, n)) => (t0, c, n),
+        // unreachable (the candidate list is not empty): the first candidate
+        None => (THETA0_CANDIDATES[0], [0.0; NCOEF], NCOEF.min(9)),
     }
 }
 
@@ -379,8 +473,8 @@ fn closure_residuals_jacobian_c(model: &H4Model, a: &[Vector3<f64>; 4], pose: &[
 /// (1,3), (1,4); the (pseudo-)solution when σ3 > 1e-12 σ1 and, when σ3 ≤ 1e-4 σ1 (Cramer
 /// determinant vanishing, e.g. equal q), also the two intersections of the solution line
 /// with closure 1. Up to 3 candidates.
-fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Vec<Vector3<f64>>, sc: &mut SinCos) {
-    out.clear();
+fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out: &mut Cands, sc: &mut SinCos) {
+    out.n = 0;
     let p0 = [0.0, 0.0, 0.0, theta];
     let mut g = [Vector3::zeros(); 4];
     let mut k = [0.0; 4];
@@ -439,6 +533,26 @@ fn positions_from_theta(model: &H4Model, a: &[Vector3<f64>; 4], theta: f64, out:
             out.push(xp + (-bq + sq) * n);
             out.push(xp + (-bq - sq) * n);
         }
+    }
+}
+
+/// Up to 3 candidate positions of [`positions_from_theta`] on the stack.
+struct Cands {
+    x: [Vector3<f64>; 3],
+    n: usize,
+}
+
+impl Cands {
+    #[inline]
+    fn push(&mut self, v: Vector3<f64>) {
+        if self.n < 3 {
+            self.x[self.n] = v;
+            self.n += 1;
+        }
+    }
+    #[inline]
+    fn as_slice(&self) -> &[Vector3<f64>] {
+        &self.x[..self.n]
     }
 }
 
@@ -674,25 +788,40 @@ fn nearly_real(t: &nalgebra::Complex<f64>) -> bool {
 /// fallback; 4. Newton on the four Eq. (14) residuals, keep converged ones; 5. de-duplicate,
 /// sort by (θ, z), residuals, branches and the near-singularity flag.
 pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
-    let empty = |st: Status, t0: f64| FkSolution { modes: vec![], roots: vec![], theta0: t0, status: st };
+    let sol = fk_stack(model, q);
+    FkSolution { modes: sol.modes[..sol.n].to_vec(), roots: sol.roots, theta0: sol.theta0, status: sol.status }
+}
+
+/// [`forward_kinematics`] with the modes in a stack array (`modes[..n]`).
+struct FkStack {
+    modes: [Mode; MAX_MODES],
+    n: usize,
+    roots: Vec<nalgebra::Complex<f64>>,
+    theta0: f64,
+    status: Status,
+}
+
+const NO_MODE: Mode = Mode { pose: [0.0; 4], residuals: [0.0; 4], branches: [0.0; 4], near_singular: false };
+
+fn fk_stack(model: &H4Model, q: &[f64; 4]) -> FkStack {
+    let empty = |st: Status, t0: f64| FkStack { modes: [NO_MODE; MAX_MODES], n: 0, roots: vec![], theta0: t0, status: st };
     if q.iter().any(|v| !v.is_finite()) {
         return empty(Status::InvalidInput, 0.0);
     }
-    let (theta0, coeffs) = match choose_theta0(model, q) {
-        Ok(v) => v,
-        Err(_) => return empty(Status::Singular, 0.0),
-    };
+    let (theta0, coeffs, ncoef) = choose_theta0_arr(model, q);
+    let coeffs = &coeffs[..ncoef];
     if coeffs.iter().all(|&c| c == 0.0) {
         return empty(Status::Singular, theta0);
     }
-    let rt = match roots(&coeffs) {
+    let rt = match roots(coeffs) {
         Ok(r) => r,
         Err(_) => return empty(Status::Singular, theta0),
     };
     let a = actuator_points(model, q);
     let mscale = 1.0 + model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(*v));
-    let mut found: Vec<Mode> = Vec::with_capacity(8);
-    let mut cand: Vec<Vector3<f64>> = Vec::with_capacity(3);
+    let mut found = [NO_MODE; MAX_MODES];
+    let mut nf = 0usize;
+    let mut cand = Cands { x: [Vector3::zeros(); 3], n: 0 };
     for (t, &flag) in rt.z.iter().zip(&rt.flags) {
         let close = flag == FLAG_CLOSE_PAIR;
         if !(close || nearly_real(t)) {
@@ -707,31 +836,32 @@ pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
         // and the mode's branches and rcond (at the polished θ)
         let mut sc = SinCos::new();
         positions_from_theta(model, &a, th, &mut cand, &mut sc);
-        for x in cand.iter() {
+        for x in cand.as_slice().iter() {
             let (mut p, ok) = polish_c(model, &a, [x.x, x.y, x.z, th], &mut sc);
             if !ok {
                 continue;
             }
             p[3] = wrap(p[3]);
-            let dup = found.iter().any(|f| {
+            let dup = found[..nf].iter().any(|f| {
                 let dx = (p[0] - f.pose[0]).abs().max((p[1] - f.pose[1]).abs()).max((p[2] - f.pose[2]).abs());
                 dx < DEDUP_TOL * mscale && wrap(p[3] - f.pose[3]).abs() < DEDUP_TOL
             });
-            if dup || found.len() >= MAX_MODES {
+            if dup || nf >= MAX_MODES {
                 continue;
             }
             let (res, br, j) = mode_info_jacobian_c(model, &a, &p, &mut sc);
             let near = close || scaled_rcond_below(model, j, NEAR_SINGULAR_RCOND);
-            found.push(Mode { pose: p, residuals: res, branches: br, near_singular: near });
+            found[nf] = Mode { pose: p, residuals: res, branches: br, near_singular: near };
+            nf += 1;
         }
     }
-    found.sort_by(|u, v| {
+    found[..nf].sort_by(|u, v| {
         u.pose[3].partial_cmp(&v.pose[3]).unwrap_or(std::cmp::Ordering::Equal).then(
             u.pose[2].partial_cmp(&v.pose[2]).unwrap_or(std::cmp::Ordering::Equal),
         )
     });
-    let status = if found.is_empty() { Status::Unreachable } else { Status::Ok };
-    FkSolution { modes: found, roots: rt.z, theta0, status }
+    let status = if nf == 0 { Status::Unreachable } else { Status::Ok };
+    FkStack { modes: found, n: nf, roots: rt.z, theta0, status }
 }
 
 /// Root slots per row of [`FkOut::roots`].
@@ -762,19 +892,20 @@ crate::row_outputs! {
 pub fn fk_into(exec: &Exec<'_>, model: &H4Model, q: &[f64], out: FkOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<4>::new("q", q)?;
     batch::run(exec, &input, out, status, || (), |_, qq, mut o| {
-        let sol = forward_kinematics(model, qq);
-        o.poses.fill(f64::NAN);
-        o.residuals.fill(f64::NAN);
-        o.branches.fill(f64::NAN);
-        o.near_singular.fill(false);
-        o.roots.fill(f64::NAN);
-        for (m, md) in sol.modes.iter().enumerate().take(MAX_MODES) {
+        let sol = fk_stack(model, qq);
+        let nm = sol.n.min(MAX_MODES);
+        for (m, md) in sol.modes[..nm].iter().enumerate() {
             o.poses[4 * m..4 * m + 4].copy_from_slice(&md.pose);
             o.residuals[4 * m..4 * m + 4].copy_from_slice(&md.residuals);
             o.branches[4 * m..4 * m + 4].copy_from_slice(&md.branches);
             o.near_singular[m] = md.near_singular;
         }
-        o.count[0] = sol.modes.len().min(MAX_MODES) as u32;
+        o.poses[4 * nm..].fill(f64::NAN);
+        o.residuals[4 * nm..].fill(f64::NAN);
+        o.branches[4 * nm..].fill(f64::NAN);
+        o.near_singular[nm..].fill(false);
+        o.roots.fill(f64::NAN);
+        o.count[0] = nm as u32;
         for (k, z) in sol.roots.iter().enumerate().take(MAX_ROOTS) {
             o.roots[2 * k] = z.re;
             o.roots[2 * k + 1] = z.im;
