@@ -141,6 +141,20 @@ impl<const N: usize> Tp<N> {
 }
 
 impl<const N: usize> Tp<N> {
+    /// [`mul`](Self::mul) without skipping the zero coefficients of `self`: for finite
+    /// operands bitwise the same (a skipped `±0` product added to an accumulator that
+    /// started at `+0` changes nothing), straight-line code.
+    #[inline(always)]
+    fn mul_dense<const B: usize, const C: usize>(&self, o: &Tp<B>) -> Tp<C> {
+        const { assert!(C + 1 >= N + B) };
+        let mut c = [0.0; C];
+        for i in 0..N {
+            for j in 0..B {
+                c[i + j] += self.c[i] * o.c[j];
+            }
+        }
+        Tp { c, k: self.k + o.k }
+    }
     /// Zero-padded (`+0`) to capacity `M ≥ N`, same `k`.
     #[inline(always)]
     fn widen<const M: usize>(&self) -> Tp<M> {
@@ -293,10 +307,10 @@ fn fk_polynomial_const_rows(r: &[[Tp<3>; 3]; 3], v: &[Tp<3>; 3], g1: &[Tp<3>; 3]
     let c0 = |e: &Tp<3>| Tp::<1> { c: [e.c[0]], k: 0 };
     let (r0, r1) = (r[0].each_ref().map(c0), r[1].each_ref().map(c0));
     let (r20, r21, r22) = (&r[2][0], &r[2][1], c0(&r[2][2]));
-    let cc = |a: &Tp<1>, b: &Tp<1>| -> Tp<3> { a.mul::<1, 1>(b).widen() };
-    let cl = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul(b) };
-    let lc = |a: &Tp<3>, b: &Tp<1>| -> Tp<3> { a.mul(b) };
-    let ll = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let cc = |a: &Tp<1>, b: &Tp<1>| -> Tp<3> { a.mul_dense::<1, 1>(b).widen() };
+    let cl = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul_dense(b) };
+    let lc = |a: &Tp<3>, b: &Tp<1>| -> Tp<3> { a.mul_dense(b) };
+    let ll = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul_dense(b) };
     let w5 = |a: Tp<3>| -> Tp<5> { a.widen() };
     // minors (cramer3's names and operand orders)
     let t0 = cc(&r1[1], &r22).sub(&cl(&r1[2], r21));
@@ -307,23 +321,23 @@ fn fk_polynomial_const_rows(r: &[[Tp<3>; 3]; 3], v: &[Tp<3>; 3], g1: &[Tp<3>; 3]
     let (p, q) = (ll(&v[1], r21), w5(cl(&r1[1], &v[2])));
     let (b, b_sw) = (p.sub(&q), q.sub(&p));
     let (e00, e01, e02) = (&r0[0], &r0[1], &r0[2]);
-    let c3 = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul(b) };
-    let c5 = |a: &Tp<1>, b: &Tp<5>| -> Tp<5> { a.mul(b) };
-    let l5 = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul(b) };
+    let c3 = |a: &Tp<1>, b: &Tp<3>| -> Tp<3> { a.mul_dense(b) };
+    let c5 = |a: &Tp<1>, b: &Tp<5>| -> Tp<5> { a.mul_dense(b) };
+    let l5 = |a: &Tp<3>, b: &Tp<3>| -> Tp<5> { a.mul_dense(b) };
     let d = c3(e00, &t0).sub(&c3(e01, &t1)).add(&c3(e02, &t2));
     let n0 = l5(&v[0], &t0).sub(&c3(e01, &a).widen()).add(&c5(e02, &b));
     let n1 = c3(e00, &a).widen::<5>().sub(&l5(&v[0], &t1)).add(&c5(e02, &c));
     let n2 = c5(e00, &b_sw).sub(&c5(e01, &c)).add(&l5(&v[0], &t2));
     let nn = [n0, n1, n2];
     // F = N·N + 2 D3 N·g_1 + D3² K_1
-    let sq = |u: &Tp<5>| -> Tp<9> { u.mul(u) };
-    let ngt = |u: &Tp<5>, w: &Tp<3>| -> Tp<7> { u.mul(w) };
+    let sq = |u: &Tp<5>| -> Tp<9> { u.mul_dense(u) };
+    let ngt = |u: &Tp<5>, w: &Tp<3>| -> Tp<7> { u.mul_dense(w) };
     let nsq = sq(&nn[0]).add(&sq(&nn[1])).add(&sq(&nn[2]));
-    let ng2: Tp<5> = nn[2].mul::<1, 5>(&c0(&g1[2]));
+    let ng2: Tp<5> = nn[2].mul_dense::<1, 5>(&c0(&g1[2]));
     let ng = ngt(&nn[0], &g1[0]).add(&ngt(&nn[1], &g1[1])).add(&ng2.widen());
-    let d3ng: Tp<9> = d.mul::<7, 9>(&ng).scale(2.0);
-    let d3sq: Tp<5> = d.mul(&d);
-    let dk: Tp<7> = d3sq.mul::<3, 7>(k1);
+    let d3ng: Tp<9> = d.mul_dense::<7, 9>(&ng).scale(2.0);
+    let d3sq: Tp<5> = d.mul_dense(&d);
+    let dk: Tp<7> = d3sq.mul_dense::<3, 7>(k1);
     let f = nsq.add(&d3ng).add(&dk.widen::<9>());
     let mut out = [0.0; NCOEF];
     for (o, i) in out.iter_mut().zip((0..9).rev()) {
@@ -788,7 +802,8 @@ fn nearly_real(t: &nalgebra::Complex<f64>) -> bool {
 /// fallback; 4. Newton on the four Eq. (14) residuals, keep converged ones; 5. de-duplicate,
 /// sort by (θ, z), residuals, branches and the near-singularity flag.
 pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
-    let sol = fk_stack(model, q);
+    let mut sol = FkStack::new();
+    fk_stack(model, q, &mut sol);
     FkSolution { modes: sol.modes[..sol.n].to_vec(), roots: sol.roots, theta0: sol.theta0, status: sol.status }
 }
 
@@ -803,23 +818,38 @@ struct FkStack {
 
 const NO_MODE: Mode = Mode { pose: [0.0; 4], residuals: [0.0; 4], branches: [0.0; 4], near_singular: false };
 
-fn fk_stack(model: &H4Model, q: &[f64; 4]) -> FkStack {
-    let empty = |st: Status, t0: f64| FkStack { modes: [NO_MODE; MAX_MODES], n: 0, roots: vec![], theta0: t0, status: st };
+impl FkStack {
+    fn new() -> FkStack {
+        FkStack { modes: [NO_MODE; MAX_MODES], n: 0, roots: vec![], theta0: 0.0, status: Status::Ok }
+    }
+}
+
+/// [`forward_kinematics`] into `out` (a buffer reused across the rows of a batch; every
+/// field is overwritten).
+fn fk_stack(model: &H4Model, q: &[f64; 4], out: &mut FkStack) {
+    out.n = 0;
+    out.roots = vec![];
+    out.theta0 = 0.0;
+    out.status = fk_stack_status(model, q, out);
+}
+
+fn fk_stack_status(model: &H4Model, q: &[f64; 4], out: &mut FkStack) -> Status {
     if q.iter().any(|v| !v.is_finite()) {
-        return empty(Status::InvalidInput, 0.0);
+        return Status::InvalidInput;
     }
     let (theta0, coeffs, ncoef) = choose_theta0_arr(model, q);
+    out.theta0 = theta0;
     let coeffs = &coeffs[..ncoef];
     if coeffs.iter().all(|&c| c == 0.0) {
-        return empty(Status::Singular, theta0);
+        return Status::Singular;
     }
     let rt = match roots(coeffs) {
         Ok(r) => r,
-        Err(_) => return empty(Status::Singular, theta0),
+        Err(_) => return Status::Singular,
     };
     let a = actuator_points(model, q);
     let mscale = 1.0 + model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(*v));
-    let mut found = [NO_MODE; MAX_MODES];
+    let found = &mut out.modes;
     let mut nf = 0usize;
     let mut cand = Cands { x: [Vector3::zeros(); 3], n: 0 };
     for (t, &flag) in rt.z.iter().zip(&rt.flags) {
@@ -860,8 +890,13 @@ fn fk_stack(model: &H4Model, q: &[f64; 4]) -> FkStack {
             u.pose[2].partial_cmp(&v.pose[2]).unwrap_or(std::cmp::Ordering::Equal),
         )
     });
-    let status = if nf == 0 { Status::Unreachable } else { Status::Ok };
-    FkStack { modes: found, n: nf, roots: rt.z, theta0, status }
+    out.n = nf;
+    out.roots = rt.z;
+    if nf == 0 {
+        Status::Unreachable
+    } else {
+        Status::Ok
+    }
 }
 
 /// Root slots per row of [`FkOut::roots`].
@@ -891,8 +926,8 @@ crate::row_outputs! {
 /// rows are independent (identical for any thread count).
 pub fn fk_into(exec: &Exec<'_>, model: &H4Model, q: &[f64], out: FkOut<'_>, status: &mut [u8]) -> Result<Done> {
     let input = Fixed::<4>::new("q", q)?;
-    batch::run(exec, &input, out, status, || (), |_, qq, mut o| {
-        let sol = fk_stack(model, qq);
+    batch::run(exec, &input, out, status, FkStack::new, |sol, qq, mut o| {
+        fk_stack(model, qq, sol);
         let nm = sol.n.min(MAX_MODES);
         for (m, md) in sol.modes[..nm].iter().enumerate() {
             o.poses[4 * m..4 * m + 4].copy_from_slice(&md.pose);
