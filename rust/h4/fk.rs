@@ -229,7 +229,8 @@ fn closure_terms(model: &H4Model, a: &[Vector3<f64>; 4]) -> ([[[f64; 3]; 3]; 4],
 
 /// Actuator points `A_i = P_i + q_i z_i`.
 pub fn actuator_points(model: &H4Model, q: &[f64; 4]) -> [Vector3<f64>; 4] {
-    [0, 1, 2, 3].map(|i| model.rail_origins[i] + q[i] * model.rail_dirs[i])
+    let a = |i: usize| model.rail_origins[i] + q[i] * model.rail_dirs[i];
+    [a(0), a(1), a(2), a(3)]
 }
 
 /// Pairs of chains (0-based) of the direct elimination.
@@ -263,7 +264,8 @@ fn fk_polynomial_arr(model: &H4Model, q: &[f64; 4], theta0: f64) -> ([f64; NCOEF
         }
         rhs[m] = lin(&k[i], &k[j], -1.0);
     }
-    let g1 = [0, 1, 2].map(|c| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0));
+    let g1c = |c: usize| Tp::lin(g[0][c][0], g[0][c][1], g[0][c][2], sc0);
+    let g1 = [g1c(0), g1c(1), g1c(2)];
     let k1 = Tp::lin(k[0][0], k[0][1], k[0][2], sc0);
     // the chapter's E-pattern (rows (1,2) and (3,4) constant, everything else of weight 1)
     // with every intermediate finite (|entries| < 1e30: products of at most eight of them
