@@ -189,6 +189,8 @@ pub struct SagWork {
     cert: cert::CertWork,
     combos: Vec<[usize; 5]>,
     aa: Anderson,
+    /// Scratch of the Feasibility / Tension steps (no allocation per iteration).
+    step: StepWork,
 }
 
 /// History of the Anderson acceleration of the fixed point `H ← g(H)` (depth
@@ -320,6 +322,7 @@ impl SagWork {
             aa: Anderson::new(m),
             cert: cert::CertWork::default(),
             combos: Vec::new(),
+            step: StepWork::new(m),
         }
     }
 
@@ -417,6 +420,42 @@ fn shapes(model: &CableModel, ws: &mut SagWork, cables: Cables, flo: &[f64], fhi
     true
 }
 
+/// Scratch of the Feasibility and Tension steps and of [`regularized_lsq`], sized once
+/// per workspace.
+#[derive(Debug, Clone)]
+struct StepWork {
+    /// The tension-distribution inputs (bounds and mid-range rewritten each iteration).
+    inp: TdInputs,
+    /// The kernel's tensions.
+    f: Vec<f64>,
+    /// [`regularized_lsq`]'s column-major `(6 + m) × m` matrix, right-hand side, bounds.
+    a: Vec<f64>,
+    b: Vec<f64>,
+    lo: Vec<f64>,
+    hi: Vec<f64>,
+    lsq: LsqWork,
+}
+
+impl StepWork {
+    fn new(m: usize) -> Self {
+        let z = vec![0.0; m];
+        let inp = TdInputs { m, lo: z.clone(), hi: z.clone(), fm: z.clone(), opt: TdOptions::default() };
+        StepWork { inp, f: z.clone(), a: vec![0.0; (6 + m) * m], b: vec![0.0; 6 + m], lo: z.clone(), hi: z, lsq: LsqWork::default() }
+    }
+}
+
+/// `inp ← (m, ws.lo, ws.hi, (lo + hi)/2, opt)` in place (the values the fresh inputs had).
+fn fill_inputs(inp: &mut TdInputs, lo: &[f64], hi: &[f64], opt: TdOptions) {
+    inp.m = lo.len();
+    inp.lo.clear();
+    inp.lo.extend_from_slice(lo);
+    inp.hi.clear();
+    inp.hi.extend_from_slice(hi);
+    inp.fm.clear();
+    inp.fm.extend(lo.iter().zip(hi).map(|(l, h)| 0.5 * (l + h)));
+    inp.opt = opt;
+}
+
 /// Bounds usable by the kernels (`lo ≤ hi`): an empty interval is collapsed to its lower
 /// end; returns the largest emptiness `max(lo − hi)` (> 0: some cable has no admissible
 /// tension at this shape).
@@ -442,11 +481,13 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6], last: bool) -> (Op
             // of the feasibility kernel on the final shapes
             if m > 6 && ws.hi.iter().all(|v| v.is_finite()) {
                 let td = TdOptions { method: TdMethod::Qp, fallback: None, rtol: opt.rtol };
-                let inp = TdInputs { m, lo: ws.lo.clone(), hi: ws.hi.clone(), fm: (0..m).map(|i| 0.5 * (ws.lo[i] + ws.hi[i])).collect(), opt: td };
-                let mut f = vec![0.0; m];
-                let row = tension_row(&inp, &mut ws.tw, &ws.jac, w, &mut f);
-                if row.outcome.success() && f.iter().all(|x| x.is_finite()) {
-                    ws.t.copy_from_slice(&f);
+                let sw = &mut ws.step;
+                fill_inputs(&mut sw.inp, &ws.lo, &ws.hi, td);
+                sw.f.resize(m, 0.0);
+                sw.f.fill(0.0);
+                let row = tension_row(&sw.inp, &mut ws.tw, &ws.jac, w, &mut sw.f);
+                if row.outcome.success() && sw.f.iter().all(|x| x.is_finite()) {
+                    ws.t.copy_from_slice(&sw.f);
                     if !last {
                         return (None, None);
                     }
@@ -462,14 +503,16 @@ fn solve_step(ws: &mut SagWork, step: Step<'_>, w: &[f64; 6], last: bool) -> (Op
             (r, None)
         }
         Step::Tension(opt) => {
-            let mut inp = TdInputs { m, lo: ws.lo.clone(), hi: ws.hi.clone(), fm: (0..m).map(|i| 0.5 * (ws.lo[i] + ws.hi[i])).collect(), opt: *opt };
+            let sw = &mut ws.step;
+            fill_inputs(&mut sw.inp, &ws.lo, &ws.hi, *opt);
             if !opt.method.needs_finite_bounds() {
-                inp.fm = inp.fm.iter().map(|v| if v.is_finite() { *v } else { f64::NAN }).collect();
+                sw.inp.fm.iter_mut().for_each(|v| if !v.is_finite() { *v = f64::NAN });
             }
-            let mut f = vec![0.0; m];
-            let row = tension_row(&inp, &mut ws.tw, &ws.jac, w, &mut f);
-            if row.outcome.success() && f.iter().all(|x| x.is_finite()) {
-                ws.t.copy_from_slice(&f);
+            sw.f.resize(m, 0.0);
+            sw.f.fill(0.0);
+            let row = tension_row(&sw.inp, &mut ws.tw, &ws.jac, w, &mut sw.f);
+            if row.outcome.success() && sw.f.iter().all(|x| x.is_finite()) {
+                ws.t.copy_from_slice(&sw.f);
             } else {
                 regularized_lsq(ws, w);
             }
@@ -536,11 +579,17 @@ fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
     let rows = 6 + m;
     let scale = ws.jac.iter().fold(0.0f64, |a, v| a.max(v.abs())).max(f64::MIN_POSITIVE);
     let eps = REG.sqrt() * scale;
-    let mut a = vec![0.0; rows * m];
-    let mut b = vec![0.0; rows];
+    let sw = &mut ws.step;
+    let (a, b, lo, hi) = (&mut sw.a, &mut sw.b, &mut sw.lo, &mut sw.hi);
+    a.clear();
+    a.resize(rows * m, 0.0);
+    b.clear();
+    b.resize(rows, 0.0);
     b[..6].copy_from_slice(w);
-    let mut lo = ws.lo.clone();
-    let mut hi = ws.hi.clone();
+    lo.clear();
+    lo.extend_from_slice(&ws.lo);
+    hi.clear();
+    hi.extend_from_slice(&ws.hi);
     for c in 0..m {
         a[c * rows..c * rows + 6].copy_from_slice(&ws.jac[6 * c..6 * c + 6]);
         a[c * rows + 6 + c] = eps;
@@ -551,8 +600,7 @@ fn regularized_lsq(ws: &mut SagWork, w: &[f64; 6]) {
         }
         lo[c] = lo[c].min(hi[c]);
     }
-    let mut lsq = LsqWork::default();
-    bvls(&a, rows, m, &b, &lo, &hi, &mut ws.t, None, None, &mut lsq);
+    bvls(a, rows, m, b, lo, hi, &mut ws.t, None, None, &mut sw.lsq);
 }
 
 /// The fixed point of one pose (after [`setup`]); leaves the converged shapes in `ws`.
