@@ -1057,7 +1057,7 @@ fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: Facet
 /// `false` when the column's remaining part vanishes (or is not finite).
 #[inline(always)]
 #[allow(non_upper_case_globals)]
-fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
+pub(crate) fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
     let mut nx2 = 0.0;
     for i in K..8 {
         nx2 += a[K][i] * a[K][i];
@@ -1095,7 +1095,7 @@ fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], b
 /// `z ← H_K z` (reflector K of [`gale_qr_step`]).
 #[inline(always)]
 #[allow(non_upper_case_globals)]
-fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
+pub(crate) fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
     let mut d = 0.0;
     for i in K..8 {
         d += vs[K][i] * z[i];
@@ -1108,10 +1108,10 @@ fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f
 
 /// Largest `cond_F(R) = |R|_F |R⁻¹|_F` (an upper bound of the 2-norm condition number of
 /// the m = 8 generators, within a factor 6) for which [`gale_facets8`] runs.
-const GALE_COND_MAX: f64 = 1e4;
+pub(crate) const GALE_COND_MAX: f64 = 1e4;
 /// Safety factor of [`gale_facets8`]'s degeneracy guard over the first-order rounding
 /// bound `ε cond_F |det R| |R⁻¹|_F` of a facet's 5-volume.
-const GALE_ERR_FACTOR: f64 = 256.0;
+pub(crate) const GALE_ERR_FACTOR: f64 = 256.0;
 
 /// The facets of the capacity margin for m = 8 by the null space of `W = Aᵀ` (6 × 8; the
 /// Gale dual), instead of one QR per facet: with the Householder QR `A = Q R` and

@@ -401,6 +401,17 @@ unsafe fn violated_facets_avx2(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], w
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn violated_facets_body(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
+    if m == 8 && violated_facets_gale8(rows, lo, hi, wref, half, combos, cand) {
+        return;
+    }
+    violated_facets_tree(rows, m, lo, hi, wref, half, combos, cand)
+}
+
+/// The prefix-tree search of [`violated_facets_body`]: one QR of each facet's first four
+/// generators (shared by consecutive facets), the fifth's projection on their complement.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn violated_facets_tree(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) {
     let row = |i: usize| -> [f64; 6] { std::array::from_fn(|k| rows[6 * i + k]) };
     let dot = |a: &[f64; 6], b: &[f64; 6]| (0..6).map(|k| a[k] * b[k]).sum::<f64>();
     let mut prefix = [usize::MAX; 4];
@@ -441,6 +452,188 @@ fn violated_facets_body(rows: &[f64], m: usize, lo: &[f64], hi: &[f64], wref: &[
             }
         }
     }
+}
+
+/// Smallest 5-volume of every facet, relative to the product of its five generator
+/// norms, for which [`violated_facets_gale8`] runs (the prefix-tree search skips a facet
+/// whose fifth generator is within `1e-9 |r₅|` of the span of the other four: ten times
+/// that, so both searches take the same facets).
+const GALE_FACET_RTOL: f64 = 1e-8;
+
+/// [`violated_facets_body`] for m = 8 by the Gale dual (`docs/derivations/forces.md`, as
+/// the straight capacity margin's null-space facets): one Householder QR of the eight rows
+/// and the null space `(z₁, z₂)` of `Wᵀ`; the normal of the facet spanned by S is
+/// `n = Σ_C ρ_j p_j` over the three generators C off it, `ρ_C = z₁,C × z₂,C`,
+/// `p_j = R⁻¹ R⁻ᵀ a_j`, and `e·a_j = 0` on S. The same facets in the same order (`combos`)
+/// and the same candidate test; the directions agree with the prefix tree's to rounding
+/// (they only propose directions: the proof is [`certify_direction`]'s interval bound).
+/// Runs only where rounding cannot change which facets are degenerate: the conditioning
+/// guard of the straight margin's null-space path, and every facet's 5-volume above
+/// [`GALE_FACET_RTOL`] times its generator norms; else `false` (nothing pushed) and the
+/// caller runs the prefix-tree search.
+#[inline(always)]
+fn violated_facets_gale8(rows: &[f64], lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) -> bool {
+    use crate::forces::{gale_qr_step, gale_reflect, GALE_COND_MAX, GALE_ERR_FACTOR, RANK_RTOL};
+    const M: usize = 8;
+    const F: usize = 56;
+    if rows.len() < 6 * M || lo.len() < M || hi.len() < M || combos.len() != F {
+        return false;
+    }
+    let mut a = [[0.0f64; M]; 6];
+    let mut norms = [0.0f64; M];
+    for i in 0..M {
+        let mut n2 = 0.0;
+        for k in 0..6 {
+            a[k][i] = rows[6 * i + k];
+            n2 += a[k][i] * a[k][i];
+        }
+        norms[i] = n2.sqrt();
+    }
+    let mut vs = [[0.0f64; M]; 6];
+    let mut betas = [0.0f64; 6];
+    let mut r = [[0.0f64; 6]; 6];
+    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
+    if !ok {
+        return false;
+    }
+    // R⁻¹ (upper triangular) by columns
+    let mut ri = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        ri[j][j] = 1.0 / r[j][j];
+        for i in (0..j).rev() {
+            let mut t = 0.0;
+            for k in i + 1..=j {
+                t += r[i][k] * ri[k][j];
+            }
+            ri[i][j] = -t * ri[i][i];
+        }
+    }
+    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
+    for i in 0..6 {
+        det *= r[i][i].abs();
+        for j in i..6 {
+            fr += r[i][j] * r[i][j];
+            fi += ri[i][j] * ri[i][j];
+        }
+    }
+    let cond = fr.sqrt() * fi.sqrt();
+    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
+    for &g in &norms {
+        gall *= g;
+        gmax = gmax.max(g);
+        gmin = gmin.min(g);
+    }
+    let g5min = gall / (gmax * gmax * gmax);
+    let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi.sqrt();
+    if !(cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
+        return false;
+    }
+    // the null space of Wᵀ: Q e_6, Q e_7
+    let mut z = [[0.0f64; M]; 2];
+    z[0][6] = 1.0;
+    z[1][7] = 1.0;
+    for zc in z.iter_mut() {
+        gale_reflect::<5>(&vs, &betas, zc);
+        gale_reflect::<4>(&vs, &betas, zc);
+        gale_reflect::<3>(&vs, &betas, zc);
+        gale_reflect::<2>(&vs, &betas, zc);
+        gale_reflect::<1>(&vs, &betas, zc);
+        gale_reflect::<0>(&vs, &betas, zc);
+    }
+    // p_j = R⁻¹ R⁻ᵀ a_j
+    let mut p = [[0.0f64; 6]; M];
+    for j in 0..M {
+        let aj = &rows[6 * j..6 * j + 6];
+        let mut q = [0.0f64; 6];
+        for k in 0..6 {
+            let mut t = 0.0;
+            for i in 0..=k {
+                t += ri[i][k] * aj[i];
+            }
+            q[k] = t;
+        }
+        for i in 0..6 {
+            let mut t = 0.0;
+            for k in i..6 {
+                t += ri[i][k] * q[k];
+            }
+            p[j][i] = t;
+        }
+    }
+    // the facets in the order of `combos`; any (nearly) degenerate one: nothing pushed,
+    // the prefix tree decides
+    let start = cand.len();
+    let (z1, z2) = (&z[0], &z[1]);
+    for comb in combos {
+        let mut mask = 0u32;
+        for &i in comb {
+            mask |= 1u32 << (i & 31);
+        }
+        let mut c = [0usize; 3];
+        let mut nc = 0;
+        for i in 0..M {
+            if mask & (1 << i) == 0 && nc < 3 {
+                c[nc] = i;
+                nc += 1;
+            }
+        }
+        if nc != 3 || mask.count_ones() != 5 || mask >> M != 0 {
+            cand.truncate(start);
+            return false;
+        }
+        let [ja, jb, jc] = c;
+        let ra = z1[jb] * z2[jc] - z1[jc] * z2[jb];
+        let rb = z1[jc] * z2[ja] - z1[ja] * z2[jc];
+        let rc = z1[ja] * z2[jb] - z1[jb] * z2[ja];
+        let mut n = [0.0f64; 6];
+        let mut n2 = 0.0;
+        for k in 0..6 {
+            n[k] = ra * p[ja][k] + rb * p[jb][k] + rc * p[jc][k];
+            n2 += n[k] * n[k];
+        }
+        let nl = n2.sqrt();
+        if !(det * nl > GALE_FACET_RTOL * (gall / (norms[ja] * norms[jb] * norms[jc]))) {
+            cand.truncate(start);
+            return false;
+        }
+        let mut e = [0.0f64; 6];
+        let (mut de, mut ae) = (0.0, 0.0);
+        for k in 0..6 {
+            e[k] = n[k] / nl;
+            de += e[k] * wref[k];
+            ae += e[k].abs() * half[k];
+        }
+        let mut ke = [0.0f64; 3];
+        for l in 0..3 {
+            let j = c[l];
+            let mut t = 0.0;
+            for k in 0..6 {
+                t += e[k] * rows[6 * j + k];
+            }
+            ke[l] = t;
+        }
+        for sgn in [1.0, -1.0] {
+            let mut sup = 0.0;
+            for l in 0..3 {
+                let (k, j) = (sgn * ke[l], c[l]);
+                sup += if k >= 0.0 { k * hi[j] } else { k * lo[j] };
+            }
+            let v = (sgn * de + ae) - sup;
+            if v > 0.0 && v.is_finite() {
+                let mut y = e;
+                for v in y.iter_mut() {
+                    *v *= sgn;
+                }
+                cand.push((y, v));
+            }
+        }
+    }
+    true
 }
 
 /// Try to certify infeasibility at the current iterate of the fixed point: candidate
@@ -485,6 +678,62 @@ pub(super) fn certify(ws: &mut SagWork, wref: &[f64; 6], half: &[f64; 6], flo: &
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Eight rows: a seeded, well-conditioned random set, then one with a repeated row.
+    fn rows8(seed: u64, repeat: bool) -> Vec<f64> {
+        let mut x = seed;
+        let mut next = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((x >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut r: Vec<f64> = (0..48).map(|_| next()).collect();
+        if repeat {
+            let (a, b) = r.split_at_mut(6);
+            b[..6].copy_from_slice(a);
+        }
+        r
+    }
+
+    #[test]
+    fn gale_facets_propose_the_prefix_tree_directions() {
+        let combos = crate::forces::combos5(8);
+        let (lo, hi) = ([0.5; 8], [3.0; 8]);
+        let half = [0.2, 0.3, 0.1, 0.05, 0.02, 0.04];
+        let mut used = 0;
+        for seed in 0..200u64 {
+            let rows = rows8(seed, false);
+            // a wrench far enough out that several facets are violated
+            let wref: [f64; 6] = std::array::from_fn(|k| 3.0 * rows[k] + 2.0 * rows[6 + k] - 4.0 * rows[12 + k]);
+            let (mut g, mut t) = (Vec::new(), Vec::new());
+            violated_facets_tree(&rows, 8, &lo, &hi, &wref, &half, &combos, &mut t);
+            if !violated_facets_gale8(&rows, &lo, &hi, &wref, &half, &combos, &mut g) {
+                assert!(g.is_empty());
+                continue;
+            }
+            used += 1;
+            // the same facets, in the same order, up to the sign of a normal with both
+            // signs violated (then both are pushed) and rounding
+            let key = |c: &[([f64; 6], f64)]| {
+                let mut v: Vec<_> = c.iter().map(|(n, v)| (*n, *v)).collect();
+                v.sort_by(|a, b| b.1.total_cmp(&a.1));
+                v
+            };
+            let (g, t) = (key(&g), key(&t));
+            assert_eq!(g.len(), t.len(), "seed {seed}");
+            for ((ng, vg), (nt, vt)) in g.iter().zip(&t) {
+                assert!((vg - vt).abs() <= 1e-9 * (1.0 + vt.abs()), "seed {seed}: {vg} vs {vt}");
+                let d = (0..6).map(|k| (ng[k] - nt[k]).abs()).fold(0.0, f64::max);
+                let n1 = (0..6).map(|k| ng[k] * ng[k]).sum::<f64>();
+                assert!(d <= 1e-9 && (n1 - 1.0).abs() < 1e-12, "seed {seed}: {ng:?} vs {nt:?}");
+            }
+        }
+        assert!(used > 150, "the Gale path ran on {used} of 200");
+        // a repeated row: every facet with both copies is degenerate: the prefix tree
+        let rows = rows8(1, true);
+        let mut g = Vec::new();
+        assert!(!violated_facets_gale8(&rows, &lo, &hi, &[10.0; 6], &half, &combos, &mut g));
+        assert!(g.is_empty());
+    }
     use crate::cable::catenary::catenary_end_forces;
 
     #[test]
