@@ -1057,7 +1057,7 @@ fn tree_facets_fixed<const NV: usize>(avx2: bool, src0: &[[f64; 6]], args: Facet
 /// `false` when the column's remaining part vanishes (or is not finite).
 #[inline(always)]
 #[allow(non_upper_case_globals)]
-pub(crate) fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
+fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64; 8]; 6], betas: &mut [f64; 6], r: &mut [[f64; 6]; 6]) -> bool {
     let mut nx2 = 0.0;
     for i in K..8 {
         nx2 += a[K][i] * a[K][i];
@@ -1095,7 +1095,7 @@ pub(crate) fn gale_qr_step<const K: usize>(a: &mut [[f64; 8]; 6], vs: &mut [[f64
 /// `z ← H_K z` (reflector K of [`gale_qr_step`]).
 #[inline(always)]
 #[allow(non_upper_case_globals)]
-pub(crate) fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
+fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6], z: &mut [f64; 8]) {
     let mut d = 0.0;
     for i in K..8 {
         d += vs[K][i] * z[i];
@@ -1106,12 +1106,104 @@ pub(crate) fn gale_reflect<const K: usize>(vs: &[[f64; 8]; 6], betas: &[f64; 6],
     }
 }
 
+/// The Householder QR of eight generators of R⁶ for the Gale-dual facets
+/// ([`gale_facets8`], the sag certificate's facet search): the reflectors, `R⁻¹`, `|det R|`,
+/// `cond_F(R)` and `|R⁻¹|_F`.
+pub(crate) struct GaleQr8 {
+    vs: [[f64; 8]; 6],
+    betas: [f64; 6],
+    pub(crate) ri: [[f64; 6]; 6],
+    pub(crate) det: f64,
+    cond: f64,
+    fi: f64,
+}
+
+/// [`GaleQr8`] of the generators `a[k][i]` (component k of generator i); `None` when a
+/// column's remaining part vanishes (or is not finite).
+#[inline(always)]
+pub(crate) fn gale_qr8(mut a: [[f64; 8]; 6]) -> Option<GaleQr8> {
+    let mut vs = [[0.0f64; 8]; 6];
+    let mut betas = [0.0f64; 6];
+    let mut r = [[0.0f64; 6]; 6];
+    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
+        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
+    if !ok {
+        return None;
+    }
+    // R⁻¹ (upper triangular) by columns
+    let mut ri = [[0.0f64; 6]; 6];
+    for j in 0..6 {
+        ri[j][j] = 1.0 / r[j][j];
+        for i in (0..j).rev() {
+            let mut t = 0.0;
+            for k in i + 1..=j {
+                t += r[i][k] * ri[k][j];
+            }
+            ri[i][j] = -t * ri[i][i];
+        }
+    }
+    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
+    for i in 0..6 {
+        det *= r[i][i].abs();
+        for j in i..6 {
+            fr += r[i][j] * r[i][j];
+            fi += ri[i][j] * ri[i][j];
+        }
+    }
+    let (fr, fi) = (fr.sqrt(), fi.sqrt());
+    Some(GaleQr8 { vs, betas, ri, det, cond: fr * fi, fi })
+}
+
+/// The guard of the Gale-dual facets: `cond_F(R) ≤` [`GALE_COND_MAX`], no zero generator,
+/// and the first-order error bound of a facet's 5-volume (× [`GALE_ERR_FACTOR`]) below
+/// `RANK_RTOL ×` the smallest product of five generator norms (`norms`); the product of
+/// all eight norms where it holds.
+#[inline(always)]
+pub(crate) fn gale_guard8(qr: &GaleQr8, norms: &[f64; 8]) -> Option<f64> {
+    // a lower bound of the smallest product of five generator norms: their product over
+    // the cube of the largest
+    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
+    for &g in norms {
+        gall *= g;
+        gmax = gmax.max(g);
+        gmin = gmin.min(g);
+    }
+    let g5min = gall / (gmax * gmax * gmax);
+    let err = GALE_ERR_FACTOR * f64::EPSILON * qr.cond * qr.det * qr.fi;
+    if !(qr.cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
+        return None;
+    }
+    Some(gall)
+}
+
+/// The orthonormal null space `(Q e_6, Q e_7)` of the generators' `6 × 8` matrix.
+#[inline(always)]
+pub(crate) fn gale_null8(qr: &GaleQr8) -> [[f64; 8]; 2] {
+    let (vs, betas) = (&qr.vs, &qr.betas);
+    let mut z = [[0.0f64; 8]; 2];
+    z[0][6] = 1.0;
+    z[1][7] = 1.0;
+    for zc in z.iter_mut() {
+        gale_reflect::<5>(vs, betas, zc);
+        gale_reflect::<4>(vs, betas, zc);
+        gale_reflect::<3>(vs, betas, zc);
+        gale_reflect::<2>(vs, betas, zc);
+        gale_reflect::<1>(vs, betas, zc);
+        gale_reflect::<0>(vs, betas, zc);
+    }
+    z
+}
+
 /// Largest `cond_F(R) = |R|_F |R⁻¹|_F` (an upper bound of the 2-norm condition number of
 /// the m = 8 generators, within a factor 6) for which [`gale_facets8`] runs.
-pub(crate) const GALE_COND_MAX: f64 = 1e4;
+const GALE_COND_MAX: f64 = 1e4;
 /// Safety factor of [`gale_facets8`]'s degeneracy guard over the first-order rounding
 /// bound `ε cond_F |det R| |R⁻¹|_F` of a facet's 5-volume.
-pub(crate) const GALE_ERR_FACTOR: f64 = 256.0;
+const GALE_ERR_FACTOR: f64 = 256.0;
 
 /// The facets of the capacity margin for m = 8 by the null space of `W = Aᵀ` (6 × 8; the
 /// Gale dual), instead of one QR per facet: with the Householder QR `A = Q R` and
@@ -1145,65 +1237,10 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
             a[k][i] = src0[i][k];
         }
     }
-    let mut vs = [[0.0f64; M]; 6];
-    let mut betas = [0.0f64; 6];
-    let mut r = [[0.0f64; 6]; 6];
-    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
-    if !ok {
-        return None;
-    }
-    // R⁻¹ (upper triangular) by columns
-    let mut ri = [[0.0f64; 6]; 6];
-    for j in 0..6 {
-        ri[j][j] = 1.0 / r[j][j];
-        for i in (0..j).rev() {
-            let mut t = 0.0;
-            for k in i + 1..=j {
-                t += r[i][k] * ri[k][j];
-            }
-            ri[i][j] = -t * ri[i][i];
-        }
-    }
-    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
-    for i in 0..6 {
-        det *= r[i][i].abs();
-        for j in i..6 {
-            fr += r[i][j] * r[i][j];
-            fi += ri[i][j] * ri[i][j];
-        }
-    }
-    let (fr, fi) = (fr.sqrt(), fi.sqrt());
-    let cond = fr * fi;
-    // a lower bound of the smallest product of five generator norms: their product over
-    // the cube of the largest
-    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
-    for &g in norms {
-        gall *= g;
-        gmax = gmax.max(g);
-        gmin = gmin.min(g);
-    }
-    let g5min = gall / (gmax * gmax * gmax);
-    let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi;
-    if !(cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
-        return None;
-    }
-    // the null space of W: Q e_6, Q e_7 (Q = H_0 ⋯ H_5)
-    let mut z = [[0.0f64; M]; 2];
-    z[0][6] = 1.0;
-    z[1][7] = 1.0;
-    for zc in z.iter_mut() {
-        gale_reflect::<5>(&vs, &betas, zc);
-        gale_reflect::<4>(&vs, &betas, zc);
-        gale_reflect::<3>(&vs, &betas, zc);
-        gale_reflect::<2>(&vs, &betas, zc);
-        gale_reflect::<1>(&vs, &betas, zc);
-        gale_reflect::<0>(&vs, &betas, zc);
-    }
+    let gn: [f64; M] = std::array::from_fn(|i| norms[i]);
+    let qr = gale_qr8(a)?;
+    let gall = gale_guard8(&qr, &gn)?;
+    let (z, ri, det) = (gale_null8(&qr), qr.ri, qr.det);
     // p_j = R⁻¹ R⁻ᵀ a_j (by rows: p[k][j]) and p_j · (c − w_mid)
     let dcm = &src0[M];
     let mut p = [[0.0f64; M]; 6];
@@ -1231,8 +1268,6 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
     }
     let mut hw = [0.0f64; M];
     hw.copy_from_slice(halfw);
-    let mut gn = [0.0f64; M];
-    gn.copy_from_slice(norms);
     let g = Gale8 { z, p, pd, halfw: hw, norms: gn, det, gthr: RANK_RTOL * gall, rho: *args.rho };
     let (mut sv, mut nan, mut full) = (*args.s, false, *args.full_rank);
     // the facets C = {a, b, c}, c > b, four c at a time: c in 4..8 for every pair with

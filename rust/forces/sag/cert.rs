@@ -473,7 +473,7 @@ const GALE_FACET_RTOL: f64 = 1e-8;
 /// caller runs the prefix-tree search.
 #[inline(always)]
 fn violated_facets_gale8(rows: &[f64], lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) -> bool {
-    use crate::forces::{gale_qr_step, gale_reflect, GALE_COND_MAX, GALE_ERR_FACTOR, RANK_RTOL};
+    use crate::forces::{gale_guard8, gale_null8, gale_qr8};
     const M: usize = 8;
     const F: usize = 56;
     if rows.len() < 6 * M || lo.len() < M || hi.len() < M || combos.len() != F {
@@ -489,62 +489,9 @@ fn violated_facets_gale8(rows: &[f64], lo: &[f64], hi: &[f64], wref: &[f64; 6], 
         }
         norms[i] = n2.sqrt();
     }
-    let mut vs = [[0.0f64; M]; 6];
-    let mut betas = [0.0f64; 6];
-    let mut r = [[0.0f64; 6]; 6];
-    let ok = gale_qr_step::<0>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<1>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<2>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<3>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<4>(&mut a, &mut vs, &mut betas, &mut r)
-        && gale_qr_step::<5>(&mut a, &mut vs, &mut betas, &mut r);
-    if !ok {
-        return false;
-    }
-    // R⁻¹ (upper triangular) by columns
-    let mut ri = [[0.0f64; 6]; 6];
-    for j in 0..6 {
-        ri[j][j] = 1.0 / r[j][j];
-        for i in (0..j).rev() {
-            let mut t = 0.0;
-            for k in i + 1..=j {
-                t += r[i][k] * ri[k][j];
-            }
-            ri[i][j] = -t * ri[i][i];
-        }
-    }
-    let (mut fr, mut fi, mut det) = (0.0f64, 0.0f64, 1.0f64);
-    for i in 0..6 {
-        det *= r[i][i].abs();
-        for j in i..6 {
-            fr += r[i][j] * r[i][j];
-            fi += ri[i][j] * ri[i][j];
-        }
-    }
-    let cond = fr.sqrt() * fi.sqrt();
-    let (mut gall, mut gmax, mut gmin) = (1.0f64, 0.0f64, f64::INFINITY);
-    for &g in &norms {
-        gall *= g;
-        gmax = gmax.max(g);
-        gmin = gmin.min(g);
-    }
-    let g5min = gall / (gmax * gmax * gmax);
-    let err = GALE_ERR_FACTOR * f64::EPSILON * cond * det * fi.sqrt();
-    if !(cond <= GALE_COND_MAX && gmin > 0.0 && gall >= f64::MIN_POSITIVE && gall < f64::INFINITY && err < RANK_RTOL * g5min) {
-        return false;
-    }
-    // the null space of Wᵀ: Q e_6, Q e_7
-    let mut z = [[0.0f64; M]; 2];
-    z[0][6] = 1.0;
-    z[1][7] = 1.0;
-    for zc in z.iter_mut() {
-        gale_reflect::<5>(&vs, &betas, zc);
-        gale_reflect::<4>(&vs, &betas, zc);
-        gale_reflect::<3>(&vs, &betas, zc);
-        gale_reflect::<2>(&vs, &betas, zc);
-        gale_reflect::<1>(&vs, &betas, zc);
-        gale_reflect::<0>(&vs, &betas, zc);
-    }
+    let Some(qr) = gale_qr8(a) else { return false };
+    let Some(gall) = gale_guard8(&qr, &norms) else { return false };
+    let (z, ri, det) = (gale_null8(&qr), qr.ri, qr.det);
     // p_j = R⁻¹ R⁻ᵀ a_j
     let mut p = [[0.0f64; 6]; M];
     for j in 0..M {
