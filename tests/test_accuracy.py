@@ -375,3 +375,19 @@ def test_monte_carlo_bound_records_the_anchor_tolerances_it_used():
     np.testing.assert_allclose(mc2.bound.worst, want2.worst, rtol=1e-15)
     assert mc2.bound.dp.shape == (2, 6, 3)
     np.testing.assert_allclose(mc2.bound.dp[1], 0.009, rtol=1e-15)
+
+
+def test_cable_linear_rms_is_the_analytic_linear_covariance():
+    # the public analytic RMS (the Monte Carlo result computes its own in Rust now): equal
+    # tolerances per cable and per anchor coordinate, against the oracle's covariance
+    from parakin.cable.accuracy import cable_linear_rms
+
+    pose = CR.home + np.array([0.4, -0.3, 1.0, 0.01, -0.02, 0.015])
+    m = CR.n_cables
+    sl, sp = 0.03, 0.004
+    got = cable_linear_rms(CR, pose, np.full(m, sl), np.full(3 * m, sp), np.full(3 * m, sp))
+    ref = np.sqrt(np.diag(ra.linear_covariance(BASE, PLAT, pose, sl, sp)))
+    np.testing.assert_allclose(got, ref, rtol=1e-12)
+    # and the Monte Carlo result's linear RMS at the same tolerances agrees with it
+    mc = CR.monte_carlo_accuracy(pose, n=16, sigma_l=sl, sigma_p=sp, seed=1)
+    np.testing.assert_allclose(mc.linear_rms, got, rtol=1e-12)
