@@ -391,3 +391,18 @@ def test_cable_linear_rms_is_the_analytic_linear_covariance():
     # and the Monte Carlo result's linear RMS at the same tolerances agrees with it
     mc = CR.monte_carlo_accuracy(pose, n=16, sigma_l=sl, sigma_p=sp, seed=1)
     np.testing.assert_allclose(mc.linear_rms, got, rtol=1e-12)
+
+
+@pytest.mark.parametrize("method", ["linear", "fk"])
+def test_core_monte_carlo_kernel_is_the_full_calls_samples(method):
+    # _core.cable_monte_carlo (the bare kernel) and the one-call _core.cable_monte_carlo_full
+    # run the same draws and solves: the same samples, status and draws, bit for bit
+    m = CR.n_cables
+    pose = CR.home + np.array([0.4, -0.3, 1.0, 0.01, -0.02, 0.015])
+    sl, sp = np.full(m, 0.05), np.full(3 * m, 0.01)
+    a = _core.cable_monte_carlo(CR._model, pose, 300, sl, sp, sp, 7, "normal", method, True, 1)
+    b = _core.cable_monte_carlo_full(CR._model, pose, 300, sl, sp, sp, 7, "normal", method, True, [50.0], 3.0, 2)
+    for x, y in zip(a, b[:3]):
+        assert x.dtype == y.dtype and x.shape == y.shape
+        assert x.tobytes() == y.tobytes()
+    assert np.count_nonzero(a[1] == 0) > 250  # mostly OK samples: the comparison is not of NaNs
