@@ -106,9 +106,39 @@ fn cable_monte_carlo<'py>(
     return_draws: bool,
     threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyTuple>> {
+    let run = cable_mc_run(py, model, pose, n, [sigma_l, sigma_platform, sigma_base], seed, distribution, method, return_draws, threads)?;
+    mc_result(py, run.batch, run.caught, &[6, run.width])
+}
+
+/// The validated inputs and the kernel run of a cable Monte Carlo call (shared by
+/// [`cable_monte_carlo`] and [`cable_monte_carlo_full`]).
+struct CableMcRun {
+    pose: [f64; 6],
+    sig: CableTolerances,
+    batch: accuracy::McBatch,
+    caught: Option<PyErr>,
+    /// Draw columns per sample (7m, or 0 without draws).
+    width: usize,
+}
+
+/// Validate the inputs of a cable Monte Carlo call and run its kernel (GIL released).
+#[allow(clippy::too_many_arguments)]
+fn cable_mc_run<'py>(
+    py: Python<'py>,
+    model: &PyCableModel,
+    pose: PyReadonlyArray1<'py, f64>,
+    n: usize,
+    sigmas: [PyReadonlyArray1<'py, f64>; 3],
+    seed: u64,
+    distribution: &str,
+    method: &str,
+    return_draws: bool,
+    threads: ThreadsArg,
+) -> PyResult<CableMcRun> {
     let m = &*model.inner;
     let mc = m.n_cables();
     let p: [f64; 6] = fixed("pose", &pose)?;
+    let [sigma_l, sigma_platform, sigma_base] = sigmas;
     let sig = CableTolerances {
         dl: flat1("sigma_l", &sigma_l, mc)?,
         dp_platform: flat1("sigma_platform", &sigma_platform, 3 * mc)?,
@@ -119,7 +149,7 @@ fn cable_monte_carlo<'py>(
     let w = if return_draws { 7 * mc } else { 0 };
     batch_check(n, accuracy::McOut::layout(6, w))?;
     let (r, caught) = run_detached(py, threads.0, |exec| accuracy::cable_monte_carlo_exec(m, &p, n, &sig, seed, d, me, return_draws, exec));
-    mc_result(py, r?, caught, &[6, w])
+    Ok(CableMcRun { pose: p, sig, batch: r?, caught, width: w })
 }
 
 /// Straight-line FK by Newton: lengths (N, m), start poses (N, 6) or (1, 6) →
@@ -270,19 +300,8 @@ fn cable_monte_carlo_full<'py>(
     threads: ThreadsArg,
 ) -> PyResult<Bound<'py, PyTuple>> {
     let m = &*model.inner;
-    let mc = m.n_cables();
-    let p: [f64; 6] = fixed("pose", &pose)?;
-    let sig = CableTolerances {
-        dl: flat1("sigma_l", &sigma_l, mc)?,
-        dp_platform: flat1("sigma_platform", &sigma_platform, 3 * mc)?,
-        dp_base: flat1("sigma_base", &sigma_base, 3 * mc)?,
-    };
-    let d = parse_dist(distribution)?;
-    let me = parse_method(method)?;
-    let w = if return_draws { 7 * mc } else { 0 };
-    batch_check(n, accuracy::McOut::layout(6, w))?;
-    let (r, caught) = run_detached(py, threads.0, |exec| accuracy::cable_monte_carlo_exec(m, &p, n, &sig, seed, d, me, return_draws, exec));
-    let o = r?;
+    let CableMcRun { pose: p, sig, batch: o, caught, width: w } =
+        cable_mc_run(py, model, pose, n, [sigma_l, sigma_platform, sigma_base], seed, distribution, method, return_draws, threads)?;
     if caught.is_some() {
         return mc_result(py, o, caught, &[6, w]);
     }
