@@ -34,6 +34,7 @@ pub mod status;
 
 // --- area: fk ---
 pub mod roots;
+pub mod real_roots;
 
 // --- area: statics ---
 

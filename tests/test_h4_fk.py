@@ -151,6 +151,37 @@ def test_batch_padding_status_and_threads():
     np.testing.assert_array_equal(res.status, res2.status)
 
 
+def test_polynomial_and_roots_of_the_result():
+    """``poly`` is the direct polynomial at the returned θ0 and ``roots`` (computed on first
+    access) are exactly ``pk.roots(poly)``, the batch row's bitwise the single call's; every
+    mode's θ gives a real root of it (numpy.roots as oracle)."""
+    rng = np.random.default_rng(7)
+    poses = np.c_[rng.uniform(-10, 10, (300, 2)), rng.uniform(-60, -20, 300), rng.uniform(-2, 2, 300)]
+    Q = R.ik(poses[R.ik_full(poses).ok][:60])
+    Q[3, 1] = np.nan
+    res = R.fk(Q, threads=1)
+    assert res.poly.shape == (len(Q), 17) and res.roots.shape == (len(Q), 16) and res.roots.dtype == complex
+    assert np.all(np.isnan(res.poly[3])) and np.all(np.isnan(res.roots[3]))
+    for i in [0, 1, 2, 10, 33, len(Q) - 1]:
+        one = R.fk(Q[i])
+        np.testing.assert_array_equal(one.roots, pk.roots(one.poly))
+        k = len(one.roots)
+        assert k == 8 and np.array_equal(res.roots[i, :k], one.roots) and np.all(np.isnan(res.roots[i, k:]))
+        assert np.array_equal(res.poly[i, 17 - len(one.poly):], one.poly) and not np.any(res.poly[i, : 17 - len(one.poly)])
+        c = R.fk_polynomial(Q[i], theta0=one.theta0)
+        np.testing.assert_allclose(one.poly / np.max(np.abs(one.poly)), c / np.max(np.abs(c)), rtol=1e-12, atol=1e-14)
+        t = np.roots(one.poly)
+        real = t[np.abs(t.imag) <= 1e-7 * (1 + np.abs(t))].real
+        for th in one.poses[:, 3]:
+            tt = np.tan(np.mod(th - one.theta0 + np.pi, 2 * np.pi) / 2 - np.pi / 2)
+            assert np.min(np.abs(real - tt) / (1 + np.abs(tt))) < 1e-8, (th, real)
+    # q = 0 has double roots (the real-root fast path declines; the complex solver runs):
+    # the same contract
+    z = R.fk(np.zeros((1, 4)), threads=1)
+    assert z.count[0] == 4
+    assert np.array_equal(z.roots[0, :8], pk.roots(z.poly[0]), equal_nan=True)
+
+
 def test_bad_input():
     with pytest.raises(NonFiniteError):
         R.fk([0, np.nan, 0, 0])

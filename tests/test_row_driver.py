@@ -252,11 +252,13 @@ def test_single_h4_and_roots_entry_points_equal_the_batch():
         q, s = _core.h4_ik_one(h4, P[r], np.ones(4))
         assert s == st[r] and np.array_equal(q, Q[r])
         assert np.array_equal(_core.h4_jacobian_one(h4, P[r], np.ones(4), "inverse")[0], JI[r])
-        poses, res, br, near, k, roots, th0, s = _core.h4_fk_one(h4, Q[r])
+        poses, res, br, near, k, poly, th0, s = _core.h4_fk_one(h4, Q[r])
         assert k == fk[4][r] and s == fk[7][r] and th0 == fk[6][r]
         assert np.array_equal(poses, fk[0][r, :k]) and np.array_equal(near, fk[3][r, :k])
         assert np.array_equal(br, fk[2][r, :k].astype(np.int64))
-        assert np.array_equal(roots, (fk[5][r, :, 0] + 1j * fk[5][r, :, 1])[: len(roots)])
+        # the single call's polynomial is the batch row's with the zero padding stripped
+        row = fk[5][r]
+        assert np.array_equal(poly, row[len(row) - len(poly):]) and not np.any(row[: len(row) - len(poly)])
         # the commanded pose is one of the assembly modes
         assert np.min(np.abs(poses - P[r]).max(axis=1)) < 1e-8
     c = np.poly([3.0, -1.0, 0.5, 2.0 + 1.0j, 2.0 - 1.0j]).real

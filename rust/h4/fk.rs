@@ -14,6 +14,7 @@
 use super::model::H4Model;
 use crate::batch::{self, rows_of, Done, Exec, Fixed, Threads};
 use crate::error::{Error, Result};
+use crate::real_roots::{separated_real_roots, MAX_REAL_DEGREE};
 use crate::roots::{roots, FLAG_CLOSE_PAIR};
 use crate::status::Status;
 use nalgebra::{Matrix3, Matrix4, Vector3, Vector4};
@@ -806,14 +807,35 @@ fn nearly_real(t: &nalgebra::Complex<f64>) -> bool {
 pub fn forward_kinematics(model: &H4Model, q: &[f64; 4]) -> FkSolution {
     let mut sol = FkStack::new();
     fk_stack(model, q, &mut sol);
-    FkSolution { modes: sol.modes[..sol.n].to_vec(), roots: sol.roots, theta0: sol.theta0, status: sol.status }
+    let roots = if sol.roots_known { sol.roots } else { roots(&sol.coeffs[..sol.ncoef]).map(|r| r.z).unwrap_or_default() };
+    FkSolution { modes: sol.modes[..sol.n].to_vec(), roots, theta0: sol.theta0, status: sol.status }
+}
+
+/// [`forward_kinematics`] without the complex roots: the modes, the direct polynomial
+/// (highest power first, leading zeros stripped; empty when it was not formed), θ0 and
+/// the status. The roots are `crate::roots::roots(poly)` (bitwise what
+/// [`forward_kinematics`] returns), left to the caller that wants them.
+pub fn forward_kinematics_poly(model: &H4Model, q: &[f64; 4]) -> (Vec<Mode>, Vec<f64>, f64, Status) {
+    let mut sol = FkStack::new();
+    fk_stack(model, q, &mut sol);
+    let c = &sol.coeffs[..sol.ncoef];
+    let first = c.iter().position(|&v| v != 0.0).unwrap_or(c.len());
+    (sol.modes[..sol.n].to_vec(), c[first..].to_vec(), sol.theta0, sol.status)
 }
 
 /// [`forward_kinematics`] with the modes in a stack array (`modes[..n]`).
 struct FkStack {
     modes: [Mode; MAX_MODES],
     n: usize,
+    /// All complex roots when the full solver ran (`roots_known`); the real-root fast path
+    /// leaves them to be computed from `coeffs` on demand (bitwise the same: the same
+    /// solver on the same coefficients).
     roots: Vec<nalgebra::Complex<f64>>,
+    roots_known: bool,
+    /// The direct polynomial (`coeffs[..ncoef]`, highest power first; `ncoef = 0` when it
+    /// was not formed: non-finite q).
+    coeffs: [f64; NCOEF],
+    ncoef: usize,
     theta0: f64,
     status: Status,
 }
@@ -822,7 +844,7 @@ const NO_MODE: Mode = Mode { pose: [0.0; 4], residuals: [0.0; 4], branches: [0.0
 
 impl FkStack {
     fn new() -> FkStack {
-        FkStack { modes: [NO_MODE; MAX_MODES], n: 0, roots: vec![], theta0: 0.0, status: Status::Ok }
+        FkStack { modes: [NO_MODE; MAX_MODES], n: 0, roots: vec![], roots_known: true, coeffs: [0.0; NCOEF], ncoef: 0, theta0: 0.0, status: Status::Ok }
     }
 }
 
@@ -831,6 +853,8 @@ impl FkStack {
 fn fk_stack(model: &H4Model, q: &[f64; 4], out: &mut FkStack) {
     out.n = 0;
     out.roots = vec![];
+    out.roots_known = true;
+    out.ncoef = 0;
     out.theta0 = 0.0;
     out.status = fk_stack_status(model, q, out);
 }
@@ -841,29 +865,54 @@ fn fk_stack_status(model: &H4Model, q: &[f64; 4], out: &mut FkStack) -> Status {
     }
     let (theta0, coeffs, ncoef) = choose_theta0_arr(model, q);
     out.theta0 = theta0;
-    let coeffs = &coeffs[..ncoef];
+    out.coeffs = coeffs;
+    out.ncoef = ncoef.min(NCOEF);
+    let coeffs = &coeffs[..ncoef.min(NCOEF)];
     if coeffs.iter().all(|&c| c == 0.0) {
         return Status::Singular;
     }
-    let rt = match roots(coeffs) {
-        Ok(r) => r,
-        Err(_) => return Status::Singular,
-    };
+    // the candidate T (real parts) and whether each is one of a flagged close pair:
+    // the real-root fast path when every real root is simple and no cluster lies near the
+    // real axis (then there is nothing else to try: the full solver's nearly-real roots
+    // are the real ones), else all complex roots
+    let mut ts = [(0.0f64, false); MAX_ROOTS];
+    let mut nt = 0usize;
+    let mut reals = [0.0f64; MAX_REAL_DEGREE];
+    if let Some(k) = separated_real_roots(coeffs, &mut reals) {
+        for (slot, &t) in ts.iter_mut().zip(&reals[..k]) {
+            *slot = (t, false);
+            nt += 1;
+        }
+        out.roots_known = false;
+    } else {
+        let rt = match roots(coeffs) {
+            Ok(r) => r,
+            Err(_) => return Status::Singular,
+        };
+        for (t, &flag) in rt.z.iter().zip(&rt.flags) {
+            let close = flag == FLAG_CLOSE_PAIR;
+            if !(close || nearly_real(t)) {
+                continue;
+            }
+            // a conjugate pair gives the same real part: skip the second one
+            if t.im < 0.0 && rt.z.iter().any(|o| o.im > 0.0 && (o.conj() - t).norm() == 0.0) {
+                continue;
+            }
+            if nt < MAX_ROOTS {
+                ts[nt] = (t.re, close);
+                nt += 1;
+            }
+        }
+        out.roots = rt.z;
+        out.roots_known = true;
+    }
     let a = actuator_points(model, q);
     let mscale = 1.0 + model.rod_lengths.iter().fold(0.0f64, |m, v| m.max(*v));
     let found = &mut out.modes;
     let mut nf = 0usize;
     let mut cand = Cands { x: [Vector3::zeros(); 3], n: 0 };
-    for (t, &flag) in rt.z.iter().zip(&rt.flags) {
-        let close = flag == FLAG_CLOSE_PAIR;
-        if !(close || nearly_real(t)) {
-            continue;
-        }
-        // a conjugate pair gives the same real part: skip the second one
-        if t.im < 0.0 && rt.z.iter().any(|o| o.im > 0.0 && (o.conj() - t).norm() == 0.0) {
-            continue;
-        }
-        let th = theta0 + 2.0 * t.re.atan();
+    for &(t_re, close) in &ts[..nt] {
+        let th = theta0 + 2.0 * t_re.atan();
         // one sin_cos cache for the back-substitution, the polishing (which starts at th)
         // and the mode's branches and rcond (at the polished θ)
         let mut sc = SinCos::new();
@@ -893,7 +942,6 @@ fn fk_stack_status(model: &H4Model, q: &[f64; 4], out: &mut FkStack) -> Status {
         )
     });
     out.n = nf;
-    out.roots = rt.z;
     if nf == 0 {
         Status::Unreachable
     } else {
@@ -901,7 +949,7 @@ fn fk_stack_status(model: &H4Model, q: &[f64; 4], out: &mut FkStack) -> Status {
     }
 }
 
-/// Root slots per row of [`FkOut::roots`].
+/// Root slots per row: [`FkOut::poly`] has `MAX_ROOTS + 1` coefficients.
 pub const MAX_ROOTS: usize = 16;
 
 crate::row_outputs! {
@@ -917,8 +965,10 @@ crate::row_outputs! {
         near_singular: bool = [MAX_MODES],
         /// `(N,)` number of real modes per row.
         count: u32 = [],
-        /// `(N, MAX_ROOTS, 2)` roots as (re, im) pairs, NaN-padded.
-        roots: f64 = [MAX_ROOTS, 2],
+        /// `(N, MAX_ROOTS + 1)` the direct polynomial in T, highest power first, left-padded
+        /// with zeros (its roots are those of the unpadded one: [`crate::roots::roots`]
+        /// strips leading zeros); NaN where it was not formed (non-finite q).
+        poly: f64 = [MAX_ROOTS + 1],
         /// `(N,)` θ0 used.
         theta0: f64 = [],
     }
@@ -941,11 +991,14 @@ pub fn fk_into(exec: &Exec<'_>, model: &H4Model, q: &[f64], out: FkOut<'_>, stat
         o.residuals[4 * nm..].fill(f64::NAN);
         o.branches[4 * nm..].fill(f64::NAN);
         o.near_singular[nm..].fill(false);
-        o.roots.fill(f64::NAN);
         o.count[0] = nm as u32;
-        for (k, z) in sol.roots.iter().enumerate().take(MAX_ROOTS) {
-            o.roots[2 * k] = z.re;
-            o.roots[2 * k + 1] = z.im;
+        let nc = sol.ncoef.min(o.poly.len());
+        let pad = o.poly.len() - nc;
+        if nc == 0 {
+            o.poly.fill(f64::NAN);
+        } else {
+            o.poly[..pad].fill(0.0);
+            o.poly[pad..].copy_from_slice(&sol.coeffs[..nc]);
         }
         o.theta0[0] = sol.theta0;
         sol.status
@@ -1368,9 +1421,17 @@ mod tests {
                 }
                 assert_eq!(md.near_singular, b.near_singular[r * MAX_MODES + k]);
             }
-            for (k, z) in sol.roots.iter().enumerate() {
-                let o = r * MAX_ROOTS * 2 + 2 * k;
-                assert_eq!((z.re.to_bits(), z.im.to_bits()), (b.roots[o].to_bits(), b.roots[o + 1].to_bits()));
+            // the roots of the row's (zero-padded) polynomial are bitwise the single call's
+            let w = MAX_ROOTS + 1;
+            let poly = &b.poly[r * w..(r + 1) * w];
+            if poly.iter().all(|v| v.is_finite()) {
+                let z = crate::roots::roots(poly).unwrap().z;
+                assert_eq!(z.len(), sol.roots.len());
+                for (u, v) in z.iter().zip(&sol.roots) {
+                    assert_eq!((u.re.to_bits(), u.im.to_bits()), (v.re.to_bits(), v.im.to_bits()));
+                }
+            } else {
+                assert!(sol.roots.is_empty() && poly.iter().all(|v| v.is_nan()));
             }
         }
     }

@@ -29,8 +29,9 @@ fn poly_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads:
 }
 
 /// H4 FK of ``(N, 4)`` actuator vectors → ``(poses (N, M, 4), residuals (N, M, 4),
-/// branches (N, M, 4), near_singular (N, M) bool, count (N,) u32, roots (N, R, 2),
-/// theta0 (N,), status (N,))`` with M = MAX_MODES, R = MAX_ROOTS, NaN padding.
+/// branches (N, M, 4), near_singular (N, M) bool, count (N,) u32, poly (N, R + 1),
+/// theta0 (N,), status (N,))`` with M = MAX_MODES, R = MAX_ROOTS, NaN padding; ``poly``
+/// the direct polynomial, left-padded with zeros (NaN for non-finite q).
 #[pyfunction]
 #[pyo3(signature = (model, q, threads=ThreadsArg::ALL))]
 fn h4_fk<'py>(py: Python<'py>, model: &PyH4Model, q: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {

@@ -15,7 +15,7 @@ use crate::cable::kinematics::{inverse_kinematics, jacobian_into, lengths_into, 
 use crate::h4::{fk, kinematics as hk};
 use crate::Error;
 use nalgebra::Matrix4;
-use numpy::{Complex64, PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use numpy::{PyArray1, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyFloat, PyInt, PyList, PyTuple};
 
@@ -252,18 +252,18 @@ fn h4_jacobian_one<'py>(
 }
 
 /// H4 FK of one actuator vector (4,) → ``(poses (k, 4), residuals (k, 4), branches (k, 4)
-/// int64, near_singular (k,) bool, k int, roots (r,) complex128, theta0 float, status
-/// int)`` with the k real assembly modes (no padding).
+/// int64, near_singular (k,) bool, k int, poly (c,) float64, theta0 float, status int)``
+/// with the k real assembly modes (no padding) and the direct polynomial (highest power
+/// first, leading zeros stripped; its roots are ``poly_roots_one(poly)``).
 #[pyfunction]
 fn h4_fk_one<'py>(py: Python<'py>, model: &PyH4Model, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyTuple>> {
     let qq = values::<4>(q, "q")?;
-    let sol = fk::forward_kinematics(&model.inner, &qq);
-    let k = sol.modes.len();
-    let poses: Vec<f64> = sol.modes.iter().flat_map(|m| m.pose).collect();
-    let res: Vec<f64> = sol.modes.iter().flat_map(|m| m.residuals).collect();
-    let br: Vec<i64> = sol.modes.iter().flat_map(|m| m.branches.map(|b| b as i64)).collect();
-    let near: Vec<u8> = sol.modes.iter().map(|m| u8::from(m.near_singular)).collect();
-    let roots: Vec<Complex64> = sol.roots.clone();
+    let (modes, poly, theta0, status) = fk::forward_kinematics_poly(&model.inner, &qq);
+    let k = modes.len();
+    let poses: Vec<f64> = modes.iter().flat_map(|m| m.pose).collect();
+    let res: Vec<f64> = modes.iter().flat_map(|m| m.residuals).collect();
+    let br: Vec<i64> = modes.iter().flat_map(|m| m.branches.map(|b| b as i64)).collect();
+    let near: Vec<u8> = modes.iter().map(|m| u8::from(m.near_singular)).collect();
     // SAFETY: i64 → bytes view of the same memory.
     let br_bytes = unsafe { std::slice::from_raw_parts(br.as_ptr() as *const u8, std::mem::size_of_val(&br[..])) };
     let items: [Bound<'py, PyAny>; 8] = [
@@ -273,9 +273,9 @@ fn h4_fk_one<'py>(py: Python<'py>, model: &PyH4Model, q: &Bound<'py, PyAny>) -> 
         array_of(py, Dtype::I64, &[k, 4], br_bytes)?,
         array_of(py, Dtype::Bool, &[k], &near)?,
         k.into_pyobject(py)?.into_any(),
-        PyArray1::from_vec(py, roots).into_any(),
-        sol.theta0.into_pyobject(py)?.into_any(),
-        sol.status.code().into_pyobject(py)?.into_any(),
+        PyArray1::from_vec(py, poly).into_any(),
+        theta0.into_pyobject(py)?.into_any(),
+        status.code().into_pyobject(py)?.into_any(),
     ];
     PyTuple::new(py, items)
 }

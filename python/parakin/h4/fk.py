@@ -17,6 +17,7 @@ values are 7.5 m/s² and 1.25 rad/s² (``docs/derivations/h4_fk.md`` §6-7).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -50,12 +51,15 @@ class H4FK:
     ``||A_iB_i| − M_i|``; ``branches`` (k, 4) per chain of Eq. (11) (+1 actuator above its
     ball joint along the rail, the chapter's, −1 below, 0 serial singularity);
     ``near_singular`` (k,) bool (close roots / ill-conditioned closure Jacobian: near a
-    parallel singularity); ``roots`` all complex roots T of the direct polynomial in
-    ``T = tan((θ − θ0)/2)``; ``theta0``; ``status`` (0 OK, 1 UNREACHABLE = no real mode,
-    5 INVALID_INPUT, 2 SINGULAR) and ``reason``.
+    parallel singularity); ``poly`` the direct polynomial in ``T = tan((θ − θ0)/2)``
+    (highest power first, ``numpy.roots`` order); ``roots`` all its complex roots
+    (:func:`parakin.roots`, computed on first access: the modes need only the real ones);
+    ``theta0``; ``status`` (0 OK, 1 UNREACHABLE = no real mode, 5 INVALID_INPUT,
+    2 SINGULAR) and ``reason``.
     Batch of N: ``poses`` (N, 16, 4), ``residuals``, ``branches`` (N, 16, 4),
     ``near_singular`` (N, 16), NaN/False-padded; ``count`` (N,) real modes per row;
-    ``roots`` (N, 16) complex NaN-padded; ``theta0``, ``status`` (N,), ``reason`` list.
+    ``poly`` (N, 17) left-padded with zeros (NaN rows for non-finite q); ``roots`` (N, 16)
+    complex NaN-padded; ``theta0``, ``status`` (N,), ``reason`` list.
     """
 
     poses: np.ndarray
@@ -63,7 +67,7 @@ class H4FK:
     branches: np.ndarray
     near_singular: np.ndarray
     count: np.ndarray | int
-    roots: np.ndarray = field(repr=False)
+    poly: np.ndarray = field(repr=False)
     theta0: np.ndarray | float = 0.0
     status: np.ndarray | int = 0
     reason: list | str = ""
@@ -79,6 +83,23 @@ class H4FK:
     def n(self):
         """Number of real modes (single) or per row (batch)."""
         return self.count
+
+    @functools.cached_property
+    def roots(self) -> np.ndarray:
+        """All complex roots T of :attr:`poly` (ascending real part, then imaginary part):
+        (r,) for a single q (empty where the polynomial was not formed), (N, 16)
+        NaN-padded for a batch."""
+        P = np.asarray(self.poly, dtype=float)
+        if P.ndim == 1:
+            if P.size == 0 or not np.all(np.isfinite(P)):
+                return np.empty(0, dtype=complex)
+            return _core.poly_roots_one(P)[0]
+        out = np.full(P.shape[:-1] + (P.shape[-1] - 1,), np.nan + 0j)
+        ok = np.all(np.isfinite(P), axis=-1)
+        if ok.any():
+            re, im = _core.poly_roots(np.ascontiguousarray(P[ok]), V.threads(None))[:2]
+            out[ok] = re + 1j * im
+        return out
 
     @property
     def ok(self):
@@ -120,11 +141,11 @@ def _fk_one(robot, q):
     :class:`H4FK` built without re-validating the typed arrays. ``None`` when the input is
     refused (the batched path then raises exactly as it always has)."""
     try:
-        poses, res, br, near, k, roots, th0, st = _core.h4_fk_one(robot._model, q)
+        poses, res, br, near, k, poly, th0, st = _core.h4_fk_one(robot._model, q)
     except Exception:  # noqa: BLE001 (the batched path raises the documented error)
         return None
     out = _new(H4FK)
-    out.__dict__.update(poses=poses, residuals=res, branches=br, near_singular=near, count=k, roots=roots,
+    out.__dict__.update(poses=poses, residuals=res, branches=br, near_singular=near, count=k, poly=poly,
                         theta0=th0, status=st, reason=_REASONS.get(st, ""))
     return out
 
@@ -177,16 +198,16 @@ def _certify(robot, Q, single, out):
 
 
 def _fk_plain(robot, Q, single, threads):
-    poses, res, br, near, count, rts, th0, st = _core.h4_fk(robot._model, Q, V.threads(threads))
-    roots = rts[..., 0] + 1j * rts[..., 1]
+    poses, res, br, near, count, poly, th0, st = _core.h4_fk(robot._model, Q, V.threads(threads))
     reasons = [_REASONS.get(int(s), "") for s in st]
     if single:
         k = int(count[0])
-        r = roots[0]
-        r = r[~np.isnan(r.real)]
-        return H4FK(poses[0, :k].copy(), res[0, :k].copy(), br[0, :k].astype(int), near[0, :k] == 1.0, k, r,
+        # the polynomial as the scalar path gives it: the padding's leading zeros stripped
+        p = poly[0]
+        p = p[np.argmax(p != 0):] if np.any(p != 0) else p[:0]
+        return H4FK(poses[0, :k].copy(), res[0, :k].copy(), br[0, :k].astype(int), near[0, :k] == 1.0, k, p.copy(),
                     float(th0[0]), int(st[0]), reasons[0])
-    return H4FK(poses, res, np.where(np.isnan(br), 0, br).astype(int), near == 1.0, count.astype(int), roots, th0, st,
+    return H4FK(poses, res, np.where(np.isnan(br), 0, br).astype(int), near == 1.0, count.astype(int), poly, th0, st,
                 reasons)
 
 
