@@ -205,6 +205,34 @@ pub fn separated_real_roots(c: &[f64], out: &mut [f64; MAX_REAL_DEGREE]) -> Opti
             }
         }
         let f = lv.get(j);
+        if f.len() == 3 {
+            // the quadratic level in closed form (stable: q = −(b + sgn b √D)/2, roots q/a,
+            // c/q); a discriminant within rounding of 0 (a double root) declines
+            let (a, b, cc) = (f[0], f[1], f[2]);
+            let disc = b * b - 4.0 * a * cc;
+            if !(disc.abs() > 8.0 * EPS * (b * b + 4.0 * (a * cc).abs())) {
+                return None;
+            }
+            let mut next = [0.0f64; MAX_REAL_DEGREE];
+            let mut k = 0usize;
+            if disc > 0.0 {
+                let q = -0.5 * (b + disc.sqrt().copysign(b));
+                let (r1, r2) = (q / a, cc / q);
+                if !(r1.is_finite() && r2.is_finite()) {
+                    return None;
+                }
+                next[0] = r1.min(r2);
+                next[1] = r1.max(r2);
+                k = 2;
+                lo_all = lo_all.min(next[0]);
+                hi_all = hi_all.max(next[1]);
+            }
+            inf = cur;
+            mi = mc;
+            cur = next;
+            mc = k;
+            continue;
+        }
         let d2 = lv.get(j + 2);
         // split points: the roots of p⁽ʲ⁺¹⁾ and p⁽ʲ⁺²⁾ and the extreme roots above (merged,
         // ascending, equal values once): f is monotone with one convexity between two
