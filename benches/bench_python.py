@@ -529,6 +529,16 @@ def bench_fk(n, repeat):
     t_np = best(lambda: [np.roots(c) for c in C], 1)
     report("roots deg 16 (per-poly loop)", t_np, best(lambda: pk.roots(C, threads=1), repeat),
            best(lambda: pk.roots(C, threads=2), repeat), nr)
+    # only the real roots: numpy.roots then the real ones (|Im| ≤ 1e-9 (1 + |z|)) vs pk.real_roots
+
+    def np_real(c):
+        z = np.roots(c)
+        return np.sort(z[np.abs(z.imag) <= 1e-9 * (1 + np.abs(z))].real)
+
+    report("real roots deg 16 (per-poly loop)", best(lambda: [np_real(c) for c in C], 1),
+           best(lambda: pk.real_roots(C, threads=1), repeat), best(lambda: pk.real_roots(C, threads=2), repeat), nr)
+    ex = pk.real_roots(C, threads=1).exact
+    print(f"{'  real roots: count proved':<34} {np.mean(ex) * 100:.1f} % of the rows")
     t_np1 = best(lambda: [np.roots(c) for c in C[:2000]], repeat) / 2000
     t_pk1 = best(lambda: [pk.roots(c) for c in C[:2000]], repeat) / 2000
     print(f"{'  one call each (Python overhead)':<34} numpy {t_np1 * 1e6:7.1f} us | parakin {t_pk1 * 1e6:7.1f} us "

@@ -352,6 +352,92 @@ pub fn separated_real_roots(c: &[f64], out: &mut [f64; MAX_REAL_DEGREE]) -> Opti
     Some(mc)
 }
 
+/// The real roots of one polynomial (highest power first) for the public call: the fast
+/// path (its roots polished by Newton with compensated residuals), else the real ones
+/// among the complex solver's certified roots. Returns
+/// `(roots ascending, count, exact)`; `exact` is false when the complex solver left some
+/// root unclassified or uncertified (a close pair or double root within rounding: its
+/// real part is not among the roots, and the count may be short by those). Errors:
+/// non-finite coefficients, degree above [`crate::roots::MAX_DEGREE`].
+pub fn real_roots(coeffs: &[f64], out: &mut [f64; crate::roots::MAX_DEGREE]) -> crate::error::Result<(usize, bool)> {
+    crate::error::check_finite("coeffs", coeffs)?;
+    let first = coeffs.iter().position(|&v| v != 0.0).unwrap_or(coeffs.len());
+    let c = &coeffs[first..];
+    let mut fast = [0.0f64; MAX_REAL_DEGREE];
+    if c.len() > 1 {
+        if let Some(k) = separated_real_roots(c, &mut fast) {
+            // Newton with compensated residuals (as the complex solver polishes its real
+            // roots): plain Horner leaves a root anywhere in its rounding-noise band
+            let mut rev = [0.0f64; MAX_REAL_DEGREE + 1];
+            for (r, &v) in rev.iter_mut().zip(c.iter().rev()) {
+                *r = v;
+            }
+            for (o, &x) in out.iter_mut().zip(&fast[..k]) {
+                *o = crate::roots::polish_real(c, &rev[..c.len()], x);
+            }
+            out[..k].sort_by(f64::total_cmp);
+            return Ok((k, true));
+        }
+    }
+    let (z, flags, len) = crate::roots::roots_stack(coeffs)?;
+    let mut k = 0usize;
+    let mut exact = true;
+    for (w, &f) in z.iter().zip(&flags).take(len) {
+        exact &= f == crate::roots::FLAG_OK;
+        if w.im == 0.0 && k < out.len() {
+            out[k] = w.re;
+            k += 1;
+        }
+    }
+    // roots_stack sorts by real part (then imaginary): the real ones come out ascending
+    Ok((k, exact))
+}
+
+crate::row_outputs! {
+    /// Outputs of [`real_roots_into`], `w = n_coef − 1` slots per row.
+    pub struct RealRootsOut / RealRootsBatch (w: usize) {
+        /// (N, w) real roots, ascending, NaN-padded.
+        roots: f64 = [w],
+        /// (N,) number of real roots.
+        count: u32 = [],
+        /// (N,) whether the count is proved (see [`real_roots`]).
+        exact: bool = [],
+    }
+}
+
+/// Batched [`real_roots`] of `N` polynomials of `n_coef` coefficients each (row-major)
+/// into caller buffers; status INVALID_INPUT for non-finite rows, OUT_OF_BOUNDS where a
+/// root lies beyond the double range.
+pub fn real_roots_into(exec: &crate::batch::Exec<'_>, coeffs: &[f64], n_coef: usize, out: RealRootsOut<'_>, status: &mut [u8]) -> crate::error::Result<crate::batch::Done> {
+    use crate::status::Status;
+    if n_coef < 1 || n_coef > crate::roots::MAX_DEGREE + 1 {
+        return Err(crate::error::Error::Invalid(format!("real_roots: {} coefficients per row; expected 1..={}", n_coef, crate::roots::MAX_DEGREE + 1)));
+    }
+    let input = crate::batch::Flat::new("coeffs", coeffs, n_coef)?;
+    crate::batch::run(exec, &input, out, status, || (), |_, row, mut o| {
+        o.roots.fill(f64::NAN);
+        let mut r = [0.0f64; crate::roots::MAX_DEGREE];
+        match real_roots(row, &mut r) {
+            Ok((k, exact)) => {
+                let k = k.min(o.roots.len());
+                o.roots[..k].copy_from_slice(&r[..k]);
+                o.count[0] = k as u32;
+                o.exact[0] = exact;
+                if r[..k].iter().all(|v| v.is_finite()) {
+                    Status::Ok
+                } else {
+                    Status::OutOfBounds
+                }
+            }
+            Err(_) => {
+                o.count[0] = 0;
+                o.exact[0] = false;
+                Status::InvalidInput
+            }
+        }
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -425,7 +425,7 @@ fn initial_points(c: &[f64], out: &mut [C]) {
 
 /// Polish a real root by Newton with compensated residuals (on the reversed polynomial
 /// for |x| > 1). Returns the polished root.
-fn polish_real(c: &[f64], rev: &[f64], x: f64) -> f64 {
+pub(crate) fn polish_real(c: &[f64], rev: &[f64], x: f64) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }
@@ -1041,7 +1041,7 @@ pub fn roots(coeffs: &[f64]) -> Result<Roots> {
 
 /// [`roots`] into stack arrays: `(roots, flags, count)`, the first `count` entries (no
 /// allocation: the batched driver's per-row path).
-fn roots_stack(coeffs: &[f64]) -> Result<([C; MAX_DEGREE], [u8; MAX_DEGREE], usize)> {
+pub(crate) fn roots_stack(coeffs: &[f64]) -> Result<([C; MAX_DEGREE], [u8; MAX_DEGREE], usize)> {
     crate::error::check_finite("coeffs", coeffs)?;
     let first = match coeffs.iter().position(|&v| v != 0.0) {
         Some(f) => f,

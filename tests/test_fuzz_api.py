@@ -1533,12 +1533,28 @@ def _check_roots(o, single):
         assert np.array_equal(n_fin[ok], deg[ok]), "finite roots != degree on an OK row"
 
 
+def _check_real_roots(o, single):
+    if single:
+        assert int(o.status) in STATUS_CODES
+        assert o.roots.shape == (int(o.count),), f"{o.roots.shape} roots for count {o.count}"
+        check_finite("roots", o.roots)
+        assert np.all(np.diff(o.roots) >= 0), "real roots not ascending"
+    else:
+        check_status_array(o.status)
+        ok = np.asarray(o.status) == 0
+        n_fin = np.isfinite(o.roots).sum(axis=-1)
+        assert np.array_equal(n_fin[ok], np.asarray(o.count)[ok]), "finite roots != count on an OK row"
+        with np.errstate(invalid="ignore"):
+            assert not np.any(np.diff(o.roots, axis=-1) < 0), "real roots not ascending"
+
+
 @entry("roots")
 def _(d):
     c = _poly(d)
     single = is_single(c, np.size(np.asarray(c, dtype=object))) and np.ndim(np.asarray(c, dtype=object)) == 1
     call("roots", pk.roots, c, threads=d.threads())
     call("roots_full", pk.roots_full, c, threads=d.threads(), check=lambda o: _check_roots(o, single))
+    call("real_roots", pk.real_roots, c, threads=d.threads(), check=lambda o: _check_real_roots(o, single))
 
 
 def _lsq_problem(d):
@@ -2487,6 +2503,10 @@ def _threads_cases():
         C = d.rng.standard_normal((d.int(1, 30), d.int(2, 17)))
         return lambda t: pk.roots_full(C, threads=t)
 
+    def real_roots(d, r, P):
+        C = d.rng.standard_normal((d.int(1, 30), d.int(2, 17)))
+        return lambda t: pk.real_roots(C, threads=t)
+
     box = np.r_[5, 5, 5, 1, 1, 1.0]
 
     def cap(d, r, P):
@@ -2513,6 +2533,7 @@ def _threads_cases():
         "H4.check_limits": h4(lambda Q, t: H4C.check_limits(Q, threads=t)),
         "H4.accuracy_bound": h4(lambda Q, t: H4C.accuracy_bound(Q, threads=t)),
         "roots_full": roots,
+        "real_roots": real_roots,
         "nnls": lambda d, r, P: lsq(d, r, P, False),
         "bvls": lambda d, r, P: lsq(d, r, P, True),
         "scan": grid_scan,

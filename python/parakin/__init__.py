@@ -36,7 +36,7 @@ from .motion import Trajectory, control, fast_2001_motion, fast_2001_trajectory,
 from .motion.control import LaserModel, PIDGains, WinchModel, tune_pid
 from .motion.tracking import TrackingResult, simulate_tracking
 from .scans import find_singularity, grid, register_metric, scan
-from .solvers import bvls, nnls, roots, roots_full
+from .solvers import bvls, nnls, real_roots, roots, roots_full
 from .status import Status
 
 __all__ = [
@@ -44,7 +44,7 @@ __all__ = [
     "H4Workspace", "LaserModel", "PIDGains", "Status", "TrackingResult", "Trajectory", "WinchModel",
     "__version__", "bvls", "control", "errors", "examples", "fast_2001_motion", "fast_2001_trajectory",
     "find_singularity", "forces", "geometry", "grid", "load_robot", "nnls",
-    "point_to_point", "preset", "register_metric", "roots", "roots_full", "scan", "set_threads",
+    "point_to_point", "preset", "real_roots", "register_metric", "roots", "roots_full", "scan", "set_threads",
     "simulate_tracking", "solvers", "statics", "tune_pid",
 ]
 __all__ += ["CertifyResult", "certify"]

@@ -3,6 +3,8 @@
 * :func:`roots`, :func:`roots_full` — all complex roots of real polynomials
   (Aberth–Ehrlich + compensated polishing; coefficients in ``numpy.roots`` order, highest
   power first; see ``rust/roots.rs`` for the algorithm and the close-pair rule);
+* :func:`real_roots` — only the real roots, by a real-only solver where that is safe
+  (``rust/real_roots.rs``), with a proved count;
 * :func:`nnls`, :func:`bvls` — non-negative and bounded-variable least squares, drop-in
   for :func:`scipy.optimize.nnls` (``rust/forces/lsq.rs``).
 """
@@ -103,6 +105,57 @@ def roots(coeffs, *, threads=None) -> np.ndarray:
             if st != Status.OUT_OF_BOUNDS:
                 return z
     return roots_full(coeffs, threads=threads).roots
+
+
+@result_display
+@dataclass(frozen=True)
+class RealRootsResult:
+    """``roots`` float (..., n) ascending, NaN-padded (a single 1-D input gives exactly
+    ``count`` of them), ``count`` real roots per polynomial, ``exact`` whether that count is
+    proved, ``status`` (0 OK, 5 INVALID_INPUT for non-finite rows in a batch, 6
+    OUT_OF_BOUNDS for a root beyond the float range)."""
+
+    roots: np.ndarray
+    count: np.ndarray | int
+    exact: np.ndarray | bool
+    status: np.ndarray | int
+
+
+def real_roots(coeffs, *, threads=None) -> RealRootsResult:
+    """The real roots of real polynomials, ``numpy.roots`` coefficient order, degree ≤ 32:
+    (n+1,) or a batch (..., n+1).
+
+    Faster than :func:`roots` where only the real roots matter (forward kinematics,
+    intersections): a real-only solver (``rust/real_roots.rs``: the derivative chain,
+    Newton in brackets, every sign it relies on above Horner's rounding bound) answers
+    when every real root is simple and no cluster of roots lies within ``2e-3 (1 + |x|)``
+    of the real axis; otherwise the real ones among :func:`roots_full`'s certified roots.
+    ``exact`` is True when the count is proved: always on the fast path, and on the other
+    path when every root is certified (``flags == 0``); False when a close pair or double
+    root could not be told from a complex pair — those are not in ``roots`` and the count
+    may be short by them. GIL released; batches run on all cores (identical results).
+    """
+    c = V.as_float_array(coeffs, "coeffs")
+    if c.ndim == 0:
+        raise InputError("coeffs: expected a 1-D coefficient array (or (..., n+1) batch), got a scalar", name="coeffs")
+    if c.shape[-1] < 1 or c.shape[-1] > MAX_DEGREE + 1:
+        raise InputError(f"coeffs: {c.shape[-1]} coefficients; expected 1..{MAX_DEGREE + 1} (degree <= {MAX_DEGREE})",
+                         name="coeffs")
+    single = c.ndim == 1
+    if single and not np.all(np.isfinite(c)):
+        idx = int(np.flatnonzero(~np.isfinite(c))[0])
+        raise NonFiniteError(f"coeffs: non-finite value at index {idx}", name="coeffs", index=idx)
+    lead = c.shape[:-1]
+    flat = np.ascontiguousarray(c.reshape(-1, c.shape[-1]))
+    r, cnt, exact, st = _core.poly_real_roots(flat, V.threads(threads))
+    w = c.shape[-1] - 1
+    if single:
+        if st[0] == Status.OUT_OF_BOUNDS:
+            raise InputError("coeffs: a root lies beyond the float range (|x| > 1.8e308): rescale the variable",
+                             name="coeffs")
+        k = int(cnt[0])
+        return RealRootsResult(r[0, :k].copy(), k, bool(exact[0]), int(st[0]))
+    return RealRootsResult(r.reshape(lead + (w,)), cnt.astype(int).reshape(lead), exact.reshape(lead), st.reshape(lead))
 
 
 def _check_finite(A, b):

@@ -28,6 +28,25 @@ fn poly_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads:
     b.tuple(py)
 }
 
+/// Real roots of ``(N, n+1)`` polynomials → ``(roots (N, n) ascending NaN-padded,
+/// count (N,) u32, exact (N,) bool, status (N,))`` (``rust/real_roots.rs``).
+#[pyfunction]
+#[pyo3(signature = (coeffs, threads=ThreadsArg::ALL))]
+fn poly_real_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
+    let k = coeffs.shape()[1];
+    let c = rows("coeffs", &coeffs, k)?;
+    let n = coeffs.shape()[0];
+    if k == 0 || k > crate::roots::MAX_DEGREE + 1 {
+        return Err(crate::Error::Invalid(format!("real_roots: {} coefficients per row; expected 1..={}", k, crate::roots::MAX_DEGREE + 1)).into());
+    }
+    let mut b = Batch::new(py, n, crate::real_roots::RealRootsOut::layout(k - 1))?;
+    b.run(py, threads, |o, exec| {
+        let (v, st) = o.parts()?;
+        crate::real_roots::real_roots_into(exec, c, k, v, st)
+    })?;
+    b.tuple(py)
+}
+
 /// H4 FK of ``(N, 4)`` actuator vectors → ``(poses (N, M, 4), residuals (N, M, 4),
 /// branches (N, M, 4), near_singular (N, M) bool, count (N,) u32, poly (N, R + 1),
 /// theta0 (N,), status (N,))`` with M = MAX_MODES, R = MAX_ROOTS, NaN padding; ``poly``
@@ -106,6 +125,7 @@ fn h4_fk_track<'py>(
 
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(poly_roots, m)?)?;
+    m.add_function(wrap_pyfunction!(poly_real_roots, m)?)?;
     m.add_function(wrap_pyfunction!(h4_fk, m)?)?;
     m.add_function(wrap_pyfunction!(h4_fk_polynomial, m)?)?;
     m.add_function(wrap_pyfunction!(h4_fk_track, m)?)?;
