@@ -262,7 +262,9 @@ pub fn separated_real_roots(c: &[f64], out: &mut [f64; MAX_REAL_DEGREE]) -> Opti
                     Some(())
                 }
             };
-            push(lo_all, false)?;
+            // the extreme points start the tails' Taylor bounds, valid only from them: an
+            // untrusted sign there declines as at a root of f'
+            push(lo_all, true)?;
             while a < mc || b < mi {
                 if b >= mi || (a < mc && cur[a] <= inf[b]) {
                     a += 1;
@@ -272,7 +274,7 @@ pub fn separated_real_roots(c: &[f64], out: &mut [f64; MAX_REAL_DEGREE]) -> Opti
                     push(inf[b - 1].clamp(lo_all, hi_all), false)?;
                 }
             }
-            push(hi_all, false)?;
+            push(hi_all, true)?;
         }
         if np == 0 {
             return None;
