@@ -40,3 +40,22 @@ def test_docs_extra_and_build_script():
     installs = [ln for ln in script.splitlines()
                 if re.match(r'\s*("\$PY"|python3?|pip3?)\s+(-m\s+pip\s+)?install', ln)]
     assert not installs, f"docs/build.sh must install nothing: {installs}"
+
+
+def test_every_top_level_name_is_public_in_its_module():
+    """The API index links each name of ``parakin.__all__`` to the page of the module that
+    defines it, and that page lists the module's ``__all__``: a name missing there is a
+    dead link (the strict docs build fails; this catches it in the test suite)."""
+    import inspect
+
+    import parakin as pk
+
+    missing = []
+    for name in pk.__all__:
+        obj = getattr(pk, name)
+        if not (inspect.isfunction(obj) or inspect.isclass(obj)):
+            continue
+        mod = __import__(obj.__module__, fromlist=["__all__"])
+        if obj.__module__.startswith("parakin.") and name not in getattr(mod, "__all__", ()):
+            missing.append(f"{name} (defined in {obj.__module__})")
+    assert missing == []

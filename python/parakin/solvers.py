@@ -273,4 +273,4 @@ def bvls(A, b, lo, hi, *, maxiter=None, tol=None, threads=None):
 
 
 
-__all__ = ["roots", "roots_full", "nnls", "bvls", "RootsResult", "MAX_DEGREE", "FLAG_OK", "FLAG_CLOSE_PAIR", "FLAG_NOT_CONVERGED"]
+__all__ = ["roots", "roots_full", "real_roots", "RealRootsResult", "nnls", "bvls", "RootsResult", "MAX_DEGREE", "FLAG_OK", "FLAG_CLOSE_PAIR", "FLAG_NOT_CONVERGED"]
