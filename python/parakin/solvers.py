@@ -47,16 +47,10 @@ class RootsResult:
 _ONE = frozenset((np.ndarray, list, tuple))
 
 
-def roots_full(coeffs, *, threads=None) -> RootsResult:
-    """Roots with per-root flags; see :func:`roots`."""
-    if threads is None and type(coeffs) in _ONE:  # scalar fast path
-        try:
-            z, fl, k, st = _core.poly_roots_one(coeffs)
-        except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
-            pass
-        else:
-            if st != Status.OUT_OF_BOUNDS:
-                return RootsResult(z, fl, k, st)
+def _coeff_rows(coeffs):
+    """Validated coefficients of :func:`roots_full` / :func:`real_roots`:
+    ``(array, single, batch shape, contiguous (N, n+1) rows)``; a single non-finite row
+    raises (a batch gets per-row status)."""
     c = V.as_float_array(coeffs, "coeffs")
     if c.ndim == 0:
         raise InputError("coeffs: expected a 1-D coefficient array (or (..., n+1) batch), got a scalar", name="coeffs")
@@ -67,8 +61,20 @@ def roots_full(coeffs, *, threads=None) -> RootsResult:
     if single and not np.all(np.isfinite(c)):
         idx = int(np.flatnonzero(~np.isfinite(c))[0])
         raise NonFiniteError(f"coeffs: non-finite value at index {idx}", name="coeffs", index=idx)
-    lead = c.shape[:-1]
-    flat = np.ascontiguousarray(c.reshape(-1, c.shape[-1]))
+    return c, single, c.shape[:-1], np.ascontiguousarray(c.reshape(-1, c.shape[-1]))
+
+
+def roots_full(coeffs, *, threads=None) -> RootsResult:
+    """Roots with per-root flags; see :func:`roots`."""
+    if threads is None and type(coeffs) in _ONE:  # scalar fast path
+        try:
+            z, fl, k, st = _core.poly_roots_one(coeffs)
+        except Exception:  # noqa: BLE001 (the batched path below raises the documented error)
+            pass
+        else:
+            if st != Status.OUT_OF_BOUNDS:
+                return RootsResult(z, fl, k, st)
+    c, single, lead, flat = _coeff_rows(coeffs)
     re, im, fl, deg, st = _core.poly_roots(flat, V.threads(threads))
     z = re + 1j * im
     w = c.shape[-1] - 1
@@ -135,18 +141,7 @@ def real_roots(coeffs, *, threads=None) -> RealRootsResult:
     root could not be told from a complex pair — those are not in ``roots`` and the count
     may be short by them. GIL released; batches run on all cores (identical results).
     """
-    c = V.as_float_array(coeffs, "coeffs")
-    if c.ndim == 0:
-        raise InputError("coeffs: expected a 1-D coefficient array (or (..., n+1) batch), got a scalar", name="coeffs")
-    if c.shape[-1] < 1 or c.shape[-1] > MAX_DEGREE + 1:
-        raise InputError(f"coeffs: {c.shape[-1]} coefficients; expected 1..{MAX_DEGREE + 1} (degree <= {MAX_DEGREE})",
-                         name="coeffs")
-    single = c.ndim == 1
-    if single and not np.all(np.isfinite(c)):
-        idx = int(np.flatnonzero(~np.isfinite(c))[0])
-        raise NonFiniteError(f"coeffs: non-finite value at index {idx}", name="coeffs", index=idx)
-    lead = c.shape[:-1]
-    flat = np.ascontiguousarray(c.reshape(-1, c.shape[-1]))
+    c, single, lead, flat = _coeff_rows(coeffs)
     r, cnt, exact, st = _core.poly_real_roots(flat, V.threads(threads))
     w = c.shape[-1] - 1
     if single:

@@ -8,18 +8,23 @@ use numpy::{PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
+/// The rows of an ``(N, n+1)`` coefficient array: `(coefficients, n + 1, N)`, with
+/// `1 ≤ n + 1 ≤ MAX_DEGREE + 1` checked (`what` names the call in the error).
+fn poly_rows<'a>(what: &str, coeffs: &'a PyReadonlyArray2<'_, f64>) -> PyResult<(&'a [f64], usize, usize)> {
+    let k = coeffs.shape()[1];
+    if k == 0 || k > crate::roots::MAX_DEGREE + 1 {
+        return Err(crate::Error::Invalid(format!("{}: {} coefficients per row; expected 1..={}", what, k, crate::roots::MAX_DEGREE + 1)).into());
+    }
+    Ok((rows("coeffs", coeffs, k)?, k, coeffs.shape()[0]))
+}
+
 /// Roots of ``(N, n+1)`` real polynomials (highest power first) →
 /// ``(re (N, n), im (N, n), flags (N, n) u8, degree (N,) u32, status (N,))``; NaN-padded
 /// where leading zeros lower the degree (degree 0 for non-finite rows).
 #[pyfunction]
 #[pyo3(signature = (coeffs, threads=ThreadsArg::ALL))]
 fn poly_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
-    let k = coeffs.shape()[1];
-    let c = rows("coeffs", &coeffs, k)?;
-    let n = coeffs.shape()[0];
-    if k == 0 || k > crate::roots::MAX_DEGREE + 1 {
-        return Err(crate::Error::Invalid(format!("roots: {} coefficients per row; expected 1..={}", k, crate::roots::MAX_DEGREE + 1)).into());
-    }
+    let (c, k, n) = poly_rows("roots", &coeffs)?;
     let mut b = Batch::new(py, n, crate::roots::RootsOut::layout(k - 1))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
@@ -33,12 +38,7 @@ fn poly_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads:
 #[pyfunction]
 #[pyo3(signature = (coeffs, threads=ThreadsArg::ALL))]
 fn poly_real_roots<'py>(py: Python<'py>, coeffs: PyReadonlyArray2<'py, f64>, threads: ThreadsArg) -> PyResult<Bound<'py, PyTuple>> {
-    let k = coeffs.shape()[1];
-    let c = rows("coeffs", &coeffs, k)?;
-    let n = coeffs.shape()[0];
-    if k == 0 || k > crate::roots::MAX_DEGREE + 1 {
-        return Err(crate::Error::Invalid(format!("real_roots: {} coefficients per row; expected 1..={}", k, crate::roots::MAX_DEGREE + 1)).into());
-    }
+    let (c, k, n) = poly_rows("real_roots", &coeffs)?;
     let mut b = Batch::new(py, n, crate::real_roots::RealRootsOut::layout(k - 1))?;
     b.run(py, threads, |o, exec| {
         let (v, st) = o.parts()?;
