@@ -54,6 +54,10 @@ def test_known_solutions():
     # leading zeros lower the degree, a trailing zero is the root 0, a constant has none
     r = pk.real_roots([0.0, 0.0, 1.0, -3.0, 2.0, 0.0])
     np.testing.assert_allclose(r.roots, [0, 1, 2], atol=1e-15)
+    # x^2 (x - 0.5) (-2): the zero root of multiplicity two is there twice, and proved
+    r = pk.real_roots([-2.0, 1.0, 0.0, 0.0])
+    assert r.count == 3 and r.exact
+    np.testing.assert_array_equal(r.roots, [0.0, 0.0, 0.5])
     assert pk.real_roots([5.0]).count == 0 and pk.real_roots([0.0, 0.0]).count == 0
 
 

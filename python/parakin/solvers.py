@@ -139,7 +139,9 @@ def real_roots(coeffs, *, threads=None) -> RealRootsResult:
     ``exact`` is True when the count is proved: always on the fast path, and on the other
     path when every root is certified (``flags == 0``); False when a close pair or double
     root could not be told from a complex pair — those are not in ``roots`` and the count
-    may be short by them. GIL released; batches run on all cores (identical results).
+    may be short by them. An exact zero root of multiplicity k (k trailing zero
+    coefficients) appears k times, as in :func:`roots`. GIL released; batches run on all
+    cores (identical results).
     """
     c, single, lead, flat = _coeff_rows(coeffs)
     r, cnt, exact, st = _core.poly_real_roots(flat, V.threads(threads))
