@@ -1180,6 +1180,29 @@ pub(crate) fn gale_guard8(qr: &GaleQr8, norms: &[f64; 8]) -> Option<f64> {
     Some(gall)
 }
 
+/// `p = R⁻¹ R⁻ᵀ a` for one generator `a` (`ri` = R⁻¹, upper triangular): the forward
+/// then the back substitution, in the order both Gale facet searches rely on (bitwise).
+#[inline(always)]
+pub(crate) fn gale_p(ri: &[[f64; 6]; 6], a: &[f64]) -> [f64; 6] {
+    let mut q = [0.0f64; 6];
+    for k in 0..6 {
+        let mut t = 0.0;
+        for i in 0..=k {
+            t += ri[i][k] * a[i];
+        }
+        q[k] = t;
+    }
+    let mut p = [0.0f64; 6];
+    for i in 0..6 {
+        let mut t = 0.0;
+        for k in i..6 {
+            t += ri[i][k] * q[k];
+        }
+        p[i] = t;
+    }
+    p
+}
+
 /// The orthonormal null space `(Q e_6, Q e_7)` of the generators' `6 × 8` matrix.
 #[inline(always)]
 pub(crate) fn gale_null8(qr: &GaleQr8) -> [[f64; 8]; 2] {
@@ -1246,23 +1269,11 @@ fn gale_facets8(src0: &[[f64; 6]], args: &mut FacetArgs<'_>) -> Option<std::resu
     let mut p = [[0.0f64; M]; 6];
     let mut pd = [0.0f64; M];
     for j in 0..M {
-        let aj = &src0[j];
-        let mut q = [0.0f64; 6];
-        for k in 0..6 {
-            let mut t = 0.0;
-            for i in 0..=k {
-                t += ri[i][k] * aj[i];
-            }
-            q[k] = t;
-        }
+        let pj = gale_p(&ri, &src0[j]);
         let mut d = 0.0;
         for i in 0..6 {
-            let mut t = 0.0;
-            for k in i..6 {
-                t += ri[i][k] * q[k];
-            }
-            p[i][j] = t;
-            d += t * dcm[i];
+            p[i][j] = pj[i];
+            d += pj[i] * dcm[i];
         }
         pd[j] = d;
     }

@@ -473,7 +473,7 @@ const GALE_FACET_RTOL: f64 = 1e-8;
 /// caller runs the prefix-tree search.
 #[inline(always)]
 fn violated_facets_gale8(rows: &[f64], lo: &[f64], hi: &[f64], wref: &[f64; 6], half: &[f64; 6], combos: &[[usize; 5]], cand: &mut Vec<([f64; 6], f64)>) -> bool {
-    use crate::forces::{gale_guard8, gale_null8, gale_qr8};
+    use crate::forces::{gale_guard8, gale_null8, gale_p, gale_qr8};
     const M: usize = 8;
     const F: usize = 56;
     if rows.len() < 6 * M || lo.len() < M || hi.len() < M || combos.len() != F {
@@ -494,23 +494,8 @@ fn violated_facets_gale8(rows: &[f64], lo: &[f64], hi: &[f64], wref: &[f64; 6], 
     let (z, ri, det) = (gale_null8(&qr), qr.ri, qr.det);
     // p_j = R⁻¹ R⁻ᵀ a_j
     let mut p = [[0.0f64; 6]; M];
-    for j in 0..M {
-        let aj = &rows[6 * j..6 * j + 6];
-        let mut q = [0.0f64; 6];
-        for k in 0..6 {
-            let mut t = 0.0;
-            for i in 0..=k {
-                t += ri[i][k] * aj[i];
-            }
-            q[k] = t;
-        }
-        for i in 0..6 {
-            let mut t = 0.0;
-            for k in i..6 {
-                t += ri[i][k] * q[k];
-            }
-            p[j][i] = t;
-        }
+    for (j, pj) in p.iter_mut().enumerate() {
+        *pj = gale_p(&ri, &rows[6 * j..6 * j + 6]);
     }
     // the facets in the order of `combos`; any (nearly) degenerate one: nothing pushed,
     // the prefix tree decides
